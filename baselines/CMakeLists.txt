@@ -1,0 +1,1 @@
+# baselines: filled in by its issue.

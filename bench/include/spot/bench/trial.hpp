@@ -1,0 +1,64 @@
+// One closed-loop trial: its configuration and the record it produces (one row of trials.csv).
+// The campaign runner calls RunTrial for every (method, obstacle count, trial) cell; RunTrial never
+// throws for what a planner does (exceptions and NaN become outcome kError with a message).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "spot/core/world_def.hpp"
+#include "spot/scenario/scenario.hpp"
+
+namespace spot::bench {
+
+enum class Outcome { kSuccess, kCollision, kTimeout, kError };
+const char* to_string(Outcome o);
+
+enum class CollisionWith { kNone, kDynamic, kStatic, kGround };
+const char* to_string(CollisionWith c);
+
+struct TrialConfig {
+  // The scenario (not owned; outlives the trial).
+  const scenario::ScenarioSpec* scenario = nullptr;
+  // Method to fly, with its options.
+  scenario::MethodSpec method;
+  // Obstacle count of this cell.
+  int obstacles = 10;
+  // Trial index within the cell.
+  int trial = 0;
+  // Trial seed: DeriveSeed(campaign seed, {HashString(scenario name), obstacles, trial});
+  // never depends on the method, jobs or shard.
+  std::uint64_t seed = 0;
+  // The generated world (from scenario::GenerateWorld(spec, obstacles, seed)).
+  WorldDef world;
+  // Write a JSONL trace to this path when non-empty (results/SCHEMA.md, "Trace files").
+  std::string trace_path;
+  // Watchdog on wall time [s] (0: none); exceeding it ends the trial with kError.
+  double wall_limit_s = 0.0;
+};
+
+// One row of trials.csv (see results/SCHEMA.md for each column).
+struct TrialRecord {
+  std::string scenario;
+  std::string method;
+  int obstacles = 0;
+  int trial = 0;
+  std::uint64_t seed = 0;
+  Outcome outcome = Outcome::kError;
+  CollisionWith collision_with = CollisionWith::kNone;
+  double path_length_m = 0.0;
+  double flight_time_s = 0.0;
+  int replans = 0;
+  int backups = 0;
+  double min_clearance_m = 0.0;
+  int plan_calls = 0;
+  double plan_ms_median = 0.0;
+  double plan_ms_max = 0.0;
+  double wall_s = 0.0;
+  std::string message;
+};
+
+// Fly one trial. Thread-safe with respect to other trials (no shared mutable state).
+TrialRecord RunTrial(const TrialConfig& config);
+
+}  // namespace spot::bench

@@ -1,0 +1,14 @@
+# spot::core: the shared vocabulary (Eigen only).
+spot_add_library(spot_core ALIAS spot::core
+  SOURCES
+    src/piecewise_polynomial.cpp
+    src/hpolytope.cpp
+    src/planner.cpp
+    src/rng.cpp
+    src/world_def.cpp
+  DEPS Eigen3::Eigen)
+
+spot_add_test(spot_core_tests
+  SOURCES tests/piecewise_polynomial_test.cpp tests/rng_test.cpp tests/world_def_test.cpp
+          tests/hpolytope_test.cpp
+  DEPS spot::core)

@@ -1,0 +1,83 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "spot/core/piecewise_polynomial.hpp"
+#include "spot/core/rng.hpp"
+
+namespace spot {
+namespace {
+
+State RandomState(Rng& rng, double t) {
+  State s;
+  s.t_s = t;
+  for (int k = 0; k < 3; ++k) {
+    s.p[k] = rng.uniform(-5, 5);
+    s.v[k] = rng.uniform(-1, 1);
+    s.a[k] = rng.uniform(-1, 1);
+  }
+  return s;
+}
+
+TEST(PiecewisePolynomial, QuinticMeetsBothBoundaryStates) {
+  Rng rng(7);
+  for (int trial = 0; trial < 100; ++trial) {
+    const State a = RandomState(rng, rng.uniform(0, 10));
+    const State b = RandomState(rng, a.t_s + rng.uniform(0.2, 5));
+    const auto q = PiecewisePolynomial::QuinticBetween(a, b);
+    EXPECT_LT((q.position(a.t_s) - a.p).norm(), 1e-9);
+    EXPECT_LT((q.velocity(a.t_s) - a.v).norm(), 1e-9);
+    EXPECT_LT((q.acceleration(a.t_s) - a.a).norm(), 1e-9);
+    EXPECT_LT((q.position(b.t_s) - b.p).norm(), 1e-8);
+    EXPECT_LT((q.velocity(b.t_s) - b.v).norm(), 1e-8);
+    EXPECT_LT((q.acceleration(b.t_s) - b.a).norm(), 1e-7);
+  }
+}
+
+TEST(PiecewisePolynomial, DerivativesMatchFiniteDifferences) {
+  Rng rng(3);
+  const State a = RandomState(rng, 1.0), b = RandomState(rng, 3.0), c = RandomState(rng, 4.5);
+  auto q1 = PiecewisePolynomial::QuinticBetween(a, b);
+  auto q2 = PiecewisePolynomial::QuinticBetween(b, c);
+  PiecewisePolynomial q({1.0, 3.0, 4.5}, {q1.coeffs()[0], q2.coeffs()[0]});
+  const double h = 1e-5;
+  for (double t = 1.01; t < 4.49; t += 0.137) {
+    for (int d = 0; d < 3; ++d) {
+      const Vec3 fd = (q.evaluate(t + h, d) - q.evaluate(t - h, d)) / (2 * h);
+      EXPECT_LT((fd - q.evaluate(t, d + 1)).norm(), 1e-5 * (1 + fd.norm())) << "t=" << t << " d=" << d;
+    }
+  }
+}
+
+TEST(PiecewisePolynomial, HoldsEndPositionAtRestAfterTheEnd) {
+  State a, b;
+  a.t_s = 0;
+  b.t_s = 2;
+  b.p = Vec3(1, 2, 3);
+  const auto q = PiecewisePolynomial::QuinticBetween(a, b);
+  EXPECT_LT((q.position(10) - b.p).norm(), 1e-12);
+  EXPECT_EQ(q.velocity(10), Vec3::Zero());
+  EXPECT_LT((q.position(-1) - a.p).norm(), 1e-12);
+}
+
+TEST(PiecewisePolynomial, ArcLengthOfStraightMinimumJerkLineIsItsLength) {
+  State a, b;
+  a.t_s = 0.5;
+  b.t_s = 6.5;
+  b.p = Vec3(3, 4, 0);  // 5 m
+  const auto q = PiecewisePolynomial::QuinticBetween(a, b);
+  EXPECT_NEAR(q.arc_length(0.5, 6.5), 5.0, 1e-9);
+  EXPECT_NEAR(q.arc_length(-10, 100), 5.0, 1e-9);
+  // Half-way by symmetry of the rest-to-rest quintic.
+  EXPECT_NEAR(q.arc_length(0.5, 3.5), 2.5, 1e-9);
+}
+
+TEST(PiecewisePolynomial, RejectsNonIncreasingBreaks) {
+  PiecewisePolynomial::Coeffs c(3, 2);
+  c.setZero();
+  EXPECT_THROW(PiecewisePolynomial({1.0, 1.0}, {c}), std::invalid_argument);
+  EXPECT_THROW(PiecewisePolynomial({1.0, 2.0, 3.0}, {c}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace spot

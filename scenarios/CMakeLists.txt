@@ -1,0 +1,1 @@
+# scenarios: filled in by its issue.
