@@ -1,0 +1,19 @@
+# spot_micro: one Google Benchmark binary made of every bench/micro/*_bench.cpp.
+find_package(benchmark REQUIRED)
+file(GLOB SPOT_MICRO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+if(SPOT_MICRO_SOURCES)
+  add_executable(spot_micro ${SPOT_MICRO_SOURCES})
+  target_link_libraries(spot_micro PRIVATE benchmark::benchmark benchmark::benchmark_main)
+  foreach(t spot_core spot_planner spot_sim spot_scenario spot_loop spot_baselines)
+    if(TARGET ${t})
+      target_link_libraries(spot_micro PRIVATE ${t})
+    endif()
+  endforeach()
+  spot_warnings(spot_micro)
+  if(SPOT_BUILD_TESTS)
+    # Keep the suite from rotting: every benchmark runs once, briefly.
+    add_test(NAME spot_micro_smoke COMMAND spot_micro --benchmark_min_time=0.001
+             )
+    set_tests_properties(spot_micro_smoke PROPERTIES TIMEOUT 600)
+  endif()
+endif()
