@@ -1,0 +1,90 @@
+// CIRI-style convex decomposition around a seed segment (SUPER, Ren et al., Sci. Robot. 2025; FIRI,
+// Wang et al. 2024), as used by SPOT (paper Sec. III-C) and by the SUPER baseline. Reference §5.
+//
+// For the seed segment a-b, obstacle points and a bounding box: start from an ellipsoid around a-b
+// (long semi-axis |ab|/2 + robot radius, the other two shrunk until no point is inside). Then, for
+// `iterations` rounds: in the ellipsoid's metric take the nearest remaining point; add the plane
+// tangent to its robot-radius sphere with the ellipsoid-tangent normal; when that plane would cut
+// the segment, use instead the plane tangent to the sphere at its point closest to the segment;
+// drop every point whose whole sphere lies beyond the new plane; repeat until no point remains;
+// then replace the ellipsoid by the polytope's MVIE and start over.
+//
+// Guarantee (tested): the polytope contains a and b, and every obstacle point p is at least the
+// robot radius outside it along some face: max_i (A_i p - b_i) / |A_i| >= robot_radius_m, hence
+// dist(p, polytope) >= robot_radius_m.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "spot/core/hpolytope.hpp"
+#include "spot/core/types.hpp"
+#include "spot/corridor/ellipsoid.hpp"
+
+namespace spot {
+
+// Outcome of a convex decomposition.
+enum class CorridorStatus {
+  kSuccess,
+  kSeedInCollision,   // an obstacle point lies within the robot radius of the seed segment
+  kInvalidInput,      // NaN/inf in the seed or points, or a seed outside the box
+  kEmptyPolytope,     // the resulting polytope has no interior
+  kNumericalFailure,  // the MVIE failed
+  kEmptyPath,         // a corridor was asked for a path with fewer than two nodes
+};
+// Name of a status.
+const char* to_string(CorridorStatus s);
+
+// Options of BuildPolytope / BuildCorridor. Defaults are SPOT's (reference §4); SUPER uses
+// iterations = 2 and its own robot radius.
+struct CorridorOptions {
+  // Obstacle points are inflated by this radius [m].
+  double robot_radius_m = 0.5;
+  // CIRI rounds (plane generation + MVIE) [count].
+  int iterations = 4;
+  // The bounding box is the seed segment's box grown by this margin on every side [m].
+  double box_margin_m = 1.0;
+  // When true the box is further clipped to `bounds` (grown where needed to keep a and b inside).
+  bool clip_to_bounds = false;
+  // Planning volume used when clip_to_bounds is set [m].
+  Aabb bounds;
+  // MVIE solver options.
+  MvieOptions mvie;
+};
+
+// Result of one decomposition.
+struct PolytopeResult {
+  CorridorStatus status = CorridorStatus::kInvalidInput;
+  // The polytope (unit-normal rows; box faces included). Time window left at [-inf, inf].
+  HPolytope polytope;
+  // The last MVIE (inside the polytope).
+  Ellipsoid ellipsoid;
+  // Why it failed, empty on success.
+  std::string message;
+};
+
+// The bounding box of segment a-b grown by options.box_margin_m, clipped to options.bounds when
+// options.clip_to_bounds is set (but always containing a and b).
+Aabb SeedBox(const Vec3& a, const Vec3& b, const CorridorOptions& options);
+
+// One CIRI polytope around the seed segment a-b (a == b allowed) among `points`, inside `box`.
+PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points,
+                             const Aabb& box, const CorridorOptions& options);
+
+// Result of BuildCorridor.
+struct CorridorResult {
+  CorridorStatus status = CorridorStatus::kEmptyPath;
+  // One polytope per path segment (empty on failure).
+  Corridor polytopes;
+  // Index of the failing segment, -1 on success.
+  int failed_segment = -1;
+  // Why it failed, empty on success.
+  std::string message;
+};
+
+// A static corridor: one BuildPolytope per segment of `path` (box from SeedBox), all against the
+// same point set. Stops at the first failing segment.
+CorridorResult BuildCorridor(const std::vector<Vec3>& path, const std::vector<Vec3>& points,
+                             const CorridorOptions& options);
+
+}  // namespace spot

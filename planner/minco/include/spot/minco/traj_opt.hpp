@@ -1,0 +1,88 @@
+// Trajectory optimisation inside a corridor (SPOT paper Sec. III-D, eq. (5); reference §4
+// "Trajectory" and §8; GCOPTER-style).
+//
+// Durations are fixed (SPOT: from the ST-RRT* node times); only the N-1 interior waypoints are
+// optimised. Waypoint i (between pieces i and i+1) is q_i = sum_k v_k xi_k^2 / |xi|^2 over the
+// vertices v_k of polytope_i n polytope_{i+1}, so it can never leave that intersection. The cost is
+//   J = J_s (control effort, MINCO) + sum over pieces and 16 + 1 trapezoidal quadrature samples of
+//       w_c * sum_faces L1mu(A_h p - b_h)  +  w_d * (L1mu(|v|^2 - vmax^2) + L1mu(|a|^2 - amax^2)
+//       [+ L1mu(|j|^2 - jmax^2)])  (times the sample's time weight),
+// where piece i is checked against its own polytope i and L1mu is the C1 smoothed L1 penalty.
+// Minimised by NLopt LD_LBFGS with a deterministic iteration cap.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "spot/core/hpolytope.hpp"
+#include "spot/core/piecewise_polynomial.hpp"
+#include "spot/core/state.hpp"
+
+namespace spot {
+
+// Outcome of an optimisation.
+enum class TrajOptStatus {
+  kSuccess,           // converged (or the iteration cap was hit with a finite result)
+  kInvalidInput,      // sizes disagree, non-positive durations, NaN in input, order not 3/4
+  kNoVertices,        // an intersection of consecutive polytopes is empty
+  kInfeasibleStart,   // the MINCO system could not be solved at the initial point
+  kNumericalFailure,  // NaN cost/gradient or the optimiser failed
+  kNoProgress,        // the optimiser stopped without any improvement over the start
+};
+// Name of a status.
+const char* to_string(TrajOptStatus s);
+
+// Options of OptimizeInCorridor. Defaults are SPOT's (reference §4).
+struct TrajOptOptions {
+  // MINCO order: 3 = minimum jerk (SPOT), 4 = minimum snap (SUPER).
+  int order = 3;
+  // Speed limit [m/s].
+  double max_speed_mps = 1.0;
+  // Acceleration limit [m/s^2].
+  double max_accel_mps2 = 2.0;
+  // Jerk limit [m/s^3]; <= 0 disables the jerk penalty (SPOT has none, SUPER uses 120).
+  double max_jerk_mps3 = 0.0;
+  // Weight of the control effort [dimensionless].
+  double weight_energy = 1.0;
+  // Weight of the speed/acceleration/jerk penalties (reference: 1e4).
+  double weight_dynamics = 1e4;
+  // Weight of the corridor penalty (reference: 1e5).
+  double weight_corridor = 1e5;
+  // Smoothing width mu of the smoothed L1 penalty (reference: 0.6) [penalty units].
+  double smoothing = 0.6;
+  // Quadrature intervals per piece (16 -> 17 trapezoidal samples).
+  int quadrature_per_piece = 16;
+  // L-BFGS memory.
+  int lbfgs_memory = 16;
+  // Relative tolerance on the cost (NLopt ftol_rel).
+  double relative_tolerance = 1e-6;
+  // Cap on cost evaluations [count] (deterministic budget).
+  int max_evaluations = 400;
+};
+
+// Result of OptimizeInCorridor.
+struct TrajOptResult {
+  TrajOptStatus status = TrajOptStatus::kInvalidInput;
+  // The optimised trajectory, absolute time from start.t_s (set unless the input was invalid).
+  PiecewisePolynomial trajectory;
+  // Final cost.
+  double cost = 0.0;
+  // Cost evaluations used.
+  int evaluations = 0;
+  // Largest corridor violation over the quadrature samples [m] (<= 0 inside).
+  double max_corridor_violation_m = 0.0;
+  // Largest speed over the quadrature samples [m/s].
+  double max_speed_mps = 0.0;
+  // Why it failed, empty on success.
+  std::string message;
+};
+
+// Optimise an N-piece trajectory from `start` to `goal` (p, v, a; j too when order = 4) with piece
+// i inside corridor[i] over durations_s[i]; `initial_waypoints` (N-1) seed the waypoints (each is
+// moved to the nearest convex combination of its intersection's vertices). N = corridor.size().
+TrajOptResult OptimizeInCorridor(const State& start, const State& goal, const Corridor& corridor,
+                                 const std::vector<double>& durations_s,
+                                 const std::vector<Vec3>& initial_waypoints,
+                                 const TrajOptOptions& options = {});
+
+}  // namespace spot
