@@ -1,0 +1,116 @@
+// Clearance queries for spatio-temporal planning (SPOT paper, Sec. III-B, "Collision checking"):
+// the safety margin of a point p at time t is min(static distance (kd-tree), dynamic distance
+// (hash grid at t)). Beyond sensing range + r_max from the sensor origin the map reports "free"
+// (+infinity), as SPOT does: unseen space is free (mapless design).
+//
+// Also: clearance along an edge (p0, t0) -> (p1, t1) of a spatio-temporal tree, sampled at a spatial
+// and a temporal step (whichever gives more samples; both end points included).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "spot/collision/st_hash_grid.hpp"
+#include "spot/collision/static_index.hpp"
+#include "spot/core/point_cloud.hpp"
+#include "spot/core/types.hpp"
+
+namespace spot {
+
+// Parameters of a ClearanceMap (defaults: reference.md Sec. 4 at vmax = 1 m/s).
+struct ClearanceOptions {
+  // Report +infinity for queries farther than sensing_range_m + r_max_m from the sensor origin.
+  bool free_beyond_range = true;
+  // Sensing range [m].
+  double sensing_range_m = 6.0;
+  // Largest free-sphere radius of the tree (r_max) [m].
+  double r_max_m = 1.5;
+  // Static index implementation.
+  StaticIndexBackend static_backend = StaticIndexBackend::kNanoflann;
+  // Spatio-temporal hash grid parameters.
+  StHashGridOptions grid;
+};
+
+// Static and dynamic parts of one clearance query.
+struct ClearanceSample {
+  // min(static_m, dynamic_m) [m] (+infinity when free beyond range).
+  double clearance_m = std::numeric_limits<double>::infinity();
+  // Distance to the nearest static point [m].
+  double static_m = std::numeric_limits<double>::infinity();
+  // Dynamic distance at the query time (hash-grid contract: exact below the cell size) [m].
+  double dynamic_m = std::numeric_limits<double>::infinity();
+  // True when the query lay beyond sensing range + r_max (reported free, nothing evaluated).
+  bool beyond_range = false;
+};
+
+// Which parts of the clearance an edge check evaluates.
+enum class ClearanceTerms { kBoth, kStaticOnly, kDynamicOnly };
+// Name of a ClearanceTerms value.
+const char* to_string(ClearanceTerms t);
+
+// Sampling of an edge for clearance checks.
+struct EdgeCheckOptions {
+  // Largest spatial distance between consecutive samples [m].
+  double step_m = 0.2;
+  // Largest time between consecutive samples [s].
+  double step_s = 0.1;
+};
+
+// Static index + hash grid + sensor origin. Immutable once built; const queries are thread-safe.
+class ClearanceMap {
+ public:
+  // An empty map (everything free).
+  ClearanceMap();
+  // From explicit static points and dynamic points (p, v) observed at t_start_s.
+  ClearanceMap(std::vector<Vec3> static_points, const std::vector<Vec3>& dynamic_points,
+               const std::vector<Vec3>& dynamic_velocities, double t_start_s,
+               const Vec3& sensor_origin, const ClearanceOptions& options = {});
+  // From a segmented cloud: points with nonzero velocity are dynamic, the others static; the
+  // grid starts at cloud.stamp_s.
+  static ClearanceMap FromCloud(const PointCloud& cloud, const Vec3& sensor_origin,
+                                const ClearanceOptions& options = {});
+
+  // min(static, dynamic at t) [m]; +infinity beyond range (when enabled).
+  double clearance(const Vec3& p, double t_s) const;
+  // Both parts of the clearance at (p, t).
+  ClearanceSample query(const Vec3& p, double t_s) const;
+  // Static part only [m] (honours free_beyond_range).
+  double static_distance(const Vec3& p) const;
+  // Dynamic part only [m] (honours free_beyond_range).
+  double dynamic_distance(const Vec3& p, double t_s) const;
+  // True when p is beyond sensing range + r_max from the sensor origin and that option is on.
+  bool beyond_range(const Vec3& p) const;
+
+  // Minimum of the selected clearance terms over the sampled edge (p0, t0) -> (p1, t1) [m].
+  double edge_clearance(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
+                        const EdgeCheckOptions& edge = {},
+                        ClearanceTerms terms = ClearanceTerms::kBoth) const;
+  // True when every edge sample has the selected clearance >= min_clearance_m (stops early).
+  bool edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
+                     double min_clearance_m, const EdgeCheckOptions& edge = {},
+                     ClearanceTerms terms = ClearanceTerms::kBoth) const;
+
+  // The static index.
+  const StaticIndex& static_index() const { return *static_; }
+  // The spatio-temporal grid.
+  const StHashGrid& grid() const { return *grid_; }
+  // Sensor origin used for the range cut [m].
+  const Vec3& sensor_origin() const { return origin_; }
+  // Options used at construction.
+  const ClearanceOptions& options() const { return options_; }
+
+ private:
+  std::shared_ptr<const StaticIndex> static_;
+  std::shared_ptr<const StHashGrid> grid_;
+  Vec3 origin_ = Vec3::Zero();
+  ClearanceOptions options_;
+  double free_range_sq_ = std::numeric_limits<double>::infinity();
+};
+
+// Number of samples an edge check takes (>= 2): max(ceil(|dp| / step_m), ceil(dt / step_s)) + 1.
+int EdgeSampleCount(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
+                    const EdgeCheckOptions& edge);
+
+}  // namespace spot

@@ -1,0 +1,117 @@
+// Spatio-temporal hash grid of moving points (SPOT paper, Sec. III-B, Algorithms 1 and 2).
+//
+// Build (Alg. 1): every dynamic point (p, v) is propagated under constant velocity to the bin times
+// t_k = t_start + k * time_bin_s, k = 0 .. K-1 with K = round(horizon_s / time_bin_s) + 1, and stored
+// in bin k under the cell floor(p(t_k) / c) (floor, so negative coordinates work; SPOT's code
+// truncates toward zero, a bug). Note: Alg. 1 line 6 bins the unpropagated p; we bin p(t), which is
+// what line 7 stores and what Alg. 2 expects.
+//
+// Query (Alg. 2) at (q, t): the nearest bin k = round((t - t_start) / time_bin_s) clamped to
+// [0, K-1] (queries before t_start or after the horizon use the first or last bin); then the
+// 3 x 3 x 3 cells around floor(q / c) are scanned.
+//
+// Contract of the returned distance d (c = cell_size_m), with D the exact distance from q to the
+// nearest point propagated to bin k:
+//   * if D < c, then d == D exactly (every point closer than c lies in the 27 scanned cells);
+//   * otherwise d == c, a lower bound of D ("at least the cell size");
+//   * if the grid holds no points at all, d == +infinity.
+//
+// Storage is flat: per bin, the points are sorted by cell (x, y, z lexicographic), so the three z
+// cells of one (x, y) column are contiguous; a dense cell-offset table over the bin's bounding box
+// of cells makes a lookup one array read (a sorted key array with binary search is the fallback for
+// bins whose box would exceed max_dense_cells_per_bin).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "spot/core/types.hpp"
+
+namespace spot {
+
+// Parameters of the hash grid (defaults: reference.md Sec. 4).
+struct StHashGridOptions {
+  // Spatial cell size c [m].
+  double cell_size_m = 2.0;
+  // Time resolution of the bins [s].
+  double time_bin_s = 0.1;
+  // Prediction horizon from t_start [s] (bins cover [t_start, t_start + horizon_s]).
+  double horizon_s = 8.0;
+  // Largest dense cell table per bin (cells); larger bins use the sparse sorted-key fallback.
+  std::int64_t max_dense_cells_per_bin = 1 << 18;
+};
+
+// Result of a dynamic-distance query.
+struct StGridHit {
+  // Distance (see the contract in the file comment) [m].
+  double distance_m = std::numeric_limits<double>::infinity();
+  // Nearest propagated point [m]; valid only when exact == true.
+  Vec3 point = Vec3::Zero();
+  // True when distance_m is the exact distance (< cell size).
+  bool exact = false;
+  // Bin that was queried.
+  int bin = 0;
+};
+
+// Immutable after build(); queries are const and thread-safe.
+class StHashGrid {
+ public:
+  StHashGrid() = default;
+  // Build from dynamic points (positions and velocities, equal length) observed at t_start_s.
+  void build(const std::vector<Vec3>& points, const std::vector<Vec3>& velocities, double t_start_s,
+             const StHashGridOptions& options = {});
+
+  // Distance from q to the nearest point at time t_s (contract in the file comment) [m].
+  double distance(const Vec3& q, double t_s) const;
+  // Same as distance() with the nearest point and the bin.
+  StGridHit query(const Vec3& q, double t_s) const;
+
+  // Nearest bin index for time t_s, clamped to [0, num_bins() - 1].
+  int nearest_bin(double t_s) const;
+  // Time of bin k [s].
+  double bin_time(int k) const { return t_start_s_ + k * options_.time_bin_s; }
+  // Number of time bins K.
+  int num_bins() const { return static_cast<int>(bins_.size()); }
+  // Number of dynamic points (per bin).
+  std::size_t num_points() const { return num_points_; }
+  // True when no point was stored.
+  bool empty() const { return num_points_ == 0; }
+  // Build time t_start [s].
+  double t_start_s() const { return t_start_s_; }
+  // Largest speed among the stored points [m/s].
+  double max_speed_mps() const { return max_speed_mps_; }
+  // Options used at build.
+  const StHashGridOptions& options() const { return options_; }
+  // Number of bins that use the sparse fallback (for tests).
+  int num_sparse_bins() const;
+
+ private:
+  // One time bin: points sorted by cell plus a cell lookup structure.
+  struct Bin {
+    // Lower corner of the cell box and its extent (dense mode).
+    std::int32_t lo[3] = {0, 0, 0};
+    std::int32_t n[3] = {0, 0, 0};
+    // Dense mode: cell_start has n0*n1*n2 + 1 offsets into the bin's point range.
+    bool dense = true;
+    // Sparse mode: sorted unique packed cell keys, with cell_start (size keys + 1).
+    std::vector<std::int64_t> keys;
+    std::vector<std::uint32_t> cell_start;
+    // Offset of this bin's points in points_.
+    std::size_t first = 0;
+  };
+  // Range [begin, end) of point indices in column (x, y), z in [z0, z1] of bin b.
+  void column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0, std::int32_t z1,
+                    std::uint32_t* begin, std::uint32_t* end) const;
+
+  StHashGridOptions options_;
+  double t_start_s_ = 0.0;
+  double inv_cell_ = 0.5;
+  std::size_t num_points_ = 0;
+  double max_speed_mps_ = 0.0;
+  std::vector<Bin> bins_;
+  // All propagated points, bin after bin, sorted by cell within a bin (x, y, z interleaved).
+  std::vector<double> points_;
+};
+
+}  // namespace spot
