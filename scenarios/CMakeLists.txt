@@ -1,6 +1,18 @@
-# scenarios/: scenario and campaign files, their schema validation, seeded world generation.
-# (Header-only until the campaign issue adds the parser.)
-add_library(spot_scenario INTERFACE)
-target_include_directories(spot_scenario INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(spot_scenario INTERFACE spot_core)
-add_library(spot::scenario ALIAS spot_scenario)
+# scenarios/: scenario and campaign files (*.yaml), their schema validation with FILE:LINE:COL
+# errors, and seeded world generation. The only module that uses yaml-cpp.
+find_package(yaml-cpp REQUIRED)
+
+spot_add_library(spot_scenario ALIAS spot::scenario
+  SOURCES
+    src/scenario_io.cpp
+    src/world_gen.cpp
+  DEPS spot::core
+  PRIVATE_DEPS yaml-cpp)
+
+spot_add_test(spot_scenario_tests
+  SOURCES tests/scenario_io_test.cpp tests/world_gen_test.cpp
+  DEPS spot::scenario)
+if(TARGET spot_scenario_tests)
+  target_compile_definitions(spot_scenario_tests PRIVATE
+    SPOT_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()

@@ -54,6 +54,8 @@ struct ObstacleSpec {
   double min_gap_m = 0.0;
   // Rejection-sampling attempts per obstacle before the generator gives up (error).
   int max_spawn_attempts = 10000;
+  // Where the `obstacles:` section was written (for world-generation errors).
+  SourceMark mark;
 };
 
 struct VehicleSpec {
@@ -144,6 +146,8 @@ struct CampaignSpec {
   int trials = 50;
   // Campaign seed.
   std::uint64_t seed = 1;
+  // Where the `campaign:` section was written (0 when absent).
+  SourceMark mark;
 };
 
 struct ScenarioSpec {

@@ -1,0 +1,59 @@
+// Reading and validating scenario/campaign files (YAML; the schema is in scenarios/README section
+// of the top-level README and in results/SCHEMA.md "Scenario files"). This is the only place
+// yaml-cpp is used: callers get plain ScenarioSpec structs and a list of diagnostics.
+//
+// Contract: validation never stops at the first problem. Every error is reported with the 1-based
+// line and column of the offending node, as `FILE:LINE:COL: error: <key path>: <message>`:
+// syntax errors, unknown keys (with a "did you mean" suggestion), duplicate keys, wrong types,
+// out-of-range values, inconsistent pairs (lo > hi, rates that do not divide). Method names are
+// NOT checked here (the method registry lives in bench/).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "spot/scenario/scenario.hpp"
+
+namespace spot::scenario {
+
+// One validation error with where it was found.
+struct Diagnostic {
+  SourceMark mark;
+  // Dotted key path, e.g. `obstacles.counts[1]` (empty for syntax errors).
+  std::string key_path;
+  std::string message;
+};
+
+// `FILE:LINE:COL: error: KEY: MESSAGE` (the key part is left out when empty).
+std::string FormatDiagnostic(const Diagnostic& d);
+
+// The outcome of reading one file: the spec (defaults where keys are absent) and its errors.
+struct LoadResult {
+  ScenarioSpec spec;
+  std::vector<Diagnostic> errors;
+  // True when there is no error.
+  bool ok() const { return errors.empty(); }
+};
+
+// Read and validate a scenario file. A missing/unreadable file is one diagnostic at line 0.
+LoadResult LoadScenarioFile(const std::string& path);
+
+// Parse and validate YAML text; file_name is used in marks only.
+LoadResult ParseScenarioText(const std::string& text, const std::string& file_name);
+
+// Levenshtein distance (insert, delete, substitute all cost 1).
+int EditDistance(const std::string& a, const std::string& b);
+
+// The candidate closest to key by edit distance when it is close enough to be a likely typo
+// (distance <= max(2, |key| / 3)); empty when none is.
+std::string SuggestClosest(const std::string& key, const std::vector<std::string>& candidates);
+
+// Enum names as written in the files.
+const char* to_string(VelocityModel m);
+const char* to_string(SensorKind k);
+const char* to_string(LatencyModel m);
+
+// The five methods of the paper's Table I, in its row order (default campaign).
+std::vector<std::string> PaperMethodNames();
+
+}  // namespace spot::scenario

@@ -1,0 +1,634 @@
+// YAML -> ScenarioSpec with exhaustive validation.
+//
+// Why a hand-written walker rather than yaml-cpp's `as<T>()`: as<T>() throws on the first bad
+// value, has no notion of unknown keys, and yaml-cpp silently keeps one of two duplicate keys.
+// The walker visits every key of every map, so all problems of a file come out in one run, each
+// with the mark (line, column) of the node that is wrong.
+#include "spot/scenario/scenario_io.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace spot::scenario {
+
+std::string FormatDiagnostic(const Diagnostic& d) {
+  std::ostringstream s;
+  s << d.mark.file << ":" << d.mark.line << ":" << d.mark.column << ": error: ";
+  if (!d.key_path.empty()) s << d.key_path << ": ";
+  s << d.message;
+  return s.str();
+}
+
+int EditDistance(const std::string& a, const std::string& b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const int sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string SuggestClosest(const std::string& key, const std::vector<std::string>& candidates) {
+  std::string best;
+  int best_d = std::numeric_limits<int>::max();
+  for (const std::string& c : candidates) {
+    const int d = EditDistance(key, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  const int limit = std::max(2, static_cast<int>(key.size()) / 3);
+  return best_d <= limit ? best : std::string();
+}
+
+const char* to_string(VelocityModel m) {
+  switch (m) {
+    case VelocityModel::kSpeedHeading: return "speed_heading";
+    case VelocityModel::kPerAxis: return "per_axis";
+    case VelocityModel::kStatic: return "static";
+  }
+  return "?";
+}
+
+const char* to_string(SensorKind k) { return k == SensorKind::kLidar ? "lidar" : "depth"; }
+
+const char* to_string(LatencyModel m) { return m == LatencyModel::kFixed ? "fixed" : "measured"; }
+
+std::vector<std::string> PaperMethodNames() {
+  return {"spot", "spot-nobackup", "sogm", "super-5", "super-1"};
+}
+
+namespace {
+
+// Walks one document, collecting diagnostics.
+class Reader {
+ public:
+  Reader(std::string file, std::vector<Diagnostic>* errors) : file_(std::move(file)), errors_(errors) {}
+
+  SourceMark MarkOf(const YAML::Node& n) const {
+    const YAML::Mark m = n.Mark();
+    if (m.line < 0) return SourceMark{file_, 1, 1};
+    return SourceMark{file_, m.line + 1, m.column + 1};
+  }
+
+  void Error(const SourceMark& mark, const std::string& path, const std::string& message) {
+    errors_->push_back(Diagnostic{mark, path, message});
+  }
+  void Error(const YAML::Node& n, const std::string& path, const std::string& message) {
+    Error(MarkOf(n), path, message);
+  }
+
+  static std::string Join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+  // Checks that n is a map whose keys are all known and unique. Returns false when n is not a map.
+  bool CheckMap(const YAML::Node& n, const std::string& path, const std::vector<std::string>& known) {
+    if (!n.IsMap()) {
+      Error(n, path.empty() ? "(document)" : path, "expected a mapping of keys to values, got " + KindName(n));
+      return false;
+    }
+    std::map<std::string, SourceMark> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const YAML::Node& key = it->first;
+      if (!key.IsScalar()) {
+        Error(key, path.empty() ? "(document)" : path, "keys must be plain names");
+        continue;
+      }
+      const std::string k = key.Scalar();
+      const SourceMark km = MarkOf(key);
+      auto [pos, inserted] = seen.emplace(k, km);
+      if (!inserted) {
+        Error(km, Join(path, k),
+              "duplicate key (first given at line " + std::to_string(pos->second.line) + ")");
+        continue;
+      }
+      if (std::find(known.begin(), known.end(), k) == known.end()) {
+        std::string msg = "unknown key '" + k + "'";
+        const std::string s = SuggestClosest(k, known);
+        if (!s.empty()) msg += "; did you mean '" + s + "'?";
+        Error(km, Join(path, k), msg);
+      }
+    }
+    return true;
+  }
+
+  static std::string KindName(const YAML::Node& n) {
+    if (n.IsNull()) return "nothing (null)";
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a list";
+    if (n.IsMap()) return "a mapping";
+    return "an undefined value";
+  }
+
+  // A double scalar (quoted strings are not numbers).
+  bool Number(const YAML::Node& n, const std::string& path, double* out) {
+    if (!n.IsScalar() || n.Tag() == "!") {
+      Error(n, path, "expected a number, got " + (n.IsScalar() ? "the string " : std::string()) + KindName(n));
+      return false;
+    }
+    const std::string& s = n.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(s.c_str(), &end);
+    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(v)) {
+      Error(n, path, "expected a finite number, got " + KindName(n));
+      return false;
+    }
+    *out = v;
+    return true;
+  }
+
+  bool Integer(const YAML::Node& n, const std::string& path, long long* out) {
+    if (!n.IsScalar() || n.Tag() == "!") {
+      Error(n, path, "expected an integer, got " + (n.IsScalar() ? "the string " : std::string()) + KindName(n));
+      return false;
+    }
+    const std::string& s = n.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(s.c_str(), &end, 10);
+    if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE) {
+      Error(n, path, "expected an integer, got " + KindName(n));
+      return false;
+    }
+    *out = v;
+    return true;
+  }
+
+  // An int within [lo, hi].
+  void Int(const YAML::Node& parent, const char* key, const std::string& path, int* out, long long lo,
+           long long hi = std::numeric_limits<int>::max()) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    long long v = 0;
+    const std::string p = Join(path, key);
+    if (!Integer(n, p, &v)) return;
+    if (v < lo || v > hi) {
+      Error(n, p, RangeMessage(static_cast<double>(v), static_cast<double>(lo), static_cast<double>(hi)));
+      return;
+    }
+    *out = static_cast<int>(v);
+  }
+
+  static std::string Fmt(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  }
+  static std::string RangeMessage(double v, double lo, double hi) {
+    std::string m = "value " + Fmt(v) + " out of range: must be ";
+    if (hi == std::numeric_limits<int>::max() || std::isinf(hi)) return m + ">= " + Fmt(lo);
+    return m + "in [" + Fmt(lo) + ", " + Fmt(hi) + "]";
+  }
+
+  // A double within [lo, hi] (strictly above lo when open_lo).
+  void Real(const YAML::Node& parent, const char* key, const std::string& path, double* out, double lo,
+            double hi = std::numeric_limits<double>::infinity(), bool open_lo = false) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    const std::string p = Join(path, key);
+    double v = 0;
+    if (!Number(n, p, &v)) return;
+    if (v < lo || v > hi || (open_lo && v == lo)) {
+      if (open_lo && std::isinf(hi)) {
+        Error(n, p, "value " + Fmt(v) + " out of range: must be > " + Fmt(lo));
+      } else {
+        Error(n, p, RangeMessage(v, lo, hi));
+      }
+      return;
+    }
+    *out = v;
+  }
+
+  void Bool(const YAML::Node& parent, const char* key, const std::string& path, bool* out) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    const std::string p = Join(path, key);
+    if (n.IsScalar() && n.Tag() != "!") {
+      const std::string& s = n.Scalar();
+      if (s == "true" || s == "True" || s == "yes") { *out = true; return; }
+      if (s == "false" || s == "False" || s == "no") { *out = false; return; }
+    }
+    Error(n, p, "expected true or false, got " + KindName(n));
+  }
+
+  // A value from a fixed set of names.
+  template <typename E>
+  void Enum(const YAML::Node& parent, const char* key, const std::string& path, E* out,
+            const std::vector<std::pair<std::string, E>>& names) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    const std::string p = Join(path, key);
+    std::vector<std::string> options;
+    for (const auto& kv : names) options.push_back(kv.first);
+    if (n.IsScalar()) {
+      for (const auto& kv : names) {
+        if (kv.first == n.Scalar()) {
+          *out = kv.second;
+          return;
+        }
+      }
+    }
+    std::string list;
+    for (const auto& o : options) list += (list.empty() ? "" : "|") + o;
+    std::string msg = "expected one of " + list + ", got " + KindName(n);
+    if (n.IsScalar()) {
+      const std::string s = SuggestClosest(n.Scalar(), options);
+      if (!s.empty()) msg += "; did you mean '" + s + "'?";
+    }
+    Error(n, p, msg);
+  }
+
+  // [lo, hi] with lo <= hi; lo >= min_lo.
+  void Range(const YAML::Node& parent, const char* key, const std::string& path, UniformRange* out,
+             double min_lo, bool open_min = false) {
+    const YAML::Node n = parent[key];
+    if (!n) return;
+    const std::string p = Join(path, key);
+    if (!n.IsSequence() || n.size() != 2) {
+      Error(n, p, "expected a range [lo, hi], got " + KindName(n));
+      return;
+    }
+    double lo = 0, hi = 0;
+    const bool ok_lo = Number(n[0], p + "[0]", &lo);
+    const bool ok_hi = Number(n[1], p + "[1]", &hi);
+    if (!ok_lo || !ok_hi) return;
+    if (lo > hi) {
+      Error(n, p, "lo " + Fmt(lo) + " > hi " + Fmt(hi));
+      return;
+    }
+    if (lo < min_lo || (open_min && lo == min_lo)) {
+      Error(n[0], p + "[0]", "value " + Fmt(lo) + " out of range: must be " + (open_min ? "> " : ">= ") + Fmt(min_lo));
+      return;
+    }
+    *out = UniformRange{lo, hi};
+  }
+
+  bool Vector3(const YAML::Node& n, const std::string& p, Vec3* out) {
+    if (!n.IsSequence() || n.size() != 3) {
+      Error(n, p, "expected a point [x, y, z], got " + KindName(n));
+      return false;
+    }
+    Vec3 v;
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) ok = Number(n[i], p + "[" + std::to_string(i) + "]", &v[i]) && ok;
+    if (ok) *out = v;
+    return ok;
+  }
+
+  void Parse(const YAML::Node& root, ScenarioSpec* spec) {
+    static const std::vector<std::string> kTop = {
+        "name", "arena", "start", "goal", "goal_tolerance_m", "time_limit_s", "ground_z_m",
+        "obstacles", "vehicle", "sensor", "tracker", "planning", "campaign"};
+    if (!CheckMap(root, "", kTop)) return;
+    if (const YAML::Node n = root["name"]) {
+      if (!n.IsScalar() || n.Scalar().empty()) {
+        Error(n, "name", "expected a non-empty name, got " + KindName(n));
+      } else {
+        const std::string& s = n.Scalar();
+        const bool clean = std::all_of(s.begin(), s.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+        });
+        if (!clean) Error(n, "name", "use letters, digits, '-', '_' and '.' only (it names files)");
+        else spec->name = s;
+      }
+    } else {
+      Error(MarkOf(root), "name", "missing required key 'name'");
+    }
+    SourceMark arena_mark = MarkOf(root);
+    bool arena_ok = true;
+    if (const YAML::Node a = root["arena"]) {
+      arena_mark = MarkOf(a);
+      if (CheckMap(a, "arena", {"lo", "hi"})) {
+        Vec3 lo = spec->arena.lo, hi = spec->arena.hi;
+        if (a["lo"]) arena_ok = Vector3(a["lo"], "arena.lo", &lo) && arena_ok;
+        if (a["hi"]) arena_ok = Vector3(a["hi"], "arena.hi", &hi) && arena_ok;
+        if (arena_ok) {
+          for (int i = 0; i < 3; ++i) {
+            if (!(lo[i] < hi[i])) {
+              Error(a, "arena", std::string("lo ") + Fmt(lo[i]) + " >= hi " + Fmt(hi[i]) + " on axis " + "xyz"[i]);
+              arena_ok = false;
+            }
+          }
+        }
+        if (arena_ok) spec->arena = Aabb{lo, hi};
+      } else {
+        arena_ok = false;
+      }
+    }
+    Real(root, "goal_tolerance_m", "", &spec->goal_tolerance_m, 0.0, 1e9, true);
+    Real(root, "time_limit_s", "", &spec->time_limit_s, 0.0, 1e9, true);
+    Real(root, "ground_z_m", "", &spec->ground_z_m, -1e9);
+    for (const char* key : {"start", "goal"}) {
+      const YAML::Node n = root[key];
+      Vec3* target = std::string(key) == "start" ? &spec->start : &spec->goal;
+      if (n && !Vector3(n, key, target)) continue;
+      if (!arena_ok) continue;
+      const Vec3& p = *target;
+      const bool inside = p.x() >= spec->arena.lo.x() && p.x() <= spec->arena.hi.x() &&
+                          p.y() >= spec->arena.lo.y() && p.y() <= spec->arena.hi.y() &&
+                          p.z() > spec->ground_z_m && p.z() < spec->arena.hi.z();
+      if (!inside) {
+        Error(n ? MarkOf(n) : arena_mark, key,
+              "point (" + Fmt(p.x()) + ", " + Fmt(p.y()) + ", " + Fmt(p.z()) +
+                  ") is outside the arena (x-y box, above ground_z_m, below arena.hi z)");
+      }
+    }
+    if (const YAML::Node n = root["obstacles"]) ParseObstacles(n, spec);
+    if (const YAML::Node n = root["vehicle"]) ParseVehicle(n, &spec->vehicle);
+    if (const YAML::Node n = root["sensor"]) ParseSensor(n, spec);
+    if (const YAML::Node n = root["tracker"]) ParseTracker(n, &spec->tracker);
+    if (const YAML::Node n = root["planning"]) ParsePlanning(n, &spec->planning);
+    if (const YAML::Node n = root["campaign"]) {
+      ParseCampaign(n, &spec->campaign);
+    }
+    if (spec->campaign.methods.empty() && !root["campaign"]) {
+      for (const std::string& m : PaperMethodNames()) spec->campaign.methods.push_back(MethodSpec{m, {}, MarkOf(root)});
+    }
+  }
+
+  void ParseObstacles(const YAML::Node& n, ScenarioSpec* spec) {
+    const std::string p = "obstacles";
+    ObstacleSpec& o = spec->obstacles;
+    o.mark = MarkOf(n);
+    if (!CheckMap(n, p, {"counts", "diameter_m", "height_m", "velocity_model", "speed_mps",
+                         "axis_velocity_mps", "clear_of_start_goal_m", "min_gap_m", "max_spawn_attempts"}))
+      return;
+    if (const YAML::Node c = n["counts"]) {
+      if (!c.IsSequence() || c.size() == 0) {
+        Error(c, p + ".counts", "expected a non-empty list of obstacle counts, got " + KindName(c));
+      } else {
+        std::vector<int> counts;
+        std::set<long long> seen;
+        for (std::size_t i = 0; i < c.size(); ++i) {
+          const std::string ip = p + ".counts[" + std::to_string(i) + "]";
+          long long v = 0;
+          if (!Integer(c[i], ip, &v)) continue;
+          if (v < 0 || v > 100000) {
+            Error(c[i], ip, RangeMessage(static_cast<double>(v), 0, 100000));
+            continue;
+          }
+          if (!seen.insert(v).second) {
+            Error(c[i], ip, "count " + std::to_string(v) + " is listed twice");
+            continue;
+          }
+          counts.push_back(static_cast<int>(v));
+        }
+        o.counts = counts;
+      }
+    }
+    Range(n, "diameter_m", p, &o.diameter_m, 0.0, true);
+    Real(n, "height_m", p, &o.height_m, 0.0, 1e9, true);
+    Enum<VelocityModel>(n, "velocity_model", p, &o.velocity_model,
+                        {{"speed_heading", VelocityModel::kSpeedHeading},
+                         {"per_axis", VelocityModel::kPerAxis},
+                         {"static", VelocityModel::kStatic}});
+    Range(n, "speed_mps", p, &o.speed_mps, 0.0);
+    Range(n, "axis_velocity_mps", p, &o.axis_velocity_mps, -1e9);
+    Real(n, "clear_of_start_goal_m", p, &o.clear_of_start_goal_m, 0.0);
+    Real(n, "min_gap_m", p, &o.min_gap_m, 0.0);
+    Int(n, "max_spawn_attempts", p, &o.max_spawn_attempts, 1, 100000000);
+  }
+
+  void ParseVehicle(const YAML::Node& n, VehicleSpec* v) {
+    const std::string p = "vehicle";
+    if (!CheckMap(n, p, {"collision_radius_m", "collision_height_m", "thrust_to_weight", "drag",
+                         "ground_effect", "physics_hz", "control_hz"}))
+      return;
+    Real(n, "collision_radius_m", p, &v->collision_radius_m, 0.0, 10.0, true);
+    Real(n, "collision_height_m", p, &v->collision_height_m, 0.0, 10.0, true);
+    Real(n, "thrust_to_weight", p, &v->thrust_to_weight, 1.0, 100.0, true);
+    Bool(n, "drag", p, &v->drag);
+    Bool(n, "ground_effect", p, &v->ground_effect);
+    Real(n, "physics_hz", p, &v->physics_hz, 0.0, 100000.0, true);
+    Real(n, "control_hz", p, &v->control_hz, 0.0, 100000.0, true);
+    physics_hz_ = v->physics_hz;
+    if (const YAML::Node c = n["control_hz"]; c && !Divides(v->control_hz, v->physics_hz)) {
+      Error(c, p + ".control_hz",
+            "control rate " + Fmt(v->control_hz) + " Hz does not divide the physics rate " +
+                Fmt(v->physics_hz) + " Hz");
+    } else if (const YAML::Node ph = n["physics_hz"]; ph && !Divides(v->control_hz, v->physics_hz)) {
+      Error(ph, p + ".physics_hz",
+            "physics rate " + Fmt(v->physics_hz) + " Hz is not a multiple of the control rate " +
+                Fmt(v->control_hz) + " Hz");
+    }
+  }
+
+  // True when hi / lo is a positive integer (to 1e-9).
+  static bool Divides(double lo, double hi) {
+    if (lo <= 0 || hi <= 0) return true;  // reported as a range error already
+    const double r = hi / lo;
+    return r >= 1.0 - 1e-9 && std::fabs(r - std::round(r)) < 1e-9;
+  }
+
+  void ParseSensor(const YAML::Node& n, ScenarioSpec* spec) {
+    const std::string p = "sensor";
+    SensorSpec& s = spec->sensor;
+    if (!CheckMap(n, p, {"kind", "range_m", "rate_hz", "mount_height_m", "lidar_horizontal_rays",
+                         "lidar_vertical_rays", "lidar_elevation_half_deg", "depth_fov_h_deg",
+                         "depth_fov_v_deg", "depth_width_px", "depth_height_px", "yaw_follows_motion"}))
+      return;
+    Enum<SensorKind>(n, "kind", p, &s.kind, {{"lidar", SensorKind::kLidar}, {"depth", SensorKind::kDepth}});
+    Real(n, "range_m", p, &s.range_m, 0.0, 1000.0, true);
+    Real(n, "rate_hz", p, &s.rate_hz, 0.0, 100000.0, true);
+    Real(n, "mount_height_m", p, &s.mount_height_m, -10.0, 10.0);
+    Int(n, "lidar_horizontal_rays", p, &s.lidar_horizontal_rays, 1, 100000);
+    Int(n, "lidar_vertical_rays", p, &s.lidar_vertical_rays, 1, 100000);
+    Real(n, "lidar_elevation_half_deg", p, &s.lidar_elevation_half_deg, 0.0, 90.0, true);
+    Real(n, "depth_fov_h_deg", p, &s.depth_fov_h_deg, 0.0, 179.0, true);
+    Real(n, "depth_fov_v_deg", p, &s.depth_fov_v_deg, 0.0, 179.0, true);
+    Int(n, "depth_width_px", p, &s.depth_width_px, 1, 100000);
+    Int(n, "depth_height_px", p, &s.depth_height_px, 1, 100000);
+    Bool(n, "yaw_follows_motion", p, &s.yaw_follows_motion);
+    if (const YAML::Node r = n["rate_hz"]; r && !Divides(s.rate_hz, physics_hz_)) {
+      Error(r, p + ".rate_hz",
+            "sensor rate " + Fmt(s.rate_hz) + " Hz does not divide the physics rate " + Fmt(physics_hz_) + " Hz");
+    }
+  }
+
+  void ParseTracker(const YAML::Node& n, TrackerSpec* t) {
+    const std::string p = "tracker";
+    if (!CheckMap(n, p, {"range_m", "box_margin_m", "position_sigma_m", "velocity_sigma_mps",
+                         "dropout_probability"}))
+      return;
+    Real(n, "range_m", p, &t->range_m, 0.0, 1000.0);
+    Real(n, "box_margin_m", p, &t->box_margin_m, 0.0, 100.0);
+    Real(n, "position_sigma_m", p, &t->position_sigma_m, 0.0, 100.0);
+    Real(n, "velocity_sigma_mps", p, &t->velocity_sigma_mps, 0.0, 100.0);
+    Real(n, "dropout_probability", p, &t->dropout_probability, 0.0, 1.0);
+  }
+
+  void ParsePlanning(const YAML::Node& n, PlanningSpec* pl) {
+    const std::string p = "planning";
+    if (!CheckMap(n, p, {"z_min_m", "z_max_m", "xy_margin_m", "latency_model", "latency_s"})) return;
+    Real(n, "z_min_m", p, &pl->z_min_m, -1e9);
+    Real(n, "z_max_m", p, &pl->z_max_m, -1e9);
+    Real(n, "xy_margin_m", p, &pl->xy_margin_m, 0.0);
+    Enum<LatencyModel>(n, "latency_model", p, &pl->latency_model,
+                       {{"fixed", LatencyModel::kFixed}, {"measured", LatencyModel::kMeasured}});
+    Real(n, "latency_s", p, &pl->latency_s, 0.0, 10.0);
+    if (!(pl->z_min_m < pl->z_max_m)) {
+      const YAML::Node at = n["z_max_m"] ? n["z_max_m"] : n;
+      Error(at, p, "z_min_m " + Fmt(pl->z_min_m) + " must be below z_max_m " + Fmt(pl->z_max_m));
+    }
+  }
+
+  void ParseCampaign(const YAML::Node& n, CampaignSpec* c) {
+    const std::string p = "campaign";
+    c->mark = MarkOf(n);
+    if (!CheckMap(n, p, {"methods", "trials", "seed"})) return;
+    if (const YAML::Node m = n["methods"]) {
+      if (!m.IsSequence() || m.size() == 0) {
+        Error(m, p + ".methods", "expected a non-empty list of methods, got " + KindName(m) +
+                                     (m.IsSequence() ? " (empty)" : ""));
+      } else {
+        std::map<std::string, int> seen_line;
+        for (std::size_t i = 0; i < m.size(); ++i) {
+          MethodSpec ms;
+          const std::string ip = p + ".methods[" + std::to_string(i) + "]";
+          if (!ParseMethod(m[i], ip, &ms)) continue;
+          auto [it, inserted] = seen_line.emplace(ms.name, ms.mark.line);
+          if (!inserted) {
+            Error(ms.mark, ip, "method '" + ms.name + "' listed twice (first at line " +
+                                   std::to_string(it->second) + ")");
+            continue;
+          }
+          c->methods.push_back(std::move(ms));
+        }
+      }
+    } else {
+      for (const std::string& name : PaperMethodNames()) c->methods.push_back(MethodSpec{name, {}, MarkOf(n)});
+    }
+    Int(n, "trials", p, &c->trials, 1, 1000000);
+    if (const YAML::Node s = n["seed"]) {
+      bool ok = s.IsScalar() && s.Tag() != "!" && !s.Scalar().empty();
+      std::uint64_t v = 0;
+      if (ok) {
+        const std::string& t = s.Scalar();
+        ok = std::all_of(t.begin(), t.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+        if (ok) {
+          errno = 0;
+          char* end = nullptr;
+          v = std::strtoull(t.c_str(), &end, 10);
+          ok = errno != ERANGE && end == t.c_str() + t.size();
+        }
+      }
+      if (ok) c->seed = v;
+      else Error(s, p + ".seed", "expected an unsigned 64-bit integer, got " + KindName(s));
+    }
+  }
+
+  bool ParseMethod(const YAML::Node& n, const std::string& p, MethodSpec* ms) {
+    ms->mark = MarkOf(n);
+    if (n.IsScalar() && n.Tag() != "!" ) {
+      if (n.Scalar().empty()) { Error(n, p, "empty method name"); return false; }
+      ms->name = n.Scalar();
+      return true;
+    }
+    if (n.IsScalar()) { ms->name = n.Scalar(); return !ms->name.empty(); }
+    if (!n.IsMap()) {
+      Error(n, p, "expected a method name or {name: ..., options: {...}}, got " + KindName(n));
+      return false;
+    }
+    if (!CheckMap(n, p, {"name", "options"})) return false;
+    const YAML::Node name = n["name"];
+    if (!name) {
+      Error(n, p, "missing required key 'name'");
+      return false;
+    }
+    if (!name.IsScalar() || name.Scalar().empty()) {
+      Error(name, p + ".name", "expected a method name, got " + KindName(name));
+      return false;
+    }
+    ms->name = name.Scalar();
+    ms->mark = MarkOf(name);
+    bool ok = true;
+    if (const YAML::Node o = n["options"]) {
+      if (!o.IsMap()) {
+        Error(o, p + ".options", "expected a mapping of option names to values, got " + KindName(o));
+        return false;
+      }
+      std::set<std::string> seen;
+      for (auto it = o.begin(); it != o.end(); ++it) {
+        const YAML::Node& k = it->first;
+        const YAML::Node& v = it->second;
+        const std::string kp = p + ".options." + (k.IsScalar() ? k.Scalar() : "?");
+        if (!k.IsScalar()) { Error(k, p + ".options", "keys must be plain names"); ok = false; continue; }
+        if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }
+        if (!v.IsScalar()) { Error(v, kp, "expected a number, true/false or a string, got " + KindName(v)); ok = false; continue; }
+        OptionValue ov;
+        ov.mark = MarkOf(v);
+        const std::string& s = v.Scalar();
+        char* end = nullptr;
+        const double d = std::strtod(s.c_str(), &end);
+        if (v.Tag() == "!") ov.value = s;
+        else if (s == "true" || s == "false") ov.value = (s == "true");
+        else if (!s.empty() && end == s.c_str() + s.size() && std::isfinite(d)) ov.value = d;
+        else ov.value = s;
+        ms->options[k.Scalar()] = ov;
+      }
+    }
+    return ok;
+  }
+
+ private:
+  std::string file_;
+  std::vector<Diagnostic>* errors_;
+  double physics_hz_ = VehicleSpec{}.physics_hz;
+};
+
+}  // namespace
+
+LoadResult ParseScenarioText(const std::string& text, const std::string& file_name) {
+  LoadResult r;
+  r.spec.source_file = file_name;
+  r.spec.campaign.methods.clear();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.line >= 0 ? e.mark.line + 1 : 1;
+    const int col = e.mark.column >= 0 ? e.mark.column + 1 : 1;
+    r.errors.push_back(Diagnostic{SourceMark{file_name, line, col}, "", "YAML syntax: " + e.msg});
+    return r;
+  }
+  Reader reader(file_name, &r.errors);
+  try {
+    reader.Parse(root, &r.spec);
+  } catch (const YAML::Exception& e) {
+    // Defensive: the walker checks kinds before access, so this should not happen.
+    r.errors.push_back(Diagnostic{SourceMark{file_name, e.mark.line + 1, e.mark.column + 1}, "", e.msg});
+  }
+  return r;
+}
+
+LoadResult LoadScenarioFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    LoadResult r;
+    r.errors.push_back(Diagnostic{SourceMark{path, 1, 1}, "", "cannot open file"});
+    return r;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ParseScenarioText(ss.str(), path);
+}
+
+}  // namespace spot::scenario
