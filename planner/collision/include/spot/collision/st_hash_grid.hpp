@@ -39,7 +39,7 @@ struct StHashGridOptions {
   // Prediction horizon from t_start [s] (bins cover [t_start, t_start + horizon_s]).
   double horizon_s = 8.0;
   // Largest dense cell table per bin (cells); larger bins use the sparse sorted-key fallback.
-  std::int64_t max_dense_cells_per_bin = 1 << 18;
+  std::int64_t max_dense_cells_per_bin = 1 << 16;
 };
 
 // Result of a dynamic-distance query.

@@ -1,0 +1,144 @@
+// Clearance map: static index + spatio-temporal grid + the "free beyond range" rule.
+#include "spot/collision/clearance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace spot {
+
+const char* to_string(ClearanceTerms t) {
+  switch (t) {
+    case ClearanceTerms::kBoth: return "both";
+    case ClearanceTerms::kStaticOnly: return "static_only";
+    case ClearanceTerms::kDynamicOnly: return "dynamic_only";
+  }
+  return "unknown";
+}
+
+ClearanceMap::ClearanceMap()
+    : static_(MakeStaticIndex(StaticIndexBackend::kBruteForce, {})),
+      grid_(std::make_shared<StHashGrid>()) {}
+
+ClearanceMap::ClearanceMap(std::vector<Vec3> static_points, const std::vector<Vec3>& dynamic_points,
+                           const std::vector<Vec3>& dynamic_velocities, double t_start_s,
+                           const Vec3& sensor_origin, const ClearanceOptions& options)
+    : static_(MakeStaticIndex(options.static_backend, std::move(static_points))),
+      origin_(sensor_origin),
+      options_(options) {
+  auto grid = std::make_shared<StHashGrid>();
+  grid->build(dynamic_points, dynamic_velocities, t_start_s, options.grid);
+  grid_ = std::move(grid);
+  if (options_.free_beyond_range) {
+    const double r = options_.sensing_range_m + options_.r_max_m;
+    free_range_sq_ = r * r;
+  }
+}
+
+ClearanceMap ClearanceMap::FromCloud(const PointCloud& cloud, const Vec3& sensor_origin,
+                                     const ClearanceOptions& options) {
+  std::vector<Vec3> stat, dyn, vel;
+  stat.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (i < cloud.velocities.size() && cloud.is_dynamic(i)) {
+      dyn.push_back(cloud.points[i]);
+      vel.push_back(cloud.velocities[i]);
+    } else {
+      stat.push_back(cloud.points[i]);
+    }
+  }
+  return ClearanceMap(std::move(stat), dyn, vel, cloud.stamp_s, sensor_origin, options);
+}
+
+bool ClearanceMap::beyond_range(const Vec3& p) const {
+  return (p - origin_).squaredNorm() > free_range_sq_;
+}
+
+double ClearanceMap::static_distance(const Vec3& p) const {
+  if (beyond_range(p)) return std::numeric_limits<double>::infinity();
+  return static_->distance(p);
+}
+
+double ClearanceMap::dynamic_distance(const Vec3& p, double t_s) const {
+  if (beyond_range(p)) return std::numeric_limits<double>::infinity();
+  return grid_->distance(p, t_s);
+}
+
+ClearanceSample ClearanceMap::query(const Vec3& p, double t_s) const {
+  ClearanceSample s;
+  if (beyond_range(p)) {
+    s.beyond_range = true;
+    return s;
+  }
+  s.static_m = static_->distance(p);
+  s.dynamic_m = grid_->distance(p, t_s);
+  s.clearance_m = std::min(s.static_m, s.dynamic_m);
+  return s;
+}
+
+double ClearanceMap::clearance(const Vec3& p, double t_s) const {
+  if (beyond_range(p)) return std::numeric_limits<double>::infinity();
+  // Dynamic first: it is the cheaper query and usually the binding one near moving obstacles.
+  const double d = grid_->distance(p, t_s);
+  return std::min(d, static_->distance(p));
+}
+
+int EdgeSampleCount(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
+                    const EdgeCheckOptions& edge) {
+  const double len = (p1 - p0).norm();
+  const double dur = std::abs(t1_s - t0_s);
+  double steps = 1.0;
+  if (edge.step_m > 0.0) steps = std::max(steps, std::ceil(len / edge.step_m));
+  if (edge.step_s > 0.0) steps = std::max(steps, std::ceil(dur / edge.step_s));
+  if (!std::isfinite(steps)) steps = 1.0;
+  steps = std::min(steps, 1e6);
+  return static_cast<int>(steps) + 1;
+}
+
+namespace {
+
+double TermsAt(const ClearanceMap& m, const Vec3& p, double t, ClearanceTerms terms) {
+  switch (terms) {
+    case ClearanceTerms::kStaticOnly: return m.static_distance(p);
+    case ClearanceTerms::kDynamicOnly: return m.dynamic_distance(p, t);
+    case ClearanceTerms::kBoth: break;
+  }
+  return m.clearance(p, t);
+}
+
+}  // namespace
+
+double ClearanceMap::edge_clearance(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
+                                    const EdgeCheckOptions& edge, ClearanceTerms terms) const {
+  const int n = EdgeSampleCount(p0, t0_s, p1, t1_s, edge);
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    const double s = static_cast<double>(i) / (n - 1);
+    best = std::min(best, TermsAt(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms));
+  }
+  return best;
+}
+
+bool ClearanceMap::edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
+                                 double min_clearance_m, const EdgeCheckOptions& edge,
+                                 ClearanceTerms terms) const {
+  const int n = EdgeSampleCount(p0, t0_s, p1, t1_s, edge);
+  if (terms == ClearanceTerms::kDynamicOnly && grid_->empty()) return true;
+  if (terms == ClearanceTerms::kStaticOnly && static_->size() == 0) return true;
+  // End points first (most likely to fail near a node that barely passed), then the interior.
+  for (int i : {n - 1, 0}) {
+    const double s = static_cast<double>(i) / (n - 1);
+    if (TermsAt(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms) < min_clearance_m) {
+      return false;
+    }
+  }
+  for (int i = 1; i + 1 < n; ++i) {
+    const double s = static_cast<double>(i) / (n - 1);
+    if (TermsAt(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms) < min_clearance_m) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace spot

@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "spot/collision/st_hash_grid.hpp"
+#include "test_clouds.hpp"
+
+namespace spot {
+namespace {
+
+// Oracle for Alg. 2: the exact distance to the points propagated to the nearest (clamped) bin.
+double OracleDistance(const std::vector<Vec3>& p, const std::vector<Vec3>& v, double t0,
+                      const StHashGridOptions& o, const Vec3& q, double t) {
+  const int last = static_cast<int>(std::lround(o.horizon_s / o.time_bin_s));
+  int k = static_cast<int>(std::lround((t - t0) / o.time_bin_s));
+  k = std::clamp(k, 0, last);
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    best = std::min(best, (p[i] + v[i] * (k * o.time_bin_s) - q).norm());
+  }
+  return best;
+}
+
+void CheckAgainstBruteForce(std::int64_t max_dense_cells, std::uint64_t seed) {
+  Rng rng(seed);
+  StHashGridOptions opt;
+  opt.max_dense_cells_per_bin = max_dense_cells;
+  for (int world = 0; world < 6; ++world) {
+    std::vector<Vec3> pts, vel;
+    // Straddle the origin so that negative coordinates and the floor/truncation boundary are hit.
+    test::MovingClusters(rng, 4 + world * 5, 25, Vec3(-7, -7, -3), Vec3(5, 5, 3), 1.0, &pts, &vel);
+    const double t0 = rng.uniform(-3.0, 20.0);
+    StHashGrid grid;
+    grid.build(pts, vel, t0, opt);
+    ASSERT_EQ(grid.num_bins(), 81);
+    if (max_dense_cells == 0) {
+      ASSERT_EQ(grid.num_sparse_bins(), grid.num_bins());
+    }
+    if (max_dense_cells > 1000) {
+      ASSERT_EQ(grid.num_sparse_bins(), 0);
+    }
+    int exact = 0, far = 0;
+    for (int i = 0; i < 1500; ++i) {
+      Vec3 q;
+      if (i % 3 == 0) {
+        // Near a point (exact regime), including points that moved to negative coordinates.
+        const std::size_t j = rng.uniform_int(pts.size());
+        q = pts[j] + vel[j] * rng.uniform(0, 8) + Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1));
+      } else {
+        for (int a = 0; a < 3; ++a) q[a] = rng.uniform(-12, 10);
+      }
+      // Times before t0 and beyond the horizon exercise the clamping of NearestBin.
+      const double t = t0 + rng.uniform(-2.0, 11.0);
+      const double oracle = OracleDistance(pts, vel, t0, opt, q, t);
+      const StGridHit hit = grid.query(q, t);
+      if (oracle < opt.cell_size_m) {
+        ++exact;
+        ASSERT_TRUE(hit.exact);
+        ASSERT_NEAR(hit.distance_m, oracle, 1e-12) << "q=" << q.transpose() << " t=" << t;
+        ASSERT_NEAR((hit.point - q).norm(), hit.distance_m, 1e-12);
+      } else {
+        ++far;
+        ASSERT_FALSE(hit.exact);
+        ASSERT_GE(hit.distance_m, opt.cell_size_m);
+        ASSERT_LE(hit.distance_m, oracle);  // a lower bound, never an overestimate
+      }
+      ASSERT_EQ(grid.distance(q, t), hit.distance_m);
+    }
+    EXPECT_GT(exact, 100);
+    EXPECT_GT(far, 100);
+  }
+}
+
+TEST(StHashGrid, DenseGridMatchesBruteForceBelowCellSizeAndSaturatesAbove) {
+  CheckAgainstBruteForce(StHashGridOptions{}.max_dense_cells_per_bin, 11);
+}
+
+TEST(StHashGrid, SparseFallbackMatchesBruteForceBelowCellSizeAndSaturatesAbove) {
+  CheckAgainstBruteForce(0, 12);
+}
+
+TEST(StHashGrid, QueriesAcrossTheOriginAndAtNegativeCoordinatesAreExact) {
+  // Cells are floor(x / c): cell -1 is [-2, 0), cell 0 is [0, 2); points and queries on both sides.
+  StHashGrid grid;
+  grid.build({Vec3(-0.1, -0.1, -0.1)}, {Vec3::Zero()}, 0.0);
+  EXPECT_NEAR(grid.distance(Vec3(-1.9, -0.1, -0.1), 0.0), 1.8, 1e-12);
+  EXPECT_NEAR(grid.distance(Vec3(-0.1, -2.05, -0.1), 0.0), 1.95, 1e-12);
+  EXPECT_NEAR(grid.distance(Vec3(1.5, -0.1, -0.1), 0.0), 1.6, 1e-12);
+  StHashGrid far;
+  far.build({Vec3(-4.2, 0.5, 0.5)}, {Vec3::Zero()}, 0.0);
+  EXPECT_NEAR(far.distance(Vec3(-2.3, 0.5, 0.5), 0.0), 1.9, 1e-12);
+}
+
+TEST(StHashGrid, NearestBinRoundsAndClampsToTheHorizon) {
+  StHashGrid grid;
+  grid.build({Vec3(0, 0, 0)}, {Vec3(1, 0, 0)}, 10.0);
+  EXPECT_EQ(grid.nearest_bin(10.0), 0);
+  EXPECT_EQ(grid.nearest_bin(10.04), 0);
+  EXPECT_EQ(grid.nearest_bin(10.06), 1);
+  EXPECT_EQ(grid.nearest_bin(5.0), 0);
+  EXPECT_EQ(grid.nearest_bin(18.0), 80);
+  EXPECT_EQ(grid.nearest_bin(100.0), 80);
+  EXPECT_EQ(grid.nearest_bin(std::nan("")), 0);
+  // The point moves at 1 m/s: at t = 11 it is at x = 1; past the horizon it stays at x = 8.
+  EXPECT_NEAR(grid.distance(Vec3(1, 0, 0), 11.0), 0.0, 1e-12);
+  EXPECT_NEAR(grid.distance(Vec3(8, 0, 0), 30.0), 0.0, 1e-12);
+}
+
+TEST(StHashGrid, EmptyGridIsInfinitelyFarAndFarQueriesAreAtLeastTheCellSize) {
+  StHashGrid empty;
+  empty.build({}, {}, 0.0);
+  EXPECT_TRUE(std::isinf(empty.distance(Vec3(0, 0, 0), 1.0)));
+  StHashGrid one;
+  one.build({Vec3(0, 0, 0)}, {Vec3::Zero()}, 0.0);
+  EXPECT_EQ(one.distance(Vec3(50, 0, 0), 0.0), 2.0);
+  EXPECT_EQ(one.distance(Vec3(2.0, 0, 0), 0.0), 2.0);  // exactly c: "at least c"
+  EXPECT_EQ(one.max_speed_mps(), 0.0);
+}
+
+}  // namespace
+}  // namespace spot
