@@ -1,0 +1,53 @@
+#!/usr/bin/env python3
+"""Turn Google Benchmark JSON (with repetitions) into a Markdown table of medians.
+
+Usage: bench_summary.py micro.json > summary.md
+"""
+import json
+import sys
+
+
+def fmt_time(value, unit):
+    scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[unit]
+    ns = value * scale
+    if ns < 1e3:
+        return f"{ns:.1f} ns"
+    if ns < 1e6:
+        return f"{ns / 1e3:.2f} us"
+    if ns < 1e9:
+        return f"{ns / 1e6:.2f} ms"
+    return f"{ns / 1e9:.2f} s"
+
+
+def main(path):
+    with open(path) as f:
+        data = json.load(f)
+    ctx = data.get("context", {})
+    rows = []
+    for b in data.get("benchmarks", []):
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        name = b.get("run_name", b["name"])
+        counters = {k: v for k, v in b.items()
+                    if k not in ("name", "run_name", "run_type", "repetitions", "repetition_index",
+                                 "threads", "iterations", "real_time", "cpu_time", "time_unit",
+                                 "aggregate_name", "aggregate_unit", "family_index",
+                                 "per_family_instance_index", "label", "error_occurred",
+                                 "error_message")
+                    and isinstance(v, (int, float))}
+        extra = ", ".join(f"{k}={v:.4g}" for k, v in sorted(counters.items()))
+        rows.append((name, fmt_time(b["real_time"], b["time_unit"]),
+                     fmt_time(b["cpu_time"], b["time_unit"]), extra))
+    print("# Microbenchmarks (medians)\n")
+    print(f"Host: {ctx.get('host_name', '?')}, {ctx.get('num_cpus', '?')} CPUs at "
+          f"{ctx.get('mhz_per_cpu', '?')} MHz; build: {ctx.get('library_build_type', '?')}; "
+          f"date: {ctx.get('date', '?')}.\n")
+    print("Regenerate with `scripts/bench` (medians of 5 repetitions).\n")
+    print("| benchmark | wall (median) | CPU (median) | counters |")
+    print("|---|---|---|---|")
+    for r in rows:
+        print(f"| `{r[0]}` | {r[1]} | {r[2]} | {r[3]} |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
