@@ -48,8 +48,8 @@ struct CorridorOptions {
   bool clip_to_bounds = false;
   // Planning volume used when clip_to_bounds is set [m].
   Aabb bounds;
-  // MVIE solver options.
-  MvieOptions mvie;
+  // MVIE solver options (a relative volume gap of 1e-6 is plenty to steer the planes).
+  MvieOptions mvie = MvieOptions{1e-6, 8.0, 50, 40};
 };
 
 // Result of one decomposition.
@@ -57,7 +57,7 @@ struct PolytopeResult {
   CorridorStatus status = CorridorStatus::kInvalidInput;
   // The polytope (unit-normal rows; box faces included). Time window left at [-inf, inf].
   HPolytope polytope;
-  // The last MVIE (inside the polytope).
+  // The ellipsoid whose metric generated the final round's planes (the seed ellipsoid or an MVIE).
   Ellipsoid ellipsoid;
   // Why it failed, empty on success.
   std::string message;

@@ -37,8 +37,9 @@ struct StCorridorOptions {
   double join_half_length_m = 0.3;
 };
 
-// A corridor over nodes: polytope k covers the path from nodes[k] to nodes[k+1] over the time window
-// [nodes[k].t_s, nodes[k+1].t_s] (also stored in the polytope). nodes.size() == polytopes.size() + 1.
+// A corridor over nodes: polytope k covers the path from nodes[k] to nodes[k+1] during
+// [nodes[k].t_s, nodes[k+1].t_s]; its stored time window (the one its obstacles were sampled over)
+// contains that interval. nodes.size() == polytopes.size() + 1.
 struct StCorridor {
   // The polytopes, with time windows.
   Corridor polytopes;

@@ -1,0 +1,126 @@
+// Spatio-temporal corridor: the paper's O_ij = O^s u O^d_ij (Sec. III-C) per segment, CIRI per
+// segment, then joining polytopes where consecutive polytopes barely overlap. Long segments are split
+// rather than truncated: a truncated window would silently ignore obstacles arriving late in it.
+#include "spot/corridor/st_corridor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "spot/corridor/ellipsoid.hpp"
+#include "spot/corridor/vertices.hpp"
+
+namespace spot {
+namespace {
+
+PathNode Lerp(const PathNode& a, const PathNode& b, double s) {
+  PathNode n;
+  n.p = a.p + s * (b.p - a.p);
+  n.t_s = a.t_s + s * (b.t_s - a.t_s);
+  return n;
+}
+
+}  // namespace
+
+std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, double t1_s, double dt_s) {
+  std::vector<double> times;
+  const double step = dt_s > 0.0 ? dt_s : std::max(t1_s - t0_s, 1.0);
+  for (int k = 0;; ++k) {
+    const double t = t0_s + k * step;
+    if (t >= t1_s - 1e-9) break;
+    times.push_back(t);
+  }
+  times.push_back(t1_s);
+  std::vector<Vec3> out;
+  out.reserve(cloud.size() * 2);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Vec3 v = i < cloud.velocities.size() ? cloud.velocities[i] : Vec3::Zero();
+    if (v.squaredNorm() == 0.0) {
+      out.push_back(cloud.points[i]);
+    } else {
+      for (double t : times) out.push_back(cloud.points[i] + v * (t - cloud.stamp_s));
+    }
+  }
+  return out;
+}
+
+StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, const PointCloud& cloud,
+                                             const StCorridorOptions& options) {
+  StCorridorResult out;
+  if (path.size() < 2) {
+    out.status = CorridorStatus::kEmptyPath;
+    out.message = "path needs at least two nodes";
+    return out;
+  }
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (!path[i].p.allFinite() || !std::isfinite(path[i].t_s) || (i > 0 && !(path[i].t_s > path[i - 1].t_s))) {
+      out.status = CorridorStatus::kInvalidInput;
+      out.failed_segment = static_cast<int>(i > 0 ? i - 1 : 0);
+      out.message = "path nodes must be finite with strictly increasing times";
+      return out;
+    }
+  }
+  // Seeds: nodes until max_length_m of path (the node that reaches it included), long windows split.
+  std::vector<PathNode> nodes{path[0]};
+  std::vector<int> source;
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < path.size() && length < options.max_length_m; ++i) {
+    length += (path[i + 1].p - path[i].p).norm();
+    const double dt = path[i + 1].t_s - path[i].t_s;
+    const int parts = options.max_window_s > 0.0 ? std::max(1, static_cast<int>(std::ceil(dt / options.max_window_s - 1e-9))) : 1;
+    for (int k = 1; k <= parts; ++k) {
+      nodes.push_back(k == parts ? path[i + 1] : Lerp(path[i], path[i + 1], static_cast<double>(k) / parts));
+      source.push_back(static_cast<int>(i));
+    }
+  }
+
+  auto build = [&](const PathNode& a, const PathNode& b) {
+    const std::vector<Vec3> pts = WindowObstaclePoints(cloud, a.t_s, b.t_s, options.prediction_dt_s);
+    PolytopeResult pr = BuildPolytope(a.p, b.p, pts, SeedBox(a.p, b.p, options.ciri), options.ciri);
+    pr.polytope.t_begin_s = a.t_s;
+    pr.polytope.t_end_s = b.t_s;
+    return pr;
+  };
+
+  StCorridor& cor = out.corridor;
+  for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
+    PolytopeResult pr = build(nodes[k], nodes[k + 1]);
+    if (pr.status != CorridorStatus::kSuccess) {
+      out.status = pr.status;
+      out.failed_segment = source[k];
+      out.message = "segment " + std::to_string(source[k]) + ": " + pr.message;
+      out.corridor = StCorridor{};
+      return out;
+    }
+    cor.polytopes.push_back(std::move(pr.polytope));
+  }
+  cor.nodes = nodes;
+  cor.source_segment = source;
+
+  // Joining polytopes where neighbours barely overlap (processed back to front so indices hold).
+  MvieOptions cheb_options;
+  cheb_options.gap_tolerance = 1e-4;
+  for (int k = static_cast<int>(cor.polytopes.size()) - 2; k >= 0; --k) {
+    const ChebyshevResult overlap = ChebyshevCenter(Intersect(cor.polytopes[k], cor.polytopes[k + 1]), cheb_options);
+    if (overlap.radius_m >= options.min_overlap_m) continue;
+    const PathNode& prev = cor.nodes[k];
+    const PathNode& mid = cor.nodes[k + 1];
+    const PathNode& next = cor.nodes[k + 2];
+    const double len_prev = (mid.p - prev.p).norm();
+    const double len_next = (next.p - mid.p).norm();
+    if (len_prev <= 1e-9 || len_next <= 1e-9) continue;
+    const double h_prev = std::min(options.join_half_length_m, 0.25 * len_prev);
+    const double h_next = std::min(options.join_half_length_m, 0.25 * len_next);
+    const PathNode a = Lerp(mid, prev, h_prev / len_prev);
+    const PathNode b = Lerp(mid, next, h_next / len_next);
+    PolytopeResult pr = build(a, b);
+    if (pr.status != CorridorStatus::kSuccess) continue;  // keep the thin overlap
+    cor.polytopes.insert(cor.polytopes.begin() + k + 1, std::move(pr.polytope));
+    cor.nodes[k + 1] = a;
+    cor.nodes.insert(cor.nodes.begin() + k + 2, b);
+    cor.source_segment.insert(cor.source_segment.begin() + k + 1, -1);
+  }
+  out.status = CorridorStatus::kSuccess;
+  return out;
+}
+
+}  // namespace spot

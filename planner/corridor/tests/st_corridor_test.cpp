@@ -1,0 +1,123 @@
+// Spatio-temporal corridors: every polytope excludes static points and dynamic points at each of
+// its window's sample times by the robot radius, contains its node pair, windows are short.
+#include <gtest/gtest.h>
+
+#include "spot/corridor/ellipsoid.hpp"
+#include "spot/corridor/st_corridor.hpp"
+#include "spot/corridor/vertices.hpp"
+#include "test_util.hpp"
+
+namespace spot {
+namespace {
+
+TEST(StCorridor, WindowPointsAreStaticOnceAndDynamicPerSample) {
+  PointCloud cloud;
+  cloud.stamp_s = 1.0;
+  cloud.push_back(Vec3(1, 2, 3));
+  cloud.push_back(Vec3(0, 0, 0), Vec3(1, 0, 0));
+  const std::vector<Vec3> pts = WindowObstaclePoints(cloud, 2.0, 2.5, 0.2);
+  ASSERT_EQ(pts.size(), 1u + 4u);  // t = 2.0, 2.2, 2.4, 2.5
+  EXPECT_EQ(pts[0], Vec3(1, 2, 3));
+  EXPECT_NEAR(pts[1].x(), 1.0, 1e-12);
+  EXPECT_NEAR(pts[3].x(), 1.4, 1e-12);
+  EXPECT_NEAR(pts[4].x(), 1.5, 1e-12);
+}
+
+// Moving spheres of points and a wandering path; returns false when the path is not clear.
+struct Case {
+  PointCloud cloud;
+  std::vector<PathNode> path;
+};
+
+Case RandomCase(Rng& rng) {
+  Case c;
+  c.cloud.stamp_s = 0.0;
+  for (int s = 0; s < 6; ++s) {
+    const Vec3 centre(rng.uniform(0, 8), rng.uniform(-3, 3), rng.uniform(0, 3));
+    const Vec3 vel = s % 2 ? Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.0) : Vec3::Zero();
+    const double r = rng.uniform(0.2, 0.5);
+    for (int i = 0; i < 30; ++i) c.cloud.push_back(centre + r * test::RandomUnit(rng), vel);
+  }
+  PathNode n{Vec3(0, 0, 1.5), 0.0};
+  c.path.push_back(n);
+  for (int k = 0; k < 8; ++k) {
+    n.p += Vec3(rng.uniform(0.5, 1.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2));
+    n.t_s += rng.uniform(0.5, 2.6);
+    c.path.push_back(n);
+  }
+  return c;
+}
+
+void ExpectCorridorInvariants(const Case& c, const StCorridorOptions& opt, const StCorridorResult& r) {
+  const StCorridor& cor = r.corridor;
+  ASSERT_EQ(cor.nodes.size(), cor.polytopes.size() + 1);
+  ASSERT_EQ(cor.source_segment.size(), cor.polytopes.size());
+  const double rad = opt.ciri.robot_radius_m;
+  for (size_t k = 0; k < cor.polytopes.size(); ++k) {
+    const HPolytope& p = cor.polytopes[k];
+    EXPECT_TRUE(p.contains(cor.nodes[k].p, 1e-9));
+    EXPECT_TRUE(p.contains(cor.nodes[k + 1].p, 1e-9));
+    EXPECT_LE(p.t_begin_s, cor.nodes[k].t_s + 1e-12);
+    EXPECT_GE(p.t_end_s, cor.nodes[k + 1].t_s - 1e-12);
+    EXPECT_LE(p.t_end_s - p.t_begin_s, opt.max_window_s + 1e-9);
+    // Every obstacle point at every sample time of the window (and static ones) is outside by r.
+    for (std::size_t i = 0; i < c.cloud.size(); ++i) {
+      for (double t = p.t_begin_s;; t += opt.prediction_dt_s) {
+        const double tt = std::min(t, p.t_end_s);
+        const Vec3 q = c.cloud.points[i] + c.cloud.velocities[i] * (tt - c.cloud.stamp_s);
+        ASSERT_GE(p.max_violation(q), rad - 1e-9) << "polytope " << k << " point " << i << " t " << tt;
+        if (tt >= p.t_end_s || !c.cloud.is_dynamic(i)) break;
+      }
+    }
+    if (k + 1 < cor.polytopes.size()) {
+      EXPECT_GT(ChebyshevCenter(Intersect(p, cor.polytopes[k + 1])).radius_m, 0.0);
+    }
+  }
+  // The covered path reaches max_length_m (or the path's end).
+  double covered = 0.0;
+  for (size_t k = 0; k + 1 < cor.nodes.size(); ++k) covered += (cor.nodes[k + 1].p - cor.nodes[k].p).norm();
+  double total = 0.0;
+  for (size_t k = 0; k + 1 < c.path.size(); ++k) total += (c.path[k + 1].p - c.path[k].p).norm();
+  EXPECT_GE(covered, std::min(total, opt.max_length_m) - 0.5);  // joins cut corners a little
+}
+
+TEST(StCorridor, PolytopesExcludeStaticAndPredictedDynamicPoints) {
+  Rng rng(99);
+  int built = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Case c = RandomCase(rng);
+    StCorridorOptions opt;
+    const StCorridorResult r = BuildSpatioTemporalCorridor(c.path, c.cloud, opt);
+    if (r.status == CorridorStatus::kSeedInCollision) continue;  // the random path hit something
+    ASSERT_EQ(r.status, CorridorStatus::kSuccess) << r.message;
+    ++built;
+    ExpectCorridorInvariants(c, opt, r);
+  }
+  EXPECT_GT(built, 20);
+}
+
+TEST(StCorridor, ForcedJoiningPolytopesKeepTheInvariants) {
+  Rng rng(7);
+  int joins = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Case c = RandomCase(rng);
+    StCorridorOptions opt;
+    opt.min_overlap_m = 100.0;  // join everywhere
+    const StCorridorResult r = BuildSpatioTemporalCorridor(c.path, c.cloud, opt);
+    if (r.status == CorridorStatus::kSeedInCollision) continue;
+    ASSERT_EQ(r.status, CorridorStatus::kSuccess) << r.message;
+    for (int s : r.corridor.source_segment) joins += s < 0;
+    ExpectCorridorInvariants(c, opt, r);
+  }
+  EXPECT_GT(joins, 0);
+}
+
+TEST(StCorridor, BadPathsAreReported) {
+  PointCloud cloud;
+  EXPECT_EQ(BuildSpatioTemporalCorridor({PathNode{}}, cloud).status, CorridorStatus::kEmptyPath);
+  std::vector<PathNode> back_in_time{PathNode{Vec3(0, 0, 1), 1.0}, PathNode{Vec3(1, 0, 1), 0.5}};
+  EXPECT_EQ(BuildSpatioTemporalCorridor(back_in_time, cloud).status, CorridorStatus::kInvalidInput);
+}
+
+}  // namespace
+}  // namespace spot
