@@ -1,0 +1,8 @@
+# spot::trace: a small JSON reader of our own and the reader of trace files (results/SCHEMA.md).
+spot_add_library(spot_trace ALIAS spot::trace
+  SOURCES src/json.cpp src/trace_reader.cpp
+  DEPS spot::core)
+
+spot_add_test(spot_trace_tests
+  SOURCES tests/json_test.cpp tests/trace_reader_test.cpp
+  DEPS spot::trace)
