@@ -9,6 +9,10 @@
 #include "spot/core/world_def.hpp"
 #include "spot/scenario/scenario.hpp"
 
+namespace spot::loop {
+class MethodRegistry;
+}
+
 namespace spot::bench {
 
 enum class Outcome { kSuccess, kCollision, kTimeout, kError };
@@ -35,6 +39,8 @@ struct TrialConfig {
   std::string trace_path;
   // Watchdog on wall time [s] (0: none); exceeding it ends the trial with kError.
   double wall_limit_s = 0.0;
+  // Methods to build the planner from (not owned); null = loop::BuiltinMethods().
+  const loop::MethodRegistry* methods = nullptr;
 };
 
 // One row of trials.csv (see results/SCHEMA.md for each column).

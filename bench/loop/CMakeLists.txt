@@ -1,0 +1,14 @@
+# spot::loop: the closed-loop trial (bench::RunTrial), the method registry and the trace writer.
+spot_add_library(spot_loop ALIAS spot::loop
+  SOURCES
+    src/closed_loop.cpp
+    src/method_registry.cpp
+    src/builtin_methods.cpp
+    src/json_writer.cpp
+    src/trace_writer.cpp
+  DEPS spot::core spot::sim spot::scenario spot::straight)
+target_include_directories(spot_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+
+spot_add_test(spot_loop_tests
+  SOURCES tests/loop_test.cpp tests/registry_test.cpp
+  DEPS spot::loop)

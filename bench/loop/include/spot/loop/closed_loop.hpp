@@ -1,0 +1,32 @@
+// The closed loop of one trial (bench::RunTrial, declared in spot/bench/trial.hpp):
+//   sensor at its rate -> ground-truth tracker + segmentation -> PlanRequest at the planner's
+//   period (start = active trajectory at t + latency) -> trajectory to the controller (a new one
+//   takes over at its start time) -> controller at 48 Hz -> physics at 240 Hz.
+// Outcomes: success (within goal_tolerance_m of the goal before time_limit_s, no collision),
+// collision (contact of the collision cylinder, or z < ground_z_m), timeout, error (planner threw,
+// returned kError or a non-finite trajectory, the simulation diverged, or the wall-clock
+// watchdog fired). Everything but the wall-clock fields is deterministic for a seed with the
+// `fixed` latency model.
+#pragma once
+
+#include <functional>
+
+#include "spot/bench/trial.hpp"
+#include "spot/core/piecewise_polynomial.hpp"
+#include "spot/sim/world.hpp"
+
+namespace spot::loop {
+
+// Optional observers of a running trial (tests, tools); all may be empty.
+struct LoopHooks {
+  // After every physics step, with the world and the trajectory being tracked (may be empty).
+  std::function<void(const sim::World& world, const PiecewisePolynomial& active)> on_physics_step;
+};
+
+// The simulator's model for a scenario and a generated world (vehicle, rates, ground rule).
+sim::WorldModel MakeWorldModel(const scenario::ScenarioSpec& spec, const WorldDef& world);
+
+// RunTrial with observers.
+bench::TrialRecord RunTrialWithHooks(const bench::TrialConfig& config, const LoopHooks& hooks);
+
+}  // namespace spot::loop

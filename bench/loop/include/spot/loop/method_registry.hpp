@@ -1,0 +1,142 @@
+// Method registry: method name -> planner factory plus the typed options it accepts. An object, not
+// a global: BuiltinMethods() returns one holding every method of the benchmark; tests build their
+// own (a planner that throws, one that returns NaN). Options written in a scenario file are checked
+// here (unknown option, wrong type) with the option's FILE:LINE:COL.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "spot/core/planner.hpp"
+#include "spot/scenario/scenario.hpp"
+
+namespace spot::loop {
+
+// Type of a method option value.
+enum class OptionType { kDouble, kInt, kBool, kString };
+// Lower-case name (double, int, bool, string).
+const char* to_string(OptionType t);
+
+// One option a method accepts.
+struct OptionDecl {
+  // Field name as written in the scenario file.
+  std::string name;
+  OptionType type = OptionType::kDouble;
+  // What it means, with its unit and default.
+  std::string doc;
+};
+
+// Builds a planner for a validated method spec in a scenario.
+using PlannerFactory =
+    std::function<std::unique_ptr<Planner>(const scenario::MethodSpec&, const scenario::ScenarioSpec&)>;
+
+// A registered method.
+struct MethodEntry {
+  // Name on the command line (spot, super-5, straight, ...).
+  std::string name;
+  // Options it accepts.
+  std::vector<OptionDecl> options;
+  // Planner factory (may throw on bad values; create() turns that into an error message).
+  PlannerFactory factory;
+};
+
+// "FILE:LINE:COL: error: message" (or "error: message" when the mark has no file).
+std::string FormatError(const scenario::SourceMark& mark, const std::string& message);
+
+class MethodRegistry {
+ public:
+  // Register (or replace) a method.
+  void add(MethodEntry entry);
+  // True when the method is registered.
+  bool contains(std::string_view name) const;
+  // Registered names, sorted.
+  std::vector<std::string> names() const;
+  // The entry, or null.
+  const MethodEntry* find(std::string_view name) const;
+  // Empty when the spec is valid; else the first problem as FormatError text (unknown method,
+  // unknown option, wrong type).
+  std::string validate(const scenario::MethodSpec& spec) const;
+  // Validate and build; on failure returns null and sets *error (never throws).
+  std::unique_ptr<Planner> create(const scenario::MethodSpec& spec, const scenario::ScenarioSpec& scenario,
+                                  std::string* error) const;
+
+ private:
+  std::map<std::string, MethodEntry, std::less<>> entries_;
+};
+
+// Every method of the benchmark (straight, and the others as they land: see builtin_methods.cpp).
+MethodRegistry BuiltinMethods();
+
+// Binds option names to the fields of a method's option struct: one table gives both the declared
+// options (for validation) and the code that copies the values in.
+template <class Options>
+class OptionTable {
+ public:
+  // A floating-point option.
+  OptionTable& add(std::string name, double Options::*field, std::string doc) {
+    decls_.push_back({name, OptionType::kDouble, std::move(doc)});
+    setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
+      o->*field = std::get<double>(v.value);
+    });
+    return *this;
+  }
+  // An integer option (written as a number without fraction).
+  OptionTable& add(std::string name, int Options::*field, std::string doc) {
+    decls_.push_back({name, OptionType::kInt, std::move(doc)});
+    setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
+      o->*field = static_cast<int>(std::get<double>(v.value));
+    });
+    return *this;
+  }
+  // A boolean option.
+  OptionTable& add(std::string name, bool Options::*field, std::string doc) {
+    decls_.push_back({name, OptionType::kBool, std::move(doc)});
+    setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
+      o->*field = std::get<bool>(v.value);
+    });
+    return *this;
+  }
+  // A string option.
+  OptionTable& add(std::string name, std::string Options::*field, std::string doc) {
+    decls_.push_back({name, OptionType::kString, std::move(doc)});
+    setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
+      o->*field = std::get<std::string>(v.value);
+    });
+    return *this;
+  }
+  // Declared options.
+  const std::vector<OptionDecl>& decls() const { return decls_; }
+  // Copy the (validated) option values of spec into *options.
+  void apply(const scenario::MethodSpec& spec, Options* options) const {
+    for (const auto& [name, value] : spec.options) {
+      auto it = setters_.find(name);
+      if (it != setters_.end()) it->second(value, options);
+    }
+  }
+
+ private:
+  std::vector<OptionDecl> decls_;
+  std::map<std::string, std::function<void(const scenario::OptionValue&, Options*)>> setters_;
+};
+
+// A method entry from an option table and a maker (const Options&, const ScenarioSpec&) ->
+// unique_ptr<Planner>: start from `defaults`, apply the spec's options, build.
+template <class Options, class Maker>
+MethodEntry MakeMethod(std::string name, OptionTable<Options> table, Options defaults, Maker maker) {
+  MethodEntry e;
+  e.name = std::move(name);
+  e.options = table.decls();
+  e.factory = [table = std::move(table), defaults = std::move(defaults), maker = std::move(maker)](
+                  const scenario::MethodSpec& spec, const scenario::ScenarioSpec& sc) -> std::unique_ptr<Planner> {
+    Options o = defaults;
+    table.apply(spec, &o);
+    return maker(o, sc);
+  };
+  return e;
+}
+
+}  // namespace spot::loop
