@@ -5,6 +5,7 @@ find_package(PNG REQUIRED)
 
 spot_add_library(spot_render ALIAS spot::render
   SOURCES src/image.cpp src/osmesa_context.cpp src/polytope_mesh.cpp src/scene.cpp src/renderer.cpp
+          src/demo_scene.cpp
   DEPS spot::core
   PRIVATE_DEPS PkgConfig::OSMESA PNG::PNG)
 

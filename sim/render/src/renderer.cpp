@@ -184,7 +184,7 @@ class Painter {
 
   double shade(const Vec3& n) const {
     if (!opt_.shading) return 1.0;
-    return opt_.ambient + (1.0 - opt_.ambient) * std::max(0.0, n.dot(light_));
+    return opt_.ambient + (1.0 - opt_.ambient) * 0.5 * (1.0 + n.dot(light_));
   }
 
   static void color(const Rgba& c, double k = 1.0) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 
+#include "spot/render/demo_scene.hpp"
 #include "spot/render/image.hpp"
 #include "spot/render/renderer.hpp"
 #include "spot/render/scene.hpp"
@@ -101,7 +102,7 @@ TEST(Renderer, ShadedTopCapStaysCloseToItsColour) {
   auto [x, y] = PixelOf(cam, Vec3(8.3, 0.3, 5));
   const Vec3 l = o.light_dir.normalized();
   Rgba expected = o.cylinder_sensed;
-  const float k = static_cast<float>(o.ambient + (1.0 - o.ambient) * l.z());
+  const float k = static_cast<float>(o.ambient + (1.0 - o.ambient) * 0.5 * (1.0 + l.z()));
   expected.r *= k;
   expected.g *= k;
   expected.b *= k;
@@ -286,6 +287,21 @@ TEST(Renderer, BadOptionsAreReported) {
   EXPECT_TRUE(ParseView("chase", &v));
   EXPECT_EQ(v, View::kChase);
   EXPECT_FALSE(ParseView("side", &v));
+}
+
+TEST(Renderer, EveryCylinderOfTheDemoSceneShowsAtItsCentre) {
+  const Scene s = MakeDemoScene(30, 1);
+  ASSERT_EQ(s.cylinders.size(), 30u);
+  RenderOptions o = FlatOptions();
+  o.draw_corridor = false;  // the corridor's tint would change colours under it
+  Renderer r;
+  const Image img = MustRender(r, s, View::kTop, o);
+  const Camera cam = MakeCamera(s, View::kTop, o);
+  for (const SceneCylinder& c : s.cylinders) {
+    auto [x, y] = PixelOf(cam, Vec3(c.center_xy.x(), c.center_xy.y(), c.height_m));
+    const Rgba& want = c.in_sensing_range ? o.cylinder_sensed : o.cylinder_unsensed;
+    EXPECT_LE(Diff(Pixel(img, x, y), To8(want)), 1) << c.center_xy.transpose();
+  }
 }
 
 }  // namespace

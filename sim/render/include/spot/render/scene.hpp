@@ -140,9 +140,10 @@ struct RenderOptions {
   float thin_line_width_px = 1.0f;
   float point_size_px = 2.5f;
 
-  // Shading: colour * (ambient + (1 - ambient) * max(0, n . light)); off = flat colours.
+  // Shading: colour * (ambient + (1 - ambient) * (1 + n . light) / 2) (half-Lambert: faces turned
+  // away from the light keep their hue instead of going black); off = flat colours.
   bool shading = true;
-  double ambient = 0.5;
+  double ambient = 0.35;
   Vec3 light_dir{0.35, 0.25, 1.0};
 
   // Chase view: camera this far behind and above the vehicle [m], vertical field of view [deg].
