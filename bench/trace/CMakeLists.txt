@@ -16,3 +16,13 @@ if(TARGET spot_render)
     SOURCES tests/trace_scene_test.cpp
     DEPS spot::trace_render)
 endif()
+
+# `spotsim render` (bench/cli/render_command.cpp) driven through CLI11 without the rest of spotsim.
+if(TARGET spot_trace_render AND SPOT_BUILD_TESTS)
+  find_package(CLI11 REQUIRED)
+  spot_add_test(spot_render_command_tests
+    SOURCES tests/render_command_test.cpp ${PROJECT_SOURCE_DIR}/bench/cli/render_command.cpp
+    DEPS spot::trace_render CLI11::CLI11)
+  target_include_directories(spot_render_command_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench/cli/include)
+  target_compile_definitions(spot_render_command_tests PRIVATE SPOT_HAVE_RENDER=1)
+endif()
