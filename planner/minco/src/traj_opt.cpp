@@ -1,0 +1,287 @@
+// Corridor trajectory optimisation in GCOPTER's style (Wang et al., T-RO 2022, Sec. VI) with the
+// SPOT paper's choices: fixed durations, waypoints as squared-normalised convex combinations of the
+// intersection vertices (paper eq. (5)), trapezoidal sampled penalties, NLopt's L-BFGS. The C API
+// of NLopt is used so no exception can escape into a trial.
+#include "spot/minco/traj_opt.hpp"
+
+#include <nlopt.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "spot/corridor/vertices.hpp"
+#include "spot/minco/minco.hpp"
+
+namespace spot {
+namespace {
+
+// C1 smoothed L1: 0 below 0, x - mu/2 above mu, a cubic-quartic blend between. Returns f, sets df.
+double SmoothedL1(double x, double mu, double* df) {
+  if (x <= 0.0) {
+    *df = 0.0;
+    return 0.0;
+  }
+  if (x >= mu) {
+    *df = 1.0;
+    return x - 0.5 * mu;
+  }
+  const double r = x / mu;
+  *df = r * r * (3.0 - 2.0 * r);
+  return x * r * r * (1.0 - 0.5 * r);
+}
+
+// Convex weights w (on the simplex) with V w close to q: Frank-Wolfe with exact line search.
+Eigen::VectorXd ConvexWeights(const Eigen::Matrix3Xd& v, const Vec3& q) {
+  const int k = static_cast<int>(v.cols());
+  Eigen::VectorXd w = Eigen::VectorXd::Constant(k, 1.0 / k);
+  for (int it = 0; it < 200; ++it) {
+    const Vec3 res = v * w - q;
+    const Eigen::VectorXd grad = v.transpose() * res;
+    int best = 0;
+    grad.minCoeff(&best);
+    const Vec3 d = v.col(best) - v * w;
+    const double dd = d.squaredNorm();
+    if (dd < 1e-24) break;
+    const double step = std::clamp(-res.dot(d) / dd, 0.0, 1.0);
+    if (step <= 0.0) break;
+    w *= (1.0 - step);
+    w(best) += step;
+  }
+  // Keep every weight strictly positive so no xi starts at a stationary zero.
+  const double eps = 1e-3;
+  return (1.0 - eps) * w.array() + eps / k;
+}
+
+template <int S>
+struct Problem {
+  Minco<S> minco;
+  std::vector<HPolytope> polys;            // unit rows
+  std::vector<Eigen::Matrix3Xd> vertices;  // per interior waypoint
+  std::vector<int> offsets;                // start of each waypoint's xi in x
+  Eigen::VectorXd durations;
+  TrajOptOptions opt;
+  int evaluations = 0;
+  bool failed = false;
+
+  Eigen::Matrix3Xd Waypoints(const double* x) const {
+    Eigen::Matrix3Xd q(3, vertices.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      const int k = static_cast<int>(vertices[i].cols());
+      Eigen::Map<const Eigen::VectorXd> xi(x + offsets[i], k);
+      const double s = xi.squaredNorm();
+      q.col(i) = s > 1e-300 ? Vec3(vertices[i] * xi.cwiseAbs2() / s) : Vec3(vertices[i].rowwise().mean());
+    }
+    return q;
+  }
+
+  // Sampled penalties of the current coefficients; adds dK/dc into grad (if non-null).
+  double Penalties(Eigen::MatrixX3d* grad, double* max_violation, double* max_speed) const {
+    const int kc = Minco<S>::kCoeffs;
+    const int kappa = std::max(1, opt.quadrature_per_piece);
+    const double mu = opt.smoothing;
+    const double vmax2 = opt.max_speed_mps * opt.max_speed_mps;
+    const double amax2 = opt.max_accel_mps2 * opt.max_accel_mps2;
+    const double jmax2 = opt.max_jerk_mps3 * opt.max_jerk_mps3;
+    double cost = 0.0;
+    Eigen::Matrix<double, kc, 4> basis;
+    for (int i = 0; i < minco.pieces(); ++i) {
+      const auto c = minco.coeffs().block(kc * i, 0, kc, 3);
+      const double t_piece = durations(i);
+      const HPolytope& poly = polys[i];
+      for (int j = 0; j <= kappa; ++j) {
+        const double tau = t_piece * j / kappa;
+        const double w = (j == 0 || j == kappa ? 0.5 : 1.0) * t_piece / kappa;
+        basis.setZero();
+        for (int p = 0; p < kc; ++p) {
+          basis(p, 0) = std::pow(tau, p);
+          if (p >= 1) basis(p, 1) = p * std::pow(tau, p - 1);
+          if (p >= 2) basis(p, 2) = p * (p - 1) * std::pow(tau, p - 2);
+          if (p >= 3) basis(p, 3) = p * (p - 1) * (p - 2) * std::pow(tau, p - 3);
+        }
+        const Eigen::Matrix<double, 3, 4> d = c.transpose() * basis;  // pos, vel, acc, jerk
+        Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
+        double df = 0.0;
+        for (int h = 0; h < poly.num_faces(); ++h) {
+          const double viol = poly.A.row(h).dot(d.col(0)) - poly.b(h);
+          if (max_violation) *max_violation = std::max(*max_violation, viol);
+          if (viol <= 0.0) continue;
+          cost += opt.weight_corridor * w * SmoothedL1(viol, mu, &df);
+          g.col(0) += opt.weight_corridor * w * df * poly.A.row(h).transpose();
+        }
+        const double v2 = d.col(1).squaredNorm();
+        if (max_speed) *max_speed = std::max(*max_speed, std::sqrt(v2));
+        cost += opt.weight_dynamics * w * SmoothedL1(v2 - vmax2, mu, &df);
+        g.col(1) += opt.weight_dynamics * w * df * 2.0 * d.col(1);
+        cost += opt.weight_dynamics * w * SmoothedL1(d.col(2).squaredNorm() - amax2, mu, &df);
+        g.col(2) += opt.weight_dynamics * w * df * 2.0 * d.col(2);
+        if (opt.max_jerk_mps3 > 0.0) {
+          cost += opt.weight_dynamics * w * SmoothedL1(d.col(3).squaredNorm() - jmax2, mu, &df);
+          g.col(3) += opt.weight_dynamics * w * df * 2.0 * d.col(3);
+        }
+        if (grad) grad->block(kc * i, 0, kc, 3) += basis * g.transpose();
+      }
+    }
+    return cost;
+  }
+
+  double Evaluate(const double* x, double* grad_x) {
+    ++evaluations;
+    const Eigen::Matrix3Xd q = Waypoints(x);
+    if (!minco.set_parameters(q, durations)) {
+      failed = true;
+      return std::numeric_limits<double>::infinity();
+    }
+    Eigen::MatrixX3d grad_c = Eigen::MatrixX3d::Zero(minco.coeffs().rows(), 3);
+    double cost = opt.weight_energy * minco.energy();
+    Eigen::MatrixX3d grad_e = Eigen::MatrixX3d::Zero(minco.coeffs().rows(), 3);
+    minco.add_energy_grad_coeffs(&grad_e);
+    grad_c += opt.weight_energy * grad_e;
+    cost += Penalties(&grad_c, nullptr, nullptr);
+    if (grad_x) {
+      Eigen::Matrix3Xd grad_q;
+      Eigen::VectorXd grad_t;
+      minco.propagate_grad(grad_c, Eigen::VectorXd::Zero(durations.size()), &grad_q, &grad_t);
+      for (std::size_t i = 0; i < vertices.size(); ++i) {
+        const int k = static_cast<int>(vertices[i].cols());
+        Eigen::Map<const Eigen::VectorXd> xi(x + offsets[i], k);
+        const double s = std::max(xi.squaredNorm(), 1e-300);
+        for (int m = 0; m < k; ++m)
+          grad_x[offsets[i] + m] = 2.0 * xi(m) / s * (vertices[i].col(m) - q.col(i)).dot(grad_q.col(i));
+      }
+    }
+    if (!std::isfinite(cost)) failed = true;
+    return cost;
+  }
+};
+
+template <int S>
+double NloptCallback(unsigned n, const double* x, double* grad, void* data) {
+  (void)n;
+  auto* prob = static_cast<Problem<S>*>(data);
+  return prob->Evaluate(x, grad);
+}
+
+template <int S>
+TrajOptResult Optimize(const State& start, const State& goal, const Corridor& corridor,
+                       const std::vector<double>& durations_s, const std::vector<Vec3>& initial_waypoints,
+                       const TrajOptOptions& options) {
+  TrajOptResult out;
+  const int n = static_cast<int>(corridor.size());
+  Problem<S> prob;
+  prob.opt = options;
+  prob.durations = Eigen::Map<const Eigen::VectorXd>(durations_s.data(), n);
+  typename Minco<S>::Boundary head, tail;
+  const Vec3 hs[4] = {start.p, start.v, start.a, start.j};
+  const Vec3 ts[4] = {goal.p, goal.v, goal.a, goal.j};
+  for (int k = 0; k < S; ++k) {
+    head.col(k) = hs[k];
+    tail.col(k) = ts[k];
+  }
+  prob.minco.set_conditions(head, tail, n);
+  for (const HPolytope& p : corridor) prob.polys.push_back(p.normalized());
+
+  std::vector<double> x;
+  for (int i = 0; i + 1 < n; ++i) {
+    const std::vector<Vec3> verts = EnumerateVertices(Intersect(corridor[i], corridor[i + 1]));
+    if (verts.empty()) {
+      out.status = TrajOptStatus::kNoVertices;
+      out.message = "polytopes " + std::to_string(i) + " and " + std::to_string(i + 1) + " do not intersect";
+      return out;
+    }
+    Eigen::Matrix3Xd v(3, verts.size());
+    for (std::size_t k = 0; k < verts.size(); ++k) v.col(k) = verts[k];
+    const Eigen::VectorXd w = ConvexWeights(v, initial_waypoints[i]);
+    prob.offsets.push_back(static_cast<int>(x.size()));
+    for (int k = 0; k < w.size(); ++k) x.push_back(std::sqrt(w(k)));
+    prob.vertices.push_back(std::move(v));
+  }
+
+  const double initial_cost = prob.Evaluate(x.data(), nullptr);
+  if (prob.failed) {
+    out.status = TrajOptStatus::kInfeasibleStart;
+    out.message = "MINCO system could not be solved at the initial waypoints";
+    return out;
+  }
+  double cost = initial_cost;
+  int code = NLOPT_SUCCESS;
+  // NLopt's L-BFGS occasionally gives up on its very first line search (NLOPT_FAILURE); then it
+  // is restarted from the vertex centroids, a deterministic and well-scaled second start.
+  for (int attempt = 0; attempt < 2 && !x.empty(); ++attempt) {
+    if (attempt == 1) {
+      for (std::size_t i = 0; i < prob.vertices.size(); ++i) {
+        const int k = static_cast<int>(prob.vertices[i].cols());
+        for (int m = 0; m < k; ++m) x[prob.offsets[i] + m] = std::sqrt(1.0 / k);
+      }
+    }
+    nlopt_opt nl = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(x.size()));
+    nlopt_set_min_objective(nl, &NloptCallback<S>, &prob);
+    nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, options.lbfgs_memory)));
+    nlopt_set_ftol_rel(nl, options.relative_tolerance);
+    nlopt_set_maxeval(nl, std::max(1, options.max_evaluations));
+    code = nlopt_optimize(nl, x.data(), &cost);
+    nlopt_destroy(nl);
+    if (prob.failed) break;
+    if (code >= 0 || code == NLOPT_ROUNDOFF_LIMITED || cost < initial_cost) break;
+  }
+  // Re-evaluate at the returned point so the coefficients match x.
+  const double final_cost = prob.Evaluate(x.data(), nullptr);
+  out.evaluations = prob.evaluations;
+  out.cost = final_cost;
+  if (prob.failed || !std::isfinite(final_cost)) {
+    out.status = TrajOptStatus::kNumericalFailure;
+    out.message = "non-finite cost during optimisation (nlopt code " + std::to_string(code) + ")";
+    return out;
+  }
+  out.max_corridor_violation_m = -std::numeric_limits<double>::infinity();
+  prob.Penalties(nullptr, &out.max_corridor_violation_m, &out.max_speed_mps);
+  out.trajectory = prob.minco.trajectory(start.t_s);
+  if (code < 0 && code != NLOPT_ROUNDOFF_LIMITED) {
+    if (final_cost < initial_cost) {
+      out.status = TrajOptStatus::kSuccess;
+      out.message = "nlopt stopped early (code " + std::to_string(code) + ")";
+    } else {
+      out.status = TrajOptStatus::kNoProgress;
+      out.message = "nlopt failed without progress (code " + std::to_string(code) + ")";
+    }
+    return out;
+  }
+  out.status = TrajOptStatus::kSuccess;
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(TrajOptStatus s) {
+  switch (s) {
+    case TrajOptStatus::kSuccess: return "success";
+    case TrajOptStatus::kInvalidInput: return "invalid_input";
+    case TrajOptStatus::kNoVertices: return "no_vertices";
+    case TrajOptStatus::kInfeasibleStart: return "infeasible_start";
+    case TrajOptStatus::kNumericalFailure: return "numerical_failure";
+    case TrajOptStatus::kNoProgress: return "no_progress";
+  }
+  return "unknown";
+}
+
+TrajOptResult OptimizeInCorridor(const State& start, const State& goal, const Corridor& corridor,
+                                 const std::vector<double>& durations_s,
+                                 const std::vector<Vec3>& initial_waypoints, const TrajOptOptions& options) {
+  TrajOptResult out;
+  const std::size_t n = corridor.size();
+  bool ok = n >= 1 && durations_s.size() == n && initial_waypoints.size() + 1 == n &&
+            (options.order == 3 || options.order == 4);
+  for (double t : durations_s) ok = ok && std::isfinite(t) && t > 0.0;
+  for (const Vec3& q : initial_waypoints) ok = ok && q.allFinite();
+  ok = ok && start.p.allFinite() && start.v.allFinite() && start.a.allFinite() && start.j.allFinite() &&
+       goal.p.allFinite() && goal.v.allFinite() && goal.a.allFinite() && goal.j.allFinite();
+  if (!ok) {
+    out.status = TrajOptStatus::kInvalidInput;
+    out.message = "need N polytopes, N positive durations, N-1 waypoints, finite states, order 3 or 4";
+    return out;
+  }
+  if (options.order == 3) return Optimize<3>(start, goal, corridor, durations_s, initial_waypoints, options);
+  return Optimize<4>(start, goal, corridor, durations_s, initial_waypoints, options);
+}
+
+}  // namespace spot

@@ -1,0 +1,242 @@
+// MINCO against a dense KKT solve of the same QP, continuity, boundary conditions, and gradients
+// against central finite differences; the banded solver against a dense one.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "spot/core/rng.hpp"
+#include "spot/minco/banded.hpp"
+#include "spot/minco/minco.hpp"
+
+namespace spot {
+namespace {
+
+double Ff(int p, int k) {
+  if (k > p) return 0.0;
+  double r = 1.0;
+  for (int i = p - k + 1; i <= p; ++i) r *= i;
+  return r;
+}
+
+template <int S>
+struct RandomProblem {
+  typename Minco<S>::Boundary head, tail;
+  Eigen::Matrix3Xd q;
+  Eigen::VectorXd t;
+  int n = 0;
+};
+
+template <int S>
+RandomProblem<S> MakeProblem(Rng& rng, int n) {
+  RandomProblem<S> p;
+  p.n = n;
+  for (int i = 0; i < 3 * S; ++i) {
+    p.head(i) = rng.uniform(-1, 1);
+    p.tail(i) = rng.uniform(-1, 1);
+  }
+  p.q.resize(3, n - 1);
+  for (int i = 0; i < 3 * (n - 1); ++i) p.q(i) = rng.uniform(-3, 3);
+  p.t.resize(n);
+  for (int i = 0; i < n; ++i) p.t(i) = rng.uniform(0.5, 2.0);
+  return p;
+}
+
+// Dense oracle: min sum_i int |p^(s)|^2 over degree-(2s-1) pieces, with head/tail derivatives
+// 0..s-1, waypoints, and C^(s-1) continuity (the variational class); KKT solved by full-pivot LU.
+template <int S>
+Eigen::MatrixXd DenseSolve(const RandomProblem<S>& pr) {
+  const int kc = 2 * S, n = pr.n, dim = kc * n;
+  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(dim, dim);
+  for (int i = 0; i < n; ++i)
+    for (int a = S; a < kc; ++a)
+      for (int b = S; b < kc; ++b)
+        q(kc * i + a, kc * i + b) = Ff(a, S) * Ff(b, S) * std::pow(pr.t(i), a + b - 2 * S + 1) / (a + b - 2 * S + 1);
+  std::vector<Eigen::VectorXd> rows;
+  std::vector<Eigen::RowVector3d> rhs;
+  auto deriv = [&](int piece, int k, double tau) {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(dim);
+    for (int p = k; p < kc; ++p) r(kc * piece + p) = Ff(p, k) * std::pow(tau, p - k);
+    return r;
+  };
+  for (int k = 0; k < S; ++k) { rows.push_back(deriv(0, k, 0.0)); rhs.push_back(pr.head.col(k).transpose()); }
+  for (int i = 0; i + 1 < n; ++i) {
+    rows.push_back(deriv(i, 0, pr.t(i)));
+    rhs.push_back(pr.q.col(i).transpose());
+    for (int k = 0; k < S; ++k) {
+      rows.push_back(deriv(i, k, pr.t(i)) - deriv(i + 1, k, 0.0));
+      rhs.push_back(Eigen::RowVector3d::Zero());
+    }
+  }
+  for (int k = 0; k < S; ++k) { rows.push_back(deriv(n - 1, k, pr.t(n - 1))); rhs.push_back(pr.tail.col(k).transpose()); }
+  const int m = static_cast<int>(rows.size());
+  Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(dim + m, dim + m);
+  Eigen::MatrixXd b = Eigen::MatrixXd::Zero(dim + m, 3);
+  kkt.topLeftCorner(dim, dim) = 2.0 * q;
+  for (int r = 0; r < m; ++r) {
+    kkt.block(dim + r, 0, 1, dim) = rows[r].transpose();
+    kkt.block(0, dim + r, dim, 1) = rows[r];
+    b.row(dim + r) = rhs[r];
+  }
+  return kkt.fullPivLu().solve(b).topRows(dim);
+}
+
+template <int S>
+void CheckAgainstDense(std::uint64_t seed) {
+  Rng rng(seed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const RandomProblem<S> pr = MakeProblem<S>(rng, 1 + static_cast<int>(rng.uniform_int(6)));
+    Minco<S> m;
+    m.set_conditions(pr.head, pr.tail, pr.n);
+    ASSERT_TRUE(m.set_parameters(pr.q, pr.t));
+    const Eigen::MatrixXd dense = DenseSolve<S>(pr);
+    const double scale = 1.0 + dense.cwiseAbs().maxCoeff();
+    EXPECT_LT((Eigen::MatrixXd(m.coeffs()) - dense).cwiseAbs().maxCoeff(), 1e-8 * scale) << "trial " << trial;
+  }
+}
+
+TEST(Minco, JerkSolutionEqualsDenseKktSolve) { CheckAgainstDense<3>(1); }
+TEST(Minco, SnapSolutionEqualsDenseKktSolve) { CheckAgainstDense<4>(2); }
+
+template <int S>
+void CheckContinuityAndBoundary(std::uint64_t seed) {
+  Rng rng(seed);
+  for (int trial = 0; trial < 20; ++trial) {
+    const RandomProblem<S> pr = MakeProblem<S>(rng, 2 + static_cast<int>(rng.uniform_int(6)));
+    Minco<S> m;
+    m.set_conditions(pr.head, pr.tail, pr.n);
+    ASSERT_TRUE(m.set_parameters(pr.q, pr.t));
+    const PiecewisePolynomial traj = m.trajectory(3.0);
+    ASSERT_EQ(traj.num_pieces(), pr.n);
+    ASSERT_EQ(traj.degree(), 2 * S - 1);
+    for (int k = 0; k < S; ++k) {
+      EXPECT_LT((traj.evaluate(3.0, k) - pr.head.col(k)).norm(), 1e-9);
+      EXPECT_LT((traj.evaluate(traj.t_end(), k) - pr.tail.col(k)).norm(), 1e-9 * (1 + pr.tail.col(k).norm()));
+    }
+    // C^(2s-2) at every junction: evaluate both pieces from their own coefficients.
+    const auto& c = traj.coeffs();
+    for (int i = 0; i + 1 < pr.n; ++i) {
+      for (int k = 0; k <= 2 * S - 2; ++k) {
+        Vec3 left = Vec3::Zero();
+        for (int p = k; p < 2 * S; ++p) left += Ff(p, k) * std::pow(pr.t(i), p - k) * c[i].col(p);
+        const Vec3 right = Ff(k, k) * c[i + 1].col(k);
+        EXPECT_LT((left - right).norm(), 1e-8 * (1.0 + right.norm())) << "junction " << i << " derivative " << k;
+      }
+      EXPECT_LT((traj.position(traj.breaks()[i + 1]) - pr.q.col(i)).norm(), 1e-9 * (1 + pr.q.col(i).norm()));
+    }
+  }
+}
+
+TEST(Minco, JerkTrajectoryIsC4AndMeetsBoundaryStates) { CheckContinuityAndBoundary<3>(3); }
+TEST(Minco, SnapTrajectoryIsC6AndMeetsBoundaryStates) { CheckContinuityAndBoundary<4>(4); }
+
+// A smooth test cost on top of the energy: K = E + sum_r w_r . c_r + 0.5 |c|^2 h.
+template <int S>
+double TestCost(Minco<S>& m, const Eigen::MatrixX3d& w, double h, Eigen::MatrixX3d* gc, Eigen::VectorXd* gt) {
+  const Eigen::MatrixX3d& c = m.coeffs();
+  const double k = m.energy() + (w.array() * c.array()).sum() + 0.5 * h * c.squaredNorm();
+  if (gc) {
+    *gc = w + h * c;
+    m.add_energy_grad_coeffs(gc);
+  }
+  if (gt) {
+    *gt = Eigen::VectorXd::Zero(m.pieces());
+    m.add_energy_grad_durations(gt);
+  }
+  return k;
+}
+
+template <int S>
+void CheckGradients(std::uint64_t seed) {
+  Rng rng(seed);
+  for (int trial = 0; trial < 10; ++trial) {
+    const RandomProblem<S> pr = MakeProblem<S>(rng, 2 + static_cast<int>(rng.uniform_int(5)));
+    Minco<S> m;
+    m.set_conditions(pr.head, pr.tail, pr.n);
+    ASSERT_TRUE(m.set_parameters(pr.q, pr.t));
+    Eigen::MatrixX3d w(2 * S * pr.n, 3);
+    for (int i = 0; i < w.size(); ++i) w(i) = rng.uniform(-1, 1);
+    Eigen::MatrixX3d gc;
+    Eigen::VectorXd gt_partial, gt;
+    Eigen::Matrix3Xd gq;
+    TestCost<S>(m, w, 0.3, &gc, &gt_partial);
+    m.propagate_grad(gc, gt_partial, &gq, &gt);
+    auto cost_at = [&](const Eigen::Matrix3Xd& q, const Eigen::VectorXd& t) {
+      Minco<S> mm;
+      mm.set_conditions(pr.head, pr.tail, pr.n);
+      EXPECT_TRUE(mm.set_parameters(q, t));
+      return TestCost<S>(mm, w, 0.3, nullptr, nullptr);
+    };
+    // The cost is quadratic in q, so central differences are exact up to roundoff: a large step.
+    double h = 1e-2;
+    for (int i = 0; i < gq.size(); ++i) {
+      Eigen::Matrix3Xd qp = pr.q, qm = pr.q;
+      qp(i) += h;
+      qm(i) -= h;
+      const double fd = (cost_at(qp, pr.t) - cost_at(qm, pr.t)) / (2 * h);
+      EXPECT_NEAR(gq(i), fd, 1e-5 * std::max(1.0, std::abs(fd))) << "q " << i;
+    }
+    h = 1e-5;
+    for (int i = 0; i < pr.n; ++i) {
+      Eigen::VectorXd tp = pr.t, tm = pr.t;
+      tp(i) += h;
+      tm(i) -= h;
+      const double fd = (cost_at(pr.q, tp) - cost_at(pr.q, tm)) / (2 * h);
+      EXPECT_NEAR(gt(i), fd, 1e-5 * std::max(1.0, std::abs(fd))) << "T " << i;
+    }
+  }
+}
+
+TEST(Minco, JerkGradientsMatchFiniteDifferences) { CheckGradients<3>(5); }
+TEST(Minco, SnapGradientsMatchFiniteDifferences) { CheckGradients<4>(6); }
+
+TEST(Minco, EnergyMatchesQuadratureOfSquaredJerk) {
+  Rng rng(8);
+  const RandomProblem<3> pr = MakeProblem<3>(rng, 4);
+  Minco<3> m;
+  m.set_conditions(pr.head, pr.tail, pr.n);
+  ASSERT_TRUE(m.set_parameters(pr.q, pr.t));
+  const PiecewisePolynomial traj = m.trajectory(0.0);
+  double e = 0.0;
+  const int steps = 20000;  // composite Simpson over the whole duration
+  const double hstep = traj.duration() / steps;
+  for (int k = 0; k <= steps; ++k) {
+    const double wgt = (k == 0 || k == steps) ? 1 : (k % 2 ? 4 : 2);
+    // evaluate inside the piece to avoid the one-sided value at breaks
+    e += wgt * traj.jerk(std::min(k * hstep, traj.t_end() - 1e-12)).squaredNorm();
+  }
+  e *= hstep / 3.0;
+  EXPECT_NEAR(m.energy(), e, 1e-3 * e);
+}
+
+TEST(Banded, SolvesMatchDenseLu) {
+  Rng rng(9);
+  const int n = 40, lo = 5, up = 3;
+  BandedMatrix band(n, lo, up);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) {
+      const double v = (i == j) ? 10.0 + rng.uniform() : rng.uniform(-1, 1);
+      band(i, j) = v;
+      dense(i, j) = v;
+    }
+  Eigen::MatrixXd b(n, 3);
+  for (int i = 0; i < b.size(); ++i) b(i) = rng.uniform(-1, 1);
+  ASSERT_TRUE(band.factorize());
+  Eigen::MatrixXd x = b, y = b;
+  band.solve(x);
+  band.solve_transposed(y);
+  EXPECT_LT((dense * x - b).norm(), 1e-12);
+  EXPECT_LT((dense.transpose() * y - b).norm(), 1e-12);
+}
+
+TEST(Minco, RejectsNonPositiveDurations) {
+  Minco<3> m;
+  m.set_conditions(Minco<3>::Boundary::Zero(), Minco<3>::Boundary::Zero(), 2);
+  Eigen::VectorXd t(2);
+  t << 1.0, 0.0;
+  EXPECT_FALSE(m.set_parameters(Eigen::Matrix3Xd::Zero(3, 1), t));
+}
+
+}  // namespace
+}  // namespace spot
