@@ -2,6 +2,11 @@
 // i.e. 1280 x 960 drawn and box-filtered), and the polytope vertex enumeration it uses.
 #include <benchmark/benchmark.h>
 
+// Only when spot_render is built (SPOT_BUILD_RENDER=ON): its headers are on the path then.
+#if __has_include("spot/render/renderer.hpp")
+
+#include <cmath>
+
 #include "spot/render/demo_scene.hpp"
 #include "spot/render/polytope_mesh.hpp"
 #include "spot/render/renderer.hpp"
@@ -51,3 +56,5 @@ void BM_PolytopeMesh(benchmark::State& state) {
 BENCHMARK(BM_PolytopeMesh)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
+
+#endif  // spot/render available
