@@ -48,7 +48,8 @@ std::vector<Sector> VisibleSectors(const World& world, const Vec3& origin, doubl
 // Casts the rays of one vertical column against its candidates; reports each hit.
 class ColumnCaster {
  public:
-  ColumnCaster(const World& world, const Vec3& origin) : world_(world), origin_(origin) {
+  ColumnCaster(const World& world, const Vec3& origin, RayBackend backend)
+      : world_(world), origin_(origin), backend_(backend) {
     from_.setIdentity();
     from_.setOrigin(btVector3(origin.x(), origin.y(), origin.z()));
     ground_reachable_z_ = origin.z() - world.model().ground_plane_z_m;
@@ -64,6 +65,7 @@ class ColumnCaster {
   // Closest hit along origin + dir * [0, length]; returns false on a miss.
   bool cast(const Vec3& dir, double length, Vec3* point, int* label, ScanStats* stats) {
     ++stats->rays;
+    if (backend_ == RayBackend::kAnalytic) return cast_analytic(dir, length, point, label, stats);
     const Vec3 to = origin_ + dir * length;
     const btVector3 bt_from = from_.getOrigin();
     const btVector3 bt_to(to.x(), to.y(), to.z());
@@ -90,14 +92,73 @@ class ColumnCaster {
   }
 
  private:
+  // Exact first hit against the candidates' vertical cylinders (side and top cap; the bottom cap
+  // lies on the ground) and the ground plane.
+  bool cast_analytic(const Vec3& d, double length, Vec3* point, int* label, ScanStats* stats) {
+    double best = length;
+    int best_label = kLabelUnknown;
+    const auto& cyls = world_.model().world.cylinders;
+    const auto& scene = world_.scene();
+    for (int i : candidates_) {
+      ++stats->object_tests;
+      const CylinderDef& c = cyls[static_cast<std::size_t>(i)];
+      const btVector3 o = scene.obstacles[static_cast<std::size_t>(i)]->getWorldTransform().getOrigin();
+      const double ox = origin_.x() - o.x(), oy = origin_.y() - o.y();
+      const double a = d.x() * d.x() + d.y() * d.y();
+      const double r2 = c.radius_m * c.radius_m;
+      if (a > 1e-14) {
+        const double b = d.x() * ox + d.y() * oy;  // half of the usual b
+        const double cc = ox * ox + oy * oy - r2;
+        const double disc = b * b - a * cc;
+        if (disc >= 0.0) {
+          const double s = (-b - std::sqrt(disc)) / a;
+          const double z = origin_.z() + s * d.z();
+          if (s >= 0.0 && s < best && z >= 0.0 && z <= c.height_m) {
+            best = s;
+            best_label = i;
+          }
+        }
+      }
+      if (d.z() < 0.0 && origin_.z() > c.height_m) {  // top cap, seen from above
+        const double s = (c.height_m - origin_.z()) / d.z();
+        const double qx = ox + s * d.x(), qy = oy + s * d.y();
+        if (s < best && qx * qx + qy * qy <= r2) {
+          best = s;
+          best_label = i;
+        }
+      }
+    }
+    if (d.z() < 0.0 && -d.z() * length >= ground_reachable_z_) {
+      ++stats->object_tests;
+      const double s = -ground_reachable_z_ / d.z();
+      if (s < best) {
+        best = s;
+        best_label = kLabelGround;
+      }
+    }
+    if (best_label == kLabelUnknown) return false;
+    *point = origin_ + best * d;
+    *label = best_label;
+    return true;
+  }
+
   const World& world_;
   Vec3 origin_;
+  RayBackend backend_;
   btTransform from_;
   double ground_reachable_z_ = 0.0;
   std::vector<int> candidates_;
 };
 
 }  // namespace
+
+const char* to_string(RayBackend b) {
+  switch (b) {
+    case RayBackend::kBullet: return "bullet";
+    case RayBackend::kAnalytic: return "analytic";
+  }
+  return "unknown";
+}
 
 ScanStats ScanLidarFrom(const World& world, const Vec3& origin, const LidarParams& params, PointCloud* cloud) {
   ScanStats stats;
@@ -112,7 +173,7 @@ ScanStats ScanLidarFrom(const World& world, const Vec3& origin, const LidarParam
     sin_el[static_cast<std::size_t>(j)] = std::sin(el);
   }
   const std::vector<Sector> sectors = VisibleSectors(world, origin, params.range_m);
-  ColumnCaster caster(world, origin);
+  ColumnCaster caster(world, origin, params.backend);
   for (int k = 0; k < nh; ++k) {
     const double az = 2.0 * M_PI * k / nh;
     caster.select(sectors, az);
@@ -157,7 +218,7 @@ ScanStats CaptureDepthFrom(const World& world, const Vec3& origin, double yaw_ra
   // The farthest a ray may go: range at the image corner.
   const double corner = std::sqrt(1.0 + std::pow(0.5 * W / fx, 2) + std::pow(0.5 * H / fy, 2));
   const std::vector<Sector> sectors = VisibleSectors(world, origin, params.range_m * corner);
-  ColumnCaster caster(world, origin);
+  ColumnCaster caster(world, origin, params.backend);
   for (int u = 0; u < W; ++u) {
     const double left = -((u + 0.5) - 0.5 * W) / fx;  // camera y (left) per unit forward
     caster.select(sectors, yaw_rad + std::atan(left));

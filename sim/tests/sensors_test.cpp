@@ -107,9 +107,10 @@ WorldModel ModelOf(const WorldDef& w) {
   return m;
 }
 
-TEST(Lidar, EveryRangeMatchesTheAnalyticIntersectionAndMissesGiveNoPoint) {
+void CheckLidarAgainstOracle(RayBackend backend) {
   Rng rng(7);
   LidarParams lp;  // 360 x 20, +-30 deg, 6 m
+  lp.backend = backend;
   int checked = 0, hits = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const WorldDef w = RandomWorld(&rng, 30);
@@ -157,9 +158,18 @@ TEST(Lidar, EveryRangeMatchesTheAnalyticIntersectionAndMissesGiveNoPoint) {
   EXPECT_GT(checked, 30000);
 }
 
-TEST(DepthCamera, EveryPixelDepthMatchesTheAnalyticIntersection) {
+TEST(Lidar, BulletRangesMatchTheAnalyticIntersectionAndMissesGiveNoPoint) {
+  CheckLidarAgainstOracle(RayBackend::kBullet);
+}
+
+TEST(Lidar, ClosedFormBackendRangesMatchTheOracleAndMissesGiveNoPoint) {
+  CheckLidarAgainstOracle(RayBackend::kAnalytic);
+}
+
+void CheckDepthAgainstOracle(RayBackend backend) {
   Rng rng(11);
   DepthCameraParams cp;
+  cp.backend = backend;
   cp.width_px = 96;
   cp.height_px = 64;
   int hits = 0;
@@ -200,6 +210,41 @@ TEST(DepthCamera, EveryPixelDepthMatchesTheAnalyticIntersection) {
     EXPECT_EQ(n_returns, cloud.size());
   }
   EXPECT_GT(hits, 3000);
+}
+
+TEST(DepthCamera, BulletPixelDepthsMatchTheAnalyticIntersection) { CheckDepthAgainstOracle(RayBackend::kBullet); }
+
+TEST(DepthCamera, ClosedFormBackendPixelDepthsMatchTheOracle) { CheckDepthAgainstOracle(RayBackend::kAnalytic); }
+
+TEST(Lidar, BothBackendsReturnTheSamePointsWithinOneMillimetre) {
+  Rng rng(13);
+  for (int trial = 0; trial < 4; ++trial) {
+    const WorldDef w = RandomWorld(&rng, 30);
+    RigidBodyState st;
+    st.t_s = rng.uniform(0.0, 50.0);
+    World world(ModelOf(w), st);
+    const Vec3 o = FreeOrigin(w, st.t_s, &rng);
+    LidarParams lb, la;
+    la.backend = RayBackend::kAnalytic;
+    PointCloud cb, ca;
+    ScanLidarFrom(world, o, lb, &cb);
+    ScanLidarFrom(world, o, la, &ca);
+    // Grazing rays may differ; all but a handful must pair up in ray order.
+    std::size_t i = 0, j = 0, paired = 0;
+    while (i < cb.size() && j < ca.size()) {
+      const Vec3 db = (cb.points[i] - o).normalized(), da = (ca.points[j] - o).normalized();
+      if ((db - da).norm() < 1e-6) {
+        EXPECT_NEAR((cb.points[i] - ca.points[j]).norm(), 0.0, 1e-3);
+        EXPECT_EQ(cb.labels[i], ca.labels[j]);
+        ++paired, ++i, ++j;
+      } else if (cb.size() - i > ca.size() - j) {
+        ++i;
+      } else {
+        ++j;
+      }
+    }
+    EXPECT_GE(paired + 5, std::max(cb.size(), ca.size()));
+  }
 }
 
 TEST(Tracker, ReportsExactlyTheObstaclesWithinRangeWithTheirBoxAndVelocity) {

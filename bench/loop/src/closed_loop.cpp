@@ -186,6 +186,12 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
   camera.range_m = ss.range_m;
   camera.mount_height_m = ss.mount_height_m;
   camera.yaw_follows_motion = ss.yaw_follows_motion;
+  // Bullet's GJK ray cast costs ~3 us per ray-object test (a 7200-ray scan ~15 ms, a trial at
+  // 30 obstacles then runs barely faster than real time); the closed-form backend gives the same
+  // points to 1 mm (sim/tests/sensors_test.cpp) at ~100x the speed, so trials use it. Contacts
+  // and the scene itself stay Bullet's.
+  lidar.backend = sim::RayBackend::kAnalytic;
+  camera.backend = sim::RayBackend::kAnalytic;
   const int sensor_every = StepsPer(model.physics_hz, ss.rate_hz);
   sim::TrackerParams tracker;
   tracker.range_m = spec.tracker.range_m;

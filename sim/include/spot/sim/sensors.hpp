@@ -17,6 +17,14 @@
 
 namespace spot::sim {
 
+// How a ray finds its first hit once the column culling has picked the candidates.
+enum class RayBackend {
+  kBullet,    // btCollisionWorld::rayTestSingle per candidate object (GJK ray cast; ~3 us a test)
+  kAnalytic,  // closed-form ray vs vertical cylinder (side, top cap) and ground plane (~20 ns)
+};
+// Lower-case name (bullet, analytic).
+const char* to_string(RayBackend b);
+
 // A spinning multi-beam lidar.
 struct LidarParams {
   // Rays per revolution (azimuth step 360 / n) and beams in elevation.
@@ -30,6 +38,8 @@ struct LidarParams {
   double mount_height_m = 0.4;
   // Scan rate [Hz] (used by the closed loop).
   double rate_hz = 10.0;
+  // Ray backend (both are tested against each other and an independent oracle to 1 mm).
+  RayBackend backend = RayBackend::kBullet;
 };
 
 // A pinhole depth camera (RealSense D455-like field of view).
@@ -48,6 +58,8 @@ struct DepthCameraParams {
   double rate_hz = 15.0;
   // Look along the horizontal velocity instead of the body yaw (when moving faster than 0.1 m/s).
   bool yaw_follows_motion = false;
+  // Ray backend.
+  RayBackend backend = RayBackend::kBullet;
 };
 
 // A depth image, row-major (row v, column u at v * width + u); 0 where nothing was hit.
