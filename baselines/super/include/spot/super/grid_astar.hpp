@@ -1,0 +1,53 @@
+// A* on a 3-D grid, 26-connected, Euclidean step costs and the Euclidean heuristic (admissible and
+// consistent for this connectivity), as SUPER's front end searches its occupancy map (reference
+// section 6.1). Unknown cells are passable (the exploratory path may enter unknown space); a cell is
+// blocked when the caller's predicate says so (SUPER: inflated-occupied or outside the volume).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "spot/super/occupancy_map.hpp"
+
+namespace spot::super {
+
+// Outcome of a grid search.
+enum class GridSearchStatus {
+  kSuccess,          // reached the goal cell
+  kPartial,          // goal unreachable or budget spent; path to the cell closest to the goal
+  kStartBlocked,     // no passable cell near the start
+  kNoPath,           // nothing better than the start was found
+};
+// Name of a status.
+const char* to_string(GridSearchStatus s);
+
+// Options of GridAStar.
+struct GridAStarOptions {
+  // Largest number of node expansions [count] (deterministic budget).
+  int max_expansions = 200000;
+  // When the goal is not reached, return the path to the expanded cell closest to the goal.
+  bool allow_partial = true;
+  // Search only cells within this Chebyshev distance of the start cell [cells] (0: unlimited).
+  int max_radius_cells = 0;
+};
+
+// Result of GridAStar.
+struct GridSearchResult {
+  GridSearchStatus status = GridSearchStatus::kNoPath;
+  // Cells from start to the end cell, inclusive.
+  std::vector<Index3> cells;
+  // Path cost [cells] (sum of step lengths in cell units).
+  double cost = 0.0;
+  // Expansions used.
+  int expansions = 0;
+};
+
+// Shortest 26-connected path from `start` to `goal` through cells where blocked(c) is false.
+// Ties are broken deterministically (lower f, then lower h, then lower insertion order).
+GridSearchResult GridAStar(const Index3& start, const Index3& goal,
+                           const std::function<bool(const Index3&)>& blocked,
+                           const GridAStarOptions& options = {});
+
+}  // namespace spot::super

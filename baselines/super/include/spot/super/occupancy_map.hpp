@@ -1,0 +1,141 @@
+// Probabilistic occupancy grid with ray-cast clearing, as the SUPER baseline uses it (Ren et al.,
+// "Safety-assured high-speed navigation for MAVs", Science Robotics 2025, whose ROG-Map fuses every
+// scan into a log-odds grid; reference.md section 6.1).
+//
+// Model (decided here, documented in the .cpp): every cell holds a log-odds value and a "seen" flag.
+// Per scan each cell receives at most one update: +l_hit when a ray ends in it, otherwise -l_miss
+// when at least one ray passes through it (3-D DDA, Amanatides and Woo 1987, from the sensor origin
+// to each hit; the hit cell itself is not cleared). Values are clamped to [l_min, l_max]. A cell is
+//   unknown     when no ray ever touched it,
+//   occupied    when seen and log-odds >= l_occupied,
+//   known free  when seen and log-odds <  l_occupied.
+// SUPER is a static-world planner: a moving obstacle leaves occupied cells behind until later rays
+// clear them (that is the baseline's weakness among moving obstacles, reproduced on purpose).
+//
+// The grid also keeps, per cell, the number of occupied cells within the inflation radius, updated
+// incrementally when a cell changes between occupied and not occupied, so "is this cell within the
+// robot radius of an obstacle" is one array read.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "spot/core/types.hpp"
+
+namespace spot::super {
+
+// Integer cell coordinates.
+using Index3 = std::array<int, 3>;
+
+// What the map knows about a cell.
+enum class CellState : std::uint8_t { kUnknown, kFree, kOccupied };
+// Name of a cell state.
+const char* to_string(CellState s);
+
+// Parameters of the occupancy map (probabilities as in ROG-Map's defaults).
+struct OccupancyMapOptions {
+  // Cell edge [m].
+  double resolution_m = 0.1;
+  // Probability assigned by a hit and by a pass-through (inverse sensor model).
+  double p_hit = 0.70;
+  double p_miss = 0.35;
+  // Clamping probabilities.
+  double p_min = 0.12;
+  double p_max = 0.97;
+  // A seen cell at or above this probability is occupied.
+  double p_occupied = 0.70;
+  // Cells whose centre lies within this distance of an occupied cell's centre are "inflated" [m]
+  // (SUPER: robot radius; the planner adds the half cell diagonal).
+  double inflation_radius_m = 0.3;
+  // Rays are cut at this length; a cut ray clears its cells but marks no hit [m].
+  double max_ray_range_m = 6.0;
+};
+
+// A dense grid over a fixed box. Not thread-safe; one per planner instance.
+class OccupancyMap {
+ public:
+  // A map covering `extent` (rounded outward to whole cells), everything unknown.
+  OccupancyMap(const Aabb& extent, const OccupancyMapOptions& options = {});
+
+  // Fuse one scan: a ray from `origin` to every hit (the hit cell is marked occupied) and to every
+  // end of `free_rays` (points reached by beams that returned nothing: cleared, no hit). Parts of
+  // rays outside the map are ignored.
+  void integrate_scan(const Vec3& origin, const std::vector<Vec3>& hits,
+                      const std::vector<Vec3>& free_rays = {});
+
+  // Record the cells whose centres lie within radius_m of `center` as observed free (one
+  // pass-through update each, in the current scan's bookkeeping): the vehicle's own body volume,
+  // which the sensor cannot see but which holds no obstacle while the vehicle is there.
+  void clear_sphere(const Vec3& center, double radius_m);
+
+  // State of a cell (outside the map: unknown).
+  CellState state(const Index3& c) const;
+  // State of the cell containing p.
+  CellState state_at(const Vec3& p) const { return state(index_of(p)); }
+  // Log-odds of a cell (0 when outside or unknown).
+  double log_odds(const Index3& c) const;
+  // True when an occupied cell lies within the inflation radius (outside the map: false).
+  bool inflated(const Index3& c) const;
+  // True when the cell is neither occupied-inflated nor outside the map.
+  bool traversable(const Index3& c) const { return in_map(c) && !inflated(c); }
+
+  // Cell containing p (may be outside the map).
+  Index3 index_of(const Vec3& p) const;
+  // Centre of a cell [m].
+  Vec3 center_of(const Index3& c) const;
+  // True when the cell lies inside the map.
+  bool in_map(const Index3& c) const;
+  // Cells per axis.
+  const Index3& dims() const { return dims_; }
+  // Lower corner of the map [m].
+  const Vec3& origin() const { return origin_; }
+  // Cell edge [m].
+  double resolution() const { return options_.resolution_m; }
+  // Options in use.
+  const OccupancyMapOptions& options() const { return options_; }
+  // Scans fused so far.
+  int scans() const { return static_cast<int>(scan_id_); }
+
+  // Centres of occupied cells inside box [m].
+  std::vector<Vec3> occupied_centers(const Aabb& box) const;
+  // Centres of occupied cells and of unknown cells that touch a seen cell (6-neighbourhood) or the
+  // map edge inside box: the obstacles of a corridor restricted to known-free space. The unknown
+  // region's interior is omitted: a convex set grown from known-free space meets its boundary first.
+  std::vector<Vec3> occupied_and_unknown_boundary_centers(const Aabb& box) const;
+
+ private:
+  // Flat index of an in-map cell.
+  std::int64_t flat(const Index3& c) const {
+    return (static_cast<std::int64_t>(c[2]) * dims_[1] + c[1]) * dims_[0] + c[0];
+  }
+  // Add delta to the inflation counter of every cell within the inflation radius of c.
+  void inflate(const Index3& c, int delta);
+  // Ray from a to b: every in-map cell gets a miss this scan unless hit; b's cell gets a hit when
+  // mark_hit is set.
+  void cast(const Vec3& a, const Vec3& b, bool mark_hit);
+  // Apply one update to a cell (tracks occupied transitions).
+  void update(std::int64_t i, const Index3& c, double delta);
+
+  OccupancyMapOptions options_;
+  Vec3 origin_ = Vec3::Zero();
+  Index3 dims_ = {0, 0, 0};
+  double l_hit_ = 0.0, l_miss_ = 0.0, l_min_ = 0.0, l_max_ = 0.0, l_occ_ = 0.0;
+  std::vector<float> log_odds_;
+  std::vector<std::uint8_t> seen_;
+  std::vector<std::uint16_t> inflated_;
+  // Per-cell stamp (scan_id << 1 | hit) so a cell gets one update per scan.
+  std::vector<std::uint32_t> mark_;
+  std::uint32_t scan_id_ = 0;
+  // Offsets of the inflation kernel.
+  std::vector<Index3> kernel_;
+};
+
+// Every cell a segment a-b passes through, in order from a's cell to b's cell, by 3-D DDA
+// (Amanatides and Woo) on the grid with lower corner `grid_origin` and cell edge `resolution_m`.
+// Cells are unbounded (no map extent). `visit` returns false to stop early.
+void TraverseSegment(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double resolution_m,
+                     const std::function<bool(const Index3&)>& visit);
+
+}  // namespace spot::super

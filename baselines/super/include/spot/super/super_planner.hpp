@@ -1,0 +1,166 @@
+// The SUPER baseline (Ren et al., "Safety-assured high-speed navigation for MAVs", Science Robotics
+// 2025), reference.md section 6.1; methods `super-5` and `super-1` are this planner with different
+// options. A static-world planner: every sensed point, moving or not, is an obstacle where it was
+// seen (no motion compensation).
+//
+// One cycle (15 Hz):
+//   1. fuse the newest scan into the occupancy map (occupancy_map.hpp, ray-cast clearing);
+//   2. A* (grid_astar.hpp) from the start to a local goal at most `planning_horizon_m` away,
+//      unknown space passable, occupied cells inflated by the robot radius;
+//   3. exploratory corridor: CIRI polytopes (planner/corridor) around the path split into segments
+//      of at most `segment_max_length_m`, box +- `corridor_bound_m`, unknown space free;
+//      exploratory trajectory: MINCO minimum snap (s = 4, planner/minco) inside it, ending at rest;
+//   4. safe corridor: CIRI polytopes along the first `safe_corridor_length_m` of the path with
+//      unknown space treated as obstacle (known-free space only);
+//   5. backup trajectory: two MINCO pieces branching off the exploratory trajectory at the latest
+//      time t_b (within the first `receding_distance_m`) where the exploratory trajectory has stayed
+//      in the safe corridor, coming to rest inside the safe polytope that holds the branch point;
+//   6. commit exploratory[t_start, t_b] + backup. When a later replan fails the vehicle keeps
+//      flying this and, past t_b, follows the backup to rest in known-free space (mode kBackup).
+// A cycle without a safe backup commits nothing (kNoSolution): SUPER never flies a trajectory
+// without a way to stop in known-free space.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spot/core/planner.hpp"
+#include "spot/super/grid_astar.hpp"
+#include "spot/super/occupancy_map.hpp"
+
+namespace spot::super {
+
+// How no-return beams are turned into free space. The closed loop's cloud holds hits only; a real
+// lidar driver reports which beams returned nothing, which SUPER's map clears to the ray range.
+// With `enabled`, every beam of this pattern that has no point in the scan is cleared to the range.
+struct NoReturnModel {
+  // Clear the beams without a return.
+  bool enabled = true;
+  // Beam pattern: rays per revolution, beams in elevation, elevation half-span [deg].
+  int horizontal_rays = 360;
+  int vertical_rays = 20;
+  double elevation_half_deg = 30.0;
+};
+
+// Options of the SUPER planner. Defaults: reference section 6.1 (super-5).
+struct SuperOptions {
+  // Method name reported by name().
+  std::string name = "super-5";
+  // Dynamic limits [m/s, m/s^2, m/s^3].
+  double max_speed_mps = 5.0;
+  double max_accel_mps2 = 5.0;
+  double max_jerk_mps3 = 120.0;
+  // Replanning period [s] (15 Hz).
+  double replan_period_s = 1.0 / 15.0;
+  // Robot radius for map inflation and corridors [m] (the vehicle's collision radius).
+  double robot_radius_m = 0.3;
+  // Occupancy cell edge [m].
+  double resolution_m = 0.1;
+  // Local goal distance along the search [m].
+  double planning_horizon_m = 7.0;
+  // The backup branch point lies within this distance along the exploratory trajectory [m].
+  double receding_distance_m = 4.0;
+  // CIRI bounding box margin around each seed segment [m].
+  double corridor_bound_m = 1.0;
+  // Longest seed segment of a corridor [m].
+  double segment_max_length_m = 1.2;
+  // Length of path covered by the safe (known-free) corridor [m].
+  double safe_corridor_length_m = 5.0;
+  // CIRI rounds.
+  int ciri_iterations = 2;
+  // Lidar mount height above the body centre [m] (sensor origin of the scans).
+  double sensor_mount_height_m = 0.4;
+  // Sensor range [m] (rays are cut here).
+  double sensor_range_m = 6.0;
+  // No-return beam handling.
+  NoReturnModel no_return;
+  // A* budget [expansions].
+  int astar_max_expansions = 60000;
+  // Trajectory optimisation budget [cost evaluations].
+  int traj_max_evaluations = 200;
+  // Within this distance of the goal and slower than 0.2 m/s the planner reports kGoalReached [m].
+  double goal_reached_m = 0.3;
+  // Extra margin the map grows beyond the request's planning volume [m].
+  double map_margin_m = 1.0;
+};
+
+// Default options of `super-5` (5 m/s) and `super-1` (1 m/s; acceleration and jerk as super-5,
+// the reference fixes only the top speed).
+SuperOptions Super5Options();
+SuperOptions Super1Options();
+
+// A planned exploratory + backup pair (exposed for tests and traces).
+struct SuperPlan {
+  // Exploratory trajectory (ends at rest at the local goal, may enter unknown space).
+  PiecewisePolynomial exploratory;
+  // Backup trajectory (two pieces from t_b, ends at rest inside backup_polytope).
+  PiecewisePolynomial backup;
+  // The committed trajectory: exploratory on [t_start, t_b], then the backup.
+  PiecewisePolynomial committed;
+  // Branch time t_b [s].
+  double branch_time_s = 0.0;
+  // Exploratory corridor and safe corridor.
+  Corridor exploratory_corridor;
+  Corridor safe_corridor;
+  // The safe polytope the backup stays in.
+  HPolytope backup_polytope;
+  // Path behind the trajectory.
+  std::vector<Vec3> path;
+};
+
+// The SUPER planner (one instance per trial).
+class SuperPlanner : public Planner {
+ public:
+  explicit SuperPlanner(SuperOptions options = Super5Options());
+  ~SuperPlanner() override;
+
+  std::string_view name() const override { return options_.name; }
+  double period_s() const override { return options_.replan_period_s; }
+  double max_speed_mps() const override { return options_.max_speed_mps; }
+  void reset(std::uint64_t seed) override;
+  PlanResult plan(const PlanRequest& request) override;
+
+  // The map (null before the first plan).
+  const OccupancyMap* map() const { return map_.get(); }
+  // The last successful plan, if any.
+  const std::optional<SuperPlan>& last_plan() const { return last_plan_; }
+  // Options in use.
+  const SuperOptions& options() const { return options_; }
+
+  // Fuse a cloud captured from `sensor_origin` (creates the map over `bounds` on first use).
+  void integrate(const PointCloud& cloud, const Vec3& sensor_origin, const Aabb& bounds);
+  // Plan exploratory + backup from `start` toward `goal` on the current map (no scan fusion).
+  // Returns std::nullopt and sets *why on failure; *work counts A* expansions and optimiser calls.
+  std::optional<SuperPlan> plan_once(const State& start, const Vec3& goal, const Aabb& bounds,
+                                     std::string* why, std::int64_t* work) const;
+
+ private:
+  SuperOptions options_;
+  std::unique_ptr<OccupancyMap> map_;
+  std::optional<SuperPlan> last_plan_;
+  double last_stamp_s_ = -1e300;
+  PlannerMode mode_ = PlannerMode::kIdle;
+};
+
+// Backup trajectory from `branch` (a state at branch.t_s) to rest inside `polytope`: two MINCO
+// minimum-snap pieces, braking along the current velocity with at most `max_accel_mps2`, the stop
+// point kept `margin_m` inside the polytope. Returns an empty trajectory when the result leaves the
+// polytope (checked on a dense sample) or the optimisation fails.
+PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05);
+
+// Durations of the pieces of a polyline flown from speed v0 to rest with a trapezoidal speed
+// profile (limits vmax, amax), one per segment [s].
+std::vector<double> TrapezoidDurations(const std::vector<Vec3>& polyline, double v0_mps,
+                                       double vmax_mps, double amax_mps2);
+
+// `traj` truncated at t (pieces after t dropped, the piece holding t shortened); t inside its range.
+PiecewisePolynomial TruncateAt(const PiecewisePolynomial& traj, double t_s);
+// Pieces of `a` followed by pieces of `b` (b must start where a ends; equal degrees, b's degree
+// raised to a's when lower).
+PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePolynomial& b);
+
+}  // namespace spot::super

@@ -1,0 +1,259 @@
+// Occupancy grid of the SUPER baseline.
+//
+// Why this update model: ROG-Map (SUPER's map) is a log-odds grid with a per-scan "one update per
+// cell, hits win" rule; without the rule a cell crossed by a hundred rays of one scan would be
+// cleared a hundred times and a single hit could never survive. With the default probabilities one
+// hit makes a cell occupied (logit 0.70 = l_occupied) and one later pass-through frees it again,
+// while a cell hit in many scans saturates at logit(0.97) and needs about six clearing scans, which
+// is how a moving obstacle leaves a trail in a static-world map.
+#include "spot/super/occupancy_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace spot::super {
+namespace {
+
+double Logit(double p) { return std::log(p / (1.0 - p)); }
+
+// 3-D DDA over the cells of segment a-b (Amanatides and Woo). visit(cell) -> false stops.
+template <typename Visit>
+void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visit&& visit) {
+  const Vec3 ga = (a - grid_origin) / res;
+  const Vec3 gb = (b - grid_origin) / res;
+  Index3 cell, last;
+  for (int k = 0; k < 3; ++k) {
+    cell[k] = static_cast<int>(std::floor(ga[k]));
+    last[k] = static_cast<int>(std::floor(gb[k]));
+  }
+  const Vec3 d = gb - ga;
+  int step[3];
+  double t_max[3], t_delta[3];
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] > 0.0) {
+      step[k] = 1;
+      t_max[k] = (cell[k] + 1.0 - ga[k]) / d[k];
+      t_delta[k] = 1.0 / d[k];
+    } else if (d[k] < 0.0) {
+      step[k] = -1;
+      t_max[k] = (ga[k] - cell[k]) / -d[k];
+      t_delta[k] = -1.0 / d[k];
+    } else {
+      step[k] = 0;
+      t_max[k] = std::numeric_limits<double>::infinity();
+      t_delta[k] = std::numeric_limits<double>::infinity();
+    }
+  }
+  // The walk crosses exactly |last - cell| boundaries per axis; the count bounds the loop even when
+  // rounding makes t_max disagree with floor() at the far end.
+  int remaining = std::abs(last[0] - cell[0]) + std::abs(last[1] - cell[1]) + std::abs(last[2] - cell[2]);
+  if (!visit(cell)) return;
+  while (remaining-- > 0) {
+    int k = 0;
+    if (t_max[1] < t_max[k]) k = 1;
+    if (t_max[2] < t_max[k]) k = 2;
+    // Never step an axis that has already reached its last cell (rounding at the far end).
+    if (cell[k] == last[k]) {
+      int alt = -1;
+      for (int j = 0; j < 3; ++j)
+        if (cell[j] != last[j] && (alt < 0 || t_max[j] < t_max[alt])) alt = j;
+      if (alt < 0) return;
+      k = alt;
+    }
+    cell[k] += step[k];
+    t_max[k] += t_delta[k];
+    if (!visit(cell)) return;
+  }
+}
+
+}  // namespace
+
+const char* to_string(CellState s) {
+  switch (s) {
+    case CellState::kUnknown: return "unknown";
+    case CellState::kFree: return "free";
+    case CellState::kOccupied: return "occupied";
+  }
+  return "?";
+}
+
+void TraverseSegment(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double resolution_m,
+                     const std::function<bool(const Index3&)>& visit) {
+  Dda(a, b, grid_origin, resolution_m, visit);
+}
+
+OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& options) : options_(options) {
+  const double res = options_.resolution_m;
+  for (int k = 0; k < 3; ++k) {
+    const double lo = std::floor(extent.lo[k] / res) * res;
+    const double hi = std::ceil(extent.hi[k] / res) * res;
+    origin_[k] = lo;
+    dims_[k] = std::max(1, static_cast<int>(std::lround((hi - lo) / res)));
+  }
+  const std::size_t n = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+  log_odds_.assign(n, 0.0f);
+  seen_.assign(n, 0);
+  inflated_.assign(n, 0);
+  mark_.assign(n, 0);
+  l_hit_ = Logit(options_.p_hit);
+  l_miss_ = Logit(options_.p_miss);
+  l_min_ = Logit(options_.p_min);
+  l_max_ = Logit(options_.p_max);
+  // Slightly below the threshold: values are stored as float, so an exact hit of logit(p_occupied)
+  // must still count as occupied.
+  l_occ_ = Logit(options_.p_occupied) - 1e-6;
+  const int r = static_cast<int>(std::ceil(options_.inflation_radius_m / res));
+  const double r2 = std::pow(options_.inflation_radius_m / res, 2) + 1e-9;
+  for (int z = -r; z <= r; ++z)
+    for (int y = -r; y <= r; ++y)
+      for (int x = -r; x <= r; ++x)
+        if (x * x + y * y + z * z <= r2) kernel_.push_back({x, y, z});
+}
+
+Index3 OccupancyMap::index_of(const Vec3& p) const {
+  const double inv = 1.0 / options_.resolution_m;
+  return {static_cast<int>(std::floor((p.x() - origin_.x()) * inv)),
+          static_cast<int>(std::floor((p.y() - origin_.y()) * inv)),
+          static_cast<int>(std::floor((p.z() - origin_.z()) * inv))};
+}
+
+Vec3 OccupancyMap::center_of(const Index3& c) const {
+  return origin_ + options_.resolution_m * Vec3(c[0] + 0.5, c[1] + 0.5, c[2] + 0.5);
+}
+
+bool OccupancyMap::in_map(const Index3& c) const {
+  return c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < dims_[0] && c[1] < dims_[1] && c[2] < dims_[2];
+}
+
+CellState OccupancyMap::state(const Index3& c) const {
+  if (!in_map(c)) return CellState::kUnknown;
+  const auto i = flat(c);
+  if (!seen_[i]) return CellState::kUnknown;
+  return log_odds_[i] >= l_occ_ ? CellState::kOccupied : CellState::kFree;
+}
+
+double OccupancyMap::log_odds(const Index3& c) const { return in_map(c) ? log_odds_[flat(c)] : 0.0; }
+
+bool OccupancyMap::inflated(const Index3& c) const { return in_map(c) && inflated_[flat(c)] > 0; }
+
+void OccupancyMap::inflate(const Index3& c, int delta) {
+  for (const Index3& o : kernel_) {
+    const Index3 n = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
+    if (!in_map(n)) continue;
+    auto& v = inflated_[flat(n)];
+    v = static_cast<std::uint16_t>(static_cast<int>(v) + delta);
+  }
+}
+
+void OccupancyMap::update(std::int64_t i, const Index3& c, double delta) {
+  const bool was_occ = seen_[i] && log_odds_[i] >= l_occ_;
+  seen_[i] = 1;
+  log_odds_[i] = static_cast<float>(std::clamp(log_odds_[i] + delta, l_min_, l_max_));
+  const bool is_occ = log_odds_[i] >= l_occ_;
+  if (is_occ != was_occ) inflate(c, is_occ ? 1 : -1);
+}
+
+void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
+  const std::uint32_t miss_mark = scan_id_ << 1;
+  const std::uint32_t hit_mark = miss_mark | 1u;
+  const Index3 end = index_of(b);
+  Dda(a, b, origin_, options_.resolution_m, [&](const Index3& c) {
+    if (mark_hit && c == end) return false;
+    if (!in_map(c)) return true;
+    const auto i = flat(c);
+    if (mark_[i] == hit_mark || mark_[i] == miss_mark) return true;
+    mark_[i] = miss_mark;
+    update(i, c, l_miss_);
+    return true;
+  });
+}
+
+void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& hits,
+                                  const std::vector<Vec3>& free_rays) {
+  ++scan_id_;
+  const std::uint32_t hit_mark = (scan_id_ << 1) | 1u;
+  const double range = options_.max_ray_range_m;
+  // Hits first, so a cell both hit and crossed in this scan counts as hit (and only once).
+  std::vector<char> is_hit(hits.size(), 0);
+  for (std::size_t h = 0; h < hits.size(); ++h) {
+    if (!hits[h].allFinite() || (hits[h] - origin).norm() > range) continue;
+    is_hit[h] = 1;
+    const Index3 c = index_of(hits[h]);
+    if (!in_map(c)) continue;
+    const auto i = flat(c);
+    if (mark_[i] == hit_mark) continue;
+    mark_[i] = hit_mark;
+    update(i, c, l_hit_);
+  }
+  for (std::size_t h = 0; h < hits.size(); ++h) {
+    if (!hits[h].allFinite()) continue;
+    if (is_hit[h]) {
+      cast(origin, hits[h], true);
+    } else {
+      // Beyond range: clear up to the range, no hit.
+      const Vec3 d = hits[h] - origin;
+      cast(origin, origin + d * (range / d.norm()), false);
+    }
+  }
+  for (const Vec3& e : free_rays) {
+    if (!e.allFinite()) continue;
+    const Vec3 d = e - origin;
+    const double len = d.norm();
+    cast(origin, len > range ? Vec3(origin + d * (range / len)) : e, false);
+  }
+}
+
+void OccupancyMap::clear_sphere(const Vec3& center, double radius_m) {
+  const std::uint32_t miss_mark = scan_id_ << 1;
+  const std::uint32_t hit_mark = miss_mark | 1u;
+  const Index3 lo = index_of(center - Vec3::Constant(radius_m));
+  const Index3 hi = index_of(center + Vec3::Constant(radius_m));
+  for (int z = lo[2]; z <= hi[2]; ++z)
+    for (int y = lo[1]; y <= hi[1]; ++y)
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const Index3 c = {x, y, z};
+        if (!in_map(c) || (center_of(c) - center).norm() > radius_m) continue;
+        const auto i = flat(c);
+        if (mark_[i] == hit_mark || mark_[i] == miss_mark) continue;
+        mark_[i] = miss_mark;
+        update(i, c, l_miss_);
+      }
+}
+
+std::vector<Vec3> OccupancyMap::occupied_centers(const Aabb& box) const {
+  std::vector<Vec3> out;
+  const Index3 lo = index_of(box.lo), hi = index_of(box.hi);
+  for (int z = std::max(0, lo[2]); z <= std::min(dims_[2] - 1, hi[2]); ++z)
+    for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y)
+      for (int x = std::max(0, lo[0]); x <= std::min(dims_[0] - 1, hi[0]); ++x) {
+        const auto i = flat({x, y, z});
+        if (seen_[i] && log_odds_[i] >= l_occ_) out.push_back(center_of({x, y, z}));
+      }
+  return out;
+}
+
+std::vector<Vec3> OccupancyMap::occupied_and_unknown_boundary_centers(const Aabb& box) const {
+  std::vector<Vec3> out;
+  const Index3 lo = index_of(box.lo), hi = index_of(box.hi);
+  static constexpr int kN[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int z = std::max(0, lo[2]); z <= std::min(dims_[2] - 1, hi[2]); ++z)
+    for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y)
+      for (int x = std::max(0, lo[0]); x <= std::min(dims_[0] - 1, hi[0]); ++x) {
+        const Index3 c = {x, y, z};
+        const auto i = flat(c);
+        if (seen_[i]) {
+          if (log_odds_[i] >= l_occ_) out.push_back(center_of(c));
+          continue;
+        }
+        bool boundary = false;
+        for (const auto& o : kN) {
+          const Index3 n = {x + o[0], y + o[1], z + o[2]};
+          if (!in_map(n) || seen_[flat(n)]) { boundary = true; break; }
+        }
+        if (boundary) out.push_back(center_of(c));
+      }
+  return out;
+}
+
+}  // namespace spot::super

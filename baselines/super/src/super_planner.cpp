@@ -1,0 +1,463 @@
+// The SUPER baseline: map, search, two corridors, exploratory and backup trajectories.
+//
+// Reasons behind the choices (reference section 6.1 fixes the numbers, not these):
+// * Inflation is the robot radius plus half a cell diagonal, so that a segment whose cells are all
+//   passable keeps the robot radius from every occupied cell centre, which is what CIRI requires of
+//   its seed (otherwise it reports kSeedInCollision on paths A* accepted).
+// * The time allocation is a trapezoidal speed profile along the path (SUPER optimises durations;
+//   our corridor optimiser keeps them fixed, so the profile has to be feasible by construction).
+// * `receding_distance_m` bounds how far along the exploratory trajectory the backup may branch
+//   off: the vehicle never commits to more than that before it can come to rest in known space.
+// * The sensor origin of a scan is the measured position at capture (back-propagated with the
+//   measured velocity from the request time to the cloud stamp) plus the mount height: PlanRequest
+//   carries no sensor pose.
+#include "spot/super/super_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "spot/corridor/ciri.hpp"
+#include "spot/minco/traj_opt.hpp"
+
+namespace spot::super {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Split every segment longer than max_len into equal parts.
+std::vector<Vec3> SplitLong(const std::vector<Vec3>& path, double max_len) {
+  std::vector<Vec3> out;
+  if (path.empty()) return out;
+  out.push_back(path.front());
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double len = (path[i] - path[i - 1]).norm();
+    const int parts = std::max(1, static_cast<int>(std::ceil(len / max_len - 1e-9)));
+    for (int k = 1; k <= parts; ++k) out.push_back(path[i - 1] + (path[i] - path[i - 1]) * (double(k) / parts));
+  }
+  return out;
+}
+
+// Drop consecutive duplicates (zero-length segments).
+std::vector<Vec3> Dedupe(const std::vector<Vec3>& path) {
+  std::vector<Vec3> out;
+  for (const Vec3& p : path)
+    if (out.empty() || (p - out.back()).norm() > 1e-3) out.push_back(p);
+  return out;
+}
+
+// Minimum distance from the segment a-b to a set of points.
+double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& pts) {
+  double best = std::numeric_limits<double>::infinity();
+  const Vec3 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  for (const Vec3& p : pts) {
+    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + s * ab - p).norm());
+  }
+  return best;
+}
+
+}  // namespace
+
+SuperOptions Super5Options() { return SuperOptions{}; }
+
+SuperOptions Super1Options() {
+  SuperOptions o;
+  o.name = "super-1";
+  o.max_speed_mps = 1.0;
+  return o;
+}
+
+std::vector<double> TrapezoidDurations(const std::vector<Vec3>& polyline, double v0_mps, double vmax_mps,
+                                       double amax_mps2) {
+  std::vector<double> lengths;
+  double total = 0.0;
+  for (std::size_t i = 1; i < polyline.size(); ++i) {
+    lengths.push_back((polyline[i] - polyline[i - 1]).norm());
+    total += lengths.back();
+  }
+  const double v0 = std::min(std::abs(v0_mps), vmax_mps);
+  auto speed = [&](double s) {
+    const double up = std::sqrt(v0 * v0 + 2.0 * amax_mps2 * s);
+    const double down = std::sqrt(2.0 * amax_mps2 * std::max(0.0, total - s));
+    return std::max(1e-3, std::min({vmax_mps, up, down}));
+  };
+  std::vector<double> durations;
+  double s0 = 0.0;
+  constexpr int kSub = 24;
+  for (double len : lengths) {
+    double t = 0.0;
+    for (int k = 0; k < kSub; ++k) t += (len / kSub) / speed(s0 + (k + 0.5) * len / kSub);
+    durations.push_back(std::max(t, 0.05));
+    s0 += len;
+  }
+  return durations;
+}
+
+PiecewisePolynomial TruncateAt(const PiecewisePolynomial& traj, double t_s) {
+  if (traj.empty() || t_s >= traj.t_end()) return traj;
+  const int k = traj.piece_index(t_s);
+  std::vector<double> breaks(traj.breaks().begin(), traj.breaks().begin() + k + 1);
+  std::vector<PiecewisePolynomial::Coeffs> coeffs(traj.coeffs().begin(), traj.coeffs().begin() + k + 1);
+  if (t_s - breaks.back() < 1e-6) {
+    // t falls on a break: drop the piece that would be empty.
+    coeffs.pop_back();
+    if (coeffs.empty()) return {};
+    return PiecewisePolynomial(breaks, coeffs);
+  }
+  breaks.push_back(t_s);
+  return PiecewisePolynomial(breaks, coeffs);
+}
+
+PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePolynomial& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  const int width = std::max(a.degree(), b.degree()) + 1;
+  auto raise = [&](const PiecewisePolynomial::Coeffs& c) {
+    PiecewisePolynomial::Coeffs out = PiecewisePolynomial::Coeffs::Zero(3, width);
+    out.leftCols(c.cols()) = c;
+    return out;
+  };
+  std::vector<double> breaks = a.breaks();
+  std::vector<PiecewisePolynomial::Coeffs> coeffs;
+  for (const auto& c : a.coeffs()) coeffs.push_back(raise(c));
+  for (int i = 0; i < b.num_pieces(); ++i) {
+    breaks.push_back(b.breaks()[i + 1]);
+    coeffs.push_back(raise(b.coeffs()[i]));
+  }
+  return PiecewisePolynomial(breaks, coeffs);
+}
+
+PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m) {
+  if (!polytope.contains(branch.p, 1e-6)) return {};
+  const double speed = branch.v.norm();
+  double dist = 0.0;
+  double total_s = 0.4;
+  Vec3 dir = Vec3::UnitX();
+  if (speed > 0.05) {
+    dir = branch.v / speed;
+    // Distance to the polytope boundary along the velocity.
+    double exit = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < polytope.num_faces(); ++i) {
+      const Vec3 a = polytope.A.row(i).transpose();
+      const double along = a.dot(dir);
+      if (along > 1e-12) exit = std::min(exit, (polytope.b[i] - a.dot(branch.p)) / along);
+    }
+    const double brake = 1.3 * speed * speed / (2.0 * max_accel_mps2);
+    dist = std::max(0.0, std::min(brake, exit - margin_m));
+    // A smooth stop over distance d from speed v takes about 2 d / v.
+    total_s = std::max(0.3, 2.0 * dist / speed);
+  }
+  State goal;
+  goal.p = branch.p + dist * dir;
+  goal.t_s = branch.t_s + total_s;
+  TrajOptOptions topt;
+  topt.order = 4;
+  topt.max_speed_mps = max_speed_mps;
+  topt.max_accel_mps2 = max_accel_mps2;
+  topt.max_jerk_mps3 = max_jerk_mps3;
+  topt.max_evaluations = 150;
+  const Corridor corridor = {polytope, polytope};
+  const std::vector<double> durations = {0.5 * total_s, 0.5 * total_s};
+  const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
+  TrajOptResult r = OptimizeInCorridor(branch, goal, corridor, durations, waypoints, topt);
+  if (r.trajectory.empty() || !r.trajectory.all_finite()) return {};
+  // Verify containment and a trackable deceleration on a dense sample.
+  for (int k = 0; k <= 40; ++k) {
+    const double t = branch.t_s + total_s * k / 40.0;
+    if (polytope.max_violation(r.trajectory.position(t)) > 0.02) return {};
+    if (r.trajectory.acceleration(t).norm() > 2.0 * max_accel_mps2) return {};
+  }
+  return r.trajectory;
+}
+
+SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {}
+SuperPlanner::~SuperPlanner() = default;
+
+void SuperPlanner::reset(std::uint64_t /*seed*/) {
+  // SUPER is deterministic: no random numbers.
+  map_.reset();
+  last_plan_.reset();
+  last_stamp_s_ = -1e300;
+  mode_ = PlannerMode::kIdle;
+}
+
+void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin, const Aabb& bounds) {
+  if (!map_) {
+    OccupancyMapOptions mo;
+    mo.resolution_m = options_.resolution_m;
+    mo.inflation_radius_m = options_.robot_radius_m + 0.5 * std::sqrt(3.0) * options_.resolution_m;
+    mo.max_ray_range_m = options_.sensor_range_m;
+    Aabb extent = bounds;
+    extent.lo -= Vec3(options_.map_margin_m, options_.map_margin_m, 0.5);
+    extent.hi += Vec3(options_.map_margin_m, options_.map_margin_m, 0.5);
+    map_ = std::make_unique<OccupancyMap>(extent, mo);
+  }
+  std::vector<Vec3> free_rays;
+  const NoReturnModel& nr = options_.no_return;
+  if (nr.enabled && nr.horizontal_rays > 0 && nr.vertical_rays > 1) {
+    const int H = nr.horizontal_rays, V = nr.vertical_rays;
+    const double half = nr.elevation_half_deg * kPi / 180.0;
+    const double az_step = 2.0 * kPi / H, el_step = 2.0 * half / (V - 1);
+    std::vector<char> returned(static_cast<std::size_t>(H) * V, 0);
+    for (const Vec3& p : cloud.points) {
+      const Vec3 d = p - sensor_origin;
+      const double az = std::atan2(d.y(), d.x());
+      const double el = std::atan2(d.z(), std::hypot(d.x(), d.y()));
+      int h = static_cast<int>(std::lround(az / az_step)) % H;
+      if (h < 0) h += H;
+      const int v = static_cast<int>(std::lround((el + half) / el_step));
+      if (v >= 0 && v < V) returned[static_cast<std::size_t>(v) * H + h] = 1;
+    }
+    for (int v = 0; v < V; ++v)
+      for (int h = 0; h < H; ++h) {
+        if (returned[static_cast<std::size_t>(v) * H + h]) continue;
+        const double az = h * az_step, el = -half + v * el_step;
+        free_rays.push_back(sensor_origin + options_.sensor_range_m *
+                                                Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
+      }
+  }
+  map_->integrate_scan(sensor_origin, cloud.points, free_rays);
+}
+
+std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3& goal, const Aabb& bounds,
+                                                 std::string* why, std::int64_t* work) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return std::nullopt;
+  };
+  if (!map_) return fail("no map yet");
+  const OccupancyMap& map = *map_;
+  const double res = map.resolution();
+  const double r = options_.robot_radius_m;
+  // Cells whose centre leaves the planning volume, or lies within the inflation of an obstacle.
+  auto blocked = [&](const Index3& c) {
+    if (!map.in_map(c) || map.inflated(c)) return true;
+    const Vec3 p = map.center_of(c);
+    return !bounds.contains(p);
+  };
+  // Local goal: the goal, or the point planning_horizon_m toward it.
+  Vec3 local_goal = goal;
+  const Vec3 to_goal = goal - start.p;
+  if (to_goal.norm() > options_.planning_horizon_m) local_goal = start.p + to_goal * (options_.planning_horizon_m / to_goal.norm());
+  for (int k = 0; k < 3; ++k) local_goal[k] = std::clamp(local_goal[k], bounds.lo[k] + res, bounds.hi[k] - res);
+
+  GridAStarOptions ao;
+  ao.max_expansions = options_.astar_max_expansions;
+  ao.max_radius_cells = static_cast<int>(std::ceil((options_.planning_horizon_m + 2.0) / res));
+  const Index3 s_cell = map.index_of(start.p);
+  const Index3 g_cell = map.index_of(local_goal);
+  GridSearchResult search = GridAStar(s_cell, g_cell, blocked, ao);
+  if (work) *work += search.expansions;
+  if (search.status == GridSearchStatus::kStartBlocked) return fail("start cell is inside the inflated map");
+  if (search.status == GridSearchStatus::kNoPath || search.cells.size() < 2) return fail("A*: no path");
+
+  // Line-of-sight shortcuts (greedy, forward): consecutive cells stay passable along each segment.
+  std::vector<Vec3> raw;
+  raw.push_back(start.p);
+  for (std::size_t i = 1; i < search.cells.size(); ++i) raw.push_back(map.center_of(search.cells[i]));
+  auto line_free = [&](const Vec3& a, const Vec3& b) {
+    bool free = true;
+    TraverseSegment(a, b, map.origin(), res, [&](const Index3& c) {
+      if (c != s_cell && blocked(c)) free = false;
+      return free;
+    });
+    return free;
+  };
+  std::vector<Vec3> path = {raw.front()};
+  std::size_t i = 0;
+  while (i + 1 < raw.size()) {
+    std::size_t j = i + 1;
+    while (j + 1 < raw.size() && line_free(raw[i], raw[j + 1])) ++j;
+    path.push_back(raw[j]);
+    i = j;
+  }
+  path = Dedupe(SplitLong(path, options_.segment_max_length_m));
+  if (path.size() < 2) return fail("path too short");
+
+  // Exploratory corridor (unknown = free).
+  CorridorOptions co;
+  co.robot_radius_m = r;
+  co.iterations = options_.ciri_iterations;
+  co.box_margin_m = options_.corridor_bound_m;
+  co.clip_to_bounds = true;
+  co.bounds = bounds;
+  Corridor corridor;
+  for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+    const Aabb box = SeedBox(path[k], path[k + 1], co);
+    const PolytopeResult pr = BuildPolytope(path[k], path[k + 1], map.occupied_centers(box), box, co);
+    if (pr.status != CorridorStatus::kSuccess) {
+      if (k == 0) return fail(std::string("exploratory corridor: ") + to_string(pr.status));
+      path.resize(k + 1);
+      break;
+    }
+    corridor.push_back(pr.polytope);
+  }
+
+  SuperPlan plan;
+  plan.path = path;
+  plan.exploratory_corridor = corridor;
+  // Exploratory trajectory: minimum snap, ending at rest at the path's end.
+  TrajOptOptions topt;
+  topt.order = 4;
+  topt.max_speed_mps = options_.max_speed_mps;
+  topt.max_accel_mps2 = options_.max_accel_mps2;
+  topt.max_jerk_mps3 = options_.max_jerk_mps3;
+  topt.max_evaluations = options_.traj_max_evaluations;
+  State tail;
+  tail.p = path.back();
+  std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), options_.max_speed_mps, options_.max_accel_mps2);
+  std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
+  TrajOptResult traj;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
+    if (work) *work += traj.evaluations;
+    const bool ok = !traj.trajectory.empty() && traj.trajectory.all_finite() &&
+                    traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
+                    traj.status != TrajOptStatus::kNumericalFailure && traj.max_corridor_violation_m < 0.05;
+    if (ok) break;
+    traj.trajectory = {};
+    for (double& d : durations) d *= 1.5;
+  }
+  if (traj.trajectory.empty()) return fail("exploratory trajectory optimisation failed");
+  plan.exploratory = traj.trajectory;
+
+  // Safe corridor: known-free space only, along the first safe_corridor_length_m of the path.
+  double covered = 0.0;
+  for (std::size_t k = 0; k + 1 < path.size() && covered < options_.safe_corridor_length_m; ++k) {
+    const Vec3 a = path[k];
+    Vec3 b = path[k + 1];
+    const Aabb box = SeedBox(a, b, co);
+    const std::vector<Vec3> pts = map.occupied_and_unknown_boundary_centers(box);
+    bool truncated = false;
+    if (SegmentClearance(a, b, pts) < r + 1e-3) {
+      // Keep the prefix of the segment that is clear of unknown space.
+      const double len = (b - a).norm();
+      const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
+      int last_ok = -1;
+      for (int s = 0; s <= steps; ++s) {
+        const Vec3 q = a + (b - a) * (double(s) / steps);
+        if (SegmentClearance(q, q, pts) < r + 1e-3) break;
+        last_ok = s;
+      }
+      if (last_ok < 0) break;
+      b = a + (b - a) * (double(last_ok) / steps);
+      truncated = true;
+    }
+    const PolytopeResult pr = BuildPolytope(a, b, pts, SeedBox(a, b, co), co);
+    if (pr.status != CorridorStatus::kSuccess) break;
+    plan.safe_corridor.push_back(pr.polytope);
+    covered += (b - a).norm();
+    if (truncated) break;
+  }
+  if (plan.safe_corridor.empty()) return fail("no known-free polytope at the start");
+
+  // Latest branch time: the exploratory trajectory stays in the safe corridor until then, and
+  // has not gone farther than the receding distance.
+  const double t0 = start.t_s;
+  const double t1 = plan.exploratory.t_end();
+  const double dt = 0.05;
+  double t_in = t0;
+  std::vector<std::pair<double, int>> inside;  // (time, polytope index)
+  {
+    int k = 0;
+    double travelled = 0.0;
+    Vec3 prev = plan.exploratory.position(t0);
+    for (double t = t0; t <= t1 + 1e-9; t += dt) {
+      const Vec3 p = plan.exploratory.position(t);
+      travelled += (p - prev).norm();
+      prev = p;
+      if (travelled > options_.receding_distance_m) break;
+      while (k < static_cast<int>(plan.safe_corridor.size()) && !plan.safe_corridor[k].contains(p, 1e-6)) {
+        if (k + 1 < static_cast<int>(plan.safe_corridor.size()) && plan.safe_corridor[k + 1].contains(p, 1e-6)) ++k;
+        else { k = -1; break; }
+      }
+      if (k < 0) break;
+      inside.push_back({t, k});
+      t_in = t;
+    }
+  }
+  if (inside.empty()) return fail("start lies outside the safe corridor");
+  // The whole exploratory trajectory is known-safe and ends at rest: no branch needed.
+  if (t_in + dt > t1 && plan.safe_corridor[inside.back().second].contains(plan.exploratory.position(t1), 1e-6)) {
+    plan.branch_time_s = t1;
+    plan.committed = plan.exploratory;
+    plan.backup_polytope = plan.safe_corridor[inside.back().second];
+    return plan;
+  }
+  // Try branch points from the latest backwards (at most 9 tries, the start always last).
+  const int n = static_cast<int>(inside.size());
+  const int stride = std::max(1, n / 8);
+  std::vector<int> candidates;
+  for (int idx = n - 1; idx > 0; idx -= stride) candidates.push_back(idx);
+  candidates.push_back(0);
+  for (int idx : candidates) {
+    const double tb = inside[idx].first;
+    const HPolytope& poly = plan.safe_corridor[inside[idx].second];
+    State branch = plan.exploratory.state(tb);
+    branch.t_s = tb;
+    PiecewisePolynomial backup = BackupToRest(branch, poly, options_.max_speed_mps, options_.max_accel_mps2,
+                                              options_.max_jerk_mps3);
+    if (work) *work += 1;
+    if (backup.empty()) continue;
+    plan.branch_time_s = tb;
+    plan.backup = backup;
+    plan.backup_polytope = poly;
+    plan.committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan.exploratory, tb), backup);
+    return plan;
+  }
+  return fail("no backup trajectory comes to rest in known-free space");
+}
+
+PlanResult SuperPlanner::plan(const PlanRequest& request) {
+  PlanResult result;
+  auto enter = [&](PlannerMode m) {
+    if (m != mode_) result.mode_switches.push_back(m);
+    mode_ = m;
+  };
+  if (mode_ == PlannerMode::kIdle) enter(PlannerMode::kInitial);
+  // Fuse the newest scan once.
+  if (!request.cloud.points.empty() && request.cloud.stamp_s > last_stamp_s_) {
+    const double age = std::max(0.0, request.t_now_s - request.cloud.stamp_s);
+    const Vec3 origin = request.measured.p - request.measured.v * age + Vec3(0, 0, options_.sensor_mount_height_m);
+    integrate(request.cloud, origin, request.bounds);
+    map_->clear_sphere(request.measured.p - request.measured.v * age, options_.robot_radius_m);
+    last_stamp_s_ = request.cloud.stamp_s;
+  }
+  if ((request.measured.p - request.goal).norm() < options_.goal_reached_m && request.measured.v.norm() < 0.2) {
+    enter(PlannerMode::kGoalReached);
+    result.status = PlanStatus::kKeepTrajectory;
+    result.mode = mode_;
+    return result;
+  }
+  if (!map_) {
+    // No scan yet: a map over the volume with nothing seen (everything unknown).
+    integrate(PointCloud{}, request.measured.p + Vec3(0, 0, options_.sensor_mount_height_m), request.bounds);
+  }
+  std::string why;
+  std::optional<SuperPlan> plan = plan_once(request.start, request.goal, request.bounds, &why, &result.work);
+  if (plan) {
+    result.status = PlanStatus::kNewTrajectory;
+    result.trajectory = plan->committed;
+    for (const Vec3& p : plan->path) result.path.push_back({p, 0.0});
+    result.corridor = plan->exploratory_corridor;
+    HPolytope bp = plan->backup_polytope;
+    bp.t_begin_s = plan->branch_time_s;
+    result.corridor.push_back(bp);
+    result.message = plan->branch_time_s < plan->exploratory.t_end() ? "exploratory + backup" : "exploratory (known-free)";
+    last_plan_ = std::move(plan);
+    enter(PlannerMode::kIncremental);
+  } else {
+    result.status = PlanStatus::kNoSolution;
+    result.message = why;
+    // Flying past the branch point means flying the backup.
+    if (last_plan_ && request.t_now_s >= last_plan_->branch_time_s) {
+      enter(request.t_now_s >= last_plan_->committed.t_end() ? PlannerMode::kHover : PlannerMode::kBackup);
+    }
+  }
+  result.mode = mode_;
+  return result;
+}
+
+}  // namespace spot::super

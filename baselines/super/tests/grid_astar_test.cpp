@@ -1,0 +1,102 @@
+// Grid A* against Dijkstra over the whole grid (the oracle of optimality).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include "spot/core/rng.hpp"
+#include "spot/super/grid_astar.hpp"
+
+namespace spot::super {
+namespace {
+
+struct Grid {
+  int nx, ny, nz;
+  std::vector<char> blocked;
+  bool is_blocked(const Index3& c) const {
+    if (c[0] < 0 || c[1] < 0 || c[2] < 0 || c[0] >= nx || c[1] >= ny || c[2] >= nz) return true;
+    return blocked[(c[2] * ny + c[1]) * nx + c[0]] != 0;
+  }
+};
+
+// Plain Dijkstra over every cell: the exact shortest 26-connected path cost (inf if unreachable).
+double Dijkstra(const Grid& g, const Index3& s, const Index3& t) {
+  const int n = g.nx * g.ny * g.nz;
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  auto id = [&](const Index3& c) { return (c[2] * g.ny + c[1]) * g.nx + c[0]; };
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+  dist[id(s)] = 0.0;
+  q.push({0.0, id(s)});
+  while (!q.empty()) {
+    auto [d, i] = q.top();
+    q.pop();
+    if (d > dist[i]) continue;
+    const Index3 c = {i % g.nx, (i / g.nx) % g.ny, i / (g.nx * g.ny)};
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Index3 m = {c[0] + dx, c[1] + dy, c[2] + dz};
+          if ((dx | dy | dz) == 0 || g.is_blocked(m)) continue;
+          const double nd = d + std::sqrt(double(dx * dx + dy * dy + dz * dz));
+          if (nd < dist[id(m)]) { dist[id(m)] = nd; q.push({nd, id(m)}); }
+        }
+  }
+  return dist[id(t)];
+}
+
+TEST(GridAStar, FindsTheDijkstraOptimalCostOnRandomGrids) {
+  Rng rng(42);
+  int solved = 0;
+  for (int trial = 0; trial < 25; ++trial) {
+    Grid g{18, 14, 5, {}};
+    g.blocked.assign(g.nx * g.ny * g.nz, 0);
+    for (auto& b : g.blocked) b = rng.uniform() < 0.3;
+    const Index3 s = {0, static_cast<int>(rng.uniform_int(14)), 2};
+    const Index3 t = {17, static_cast<int>(rng.uniform_int(14)), static_cast<int>(rng.uniform_int(5))};
+    g.blocked[(s[2] * g.ny + s[1]) * g.nx + s[0]] = 0;
+    g.blocked[(t[2] * g.ny + t[1]) * g.nx + t[0]] = 0;
+    const double oracle = Dijkstra(g, s, t);
+    GridAStarOptions opt;
+    opt.allow_partial = false;
+    const GridSearchResult r = GridAStar(s, t, [&](const Index3& c) { return g.is_blocked(c); }, opt);
+    if (std::isinf(oracle)) {
+      EXPECT_EQ(r.status, GridSearchStatus::kNoPath);
+      continue;
+    }
+    ++solved;
+    ASSERT_EQ(r.status, GridSearchStatus::kSuccess);
+    EXPECT_NEAR(r.cost, oracle, 1e-9);
+    // The path is a chain of passable 26-neighbours whose lengths add up to the cost.
+    double len = 0.0;
+    ASSERT_EQ(r.cells.front(), s);
+    ASSERT_EQ(r.cells.back(), t);
+    for (std::size_t k = 1; k < r.cells.size(); ++k) {
+      const Index3& a = r.cells[k - 1];
+      const Index3& b = r.cells[k];
+      EXPECT_FALSE(g.is_blocked(b));
+      const int dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
+      ASSERT_LE(std::max({std::abs(dx), std::abs(dy), std::abs(dz)}), 1);
+      len += std::sqrt(double(dx * dx + dy * dy + dz * dz));
+    }
+    EXPECT_NEAR(len, r.cost, 1e-9);
+  }
+  EXPECT_GT(solved, 10);
+}
+
+TEST(GridAStar, PartialPathEndsAtTheReachableCellClosestToTheGoal) {
+  // A wall at x = 6 seals the goal off; the closest reachable cells are at x = 5.
+  Grid g{12, 8, 3, {}};
+  g.blocked.assign(g.nx * g.ny * g.nz, 0);
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 8; ++y) g.blocked[(z * 8 + y) * 12 + 6] = 1;
+  const GridSearchResult r = GridAStar({0, 2, 1}, {11, 2, 1}, [&](const Index3& c) { return g.is_blocked(c); });
+  ASSERT_EQ(r.status, GridSearchStatus::kPartial);
+  EXPECT_EQ(r.cells.back(), (Index3{5, 2, 1}));
+}
+
+}  // namespace
+}  // namespace spot::super

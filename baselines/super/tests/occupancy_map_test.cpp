@@ -1,0 +1,181 @@
+// Occupancy map of the SUPER baseline against brute force: a supersampled ray march is the oracle
+// of the DDA traversal and of the cell states after a scripted scan.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "spot/core/rng.hpp"
+#include "spot/super/occupancy_map.hpp"
+
+namespace spot::super {
+namespace {
+
+Index3 CellOf(const Vec3& p, const Vec3& origin, double res) {
+  return {static_cast<int>(std::floor((p.x() - origin.x()) / res)),
+          static_cast<int>(std::floor((p.y() - origin.y()) / res)),
+          static_cast<int>(std::floor((p.z() - origin.z()) / res))};
+}
+
+// Cells of segment a-b by dense sampling (step 1e-5 m), in order, without repeats.
+std::vector<Index3> MarchCells(const Vec3& a, const Vec3& b, const Vec3& origin, double res) {
+  std::vector<Index3> out;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 1e-5)));
+  for (int i = 0; i <= n; ++i) {
+    const Index3 c = CellOf(a + (b - a) * (double(i) / n), origin, res);
+    if (out.empty() || out.back() != c) out.push_back(c);
+  }
+  return out;
+}
+
+TEST(OccupancyMap, TraverseSegmentMatchesSupersampledMarch) {
+  Rng rng(7);
+  const Vec3 origin(-1.0, -2.0, 0.0);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Vec3 a(rng.uniform(-1, 3), rng.uniform(-2, 2), rng.uniform(0, 2));
+    const Vec3 b(rng.uniform(-1, 3), rng.uniform(-2, 2), rng.uniform(0, 2));
+    std::vector<Index3> dda;
+    TraverseSegment(a, b, origin, 0.1, [&](const Index3& c) { dda.push_back(c); return true; });
+    // Every sampled cell is visited, in the same order...
+    const std::vector<Index3> march = MarchCells(a, b, origin, 0.1);
+    std::size_t k = 0;
+    for (const Index3& c : dda)
+      if (k < march.size() && c == march[k]) ++k;
+    EXPECT_EQ(k, march.size()) << "segment " << trial;
+    // ...and any extra cell is one the segment really touches (a corner crossed within the
+    // sampling step), reached through a shared face.
+    for (std::size_t i = 0; i < dda.size(); ++i) {
+      if (i > 0) {
+        const int steps = std::abs(dda[i][0] - dda[i - 1][0]) + std::abs(dda[i][1] - dda[i - 1][1]) +
+                          std::abs(dda[i][2] - dda[i - 1][2]);
+        EXPECT_EQ(steps, 1);
+      }
+      double lo = 0.0, hi = 1.0;
+      for (int ax = 0; ax < 3; ++ax) {
+        const double c0 = origin[ax] + 0.1 * dda[i][ax] - 1e-9, c1 = c0 + 0.1 + 2e-9;
+        const double d = b[ax] - a[ax];
+        if (std::abs(d) < 1e-15) {
+          if (a[ax] < c0 || a[ax] > c1) hi = -1.0;
+          continue;
+        }
+        double t0 = (c0 - a[ax]) / d, t1 = (c1 - a[ax]) / d;
+        if (t0 > t1) std::swap(t0, t1);
+        lo = std::max(lo, t0);
+        hi = std::min(hi, t1);
+      }
+      EXPECT_LE(lo, hi) << "cell " << i << " of segment " << trial << " is not touched";
+    }
+    EXPECT_LE(dda.size(), march.size() + 3);
+  }
+}
+
+TEST(OccupancyMap, ScanClearsCellsAlongRaysAndOccupiesHitCells) {
+  const Aabb extent{Vec3(0, 0, 0), Vec3(4, 4, 2)};
+  OccupancyMap map(extent);
+  const Vec3 origin(2.03, 1.97, 1.01);
+  Rng rng(3);
+  std::vector<Vec3> hits;
+  for (int i = 0; i < 60; ++i) hits.push_back(Vec3(rng.uniform(0.05, 3.95), rng.uniform(0.05, 3.95), rng.uniform(0.05, 1.95)));
+  map.integrate_scan(origin, hits);
+  // Brute force: hit cells are occupied; cells a ray passes before its own hit cell are free unless
+  // some ray ends in them; every other cell is unknown.
+  std::set<Index3> hit_cells, ray_cells;
+  for (const Vec3& h : hits) hit_cells.insert(map.index_of(h));
+  for (const Vec3& h : hits) {
+    const std::vector<Index3> cells = MarchCells(origin, h, map.origin(), map.resolution());
+    for (std::size_t k = 0; k + 1 < cells.size(); ++k) ray_cells.insert(cells[k]);
+  }
+  int free = 0, occupied = 0;
+  for (int z = 0; z < map.dims()[2]; ++z)
+    for (int y = 0; y < map.dims()[1]; ++y)
+      for (int x = 0; x < map.dims()[0]; ++x) {
+        const Index3 c = {x, y, z};
+        CellState expected = CellState::kUnknown;
+        if (hit_cells.count(c)) expected = CellState::kOccupied;
+        else if (ray_cells.count(c)) expected = CellState::kFree;
+        ASSERT_EQ(map.state(c), expected) << x << " " << y << " " << z;
+        free += expected == CellState::kFree;
+        occupied += expected == CellState::kOccupied;
+      }
+  EXPECT_GT(free, 500);
+  EXPECT_EQ(occupied, static_cast<int>(hit_cells.size()));
+}
+
+TEST(OccupancyMap, InflationMatchesBruteForceOverOccupiedCells) {
+  const Aabb extent{Vec3(0, 0, 0), Vec3(3, 3, 1.5)};
+  OccupancyMapOptions opt;
+  opt.inflation_radius_m = 0.25;
+  OccupancyMap map(extent, opt);
+  Rng rng(11);
+  std::vector<Vec3> hits;
+  for (int i = 0; i < 25; ++i) hits.push_back(Vec3(rng.uniform(0.1, 2.9), rng.uniform(0.1, 2.9), rng.uniform(0.1, 1.4)));
+  map.integrate_scan(Vec3(1.5, 1.5, 0.75), hits);
+  // A second scan from elsewhere clears some of them again (the counters must follow).
+  std::vector<Vec3> far;
+  for (std::size_t i = 0; i < hits.size(); i += 2) far.push_back(hits[i] + (hits[i] - Vec3(0.2, 0.2, 0.7)).normalized() * 2.0);
+  map.integrate_scan(Vec3(0.2, 0.2, 0.7), far);
+  std::vector<Index3> occ;
+  for (int z = 0; z < map.dims()[2]; ++z)
+    for (int y = 0; y < map.dims()[1]; ++y)
+      for (int x = 0; x < map.dims()[0]; ++x)
+        if (map.state({x, y, z}) == CellState::kOccupied) occ.push_back({x, y, z});
+  ASSERT_FALSE(occ.empty());
+  for (int z = 0; z < map.dims()[2]; ++z)
+    for (int y = 0; y < map.dims()[1]; ++y)
+      for (int x = 0; x < map.dims()[0]; ++x) {
+        bool near = false;
+        for (const Index3& o : occ)
+          near = near || (map.center_of({x, y, z}) - map.center_of(o)).norm() <= opt.inflation_radius_m + 1e-9;
+        ASSERT_EQ(map.inflated({x, y, z}), near) << x << " " << y << " " << z;
+      }
+}
+
+TEST(OccupancyMap, MovedObstacleIsClearedByALaterRayThroughIt) {
+  OccupancyMap map(Aabb{Vec3(0, 0, 0), Vec3(5, 1, 1)});
+  const Vec3 origin(0.05, 0.55, 0.55);
+  const Vec3 first(2.05, 0.55, 0.55);
+  map.integrate_scan(origin, {first});
+  ASSERT_EQ(map.state_at(first), CellState::kOccupied);
+  // The obstacle has moved on: the next ray passes through its old cell.
+  map.integrate_scan(origin, {Vec3(4.05, 0.55, 0.55)});
+  EXPECT_EQ(map.state_at(first), CellState::kFree);
+  EXPECT_EQ(map.state_at(Vec3(4.05, 0.55, 0.55)), CellState::kOccupied);
+  EXPECT_FALSE(map.inflated(map.index_of(first)));
+}
+
+TEST(OccupancyMap, RepeatedHitsNeedSeveralClearingScans) {
+  OccupancyMap map(Aabb{Vec3(0, 0, 0), Vec3(5, 1, 1)});
+  const Vec3 origin(0.05, 0.55, 0.55), obstacle(2.05, 0.55, 0.55), beyond(4.05, 0.55, 0.55);
+  for (int i = 0; i < 10; ++i) map.integrate_scan(origin, {obstacle});
+  // Saturated at logit(0.97): clearing scans subtract logit(0.35) each until below logit(0.70).
+  const double l_max = std::log(0.97 / 0.03), l_miss = std::log(0.35 / 0.65), l_occ = std::log(0.7 / 0.3);
+  const int expected = static_cast<int>(std::floor((l_max - l_occ) / -l_miss)) + 1;
+  int scans = 0;
+  while (map.state_at(obstacle) == CellState::kOccupied && scans < 20) {
+    map.integrate_scan(origin, {beyond});
+    ++scans;
+  }
+  EXPECT_EQ(scans, expected);
+}
+
+TEST(OccupancyMap, UnknownBoundaryPointsSeparateKnownFreeFromUnknown) {
+  OccupancyMap map(Aabb{Vec3(0, 0, 0), Vec3(2, 2, 1)});
+  // One ray along x at y = z = 0.55: a tube of free cells in an unknown grid.
+  map.integrate_scan(Vec3(0.05, 0.55, 0.55), {}, {Vec3(1.95, 0.55, 0.55)});
+  const std::vector<Vec3> pts = map.occupied_and_unknown_boundary_centers(Aabb{Vec3(0, 0, 0), Vec3(2, 2, 1)});
+  // Every unknown cell 6-adjacent to the tube is there, and no unknown cell far from it.
+  for (const Vec3& p : pts) {
+    ASSERT_EQ(map.state_at(p), CellState::kUnknown);
+    const Index3 c = map.index_of(p);
+    const bool touches_tube = (std::abs(c[1] - 5) + std::abs(c[2] - 5) == 1);
+    const bool at_edge = c[0] == 0 || c[1] == 0 || c[2] == 0 || c[0] == map.dims()[0] - 1 ||
+                         c[1] == map.dims()[1] - 1 || c[2] == map.dims()[2] - 1;
+    EXPECT_TRUE(touches_tube || at_edge);
+  }
+  EXPECT_GE(pts.size(), 4u * 19u);
+}
+
+}  // namespace
+}  // namespace spot::super
