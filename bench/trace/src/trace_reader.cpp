@@ -52,12 +52,22 @@ const JsonValue& Require(const JsonValue& obj, const char* key) {
   return *v;
 }
 
+// A number; null reads as NaN, because JSON has no NaN and writers (bench/loop's JsonWriter) emit
+// null for a non-finite value: a diverged trajectory must not make the whole trace unreadable.
 double ToNumber(const JsonValue& v, const char* what) {
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
   if (!v.is_number()) Fail(std::string("'") + what + "' must be a number, not " + to_string(v.type()));
   return v.as_number();
 }
 
 double Number(const JsonValue& obj, const char* key) { return ToNumber(Require(obj, key), key); }
+
+// A line's time: required and finite (lines are ordered by it).
+double Time(const JsonValue& obj) {
+  const double t = Number(obj, "t");
+  if (!std::isfinite(t)) Fail("'t' must be a finite number");
+  return t;
+}
 
 double NumberOr(const JsonValue& obj, const char* key, double fallback) {
   const JsonValue* v = obj.find(key);
@@ -137,7 +147,7 @@ void ParseHeader(const JsonValue& o, TraceHeader* h) {
 }
 
 void ParseState(const JsonValue& o, TraceState* s) {
-  s->t_s = Number(o, "t");
+  s->t_s = Time(o);
   s->p = Vec3Field(o, "p");
   s->v = Vec3Or(o, "v", Vec3::Zero());
   if (const JsonValue* q = o.find("q"); q && !q->is_null()) {
@@ -154,7 +164,7 @@ void ParseState(const JsonValue& o, TraceState* s) {
 }
 
 void ParseTracked(const JsonValue& o, TraceTracked* t) {
-  t->t_s = Number(o, "t");
+  t->t_s = Time(o);
   for (const JsonValue& b : ArrayOf(Require(o, "boxes"), "boxes").items()) {
     if (!b.is_object()) Fail("every tracked box must be an object");
     TrackedObstacle box;
@@ -167,7 +177,7 @@ void ParseTracked(const JsonValue& o, TraceTracked* t) {
 }
 
 void ParseCloud(const JsonValue& o, TraceCloud* c) {
-  c->t_s = Number(o, "t");
+  c->t_s = Time(o);
   const JsonValue& pts = ArrayOf(Require(o, "points"), "points");
   c->points.reserve(pts.size());
   for (const JsonValue& p : pts.items()) c->points.push_back(Vector<3>(p, "points").cast<float>());
@@ -186,7 +196,7 @@ void ParseCloud(const JsonValue& o, TraceCloud* c) {
 }
 
 void ParseMode(const JsonValue& o, TraceMode* m) {
-  m->t_s = Number(o, "t");
+  m->t_s = Time(o);
   m->from = StringOr(o, "from");
   m->to = StringOr(o, "to");
 }
@@ -251,7 +261,7 @@ HPolytope ParsePolytope(const JsonValue& o) {
 }
 
 void ParsePlan(const JsonValue& o, TracePlan* p) {
-  p->t_s = Number(o, "t");
+  p->t_s = Time(o);
   p->status = StringOr(o, "status");
   p->mode = StringOr(o, "mode");
   p->work = Int(o, "work", 0);

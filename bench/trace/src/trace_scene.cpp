@@ -17,7 +17,7 @@ render::Scene BuildScene(const Trace& trace, const TraceFrame& frame) {
   s.arena = h.arena;
   s.start = h.start;
   s.goal = h.goal;
-  if (frame.state) {
+  if (frame.state && frame.state->p.allFinite()) {
     render::SceneVehicle v;
     v.p = frame.state->p;
     v.q = frame.state->q;
@@ -39,14 +39,23 @@ render::Scene BuildScene(const Trace& trace, const TraceFrame& frame) {
     }
     s.cylinders.push_back(sc);
   }
-  s.flown_path = frame.flown_path;
-  if (frame.active_plan) s.trajectory = frame.active_plan->trajectory;
+  // Non-finite numbers (null in the trace) are dropped here: GL has no use for NaN vertices.
+  for (const Vec3& p : frame.flown_path)
+    if (p.allFinite()) s.flown_path.push_back(p);
+  if (frame.active_plan) s.trajectory = frame.active_plan->trajectory;  // the renderer skips a NaN one
   if (frame.corridor_plan) s.corridor = frame.corridor_plan->corridor;
-  if (frame.path_plan) s.path = frame.path_plan->path;
+  if (frame.path_plan) {
+    for (const PathNode& n : frame.path_plan->path)
+      if (n.p.allFinite()) s.path.push_back(n);
+  }
   if (frame.cloud) {
     s.cloud_points.reserve(frame.cloud->points.size());
-    for (const Eigen::Vector3f& p : frame.cloud->points) s.cloud_points.push_back(p.cast<double>());
-    s.cloud_dynamic = frame.cloud->dynamic;
+    s.cloud_dynamic.reserve(frame.cloud->points.size());
+    for (std::size_t i = 0; i < frame.cloud->points.size(); ++i) {
+      if (!frame.cloud->points[i].allFinite()) continue;
+      s.cloud_points.push_back(frame.cloud->points[i].cast<double>());
+      s.cloud_dynamic.push_back(frame.cloud->dynamic[i]);
+    }
   }
   if (frame.tracked) s.tracked = frame.tracked->boxes;
   return s;

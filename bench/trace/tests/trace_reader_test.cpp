@@ -136,6 +136,17 @@ TEST(TraceReader, FrameAtPicksNearestStateAndLatestPlan) {
   EXPECT_EQ(f.mode, "idle");
 }
 
+TEST(TraceReader, NullNumbersReadAsNaNSoADivergedPlanStaysReadable) {
+  // bench/loop's writer emits null for non-finite numbers (JSON has no NaN).
+  const std::string text = std::string(R"({"type":"header","arena":{"lo":[0,0,0],"hi":[1,1,1]}})") + "\n" +
+                           R"({"type":"plan","t":1,"status":"error","trajectory":{"breaks":[1,2],"coeffs":[[[null,0],[0,0],[0,0]]]},"corridor":[{"A":[[1,0,0],[-1,0,0],[0,1,0],[0,-1,0],[0,0,1],[0,0,-1]],"b":[1,0,1,0,1,0],"t0":null,"t1":null}]})" +
+                           "\n";
+  const Trace t = MustParse(text);
+  ASSERT_EQ(t.plans.size(), 1u);
+  EXPECT_FALSE(t.plans[0].trajectory.all_finite());
+  EXPECT_TRUE(std::isinf(t.plans[0].corridor[0].t_end_s));  // unbounded window
+}
+
 TEST(TraceReader, OutOfOrderLinesAreSortedByTime) {
   const std::string text = std::string(R"({"type":"header","arena":{"lo":[0,0,0],"hi":[1,1,1]}})") +
                            "\n" + R"({"type":"state","t":2,"p":[2,0,0]})" + "\n" +
@@ -178,6 +189,9 @@ TEST(TraceReader, MalformedLinesReportFileLineColumn) {
 
   e = MustFail("");
   EXPECT_NE(e.message.find("header"), std::string::npos);
+
+  e = MustFail(header + "\n{\"type\":\"state\",\"t\":null,\"p\":[1,2,3]}\n");
+  EXPECT_NE(e.message.find("finite"), std::string::npos) << e.message;
 
   e = MustFail(header + "\n{\"type\":\"plan\",\"t\":0,\"corridor\":[{\"A\":[[1,0,0]],\"b\":[1,2]}]}\n");
   EXPECT_NE(e.message.find("rows"), std::string::npos) << e.message;

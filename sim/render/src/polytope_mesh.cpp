@@ -7,6 +7,8 @@ namespace spot::render {
 
 PolytopeMesh BuildPolytopeMesh(const HPolytope& poly_in, const PolytopeMeshOptions& options) {
   PolytopeMesh mesh;
+  // NaN compares false with everything, so it would pass the feasibility test: refuse it up front.
+  if (!poly_in.A.allFinite() || !poly_in.b.allFinite()) return mesh;
   // Unit normals make the tolerances distances in metres.
   const HPolytope poly = poly_in.normalized();
   const int m = poly.num_faces();

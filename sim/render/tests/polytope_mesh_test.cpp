@@ -102,6 +102,9 @@ TEST(PolytopeMesh, EmptyAndFlatPolytopesGiveNoFaces) {
   flat.add_halfspace(Vec3(0, 0, 1), 0.0);  // z <= 0 with z >= 0: a square, no volume
   EXPECT_TRUE(BuildPolytopeMesh(flat).empty());
   EXPECT_TRUE(BuildPolytopeMesh(HPolytope()).empty());
+  HPolytope nan = UnitCube();
+  nan.add_halfspace(Vec3(std::nan(""), 0, 0), 1.0);
+  EXPECT_TRUE(BuildPolytopeMesh(nan).empty());
 }
 
 }  // namespace

@@ -38,7 +38,7 @@ struct PolytopeMeshOptions {
   double min_determinant = 1e-10;
 };
 
-// Enumerate the vertices and faces of `poly`. Unbounded polytopes should be clipped first (append
+// Enumerate the vertices and faces of `poly` (empty when any coefficient is not finite). Unbounded polytopes should be clipped first (append
 // the faces of a bounding box); otherwise only the bounded part's vertices appear.
 PolytopeMesh BuildPolytopeMesh(const HPolytope& poly, const PolytopeMeshOptions& options = {});
 
