@@ -1,0 +1,32 @@
+# spot::campaign: campaign runner (forked, isolated trials; crash-safe CSV; resume; shards),
+# merge, meta.json, Table I / Table II.
+spot_add_library(spot_campaign ALIAS spot::campaign
+  SOURCES
+    src/csv.cpp
+    src/stats.cpp
+    src/runner.cpp
+    src/meta.cpp
+    src/merge.cpp
+    src/tables.cpp
+  DEPS spot::scenario)
+target_include_directories(spot_campaign PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+target_compile_definitions(spot_campaign PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+if(SPOT_BUILD_TESTS)
+  # The CLI front end with a fake trial function and test methods (crash, throw, nan, hang).
+  add_executable(spotsim_fake tests/spotsim_fake.cpp)
+  target_link_libraries(spotsim_fake PRIVATE spot::cli)
+  set_target_properties(spotsim_fake PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin/tests)
+  spot_warnings(spotsim_fake)
+
+  spot_add_test(spot_campaign_tests
+    SOURCES tests/campaign_test.cpp tests/cli_test.cpp
+    DEPS spot::campaign)
+  # The real binary (bench/cli) for the input checks, the fake one for the runner's properties.
+  add_dependencies(spot_campaign_tests spotsim_fake spotsim)
+  target_compile_definitions(spot_campaign_tests PRIVATE
+    SPOTSIM="$<TARGET_FILE:spotsim>"
+    SPOTSIM_FAKE="$<TARGET_FILE:spotsim_fake>"
+    SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SPOT_CAMPAIGN_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
+endif()

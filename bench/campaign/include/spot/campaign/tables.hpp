@@ -1,0 +1,32 @@
+// The paper's tables from trials.csv rows: Table I (success rate per method and obstacle count,
+// with Wilson 95 % intervals and n) plus the failure breakdown, and Table II (length, replans,
+// backups, time over the successful trials, mean and median). Markdown also shows the paper's
+// numbers (reference section 1) beside ours.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "spot/bench/trial.hpp"
+
+namespace spot::campaign {
+
+enum class TableFormat { kMarkdown, kLatex, kCsv };
+
+// "md" | "latex" | "csv". False when unknown.
+bool ParseTableFormat(const std::string& s, TableFormat* out);
+
+// Methods in the paper's row order (spot, spot-nobackup, sogm, super-5, super-1), then the others
+// (e.g. straight) alphabetically.
+std::vector<std::string> OrderMethods(std::vector<std::string> methods);
+
+// The row label of a method as in the paper ("SPOT", "SPOT w/o backup", "wu2024ICRA (sogm)", ...).
+std::string MethodLabel(const std::string& method);
+
+// The paper's Table I success rate [%] for a method and count; negative when it has none.
+double PaperSuccessPercent(const std::string& method, int obstacles);
+
+// Render both tables (and the failure breakdown) in the given format. Rows may be in any order.
+std::string RenderTables(const std::vector<bench::TrialRecord>& rows, TableFormat format);
+
+}  // namespace spot::campaign

@@ -1,0 +1,293 @@
+#include "spot/campaign/csv.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <tuple>
+
+namespace spot::campaign {
+
+using bench::CollisionWith;
+using bench::Outcome;
+using bench::TrialRecord;
+
+namespace {
+
+// Names as in results/SCHEMA.md. Local (not bench::to_string) so that this library does not depend
+// on the closed-loop library that defines those.
+const char* OutcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::kSuccess: return "success";
+    case Outcome::kCollision: return "collision";
+    case Outcome::kTimeout: return "timeout";
+    case Outcome::kError: return "error";
+  }
+  return "error";
+}
+
+const char* CollisionName(CollisionWith c) {
+  switch (c) {
+    case CollisionWith::kNone: return "none";
+    case CollisionWith::kDynamic: return "dynamic";
+    case CollisionWith::kStatic: return "static";
+    case CollisionWith::kGround: return "ground";
+  }
+  return "none";
+}
+
+// Fixed decimals; "-0.000000" is printed as "0.000000" so that the text is a function of the value
+// rounded, not of the sign of a zero. Non-finite values print as nan/inf (the runner turns a
+// record with those into an error row before it gets here).
+std::string Fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  std::string s = buf;
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+std::string Quote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += "\"\"";
+    else if (c == '\n' || c == '\r') q += ' ';
+    else q += c;
+  }
+  return q + "\"";
+}
+
+// Split one CSV line into fields (RFC 4180 quoting, no embedded newlines).
+bool SplitCsv(const std::string& line, std::vector<std::string>* fields) {
+  fields->clear();
+  std::string cur;
+  bool quoted = false, was_quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      if (!cur.empty() || was_quoted) return false;
+      quoted = was_quoted = true;
+    } else if (c == ',') {
+      fields->push_back(cur);
+      cur.clear();
+      was_quoted = false;
+    } else {
+      if (was_quoted) return false;
+      cur += c;
+    }
+  }
+  if (quoted) return false;
+  fields->push_back(cur);
+  return true;
+}
+
+bool ToInt(const std::string& s, int* out) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || errno == ERANGE) return false;
+  *out = static_cast<int>(v);
+  return true;
+}
+
+bool ToU64(const std::string& s, std::uint64_t* out) {
+  if (s.empty() || s[0] == '-') return false;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
+  if (*end != '\0' || errno == ERANGE) return false;
+  *out = v;
+  return true;
+}
+
+bool ToDouble(const std::string& s, double* out) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0') return false;
+  *out = v;
+  return true;
+}
+
+}  // namespace
+
+const std::vector<std::string>& TrialCsvColumns() {
+  static const std::vector<std::string> kColumns = {
+      "scenario", "method", "obstacles", "trial", "seed", "outcome", "collision_with",
+      "path_length_m", "flight_time_s", "replans", "backups", "min_clearance_m", "plan_calls",
+      "plan_ms_median", "plan_ms_max", "wall_s", "message"};
+  return kColumns;
+}
+
+std::string TrialCsvHeader() {
+  std::string h;
+  for (const std::string& c : TrialCsvColumns()) h += (h.empty() ? "" : ",") + c;
+  return h + "\n";
+}
+
+std::string FormatTrialRow(const TrialRecord& r) {
+  std::ostringstream s;
+  s << r.scenario << ',' << r.method << ',' << r.obstacles << ',' << r.trial << ',' << r.seed << ','
+    << OutcomeName(r.outcome) << ',' << CollisionName(r.collision_with) << ','
+    << Fixed(r.path_length_m, 6) << ',' << Fixed(r.flight_time_s, 6) << ',' << r.replans << ','
+    << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','
+    << Fixed(r.plan_ms_median, 3) << ',' << Fixed(r.plan_ms_max, 3) << ',' << Fixed(r.wall_s, 3)
+    << ',' << Quote(r.message) << '\n';
+  return s.str();
+}
+
+bool ParseOutcome(const std::string& s, Outcome* out) {
+  for (Outcome o : {Outcome::kSuccess, Outcome::kCollision, Outcome::kTimeout, Outcome::kError}) {
+    if (s == OutcomeName(o)) {
+      *out = o;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool ParseCollisionWith(const std::string& s, CollisionWith* out) {
+  for (CollisionWith c : {CollisionWith::kNone, CollisionWith::kDynamic, CollisionWith::kStatic,
+                          CollisionWith::kGround}) {
+    if (s == CollisionName(c)) {
+      *out = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error) {
+  std::vector<std::string> f;
+  if (!SplitCsv(line, &f)) {
+    *error = "bad CSV quoting";
+    return false;
+  }
+  if (f.size() < TrialCsvColumns().size()) {
+    *error = "expected " + std::to_string(TrialCsvColumns().size()) + " columns, got " +
+             std::to_string(f.size());
+    return false;
+  }
+  TrialRecord r;
+  r.scenario = f[0];
+  r.method = f[1];
+  bool ok = ToInt(f[2], &r.obstacles) && ToInt(f[3], &r.trial) && ToU64(f[4], &r.seed) &&
+            ParseOutcome(f[5], &r.outcome) && ParseCollisionWith(f[6], &r.collision_with) &&
+            ToDouble(f[7], &r.path_length_m) && ToDouble(f[8], &r.flight_time_s) &&
+            ToInt(f[9], &r.replans) && ToInt(f[10], &r.backups) && ToDouble(f[11], &r.min_clearance_m) &&
+            ToInt(f[12], &r.plan_calls) && ToDouble(f[13], &r.plan_ms_median) &&
+            ToDouble(f[14], &r.plan_ms_max) && ToDouble(f[15], &r.wall_s);
+  if (!ok) {
+    *error = "a column has a value of the wrong type";
+    return false;
+  }
+  r.message = f[16];
+  *out = std::move(r);
+  return true;
+}
+
+bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std::string* error,
+                   long* torn_tail_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = path + ": cannot open";
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::size_t complete = text.rfind('\n');
+  complete = complete == std::string::npos ? 0 : complete + 1;
+  if (torn_tail_bytes) *torn_tail_bytes = static_cast<long>(text.size() - complete);
+  rows->clear();
+  std::size_t pos = 0;
+  int line_no = 0;
+  while (pos < complete) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (line_no == 1) {
+      if (line + "\n" != TrialCsvHeader() && line.rfind(TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1), 0) != 0) {
+        *error = path + ":1:1: error: not a trials.csv header (expected the columns of results/SCHEMA.md)";
+        return false;
+      }
+      continue;
+    }
+    if (line.empty()) continue;
+    TrialRecord r;
+    std::string e;
+    if (!ParseTrialRow(line, &r, &e)) {
+      *error = path + ":" + std::to_string(line_no) + ":1: error: " + e;
+      return false;
+    }
+    rows->push_back(std::move(r));
+  }
+  return true;
+}
+
+void SortCanonical(std::vector<TrialRecord>* rows) {
+  std::stable_sort(rows->begin(), rows->end(), [](const TrialRecord& a, const TrialRecord& b) {
+    return std::tie(a.method, a.obstacles, a.trial) < std::tie(b.method, b.obstacles, b.trial);
+  });
+}
+
+std::string DeterministicRow(const TrialRecord& r) {
+  TrialRecord d = r;
+  d.plan_ms_median = d.plan_ms_max = d.wall_s = 0.0;
+  return FormatTrialRow(d);
+}
+
+bool WriteTrialsCsvAtomic(const std::string& path, const std::vector<TrialRecord>& rows,
+                          std::string* error) {
+  std::string text = TrialCsvHeader();
+  for (const TrialRecord& r : rows) text += FormatTrialRow(r);
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    *error = tmp + ": " + std::strerror(errno);
+    return false;
+  }
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      *error = tmp + ": " + std::strerror(errno);
+      ::close(fd);
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  ::fsync(fd);
+  ::close(fd);
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    *error = path + ": " + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+std::string TrialKeyString(const std::string& method, int obstacles, int trial) {
+  return method + "/" + std::to_string(obstacles) + "/" + std::to_string(trial);
+}
+
+}  // namespace spot::campaign

@@ -1,0 +1,553 @@
+// The campaign runner. Why processes and not threads: a planner that segfaults, corrupts memory
+// or never returns must cost one row, not the campaign; only a separate address space that the
+// parent can kill gives that. The parent is single-threaded (fork is then safe), holds no planner
+// state, and is the only writer of trials.csv.
+#include "spot/campaign/runner.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "spot/campaign/csv.hpp"
+#include "spot/campaign/meta.hpp"
+#include "spot/scenario/world_gen.hpp"
+
+namespace spot::campaign {
+
+using bench::Outcome;
+using bench::TrialRecord;
+
+bool ParseShard(const std::string& text, Shard* out, std::string* error) {
+  const std::size_t slash = text.find('/');
+  int i = -1, n = -1;
+  auto parse = [](const std::string& s, int* v) {
+    if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), ::isdigit)) return false;
+    *v = std::stoi(s);
+    return true;
+  };
+  if (slash == std::string::npos || !parse(text.substr(0, slash), &i) || !parse(text.substr(slash + 1), &n)) {
+    *error = "--shard '" + text + "': expected I/N with integers 0 <= I < N";
+    return false;
+  }
+  if (n < 1) {
+    *error = "--shard '" + text + "': the shard count N must be at least 1";
+    return false;
+  }
+  if (i >= n) {
+    *error = "--shard '" + text + "': the shard index I must be below N = " + std::to_string(n) +
+             " (shards are 0-based)";
+    return false;
+  }
+  *out = Shard{i, n};
+  return true;
+}
+
+std::vector<PlannedTrial> PlanCampaign(const scenario::ScenarioSpec& spec) {
+  std::vector<PlannedTrial> all;
+  for (const scenario::MethodSpec& m : spec.campaign.methods) {
+    for (int count : spec.obstacles.counts) {
+      for (int t = 0; t < spec.campaign.trials; ++t) {
+        PlannedTrial p;
+        p.index = all.size();
+        p.method = m;
+        p.obstacles = count;
+        p.trial = t;
+        p.seed = scenario::TrialSeed(spec.campaign.seed, spec.name, count, t);
+        all.push_back(std::move(p));
+      }
+    }
+  }
+  return all;
+}
+
+std::vector<PlannedTrial> SelectShard(const std::vector<PlannedTrial>& all, Shard shard) {
+  std::vector<PlannedTrial> out;
+  for (const PlannedTrial& p : all) {
+    if (static_cast<int>(p.index % static_cast<std::size_t>(shard.count)) == shard.index) out.push_back(p);
+  }
+  return out;
+}
+
+const char* to_string(ProgressMode m) {
+  switch (m) {
+    case ProgressMode::kAuto: return "auto";
+    case ProgressMode::kAlways: return "always";
+    case ProgressMode::kNever: return "never";
+  }
+  return "auto";
+}
+
+std::string TracePath(const std::string& out_dir, const std::string& method, int obstacles, int trial) {
+  return out_dir + "/traces/" + method + "-" + std::to_string(obstacles) + "-" + std::to_string(trial) + ".jsonl";
+}
+
+namespace {
+
+bool FileExists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string MarkPrefix(const scenario::SourceMark& m) {
+  if (m.file.empty()) return "spotsim: error: ";
+  return m.file + ":" + std::to_string(std::max(m.line, 1)) + ":" + std::to_string(std::max(m.column, 1)) + ": error: ";
+}
+
+}  // namespace
+
+bool CheckWorlds(const scenario::ScenarioSpec& spec, const std::vector<PlannedTrial>& trials,
+                 std::vector<std::string>* errors) {
+  std::set<std::pair<int, int>> checked;
+  for (const PlannedTrial& t : trials) {
+    if (!checked.insert({t.obstacles, t.trial}).second) continue;
+    WorldDef w;
+    std::string e;
+    if (!scenario::TryGenerateWorld(spec, t.obstacles, t.seed, &w, &e)) {
+      errors->push_back(MarkPrefix(spec.obstacles.mark) + "obstacles: " + std::to_string(t.obstacles) +
+                        " obstacles, trial " + std::to_string(t.trial) + ": " + e);
+      return false;
+    }
+  }
+  return true;
+}
+
+bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& options,
+                     PreparedCampaign* out, std::vector<std::string>* errors) {
+  const std::size_t errors_before = errors->size();
+  if (options.out_dir.empty()) errors->push_back("spotsim: error: --out: an output folder is required");
+  if (options.jobs < 1) errors->push_back("spotsim: error: --jobs must be at least 1");
+  if (options.shard.count < 1 || options.shard.index < 0 || options.shard.index >= options.shard.count) {
+    errors->push_back("spotsim: error: --shard: index must be in [0, N)");
+  }
+  if (spec.campaign.methods.empty()) errors->push_back("spotsim: error: the campaign has no method");
+  if (spec.obstacles.counts.empty()) errors->push_back("spotsim: error: the campaign has no obstacle count");
+  if (errors->size() != errors_before) return false;
+
+  PreparedCampaign p;
+  p.spec = &spec;
+  p.options = options;
+  p.all = PlanCampaign(spec);
+  std::vector<PlannedTrial> mine = SelectShard(p.all, options.shard);
+  p.watchdog_s = options.watchdog_s < 0 ? 60.0 + 20.0 * spec.time_limit_s : options.watchdog_s;
+
+  // Every world this shard needs must be generable: a scenario that cannot be spawned is bad
+  // input, reported now rather than as hundreds of error rows.
+  if (!CheckWorlds(spec, mine, errors)) return false;
+
+  const std::string csv = options.out_dir + "/trials.csv";
+  std::set<std::string> done;
+  if (FileExists(csv)) {
+    if (!options.resume) {
+      errors->push_back("spotsim: error: " + csv +
+                        " exists; pass --resume to continue that campaign or choose another --out");
+      return false;
+    }
+    std::string e;
+    if (!ReadTrialsCsv(csv, &p.existing, &e, &p.torn_tail_bytes)) {
+      errors->push_back(e);
+      return false;
+    }
+    std::map<std::string, std::uint64_t> expected;
+    for (const PlannedTrial& t : p.all) expected[TrialKeyString(t.method.name, t.obstacles, t.trial)] = t.seed;
+    for (const TrialRecord& r : p.existing) {
+      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial);
+      if (r.scenario != spec.name) {
+        errors->push_back("spotsim: error: " + csv + " holds scenario '" + r.scenario +
+                          "', not '" + spec.name + "': cannot resume it with this scenario");
+        return false;
+      }
+      auto it = expected.find(key);
+      if (it != expected.end() && it->second != r.seed) {
+        errors->push_back("spotsim: error: " + csv + ": trial " + key + " has seed " + std::to_string(r.seed) +
+                          " but this campaign gives " + std::to_string(it->second) +
+                          " (another --seed?): cannot resume");
+        return false;
+      }
+      done.insert(key);
+    }
+  }
+  for (PlannedTrial& t : mine) {
+    if (done.count(TrialKeyString(t.method.name, t.obstacles, t.trial)) == 0) p.todo.push_back(std::move(t));
+  }
+  *out = std::move(p);
+  return true;
+}
+
+TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& planned,
+                        const TrialFunction& trial_fn, const std::string& trace_path,
+                        double wall_limit_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TrialRecord r;
+  bench::TrialConfig config;
+  config.scenario = &spec;
+  config.method = planned.method;
+  config.obstacles = planned.obstacles;
+  config.trial = planned.trial;
+  config.seed = planned.seed;
+  config.trace_path = trace_path;
+  config.wall_limit_s = wall_limit_s;
+  std::string gen_error;
+  if (!scenario::TryGenerateWorld(spec, planned.obstacles, planned.seed, &config.world, &gen_error)) {
+    r.outcome = Outcome::kError;
+    r.message = "world generation: " + gen_error;
+  } else {
+    try {
+      r = trial_fn(config);
+    } catch (const std::exception& e) {
+      r = TrialRecord{};
+      r.outcome = Outcome::kError;
+      r.message = std::string("exception: ") + e.what();
+    } catch (...) {
+      r = TrialRecord{};
+      r.outcome = Outcome::kError;
+      r.message = "exception of unknown type";
+    }
+  }
+  // Numbers that a table would average must be finite; a NaN is a numerical failure of the
+  // trial, recorded as such (the value itself is zeroed so the row stays parseable).
+  std::string bad;
+  for (auto [name, v] : {std::pair<const char*, double*>{"path_length_m", &r.path_length_m},
+                         {"flight_time_s", &r.flight_time_s},
+                         {"min_clearance_m", &r.min_clearance_m},
+                         {"plan_ms_median", &r.plan_ms_median},
+                         {"plan_ms_max", &r.plan_ms_max},
+                         {"wall_s", &r.wall_s}}) {
+    if (!std::isfinite(*v)) {
+      bad += (bad.empty() ? "" : ", ") + std::string(name);
+      *v = 0.0;
+    }
+  }
+  if (!bad.empty()) {
+    r.outcome = Outcome::kError;
+    r.message = "non-finite value in the trial record (" + bad + ")" + (r.message.empty() ? "" : "; " + r.message);
+  }
+  if (r.outcome != Outcome::kCollision) r.collision_with = bench::CollisionWith::kNone;
+  r.scenario = spec.name;
+  r.method = planned.method.name;
+  r.obstacles = planned.obstacles;
+  r.trial = planned.trial;
+  r.seed = planned.seed;
+  if (r.wall_s <= 0.0) {
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return r;
+}
+
+namespace {
+
+// Progress on stderr: a redrawn line on a terminal, else a plain line every 5 %.
+class Progress {
+ public:
+  Progress(ProgressMode mode, int total, int already_done)
+      : total_(total), base_(already_done), start_(std::chrono::steady_clock::now()) {
+    tty_ = ::isatty(STDERR_FILENO) != 0;
+    enabled_ = mode == ProgressMode::kAlways || (mode == ProgressMode::kAuto);
+    if (mode == ProgressMode::kAlways) tty_ = tty_ && true;
+  }
+
+  void Update(const TrialRecord& r) {
+    ++done_;
+    if (r.outcome == Outcome::kSuccess) ++success_;
+    else ++failures_;
+    if (r.outcome == Outcome::kError) ++errors_;
+    if (!enabled_) return;
+    const int step = total_ > 0 ? (20 * done_) / total_ : 20;
+    if (tty_) {
+      std::fprintf(stderr, "\r%s\x1b[K", Line().c_str());
+      if (done_ == total_) std::fputc('\n', stderr);
+    } else if (step != last_step_ || done_ == total_) {
+      last_step_ = step;
+      std::fprintf(stderr, "%s\n", Line().c_str());
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  static std::string Clock(double s) {
+    char buf[32];
+    const long t = static_cast<long>(s + 0.5);
+    if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm%02lds", t / 3600, (t / 60) % 60, t % 60);
+    else std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+    return buf;
+  }
+
+  std::string Line() const {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = done_ > 0 ? elapsed / done_ * (total_ - done_) : 0.0;
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "spotsim: %d/%d trials (+%d resumed) | success %.1f %% | failures %d (errors %d) | "
+                  "elapsed %s | ETA %s",
+                  done_, total_, base_, done_ > 0 ? 100.0 * success_ / done_ : 0.0, failures_, errors_,
+                  Clock(elapsed).c_str(), Clock(eta).c_str());
+    return buf;
+  }
+
+  int total_, base_;
+  int done_ = 0, success_ = 0, failures_ = 0, errors_ = 0, last_step_ = 0;
+  bool tty_ = false, enabled_ = true;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Appends rows to trials.csv: one write() per row, then fdatasync, so a kill at any moment
+// leaves whole rows plus at most one torn last line (which ReadTrialsCsv skips).
+class RowAppender {
+ public:
+  bool Open(const std::string& path, long drop_tail_bytes, std::string* error) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      *error = path + ": " + std::strerror(errno);
+      return false;
+    }
+    struct stat st;
+    ::fstat(fd_, &st);
+    if (drop_tail_bytes > 0 && st.st_size >= drop_tail_bytes) {
+      if (::ftruncate(fd_, st.st_size - drop_tail_bytes) != 0) {
+        *error = path + ": cannot drop the torn last line: " + std::strerror(errno);
+        return false;
+      }
+      st.st_size -= drop_tail_bytes;
+    }
+    if (st.st_size == 0) return Append(TrialCsvHeader(), error);
+    return true;
+  }
+  bool Append(const std::string& text, std::string* error) {
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        *error = std::string("trials.csv: write failed: ") + std::strerror(errno);
+        return false;
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    ::fdatasync(fd_);
+    return true;
+  }
+  ~RowAppender() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+// A running child.
+struct Child {
+  pid_t pid = -1;
+  int fd = -1;
+  std::string buffer;
+  std::chrono::steady_clock::time_point start;
+  const PlannedTrial* trial = nullptr;
+};
+
+TrialRecord ErrorRecord(const scenario::ScenarioSpec& spec, const PlannedTrial& t, const std::string& msg,
+                        double wall_s) {
+  TrialRecord r;
+  r.scenario = spec.name;
+  r.method = t.method.name;
+  r.obstacles = t.obstacles;
+  r.trial = t.trial;
+  r.seed = t.seed;
+  r.outcome = Outcome::kError;
+  r.message = msg;
+  r.wall_s = wall_s;
+  return r;
+}
+
+std::string DescribeStatus(int status) {
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    return "trial process killed by signal " + std::to_string(sig) + " (" + strsignal(sig) + ")";
+  }
+  if (WIFEXITED(status)) return "trial process exited with status " + std::to_string(WEXITSTATUS(status)) +
+                                " without a record";
+  return "trial process ended without a record";
+}
+
+// Turn a finished child into its record.
+TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_watchdog, double watchdog_s) {
+  int status = 0;
+  while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  ::close(c.fd);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
+  if (killed_by_watchdog) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "watchdog: no result after %.0f s of wall time; trial process killed", watchdog_s);
+    return ErrorRecord(spec, *c.trial, buf, wall);
+  }
+  const bool clean_exit = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (!c.buffer.empty() && c.buffer.back() == '\n' && clean_exit) {
+    TrialRecord r;
+    std::string e;
+    if (ParseTrialRow(c.buffer.substr(0, c.buffer.size() - 1), &r, &e)) return r;
+    return ErrorRecord(spec, *c.trial, "malformed record from the trial process: " + e, wall);
+  }
+  return ErrorRecord(spec, *c.trial, DescribeStatus(status), wall);
+}
+
+[[noreturn]] void ChildMain(const PreparedCampaign& p, const PlannedTrial& t, const TrialFunction& fn,
+                            int write_fd, pid_t parent) {
+  // Die with the runner: a killed campaign must not leave trials running.
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(3);
+  const std::string trace = p.options.trace ? TracePath(p.options.out_dir, t.method.name, t.obstacles, t.trial) : "";
+  const TrialRecord r = RunOneTrial(*p.spec, t, fn, trace, p.watchdog_s);
+  const std::string row = FormatTrialRow(r);
+  std::size_t done = 0;
+  while (done < row.size()) {
+    const ssize_t n = ::write(write_fd, row.data() + done, row.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) ::_exit(4);
+    done += static_cast<std::size_t>(n);
+  }
+  ::_exit(0);  // no atexit handlers, no stdio flush of the parent's buffers
+}
+
+bool MakeDirs(const std::string& path, std::string* error) {
+  std::string cur;
+  std::stringstream ss(path);
+  std::string part;
+  if (!path.empty() && path[0] == '/') cur = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    cur += part + "/";
+    if (::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) {
+      *error = cur + ": " + std::strerror(errno);
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, RunSummary* summary,
+                     std::string* error) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const scenario::ScenarioSpec& spec = *p.spec;
+  const RunOptions& o = p.options;
+  if (!MakeDirs(o.out_dir, error)) return false;
+  if (o.trace && !MakeDirs(o.out_dir + "/traces", error)) return false;
+  const std::string start_utc = UtcNow();
+  RunSummary s;
+  s.planned = static_cast<int>(p.todo.size());
+  s.skipped = static_cast<int>(SelectShard(p.all, o.shard).size()) - s.planned;
+  if (!WriteFileAtomic(o.out_dir + "/meta.json", MetaJson(p, start_utc, "", nullptr), error)) return false;
+  RowAppender out;
+  if (!out.Open(o.out_dir + "/trials.csv", p.torn_tail_bytes, error)) return false;
+
+  std::vector<TrialRecord> rows = p.existing;
+  Progress progress(o.progress, s.planned, s.skipped);
+  auto record = [&](const TrialRecord& r) {
+    if (!out.Append(FormatTrialRow(r), error)) return false;
+    ++s.ran;
+    if (r.outcome == Outcome::kSuccess) ++s.success;
+    if (r.outcome == Outcome::kError) ++s.errors;
+    rows.push_back(r);
+    progress.Update(r);
+    return true;
+  };
+
+  if (!o.isolate) {
+    for (const PlannedTrial& t : p.todo) {
+      const std::string trace = o.trace ? TracePath(o.out_dir, t.method.name, t.obstacles, t.trial) : "";
+      if (!record(RunOneTrial(spec, t, trial_fn, trace, p.watchdog_s))) return false;
+    }
+  } else {
+    std::vector<Child> running;
+    std::size_t next = 0;
+    const pid_t parent = ::getpid();
+    while (next < p.todo.size() || !running.empty()) {
+      while (next < p.todo.size() && static_cast<int>(running.size()) < o.jobs) {
+        int fds[2];
+        if (::pipe2(fds, O_CLOEXEC) != 0) {
+          *error = std::string("pipe: ") + std::strerror(errno);
+          return false;
+        }
+        std::fflush(nullptr);
+        const pid_t pid = ::fork();
+        if (pid < 0) {
+          *error = std::string("fork: ") + std::strerror(errno);
+          return false;
+        }
+        if (pid == 0) {
+          ::close(fds[0]);
+          ChildMain(p, p.todo[next], trial_fn, fds[1], parent);
+        }
+        ::close(fds[1]);
+        Child c;
+        c.pid = pid;
+        c.fd = fds[0];
+        c.start = std::chrono::steady_clock::now();
+        c.trial = &p.todo[next];
+        running.push_back(std::move(c));
+        ++next;
+      }
+      std::vector<pollfd> pfds;
+      for (const Child& c : running) pfds.push_back(pollfd{c.fd, POLLIN, 0});
+      int timeout_ms = -1;
+      if (p.watchdog_s > 0) timeout_ms = 200;
+      const int rc = ::poll(pfds.data(), pfds.size(), timeout_ms);
+      if (rc < 0 && errno != EINTR) {
+        *error = std::string("poll: ") + std::strerror(errno);
+        return false;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      std::vector<std::size_t> finished;
+      std::vector<bool> watchdog(running.size(), false);
+      for (std::size_t i = 0; i < running.size(); ++i) {
+        Child& c = running[i];
+        if (rc > 0 && (pfds[i].revents & (POLLIN | POLLHUP | POLLERR))) {
+          char buf[4096];
+          const ssize_t n = ::read(c.fd, buf, sizeof buf);
+          if (n > 0) {
+            c.buffer.append(buf, static_cast<std::size_t>(n));
+            continue;
+          }
+          if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) finished.push_back(i);
+          continue;
+        }
+        if (p.watchdog_s > 0 && std::chrono::duration<double>(now - c.start).count() > p.watchdog_s) {
+          ::kill(c.pid, SIGKILL);
+          watchdog[i] = true;
+          finished.push_back(i);
+        }
+      }
+      // Reap in index order, then erase from the back so indices stay valid.
+      for (std::size_t i : finished) {
+        if (!record(Reap(spec, running[i], watchdog[i], p.watchdog_s))) return false;
+      }
+      for (auto it = finished.rbegin(); it != finished.rend(); ++it) {
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(*it));
+      }
+    }
+  }
+
+  // Canonical order for comparisons and tables (the appended file was in completion order).
+  SortCanonical(&rows);
+  if (!WriteTrialsCsvAtomic(o.out_dir + "/trials.csv", rows, error)) return false;
+  s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!WriteFileAtomic(o.out_dir + "/meta.json", MetaJson(p, start_utc, UtcNow(), &s), error)) return false;
+  if (summary) *summary = s;
+  return true;
+}
+
+}  // namespace spot::campaign

@@ -1,0 +1,224 @@
+// Library-level properties of the campaign runner: statistics against independent values, CSV
+// round trips, shard partitions, error capture of a failing trial, table contents.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "spot/campaign/csv.hpp"
+#include "spot/campaign/runner.hpp"
+#include "spot/campaign/stats.hpp"
+#include "spot/campaign/tables.hpp"
+#include "spot/scenario/scenario_io.hpp"
+#include "spot/scenario/world_gen.hpp"
+
+namespace spot::campaign {
+namespace {
+
+using bench::Outcome;
+using bench::TrialRecord;
+
+scenario::ScenarioSpec Smoke() {
+  const scenario::LoadResult r = scenario::LoadScenarioFile(std::string(SPOT_SOURCE_DIR) + "/scenarios/smoke.yaml");
+  EXPECT_TRUE(r.ok());
+  return r.spec;
+}
+
+TEST(Wilson, MatchesIndependentlyComputedValues) {
+  // Reference values from the closed form evaluated separately (Python, double precision).
+  struct Case { int k, n; double lo, hi; };
+  for (const Case& c : {Case{0, 50, 0.0, 0.0713475991}, Case{50, 50, 0.9286524009, 1.0},
+                        Case{25, 50, 0.3664451432, 0.6335548568}, Case{46, 50, 0.8116175308, 0.9684504859},
+                        Case{1, 10, 0.0178762131, 0.4041500268}}) {
+    const Interval w = WilsonInterval(c.k, c.n);
+    EXPECT_NEAR(w.lo, c.lo, 1e-9) << c.k << "/" << c.n;
+    EXPECT_NEAR(w.hi, c.hi, 1e-9) << c.k << "/" << c.n;
+  }
+  const Interval none = WilsonInterval(0, 0);
+  EXPECT_EQ(none.lo, 0.0);
+  EXPECT_EQ(none.hi, 1.0);
+}
+
+TEST(Wilson, IntervalContainsTheEstimateAndShrinksWithN) {
+  for (int n = 1; n <= 200; n += 7) {
+    for (int k = 0; k <= n; ++k) {
+      const Interval w = WilsonInterval(k, n);
+      const double p = static_cast<double>(k) / n;
+      EXPECT_LE(w.lo, p + 1e-12);
+      EXPECT_GE(w.hi, p - 1e-12);
+    }
+  }
+  EXPECT_LT(WilsonInterval(50, 100).hi - WilsonInterval(50, 100).lo,
+            WilsonInterval(5, 10).hi - WilsonInterval(5, 10).lo);
+}
+
+TEST(Stats, MedianAndMeanOfSmallLists) {
+  EXPECT_DOUBLE_EQ(Median({3, 1, 2}), 2.0);
+  EXPECT_DOUBLE_EQ(Median({4, 1, 3, 2}), 2.5);
+  EXPECT_DOUBLE_EQ(Mean({1, 2, 3, 6}), 3.0);
+  EXPECT_DOUBLE_EQ(Median({}), 0.0);
+}
+
+TrialRecord Sample() {
+  TrialRecord r;
+  r.scenario = "paper";
+  r.method = "spot";
+  r.obstacles = 20;
+  r.trial = 7;
+  r.seed = 18446744073709551615ULL;
+  r.outcome = Outcome::kCollision;
+  r.collision_with = bench::CollisionWith::kStatic;
+  r.path_length_m = 12.3456789;
+  r.flight_time_s = 30.5;
+  r.replans = 4;
+  r.backups = 1;
+  r.min_clearance_m = -0.0000001;
+  r.plan_calls = 99;
+  r.plan_ms_median = 12.25;
+  r.plan_ms_max = 80.5;
+  r.wall_s = 3.25;
+  r.message = "hit \"cylinder\" 3, then\nfell";
+  return r;
+}
+
+TEST(Csv, RowRoundTripsAndIsOneLine) {
+  const TrialRecord r = Sample();
+  const std::string row = FormatTrialRow(r);
+  EXPECT_EQ(std::count(row.begin(), row.end(), '\n'), 1);
+  EXPECT_EQ(row.back(), '\n');
+  TrialRecord back;
+  std::string e;
+  ASSERT_TRUE(ParseTrialRow(row.substr(0, row.size() - 1), &back, &e)) << e;
+  EXPECT_EQ(FormatTrialRow(back), row);
+  EXPECT_EQ(back.seed, r.seed);
+  EXPECT_EQ(back.message, "hit \"cylinder\" 3, then fell");
+  EXPECT_NE(row.find(",0.000000,"), std::string::npos) << "negative zero must print as 0: " << row;
+}
+
+TEST(Csv, HeaderHasTheSchemaColumnsInOrder) {
+  EXPECT_EQ(TrialCsvHeader(),
+            "scenario,method,obstacles,trial,seed,outcome,collision_with,path_length_m,flight_time_s,replans,"
+            "backups,min_clearance_m,plan_calls,plan_ms_median,plan_ms_max,wall_s,message\n");
+}
+
+TEST(Csv, TornLastLineIsSkippedAndReported) {
+  const std::string path = ::testing::TempDir() + "/torn_trials.csv";
+  const std::string row = FormatTrialRow(Sample());
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs((TrialCsvHeader() + row + row.substr(0, 25)).c_str(), f);
+    std::fclose(f);
+  }
+  std::vector<TrialRecord> rows;
+  std::string e;
+  long torn = 0;
+  ASSERT_TRUE(ReadTrialsCsv(path, &rows, &e, &torn)) << e;
+  EXPECT_EQ(rows.size(), 1u);
+  EXPECT_EQ(torn, 25);
+}
+
+TEST(Shard, ShardsPartitionTheCampaignExactlyOnce) {
+  scenario::ScenarioSpec spec = Smoke();
+  spec.campaign.methods = {{"a", {}, {}}, {"b", {}, {}}, {"c", {}, {}}};
+  const std::vector<PlannedTrial> all = PlanCampaign(spec);
+  ASSERT_EQ(all.size(), 3u * spec.obstacles.counts.size() * static_cast<std::size_t>(spec.campaign.trials));
+  for (int n = 1; n <= 5; ++n) {
+    std::multiset<std::size_t> seen;
+    for (int i = 0; i < n; ++i) {
+      for (const PlannedTrial& t : SelectShard(all, Shard{i, n})) seen.insert(t.index);
+    }
+    EXPECT_EQ(seen.size(), all.size());
+    for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(seen.count(i), 1u);
+  }
+}
+
+TEST(Shard, ParseRejectsIndexNotBelowCount) {
+  Shard s;
+  std::string e;
+  EXPECT_TRUE(ParseShard("1/4", &s, &e));
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 4);
+  EXPECT_FALSE(ParseShard("3/2", &s, &e));
+  EXPECT_NE(e.find("below"), std::string::npos);
+  EXPECT_FALSE(ParseShard("0/0", &s, &e));
+  EXPECT_FALSE(ParseShard("-1/2", &s, &e));
+  EXPECT_FALSE(ParseShard("2", &s, &e));
+}
+
+TEST(Plan, EveryMethodMeetsTheSameSeeds) {
+  scenario::ScenarioSpec spec = Smoke();
+  spec.campaign.methods = {{"a", {}, {}}, {"b", {}, {}}};
+  const std::vector<PlannedTrial> all = PlanCampaign(spec);
+  const std::size_t half = all.size() / 2;
+  for (std::size_t i = 0; i < half; ++i) {
+    EXPECT_EQ(all[i].seed, all[i + half].seed);
+    EXPECT_EQ(all[i].seed, scenario::TrialSeed(spec.campaign.seed, spec.name, all[i].obstacles, all[i].trial));
+  }
+}
+
+TEST(RunOneTrial, ThrowAndNanBecomeErrorRecordsWithTheirMessage) {
+  const scenario::ScenarioSpec spec = Smoke();
+  PlannedTrial t;
+  t.method.name = "m";
+  t.obstacles = 5;
+  t.trial = 1;
+  t.seed = 99;
+  const TrialRecord thrown = RunOneTrial(spec, t, [](const bench::TrialConfig&) -> TrialRecord {
+    throw std::runtime_error("boom");
+  }, "", 0);
+  EXPECT_EQ(thrown.outcome, Outcome::kError);
+  EXPECT_EQ(thrown.message, "exception: boom");
+  EXPECT_EQ(thrown.method, "m");
+  EXPECT_EQ(thrown.seed, 99u);
+  const TrialRecord nan = RunOneTrial(spec, t, [](const bench::TrialConfig& c) {
+    TrialRecord r;
+    r.outcome = Outcome::kSuccess;
+    r.path_length_m = std::nan("");
+    EXPECT_EQ(c.world.cylinders.size(), 5u);
+    return r;
+  }, "", 0);
+  EXPECT_EQ(nan.outcome, Outcome::kError);
+  EXPECT_NE(nan.message.find("non-finite"), std::string::npos);
+  EXPECT_EQ(nan.path_length_m, 0.0);
+}
+
+TEST(Tables, CellsShowRateIntervalAndNInThePaperOrder) {
+  std::vector<TrialRecord> rows;
+  auto add = [&](const std::string& m, int obstacles, int n_success, int n) {
+    for (int i = 0; i < n; ++i) {
+      TrialRecord r;
+      r.method = m;
+      r.obstacles = obstacles;
+      r.trial = i;
+      r.outcome = i < n_success ? Outcome::kSuccess : Outcome::kTimeout;
+      r.path_length_m = 10.0 + i;
+      r.flight_time_s = 20.0;
+      rows.push_back(r);
+    }
+  };
+  add("straight", 10, 10, 50);
+  add("super-1", 10, 0, 50);
+  add("spot", 10, 25, 50);
+  const std::string md = RenderTables(rows, TableFormat::kMarkdown);
+  EXPECT_NE(md.find("| SPOT | 50.0 [36.6, 63.4] n=50 (paper 100.0) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| SUPER 1 m/s | 0.0 [0.0, 7.1] n=50 (paper 52.2) |"), std::string::npos) << md;
+  EXPECT_LT(md.find("| SPOT |"), md.find("| SUPER 1 m/s |"));
+  EXPECT_LT(md.find("| SUPER 1 m/s |"), md.find("| straight |"));
+  // Table II over the 25 successes: lengths 10..34, mean 22, median 22.
+  EXPECT_NE(md.find("| SPOT | 10 | 25 | 22.00 / 22.00 |"), std::string::npos) << md;
+  const std::string tex = RenderTables(rows, TableFormat::kLatex);
+  EXPECT_NE(tex.find("\\toprule"), std::string::npos);
+  EXPECT_NE(tex.find("\\bottomrule"), std::string::npos);
+  const std::string csv = RenderTables(rows, TableFormat::kCsv);
+  EXPECT_NE(csv.find("I,spot,10,success_pct,50,50"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("failures,super-1,10,timeout,50,50"), std::string::npos) << csv;
+}
+
+TEST(Tables, MethodOrderFollowsThePaper) {
+  EXPECT_EQ(OrderMethods({"straight", "super-1", "sogm", "spot", "super-5", "spot-nobackup"}),
+            (std::vector<std::string>{"spot", "spot-nobackup", "sogm", "super-5", "super-1", "straight"}));
+}
+
+}  // namespace
+}  // namespace spot::campaign

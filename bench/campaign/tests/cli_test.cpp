@@ -1,0 +1,306 @@
+// End-to-end properties of spotsim, run as a real process: bad input is rejected with its
+// position and exit 2 before anything is written; crashes become error rows; kill + resume,
+// --jobs and --shard + merge all give the same trials.csv as one uninterrupted run.
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "spot/campaign/csv.hpp"
+#include "spot/core/rng.hpp"
+
+namespace {
+
+const char* const kSpotsim = SPOTSIM;
+const char* const kFake = SPOTSIM_FAKE;
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string ReadFile(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool Exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string TempDir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/spotsim_" + name + "_" + std::to_string(::getpid());
+  std::system(("rm -rf '" + d + "'").c_str());
+  ::mkdir(d.c_str(), 0755);
+  return d;
+}
+
+// Start binary with args; stdout/stderr into files under dir. Returns the pid.
+pid_t Spawn(const std::string& binary, const std::vector<std::string>& args, const std::string& log_prefix,
+            const std::string& env = "") {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open((log_prefix + ".out").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open((log_prefix + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    if (!env.empty()) ::putenv(const_cast<char*>(env.c_str()));
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(binary.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(binary.c_str(), argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+Result Wait(pid_t pid, const std::string& log_prefix) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = ReadFile(log_prefix + ".out");
+  r.err = ReadFile(log_prefix + ".err");
+  return r;
+}
+
+Result RunTool(const std::string& binary, const std::vector<std::string>& args, const std::string& env = "") {
+  static int counter = 0;
+  const std::string log = ::testing::TempDir() + "/spotsim_log_" + std::to_string(::getpid()) + "_" +
+                          std::to_string(counter++);
+  return Wait(Spawn(binary, args, log, env), log);
+}
+
+std::string SourceFile(const std::string& rel) { return std::string(SPOT_SOURCE_DIR) + "/" + rel; }
+
+// The canonical, deterministic content of DIR/trials.csv (wall-time columns blanked).
+std::string Canonical(const std::string& dir) {
+  std::vector<spot::bench::TrialRecord> rows;
+  std::string e;
+  long torn = 0;
+  EXPECT_TRUE(spot::campaign::ReadTrialsCsv(dir + "/trials.csv", &rows, &e, &torn)) << e;
+  EXPECT_EQ(torn, 0);
+  spot::campaign::SortCanonical(&rows);
+  std::string s;
+  for (const auto& r : rows) s += spot::campaign::DeterministicRow(r);
+  return s;
+}
+
+int CountRows(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+std::vector<std::string> MalformedFiles() {
+  std::vector<std::string> files;
+  const std::string dir = std::string(SPOT_CAMPAIGN_TEST_DIR) + "/malformed";
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return files;
+  while (dirent* e = ::readdir(d)) {
+    const std::string n = e->d_name;
+    if (n.size() > 5 && n.substr(n.size() - 5) == ".yaml") files.push_back(dir + "/" + n);
+  }
+  ::closedir(d);
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(SpotsimInput, EveryMalformedFileIsRejectedAtItsLineAndColumnWithNothingWritten) {
+  const std::vector<std::string> files = MalformedFiles();
+  ASSERT_GE(files.size(), 15u);
+  const std::string tmp = TempDir("malformed");
+  int i = 0;
+  for (const std::string& f : files) {
+    // First line: "# expect: LINE:COL TEXT" -> stderr must contain "FILE:LINE:COL: error: TEXT".
+    std::istringstream first(ReadFile(f));
+    std::string line;
+    std::getline(first, line);
+    ASSERT_EQ(line.rfind("# expect: ", 0), 0u) << f;
+    const std::string rest = line.substr(10);
+    const std::size_t sp = rest.find(' ');
+    const std::string expected = f + ":" + rest.substr(0, sp) + ": error: " + rest.substr(sp + 1);
+    const std::string out = tmp + "/out" + std::to_string(i++);
+    const Result r = RunTool(kSpotsim, {"run", "--scenario", f, "--out", out, "--progress", "never"});
+    EXPECT_EQ(r.exit_code, 2) << f << "\n" << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << "expected: " << expected << "\ngot:\n" << r.err;
+    EXPECT_FALSE(Exists(out)) << f << ": the output folder was created";
+    const Result v = RunTool(kSpotsim, {"validate", f});
+    EXPECT_EQ(v.exit_code, 2) << f;
+    EXPECT_NE(v.err.find(expected), std::string::npos) << v.err;
+  }
+}
+
+TEST(SpotsimInput, BadFlagsExitTwoBeforeAnythingIsWritten) {
+  const std::string tmp = TempDir("flags");
+  const std::string smoke = SourceFile("scenarios/smoke.yaml");
+  const std::vector<std::vector<std::string>> cases = {
+      {"--shard", "3/2"},       {"--shard", "1"},          {"--shard", "0/0"},    {"--jobs", "0"},
+      {"--jobs", "two"},        {"--trials", "abc"},       {"--trials", "0"},     {"--progress", "sometimes"},
+      {"--obstacles", "5,x"},   {"--obstacles", "5,5"},    {"--method", "spott"}, {"--seed", "1.5"},
+      {"--watchdog-s", "soon"}, {"--jbos", "2"}};
+  int i = 0;
+  for (const auto& c : cases) {
+    const std::string out = tmp + "/out" + std::to_string(i++);
+    std::vector<std::string> args = {"run", "--scenario", smoke, "--out", out, "--progress", "never"};
+    args.insert(args.end(), c.begin(), c.end());
+    const Result r = RunTool(kSpotsim, args);
+    EXPECT_EQ(r.exit_code, 2) << c[0] << " " << c[1] << "\n" << r.err;
+    EXPECT_NE(r.err.find("spotsim: error: "), std::string::npos) << c[0] << "\n" << r.err;
+    EXPECT_FALSE(Exists(out)) << c[0] << " " << c[1];
+  }
+  const Result missing = RunTool(kSpotsim, {"run", "--out", tmp + "/x"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("--scenario"), std::string::npos);
+  EXPECT_FALSE(Exists(tmp + "/x"));
+}
+
+TEST(SpotsimInput, ShippedScenariosValidate) {
+  const Result r = RunTool(kSpotsim, {"validate", SourceFile("scenarios/paper.yaml"), SourceFile("scenarios/smoke.yaml"),
+                                      SourceFile("scenarios/pedestrians.yaml"), SourceFile("scenarios/static-forest.yaml")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("paper.yaml: ok (scenario 'paper', 750 trials)"), std::string::npos) << r.out;
+}
+
+// A small campaign file for the fake binary.
+std::string WriteScenario(const std::string& dir, const std::string& methods, int trials) {
+  const std::string path = dir + "/campaign.yaml";
+  std::ofstream f(path);
+  f << "name: fakecamp\ntime_limit_s: 20\nobstacles:\n  counts: [0, 5, 10]\ncampaign:\n  methods: " << methods
+    << "\n  trials: " << trials << "\n  seed: 3\n";
+  return path;
+}
+
+TEST(SpotsimRun, CrashThrowNanAndHangBecomeErrorRowsAndTheCampaignCompletes) {
+  const std::string tmp = TempDir("errors");
+  const std::string sc = WriteScenario(tmp, "[straight, crash, throw, nan, hang]", 2);
+  const Result r = RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/out", "--jobs", "2", "--obstacles", "5",
+                                   "--watchdog-s", "1", "--progress", "never"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<spot::bench::TrialRecord> rows;
+  std::string e;
+  ASSERT_TRUE(spot::campaign::ReadTrialsCsv(tmp + "/out/trials.csv", &rows, &e)) << e;
+  ASSERT_EQ(rows.size(), 10u);
+  for (const auto& row : rows) {
+    if (row.method == "straight") {
+      EXPECT_NE(row.outcome, spot::bench::Outcome::kError) << row.message;
+      continue;
+    }
+    EXPECT_EQ(row.outcome, spot::bench::Outcome::kError) << row.method;
+    const std::string want = row.method == "crash"   ? "killed by signal 11"
+                             : row.method == "throw" ? "exception: planner exploded"
+                             : row.method == "nan"   ? "non-finite value in the trial record (path_length_m)"
+                                                     : "watchdog";
+    EXPECT_NE(row.message.find(want), std::string::npos) << row.method << ": " << row.message;
+  }
+}
+
+TEST(SpotsimRun, JobsOneAndJobsTwoGiveTheSameRows) {
+  const std::string tmp = TempDir("jobs");
+  const std::string sc = WriteScenario(tmp, "[straight, fake]", 5);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/j1", "--jobs", "1", "--progress", "never"}).exit_code, 0);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/j2", "--jobs", "2", "--progress", "never"}).exit_code, 0);
+  const std::string a = Canonical(tmp + "/j1");
+  EXPECT_EQ(CountRows(a), 30);
+  EXPECT_EQ(a, Canonical(tmp + "/j2"));
+  // After a complete run the file itself is in canonical order (sorted by method, obstacles, trial).
+  EXPECT_EQ(ReadFile(tmp + "/j1/trials.csv").substr(spot::campaign::TrialCsvHeader().size(), 18),
+            "fakecamp,fake,0,0,");
+  const std::string meta = ReadFile(tmp + "/j2/meta.json");
+  for (const char* key : {"\"git_revision\"", "\"compiler\"", "\"host\"", "\"start_utc\"", "\"end_utc\"", "\"trial_seeds\"",
+                          "\"jobs\": 2"}) {
+    EXPECT_NE(meta.find(key), std::string::npos) << key;
+  }
+}
+
+TEST(SpotsimRun, SigkillAtRandomMomentsThenResumeGivesTheUninterruptedRows) {
+  const std::string tmp = TempDir("kill");
+  const std::string sc = WriteScenario(tmp, "[straight, fake]", 6);
+  const std::string env = "FAKE_SLEEP_MS=12";
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/ref", "--jobs", "2", "--progress", "never"}, env)
+                .exit_code, 0);
+  const std::string reference = Canonical(tmp + "/ref");
+  ASSERT_EQ(CountRows(reference), 36);
+  spot::Rng rng(2024);
+  for (int round = 0; round < 3; ++round) {
+    const std::string out = tmp + "/k" + std::to_string(round);
+    bool first = true;
+    for (int kill = 0; kill < 4; ++kill) {
+      std::vector<std::string> args = {"run", "--scenario", sc, "--out", out, "--jobs", "2", "--progress", "never"};
+      if (!first) args.push_back("--resume");
+      first = false;
+      const std::string log = tmp + "/log" + std::to_string(round) + "_" + std::to_string(kill);
+      const pid_t pid = Spawn(kFake, args, log, env);
+      ::usleep(static_cast<useconds_t>(rng.uniform(5e3, 120e3)));
+      ::kill(pid, SIGKILL);
+      Wait(pid, log);
+    }
+    const Result fin = RunTool(kFake, {"run", "--scenario", sc, "--out", out, "--jobs", "2", "--resume",
+                                       "--progress", "never"}, env);
+    ASSERT_EQ(fin.exit_code, 0) << fin.err;
+    EXPECT_EQ(Canonical(out), reference) << "round " << round;
+  }
+}
+
+TEST(SpotsimRun, FourShardsMergedEqualTheFullRunAndDuplicatesAreRejected) {
+  const std::string tmp = TempDir("shards");
+  const std::string sc = WriteScenario(tmp, "[straight, fake]", 5);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/full", "--progress", "never"}).exit_code, 0);
+  std::vector<std::string> merge_args = {"merge"};
+  for (int i = 0; i < 4; ++i) {
+    const std::string out = tmp + "/s" + std::to_string(i);
+    ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", out, "--shard", std::to_string(i) + "/4", "--progress",
+                              "never"}).exit_code, 0);
+    merge_args.push_back(out);
+  }
+  std::vector<std::string> dup = merge_args;
+  merge_args.insert(merge_args.end(), {"--out", tmp + "/merged"});
+  const Result m = RunTool(kFake, merge_args);
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(Canonical(tmp + "/merged"), Canonical(tmp + "/full"));
+  dup.push_back(tmp + "/s1");
+  dup.insert(dup.end(), {"--out", tmp + "/dup"});
+  const Result d = RunTool(kFake, dup);
+  EXPECT_EQ(d.exit_code, 2);
+  EXPECT_NE(d.err.find("duplicate"), std::string::npos) << d.err;
+  EXPECT_FALSE(Exists(tmp + "/dup/trials.csv"));
+}
+
+TEST(SpotsimRun, ExistingResultsWithoutResumeAreRefusedAndUntouched) {
+  const std::string tmp = TempDir("exists");
+  const std::string sc = WriteScenario(tmp, "[straight]", 2);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/o", "--progress", "never"}).exit_code, 0);
+  const std::string before = ReadFile(tmp + "/o/trials.csv");
+  const Result r = RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/o", "--progress", "never"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--resume"), std::string::npos);
+  EXPECT_EQ(ReadFile(tmp + "/o/trials.csv"), before);
+  // A resume with another seed would mix campaigns: refused.
+  const Result s = RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/o", "--resume", "--seed", "4"});
+  EXPECT_EQ(s.exit_code, 2) << s.err;
+  EXPECT_EQ(ReadFile(tmp + "/o/trials.csv"), before);
+}
+
+TEST(SpotsimRun, TraceWritesOneFilePerTrialAndTableReadsTheFolder) {
+  const std::string tmp = TempDir("trace");
+  const std::string sc = WriteScenario(tmp, "[fake]", 2);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/o", "--trace", "--obstacles", "5", "--progress",
+                            "never"}).exit_code, 0);
+  EXPECT_TRUE(Exists(tmp + "/o/traces/fake-5-0.jsonl"));
+  EXPECT_TRUE(Exists(tmp + "/o/traces/fake-5-1.jsonl"));
+  const Result t = RunTool(kFake, {"table", tmp + "/o"});
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("## Table I"), std::string::npos);
+  EXPECT_NE(t.out.find("n=2"), std::string::npos) << t.out;
+  const Result bad = RunTool(kFake, {"table", tmp + "/o", "--format", "xls"});
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
+}  // namespace

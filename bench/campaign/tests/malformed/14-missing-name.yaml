@@ -1,0 +1,2 @@
+# expect: 2:1 name: missing required key 'name'
+time_limit_s: 60

@@ -1,0 +1,4 @@
+# expect: 4:9 vehicle.drag: expected true or false, got 'maybe'
+name: bad
+vehicle:
+  drag: maybe

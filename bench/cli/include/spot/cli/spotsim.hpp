@@ -1,0 +1,34 @@
+// The spotsim command line (architecture.md "Command line"): run, merge, table, validate.
+// The trial function and the method check are injected, so that the same front end drives the
+// real closed loop (bench/cli/main.cpp) and the test double (bench/campaign/tests).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "spot/campaign/runner.hpp"
+#include "spot/scenario/scenario.hpp"
+
+namespace spot::cli {
+
+// What the front end needs from the rest of the program.
+struct CliHooks {
+  // Runs one trial (in a forked child). Required for `run`.
+  campaign::TrialFunction run_trial;
+  // "" when the method and its options are valid, else why not (no position; the caller adds
+  // FILE:LINE:COL). When empty, a name is valid iff it is in method_names.
+  std::function<std::string(const scenario::MethodSpec&)> check_method;
+  // Known method names (for suggestions and --help).
+  std::vector<std::string> method_names;
+};
+
+// Exit codes: 0 success, 2 bad input (nothing written), 1 internal failure.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+
+// Parse argv and run the subcommand. Messages go to stderr, tables and `validate` results to stdout.
+int SpotsimMain(int argc, char** argv, const CliHooks& hooks);
+
+}  // namespace spot::cli
