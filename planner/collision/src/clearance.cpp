@@ -83,6 +83,12 @@ double ClearanceMap::clearance(const Vec3& p, double t_s) const {
   return std::min(d, static_->distance(p));
 }
 
+double ClearanceMap::clearance_capped(const Vec3& p, double t_s, double cap_m) const {
+  if (beyond_range(p)) return cap_m;
+  const double d = grid_->distance_capped(p, t_s, cap_m);
+  return static_->distance_within(p, d);
+}
+
 int EdgeSampleCount(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
                     const EdgeCheckOptions& edge) {
   const double len = (p1 - p0).norm();
@@ -104,6 +110,17 @@ double TermsAt(const ClearanceMap& m, const Vec3& p, double t, ClearanceTerms te
     case ClearanceTerms::kBoth: break;
   }
   return m.clearance(p, t);
+}
+
+// The selected terms at (p, t), capped at cap_m (exact below it).
+double TermsCapped(const ClearanceMap& m, const Vec3& p, double t, ClearanceTerms terms, double cap_m) {
+  if (m.beyond_range(p)) return cap_m;
+  switch (terms) {
+    case ClearanceTerms::kStaticOnly: return m.static_index().distance_within(p, cap_m);
+    case ClearanceTerms::kDynamicOnly: return m.grid().distance_capped(p, t, cap_m);
+    case ClearanceTerms::kBoth: break;
+  }
+  return m.clearance_capped(p, t, cap_m);
 }
 
 }  // namespace
@@ -128,13 +145,15 @@ bool ClearanceMap::edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, do
   // End points first (most likely to fail near a node that barely passed), then the interior.
   for (int i : {n - 1, 0}) {
     const double s = static_cast<double>(i) / (n - 1);
-    if (TermsAt(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms) < min_clearance_m) {
+    if (TermsCapped(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms, min_clearance_m) <
+        min_clearance_m) {
       return false;
     }
   }
   for (int i = 1; i + 1 < n; ++i) {
     const double s = static_cast<double>(i) / (n - 1);
-    if (TermsAt(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms) < min_clearance_m) {
+    if (TermsCapped(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms, min_clearance_m) <
+        min_clearance_m) {
       return false;
     }
   }

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -41,6 +42,7 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   inv_cell_ = 1.0 / options_.cell_size_m;
   bins_.clear();
   points_.clear();
+  chunks_.clear();
   max_speed_mps_ = 0.0;
   const std::size_t n = std::min(points.size(), velocities.size());
   num_points_ = n;
@@ -50,73 +52,103 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   if (n == 0) return;
   for (std::size_t i = 0; i < n; ++i) max_speed_mps_ = std::max(max_speed_mps_, velocities[i].norm());
   points_.resize(3 * n * static_cast<std::size_t>(num_bins));
+  chunks_.reserve(static_cast<std::size_t>(num_bins) * (n / 4 + 16));
 
+  const double sub_inv = 4.0 * inv_cell_;  // Morton sub-cells of c / 4 inside a cell
   std::vector<Vec3> prop(n);
   std::vector<std::int32_t> cell(3 * n);
-  std::vector<std::uint32_t> slot(n);
+  std::vector<std::uint8_t> morton(n);
+  std::vector<std::uint32_t> slot(n), order(n), point_start;
   for (int k = 0; k < num_bins; ++k) {
     Bin& b = bins_[static_cast<std::size_t>(k)];
     b.first = static_cast<std::size_t>(k) * n;
+    b.first_chunk = chunks_.size();
     const double dt = k * options_.time_bin_s;
     std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX};
     std::int32_t hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
     for (std::size_t i = 0; i < n; ++i) {
       prop[i] = points[i] + velocities[i] * dt;
+      std::uint8_t m = 0;
       for (int a = 0; a < 3; ++a) {
         const std::int32_t c = CellOf(prop[i][a], inv_cell_);
         cell[3 * i + a] = c;
         lo[a] = std::min(lo[a], c);
         hi[a] = std::max(hi[a], c);
+        const int sub = std::clamp(static_cast<int>(std::floor(prop[i][a] * sub_inv)) - 4 * c, 0, 3);
+        m = static_cast<std::uint8_t>(m | ((sub & 1) << a) | ((sub >> 1) << (a + 3)));
       }
+      morton[i] = m;
     }
     std::int64_t ext[3];
     for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
     const std::int64_t cells = ext[0] * ext[1] * ext[2];
     b.dense = cells <= options_.max_dense_cells_per_bin;
+    // 1. order[] = point indices sorted by cell; point_start[] = per-cell offsets into order.
     if (b.dense) {
       for (int a = 0; a < 3; ++a) {
         b.lo[a] = lo[a];
         b.n[a] = static_cast<std::int32_t>(ext[a]);
       }
-      // Counting sort by dense cell index.
-      b.cell_start.assign(static_cast<std::size_t>(cells) + 1, 0);
+      point_start.assign(static_cast<std::size_t>(cells) + 1, 0);
       for (std::size_t i = 0; i < n; ++i) {
         const std::int64_t idx = ((std::int64_t{cell[3 * i]} - lo[0]) * ext[1] +
                                   (cell[3 * i + 1] - lo[1])) * ext[2] + (cell[3 * i + 2] - lo[2]);
         slot[i] = static_cast<std::uint32_t>(idx);
-        ++b.cell_start[static_cast<std::size_t>(idx) + 1];
+        ++point_start[static_cast<std::size_t>(idx) + 1];
       }
-      std::partial_sum(b.cell_start.begin(), b.cell_start.end(), b.cell_start.begin());
-      std::vector<std::uint32_t> fill(b.cell_start.begin(), b.cell_start.end() - 1);
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t dst = 3 * (b.first + fill[slot[i]]++);
-        points_[dst] = prop[i].x();
-        points_[dst + 1] = prop[i].y();
-        points_[dst + 2] = prop[i].z();
-      }
+      std::partial_sum(point_start.begin(), point_start.end(), point_start.begin());
+      std::vector<std::uint32_t> fill(point_start.begin(), point_start.end() - 1);
+      for (std::size_t i = 0; i < n; ++i) order[fill[slot[i]]++] = static_cast<std::uint32_t>(i);
     } else {
-      // Sparse fallback: sort (key, index) pairs, keep unique keys with their start offsets.
-      std::vector<std::pair<std::int64_t, std::uint32_t>> order(n);
+      std::vector<std::pair<std::int64_t, std::uint32_t>> keyed(n);
       for (std::size_t i = 0; i < n; ++i) {
-        order[i] = {PackKey(cell[3 * i], cell[3 * i + 1], cell[3 * i + 2]),
-                    static_cast<std::uint32_t>(i)};
+        keyed[i] = {PackKey(cell[3 * i], cell[3 * i + 1], cell[3 * i + 2]), static_cast<std::uint32_t>(i)};
       }
-      std::sort(order.begin(), order.end());
+      std::sort(keyed.begin(), keyed.end());
       b.keys.clear();
-      b.cell_start.clear();
+      point_start.clear();
       for (std::size_t j = 0; j < n; ++j) {
-        if (j == 0 || order[j].first != order[j - 1].first) {
-          b.keys.push_back(order[j].first);
-          b.cell_start.push_back(static_cast<std::uint32_t>(j));
+        if (j == 0 || keyed[j].first != keyed[j - 1].first) {
+          b.keys.push_back(keyed[j].first);
+          point_start.push_back(static_cast<std::uint32_t>(j));
         }
-        const std::size_t dst = 3 * (b.first + j);
-        const Vec3& p = prop[order[j].second];
-        points_[dst] = p.x();
-        points_[dst + 1] = p.y();
-        points_[dst + 2] = p.z();
+        order[j] = keyed[j].second;
       }
-      b.cell_start.push_back(static_cast<std::uint32_t>(n));
+      point_start.push_back(static_cast<std::uint32_t>(n));
     }
+    // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box.
+    const std::size_t num_cells = point_start.size() - 1;
+    b.cell_start.assign(num_cells + 1, 0);
+    for (std::size_t c = 0; c < num_cells; ++c) {
+      const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
+      b.cell_start[c] = static_cast<std::uint32_t>(chunks_.size() - b.first_chunk);
+      if (a1 - a0 > 1) {
+        std::sort(order.begin() + a0, order.begin() + a1, [&](std::uint32_t x, std::uint32_t y) {
+          return morton[x] < morton[y] || (morton[x] == morton[y] && x < y);
+        });
+      }
+      for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
+        Chunk ch;
+        ch.begin = c0;
+        ch.end = std::min<std::uint32_t>(c0 + 8, a1);
+        for (int a = 0; a < 3; ++a) {
+          ch.lo[a] = std::numeric_limits<float>::infinity();
+          ch.hi[a] = -std::numeric_limits<float>::infinity();
+        }
+        for (std::uint32_t j = ch.begin; j < ch.end; ++j) {
+          const Vec3& p = prop[order[j]];
+          double* dst = &points_[3 * (b.first + j)];
+          for (int a = 0; a < 3; ++a) {
+            dst[a] = p[a];
+            // Round the box outward so that float never shrinks it below a stored point.
+            ch.lo[a] = std::min(ch.lo[a], std::nextafter(static_cast<float>(p[a]), -INFINITY));
+            ch.hi[a] = std::max(ch.hi[a], std::nextafter(static_cast<float>(p[a]), INFINITY));
+          }
+        }
+        chunks_.push_back(ch);
+      }
+    }
+    b.cell_start[num_cells] = static_cast<std::uint32_t>(chunks_.size() - b.first_chunk);
   }
 }
 
@@ -145,7 +177,7 @@ void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std:
     const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{z1} - b.lo[2], b.n[2] - 1);
     if (iz0 > iz1) return;
     const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-    *begin = b.cell_start[static_cast<std::size_t>(base + iz0)];
+    *begin = b.cell_start[static_cast<std::size_t>(base + iz0)];  // chunk offsets
     *end = b.cell_start[static_cast<std::size_t>(base + iz1 + 1)];
     return;
   }
@@ -155,37 +187,50 @@ void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std:
   *end = b.cell_start[static_cast<std::size_t>(last - b.keys.begin())];
 }
 
-StGridHit StHashGrid::query(const Vec3& q, double t_s) const {
+StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   StGridHit hit;
   if (num_points_ == 0 || bins_.empty()) return hit;  // +infinity: nothing moves
   hit.bin = nearest_bin(t_s);
   const Bin& b = bins_[static_cast<std::size_t>(hit.bin)];
   const double c = options_.cell_size_m;
+  const double radius = std::min(c, cap_m);
   const std::int32_t cx = CellOf(q.x(), inv_cell_);
   const std::int32_t cy = CellOf(q.y(), inv_cell_);
   const std::int32_t cz = CellOf(q.z(), inv_cell_);
-  // Only points closer than c matter: anything else is reported as "at least c".
-  double best2 = c * c;
+  // Only points closer than the search radius matter: anything else is reported as "at least it".
+  double best2 = radius * radius;
   std::size_t best_i = static_cast<std::size_t>(-1);
   // Offsets of the query inside its own cell along x and y (for the column lower bounds).
   const double fx = q.x() - cx * c;
   const double fy = q.y() - cy * c;
   static constexpr int kOrder[3] = {0, -1, 1};
   const double* base = points_.data() + 3 * b.first;
+  const Chunk* chunks = chunks_.data() + b.first_chunk;
   for (int ox : kOrder) {
     const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
     for (int oy : kOrder) {
       const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
       if (gx * gx + gy * gy >= best2) continue;
-      std::uint32_t i0 = 0, i1 = 0;
-      column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &i0, &i1);
-      for (std::uint32_t i = i0; i < i1; ++i) {
-        const double* p = base + 3 * static_cast<std::size_t>(i);
-        const double dx = p[0] - q.x(), dy = p[1] - q.y(), dz = p[2] - q.z();
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 < best2) {
-          best2 = d2;
-          best_i = i;
+      std::uint32_t k0 = 0, k1 = 0;
+      column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &k0, &k1);
+      for (std::uint32_t k = k0; k < k1; ++k) {
+        const Chunk& ch = chunks[k];
+        double lb2 = 0.0;
+        for (int a = 0; a < 3; ++a) {
+          const double lo = static_cast<double>(ch.lo[a]) - q[a];
+          const double hi = q[a] - static_cast<double>(ch.hi[a]);
+          const double g = std::max({lo, hi, 0.0});
+          lb2 += g * g;
+        }
+        if (lb2 >= best2) continue;
+        for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
+          const double* p = base + 3 * static_cast<std::size_t>(i);
+          const double dx = p[0] - q.x(), dy = p[1] - q.y(), dz = p[2] - q.z();
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 < best2) {
+            best2 = d2;
+            best_i = i;
+          }
         }
       }
     }
@@ -196,9 +241,13 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s) const {
     hit.distance_m = std::sqrt(best2);
     hit.exact = true;
   } else {
-    hit.distance_m = c;
+    hit.distance_m = radius;
   }
   return hit;
+}
+
+double StHashGrid::distance_capped(const Vec3& q, double t_s, double cap_m) const {
+  return std::min(query(q, t_s, cap_m).distance_m, cap_m);
 }
 
 double StHashGrid::distance(const Vec3& q, double t_s) const { return query(q, t_s).distance_m; }

@@ -57,6 +57,19 @@ struct VecCloud {
   bool kdtree_get_bbox(Box& /*bb*/) const { return false; }
 };
 
+// nanoflann result set for "nearest within a radius": the search prunes at the cap from the start.
+struct CappedNearest {
+  explicit CappedNearest(double cap2) : best2(cap2) {}
+  double best2;
+  bool addPoint(double d2, std::uint32_t /*index*/) {
+    if (d2 < best2) best2 = d2;
+    return true;
+  }
+  double worstDist() const { return best2; }
+  bool full() const { return true; }
+  std::size_t size() const { return 1; }
+};
+
 using NanoTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, VecCloud>,
                                                       VecCloud, 3, std::uint32_t>;
 
@@ -82,6 +95,12 @@ class NanoflannIndex final : public StaticIndex {
     r.distance_m = std::sqrt(d2);
     r.point = points_[idx];
     return r;
+  }
+  double distance_within(const Vec3& q, double cap_m) const override {
+    if (!tree_) return cap_m;
+    CappedNearest rs(cap_m * cap_m);
+    tree_->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    return rs.best2 < cap_m * cap_m ? std::sqrt(rs.best2) : cap_m;
   }
   std::size_t size() const override { return points_.size(); }
   StaticIndexBackend backend() const override { return StaticIndexBackend::kNanoflann; }

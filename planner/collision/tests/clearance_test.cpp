@@ -116,3 +116,25 @@ TEST(ClearanceMap, DefaultMapIsFreeEverywhere) {
 
 }  // namespace
 }  // namespace spot
+
+namespace spot {
+namespace {
+
+TEST(ClearanceMap, CappedQueriesAreExactBelowTheCapAndEqualToItAbove) {
+  Rng rng(9);
+  const World w = RandomWorld(rng);
+  ClearanceOptions opt;
+  opt.free_beyond_range = false;
+  const ClearanceMap map(w.stat, w.dyn, w.vel, 0.0, Vec3::Zero(), opt);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 q(rng.uniform(-7, 7), rng.uniform(-7, 7), rng.uniform(-0.5, 3.5));
+    const double t = rng.uniform(-1, 10);
+    const double cap = rng.uniform(0.05, 1.9);
+    const double oracle = OracleClearance(w, q, t);
+    ASSERT_EQ(map.clearance_capped(q, t, cap), std::min(oracle, cap));
+    ASSERT_EQ(map.static_index().distance_within(q, cap), std::min(test::BruteDistance(w.stat, q), cap));
+  }
+}
+
+}  // namespace
+}  // namespace spot

@@ -97,6 +97,14 @@ struct StRrtStar::Impl {
   bool overlap(double d, double ra, double rb) const {
     return d + opt.overlap_margin_m < opt.overlap_factor * (ra + rb);
   }
+  // Node clearances matter up to r_max + robot radius (the sphere radius saturates there): cap the
+  // searches at that value, which prunes them a lot.
+  double clearance_cap() const {
+    return std::max({opt.r_max_m + opt.robot_radius_m, opt.r_min_m, opt.goal_min_clearance_m});
+  }
+  double node_clearance(const ClearanceMap& map, const Vec3& p, double t) const {
+    return map.clearance_capped(p, t, clearance_cap());
+  }
   double radius_from(double clearance) const {
     return std::min(clearance - opt.robot_radius_m, opt.r_max_m);
   }
@@ -184,7 +192,7 @@ struct StRrtStar::Impl {
     const double dg = (prob.goal - n.p).norm();
     if (!(dg < n.radius_m)) return;
     const double t_goal = n.t_s + std::max(dg / opt.tree_speed_mps, 1e-6);
-    if (map.clearance(prob.goal, t_goal) < opt.goal_min_clearance_m) return;
+    if (map.clearance_capped(prob.goal, t_goal, opt.goal_min_clearance_m) < opt.goal_min_clearance_m) return;
     if (!edge_clear(map, n.p, n.t_s, prob.goal, t_goal)) return;
     goal_links.push_back({id, edge_cost(n.p, n.t_s, prob.goal, t_goal), t_goal});
     best_dirty = true;
@@ -282,7 +290,7 @@ struct StRrtStar::Impl {
     const double dt_sample = (t_rand - nn.t_s) * (step / dist);
     const double dt = std::clamp(std::max(dt_sample, step / opt.tree_speed_mps), opt.dt_min_s, opt.dt_max_s);
     n.t_s = nn.t_s + dt;
-    n.clearance_m = map.clearance(n.p, n.t_s);
+    n.clearance_m = node_clearance(map, n.p, n.t_s);
     if (n.clearance_m < opt.r_min_m) return false;
     n.radius_m = radius_from(n.clearance_m);
 
@@ -428,7 +436,7 @@ StRrtResult StRrtStar::plan(const StRrtProblem& problem, const ClearanceMap& map
   StNode root;
   root.p = problem.start;
   root.t_s = problem.t_start_s;
-  root.clearance_m = map.clearance(root.p, root.t_s);
+  root.clearance_m = m.node_clearance(map, root.p, root.t_s);
   root.radius_m = m.radius_from(root.clearance_m);
   m.add_node(root);
   m.has_tree = true;
@@ -479,7 +487,7 @@ bool StRrtStar::reroot_at(const Vec3& p, double t_s, const ClearanceMap& map) {
   StNode root;
   root.p = p;
   root.t_s = t_s;
-  root.clearance_m = map.clearance(p, t_s);
+  root.clearance_m = m.node_clearance(map, p, t_s);
   root.radius_m = m.radius_from(root.clearance_m);
   if (!(root.radius_m > 0.0)) return false;
   // Time order: parents before children.
@@ -533,7 +541,7 @@ StRrtEvaluation StRrtStar::evaluate(const ClearanceMap& map, bool repair) {
   std::vector<char> same_parent(static_cast<std::size_t>(n), 0);
   // Re-check every node's clearance and radius first (edges need both end radii).
   for (StNode& nd : m.nodes) {
-    nd.clearance_m = map.clearance(nd.p, nd.t_s);
+    nd.clearance_m = m.node_clearance(map, nd.p, nd.t_s);
     nd.radius_m = m.radius_from(nd.clearance_m);
   }
   for (int i : order) {
@@ -578,7 +586,7 @@ StRrtEvaluation StRrtStar::evaluate(const ClearanceMap& map, bool repair) {
     const GoalLink& g = m.goal_links[k];
     const StNode& nd = m.nodes[static_cast<std::size_t>(g.node)];
     link_ok[k] = keep[static_cast<std::size_t>(g.node)] && (m.prob.goal - nd.p).norm() < nd.radius_m &&
-                 map.clearance(m.prob.goal, g.t_goal_s) >= m.opt.goal_min_clearance_m &&
+                 map.clearance_capped(m.prob.goal, g.t_goal_s, m.opt.goal_min_clearance_m) >= m.opt.goal_min_clearance_m &&
                  m.edge_clear(map, nd.p, nd.t_s, m.prob.goal, g.t_goal_s);
   }
   ev.best_path_valid = old_link >= 0 && link_ok[static_cast<std::size_t>(old_link)];

@@ -74,6 +74,8 @@ class ClearanceMap {
 
   // min(static, dynamic at t) [m]; +infinity beyond range (when enabled).
   double clearance(const Vec3& p, double t_s) const;
+  // min(clearance(p, t), cap_m), pruning both searches at cap_m (cheaper) [m].
+  double clearance_capped(const Vec3& p, double t_s, double cap_m) const;
   // Both parts of the clearance at (p, t).
   ClearanceSample query(const Vec3& p, double t_s) const;
   // Static part only [m] (honours free_beyond_range).
@@ -87,7 +89,8 @@ class ClearanceMap {
   double edge_clearance(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
                         const EdgeCheckOptions& edge = {},
                         ClearanceTerms terms = ClearanceTerms::kBoth) const;
-  // True when every edge sample has the selected clearance >= min_clearance_m (stops early).
+  // True when every edge sample has the selected clearance >= min_clearance_m (stops early; the
+  // searches are capped at min_clearance_m, so this is much cheaper than edge_clearance()).
   bool edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
                      double min_clearance_m, const EdgeCheckOptions& edge = {},
                      ClearanceTerms terms = ClearanceTerms::kBoth) const;

@@ -16,8 +16,12 @@
 //   * otherwise d == c, a lower bound of D ("at least the cell size");
 //   * if the grid holds no points at all, d == +infinity.
 //
+// With a cap (query(q, t, cap_m)) the search radius is min(c, cap): exact below it, that value
+// otherwise; threshold tests (is D < 0.5 m?) are then much cheaper than a full query.
+//
 // Storage is flat: per bin, the points are sorted by cell (x, y, z lexicographic), so the three z
-// cells of one (x, y) column are contiguous; a dense cell-offset table over the bin's bounding box
+// cells of one (x, y) column are contiguous; inside a cell they are in Morton order of c/4
+// sub-cells and grouped in chunks of 8 with a bounding box, so that far chunks are skipped; a dense cell-offset table over the bin's bounding box
 // of cells makes a lookup one array read (a sorted key array with binary search is the fallback for
 // bins whose box would exceed max_dense_cells_per_bin).
 #pragma once
@@ -64,8 +68,12 @@ class StHashGrid {
 
   // Distance from q to the nearest point at time t_s (contract in the file comment) [m].
   double distance(const Vec3& q, double t_s) const;
-  // Same as distance() with the nearest point and the bin.
-  StGridHit query(const Vec3& q, double t_s) const;
+  // Same as distance() with the nearest point and the bin; with cap_m < c the search radius is
+  // cap_m (exact below it, cap_m otherwise).
+  StGridHit query(const Vec3& q, double t_s,
+                  double cap_m = std::numeric_limits<double>::infinity()) const;
+  // min(distance, cap_m), computed with search radius min(c, cap_m) [m].
+  double distance_capped(const Vec3& q, double t_s, double cap_m) const;
 
   // Nearest bin index for time t_s, clamped to [0, num_bins() - 1].
   int nearest_bin(double t_s) const;
@@ -96,7 +104,10 @@ class StHashGrid {
     bool dense = true;
     // Sparse mode: sorted unique packed cell keys, with cell_start (size keys + 1).
     std::vector<std::int64_t> keys;
+    // Offsets into this bin's chunks, per cell (dense: n0*n1*n2 + 1; sparse: keys + 1).
     std::vector<std::uint32_t> cell_start;
+    // Offset of this bin's chunks in chunks_.
+    std::size_t first_chunk = 0;
     // Offset of this bin's points in points_.
     std::size_t first = 0;
   };
@@ -112,6 +123,14 @@ class StHashGrid {
   std::vector<Bin> bins_;
   // All propagated points, bin after bin, sorted by cell within a bin (x, y, z interleaved).
   std::vector<double> points_;
+  // Up to 8 consecutive points of one cell with their bounding box.
+  struct Chunk {
+    float lo[3];
+    float hi[3];
+    std::uint32_t begin;  // point index within the bin
+    std::uint32_t end;
+  };
+  std::vector<Chunk> chunks_;
 };
 
 }  // namespace spot

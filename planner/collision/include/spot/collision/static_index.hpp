@@ -40,6 +40,11 @@ class StaticIndex {
   virtual NearestPoint nearest(const Vec3& q) const = 0;
   // Distance to the nearest stored point [m] (+infinity when empty).
   virtual double distance(const Vec3& q) const { return nearest(q).distance_m; }
+  // min(distance to the nearest point, cap_m) [m]; implementations may prune the search at cap_m.
+  virtual double distance_within(const Vec3& q, double cap_m) const {
+    const double d = distance(q);
+    return d < cap_m ? d : cap_m;
+  }
   // Number of stored points.
   virtual std::size_t size() const = 0;
   // The implementation behind this index.

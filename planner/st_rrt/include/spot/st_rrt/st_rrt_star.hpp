@@ -116,7 +116,7 @@ struct StNode {
   Vec3 p = Vec3::Zero();
   // Absolute arrival time [s].
   double t_s = 0.0;
-  // Clearance at (p, t) when last checked [m].
+  // Clearance at (p, t) when last checked, capped at max(r_max + robot radius, r_min) [m].
   double clearance_m = 0.0;
   // Free-sphere radius [m].
   double radius_m = 0.0;

@@ -1,0 +1,128 @@
+// Microbenchmarks of planner/collision: hash-grid build and query (target <= 150 ns per query at
+// 30 obstacles), static nearest neighbour (nanoflann, PCL, brute force) and edge clearance.
+// Run: build/bin/spot_micro --benchmark_filter='Grid|Static|Edge' --benchmark_repetitions=5
+//      --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "spot/collision/clearance.hpp"
+#include "spot/core/rng.hpp"
+#include "spot/core/world_def.hpp"
+
+namespace spot {
+namespace {
+
+// 30 paper-like cylinders (diameter U(0.4, 1.0) m, height 5 m, speed <= 0.5 m/s) in a 16 x 16 m
+// arena, each sampled on its surface every ~0.2 m around and 0.3 m up: ~5-8 k moving points.
+void CylinderCloud(int count, std::uint64_t seed, std::vector<Vec3>* pts, std::vector<Vec3>* vel) {
+  Rng rng(seed);
+  for (int i = 0; i < count; ++i) {
+    CylinderDef c;
+    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
+    c.radius_m = 0.5 * rng.uniform(0.4, 1.0);
+    const double speed = rng.uniform(0, 0.5), heading = rng.uniform(0, 6.283185307179586);
+    c.velocity_xy = speed * Vec2(std::cos(heading), std::sin(heading));
+    const int around = std::max(8, static_cast<int>(6.283185307179586 * c.radius_m / 0.2));
+    for (int k = 0; k < around; ++k) {
+      const double a = 6.283185307179586 * k / around;
+      for (double z = 0.0; z <= c.height_m; z += 0.3) {
+        pts->push_back(Vec3(c.center_xy.x() + c.radius_m * std::cos(a),
+                            c.center_xy.y() + c.radius_m * std::sin(a), z));
+        vel->push_back(Vec3(c.velocity_xy.x(), c.velocity_xy.y(), 0.0));
+      }
+    }
+  }
+}
+
+std::vector<std::pair<Vec3, double>> Queries(std::size_t n, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<std::pair<Vec3, double>> q(n);
+  for (auto& x : q) x = {Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0.8, 3.0)), rng.uniform(0, 8)};
+  return q;
+}
+
+void BM_HashGridBuild(benchmark::State& state) {
+  std::vector<Vec3> pts, vel;
+  CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
+  for (auto _ : state) {
+    StHashGrid grid;
+    grid.build(pts, vel, 0.0);
+    benchmark::DoNotOptimize(grid.num_bins());
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_HashGridBuild)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
+
+void BM_HashGridQuery(benchmark::State& state) {
+  std::vector<Vec3> pts, vel;
+  CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
+  StHashGrid grid;
+  grid.build(pts, vel, 0.0);
+  const auto q = Queries(4096, 2);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& x = q[i++ & 4095];
+    benchmark::DoNotOptimize(grid.distance(x.first, x.second));
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_HashGridQuery)->Arg(10)->Arg(30);
+
+void BM_StaticNearest(benchmark::State& state) {
+  const auto backend = static_cast<StaticIndexBackend>(state.range(0));
+  const auto n = static_cast<std::size_t>(state.range(1));
+  Rng rng(3);
+  std::vector<Vec3> pts(n);
+  for (auto& p : pts) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
+  const auto index = MakeStaticIndex(backend, pts);
+  const auto q = Queries(4096, 4);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(index->distance(q[i++ & 4095].first));
+  state.SetLabel(to_string(backend));
+}
+BENCHMARK(BM_StaticNearest)
+    ->ArgsProduct({{static_cast<int>(StaticIndexBackend::kNanoflann), static_cast<int>(StaticIndexBackend::kPcl)},
+                   {1000, 10000, 100000, 600000}})
+    ->Args({static_cast<int>(StaticIndexBackend::kBruteForce), 1000})
+    ->Args({static_cast<int>(StaticIndexBackend::kBruteForce), 10000})
+    ->Args({static_cast<int>(StaticIndexBackend::kBruteForce), 100000});
+
+void BM_StaticIndexBuild(benchmark::State& state) {
+  const auto backend = static_cast<StaticIndexBackend>(state.range(0));
+  Rng rng(5);
+  std::vector<Vec3> pts(static_cast<std::size_t>(state.range(1)));
+  for (auto& p : pts) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
+  for (auto _ : state) benchmark::DoNotOptimize(MakeStaticIndex(backend, pts)->size());
+  state.SetLabel(to_string(backend));
+}
+BENCHMARK(BM_StaticIndexBuild)
+    ->ArgsProduct({{static_cast<int>(StaticIndexBackend::kNanoflann), static_cast<int>(StaticIndexBackend::kPcl)},
+                   {10000, 100000}})
+    ->Unit(benchmark::kMillisecond);
+
+// One ST-RRT* edge (1.5 m over 2 s, 21 samples at 0.1 s) against 20 k static points and 30 moving
+// cylinders; arg 0: both terms, arg 1: dynamic only (what the tree checks).
+void BM_EdgeClearance(benchmark::State& state) {
+  std::vector<Vec3> dyn, vel;
+  CylinderCloud(30, 1, &dyn, &vel);
+  Rng rng(6);
+  std::vector<Vec3> stat(20000);
+  for (auto& p : stat) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
+  ClearanceOptions opt;
+  opt.free_beyond_range = false;
+  const ClearanceMap map(stat, dyn, vel, 0.0, Vec3(8, 0, 1.5), opt);
+  const auto q = Queries(4096, 7);
+  const ClearanceTerms terms = state.range(0) == 0 ? ClearanceTerms::kBoth : ClearanceTerms::kDynamicOnly;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& a = q[i++ & 4095];
+    const Vec3 b = a.first + Vec3(1.5, 0, 0);
+    benchmark::DoNotOptimize(map.edge_clearance(a.first, a.second, b, a.second + 2.0, {}, terms));
+  }
+  state.SetLabel(to_string(terms));
+}
+BENCHMARK(BM_EdgeClearance)->Arg(0)->Arg(1);
+
+}  // namespace
+}  // namespace spot
