@@ -1,0 +1,138 @@
+// SPOT: Spatio-Temporal Obstacle-free Trajectory planning (ICRA 2026), the planner in the loop.
+// Paper Sec. III-A (pipeline and FSM), III-B..D (ST-RRT*, ST corridor, MINCO), III-E (backup);
+// reference.md Sec. 4 and 7.
+//
+// State machine (one plan() call per planning period):
+//   Idle -> Initial.
+//   Initial: ST-RRT* from request.start to the goal (initial_samples), corridor of the first 6 m of
+//     the path, MINCO minimum-jerk with durations from the node times, starting at request.start.
+//     Success -> Incremental: commit target = trajectory at commit_fraction T; the tree is re-rooted
+//     there. Failure -> Hover (a braking trajectory to rest) and retry every cycle; with the backup
+//     enabled, Backup after initial_failures_before_backup consecutive failures ("fails to find a
+//     feasible path within the time budget") or as soon as the hover is unsafe.
+//   Incremental: safety monitor on the active trajectory every cycle (safety_monitor.hpp):
+//     urgent -> Backup (or, without backup, Initial); later -> Initial. Otherwise the tree is
+//     evaluated against the new cloud (invalid nodes pruned, orphans repaired); near the commit
+//     target (it will be passed before the next cycle) the corridor and trajectory are rebuilt from
+//     the refined path starting at request.start and a new commit target is set; else the tree is
+//     refined (refine_samples). No solution at the commit target -> Initial.
+//   Backup: backup_planner.hpp; within backup_reached_m of the backup goal, or when the backup
+//     trajectory has ended, -> Initial; an urgent monitor verdict on the backup trajectory plans a
+//     new backup.
+//   Hover (while awaiting a path): retries Initial silently (a retry is not a new replan).
+//   GoalReached: within goal_reached_m of the goal; keeps the trajectory.
+// PlanResult::mode_switches lists every mode entered in the call (replans = entries into Initial
+// after the first, backups = entries into Backup).
+//
+// Budgets are counts (deterministic): samples for the trees, evaluations for the optimiser.
+// Faithfulness: the backup is enabled and only static points build C_static and the static
+// kd-tree (SPOT's released code disables the backup and puts dynamic points into the kd-tree).
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include "spot/backup/backup_planner.hpp"
+#include "spot/backup/trajectory_tools.hpp"
+#include "spot/collision/clearance.hpp"
+#include "spot/core/planner.hpp"
+#include "spot/core/rng.hpp"
+#include "spot/fsm/safety_monitor.hpp"
+#include "spot/st_rrt/st_rrt_star.hpp"
+
+namespace spot {
+
+// Every parameter of SPOT (defaults: reference.md Sec. 4 at vmax = 1 m/s).
+struct SpotOptions {
+  // Method name reported by name() (spot or spot-nobackup).
+  std::string_view name = "spot";
+  // Top speed vmax [m/s] (the optimiser's speed limit; the tree runs at 0.75 vmax, see tree).
+  double max_speed_mps = 1.0;
+  // Acceleration limit of the optimiser [m/s^2].
+  double max_accel_mps2 = 2.0;
+  // Planning period [s] (SPOT's planner runs at 5 Hz).
+  double period_s = 0.2;
+  // Backup mode on (spot) or off (spot-nobackup).
+  bool enable_backup = true;
+  // ST-RRT* (tree speed 0.75 m/s, w = 0.75, dt in [0.5, 2] s, r_min 1.0, r_max 1.5, 5 % goal,
+  // 25 % local box +-6 m, informed sampling after the first solution).
+  StRrtOptions tree;
+  // Clearance map (sensing range 6 m, r_max 1.5 m, hash grid 2 m / 0.1 s / 8 s).
+  ClearanceOptions clearance;
+  // Initial-mode sample budget [samples]. SPOT's code spends 0.4 s of wall clock; see the .cpp for
+  // how the count was chosen.
+  std::int64_t initial_samples = 2000;
+  // Incremental-mode refinement per cycle [samples] (SPOT: 0.3 s of wall clock).
+  std::int64_t refine_samples = 150;
+  // Re-attach orphans when evaluating the tree against a new cloud.
+  bool evaluate_repair = true;
+  // Path -> corridor (6 m, 0.2 s, 2 s windows, robot radius 0.5 m) -> MINCO (s = 3, 1e4 / 1e5).
+  PathTrajectoryOptions trajectory;
+  // Commit target at this fraction of the new trajectory's duration [-].
+  double commit_fraction = 0.5;
+  // Safety monitor (0.1 s samples over 0.5 T, 0.5 m, 3 s; hover 3.5 m / 1.0 m).
+  SafetyMonitorOptions monitor;
+  // Backup planner (C_static +-3 m, CAPF k = 5, tree at 0.6 vmax, straight at 0.5 vmax).
+  BackupOptions backup;
+  // Backup -> Initial within this distance of the backup goal [m].
+  double backup_reached_m = 1.0;
+  // Consecutive Initial failures (while hovering) that trigger Backup [count].
+  int initial_failures_before_backup = 2;
+  // Goal reached within this distance [m].
+  double goal_reached_m = 0.5;
+  // Deceleration of the braking (hover) trajectory [m/s^2].
+  double brake_decel_mps2 = 1.0;
+};
+
+// SPOT as a Planner (methods `spot` and, with enable_backup = false, `spot-nobackup`).
+class SpotPlanner final : public Planner {
+ public:
+  // A planner with the given options; options.trajectory.optimizer limits follow max_speed_mps and
+  // max_accel_mps2.
+  explicit SpotPlanner(const SpotOptions& options = SpotOptions{});
+  std::string_view name() const override { return options_.name; }
+  double period_s() const override { return options_.period_s; }
+  double max_speed_mps() const override { return options_.max_speed_mps; }
+  void reset(std::uint64_t seed) override;
+  PlanResult plan(const PlanRequest& request) override;
+
+  // Current mode.
+  PlannerMode mode() const { return mode_; }
+  // Options in use.
+  const SpotOptions& options() const { return options_; }
+  // The current commit target time [s] (NaN when none).
+  double commit_time_s() const { return commit_t_s_; }
+  // The current backup goal [m] (valid in Backup mode).
+  const Vec3& backup_goal() const { return backup_goal_; }
+
+ private:
+  // One planning cycle's shared inputs.
+  struct Cycle;
+  // Mode handlers; each fills `out` and may switch mode.
+  void run_initial(Cycle& c, PlanResult& out, bool is_retry);
+  void run_incremental(Cycle& c, PlanResult& out);
+  void run_backup(Cycle& c, PlanResult& out);
+  void run_hover(Cycle& c, PlanResult& out);
+  // Plan a backup trajectory (the caller has entered Backup).
+  void plan_backup(Cycle& c, PlanResult& out);
+  // Enter a mode (recorded in out.mode_switches).
+  void enter(PlannerMode m, PlanResult& out);
+  // Accept a new normal-mode trajectory: commit target, tree re-root.
+  void accept(Cycle& c, PathTrajectoryResult&& pt, PlanResult& out);
+  // Hover: brake (new trajectory) unless already at rest on a hover trajectory.
+  void brake(Cycle& c, PlanResult& out, const std::string& why);
+
+  SpotOptions options_;
+  Rng rng_;
+  StRrtStar tree_;
+  PlannerMode mode_ = PlannerMode::kIdle;
+  bool initial_entered_ = false;
+  int initial_failures_ = 0;
+  double commit_t_s_ = 0.0;
+  Vec3 commit_p_ = Vec3::Zero();
+  Vec3 backup_goal_ = Vec3::Zero();
+  double backup_end_s_ = 0.0;
+  bool hovering_on_brake_ = false;
+};
+
+}  // namespace spot

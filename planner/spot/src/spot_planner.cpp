@@ -1,0 +1,266 @@
+#include "spot/fsm/spot_planner.hpp"
+
+#include <cmath>
+#include <exception>
+#include <string>
+#include <utility>
+
+namespace spot {
+
+// Budgets. SPOT's code gives the tree 0.4 s (initial), 0.3 s (refine per cycle) and 1.5 s (backup)
+// of wall clock on a desktop i7. A batch simulator needs counts. Our ST-RRT* draws on the order of
+// 1e4-1e5 samples/s here (bench/micro/spot_bench.cpp and the st_rrt benchmarks), so 0.4 s would be
+// thousands of samples; but SPOT's wall-clock loop also pays for ROS messaging and visualisation,
+// and in the paper's 16 m arena the first solution needs a few hundred samples. We choose
+// initial = 2000 samples (first solution plus informed refinement), refine = 150 samples per
+// 0.2 s cycle (3000 over a 4 s commit interval), backup = 1500 samples, first solution only.
+// The counts keep the median planning call under 10 ms (the target) and are fixed, so every run
+// of a seed gives the same flight.
+
+struct SpotPlanner::Cycle {
+  const PlanRequest& req;
+  ClearanceMap map;
+};
+
+SpotPlanner::SpotPlanner(const SpotOptions& options)
+    : options_(options), rng_(0), tree_(options.tree) {
+  options_.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
+  options_.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
+  options_.backup.max_speed_mps = options_.max_speed_mps;
+  options_.backup.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
+  options_.backup.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
+}
+
+void SpotPlanner::reset(std::uint64_t seed) {
+  rng_ = Rng(seed);
+  tree_ = StRrtStar(options_.tree);
+  mode_ = PlannerMode::kIdle;
+  initial_entered_ = false;
+  initial_failures_ = 0;
+  commit_t_s_ = 0.0;
+  commit_p_.setZero();
+  backup_goal_.setZero();
+  backup_end_s_ = 0.0;
+  hovering_on_brake_ = false;
+}
+
+void SpotPlanner::enter(PlannerMode m, PlanResult& out) {
+  mode_ = m;
+  out.mode_switches.push_back(m);
+  if (m == PlannerMode::kInitial) initial_entered_ = true;
+}
+
+PlanResult SpotPlanner::plan(const PlanRequest& request) {
+  PlanResult out;
+  try {
+    ClearanceOptions copt = options_.clearance;
+    copt.sensing_range_m = request.sensing_range_m;
+    Cycle c{request, ClearanceMap::FromCloud(request.cloud, request.measured.p, copt)};
+    const bool at_goal = (request.measured.p - request.goal).norm() < options_.goal_reached_m;
+    if (mode_ == PlannerMode::kGoalReached || at_goal) {
+      if (mode_ != PlannerMode::kGoalReached) enter(PlannerMode::kGoalReached, out);
+      out.status = PlanStatus::kKeepTrajectory;
+    } else {
+      switch (mode_) {
+        case PlannerMode::kIdle:
+        case PlannerMode::kInitial:
+          enter(PlannerMode::kInitial, out);
+          run_initial(c, out, false);
+          break;
+        case PlannerMode::kIncremental: run_incremental(c, out); break;
+        case PlannerMode::kBackup: run_backup(c, out); break;
+        case PlannerMode::kHover: run_hover(c, out); break;
+        case PlannerMode::kGoalReached: break;
+      }
+    }
+  } catch (const std::exception& e) {
+    // A planner bug must not end the campaign: report it and stop the vehicle.
+    PlanResult err;
+    err.mode_switches = std::move(out.mode_switches);
+    err.work = out.work;
+    mode_ = PlannerMode::kHover;
+    err.mode_switches.push_back(PlannerMode::kHover);
+    err.trajectory = BrakingTrajectory(request.start, request.bounds, options_.brake_decel_mps2);
+    err.status = PlanStatus::kNewTrajectory;
+    err.message = std::string("exception: ") + e.what() + "; braking";
+    hovering_on_brake_ = true;
+    out = std::move(err);
+  }
+  out.mode = mode_;
+  return out;
+}
+
+void SpotPlanner::accept(Cycle& c, PathTrajectoryResult&& pt, PlanResult& out) {
+  const PiecewisePolynomial& traj = pt.trajectory;
+  commit_t_s_ = traj.t_begin() + options_.commit_fraction * traj.duration();
+  commit_p_ = traj.position(commit_t_s_);
+  if (!tree_.reroot_at(commit_p_, commit_t_s_, c.map)) {
+    // The tree is gone (the commit point is blocked in the current map); the monitor and the
+    // commit-time rebuild will send us to Initial if it stays so.
+    out.message += (out.message.empty() ? "" : "; ") + std::string("re-root at commit blocked");
+  }
+  if (!pt.message.empty()) out.message += (out.message.empty() ? "" : "; ") + pt.message;
+  out.status = PlanStatus::kNewTrajectory;
+  out.trajectory = std::move(pt.trajectory);
+  out.path = std::move(pt.path);
+  out.corridor = std::move(pt.corridor.polytopes);
+  hovering_on_brake_ = false;
+}
+
+void SpotPlanner::brake(Cycle& c, PlanResult& out, const std::string& why) {
+  out.message += (out.message.empty() ? "" : "; ") + why;
+  if (hovering_on_brake_ && !c.req.active.empty()) {
+    out.status = PlanStatus::kKeepTrajectory;
+    return;
+  }
+  out.trajectory = BrakingTrajectory(c.req.start, c.req.bounds, options_.brake_decel_mps2);
+  out.status = PlanStatus::kNewTrajectory;
+  out.path.clear();
+  out.corridor.clear();
+  hovering_on_brake_ = true;
+}
+
+void SpotPlanner::run_initial(Cycle& c, PlanResult& out, bool is_retry) {
+  const PlanRequest& req = c.req;
+  StRrtProblem problem;
+  problem.start = req.start.p;
+  problem.t_start_s = req.start.t_s;
+  problem.goal = req.goal;
+  problem.bounds = req.bounds;
+  const StRrtResult tr = tree_.plan(problem, c.map, rng_, options_.initial_samples);
+  out.work += tr.samples;
+  std::string why;
+  if (tr.status == StRrtStatus::kSolved) {
+    PathTrajectoryResult pt = PathToTrajectory(req.start, tr.path, req.cloud, options_.trajectory);
+    out.work += pt.evaluations;
+    if (pt.ok()) {
+      // The new trajectory must pass the monitor that would otherwise discard it next cycle.
+      const SafetyReport rep = CheckTrajectory(pt.trajectory, req.start.t_s, c.map,
+                                               options_.monitor);
+      if (rep.verdict == SafetyVerdict::kSafe) {
+        initial_failures_ = 0;
+        accept(c, std::move(pt), out);
+        enter(PlannerMode::kIncremental, out);
+        return;
+      }
+      why = std::string("trajectory fails the monitor (") + to_string(rep.verdict) + " at t=" +
+            std::to_string(rep.t_violation_s) + ")";
+    } else {
+      why = pt.message;
+    }
+  } else {
+    why = std::string("st-rrt*: ") + to_string(tr.status);
+  }
+  ++initial_failures_;
+  if (mode_ != PlannerMode::kHover) enter(PlannerMode::kHover, out);
+  brake(c, out, (is_retry ? "initial retry failed: " : "initial failed: ") + why);
+}
+
+void SpotPlanner::run_incremental(Cycle& c, PlanResult& out) {
+  const PlanRequest& req = c.req;
+  if (req.active.empty()) {
+    enter(PlannerMode::kInitial, out);
+    run_initial(c, out, false);
+    return;
+  }
+  const SafetyReport rep = CheckTrajectory(req.active, req.t_now_s, c.map, options_.monitor);
+  if (rep.verdict == SafetyVerdict::kUrgent) {
+    out.message = "monitor: collision predicted at t=" + std::to_string(rep.t_violation_s);
+    if (options_.enable_backup) {
+      enter(PlannerMode::kBackup, out);
+      plan_backup(c, out);
+    } else {
+      enter(PlannerMode::kInitial, out);
+      run_initial(c, out, false);
+    }
+    return;
+  }
+  if (rep.verdict == SafetyVerdict::kLater) {
+    out.message = "monitor: late collision predicted at t=" + std::to_string(rep.t_violation_s);
+    enter(PlannerMode::kInitial, out);
+    run_initial(c, out, false);
+    return;
+  }
+  // Re-check the tree against the new cloud first: the rebuild and the refinement both use it.
+  tree_.evaluate(c.map, options_.evaluate_repair);
+  const bool near_commit = req.start.t_s + options_.period_s >= commit_t_s_;
+  if (near_commit) {
+    std::string why = "no path at the commit target";
+    if (tree_.has_solution()) {
+      PathTrajectoryResult pt =
+          PathToTrajectory(req.start, tree_.best_path(), req.cloud, options_.trajectory);
+      out.work += pt.evaluations;
+      if (pt.ok()) {
+        const SafetyReport check =
+            CheckTrajectory(pt.trajectory, req.start.t_s, c.map, options_.monitor);
+        if (check.verdict == SafetyVerdict::kSafe) {
+          accept(c, std::move(pt), out);
+          return;
+        }
+        why = std::string("rebuilt trajectory fails the monitor (") + to_string(check.verdict) +
+              ")";
+      } else {
+        why = "rebuild: " + pt.message;
+      }
+    }
+    out.message = why;
+    enter(PlannerMode::kInitial, out);
+    run_initial(c, out, false);
+    return;
+  }
+  const StRrtResult tr = tree_.refine(c.map, rng_, options_.refine_samples);
+  out.work += tr.samples;
+  out.status = PlanStatus::kKeepTrajectory;
+}
+
+void SpotPlanner::plan_backup(Cycle& c, PlanResult& out) {
+  BackupResult br = PlanBackup(c.req, c.map, rng_, options_.backup);
+  out.work += br.work;
+  initial_failures_ = 0;
+  if (br.status == BackupStatus::kFailed || br.trajectory.empty()) {
+    enter(PlannerMode::kHover, out);
+    brake(c, out, "backup failed: " + br.message);
+    return;
+  }
+  backup_goal_ = br.backup_goal;
+  backup_end_s_ = br.trajectory.t_end();
+  out.message += (out.message.empty() ? "" : "; ") + br.message;
+  out.status = PlanStatus::kNewTrajectory;
+  out.trajectory = std::move(br.trajectory);
+  out.path = std::move(br.path);
+  out.corridor = std::move(br.corridor);
+  hovering_on_brake_ = false;
+}
+
+void SpotPlanner::run_backup(Cycle& c, PlanResult& out) {
+  const PlanRequest& req = c.req;
+  const bool reached = (req.measured.p - backup_goal_).norm() < options_.backup_reached_m;
+  if (reached || req.t_now_s >= backup_end_s_ || req.active.empty()) {
+    enter(PlannerMode::kInitial, out);
+    run_initial(c, out, false);
+    return;
+  }
+  const SafetyReport rep = CheckTrajectory(req.active, req.t_now_s, c.map, options_.monitor);
+  if (rep.verdict == SafetyVerdict::kUrgent) {
+    out.message = "monitor: backup trajectory unsafe at t=" + std::to_string(rep.t_violation_s);
+    enter(PlannerMode::kBackup, out);
+    plan_backup(c, out);
+    return;
+  }
+  out.status = PlanStatus::kKeepTrajectory;
+}
+
+void SpotPlanner::run_hover(Cycle& c, PlanResult& out) {
+  if (options_.enable_backup) {
+    const bool unsafe = HoverIsUnsafe(c.req.measured.p, c.req.cloud, options_.monitor);
+    if (unsafe || initial_failures_ >= options_.initial_failures_before_backup) {
+      out.message = unsafe ? "hover unsafe" : "no path within the budget";
+      enter(PlannerMode::kBackup, out);
+      plan_backup(c, out);
+      return;
+    }
+  }
+  run_initial(c, out, true);
+}
+
+}  // namespace spot

@@ -1,0 +1,79 @@
+// Safety monitor: verdicts against closed-form crossings; hover closest approach against sampling.
+#include <gtest/gtest.h>
+
+#include "spot/core/rng.hpp"
+#include "spot/fsm/safety_monitor.hpp"
+
+namespace spot {
+namespace {
+
+// The vehicle flies x = t (from rest at t = 0 to 10 m at t = 10 s, roughly linearly).
+PiecewisePolynomial Line() {
+  State a, b;
+  a.p = Vec3(0, 0, 1.5);
+  b.p = Vec3(10, 0, 1.5);
+  b.t_s = 10.0;
+  return PiecewisePolynomial::QuinticBetween(a, b);
+}
+
+// A map with one dynamic point that sits at q0 + v t.
+ClearanceMap OnePoint(const Vec3& q0, const Vec3& v) {
+  return ClearanceMap({}, {q0}, {v}, 0.0, Vec3(0, 0, 1.5));
+}
+
+TEST(SafetyMonitor, PointCrossingTheTrajectorySoonIsUrgent) {
+  const PiecewisePolynomial traj = Line();
+  // The vehicle is at x(1.5) at t = 1.5; a point crossing y = 0 there at t = 1.5.
+  const Vec3 x15 = traj.position(1.5);
+  const ClearanceMap map = OnePoint(x15 + Vec3(0, -0.75, 0), Vec3(0, 0.5, 0));
+  const SafetyReport r = CheckTrajectory(traj, 0.0, map);
+  EXPECT_EQ(r.verdict, SafetyVerdict::kUrgent);
+  EXPECT_LT(r.t_violation_s, 1.5 + 1e-9);
+  EXPECT_GT(r.t_violation_s, 0.5);
+}
+
+TEST(SafetyMonitor, CrossingAfterThreeSecondsIsLaterAndBeyondTheHorizonIsSafe) {
+  const PiecewisePolynomial traj = Line();  // T = 10 s: look-ahead 5 s
+  const Vec3 x4 = traj.position(4.0);
+  const SafetyReport later = CheckTrajectory(traj, 0.0, OnePoint(x4 + Vec3(0, -2, 0),
+                                                                 Vec3(0, 0.5, 0)));
+  EXPECT_EQ(later.verdict, SafetyVerdict::kLater);
+  EXPECT_GE(later.t_violation_s, 3.0);
+  const Vec3 x7 = traj.position(7.0);
+  const SafetyReport beyond = CheckTrajectory(traj, 0.0, OnePoint(x7 + Vec3(0, -3.5, 0),
+                                                                  Vec3(0, 0.5, 0)));
+  EXPECT_EQ(beyond.verdict, SafetyVerdict::kSafe);
+  // A point that stays 0.6 m off the line never triggers.
+  EXPECT_EQ(CheckTrajectory(traj, 0.0, OnePoint(Vec3(0, 0.6, 1.5), Vec3(1.0, 0, 0))).verdict,
+            SafetyVerdict::kSafe);
+}
+
+TEST(SafetyMonitor, HoverClosestApproachMatchesDenseSampling) {
+  Rng rng(3);
+  for (int k = 0; k < 50; ++k) {
+    PointCloud cloud;
+    for (int i = 0; i < 20; ++i)
+      cloud.push_back(Vec3(rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(0.5, 2.5)),
+                      Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0));
+    cloud.push_back(Vec3(0.5, 0.5, 1.5), Vec3::Zero());  // static: ignored
+    const Vec3 p(0, 0, 1.5);
+    SafetyMonitorOptions o;
+    double brute = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i + 1 < cloud.size(); ++i) {
+      if ((cloud.points[i] - p).norm() > o.hover_radius_m) continue;
+      for (double t = 0; t <= o.hover_horizon_s; t += 1e-3)
+        brute = std::min(brute, (cloud.points[i] + t * cloud.velocities[i] - p).norm());
+    }
+    const double d = HoverClosestApproach(p, cloud, o);
+    if (std::isinf(brute)) {
+      EXPECT_TRUE(std::isinf(d));
+    } else {
+      EXPECT_LE(d, brute + 1e-12);
+      EXPECT_NEAR(d, brute, 1e-3);
+    }
+    EXPECT_EQ(HoverIsUnsafe(p, cloud, o), d < 1.0);
+  }
+}
+
+}  // namespace
+}  // namespace spot

@@ -1,0 +1,187 @@
+// SPOT's state machine driven directly with hand-made requests (no simulator): a perfect-tracking
+// vehicle flies whatever the planner returns; obstacles are moving cylinders seen within 6 m.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+
+#include "scripted_world.hpp"
+#include "spot/fsm/spot_planner.hpp"
+
+namespace spot {
+namespace {
+
+using test::Apply;
+using test::Count;
+using test::MakeRequest;
+using test::MovingCylinder;
+
+const Vec3 kStart(0, 0, 1.5);
+const Vec3 kGoal(16, 0, 1.5);
+
+// A fly-through: runs the planner at its period until the goal, a time limit or `stop` returns
+// true; collects every mode switch.
+struct Flight {
+  PiecewisePolynomial active;
+  std::vector<PlannerMode> switches;
+  double t = 0.0;
+  std::uint64_t hash = 1469598103934665603ull;
+
+  template <class Stop>
+  void fly(SpotPlanner& planner, const std::vector<MovingCylinder>& cyl, double t_end, Stop stop) {
+    for (; t < t_end; t += planner.period_s()) {
+      const PlanRequest req = MakeRequest(t, active, kStart, cyl, kGoal);
+      const PlanResult r = planner.plan(req);
+      ASSERT_NE(r.status, PlanStatus::kError) << r.message;
+      for (PlannerMode m : r.mode_switches) switches.push_back(m);
+      Apply(r, &active);
+      if (r.status == PlanStatus::kNewTrajectory) {
+        ASSERT_TRUE(r.trajectory.all_finite());
+        // A new trajectory starts at the requested start state.
+        ASSERT_NEAR(r.trajectory.t_begin(), req.start.t_s, 1e-9);
+        ASSERT_LT((r.trajectory.position(req.start.t_s) - req.start.p).norm(), 1e-6);
+        for (const auto& c : r.trajectory.coeffs()) mix(c.data(), c.size());
+      }
+      if (stop(req, r)) return;
+    }
+  }
+  void mix(const double* d, long n) {
+    for (long i = 0; i < n; ++i) {
+      std::uint64_t b;
+      std::memcpy(&b, &d[i], sizeof b);
+      hash = (hash ^ b) * 1099511628211ull;
+    }
+  }
+};
+
+// Obstacles well off the straight line, drifting parallel to it.
+std::vector<MovingCylinder> ClearWorld() {
+  return {{Vec2(5, 5), 0.4, Vec2(0.2, 0)}, {Vec2(10, -5), 0.3, Vec2(-0.2, 0)},
+          {Vec2(13, 6), 0.5, Vec2(0, 0.1)}};
+}
+
+TEST(SpotPlanner, ClearCorridorReachesTheGoalWithoutBackupAndAtMostOneReplan) {
+  SpotPlanner planner;
+  planner.reset(11);
+  Flight f;
+  f.fly(planner, ClearWorld(), 60.0, [](const PlanRequest&, const PlanResult& r) {
+    return r.mode == PlannerMode::kGoalReached;
+  });
+  EXPECT_EQ(planner.mode(), PlannerMode::kGoalReached);
+  EXPECT_EQ(Count(f.switches, PlannerMode::kBackup), 0);
+  EXPECT_GE(Count(f.switches, PlannerMode::kInitial), 1);
+  EXPECT_LE(Count(f.switches, PlannerMode::kInitial) - 1, 1);
+  // 16 m at a tree speed of 0.75 m/s: well under a minute.
+  EXPECT_LT(f.t, 40.0);
+  std::printf("clear flight: %.1f s, %d initial entries\n", f.t,
+              Count(f.switches, PlannerMode::kInitial));
+}
+
+// Fly the clear world until Incremental mode, then put an obstacle on a collision course with the
+// committed trajectory: it reaches the trajectory's position at t + 1.5 s at that very time.
+struct CollisionCourse {
+  std::vector<MovingCylinder> world = ClearWorld();
+  double t_hit = 0.0;
+  Vec3 p_hit = Vec3::Zero();
+};
+
+CollisionCourse SetUpCollisionCourse(SpotPlanner& planner, Flight& f) {
+  f.fly(planner, ClearWorld(), 10.0, [](const PlanRequest& req, const PlanResult& r) {
+    return r.mode == PlannerMode::kIncremental && req.t_now_s > 2.0;
+  });
+  f.t += planner.period_s();
+  CollisionCourse cc;
+  cc.t_hit = f.t + 1.5;
+  cc.p_hit = f.active.position(cc.t_hit);
+  // Coming from the left (+y) at 0.5 m/s, radius 0.4 m, centred on the trajectory at t_hit.
+  MovingCylinder c;
+  c.r = 0.4;
+  c.v = Vec2(0, -0.5);
+  c.c = Vec2(cc.p_hit.x(), cc.p_hit.y()) - c.v * cc.t_hit;
+  cc.world.push_back(c);
+  return cc;
+}
+
+TEST(SpotPlanner, ObstacleOnCollisionCourseTriggersBackupWithinOneCycle) {
+  SpotPlanner planner;
+  planner.reset(5);
+  Flight f;
+  CollisionCourse cc = SetUpCollisionCourse(planner, f);
+  ASSERT_EQ(planner.mode(), PlannerMode::kIncremental);
+  const PlanRequest req = MakeRequest(f.t, f.active, kStart, cc.world, kGoal);
+  const PlanResult r = planner.plan(req);
+  EXPECT_EQ(Count(r.mode_switches, PlannerMode::kBackup), 1) << r.message;
+  EXPECT_EQ(r.mode, PlannerMode::kBackup);
+  ASSERT_EQ(r.status, PlanStatus::kNewTrajectory);
+  // The backup trajectory no longer meets the obstacle at t_hit.
+  const Vec2 obstacle = cc.world.back().at(cc.t_hit);
+  const Vec3 p = r.trajectory.position(cc.t_hit);
+  EXPECT_GT((p.head<2>() - obstacle).norm() - 0.4, 0.3);
+}
+
+TEST(SpotPlanner, WithoutBackupTheSameThreatReplansInstead) {
+  SpotOptions o;
+  o.name = "spot-nobackup";
+  o.enable_backup = false;
+  SpotPlanner planner(o);
+  planner.reset(5);
+  Flight f;
+  CollisionCourse cc = SetUpCollisionCourse(planner, f);
+  const PlanResult r = planner.plan(MakeRequest(f.t, f.active, kStart, cc.world, kGoal));
+  EXPECT_EQ(Count(r.mode_switches, PlannerMode::kBackup), 0);
+  EXPECT_EQ(Count(r.mode_switches, PlannerMode::kInitial), 1) << r.message;
+  EXPECT_NE(r.mode, PlannerMode::kBackup);
+}
+
+TEST(SpotPlanner, ReachingTheBackupGoalReturnsToInitial) {
+  SpotPlanner planner;
+  planner.reset(5);
+  Flight f;
+  CollisionCourse cc = SetUpCollisionCourse(planner, f);
+  Flight g = f;
+  g.switches.clear();
+  bool was_in_backup = false;
+  bool left_at_backup_goal = false;
+  double backup_end_s = 0.0;
+  g.fly(planner, cc.world, f.t + 30.0, [&](const PlanRequest& req, const PlanResult& r) {
+    if (!was_in_backup) {
+      was_in_backup = r.mode == PlannerMode::kBackup;
+      if (was_in_backup) backup_end_s = r.trajectory.t_end();
+      return false;
+    }
+    if (r.mode == PlannerMode::kBackup && r.status == PlanStatus::kNewTrajectory)
+      backup_end_s = r.trajectory.t_end();  // a new backup (the old one became unsafe)
+    if (Count(r.mode_switches, PlannerMode::kInitial) > 0) {
+      // Left Backup for Initial: within 1 m of the backup goal, or the backup trajectory is over.
+      left_at_backup_goal = (req.measured.p - planner.backup_goal()).norm() < 1.0 ||
+                            req.t_now_s >= backup_end_s;
+      return true;
+    }
+    // Still in Backup: then the vehicle is not yet within 1 m of the backup goal.
+    EXPECT_FALSE((req.measured.p - planner.backup_goal()).norm() < 1.0 &&
+                 r.mode == PlannerMode::kBackup && r.mode_switches.empty());
+    return false;
+  });
+  EXPECT_TRUE(was_in_backup);
+  EXPECT_TRUE(left_at_backup_goal);
+  EXPECT_GE(Count(g.switches, PlannerMode::kInitial), 1);
+}
+
+TEST(SpotPlanner, SameSeedGivesTheSameFlight) {
+  std::uint64_t hashes[2];
+  for (int run = 0; run < 2; ++run) {
+    SpotPlanner planner;
+    planner.reset(77);
+    Flight f;
+    CollisionCourse cc = SetUpCollisionCourse(planner, f);
+    f.fly(planner, cc.world, f.t + 15.0, [](const PlanRequest&, const PlanResult&) {
+      return false;
+    });
+    hashes[run] = f.hash;
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+}  // namespace
+}  // namespace spot
