@@ -1,0 +1,190 @@
+// SOGM baseline planner: prediction, space-time search, time-indexed corridor, minimum snap.
+//
+// Reasons:
+// * Polytopes are built among the body voxels (not the inflated ones) with the robot radius, as
+//   CIRI expects points plus a radius; the search uses the inflated layers.
+// * A segment's obstacles are the union of the layers its time window touches, so a polytope is
+//   free of every predicted obstacle position during the time the trajectory spends in it.
+// * When a seed segment meets an obstacle (the lattice path bends around it within the segment),
+//   the segment is split at its middle lattice state, down to single steps.
+// * The corridor stops after corridor_horizon_s: the plan is replaced every 0.5 s and the
+//   trajectory ends at rest there, which keeps the optimisation small.
+#include "spot/sogm/sogm_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "spot/corridor/ciri.hpp"
+#include "spot/minco/traj_opt.hpp"
+
+namespace spot::sogm {
+
+PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2) {
+  const double speed = start.v.norm();
+  const double T = std::max(0.5, 1.875 * speed / std::max(max_accel_mps2, 1e-3));
+  State end;
+  end.t_s = start.t_s + T;
+  // A quintic from v to rest with zero end acceleration covers v T / 2.
+  end.p = start.p + 0.5 * T * start.v;
+  return PiecewisePolynomial::QuinticBetween(start, end);
+}
+
+SogmPlanner::SogmPlanner(SogmOptions options) : options_(std::move(options)) {
+  options_.occupancy.robot_radius_m = options_.robot_radius_m;
+  options_.search.max_speed_mps = options_.max_speed_mps;
+  options_.search.resolution_m = options_.occupancy.resolution_m;
+  options_.search.time_step_s = options_.occupancy.time_step_s;
+  options_.search.horizon_steps = static_cast<int>(std::lround(options_.occupancy.horizon_s / options_.occupancy.time_step_s));
+}
+
+void SogmPlanner::reset(std::uint64_t /*seed*/) {
+  // Deterministic planner: nothing random.
+  failures_ = 0;
+  mode_ = PlannerMode::kIdle;
+}
+
+bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string* why) const {
+  const State& start = req.start;
+  const double t0 = start.t_s;
+  const StOccupancyGrid grid(req.obstacles, req.cloud, t0, start.p, req.bounds.lo.z(), req.bounds.hi.z(),
+                             options_.occupancy);
+  const double res = options_.occupancy.resolution_m;
+  const double dt = options_.occupancy.time_step_s;
+  StProblem problem;
+  problem.start_cell = grid.voxel_of(start.p);
+  for (int k = 0; k < 3; ++k) problem.start_vel[k] = static_cast<int>(std::lround(start.v[k] * dt / res));
+  // Goal in voxel units.
+  const Vec3 g0 = grid.center_of({0, 0, 0}) - Vec3::Constant(0.5 * res);
+  problem.goal_cells = (req.goal - g0) / res;
+  const Aabb& bounds = req.bounds;
+  problem.risk = [&](const std::array<int, 3>& c, int n) {
+    if (!bounds.contains(grid.center_of(c))) return -1.0;
+    const std::uint8_t v = grid.value(c, n);
+    return v >= kInflated ? -1.0 : v / double(kMaxRisk);
+  };
+  const StSearchResult search = StAStar(problem, options_.search);
+  result->work += search.expansions;
+  // A search that reached neither the goal nor the horizon is a failed replan (trapped or out of
+  // budget), whatever partial path it has.
+  if (search.states.size() < 2 || (search.status != StSearchStatus::kReachedGoal &&
+                                   search.status != StSearchStatus::kReachedHorizon)) {
+    *why = std::string("space-time A*: ") + to_string(search.status);
+    return false;
+  }
+  // Lattice states to (p, t); the first is the exact start.
+  std::vector<PathNode> nodes;
+  for (std::size_t i = 0; i < search.states.size(); ++i) {
+    PathNode n;
+    n.p = i == 0 ? start.p : grid.center_of(search.states[i].cell);
+    n.t_s = t0 + search.states[i].step * dt;
+    nodes.push_back(n);
+  }
+  const int max_step = std::min<int>(static_cast<int>(nodes.size()) - 1,
+                                     static_cast<int>(std::lround(options_.corridor_horizon_s / dt)));
+  // Segments [i, j] of lattice steps, split when CIRI says the seed collides.
+  CorridorOptions co;
+  co.robot_radius_m = options_.robot_radius_m;
+  co.iterations = options_.ciri_iterations;
+  co.box_margin_m = options_.corridor_bound_m;
+  co.clip_to_bounds = true;
+  co.bounds = bounds;
+  Corridor corridor;
+  std::vector<int> breaks = {0};
+  std::vector<std::pair<int, int>> todo;
+  for (int i = 0; i < max_step; i += options_.segment_steps) todo.push_back({i, std::min(max_step, i + options_.segment_steps)});
+  std::reverse(todo.begin(), todo.end());
+  while (!todo.empty()) {
+    const auto [i, j] = todo.back();
+    todo.pop_back();
+    const Vec3 a = nodes[i].p, b = nodes[j].p;
+    const Aabb box = SeedBox(a, b, co);
+    // Layers touched by [t_i, t_j] (each layer is swept over +- dt/2 around its time).
+    const std::vector<Vec3> pts = grid.obstacle_points(box, i, j);
+    PolytopeResult pr = BuildPolytope(a, b, pts, box, co);
+    if (pr.status == CorridorStatus::kSeedInCollision && j - i > 1) {
+      const int m = (i + j) / 2;
+      todo.push_back({m, j});
+      todo.push_back({i, m});
+      continue;
+    }
+    if (pr.status != CorridorStatus::kSuccess) {
+      if (corridor.empty()) {
+        *why = std::string("corridor: ") + to_string(pr.status);
+        return false;
+      }
+      break;  // keep the corridor built so far
+    }
+    pr.polytope.t_begin_s = nodes[i].t_s;
+    pr.polytope.t_end_s = nodes[j].t_s;
+    corridor.push_back(pr.polytope);
+    breaks.push_back(j);
+  }
+  // Minimum-snap trajectory through the corridor, durations from the lattice.
+  std::vector<double> durations;
+  std::vector<Vec3> interior;
+  for (std::size_t k = 1; k < breaks.size(); ++k) {
+    durations.push_back(nodes[breaks[k]].t_s - nodes[breaks[k - 1]].t_s);
+    if (k + 1 < breaks.size()) interior.push_back(nodes[breaks[k]].p);
+  }
+  // The end keeps the lattice velocity there: the plan is replaced long before its end, and
+  // forcing rest would make the trajectory outrun the lattice to catch up.
+  State tail;
+  tail.p = nodes[breaks.back()].p;
+  const std::array<int, 3>& vend = search.states[breaks.back()].vel;
+  tail.v = Vec3(vend[0], vend[1], vend[2]) * (res / dt);
+  TrajOptOptions topt;
+  topt.order = 4;
+  topt.max_speed_mps = options_.max_speed_mps;
+  topt.max_accel_mps2 = options_.max_accel_mps2;
+  topt.max_evaluations = options_.traj_max_evaluations;
+  const TrajOptResult traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
+  result->work += traj.evaluations;
+  if (traj.trajectory.empty() || !traj.trajectory.all_finite() || traj.status == TrajOptStatus::kInvalidInput ||
+      traj.status == TrajOptStatus::kNoVertices || traj.status == TrajOptStatus::kNumericalFailure ||
+      traj.max_corridor_violation_m > 0.05) {
+    *why = std::string("trajectory: ") + to_string(traj.status) + " " + traj.message;
+    return false;
+  }
+  result->trajectory = traj.trajectory;
+  result->path = nodes;
+  result->corridor = corridor;
+  result->message = to_string(search.status);
+  return true;
+}
+
+PlanResult SogmPlanner::plan(const PlanRequest& request) {
+  PlanResult result;
+  auto enter = [&](PlannerMode m) {
+    if (m != mode_) result.mode_switches.push_back(m);
+    mode_ = m;
+  };
+  if (mode_ == PlannerMode::kIdle) enter(PlannerMode::kInitial);
+  if ((request.measured.p - request.goal).norm() < options_.goal_reached_m && request.measured.v.norm() < 0.2) {
+    enter(PlannerMode::kGoalReached);
+    result.status = PlanStatus::kKeepTrajectory;
+    result.mode = mode_;
+    return result;
+  }
+  std::string why;
+  if (replan(request, &result, &why)) {
+    failures_ = 0;
+    result.status = PlanStatus::kNewTrajectory;
+    enter(PlannerMode::kIncremental);
+  } else {
+    ++failures_;
+    result.message = why;
+    if (failures_ >= options_.max_failures && mode_ != PlannerMode::kHover) {
+      // Emergency hover: brake to rest where we are.
+      result.status = PlanStatus::kNewTrajectory;
+      result.trajectory = BrakeToRest(request.start, options_.max_accel_mps2);
+      result.message = "emergency hover after " + std::to_string(failures_) + " failed replans: " + why;
+      enter(PlannerMode::kHover);
+    } else {
+      result.status = PlanStatus::kNoSolution;
+    }
+  }
+  result.mode = mode_;
+  return result;
+}
+
+}  // namespace spot::sogm

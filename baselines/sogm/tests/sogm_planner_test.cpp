@@ -1,0 +1,89 @@
+// SOGM planner: the plan keeps clear of a crossing obstacle at every time of the trajectory, and
+// three failed replans end in the emergency hover.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "spot/sogm/sogm_planner.hpp"
+
+namespace spot::sogm {
+namespace {
+
+PlanRequest Request(double t) {
+  PlanRequest req;
+  req.t_now_s = t;
+  req.measured.t_s = t;
+  req.measured.p = Vec3(0, 0, 1.5);
+  req.start = req.measured;
+  req.start.t_s = t + 0.05;
+  req.latency_s = 0.05;
+  req.goal = Vec3(16, 0, 1.5);
+  req.bounds = Aabb{Vec3(-2, -10, 0.8), Vec3(18, 10, 3.0)};
+  return req;
+}
+
+TEST(SogmPlanner, TrajectoryStaysClearOfTheCrossingObstacleAtEveryTime) {
+  SogmPlanner planner;
+  planner.reset(1);
+  PlanRequest req = Request(0.0);
+  TrackedObstacle ob;
+  ob.id = 3;
+  ob.center = Vec3(2.5, -2.0, 2.5);
+  ob.size = Vec3(1.1, 1.1, 5.0);
+  ob.velocity = Vec3(0.0, 0.5, 0.0);  // crosses the straight line at t ~ 4 s
+  req.obstacles = {ob};
+  const PlanResult r = planner.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::kNewTrajectory) << r.message;
+  const PiecewisePolynomial& traj = r.trajectory;
+  EXPECT_NEAR(traj.t_begin(), req.start.t_s, 1e-9);
+  EXPECT_LT((traj.position(traj.t_begin()) - req.start.p).norm(), 1e-6);
+  EXPECT_GT(traj.position(traj.t_end()).x(), 1.0);
+  for (double t = traj.t_begin(); t <= traj.t_end(); t += 0.02) {
+    const Vec3 p = traj.position(t);
+    const Vec3 c = ob.center + ob.velocity * (t - req.start.t_s);
+    EXPECT_GE((p - c).head<2>().norm(), 0.55 + 0.3 - 0.05) << "t " << t;
+    EXPECT_LE(traj.velocity(t).norm(), 1.15);
+  }
+  // Every polytope carries the time window of its piece.
+  ASSERT_FALSE(r.corridor.empty());
+  EXPECT_NEAR(r.corridor.front().t_begin_s, req.start.t_s, 1e-9);
+}
+
+TEST(SogmPlanner, ThreeFailedReplansEndInTheEmergencyHover) {
+  SogmPlanner planner;
+  planner.reset(1);
+  // A static shell around the start...
+  PointCloud cloud;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j <= 20; ++j) {
+      const double az = i * 2 * M_PI / 40, el = -M_PI / 2 + j * M_PI / 20;
+      cloud.push_back(Vec3(0, 0, 1.5) + 0.45 * Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
+    }
+  // ...and an obstacle closing in on it: waiting inside the shell is no way out either.
+  TrackedObstacle ob;
+  ob.center = Vec3(2.0, 0.0, 2.5);
+  ob.size = Vec3(1.0, 1.0, 5.0);
+  ob.velocity = Vec3(-0.8, 0.0, 0.0);
+  PlannerMode mode = PlannerMode::kIdle;
+  for (int call = 1; call <= 3; ++call) {
+    PlanRequest req = Request(0.5 * call);
+    req.start.v = Vec3(0.4, 0, 0);
+    req.cloud = cloud;
+    req.obstacles = {ob};
+    const PlanResult r = planner.plan(req);
+    mode = r.mode;
+    if (call < 3) {
+      EXPECT_EQ(r.status, PlanStatus::kNoSolution);
+      EXPECT_NE(mode, PlannerMode::kHover);
+    } else {
+      ASSERT_EQ(r.status, PlanStatus::kNewTrajectory);
+      EXPECT_EQ(mode, PlannerMode::kHover);
+      // Comes to rest.
+      EXPECT_LT(r.trajectory.evaluate(r.trajectory.t_end() - 1e-9, 1).norm(), 1e-6);
+      EXPECT_LT((r.trajectory.velocity(r.trajectory.t_begin()) - req.start.v).norm(), 1e-9);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace spot::sogm
