@@ -39,11 +39,12 @@ bool Center(const BarrierProblem<D>& prob, double t, int max_steps, typename Bar
     const Vec dz = -ldlt.solve(g);
     if (!dz.allFinite()) return false;
     const double decrement2 = -g.dot(dz);
-    if (decrement2 < 1e-12) return true;
+    // Decreases below the roundoff of f cannot be verified by the line search: stop there.
+    if (decrement2 < 1e-9 || decrement2 < 1e-14 * std::abs(f)) return true;
     double alpha = 1.0;
     double f_new = 0.0;
     bool accepted = false;
-    for (int ls = 0; ls < 60; ++ls) {
+    for (int ls = 0; ls < 30; ++ls) {
       const Vec z_new = *z + alpha * dz;
       if (prob.eval(z_new, t, &f_new, nullptr, nullptr) && f_new <= f - 0.25 * alpha * decrement2) {
         *z = z_new;

@@ -92,12 +92,15 @@ struct Problem {
       for (int j = 0; j <= kappa; ++j) {
         const double tau = t_piece * j / kappa;
         const double w = (j == 0 || j == kappa ? 0.5 : 1.0) * t_piece / kappa;
+        double pw[kc];
+        pw[0] = 1.0;
+        for (int p = 1; p < kc; ++p) pw[p] = pw[p - 1] * tau;
         basis.setZero();
         for (int p = 0; p < kc; ++p) {
-          basis(p, 0) = std::pow(tau, p);
-          if (p >= 1) basis(p, 1) = p * std::pow(tau, p - 1);
-          if (p >= 2) basis(p, 2) = p * (p - 1) * std::pow(tau, p - 2);
-          if (p >= 3) basis(p, 3) = p * (p - 1) * (p - 2) * std::pow(tau, p - 3);
+          basis(p, 0) = pw[p];
+          if (p >= 1) basis(p, 1) = p * pw[p - 1];
+          if (p >= 2) basis(p, 2) = p * (p - 1) * pw[p - 2];
+          if (p >= 3) basis(p, 3) = p * (p - 1) * (p - 2) * pw[p - 3];
         }
         const Eigen::Matrix<double, 3, 4> d = c.transpose() * basis;  // pos, vel, acc, jerk
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();

@@ -1,0 +1,69 @@
+// Microbenchmarks of planner/minco: the banded MINCO solve and a corridor optimisation of 8 pieces.
+#include <benchmark/benchmark.h>
+
+#include "spot/core/rng.hpp"
+#include "spot/corridor/ciri.hpp"
+#include "spot/minco/minco.hpp"
+#include "spot/minco/traj_opt.hpp"
+
+namespace spot {
+namespace {
+
+template <int S>
+void BM_MincoSolve(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Rng rng(1);
+  Minco<S> m;
+  m.set_conditions(Minco<S>::Boundary::Zero(), Minco<S>::Boundary::Zero(), n);
+  Eigen::Matrix3Xd q(3, n - 1);
+  for (int i = 0; i < q.size(); ++i) q(i) = rng.uniform(-3, 3);
+  Eigen::VectorXd t = Eigen::VectorXd::Constant(n, 1.0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(m.set_parameters(q, t));
+    benchmark::DoNotOptimize(m.coeffs().data());
+  }
+}
+BENCHMARK_TEMPLATE(BM_MincoSolve, 3)->Arg(8)->Arg(64)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_MincoSolve, 4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+void BM_TrajOpt8Pieces(benchmark::State& state) {
+  // A zig-zag 8-segment path through a random cloud, its CIRI corridor built once (SPOT options).
+  Rng rng(5);
+  std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
+  for (int k = 0; k < 8; ++k) nodes.push_back(nodes.back() + Vec3(1.0, k % 2 ? 0.6 : -0.6, 0.0));
+  std::vector<Vec3> pts;
+  while (pts.size() < 2000) {
+    const Vec3 p(rng.uniform(-1, 9), rng.uniform(-4, 4), rng.uniform(0, 3));
+    bool clear = true;
+    for (size_t k = 0; k + 1 < nodes.size() && clear; ++k) {
+      const Vec3 ab = nodes[k + 1] - nodes[k];
+      const double s = std::clamp((p - nodes[k]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      clear = (nodes[k] + s * ab - p).norm() > 1.0;
+    }
+    if (clear) pts.push_back(p);
+  }
+  CorridorOptions copt;
+  const CorridorResult cor = BuildCorridor(nodes, pts, copt);
+  if (cor.status != CorridorStatus::kSuccess) {
+    state.SkipWithError(cor.message.c_str());
+    return;
+  }
+  std::vector<double> durations;
+  for (size_t i = 0; i + 1 < nodes.size(); ++i) durations.push_back((nodes[i + 1] - nodes[i]).norm() / 0.75);
+  const std::vector<Vec3> interior(nodes.begin() + 1, nodes.end() - 1);
+  State start, goal;
+  start.p = nodes.front();
+  goal.p = nodes.back();
+  TrajOptOptions opt;
+  int evaluations = 0;
+  for (auto _ : state) {
+    TrajOptResult r = OptimizeInCorridor(start, goal, cor.polytopes, durations, interior, opt);
+    evaluations = r.evaluations;
+    benchmark::DoNotOptimize(r.trajectory.coeffs().data());
+  }
+  state.counters["evaluations"] = evaluations;
+}
+BENCHMARK(BM_TrajOpt8Pieces)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace spot
