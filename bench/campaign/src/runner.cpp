@@ -219,7 +219,8 @@ TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& 
     }
   }
   // Numbers that a table would average must be finite; a NaN is a numerical failure of the
-  // trial, recorded as such (the value itself is zeroed so the row stays parseable).
+  // trial, recorded as such (the value itself is zeroed so the row stays parseable). The one
+  // exception: min_clearance_m = +inf is the honest value of a flight that never had an obstacle.
   std::string bad;
   for (auto [name, v] : {std::pair<const char*, double*>{"path_length_m", &r.path_length_m},
                          {"flight_time_s", &r.flight_time_s},
@@ -227,6 +228,7 @@ TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& 
                          {"plan_ms_median", &r.plan_ms_median},
                          {"plan_ms_max", &r.plan_ms_max},
                          {"wall_s", &r.wall_s}}) {
+    if (v == &r.min_clearance_m && std::isinf(*v) && *v > 0) continue;  // printed as "inf"
     if (!std::isfinite(*v)) {
       bad += (bad.empty() ? "" : ", ") + std::string(name);
       *v = 0.0;

@@ -43,18 +43,27 @@ std::string Position(const scenario::SourceMark& m) {
   return m.file + ":" + std::to_string(m.line) + ":" + std::to_string(m.column) + ": error: ";
 }
 
-// "" when valid; else the message without position.
+// "" when valid; else `FILE:LINE:COL: error: ...` (or `error: ...` without a mark).
 std::string CheckMethod(const CliHooks& hooks, const scenario::MethodSpec& m) {
   if (hooks.check_method) return hooks.check_method(m);
+  const std::string at = m.mark.file.empty() ? "error: " : Position(m.mark);
   for (const std::string& n : hooks.method_names) {
-    if (n == m.name) return m.options.empty() ? "" : "method '" + m.name + "' takes no options";
+    if (n == m.name) return m.options.empty() ? "" : at + "method '" + m.name + "' takes no options";
   }
   std::string msg = "unknown method '" + m.name + "'";
   const std::string s = scenario::SuggestClosest(m.name, hooks.method_names);
   if (!s.empty()) msg += "; did you mean '" + s + "'?";
   std::string list;
   for (const std::string& n : hooks.method_names) list += (list.empty() ? "" : ", ") + n;
-  return msg + " (known: " + list + ")";
+  return at + msg + " (known: " + list + ")";
+}
+
+// Insert the key path after the position when the message is about the method's own mark, so
+// that `FILE:L:C: error: campaign.methods[1]: unknown method ...` names the entry.
+std::string WithKeyPath(const std::string& message, const scenario::MethodSpec& m, const std::string& key) {
+  const std::string at = m.mark.file.empty() ? "error: " : Position(m.mark);
+  if (message.rfind(at, 0) == 0) return at + key + ": " + message.substr(at.size());
+  return message;
 }
 
 // Load a scenario file and check its methods; print every error. True when valid.
@@ -66,7 +75,7 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
     const scenario::MethodSpec& m = r.spec.campaign.methods[i];
     const std::string e = CheckMethod(hooks, m);
     if (!e.empty()) {
-      std::cerr << Position(m.mark) << "campaign.methods[" << i << "]: " << e << "\n";
+      std::cerr << WithKeyPath(e, m, "campaign.methods[" + std::to_string(i) + "]") << "\n";
       ok = false;
     }
   }
@@ -116,8 +125,9 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
       for (const scenario::MethodSpec& fm : spec.campaign.methods) {
         if (fm.name == name) m = fm;  // keep the file's options for that method
       }
-      const std::string me = name.empty() ? "empty method name" : CheckMethod(hooks, m);
-      if (!me.empty()) errors.push_back(FlagError("--method: " + me));
+      std::string me = name.empty() ? "error: empty method name" : CheckMethod(hooks, m);
+      if (me.rfind("error: ", 0) == 0) me = "spotsim: error: --method: " + me.substr(7);
+      if (!me.empty()) errors.push_back(me);
       chosen.push_back(m);
     }
     spec.campaign.methods = chosen;

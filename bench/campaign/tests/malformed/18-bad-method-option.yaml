@@ -1,4 +1,4 @@
-# expect: 5:14 campaign.methods[0]: method 'straight' takes no options
+# expect: 5:45 unknown option 'speed_mps' for method 'straight'
 name: bad
 campaign:
   methods:

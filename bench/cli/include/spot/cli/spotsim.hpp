@@ -16,8 +16,10 @@ namespace spot::cli {
 struct CliHooks {
   // Runs one trial (in a forked child). Required for `run`.
   campaign::TrialFunction run_trial;
-  // "" when the method and its options are valid, else why not (no position; the caller adds
-  // FILE:LINE:COL). When empty, a name is valid iff it is in method_names.
+  // "" when the method and its options are valid, else the message with its position:
+  // `FILE:LINE:COL: error: ...`, or `error: ...` when the spec has no mark (a --method flag);
+  // loop::MethodRegistry::validate has this contract. When unset, a name is valid iff it is in
+  // method_names and it has no options.
   std::function<std::string(const scenario::MethodSpec&)> check_method;
   // Known method names (for suggestions and --help).
   std::vector<std::string> method_names;
