@@ -134,7 +134,7 @@ struct RenderOptions {
   // Trajectory sampling step [s].
   double trajectory_dt_s = 0.05;
   // Start/goal marker half size [m].
-  double marker_size_m = 0.25;
+  double marker_size_m = 0.15;
   // Widths in output pixels (multiplied by the supersampling factor when drawn).
   float line_width_px = 2.0f;
   float thin_line_width_px = 1.0f;
