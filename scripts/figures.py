@@ -1,0 +1,129 @@
+#!/usr/bin/env python3
+"""Figures of a campaign folder: success-rate bars with Wilson 95 % intervals, path-length box
+plots (successful trials) and the time-to-goal ECDF, as PNG and PDF in DIR/figures/.
+
+Usage: scripts/figures.py DIR        (reads DIR/trials.csv; any row order)
+"""
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+PAPER_ORDER = ["spot", "spot-nobackup", "sogm", "super-5", "super-1"]
+LABELS = {"spot": "SPOT", "spot-nobackup": "SPOT w/o backup", "sogm": "wu2024ICRA (sogm)",
+          "super-5": "SUPER 5 m/s", "super-1": "SUPER 1 m/s"}
+Z95 = 1.959963984540054
+
+
+def wilson(k, n, z=Z95):
+    """Wilson score interval (same formula as bench/campaign/src/stats.cpp)."""
+    if n == 0:
+        return 0.0, 1.0
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z / d * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def order(methods):
+    rank = {m: i for i, m in enumerate(PAPER_ORDER)}
+    return sorted(set(methods), key=lambda m: (rank.get(m, len(rank)), m))
+
+
+def load(path):
+    with open(path, newline="") as f:
+        text = f.read()
+    if text and not text.endswith("\n"):  # torn last row of an interrupted run
+        text = text[: text.rfind("\n") + 1]
+    return list(csv.DictReader(text.splitlines()))
+
+
+def save(fig, out_dir, name):
+    for ext in ("png", "pdf"):
+        fig.savefig(os.path.join(out_dir, f"{name}.{ext}"), dpi=150, bbox_inches="tight")
+    plt.close(fig)
+
+
+def main(argv):
+    if len(argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    d = argv[1]
+    rows = load(os.path.join(d, "trials.csv"))
+    if not rows:
+        print(f"figures: {d}/trials.csv has no rows", file=sys.stderr)
+        return 2
+    out = os.path.join(d, "figures")
+    os.makedirs(out, exist_ok=True)
+    methods = order(r["method"] for r in rows)
+    counts = sorted({int(r["obstacles"]) for r in rows})
+    cell = {}
+    for r in rows:
+        cell.setdefault((r["method"], int(r["obstacles"])), []).append(r)
+
+    # Success rate per method and obstacle count, Wilson 95 % error bars.
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    width = 0.8 / max(1, len(methods))
+    for i, m in enumerate(methods):
+        xs, ys, lo, hi = [], [], [], []
+        for j, c in enumerate(counts):
+            rs = cell.get((m, c), [])
+            if not rs:
+                continue
+            k = sum(r["outcome"] == "success" for r in rs)
+            p = 100.0 * k / len(rs)
+            a, b = wilson(k, len(rs))
+            xs.append(j + (i - (len(methods) - 1) / 2) * width)
+            ys.append(p)
+            lo.append(p - 100 * a)
+            hi.append(100 * b - p)
+        ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=LABELS.get(m, m))
+    ax.set_xticks(range(len(counts)))
+    ax.set_xticklabels([f"{c} obstacles" for c in counts])
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 105)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("Success rate (Wilson 95 % interval)")
+    save(fig, out, "success_rate")
+
+    # Path length of successful trials.
+    fig, axes = plt.subplots(1, len(counts), figsize=(3.2 * len(counts), 3.4), sharey=True, squeeze=False)
+    for ax, c in zip(axes[0], counts):
+        data, labels = [], []
+        for m in methods:
+            v = [float(r["path_length_m"]) for r in cell.get((m, c), []) if r["outcome"] == "success"]
+            data.append(v if v else [float("nan")])
+            labels.append(LABELS.get(m, m))
+        ax.boxplot(data, labels=labels)
+        ax.set_title(f"{c} obstacles")
+        ax.tick_params(axis="x", rotation=60, labelsize=7)
+    axes[0][0].set_ylabel("path length (m), successful trials")
+    save(fig, out, "path_length")
+
+    # Time to goal ECDF (failures never reach 1: the curve ends at the success rate).
+    fig, axes = plt.subplots(1, len(counts), figsize=(3.2 * len(counts), 3.2), sharey=True, squeeze=False)
+    for ax, c in zip(axes[0], counts):
+        for m in methods:
+            rs = cell.get((m, c), [])
+            if not rs:
+                continue
+            t = sorted(float(r["flight_time_s"]) for r in rs if r["outcome"] == "success")
+            ys = [(i + 1) / len(rs) for i in range(len(t))]
+            ax.step([0.0] + t, [0.0] + ys, where="post", label=LABELS.get(m, m))
+        ax.set_title(f"{c} obstacles")
+        ax.set_xlabel("time to goal (s)")
+    axes[0][0].set_ylabel("fraction of trials at the goal")
+    axes[0][-1].legend(fontsize=7)
+    save(fig, out, "time_to_goal_ecdf")
+    print(f"figures: wrote {out}/{{success_rate,path_length,time_to_goal_ecdf}}.{{png,pdf}}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
