@@ -7,3 +7,11 @@ spot_add_library(spot_fsm ALIAS spot::spot_planner
 spot_add_test(spot_fsm_tests
   SOURCES tests/safety_monitor_test.cpp tests/spot_planner_test.cpp
   DEPS spot::spot_planner)
+
+# SPOT in the closed loop (bench::RunTrial): linked by target name, which CMake resolves after
+# bench/ has been configured; skipped when the loop module is absent.
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/loop/CMakeLists.txt)
+  spot_add_test(spot_fsm_loop_tests
+    SOURCES tests/closed_loop_test.cpp
+    DEPS spot_loop spot_scenario)
+endif()

@@ -61,9 +61,9 @@ struct SpotOptions {
   ClearanceOptions clearance;
   // Initial-mode sample budget [samples]. SPOT's code spends 0.4 s of wall clock; see the .cpp for
   // how the count was chosen.
-  std::int64_t initial_samples = 2000;
+  int initial_samples = 2000;
   // Incremental-mode refinement per cycle [samples] (SPOT: 0.3 s of wall clock).
-  std::int64_t refine_samples = 150;
+  int refine_samples = 150;
   // Re-attach orphans when evaluating the tree against a new cloud.
   bool evaluate_repair = true;
   // Path -> corridor (6 m, 0.2 s, 2 s windows, robot radius 0.5 m) -> MINCO (s = 3, 1e4 / 1e5).
