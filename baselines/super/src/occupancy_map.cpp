@@ -15,6 +15,9 @@
 namespace spot::super {
 namespace {
 
+// Largest vertical gap between two free beams that is bridged [cells].
+constexpr int kBeamGapCells = 4;
+
 double Logit(double p) { return std::log(p / (1.0 - p)); }
 
 // 3-D DDA over the cells of segment a-b (Amanatides and Woo). visit(cell) -> false stops.
@@ -246,6 +249,20 @@ std::vector<Vec3> OccupancyMap::occupied_and_unknown_boundary_centers(const Aabb
           if (log_odds_[i] >= l_occ_) out.push_back(center_of(c));
           continue;
         }
+        // Gaps between lidar beams: an unknown cell with known-free cells within kBeamGapCells
+        // above and below lies between two beams that both passed freely; it is not a frontier
+        // (3.16 degree beam spacing leaves 0.33 m gaps at 6 m).
+        auto free_at = [&](int zz) {
+          if (zz < 0 || zz >= dims_[2]) return false;
+          const auto j = flat({x, y, zz});
+          return seen_[j] && log_odds_[j] < l_occ_;
+        };
+        bool below = false, above = false;
+        for (int dz = 1; dz <= kBeamGapCells; ++dz) {
+          below = below || free_at(z - dz);
+          above = above || free_at(z + dz);
+        }
+        if (below && above) continue;
         bool boundary = false;
         for (const auto& o : kN) {
           const Index3 n = {x + o[0], y + o[1], z + o[2]};

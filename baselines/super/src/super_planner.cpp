@@ -144,10 +144,15 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
       const double along = a.dot(dir);
       if (along > 1e-12) exit = std::min(exit, (polytope.b[i] - a.dot(branch.p)) / along);
     }
-    const double brake = 1.3 * speed * speed / (2.0 * max_accel_mps2);
-    dist = std::max(0.0, std::min(brake, exit - margin_m));
-    // A smooth stop over distance d from speed v takes about 2 d / v.
-    total_s = std::max(0.3, 2.0 * dist / speed);
+    // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
+    // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
+    const double a_along = std::max(0.0, branch.a.dot(dir));
+    total_s = std::max(0.4, 1.6 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
+    dist = 0.5 * speed * total_s + 0.1 * a_along * total_s * total_s;
+    if (dist > exit - margin_m) {
+      dist = std::max(0.0, exit - margin_m);
+      total_s = std::max(0.2, 2.0 * dist / speed);
+    }
   }
   State goal;
   goal.p = branch.p + dist * dir;
@@ -422,7 +427,14 @@ PlanResult SuperPlanner::plan(const PlanRequest& request) {
     const double age = std::max(0.0, request.t_now_s - request.cloud.stamp_s);
     const Vec3 origin = request.measured.p - request.measured.v * age + Vec3(0, 0, options_.sensor_mount_height_m);
     integrate(request.cloud, origin, request.bounds);
-    map_->clear_sphere(request.measured.p - request.measured.v * age, options_.robot_radius_m);
+    // The body volume and the lidar's blind cone right around it (below the lowest beam, down to
+    // body level: mount height x tan(90 deg - elevation half-span)) hold no obstacle while the
+    // vehicle is there; without this the vehicle would sit in unknown space forever.
+    double self_r = options_.robot_radius_m;
+    if (options_.no_return.enabled)
+      self_r = std::max(self_r, options_.sensor_mount_height_m *
+                                    std::tan(kPi / 2 - options_.no_return.elevation_half_deg * kPi / 180.0));
+    map_->clear_sphere(request.measured.p - request.measured.v * age, self_r);
     last_stamp_s_ = request.cloud.stamp_s;
   }
   if ((request.measured.p - request.goal).norm() < options_.goal_reached_m && request.measured.v.norm() < 0.2) {

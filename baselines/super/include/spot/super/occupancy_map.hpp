@@ -103,6 +103,8 @@ class OccupancyMap {
   // Centres of occupied cells and of unknown cells that touch a seen cell (6-neighbourhood) or the
   // map edge inside box: the obstacles of a corridor restricted to known-free space. The unknown
   // region's interior is omitted: a convex set grown from known-free space meets its boundary first.
+  // Unknown cells with known-free cells within two cells above and below (gaps between two lidar
+  // beams that both passed freely) are not reported.
   std::vector<Vec3> occupied_and_unknown_boundary_centers(const Aabb& box) const;
 
  private:
