@@ -147,7 +147,7 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
     // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
     // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
     const double a_along = std::max(0.0, branch.a.dot(dir));
-    total_s = std::max(0.4, 1.6 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
+    total_s = std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
     dist = 0.5 * speed * total_s + 0.1 * a_along * total_s * total_s;
     if (dist > exit - margin_m) {
       dist = std::max(0.0, exit - margin_m);
