@@ -5,6 +5,8 @@
 #include <string>
 #include <utility>
 
+#include "spot/fsm/cloud_filter.hpp"
+
 namespace spot {
 
 // Budgets. SPOT's code gives the tree 0.4 s (initial), 0.3 s (refine per cycle) and 1.5 s (backup)
@@ -55,7 +57,8 @@ PlanResult SpotPlanner::plan(const PlanRequest& request) {
   try {
     ClearanceOptions copt = options_.clearance;
     copt.sensing_range_m = request.sensing_range_m;
-    Cycle c{request, ClearanceMap::FromCloud(request.cloud, request.measured.p, copt)};
+    Cycle c{request, ClearanceMap::FromCloud(DownsampleCloud(request.cloud, options_.map_voxel_m),
+                                             request.measured.p, copt)};
     const bool at_goal = (request.measured.p - request.goal).norm() < options_.goal_reached_m;
     if (mode_ == PlannerMode::kGoalReached || at_goal) {
       if (mode_ != PlannerMode::kGoalReached) enter(PlannerMode::kGoalReached, out);
@@ -208,8 +211,12 @@ void SpotPlanner::run_incremental(Cycle& c, PlanResult& out) {
     run_initial(c, out, false);
     return;
   }
-  const StRrtResult tr = tree_.refine(c.map, rng_, options_.refine_samples);
-  out.work += tr.samples;
+  // The tree is re-evaluated every cycle, so its size is the cost of a cycle: refinement stops at
+  // max_tree_nodes (re-rooting at the next commit drops the past and makes room again).
+  if (tree_.num_nodes() < options_.max_tree_nodes) {
+    const StRrtResult tr = tree_.refine(c.map, rng_, options_.refine_samples);
+    out.work += tr.samples;
+  }
   out.status = PlanStatus::kKeepTrajectory;
 }
 

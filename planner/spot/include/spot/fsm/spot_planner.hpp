@@ -59,11 +59,17 @@ struct SpotOptions {
   StRrtOptions tree;
   // Clearance map (sensing range 6 m, r_max 1.5 m, hash grid 2 m / 0.1 s / 8 s).
   ClearanceOptions clearance;
+  // The clearance map is built from the cloud downsampled to this voxel [m] (0: full cloud; the
+  // corridor always uses the full cloud). Query error <= voxel sqrt(3); see cloud_filter.hpp.
+  double map_voxel_m = 0.1;
   // Initial-mode sample budget [samples]. SPOT's code spends 0.4 s of wall clock; see the .cpp for
   // how the count was chosen.
   int initial_samples = 2000;
   // Incremental-mode refinement per cycle [samples] (SPOT: 0.3 s of wall clock).
   int refine_samples = 150;
+  // Incremental refinement pauses while the tree holds this many nodes [count] (every node is
+  // re-checked each cycle, so this bounds the cost of a cycle).
+  int max_tree_nodes = 3000;
   // Re-attach orphans when evaluating the tree against a new cloud.
   bool evaluate_repair = true;
   // Path -> corridor (6 m, 0.2 s, 2 s windows, robot radius 0.5 m) -> MINCO (s = 3, 1e4 / 1e5).
