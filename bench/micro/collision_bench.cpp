@@ -69,6 +69,37 @@ void BM_HashGridQuery(benchmark::State& state) {
 }
 BENCHMARK(BM_HashGridQuery)->Arg(10)->Arg(30);
 
+// Queries as ST-RRT* issues them: along tree edges (1.5 m over 2 s, one sample per 0.1 s bin)
+// from random nodes of the arena and horizon, consecutive samples neighbours in space and time.
+// The uniform benchmark above is the cold-memory worst case; this one is the tree's access pattern.
+std::vector<std::pair<Vec3, double>> EdgeQueries(std::size_t edges, std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<std::pair<Vec3, double>> q;
+  for (std::size_t e = 0; e < edges; ++e) {
+    const Vec3 a(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0.8, 3.0));
+    const Vec3 d = Vec3(rng.normal(), rng.normal(), 0.2 * rng.normal()).normalized() * 1.5;
+    const double t0 = rng.uniform(0, 6);
+    for (int k = 0; k <= 20; ++k) q.push_back({a + d * (k / 20.0), t0 + 0.1 * k});
+  }
+  return q;
+}
+
+void BM_HashGridQueryAlongEdges(benchmark::State& state) {
+  std::vector<Vec3> pts, vel;
+  CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
+  StHashGrid grid;
+  grid.build(pts, vel, 0.0);
+  const auto q = EdgeQueries(200, 8);  // 4200 queries
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& x = q[i];
+    i = i + 1 == q.size() ? 0 : i + 1;
+    benchmark::DoNotOptimize(grid.distance(x.first, x.second));
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_HashGridQueryAlongEdges)->Arg(10)->Arg(30);
+
 void BM_StaticNearest(benchmark::State& state) {
   const auto backend = static_cast<StaticIndexBackend>(state.range(0));
   const auto n = static_cast<std::size_t>(state.range(1));

@@ -4,7 +4,11 @@
 // handful of array reads. Per bin the points are counting-sorted by cell in (x, y, z) order; the
 // three z cells of a column are then one contiguous range, so the 27-cell scan is 9 range scans.
 // The search radius starts at the cell size (anything farther is reported as "at least c" anyway),
-// and a column whose x-y slab is farther than the best distance so far is skipped.
+// and a column whose x-y slab is farther than the radius is skipped. The remaining cells are
+// scanned nearest bounding box first, so the best distance drops early and the cell and chunk box
+// tests prune most of the 27 cells (measured: ~3.3k -> see git log instructions per query).
+// Positions are recomputed as p + v * dt rather than stored per bin: the per-bin doubles were 10 MB
+// at 30 obstacles (5.2k points x 81 bins), the indices are 1.7 MB and (p, v) 250 kB.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -41,8 +45,10 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   t_start_s_ = t_start_s;
   inv_cell_ = 1.0 / options_.cell_size_m;
   bins_.clear();
-  points_.clear();
+  motion_.clear();
+  order_.clear();
   chunks_.clear();
+  cell_boxes_.clear();
   max_speed_mps_ = 0.0;
   const std::size_t n = std::min(points.size(), velocities.size());
   num_points_ = n;
@@ -51,7 +57,14 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   bins_.resize(static_cast<std::size_t>(num_bins));
   if (n == 0) return;
   for (std::size_t i = 0; i < n; ++i) max_speed_mps_ = std::max(max_speed_mps_, velocities[i].norm());
-  points_.resize(3 * n * static_cast<std::size_t>(num_bins));
+  motion_.resize(6 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      motion_[6 * i + a] = points[i][a];
+      motion_[6 * i + 3 + a] = velocities[i][a];
+    }
+  }
+  order_.resize(n * static_cast<std::size_t>(num_bins));
   chunks_.reserve(static_cast<std::size_t>(num_bins) * (n / 4 + 16));
 
   const double sub_inv = 4.0 * inv_cell_;  // Morton sub-cells of c / 4 inside a cell
@@ -63,7 +76,9 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
     Bin& b = bins_[static_cast<std::size_t>(k)];
     b.first = static_cast<std::size_t>(k) * n;
     b.first_chunk = chunks_.size();
+    b.first_cell = cell_boxes_.size();
     const double dt = k * options_.time_bin_s;
+    b.dt_s = dt;
     std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX};
     std::int32_t hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
     for (std::size_t i = 0; i < n; ++i) {
@@ -122,6 +137,11 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
     for (std::size_t c = 0; c < num_cells; ++c) {
       const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
       b.cell_start[c] = static_cast<std::uint32_t>(chunks_.size() - b.first_chunk);
+      CellBox box;
+      for (int a = 0; a < 3; ++a) {
+        box.lo[a] = std::numeric_limits<float>::infinity();
+        box.hi[a] = -std::numeric_limits<float>::infinity();
+      }
       if (a1 - a0 > 1) {
         std::sort(order.begin() + a0, order.begin() + a1, [&](std::uint32_t x, std::uint32_t y) {
           return morton[x] < morton[y] || (morton[x] == morton[y] && x < y);
@@ -137,16 +157,20 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
         }
         for (std::uint32_t j = ch.begin; j < ch.end; ++j) {
           const Vec3& p = prop[order[j]];
-          double* dst = &points_[3 * (b.first + j)];
+          order_[b.first + j] = order[j];
           for (int a = 0; a < 3; ++a) {
-            dst[a] = p[a];
             // Round the box outward so that float never shrinks it below a stored point.
             ch.lo[a] = std::min(ch.lo[a], std::nextafter(static_cast<float>(p[a]), -INFINITY));
             ch.hi[a] = std::max(ch.hi[a], std::nextafter(static_cast<float>(p[a]), INFINITY));
           }
         }
+        for (int a = 0; a < 3; ++a) {
+          box.lo[a] = std::min(box.lo[a], ch.lo[a]);
+          box.hi[a] = std::max(box.hi[a], ch.hi[a]);
+        }
         chunks_.push_back(ch);
       }
+      cell_boxes_.push_back(box);
     }
     b.cell_start[num_cells] = static_cast<std::uint32_t>(chunks_.size() - b.first_chunk);
   }
@@ -166,8 +190,31 @@ int StHashGrid::num_sparse_bins() const {
   return c;
 }
 
+namespace {
+
+// Squared distance from q to a float box (0 inside; +inf for an empty box).
+inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
+  double lb2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double below = static_cast<double>(lo[a]) - q[a];
+    const double above = q[a] - static_cast<double>(hi[a]);
+    const double g = std::max(std::max(below, above), 0.0);
+    lb2 += g * g;
+  }
+  return lb2;
+}
+
+// A cell to scan: its box lower bound and its chunk range.
+struct CellVisit {
+  double lb2;
+  std::uint32_t k0, k1;
+};
+
+}  // namespace
+
 void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0,
                               std::int32_t z1, std::uint32_t* begin, std::uint32_t* end) const {
+  // Cell-index range (not chunk range) [begin, end) of column (x, y), z in [z0, z1].
   *begin = *end = 0;
   if (b.dense) {
     const std::int64_t ix = std::int64_t{x} - b.lo[0];
@@ -177,14 +224,14 @@ void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std:
     const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{z1} - b.lo[2], b.n[2] - 1);
     if (iz0 > iz1) return;
     const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-    *begin = b.cell_start[static_cast<std::size_t>(base + iz0)];  // chunk offsets
-    *end = b.cell_start[static_cast<std::size_t>(base + iz1 + 1)];
+    *begin = static_cast<std::uint32_t>(base + iz0);
+    *end = static_cast<std::uint32_t>(base + iz1 + 1);
     return;
   }
   const auto first = std::lower_bound(b.keys.begin(), b.keys.end(), PackKey(x, y, z0));
   const auto last = std::upper_bound(first, b.keys.end(), PackKey(x, y, z1));
-  *begin = b.cell_start[static_cast<std::size_t>(first - b.keys.begin())];
-  *end = b.cell_start[static_cast<std::size_t>(last - b.keys.begin())];
+  *begin = static_cast<std::uint32_t>(first - b.keys.begin());
+  *end = static_cast<std::uint32_t>(last - b.keys.begin());
 }
 
 StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
@@ -199,45 +246,90 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   const std::int32_t cz = CellOf(q.z(), inv_cell_);
   // Only points closer than the search radius matter: anything else is reported as "at least it".
   double best2 = radius * radius;
-  std::size_t best_i = static_cast<std::size_t>(-1);
+  std::uint32_t best_i = UINT32_MAX;
+  const double qv[3] = {q.x(), q.y(), q.z()};
   // Offsets of the query inside its own cell along x and y (for the column lower bounds).
   const double fx = q.x() - cx * c;
   const double fy = q.y() - cy * c;
   static constexpr int kOrder[3] = {0, -1, 1};
-  const double* base = points_.data() + 3 * b.first;
+  const std::uint32_t* idx = order_.data() + b.first;
   const Chunk* chunks = chunks_.data() + b.first_chunk;
-  for (int ox : kOrder) {
-    const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-    for (int oy : kOrder) {
-      const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-      if (gx * gx + gy * gy >= best2) continue;
-      std::uint32_t k0 = 0, k1 = 0;
-      column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &k0, &k1);
-      for (std::uint32_t k = k0; k < k1; ++k) {
-        const Chunk& ch = chunks[k];
-        double lb2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          const double lo = static_cast<double>(ch.lo[a]) - q[a];
-          const double hi = q[a] - static_cast<double>(ch.hi[a]);
-          const double g = std::max({lo, hi, 0.0});
-          lb2 += g * g;
+  const CellBox* boxes = cell_boxes_.data() + b.first_cell;
+  const std::uint32_t* cell_start = b.cell_start.data();
+  // 1. The (at most 27) non-empty cells whose box is closer than the radius, nearest first: the
+  //    first cells scanned usually hold the nearest point, and the scan stops at the first cell
+  //    box beyond the best distance.
+  CellVisit visits[27];
+  int num_visits = 0;
+  auto consider = [&](std::uint32_t c0, std::uint32_t c1) {
+    for (std::uint32_t cell = c0; cell < c1; ++cell) {
+      const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
+      if (k0 == k1) continue;
+      const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
+      if (lb2 >= best2) continue;
+      // Insertion keeps visits sorted by (lb2, insertion order): deterministic.
+      int j = num_visits++;
+      while (j > 0 && visits[j - 1].lb2 > lb2) {
+        visits[j] = visits[j - 1];
+        --j;
+      }
+      visits[j] = CellVisit{lb2, k0, k1};
+    }
+  };
+  if (b.dense) {
+    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once.
+    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
+    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
+    if (iz0 <= iz1) {
+      for (int ox : kOrder) {
+        const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
+        if (ix < 0 || ix >= b.n[0]) continue;
+        const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
+        for (int oy : kOrder) {
+          const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
+          if (iy < 0 || iy >= b.n[1]) continue;
+          const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
+          if (gx * gx + gy * gy >= best2) continue;
+          const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
+          consider(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1));
         }
-        if (lb2 >= best2) continue;
-        for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
-          const double* p = base + 3 * static_cast<std::size_t>(i);
-          const double dx = p[0] - q.x(), dy = p[1] - q.y(), dz = p[2] - q.z();
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 < best2) {
-            best2 = d2;
-            best_i = i;
-          }
+      }
+    }
+  } else {
+    for (int ox : kOrder) {
+      const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
+      for (int oy : kOrder) {
+        const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
+        if (gx * gx + gy * gy >= best2) continue;
+        std::uint32_t c0 = 0, c1 = 0;
+        column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
+        consider(c0, c1);
+      }
+    }
+  }
+  // 2. Scan: chunk boxes prune inside a cell; positions are recomputed from (p, v).
+  const double dt = b.dt_s;
+  const double* motion = motion_.data();
+  for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
+    for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
+      const Chunk& ch = chunks[k];
+      if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
+      for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
+        const double* m = motion + 6 * static_cast<std::size_t>(idx[i]);
+        const double dx = (m[0] + m[3] * dt) - qv[0];
+        const double dy = (m[1] + m[4] * dt) - qv[1];
+        const double dz = (m[2] + m[5] * dt) - qv[2];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < best2) {
+          best2 = d2;
+          best_i = idx[i];
         }
       }
     }
   }
-  if (best_i != static_cast<std::size_t>(-1)) {
-    const double* p = base + 3 * best_i;
-    hit.point = Vec3(p[0], p[1], p[2]);
+  if (best_i != UINT32_MAX) {
+    const double* m = motion + 6 * static_cast<std::size_t>(best_i);
+    hit.point = Vec3(m[0] + m[3] * dt, m[1] + m[4] * dt, m[2] + m[5] * dt);
     hit.distance_m = std::sqrt(best2);
     hit.exact = true;
   } else {

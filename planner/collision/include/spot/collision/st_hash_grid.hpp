@@ -19,11 +19,16 @@
 // With a cap (query(q, t, cap_m)) the search radius is min(c, cap): exact below it, that value
 // otherwise; threshold tests (is D < 0.5 m?) are then much cheaper than a full query.
 //
-// Storage is flat: per bin, the points are sorted by cell (x, y, z lexicographic), so the three z
-// cells of one (x, y) column are contiguous; inside a cell they are in Morton order of c/4
-// sub-cells and grouped in chunks of 8 with a bounding box, so that far chunks are skipped; a dense cell-offset table over the bin's bounding box
-// of cells makes a lookup one array read (a sorted key array with binary search is the fallback for
-// bins whose box would exceed max_dense_cells_per_bin).
+// Storage is flat: per bin, the point indices are sorted by cell (x, y, z lexicographic), so the
+// three z cells of one (x, y) column are contiguous; inside a cell they are in Morton order of c/4
+// sub-cells and grouped in chunks of 8 with a bounding box, so that far chunks are skipped; every
+// cell carries the bounding box of its points too, and a query visits its 27 cells nearest box
+// first, stopping at the first cell box farther than the best distance so far. A dense
+// cell-offset table over the bin's bounding box of cells makes a lookup one array read (a sorted key
+// array with binary search is the fallback for bins whose box would exceed
+// max_dense_cells_per_bin). Positions are not stored per bin: a bin holds 4-byte indices and the
+// position p + v * (k * time_bin_s) is recomputed from the one shared (p, v) array, which keeps the
+// grid a few MB (it fits the caches) and the distances bit-identical to that closed form.
 #pragma once
 
 #include <cstdint>
@@ -108,10 +113,14 @@ class StHashGrid {
     std::vector<std::uint32_t> cell_start;
     // Offset of this bin's chunks in chunks_.
     std::size_t first_chunk = 0;
-    // Offset of this bin's points in points_.
+    // Offset of this bin's points in order_.
     std::size_t first = 0;
+    // Offset of this bin's cell boxes in cell_boxes_ (one per entry of cell_start but the last).
+    std::size_t first_cell = 0;
+    // Time since t_start of this bin, k * time_bin_s [s].
+    double dt_s = 0.0;
   };
-  // Range [begin, end) of point indices in column (x, y), z in [z0, z1] of bin b.
+  // Range [begin, end) of cell indices (into cell_start) of column (x, y), z in [z0, z1] of bin b.
   void column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0, std::int32_t z1,
                     std::uint32_t* begin, std::uint32_t* end) const;
 
@@ -121,16 +130,24 @@ class StHashGrid {
   std::size_t num_points_ = 0;
   double max_speed_mps_ = 0.0;
   std::vector<Bin> bins_;
-  // All propagated points, bin after bin, sorted by cell within a bin (x, y, z interleaved).
-  std::vector<double> points_;
+  // Observed positions and velocities, (px, py, pz, vx, vy, vz) per point.
+  std::vector<double> motion_;
+  // Point indices into motion_, bin after bin, sorted by cell within a bin.
+  std::vector<std::uint32_t> order_;
   // Up to 8 consecutive points of one cell with their bounding box.
   struct Chunk {
     float lo[3];
     float hi[3];
-    std::uint32_t begin;  // point index within the bin
+    std::uint32_t begin;  // index within the bin's range of order_
     std::uint32_t end;
   };
   std::vector<Chunk> chunks_;
+  // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf).
+  struct CellBox {
+    float lo[3];
+    float hi[3];
+  };
+  std::vector<CellBox> cell_boxes_;
 };
 
 }  // namespace spot
