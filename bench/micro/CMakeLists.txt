@@ -4,7 +4,7 @@ file(GLOB SPOT_MICRO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_ben
 if(SPOT_MICRO_SOURCES)
   add_executable(spot_micro ${SPOT_MICRO_SOURCES})
   target_link_libraries(spot_micro PRIVATE benchmark::benchmark benchmark::benchmark_main)
-  foreach(t spot_core spot_planner spot_sim spot_scenario spot_loop spot_baselines spot_render spot_trace)
+  foreach(t spot_core spot_planner spot_sim spot_scenario spot_loop spot_baselines spot_render spot_trace spot_campaign)
     if(TARGET ${t})
       target_link_libraries(spot_micro PRIVATE ${t})
     endif()

@@ -178,7 +178,7 @@ std::string MetaJson(const PreparedCampaign& p, const std::string& start_utc, co
     first = false;
   }
   j << "\n  ],\n";
-  j << "  \"git_revision\": " << JsonString(GitRevision()) << ",\n";
+  j << "  \"git_revision\": " << JsonString(p.git_revision.empty() ? GitRevision() : p.git_revision) << ",\n";
   j << "  \"compiler\": " << JsonString(CompilerVersion()) << ",\n";
   j << "  \"host\": " << JsonString(HostName()) << ",\n";
   j << "  \"start_utc\": " << JsonString(start_utc) << ",\n";

@@ -143,6 +143,7 @@ bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& optio
   p.options = options;
   p.all = PlanCampaign(spec);
   std::vector<PlannedTrial> mine = SelectShard(p.all, options.shard);
+  p.git_revision = GitRevision();
   p.watchdog_s = options.watchdog_s < 0 ? 60.0 + 20.0 * spec.time_limit_s : options.watchdog_s;
 
   // Every world this shard needs must be generable: a scenario that cannot be spawned is bad
@@ -339,8 +340,18 @@ class RowAppender {
       }
       done += static_cast<std::size_t>(n);
     }
-    ::fdatasync(fd_);
+    // write() alone already survives a SIGKILL of this process (the data is in the kernel); the
+    // sync bounds what a machine crash can lose. At most once a second: a per-row sync would cost
+    // ~6 ms per trial on ext4, over 1 % of a short trial.
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_sync_ >= std::chrono::seconds(1)) {
+      ::fdatasync(fd_);
+      last_sync_ = now;
+    }
     return true;
+  }
+  void Sync() {
+    if (fd_ >= 0) ::fdatasync(fd_);
   }
   ~RowAppender() {
     if (fd_ >= 0) ::close(fd_);
@@ -348,6 +359,7 @@ class RowAppender {
 
  private:
   int fd_ = -1;
+  std::chrono::steady_clock::time_point last_sync_{};
 };
 
 // A running child.
@@ -543,6 +555,7 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
     }
   }
 
+  out.Sync();
   // Canonical order for comparisons and tables (the appended file was in completion order).
   SortCanonical(&rows);
   if (!WriteTrialsCsvAtomic(o.out_dir + "/trials.csv", rows, error)) return false;

@@ -8,7 +8,7 @@
 // - Isolation: a child that crashes (signal), exits without a record, throws or returns a
 //   non-finite value becomes an `error` row with the reason; a child running longer than the
 //   watchdog is killed (SIGKILL) and becomes an `error` row. The campaign always completes.
-// - Crash safety: one write() + fdatasync per row, O_APPEND. After SIGKILL of the runner at any
+// - Crash safety: one write() per row, O_APPEND (fdatasync at most once a second and at the end). After SIGKILL of the runner at any
 //   moment, --resume drops a torn last line, skips the keys already present and runs the rest;
 //   no row is ever duplicated. At the end the file is rewritten (atomically) in canonical order.
 // - PrepareCampaign checks everything (worlds can be generated, output folder state, resume file)
@@ -96,6 +96,8 @@ struct PreparedCampaign {
   long torn_tail_bytes = 0;
   // The watchdog actually used [s] (0: none).
   double watchdog_s = 0.0;
+  // git revision of the source tree, taken once (meta.json).
+  std::string git_revision;
 };
 
 // Check and plan a run. Writes nothing. On bad input returns false with every problem in
