@@ -166,19 +166,11 @@ TEST(SpotsimInput, ShippedScenariosValidate) {
   const Result smoke = RunTool(kSpotsim, {"validate", SourceFile("scenarios/smoke.yaml")});
   EXPECT_EQ(smoke.exit_code, 0) << smoke.err;
   EXPECT_NE(smoke.out.find("smoke.yaml: ok (scenario 'smoke', 12 trials)"), std::string::npos) << smoke.out;
-  // The other files name methods that may not be registered yet (the registry grows): the schema
-  // must hold, so the only errors allowed are unknown methods.
+  // Every method the shipped files name is registered: each file must validate cleanly.
   for (const char* f : {"scenarios/paper.yaml", "scenarios/pedestrians.yaml", "scenarios/static-forest.yaml"}) {
     const Result r = RunTool(kSpotsim, {"validate", SourceFile(f)});
-    if (r.exit_code == 0) {
-      EXPECT_NE(r.out.find(": ok (scenario"), std::string::npos) << r.out;
-      continue;
-    }
-    EXPECT_EQ(r.exit_code, 2);
-    std::istringstream lines(r.err);
-    for (std::string line; std::getline(lines, line);) {
-      EXPECT_NE(line.find("unknown method"), std::string::npos) << f << ": " << line;
-    }
+    EXPECT_EQ(r.exit_code, 0) << f << ": " << r.err;
+    EXPECT_NE(r.out.find(": ok (scenario"), std::string::npos) << r.out;
   }
 }
 
