@@ -39,26 +39,45 @@ bool BandedMatrix::factorize() {
   return true;
 }
 
+// The solves run column by column on raw storage: the same operations in the same order as the
+// row-wise form (so results are unchanged) without the strided row expressions of a dynamic Ref.
 void BandedMatrix::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
-  const BandedMatrix& a = *this;
-  for (int i = 0; i < n_; ++i) {
-    for (int j = std::max(0, i - lower_); j < i; ++j) rhs.row(i) -= a(i, j) * rhs.row(j);
-  }
-  for (int i = n_ - 1; i >= 0; --i) {
-    for (int j = i + 1; j <= std::min(n_ - 1, i + upper_); ++j) rhs.row(i) -= a(i, j) * rhs.row(j);
-    rhs.row(i) /= a(i, i);
+  const double* d = data_.data();
+  const int ld = lower_ + upper_ + 1;
+  // Entry (i, j) of the band at d[(i - j + upper_) + j * ld].
+  for (Eigen::Index col = 0; col < rhs.cols(); ++col) {
+    double* x = rhs.col(col).data();
+    for (int i = 0; i < n_; ++i) {
+      double xi = x[i];
+      for (int j = std::max(0, i - lower_); j < i; ++j) xi -= d[(i - j + upper_) + j * ld] * x[j];
+      x[i] = xi;
+    }
+    for (int i = n_ - 1; i >= 0; --i) {
+      double xi = x[i];
+      const int j_end = std::min(n_ - 1, i + upper_);
+      for (int j = i + 1; j <= j_end; ++j) xi -= d[(i - j + upper_) + j * ld] * x[j];
+      x[i] = xi / d[upper_ + i * ld];
+    }
   }
 }
 
 void BandedMatrix::solve_transposed(Eigen::Ref<Eigen::MatrixXd> rhs) const {
-  const BandedMatrix& a = *this;
+  const double* d = data_.data();
+  const int ld = lower_ + upper_ + 1;
   // A^T = U^T L^T: first U^T z = b (forward), then L^T x = z (backward, unit diagonal).
-  for (int i = 0; i < n_; ++i) {
-    for (int j = std::max(0, i - upper_); j < i; ++j) rhs.row(i) -= a(j, i) * rhs.row(j);
-    rhs.row(i) /= a(i, i);
-  }
-  for (int i = n_ - 1; i >= 0; --i) {
-    for (int j = i + 1; j <= std::min(n_ - 1, i + lower_); ++j) rhs.row(i) -= a(j, i) * rhs.row(j);
+  for (Eigen::Index col = 0; col < rhs.cols(); ++col) {
+    double* x = rhs.col(col).data();
+    for (int i = 0; i < n_; ++i) {
+      double xi = x[i];
+      for (int j = std::max(0, i - upper_); j < i; ++j) xi -= d[(j - i + upper_) + i * ld] * x[j];
+      x[i] = xi / d[upper_ + i * ld];
+    }
+    for (int i = n_ - 1; i >= 0; --i) {
+      double xi = x[i];
+      const int j_end = std::min(n_ - 1, i + lower_);
+      for (int j = i + 1; j <= j_end; ++j) xi -= d[(j - i + upper_) + i * ld] * x[j];
+      x[i] = xi;
+    }
   }
 }
 

@@ -27,6 +27,7 @@ void Minco<S>::set_conditions(const Boundary& head, const Boundary& tail, int pi
   pieces_ = pieces;
   durations_ = Eigen::VectorXd::Zero(pieces);
   coeffs_ = Eigen::MatrixX3d::Zero(kCoeffs * pieces, 3);
+  factorized_ = false;
 }
 
 template <int S>
@@ -34,11 +35,27 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
   const int n = pieces_;
   if (n < 1 || waypoints.cols() != n - 1 || durations_s.size() != n) return false;
   if (!((durations_s.array() > 0.0).all()) || !waypoints.allFinite()) return false;
-  durations_ = durations_s;
   const int dim = kCoeffs * n;
-  system_ = BandedMatrix(dim, kCoeffs, kCoeffs);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(dim, 3);
+  // M(T) depends on the durations only: with unchanged durations (the corridor optimisation moves
+  // waypoints only) the factorisation is reused and a call is one banded solve.
+  const bool reuse = factorized_ && durations_s == durations_;
+  factorized_ = false;
+  durations_ = durations_s;
+  if (!reuse) system_ = BandedMatrix(dim, kCoeffs, kCoeffs);
+  if (rhs_.rows() != dim || rhs_.cols() != 3) rhs_.resize(dim, 3);
+  rhs_.setZero();
+  Eigen::MatrixXd& rhs = rhs_;
   BandedMatrix& a = system_;
+  if (reuse) {
+    for (int k = 0; k < S; ++k) rhs.row(k) = head_.col(k).transpose();
+    for (int i = 0; i + 1 < n; ++i) rhs.row(kCoeffs * i + kCoeffs - 1) = waypoints.col(i).transpose();
+    for (int k = 0; k < S; ++k) rhs.row(kCoeffs * (n - 1) + S + k) = tail_.col(k).transpose();
+    system_.solve(rhs);
+    if (!rhs.allFinite()) return false;
+    factorized_ = true;
+    coeffs_ = rhs;
+    return true;
+  }
 
   // Row `row` := k-th derivative of piece `piece` at local time t (entries for that piece only).
   auto derivative_row = [&](int row, int piece, int k, double t) {
@@ -77,6 +94,7 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
   if (!system_.factorize()) return false;
   system_.solve(rhs);
   if (!rhs.allFinite()) return false;
+  factorized_ = true;
   coeffs_ = rhs;
   return true;
 }

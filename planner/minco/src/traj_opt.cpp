@@ -63,88 +63,145 @@ struct Problem {
   TrajOptOptions opt;
   int evaluations = 0;
   bool failed = false;
+  // Per piece and quadrature sample j: the basis [t^p, d/dt, d2/dt2, d3/dt3] at tau_j (durations
+  // are fixed, so these are computed once) and the trapezoidal weight.
+  std::vector<Eigen::Matrix<double, Minco<S>::kCoeffs, 4>> basis;
+  std::vector<double> sample_weight;
+  // Faces of polys[i] as contiguous (a_x, a_y, a_z, b) rows.
+  std::vector<std::vector<Eigen::Vector4d>> faces;
+  // Workspaces reused by every evaluation.
+  Eigen::Matrix3Xd q_work;
+  Eigen::MatrixX3d grad_c_work;
+  Eigen::Matrix3Xd grad_q_work;
+  Eigen::VectorXd grad_t_work;
+  Eigen::VectorXd zero_t;
 
-  Eigen::Matrix3Xd Waypoints(const double* x) const {
-    Eigen::Matrix3Xd q(3, vertices.size());
+  // Fill basis, sample_weight and faces (after polys and durations are set).
+  void Precompute() {
+    const int kc = Minco<S>::kCoeffs;
+    const int kappa = std::max(1, opt.quadrature_per_piece);
+    basis.clear();
+    sample_weight.clear();
+    for (int i = 0; i < durations.size(); ++i) {
+      const double t_piece = durations(i);
+      for (int j = 0; j <= kappa; ++j) {
+        const double tau = t_piece * j / kappa;
+        sample_weight.push_back((j == 0 || j == kappa ? 0.5 : 1.0) * t_piece / kappa);
+        double pw[kc];
+        pw[0] = 1.0;
+        for (int p = 1; p < kc; ++p) pw[p] = pw[p - 1] * tau;
+        Eigen::Matrix<double, kc, 4> bm = Eigen::Matrix<double, kc, 4>::Zero();
+        for (int p = 0; p < kc; ++p) {
+          bm(p, 0) = pw[p];
+          if (p >= 1) bm(p, 1) = p * pw[p - 1];
+          if (p >= 2) bm(p, 2) = p * (p - 1) * pw[p - 2];
+          if (p >= 3) bm(p, 3) = p * (p - 1) * (p - 2) * pw[p - 3];
+        }
+        basis.push_back(bm);
+      }
+    }
+    faces.assign(polys.size(), {});
+    for (std::size_t i = 0; i < polys.size(); ++i) {
+      for (int h = 0; h < polys[i].num_faces(); ++h) {
+        faces[i].push_back(Eigen::Vector4d(polys[i].A(h, 0), polys[i].A(h, 1), polys[i].A(h, 2), polys[i].b(h)));
+      }
+    }
+    zero_t = Eigen::VectorXd::Zero(durations.size());
+  }
+
+  void Waypoints(const double* x, Eigen::Matrix3Xd* q_out) const {
+    Eigen::Matrix3Xd& q = *q_out;
+    q.resize(3, static_cast<Eigen::Index>(vertices.size()));
     for (std::size_t i = 0; i < vertices.size(); ++i) {
       const int k = static_cast<int>(vertices[i].cols());
       Eigen::Map<const Eigen::VectorXd> xi(x + offsets[i], k);
       const double s = xi.squaredNorm();
       q.col(i) = s > 1e-300 ? Vec3(vertices[i] * xi.cwiseAbs2() / s) : Vec3(vertices[i].rowwise().mean());
     }
-    return q;
   }
 
   // Sampled penalties of the current coefficients; adds dK/dc into grad (if non-null).
   double Penalties(Eigen::MatrixX3d* grad, double* max_violation, double* max_speed) const {
-    const int kc = Minco<S>::kCoeffs;
+    constexpr int kc = Minco<S>::kCoeffs;
     const int kappa = std::max(1, opt.quadrature_per_piece);
     const double mu = opt.smoothing;
     const double vmax2 = opt.max_speed_mps * opt.max_speed_mps;
     const double amax2 = opt.max_accel_mps2 * opt.max_accel_mps2;
     const double jmax2 = opt.max_jerk_mps3 * opt.max_jerk_mps3;
+    const bool jerk = opt.max_jerk_mps3 > 0.0;
     double cost = 0.0;
-    Eigen::Matrix<double, kc, 4> basis;
     for (int i = 0; i < minco.pieces(); ++i) {
-      const auto c = minco.coeffs().block(kc * i, 0, kc, 3);
-      const double t_piece = durations(i);
-      const HPolytope& poly = polys[i];
+      const Eigen::Matrix<double, kc, 3> c = minco.coeffs().template block<kc, 3>(kc * i, 0);
+      const std::vector<Eigen::Vector4d>& fc = faces[static_cast<std::size_t>(i)];
+      Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
+      bool touched = false;
       for (int j = 0; j <= kappa; ++j) {
-        const double tau = t_piece * j / kappa;
-        const double w = (j == 0 || j == kappa ? 0.5 : 1.0) * t_piece / kappa;
-        double pw[kc];
-        pw[0] = 1.0;
-        for (int p = 1; p < kc; ++p) pw[p] = pw[p - 1] * tau;
-        basis.setZero();
-        for (int p = 0; p < kc; ++p) {
-          basis(p, 0) = pw[p];
-          if (p >= 1) basis(p, 1) = p * pw[p - 1];
-          if (p >= 2) basis(p, 2) = p * (p - 1) * pw[p - 2];
-          if (p >= 3) basis(p, 3) = p * (p - 1) * (p - 2) * pw[p - 3];
-        }
-        const Eigen::Matrix<double, 3, 4> d = c.transpose() * basis;  // pos, vel, acc, jerk
+        const std::size_t sample = static_cast<std::size_t>(i) * static_cast<std::size_t>(kappa + 1) + j;
+        const Eigen::Matrix<double, kc, 4>& bm = basis[sample];
+        const double w = sample_weight[sample];
+        const Eigen::Matrix<double, 3, 4> d = c.transpose() * bm;  // pos, vel, acc, jerk
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
+        bool active = false;
         double df = 0.0;
-        for (int h = 0; h < poly.num_faces(); ++h) {
-          const double viol = poly.A.row(h).dot(d.col(0)) - poly.b(h);
+        const double px = d(0, 0), py = d(1, 0), pz = d(2, 0);
+        for (const Eigen::Vector4d& f : fc) {
+          const double viol = f(0) * px + f(1) * py + f(2) * pz - f(3);
           if (max_violation) *max_violation = std::max(*max_violation, viol);
           if (viol <= 0.0) continue;
           cost += opt.weight_corridor * w * SmoothedL1(viol, mu, &df);
-          g.col(0) += opt.weight_corridor * w * df * poly.A.row(h).transpose();
+          g.col(0) += opt.weight_corridor * w * df * f.head<3>();
+          active = true;
         }
         const double v2 = d.col(1).squaredNorm();
         if (max_speed) *max_speed = std::max(*max_speed, std::sqrt(v2));
-        cost += opt.weight_dynamics * w * SmoothedL1(v2 - vmax2, mu, &df);
-        g.col(1) += opt.weight_dynamics * w * df * 2.0 * d.col(1);
-        cost += opt.weight_dynamics * w * SmoothedL1(d.col(2).squaredNorm() - amax2, mu, &df);
-        g.col(2) += opt.weight_dynamics * w * df * 2.0 * d.col(2);
-        if (opt.max_jerk_mps3 > 0.0) {
-          cost += opt.weight_dynamics * w * SmoothedL1(d.col(3).squaredNorm() - jmax2, mu, &df);
-          g.col(3) += opt.weight_dynamics * w * df * 2.0 * d.col(3);
+        if (v2 > vmax2) {
+          cost += opt.weight_dynamics * w * SmoothedL1(v2 - vmax2, mu, &df);
+          g.col(1) += opt.weight_dynamics * w * df * 2.0 * d.col(1);
+          active = true;
         }
-        if (grad) grad->block(kc * i, 0, kc, 3) += basis * g.transpose();
+        const double a2 = d.col(2).squaredNorm();
+        if (a2 > amax2) {
+          cost += opt.weight_dynamics * w * SmoothedL1(a2 - amax2, mu, &df);
+          g.col(2) += opt.weight_dynamics * w * df * 2.0 * d.col(2);
+          active = true;
+        }
+        if (jerk) {
+          const double j2 = d.col(3).squaredNorm();
+          if (j2 > jmax2) {
+            cost += opt.weight_dynamics * w * SmoothedL1(j2 - jmax2, mu, &df);
+            g.col(3) += opt.weight_dynamics * w * df * 2.0 * d.col(3);
+            active = true;
+          }
+        }
+        // Samples with no active penalty add nothing to the gradient (most of them, near the end).
+        if (grad && active) {
+          grad_piece.noalias() += bm * g.transpose();
+          touched = true;
+        }
       }
+      if (grad && touched) grad->template block<kc, 3>(kc * i, 0) += grad_piece;
     }
     return cost;
   }
 
   double Evaluate(const double* x, double* grad_x) {
     ++evaluations;
-    const Eigen::Matrix3Xd q = Waypoints(x);
+    Eigen::Matrix3Xd& q = q_work;
+    Waypoints(x, &q);
     if (!minco.set_parameters(q, durations)) {
       failed = true;
       return std::numeric_limits<double>::infinity();
     }
-    Eigen::MatrixX3d grad_c = Eigen::MatrixX3d::Zero(minco.coeffs().rows(), 3);
     double cost = opt.weight_energy * minco.energy();
-    Eigen::MatrixX3d grad_e = Eigen::MatrixX3d::Zero(minco.coeffs().rows(), 3);
-    minco.add_energy_grad_coeffs(&grad_e);
-    grad_c += opt.weight_energy * grad_e;
+    if (!grad_x) return FinishCost(cost + Penalties(nullptr, nullptr, nullptr));
+    Eigen::MatrixX3d& grad_c = grad_c_work;
+    grad_c.setZero(minco.coeffs().rows(), 3);
+    minco.add_energy_grad_coeffs(&grad_c);
+    grad_c *= opt.weight_energy;
     cost += Penalties(&grad_c, nullptr, nullptr);
-    if (grad_x) {
-      Eigen::Matrix3Xd grad_q;
-      Eigen::VectorXd grad_t;
-      minco.propagate_grad(grad_c, Eigen::VectorXd::Zero(durations.size()), &grad_q, &grad_t);
+    {
+      Eigen::Matrix3Xd& grad_q = grad_q_work;
+      minco.propagate_grad(grad_c, zero_t, &grad_q, &grad_t_work);
       for (std::size_t i = 0; i < vertices.size(); ++i) {
         const int k = static_cast<int>(vertices[i].cols());
         Eigen::Map<const Eigen::VectorXd> xi(x + offsets[i], k);
@@ -153,6 +210,11 @@ struct Problem {
           grad_x[offsets[i] + m] = 2.0 * xi(m) / s * (vertices[i].col(m) - q.col(i)).dot(grad_q.col(i));
       }
     }
+    return FinishCost(cost);
+  }
+
+  // Flags a non-finite cost as a failure.
+  double FinishCost(double cost) {
     if (!std::isfinite(cost)) failed = true;
     return cost;
   }
@@ -183,6 +245,7 @@ TrajOptResult Optimize(const State& start, const State& goal, const Corridor& co
   }
   prob.minco.set_conditions(head, tail, n);
   for (const HPolytope& p : corridor) prob.polys.push_back(p.normalized());
+  prob.Precompute();
 
   std::vector<double> x;
   for (int i = 0; i + 1 < n; ++i) {

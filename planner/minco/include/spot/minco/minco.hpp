@@ -65,6 +65,10 @@ class Minco {
   Eigen::VectorXd durations_;
   BandedMatrix system_;
   Eigen::MatrixX3d coeffs_;
+  // True when system_ holds the factorisation for durations_ (reused while they are unchanged).
+  bool factorized_ = false;
+  // Right-hand side workspace (2sN x 3), kept to avoid an allocation per solve.
+  Eigen::MatrixXd rhs_;
 };
 
 // Minimum jerk (quintic pieces): boundary p, v, a.
