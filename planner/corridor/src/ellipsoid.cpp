@@ -66,16 +66,32 @@ struct ChebyshevProblem final : BarrierProblem<4> {
     double val = -t * z(3);
     if (g) { g->setZero(); (*g)(3) = -t; }
     if (h) h->setZero();
+    // As in MvieProblem: slacks multiplied, logged when the product leaves [1e-150, 1e150].
+    double slack_product = 1.0;
+    double hv[4][4] = {};
     for (int i = 0; i < poly.num_faces(); ++i) {
-      const double s = poly.b(i) - poly.A.row(i).dot(z.head<3>()) - z(3);
+      const double w[4] = {poly.A(i, 0), poly.A(i, 1), poly.A(i, 2), 1.0};
+      const double s = poly.b(i) - (w[0] * z(0) + w[1] * z(1) + w[2] * z(2)) - z(3);
       if (!(s > 0.0)) return false;
-      val -= std::log(s);
-      if (g || h) {
-        Vec w;
-        w << poly.A.row(i).transpose(), 1.0;
-        if (g) *g += w / s;
-        if (h) *h += w * w.transpose() / (s * s);
+      slack_product *= s;
+      if (!(slack_product > 1e-150 && slack_product < 1e150)) {
+        val -= std::log(slack_product);
+        slack_product = 1.0;
       }
+      const double inv_s = 1.0 / s;
+      if (g) {
+        for (int r = 0; r < 4; ++r) (*g)(r) += w[r] * inv_s;
+      }
+      if (h) {
+        const double c = inv_s * inv_s;
+        for (int r = 0; r < 4; ++r)
+          for (int q = 0; q <= r; ++q) hv[r][q] += w[r] * c * w[q];
+      }
+    }
+    val -= std::log(slack_product);
+    if (h) {
+      for (int r = 0; r < 4; ++r)
+        for (int q = 0; q <= r; ++q) (*h)(r, q) = (*h)(q, r) = hv[r][q];
     }
     *f = val;
     return std::isfinite(val);
@@ -86,6 +102,12 @@ struct ChebyshevProblem final : BarrierProblem<4> {
 constexpr int LowerIndex(int j, int k) { return j * (j + 1) / 2 + k; }
 
 // MVIE: z = (c, l), minimise -t sum log L_kk - sum log(b_i - a_i c - |L^T a_i|) (unit rows).
+//
+// Per face, with m the 3 x 6 map l -> L^T a (m(k, (j,k)) = a_j), w = m^T (L^T a / |L^T a|) and
+// u = (a, w): gradient u / s; Hessian u u^T / s^2 + m^T (I - unit unit^T) m / (|L^T a| s). Since
+// m^T m is a_j a_j' on the entries with equal k, the second term is (M0 - w w^T) / (|L^T a| s) with
+// M0 built once per evaluation from S = sum a a^T / (|L^T a| s): the Hessian is two rank-one
+// updates per face on its lower triangle (no dense 3 x 6 products), mirrored at the end.
 struct MvieProblem final : BarrierProblem<9> {
   const HPolytope& poly;
   explicit MvieProblem(const HPolytope& p) : poly(p) {}
@@ -100,26 +122,63 @@ struct MvieProblem final : BarrierProblem<9> {
       if (g) (*g)(3 + LowerIndex(k, k)) -= t / lkk;
       if (h) (*h)(3 + LowerIndex(k, k), 3 + LowerIndex(k, k)) += t / (lkk * lkk);
     }
+    const double l00 = z(3), l10 = z(4), l11 = z(5), l20 = z(6), l21 = z(7), l22 = z(8);
+    double sxx = 0.0, syx = 0.0, syy = 0.0, szx = 0.0, szy = 0.0, szz = 0.0;  // S, lower
+    // Products of slacks, logged when they leave [1e-150, 1e150] (one log per several faces).
+    double slack_product = 1.0;
+    double hv[9][9] = {};
     for (int i = 0; i < poly.num_faces(); ++i) {
-      const Vec3 a = poly.A.row(i).transpose();
-      // m maps the 6 entries of L to L^T a.
-      Eigen::Matrix<double, 3, 6> m = Eigen::Matrix<double, 3, 6>::Zero();
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k <= j; ++k) m(k, LowerIndex(j, k)) = a(j);
-      const Vec3 la = m * z.tail<6>();
-      const double norm = la.norm();
-      const double s = poly.b(i) - a.dot(z.head<3>()) - norm;
+      const double ax = poly.A(i, 0), ay = poly.A(i, 1), az = poly.A(i, 2);
+      // L^T a.
+      const double la0 = l00 * ax + l10 * ay + l20 * az;
+      const double la1 = l11 * ay + l21 * az;
+      const double la2 = l22 * az;
+      const double norm = std::sqrt(la0 * la0 + la1 * la1 + la2 * la2);
+      const double s = poly.b(i) - (ax * z(0) + ay * z(1) + az * z(2)) - norm;
       if (!(s > 0.0) || !(norm > 0.0)) return false;
-      val -= std::log(s);
-      if (g || h) {
-        const Vec3 unit = la / norm;
-        Vec u;
-        u << a, m.transpose() * unit;
-        if (g) *g += u / s;
-        if (h) {
-          *h += u * u.transpose() / (s * s);
-          const Mat3 proj = Mat3::Identity() - unit * unit.transpose();
-          h->bottomRightCorner<6, 6>() += m.transpose() * proj * m / (norm * s);
+      slack_product *= s;
+      if (!(slack_product > 1e-150 && slack_product < 1e150)) {
+        val -= std::log(slack_product);
+        slack_product = 1.0;
+      }
+      if (!g && !h) continue;
+      const double u0 = la0 / norm, u1 = la1 / norm, u2 = la2 / norm;
+      // u = (a, w), w indexed like l: (0,0), (1,0), (1,1), (2,0), (2,1), (2,2).
+      const double u[9] = {ax, ay, az, ax * u0, ay * u0, ay * u1, az * u0, az * u1, az * u2};
+      const double inv_s = 1.0 / s;
+      if (g) {
+        for (int r = 0; r < 9; ++r) (*g)(r) += u[r] * inv_s;
+      }
+      if (h) {
+        const double c1 = inv_s * inv_s;
+        const double c2 = inv_s / norm;
+        for (int r = 0; r < 9; ++r) {
+          const double ur1 = u[r] * c1;
+          for (int c = 0; c <= r; ++c) hv[r][c] += ur1 * u[c];
+        }
+        for (int r = 3; r < 9; ++r) {
+          const double ur2 = u[r] * c2;
+          for (int c = 3; c <= r; ++c) hv[r][c] -= ur2 * u[c];
+        }
+        sxx += c2 * ax * ax;
+        syx += c2 * ay * ax;
+        syy += c2 * ay * ay;
+        szx += c2 * az * ax;
+        szy += c2 * az * ay;
+        szz += c2 * az * az;
+      }
+    }
+    val -= std::log(slack_product);
+    if (h) {
+      // M0: entry ((j,k), (j',k)) += S(j, j') for every k <= min(j, j').
+      const double sm[3][3] = {{sxx, syx, szx}, {syx, syy, szy}, {szx, szy, szz}};
+      for (int j = 0; j < 3; ++j)
+        for (int jp = 0; jp <= j; ++jp)
+          for (int k = 0; k <= jp; ++k) hv[3 + LowerIndex(j, k)][3 + LowerIndex(jp, k)] += sm[j][jp];
+      for (int r = 0; r < 9; ++r) {
+        for (int c = 0; c <= r; ++c) {
+          (*h)(r, c) += hv[r][c];
+          if (c != r) (*h)(c, r) = (*h)(r, c);
         }
       }
     }
