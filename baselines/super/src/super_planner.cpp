@@ -23,6 +23,9 @@ namespace spot::super {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Tolerance on the speed and acceleration limits of a planned trajectory (the optimiser keeps them
+// with soft penalties, so a few per cent of overshoot remain).
+constexpr double kLimitSlack = 1.1;
 
 // Split every segment longer than max_len into equal parts.
 std::vector<Vec3> SplitLong(const std::vector<Vec3>& path, double max_len) {
@@ -55,6 +58,18 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
     best = std::min(best, (a + s * ab - p).norm());
   }
   return best;
+}
+
+// Largest speed and acceleration of `traj` on [t0, t1] over `samples` + 1 evenly spaced instants.
+void DynamicPeaks(const PiecewisePolynomial& traj, double t0, double t1, int samples, double* speed_mps,
+                  double* accel_mps2) {
+  *speed_mps = 0.0;
+  *accel_mps2 = 0.0;
+  for (int k = 0; k <= samples; ++k) {
+    const double t = t0 + (t1 - t0) * k / samples;
+    *speed_mps = std::max(*speed_mps, traj.velocity(t).norm());
+    *accel_mps2 = std::max(*accel_mps2, traj.acceleration(t).norm());
+  }
 }
 
 }  // namespace
@@ -168,11 +183,14 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
   const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
   TrajOptResult r = OptimizeInCorridor(branch, goal, corridor, durations, waypoints, topt);
   if (r.trajectory.empty() || !r.trajectory.all_finite()) return {};
-  // Verify containment and a trackable deceleration on a dense sample.
+  // Verify containment and the dynamic limits on a dense sample. The acceleration may exceed the
+  // limit only by what the branch state already carries (plus the optimiser's soft-penalty slack):
+  // a backup that brakes harder than the vehicle can is no backup.
+  const double accel_cap = std::max(kLimitSlack * max_accel_mps2, branch.a.norm() + 0.2);
   for (int k = 0; k <= 40; ++k) {
     const double t = branch.t_s + total_s * k / 40.0;
     if (polytope.max_violation(r.trajectory.position(t)) > 0.02) return {};
-    if (r.trajectory.acceleration(t).norm() > 2.0 * max_accel_mps2) return {};
+    if (r.trajectory.acceleration(t).norm() > accel_cap) return {};
   }
   return r.trajectory;
 }
@@ -315,15 +333,24 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), options_.max_speed_mps, options_.max_accel_mps2);
   std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
   TrajOptResult traj;
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  // The limits are soft in the optimiser and the durations fixed: a result that breaks them (by
+  // more than the slack, or than the start state already does) is retried with longer durations.
+  const double speed_cap = std::max(kLimitSlack * options_.max_speed_mps, start.v.norm() + 0.05);
+  const double accel_cap = std::max(kLimitSlack * options_.max_accel_mps2, start.a.norm() + 0.2);
+  for (int attempt = 0; attempt < 4; ++attempt) {
     traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
     if (work) *work += traj.evaluations;
-    const bool ok = !traj.trajectory.empty() && traj.trajectory.all_finite() &&
-                    traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
-                    traj.status != TrajOptStatus::kNumericalFailure && traj.max_corridor_violation_m < 0.05;
+    bool ok = !traj.trajectory.empty() && traj.trajectory.all_finite() &&
+              traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
+              traj.status != TrajOptStatus::kNumericalFailure && traj.max_corridor_violation_m < 0.05;
+    if (ok) {
+      double vpk = 0.0, apk = 0.0;
+      DynamicPeaks(traj.trajectory, traj.trajectory.t_begin(), traj.trajectory.t_end(), 120, &vpk, &apk);
+      ok = vpk <= speed_cap && apk <= accel_cap;
+    }
     if (ok) break;
     traj.trajectory = {};
-    for (double& d : durations) d *= 1.5;
+    for (double& d : durations) d *= 1.3;
   }
   if (traj.trajectory.empty()) return fail("exploratory trajectory optimisation failed");
   plan.exploratory = traj.trajectory;
