@@ -17,6 +17,10 @@ StRrtOptions DefaultBackupTreeOptions() {
   // The refuge lies next to moving obstacles by construction; 0.5 m keeps the safety monitor's
   // margin at the goal while the nodes on the way still need r_min.
   o.goal_min_clearance_m = 0.5;
+  // The backup starts next to an obstacle: with r_min = 1 m the root's small sphere has almost no
+  // admissible neighbour and the tree cannot grow out (observed in closed loop). The dynamic edge
+  // check (0.5 m) and the corridor (0.5 m robot radius) still apply.
+  o.r_min_m = 0.6;
   // The backup box is +-3 m: a local box of the same size is the whole sampling volume anyway.
   o.local_box_half_m = 3.0;
   return o;
@@ -155,23 +159,51 @@ BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng
     }
   }
 
-  // 5. Straight move inside C_static at straight_speed_fraction vmax, slowed until it stays inside.
-  if (have_poly && (r.backup_goal - start.p).norm() > 1e-3) {
-    double speed = options.straight_speed_fraction * vmax;
-    for (int attempt = 0; attempt < 4; ++attempt, speed /= 1.5) {
-      PiecewisePolynomial traj = StraightTrajectory(start, r.backup_goal, speed);
-      const double viol = MaxPolytopeViolation(traj, poly.polytope, traj.t_begin(), traj.t_end(),
-                                               0.05);
-      if (traj.all_finite() && viol <= options.straight_tolerance_m) {
-        r.status = BackupStatus::kStraight;
-        r.trajectory = std::move(traj);
-        r.path = {PathNode{start.p, start.t_s}, PathNode{r.backup_goal, r.trajectory.t_end()}};
-        r.corridor = {poly.polytope};
-        r.message = notes + "backup: straight fallback";
-        return r;
+  // 5. Straight move inside C_static at straight_speed_fraction vmax. The escape direction comes
+  //    first; when its line meets a moving obstacle (predicted dynamic distance below
+  //    straight_min_dynamic_m), the direction is turned in straight_turn_step_deg steps, both
+  //    ways, and the first safe line is taken (else the one with the largest predicted distance).
+  if (have_poly) {
+    const double speed = options.straight_speed_fraction * vmax;
+    const double step = options.straight_turn_step_deg * 3.14159265358979323846 / 180.0;
+    const int turns = std::max(0, static_cast<int>(std::floor(180.0 / options.straight_turn_step_deg)));
+    double best_margin = -std::numeric_limits<double>::infinity();
+    PiecewisePolynomial best;
+    Vec3 best_goal = r.backup_goal, best_dir = r.escape_direction;
+    for (int k = 0; k <= 2 * turns; ++k) {
+      const int j = (k + 1) / 2;
+      const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * step;
+      if (k > 0 && j * step > 3.14159265358979323846 + 1e-9) continue;
+      const Vec3 dir = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * r.escape_direction;
+      const Vec3 goal = BackupGoal(poly.polytope, start.p, dir, options);
+      if ((goal - start.p).norm() < 1e-3) continue;
+      PiecewisePolynomial traj = StraightTrajectory(start, goal, speed);
+      if (!traj.all_finite()) continue;
+      if (MaxPolytopeViolation(traj, poly.polytope, traj.t_begin(), traj.t_end(), 0.05) >
+          options.straight_tolerance_m)
+        continue;
+      double margin = std::numeric_limits<double>::infinity();
+      for (double t = traj.t_begin(); t <= traj.t_end() + 1e-9; t += 0.1)
+        margin = std::min(margin, map.dynamic_distance(traj.position(t), t));
+      if (margin > best_margin) {
+        best_margin = margin;
+        best = std::move(traj);
+        best_goal = goal;
+        best_dir = dir;
       }
+      if (margin >= options.straight_min_dynamic_m) break;
     }
-    notes += "straight move leaves C_static; ";
+    if (!best.empty()) {
+      r.status = BackupStatus::kStraight;
+      r.trajectory = std::move(best);
+      r.backup_goal = best_goal;
+      r.escape_direction = best_dir;
+      r.path = {PathNode{start.p, start.t_s}, PathNode{r.backup_goal, r.trajectory.t_end()}};
+      r.corridor = {poly.polytope};
+      r.message = notes + "backup: straight fallback";
+      return r;
+    }
+    notes += "every straight move leaves C_static; ";
   }
 
   // 6. Nothing better: brake to rest.

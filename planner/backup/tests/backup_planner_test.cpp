@@ -113,7 +113,11 @@ TEST(BackupPlanner, BackupTrajectoryEscapesTheOncomingObstacle) {
   // Ends near the backup goal, farther from the obstacle's predicted centre than where it started.
   const double t_end = r.trajectory.t_end();
   const Vec3 end = r.trajectory.position(t_end);
-  EXPECT_LT((end - r.backup_goal).norm(), 1.0);
+  // Toward the backup goal (all the way unless the corridor had to be truncated at a segment that
+  // a moving obstacle sweeps; the FSM then leaves Backup when the trajectory ends).
+  EXPECT_LT((end - r.backup_goal).norm(), (req.start.p - r.backup_goal).norm());
+  if (r.message.find("truncated") == std::string::npos)
+    EXPECT_LT((end - r.backup_goal).norm(), 1.0) << r.message;
   auto obstacle_at = [&](double t) {
     return Vec3(7.5 - 0.4 * (t - req.cloud.stamp_s), 0.3, 0.0);
   };

@@ -28,7 +28,7 @@ namespace spot {
 
 // ST-RRT* options of the backup tree at vmax = 1 m/s: first solution only, tree speed and time
 // weight 0.6 m/s (= 0.6 vmax: the node times fix the trajectory's durations, so this is the
-// backup's speed), goal clearance 0.5 m.
+// backup's speed), node safety margin r_min 0.6 m, goal clearance 0.5 m.
 StRrtOptions DefaultBackupTreeOptions();
 
 // Parameters of the backup planner (defaults: reference.md at vmax = 1 m/s).
@@ -57,6 +57,10 @@ struct BackupOptions {
   PathTrajectoryOptions trajectory;
   // Polytope containment tolerance of the straight fallback [m].
   double straight_tolerance_m = 0.05;
+  // Straight fallback: a line whose predicted distance to the dynamic points stays above this is
+  // safe [m]; otherwise the direction is turned by straight_turn_step_deg (both ways) [deg].
+  double straight_min_dynamic_m = 0.5;
+  double straight_turn_step_deg = 30.0;
 };
 
 // Which kind of backup trajectory was produced.
