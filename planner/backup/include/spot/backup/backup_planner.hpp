@@ -6,9 +6,11 @@
 // 3. Backup goal: where the ray from the vehicle along the escape direction leaves C_static,
 //    minus goal_margin_m.
 // 4. ST-RRT* to the backup goal (first solution) against the full clearance map (static and
-//    dynamic), corridor, MINCO with durations from a tree at 0.6 vmax; if any step fails, a straight minimum-jerk
-//    move to the backup goal at straight_speed_fraction vmax that stays inside C_static (the time
-//    is stretched until the samples are inside), or finally a braking trajectory.
+//    dynamic), corridor, MINCO with durations from a tree at 0.6 vmax.
+// 5. If that fails: a straight minimum-jerk move at straight_speed_fraction vmax (peak) that stays
+//    inside C_static; the escape direction first, turned in straight_turn_step_deg steps when its
+//    line meets a predicted moving obstacle (our addition: the reference's single straight line
+//    ignores the dynamic points). 6. Finally a braking trajectory.
 // The FSM leaves Backup for Initial within 1 m of the backup goal (see spot_planner.hpp).
 #pragma once
 
