@@ -62,6 +62,23 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
     const std::uint8_t v = grid.value(c, n);
     return v >= kInflated ? -1.0 : v / double(kMaxRisk);
   };
+  // Cost-to-go around what blocks a whole column now and at the horizon (static obstacles; a
+  // mover's column is free at one of the two times): a lower bound on the free-path length.
+  const Voxel dims = grid.dims();
+  std::vector<std::uint8_t> column_blocked(static_cast<std::size_t>(dims[0]) * dims[1], 0);
+  const int last = grid.layers() - 1;
+  for (int y = 0; y < dims[1]; ++y)
+    for (int x = 0; x < dims[0]; ++x) {
+      bool all = true;
+      for (int z = 0; z < dims[2] && all; ++z) all = grid.blocked({x, y, z}, 0) && grid.blocked({x, y, z}, last);
+      column_blocked[static_cast<std::size_t>(y) * dims[0] + x] = all ? 1 : 0;
+    }
+  const std::vector<double> to_go =
+      ColumnCostToGo(dims[0], dims[1], column_blocked, problem.goal_cells, res, options_.search.goal_tolerance_m);
+  problem.cost_to_go_m = [&](const std::array<int, 3>& c) {
+    const int x = std::clamp(c[0], 0, dims[0] - 1), y = std::clamp(c[1], 0, dims[1] - 1);
+    return to_go[static_cast<std::size_t>(y) * dims[0] + x];
+  };
   const StSearchResult search = StAStar(problem, options_.search);
   result->work += search.expansions;
   // A search that reached neither the goal nor the horizon is a failed replan (trapped or out of

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <limits>
 #include <unordered_map>
 
 namespace spot::sogm {
@@ -62,8 +63,55 @@ int AccelCells(const StAStarOptions& o) {
 
 double StHeuristic(const Cell& c, const StProblem& p, const StAStarOptions& o) {
   const Vec3 q(c[0] + 0.5, c[1] + 0.5, c[2] + 0.5);
-  const double d = std::max(0.0, (q - p.goal_cells).norm() * o.resolution_m - o.goal_tolerance_m);
+  double d = std::max(0.0, (q - p.goal_cells).norm() * o.resolution_m - o.goal_tolerance_m);
+  if (p.cost_to_go_m) {
+    // The field is a lower bound on the free-path length; never below the straight line.
+    const double f = p.cost_to_go_m(c);
+    if (std::isfinite(f)) d = std::max(d, f);
+    else d += 1e3;  // enclosed: reachable only if the obstacles move
+  }
   return d * (1.0 + o.time_weight / o.max_speed_mps);
+}
+
+std::vector<double> ColumnCostToGo(int nx, int ny, const std::vector<std::uint8_t>& blocked, const Vec3& goal_cells,
+                                   double resolution_m, double goal_tolerance_m) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(static_cast<std::size_t>(nx) * ny, inf);
+  if (nx <= 0 || ny <= 0 || blocked.size() != dist.size()) return dist;
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  auto straight = [&](int x, int y) {
+    const double dx = x + 0.5 - goal_cells.x(), dy = y + 0.5 - goal_cells.y();
+    return std::max(0.0, std::hypot(dx, dy) * resolution_m - goal_tolerance_m);
+  };
+  auto seed = [&](int x, int y) {
+    const int i = y * nx + x;
+    if (blocked[i]) return;
+    const double d = straight(x, y);
+    if (d < dist[i]) { dist[i] = d; open.push({d, i}); }
+  };
+  for (int x = 0; x < nx; ++x) { seed(x, 0); seed(x, ny - 1); }
+  for (int y = 0; y < ny; ++y) { seed(0, y); seed(nx - 1, y); }
+  const int gx = static_cast<int>(std::floor(goal_cells.x())), gy = static_cast<int>(std::floor(goal_cells.y()));
+  if (gx >= 0 && gy >= 0 && gx < nx && gy < ny) seed(gx, gy);
+  const double diag = std::sqrt(2.0) * resolution_m;
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    const int x = i % nx, y = i / nx;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const int X = x + dx, Y = y + dy;
+        if (X < 0 || Y < 0 || X >= nx || Y >= ny) continue;
+        const int j = Y * nx + X;
+        if (blocked[j]) continue;
+        const double nd = d + (dx != 0 && dy != 0 ? diag : resolution_m);
+        if (nd < dist[j]) { dist[j] = nd; open.push({nd, j}); }
+      }
+  }
+  return dist;
 }
 
 StSearchResult StAStar(const StProblem& problem, const StAStarOptions& o) {

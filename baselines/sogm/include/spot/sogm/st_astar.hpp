@@ -68,6 +68,11 @@ struct StProblem {
   Vec3 goal_cells = Vec3::Zero();
   // Occupancy value of voxel c in layer n: < 0 blocked, else the risk in [0, 1].
   std::function<double(const std::array<int, 3>&, int)> risk;
+  // Optional lower bound on the distance from voxel c to the goal tolerance ball [m] around the
+  // obstacles (e.g. ColumnCostToGo); empty: the straight-line distance. Used for the heuristic and
+  // the horizon's terminal cost, so the receding horizon does not end in a pocket behind an
+  // obstacle that the straight line runs into.
+  std::function<double(const std::array<int, 3>&)> cost_to_go_m;
 };
 
 // Outcome of a search.
@@ -92,6 +97,17 @@ std::vector<std::array<int, 3>> SpeedSet(const StAStarOptions& options);
 int AccelCells(const StAStarOptions& options);
 // The admissible heuristic of a voxel (see the file comment).
 double StHeuristic(const std::array<int, 3>& cell, const StProblem& problem, const StAStarOptions& options);
+
+// 2-D geodesic distance field for StProblem::cost_to_go_m: Dijkstra (8-connected) over an nx x ny
+// grid of x-y columns of edge resolution_m from the goal (column units, continuous; voxel centre
+// c + 0.5), through columns with blocked[y * nx + x] == 0. Columns on the grid's border (and the
+// goal's column when inside) are seeded with their straight-line distance, so a goal outside the
+// grid is reached through the border. A column blocked over the whole height cannot be crossed in
+// 3-D either, so the field is a lower bound on the 3-D free-path length to the border or goal
+// (up to the 8-connected metric's overestimate of at most 8 % of a diagonal-mixed straight run).
+// Returned per column [m]; unreachable columns get +inf.
+std::vector<double> ColumnCostToGo(int nx, int ny, const std::vector<std::uint8_t>& blocked, const Vec3& goal_cells,
+                                   double resolution_m, double goal_tolerance_m);
 
 // Space-time A* from the start to the cheapest terminal.
 StSearchResult StAStar(const StProblem& problem, const StAStarOptions& options = {});
