@@ -154,13 +154,37 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
   topt.max_speed_mps = options_.max_speed_mps;
   topt.max_accel_mps2 = options_.max_accel_mps2;
   topt.max_evaluations = options_.traj_max_evaluations;
-  const TrajOptResult traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
-  result->work += traj.evaluations;
-  if (traj.trajectory.empty() || !traj.trajectory.all_finite() || traj.status == TrajOptStatus::kInvalidInput ||
-      traj.status == TrajOptStatus::kNoVertices || traj.status == TrajOptStatus::kNumericalFailure ||
-      traj.max_corridor_violation_m > 0.05) {
-    *why = std::string("trajectory: ") + to_string(traj.status) + " " + traj.message;
-    return false;
+  // The limits are soft penalties: a result far beyond them (short lattice segments squeezed
+  // through small polytopes can ask for 20 m/s^2) is not flyable. One retry with stiffer penalties;
+  // then the replan fails (the durations are the lattice's times, which the time-indexed corridor
+  // depends on, so they cannot be stretched).
+  const double speed_cap = std::max(options_.speed_slack * options_.max_speed_mps, start.v.norm() + 0.05);
+  const double accel_cap = std::max(options_.accel_slack * options_.max_accel_mps2, start.a.norm() + 0.2);
+  TrajOptResult traj;
+  std::string reason;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
+    result->work += traj.evaluations;
+    if (traj.trajectory.empty() || !traj.trajectory.all_finite() || traj.status == TrajOptStatus::kInvalidInput ||
+        traj.status == TrajOptStatus::kNoVertices || traj.status == TrajOptStatus::kNumericalFailure ||
+        traj.max_corridor_violation_m > 0.05) {
+      *why = std::string("trajectory: ") + to_string(traj.status) + " " + traj.message;
+      return false;
+    }
+    double vpk = 0.0, apk = 0.0;
+    for (int k = 0; k <= 120; ++k) {
+      const double t = traj.trajectory.t_begin() + (traj.trajectory.t_end() - traj.trajectory.t_begin()) * k / 120.0;
+      vpk = std::max(vpk, traj.trajectory.velocity(t).norm());
+      apk = std::max(apk, traj.trajectory.acceleration(t).norm());
+    }
+    if (vpk <= speed_cap && apk <= accel_cap) break;
+    reason = "trajectory: dynamic limits exceeded (" + std::to_string(vpk) + " m/s, " + std::to_string(apk) + " m/s^2)";
+    if (attempt == 1) {
+      *why = reason;
+      return false;
+    }
+    topt.weight_dynamics *= 30.0;
+    topt.max_evaluations *= 2;
   }
   result->trajectory = traj.trajectory;
   result->path = nodes;

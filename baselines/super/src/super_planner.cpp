@@ -337,8 +337,11 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   // more than the slack, or than the start state already does) is retried with longer durations.
   const double speed_cap = std::max(kLimitSlack * options_.max_speed_mps, start.v.norm() + 0.05);
   const double accel_cap = std::max(kLimitSlack * options_.max_accel_mps2, start.a.norm() + 0.2);
+  std::string last_reason;
   for (int attempt = 0; attempt < 4; ++attempt) {
     traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
+    last_reason = std::string(to_string(traj.status)) + ", corridor violation " +
+                  std::to_string(traj.max_corridor_violation_m) + " m";
     if (work) *work += traj.evaluations;
     bool ok = !traj.trajectory.empty() && traj.trajectory.all_finite() &&
               traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
@@ -347,12 +350,13 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
       double vpk = 0.0, apk = 0.0;
       DynamicPeaks(traj.trajectory, traj.trajectory.t_begin(), traj.trajectory.t_end(), 120, &vpk, &apk);
       ok = vpk <= speed_cap && apk <= accel_cap;
+      if (!ok) last_reason = "peaks " + std::to_string(vpk) + " m/s, " + std::to_string(apk) + " m/s^2";
     }
     if (ok) break;
     traj.trajectory = {};
     for (double& d : durations) d *= 1.3;
   }
-  if (traj.trajectory.empty()) return fail("exploratory trajectory optimisation failed");
+  if (traj.trajectory.empty()) return fail("exploratory trajectory optimisation failed (" + last_reason + ")");
   plan.exploratory = traj.trajectory;
 
   // Safe corridor: known-free space only, along the first safe_corridor_length_m of the path.

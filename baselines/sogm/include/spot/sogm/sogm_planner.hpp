@@ -32,6 +32,11 @@ struct SogmOptions {
   // Top speed [m/s] and acceleration limit of the trajectory [m/s^2].
   double max_speed_mps = 1.0;
   double max_accel_mps2 = 2.5;
+  // A trajectory is accepted when its speed and acceleration peaks stay within these factors of
+  // the limits (the optimiser keeps them softly; the tracking controller loses a reference far
+  // beyond them).
+  double speed_slack = 1.2;
+  double accel_slack = 1.6;
   // Replanning period [s].
   double replan_period_s = 0.5;
   // Consecutive failed replans before the emergency hover.
