@@ -143,8 +143,10 @@ PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePol
   return PiecewisePolynomial(breaks, coeffs);
 }
 
-PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                 double max_accel_mps2, double max_jerk_mps3, double margin_m) {
+namespace {
+// One backup attempt with the stop time stretched by time_scale (see BackupToRest).
+PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, double max_speed_mps,
+                                  double max_accel_mps2, double max_jerk_mps3, double margin_m, double time_scale) {
   if (!polytope.contains(branch.p, 1e-6)) return {};
   const double speed = branch.v.norm();
   double dist = 0.0;
@@ -162,7 +164,7 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
     // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
     // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
     const double a_along = std::max(0.0, branch.a.dot(dir));
-    total_s = std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
+    total_s = time_scale * std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
     dist = 0.5 * speed * total_s + 0.1 * a_along * total_s * total_s;
     if (dist > exit - margin_m) {
       dist = std::max(0.0, exit - margin_m);
@@ -193,6 +195,18 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
     if (r.trajectory.acceleration(t).norm() > accel_cap) return {};
   }
   return r.trajectory;
+}
+}  // namespace
+
+PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m) {
+  // A longer stop brakes more gently (until the polytope's length limits it): the shortest stop
+  // time whose result keeps the acceleration limit wins.
+  for (double scale : {1.0, 1.6, 2.5}) {
+    PiecewisePolynomial b = BackupAttempt(branch, polytope, max_speed_mps, max_accel_mps2, max_jerk_mps3, margin_m, scale);
+    if (!b.empty()) return b;
+  }
+  return {};
 }
 
 SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {}

@@ -43,8 +43,19 @@ double DistanceToCylinders(const Vec3& p, const std::vector<Cyl>& cyls) {
   return d;
 }
 
-TEST(SuperBackup, BackupEndsAtRestInsideItsPolytope) {
-  const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -1, 0.5), Vec3(4, 1, 2.5)}).normalized();
+TEST(SuperBackup, RefusesABackupThatWouldBrakeHarderThanTheLimit) {
+  // 5 m/s needs at least v^2 / (2 a) = 2.5 m to stop at 5 m/s^2; the polytope leaves 1 m.
+  const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -1, 0.5), Vec3(1.5, 1, 2.5)}).normalized();
+  State branch;
+  branch.t_s = 0.0;
+  branch.p = Vec3(0.5, 0.0, 1.5);
+  branch.v = Vec3(5.0, 0.0, 0.0);
+  EXPECT_TRUE(BackupToRest(branch, poly, 5.0, 5.0, 120.0).empty());
+}
+
+TEST(SuperBackup, BackupEndsAtRestInsideItsPolytopeWithinTheAccelerationLimit) {
+  // Room for a smooth stop from 5.2 m/s (about 1.4 v^2 / (2 a) = 3.8 m along the velocity).
+  const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -1, 0.5), Vec3(6, 2, 2.5)}).normalized();
   for (double speed : {1.0, 3.0, 5.0}) {
     State branch;
     branch.t_s = 2.0;
@@ -64,6 +75,8 @@ TEST(SuperBackup, BackupEndsAtRestInsideItsPolytope) {
       EXPECT_LE(poly.max_violation(p), 0.02) << "speed " << speed << " sample " << k;
     }
     EXPECT_TRUE(poly.contains(backup.position(te)));
+    for (int k = 0; k <= 400; ++k)
+      EXPECT_LE(backup.acceleration(branch.t_s + (te - branch.t_s) * k / 400.0).norm(), 1.1 * 5.0 + 1e-9);
   }
 }
 
