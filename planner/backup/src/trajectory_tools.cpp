@@ -132,7 +132,21 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
     for (int i = 0; i < n; ++i) T[i] = durations[i];
     if (minco.set_parameters(q, T)) {
       PiecewisePolynomial traj = minco.trajectory(s0.t_s);
-      if (traj.all_finite()) {
+      // Without the optimiser nothing bounds speed and acceleration: short node intervals can
+      // give a curve the vehicle cannot track (seen in closed loop: a controller upset into the
+      // ground). Such a fallback is refused.
+      double vmax_seen = 0.0, amax_seen = 0.0;
+      for (double t = traj.t_begin(); traj.all_finite() && t <= traj.t_end(); t += 0.05) {
+        vmax_seen = std::max(vmax_seen, traj.velocity(t).norm());
+        amax_seen = std::max(amax_seen, traj.acceleration(t).norm());
+      }
+      const bool trackable =
+          vmax_seen <= options.fallback_limit_factor * options.optimizer.max_speed_mps &&
+          amax_seen <= options.fallback_limit_factor * options.optimizer.max_accel_mps2;
+      if (!trackable)
+        why += "; fallback refused (speed " + std::to_string(vmax_seen) + " m/s, accel " +
+               std::to_string(amax_seen) + " m/s^2)";
+      if (traj.all_finite() && trackable) {
         r.trajectory = std::move(traj);
         r.status = PathTrajectoryStatus::kFallback;
         r.message = why + "; fallback: unoptimised MINCO through the corridor nodes";

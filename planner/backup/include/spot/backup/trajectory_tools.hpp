@@ -30,6 +30,9 @@ struct PathTrajectoryOptions {
   bool truncate_at_failed_segment = true;
   // On optimiser failure, fall back to the unoptimised MINCO through the corridor nodes.
   bool fallback_unoptimized = true;
+  // The fallback is refused when its speed or acceleration exceeds this factor times the
+  // optimiser's limits [-].
+  double fallback_limit_factor = 1.5;
 };
 
 // How PathToTrajectory ended.
