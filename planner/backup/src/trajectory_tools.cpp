@@ -52,6 +52,31 @@ MincoJerk::Boundary BoundaryOf(const Vec3& p, const Vec3& v, const Vec3& a) {
   return b;
 }
 
+// Largest speed and acceleration sampled every 0.05 s.
+void PeakDynamics(const PiecewisePolynomial& traj, double* vmax_seen, double* amax_seen) {
+  *vmax_seen = 0.0;
+  *amax_seen = 0.0;
+  for (double t = traj.t_begin(); t <= traj.t_end() + 1e-9; t += 0.05) {
+    *vmax_seen = std::max(*vmax_seen, traj.velocity(t).norm());
+    *amax_seen = std::max(*amax_seen, traj.acceleration(t).norm());
+  }
+}
+
+// Soft penalties do not bound speed and acceleration: a short piece (a truncated corridor, close
+// node times) can give a curve the vehicle cannot track (seen in closed loop: a controller upset
+// into the ground). Such trajectories are refused.
+bool Trackable(const PiecewisePolynomial& traj, const PathTrajectoryOptions& options,
+               std::string* why) {
+  if (!traj.all_finite()) return false;
+  double v = 0.0, a = 0.0;
+  PeakDynamics(traj, &v, &a);
+  const bool ok = v <= options.fallback_limit_factor * options.optimizer.max_speed_mps &&
+                  a <= options.fallback_limit_factor * options.optimizer.max_accel_mps2;
+  if (!ok)
+    *why = "refused: speed " + std::to_string(v) + " m/s, accel " + std::to_string(a) + " m/s^2";
+  return ok;
+}
+
 }  // namespace
 
 PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<PathNode>& path,
@@ -111,7 +136,8 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
                       !opt.trajectory.empty() && opt.trajectory.all_finite() &&
                       std::isfinite(opt.cost) &&
                       opt.max_corridor_violation_m <= options.max_corridor_violation_m;
-  if (opt_ok) {
+  std::string refusal;
+  if (opt_ok && Trackable(opt.trajectory, options, &refusal)) {
     r.trajectory = std::move(opt.trajectory);
     r.status = PathTrajectoryStatus::kOptimized;
     r.message = notes;
@@ -121,6 +147,7 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
   if (!opt.message.empty()) why += " (" + opt.message + ")";
   if (opt.status == TrajOptStatus::kSuccess || opt.status == TrajOptStatus::kNoProgress)
     why += ", corridor violation " + std::to_string(opt.max_corridor_violation_m) + " m";
+  if (!refusal.empty()) why += ", " + refusal;
   if (options.fallback_unoptimized) {
     // The minimum-jerk curve through the corridor nodes themselves: the nodes are centres of free
     // spheres, so this is the tree's own path made smooth; it is what the optimiser started from.
@@ -132,21 +159,10 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
     for (int i = 0; i < n; ++i) T[i] = durations[i];
     if (minco.set_parameters(q, T)) {
       PiecewisePolynomial traj = minco.trajectory(s0.t_s);
-      // Without the optimiser nothing bounds speed and acceleration: short node intervals can
-      // give a curve the vehicle cannot track (seen in closed loop: a controller upset into the
-      // ground). Such a fallback is refused.
-      double vmax_seen = 0.0, amax_seen = 0.0;
-      for (double t = traj.t_begin(); traj.all_finite() && t <= traj.t_end(); t += 0.05) {
-        vmax_seen = std::max(vmax_seen, traj.velocity(t).norm());
-        amax_seen = std::max(amax_seen, traj.acceleration(t).norm());
-      }
-      const bool trackable =
-          vmax_seen <= options.fallback_limit_factor * options.optimizer.max_speed_mps &&
-          amax_seen <= options.fallback_limit_factor * options.optimizer.max_accel_mps2;
-      if (!trackable)
-        why += "; fallback refused (speed " + std::to_string(vmax_seen) + " m/s, accel " +
-               std::to_string(amax_seen) + " m/s^2)";
-      if (traj.all_finite() && trackable) {
+      std::string fallback_refusal;
+      const bool trackable = Trackable(traj, options, &fallback_refusal);
+      if (!fallback_refusal.empty()) why += "; fallback " + fallback_refusal;
+      if (trackable) {
         r.trajectory = std::move(traj);
         r.status = PathTrajectoryStatus::kFallback;
         r.message = why + "; fallback: unoptimised MINCO through the corridor nodes";

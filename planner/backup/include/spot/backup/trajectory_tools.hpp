@@ -30,8 +30,8 @@ struct PathTrajectoryOptions {
   bool truncate_at_failed_segment = true;
   // On optimiser failure, fall back to the unoptimised MINCO through the corridor nodes.
   bool fallback_unoptimized = true;
-  // The fallback is refused when its speed or acceleration exceeds this factor times the
-  // optimiser's limits [-].
+  // A trajectory (optimised or fallback) is refused when its sampled speed or acceleration exceeds
+  // this factor times the optimiser's limits (the penalties are soft) [-].
   double fallback_limit_factor = 1.5;
 };
 
