@@ -40,9 +40,9 @@ def main(path):
                      fmt_time(b["cpu_time"], b["time_unit"]), extra))
     print("# Microbenchmarks (medians)\n")
     print(f"Host: {ctx.get('host_name', '?')}, {ctx.get('num_cpus', '?')} CPUs at "
-          f"{ctx.get('mhz_per_cpu', '?')} MHz; build: {ctx.get('library_build_type', '?')}; "
+          f"{ctx.get('mhz_per_cpu', '?')} MHz; Google Benchmark library build: {ctx.get('library_build_type', '?')} (our code: Release); "
           f"date: {ctx.get('date', '?')}.\n")
-    print("Regenerate with `scripts/bench` (medians of 5 repetitions).\n")
+    print("Regenerate with `scripts/bench` (medians of 5 repetitions). StaticNearest/B/N: backend B (0 nanoflann, 1 PCL KdTreeFLANN, 2 brute force), N points. LidarScan/analytic:0 is Bullet ray tests, :1 the closed-form backend the trials use.\n")
     print("| benchmark | wall (median) | CPU (median) | counters |")
     print("|---|---|---|---|")
     for r in rows:
