@@ -35,7 +35,7 @@ struct SogmOptions {
   // A trajectory is accepted when its speed and acceleration peaks stay within these factors of
   // the limits (the optimiser keeps them softly; the tracking controller loses a reference far
   // beyond them).
-  double speed_slack = 1.2;
+  double speed_slack = 1.5;
   double accel_slack = 1.6;
   // Replanning period [s].
   double replan_period_s = 0.5;
