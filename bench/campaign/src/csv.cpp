@@ -1,4 +1,5 @@
 #include "spot/campaign/csv.hpp"
+#include "spot/campaign/meta.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -260,30 +261,7 @@ bool WriteTrialsCsvAtomic(const std::string& path, const std::vector<TrialRecord
                           std::string* error) {
   std::string text = TrialCsvHeader();
   for (const TrialRecord& r : rows) text += FormatTrialRow(r);
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    *error = tmp + ": " + std::strerror(errno);
-    return false;
-  }
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      *error = tmp + ": " + std::strerror(errno);
-      ::close(fd);
-      return false;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  ::fsync(fd);
-  ::close(fd);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    *error = path + ": " + std::strerror(errno);
-    return false;
-  }
-  return true;
+  return WriteFileAtomic(path, text, error);
 }
 
 std::string TrialKeyString(const std::string& method, int obstacles, int trial) {
