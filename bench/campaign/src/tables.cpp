@@ -54,6 +54,9 @@ struct Grid {
   std::vector<std::string> methods;
   std::vector<int> counts;
   std::map<std::pair<std::string, int>, Cell> cells;
+  // The paper's numbers are shown only beside rows of the paper scenario (another scenario's
+  // success rate is not comparable to them).
+  bool paper_scenario = true;
 };
 
 Grid Tabulate(const std::vector<TrialRecord>& rows) {
@@ -61,6 +64,7 @@ Grid Tabulate(const std::vector<TrialRecord>& rows) {
   std::set<std::string> methods;
   std::set<int> counts;
   for (const TrialRecord& r : rows) {
+    if (r.scenario != "paper") g.paper_scenario = false;
     methods.insert(r.method);
     counts.insert(r.obstacles);
     Cell& c = g.cells[{r.method, r.obstacles}];
@@ -126,7 +130,7 @@ void Markdown(const Grid& g, std::ostringstream& o) {
       const Interval w = WilsonInterval(cell.success, cell.n);
       o << " " << F("%.1f", 100.0 * cell.success / cell.n) << " [" << F("%.1f", 100 * w.lo) << ", "
         << F("%.1f", 100 * w.hi) << "] n=" << cell.n;
-      const double paper = PaperSuccessPercent(m, c);
+      const double paper = g.paper_scenario ? PaperSuccessPercent(m, c) : -1.0;
       if (paper >= 0) o << " (paper " << F("%.1f", paper) << ")";
       o << " |";
     }
@@ -162,7 +166,7 @@ void Markdown(const Grid& g, std::ostringstream& o) {
       o << "| " << MethodLabel(m) << " | " << c << " | " << k.success << " | " << mm(k.length, "%.2f") << " | "
         << mm(k.replans, "%.1f") << " | " << mm(k.backups, "%.1f") << " | " << mm(k.time, "%.2f") << " | ";
       PaperAblation p;
-      if (PaperAblationFor(m, c, &p)) {
+      if (g.paper_scenario && PaperAblationFor(m, c, &p)) {
         o << F("%.2f", p.length_m) << ", " << F("%.0f", p.replans) << ", " << F("%.0f", p.backups) << ", "
           << F("%.2f", p.time_s);
       } else {
@@ -234,7 +238,7 @@ void Csv(const Grid& g, std::ostringstream& o) {
       row("I", "success_pct", 100.0 * k.success / k.n, k.n);
       row("I", "wilson_lo_pct", 100.0 * w.lo, k.n);
       row("I", "wilson_hi_pct", 100.0 * w.hi, k.n);
-      const double paper = PaperSuccessPercent(m, c);
+      const double paper = g.paper_scenario ? PaperSuccessPercent(m, c) : -1.0;
       if (paper >= 0) row("I", "paper_success_pct", paper, 50);
       row("failures", "collision_dynamic", k.dynamic, k.n);
       row("failures", "collision_static", k.stat, k.n);

@@ -188,6 +188,7 @@ TEST(Tables, CellsShowRateIntervalAndNInThePaperOrder) {
   auto add = [&](const std::string& m, int obstacles, int n_success, int n) {
     for (int i = 0; i < n; ++i) {
       TrialRecord r;
+      r.scenario = "paper";
       r.method = m;
       r.obstacles = obstacles;
       r.trial = i;
@@ -213,6 +214,28 @@ TEST(Tables, CellsShowRateIntervalAndNInThePaperOrder) {
   const std::string csv = RenderTables(rows, TableFormat::kCsv);
   EXPECT_NE(csv.find("I,spot,10,success_pct,50,50"), std::string::npos) << csv;
   EXPECT_NE(csv.find("failures,super-1,10,timeout,50,50"), std::string::npos) << csv;
+}
+
+TEST(Tables, PaperNumbersAppearOnlyBesideThePaperScenario) {
+  std::vector<TrialRecord> rows;
+  for (int i = 0; i < 4; ++i) {
+    TrialRecord r;
+    r.scenario = "static-forest";
+    r.method = "spot";
+    r.obstacles = 10;
+    r.trial = i;
+    r.outcome = Outcome::kSuccess;
+    r.path_length_m = 16.0;
+    r.flight_time_s = 20.0;
+    rows.push_back(r);
+  }
+  const std::string md = RenderTables(rows, TableFormat::kMarkdown);
+  EXPECT_NE(md.find("| SPOT | 100.0 ["), std::string::npos) << md;
+  EXPECT_EQ(md.find("(paper "), std::string::npos) << md;
+  EXPECT_EQ(md.find("16.77, 3, 0, 19.13"), std::string::npos) << md;
+  EXPECT_EQ(RenderTables(rows, TableFormat::kCsv).find("paper_success_pct"), std::string::npos);
+  rows[0].scenario = rows[1].scenario = rows[2].scenario = rows[3].scenario = "paper";
+  EXPECT_NE(RenderTables(rows, TableFormat::kMarkdown).find("(paper 100.0)"), std::string::npos);
 }
 
 TEST(Tables, MethodOrderFollowsThePaper) {
