@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Turn Google Benchmark JSON (with repetitions) into a Markdown table of medians.
 
-Usage: bench_summary.py micro.json > summary.md
+Usage: bench_summary.py micro.json [newer.json ...] > summary.md
+A benchmark present in several files is taken from the last one that has it (a partial rerun with
+--benchmark_filter updates just those rows).
 """
 import json
 import sys
@@ -19,12 +21,24 @@ def fmt_time(value, unit):
     return f"{ns / 1e9:.2f} s"
 
 
-def main(path):
-    with open(path) as f:
-        data = json.load(f)
-    ctx = data.get("context", {})
+def load(paths):
+    ctx, order, latest = {}, [], {}
+    for path in paths:
+        with open(path) as f:
+            data = json.load(f)
+        ctx = data.get("context", ctx)
+        for b in data.get("benchmarks", []):
+            key = (b.get("run_name", b["name"]), b.get("aggregate_name", ""))
+            if key not in latest:
+                order.append(key)
+            latest[key] = b
+    return ctx, [latest[k] for k in order]
+
+
+def main(paths):
+    ctx, benchmarks = load(paths)
     rows = []
-    for b in data.get("benchmarks", []):
+    for b in benchmarks:
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
         name = b.get("run_name", b["name"])
@@ -43,6 +57,7 @@ def main(path):
           f"{ctx.get('mhz_per_cpu', '?')} MHz; Google Benchmark library build: {ctx.get('library_build_type', '?')} (our code: Release); "
           f"date: {ctx.get('date', '?')}.\n")
     print("Regenerate with `scripts/bench` (medians of 5 repetitions). StaticNearest/B/N: backend B (0 nanoflann, 1 PCL KdTreeFLANN, 2 brute force), N points. LidarScan/analytic:0 is Bullet ray tests, :1 the closed-form backend the trials use.\n")
+    print("Wall time is inflated when other work shares the machine (the committed run shared it with a campaign); CPU time is the figure to compare.\n")
     print("| benchmark | wall (median) | CPU (median) | counters |")
     print("|---|---|---|---|")
     for r in rows:
@@ -50,4 +65,4 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1:])

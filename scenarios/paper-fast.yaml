@@ -1,0 +1,51 @@
+# Beyond the paper: its benchmark with obstacles twice as fast, U(0.5, 1.0) m/s, as fast as the
+# vehicle: meant to provoke the deadlocks (no path to the goal while something approaches) that the
+# backup mode is for, which the paper scenario rarely produces in our runs (results/paper-fast).
+# 16 x 16 m arena, vertical cylinders (height 5 m, diameter U(0.4, 1.0) m) moving at U(0.5, 1.0) m/s
+# with a uniform heading, reflecting at the arena boundary. Start and goal 16 m apart, at rest.
+name: paper-fast
+arena: {lo: [0, -8, 0], hi: [16, 8, 6]}
+start: [0, 0, 1.5]
+goal: [16, 0, 1.5]
+goal_tolerance_m: 1.0
+time_limit_s: 120
+ground_z_m: 0.1
+obstacles:
+  counts: [20, 30]
+  diameter_m: [0.4, 1.0]
+  height_m: 5.0
+  velocity_model: speed_heading   # speed_heading | per_axis | static
+  speed_mps: [0.5, 1.0]
+  axis_velocity_mps: [-0.3, 0.3]  # used by per_axis (SPOT's own runs)
+  clear_of_start_goal_m: 2.0
+  min_gap_m: 0.0
+  max_spawn_attempts: 10000
+vehicle:                         # SPOT's "MANTIS" variant of the Crazyflie CF2X
+  collision_radius_m: 0.3
+  collision_height_m: 0.1
+  thrust_to_weight: 5.0
+  drag: false
+  ground_effect: false
+  physics_hz: 240
+  control_hz: 48
+sensor:                          # ground-truth 360 degree lidar (SPOT's runs)
+  kind: lidar
+  range_m: 6.0
+  rate_hz: 5
+  mount_height_m: 0.4
+  lidar_horizontal_rays: 360
+  lidar_vertical_rays: 20
+  lidar_elevation_half_deg: 30
+tracker:                         # ground-truth boxes of side 2 r + 0.5 m within 6 m
+  range_m: 6.0
+  box_margin_m: 0.5
+planning:
+  z_min_m: 0.8
+  z_max_m: 3.0
+  xy_margin_m: 2.0
+  latency_model: fixed           # fixed (deterministic) | measured
+  latency_s: 0.05
+campaign:
+  methods: [spot, spot-nobackup]
+  trials: 30
+  seed: 1
