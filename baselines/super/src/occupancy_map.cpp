@@ -1,11 +1,16 @@
 // Occupancy grid of the SUPER baseline.
 //
-// Why this update model: ROG-Map (SUPER's map) is a log-odds grid with a per-scan "one update per
-// cell, hits win" rule; without the rule a cell crossed by a hundred rays of one scan would be
-// cleared a hundred times and a single hit could never survive. With the default probabilities one
-// hit makes a cell occupied (logit 0.70 = l_occupied) and one later pass-through frees it again,
-// while a cell hit in many scans saturates at logit(0.97) and needs about six clearing scans, which
-// is how a moving obstacle leaves a trail in a static-world map.
+// Why this update model: ROG-Map (SUPER's map) is a log-odds grid that caches, per scan, how many
+// returns end in each cell and how many rays cross it, then applies one update per cell with "hits
+// win": hit_count * l_hit if any return ended there, else miss_count * l_miss. A single crossing
+// ray therefore can never erase a cell some return of the same scan ended in.
+// The weighting matters among moving obstacles: free space seen a few times sits at logit(0.12),
+// and with one l_hit per scan a cell needs four scans of returns to turn occupied, but the leading
+// face of a 0.5 m/s obstacle stays in a 0.1 m cell for about one 5 Hz scan, so the face that comes
+// toward the vehicle was never mapped (super-5 flew into it). With n returns per cell (several
+// beams per 0.1 m cell within a few metres) the face turns occupied in the scan that sees it.
+// Clearing is weighted the same way, so a moving obstacle's trail is erased by one scan through it
+// when many rays cross it, and lingers longer where few do.
 #include "spot/super/occupancy_map.hpp"
 
 #include <algorithm>
@@ -99,6 +104,8 @@ OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& option
   seen_.assign(n, 0);
   inflated_.assign(n, 0);
   mark_.assign(n, 0);
+  scan_hits_.assign(n, 0);
+  scan_misses_.assign(n, 0);
   l_hit_ = Logit(options_.p_hit);
   l_miss_ = Logit(options_.p_miss);
   l_min_ = Logit(options_.p_min);
@@ -157,17 +164,25 @@ void OccupancyMap::update(std::int64_t i, const Index3& c, double delta) {
   if (is_occ != was_occ) inflate(c, is_occ ? 1 : -1);
 }
 
+void OccupancyMap::touch(std::int64_t i, bool hit) {
+  const std::uint32_t stamp = scan_id_ << 1;
+  if ((mark_[i] | 1u) != (stamp | 1u)) {
+    // First touch of this cell in this scan.
+    mark_[i] = stamp;
+    scan_hits_[i] = 0;
+    scan_misses_[i] = 0;
+    touched_.push_back(i);
+  }
+  auto& n = hit ? scan_hits_[i] : scan_misses_[i];
+  if (n < std::numeric_limits<std::uint16_t>::max()) ++n;
+}
+
 void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
-  const std::uint32_t miss_mark = scan_id_ << 1;
-  const std::uint32_t hit_mark = miss_mark | 1u;
   const Index3 end = index_of(b);
   Dda(a, b, origin_, options_.resolution_m, [&](const Index3& c) {
     if (mark_hit && c == end) return false;
     if (!in_map(c)) return true;
-    const auto i = flat(c);
-    if (mark_[i] == hit_mark || mark_[i] == miss_mark) return true;
-    mark_[i] = miss_mark;
-    update(i, c, l_miss_);
+    touch(flat(c), false);
     return true;
   });
 }
@@ -175,27 +190,17 @@ void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
 void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& hits,
                                   const std::vector<Vec3>& free_rays) {
   ++scan_id_;
-  const std::uint32_t hit_mark = (scan_id_ << 1) | 1u;
+  touched_.clear();
   const double range = options_.max_ray_range_m;
-  // Hits first, so a cell both hit and crossed in this scan counts as hit (and only once).
-  std::vector<char> is_hit(hits.size(), 0);
-  for (std::size_t h = 0; h < hits.size(); ++h) {
-    if (!hits[h].allFinite() || (hits[h] - origin).norm() > range) continue;
-    is_hit[h] = 1;
-    const Index3 c = index_of(hits[h]);
-    if (!in_map(c)) continue;
-    const auto i = flat(c);
-    if (mark_[i] == hit_mark) continue;
-    mark_[i] = hit_mark;
-    update(i, c, l_hit_);
-  }
-  for (std::size_t h = 0; h < hits.size(); ++h) {
-    if (!hits[h].allFinite()) continue;
-    if (is_hit[h]) {
-      cast(origin, hits[h], true);
+  for (const Vec3& h : hits) {
+    if (!h.allFinite()) continue;
+    const Vec3 d = h - origin;
+    if (d.norm() <= range) {
+      const Index3 c = index_of(h);
+      if (in_map(c)) touch(flat(c), true);
+      cast(origin, h, true);
     } else {
       // Beyond range: clear up to the range, no hit.
-      const Vec3 d = hits[h] - origin;
       cast(origin, origin + d * (range / d.norm()), false);
     }
   }
@@ -205,6 +210,19 @@ void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& h
     const double len = d.norm();
     cast(origin, len > range ? Vec3(origin + d * (range / len)) : e, false);
   }
+  // One update per touched cell: hits win (a cell some ray ends in is never cleared by the scan).
+  const std::uint32_t hit_stamp = (scan_id_ << 1) | 1u;
+  for (std::int64_t i : touched_) {
+    const int hit_n = scan_hits_[i], miss_n = scan_misses_[i];
+    double delta = 0.0;
+    if (hit_n > 0) delta = l_hit_ * (options_.weight_by_ray_count ? hit_n : 1);
+    else delta = l_miss_ * (options_.weight_by_ray_count ? miss_n : 1);
+    if (hit_n > 0) mark_[i] = hit_stamp;
+    const auto z = i / (static_cast<std::int64_t>(dims_[0]) * dims_[1]);
+    const auto rem = i - z * dims_[0] * dims_[1];
+    update(i, {static_cast<int>(rem % dims_[0]), static_cast<int>(rem / dims_[0]), static_cast<int>(z)}, delta);
+  }
+  touched_.clear();
 }
 
 void OccupancyMap::clear_sphere(const Vec3& center, double radius_m) {

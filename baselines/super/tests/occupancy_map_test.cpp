@@ -160,6 +160,40 @@ TEST(OccupancyMap, RepeatedHitsNeedSeveralClearingScans) {
   EXPECT_EQ(scans, expected);
 }
 
+// ROG-Map's cache weights a scan's update by its ray count: n returns in a cell add n * l_hit, m
+// rays through a cell (and no return) add m * l_miss. Without the weighting, known-free space
+// (clamped at logit(0.12)) needs four scans of returns to turn occupied, so the leading face of a
+// moving obstacle, which sits in a 0.1 m cell for about one scan, was never mapped.
+TEST(OccupancyMap, ScanUpdateIsWeightedByTheNumberOfRaysPerCell) {
+  const double l_hit = std::log(0.7 / 0.3), l_miss = std::log(0.35 / 0.65), l_min = std::log(0.12 / 0.88);
+  const Aabb extent{Vec3(0, 0, 0), Vec3(5, 1, 1)};
+  const Vec3 origin(0.05, 0.55, 0.55);
+  // Three rays in one scan through the cells of x in [0.1, 2.0), ending in the cell at x = 2.05.
+  const std::vector<Vec3> three = {Vec3(2.02, 0.55, 0.55), Vec3(2.05, 0.55, 0.55), Vec3(2.08, 0.55, 0.55)};
+  const Vec3 crossed(1.05, 0.55, 0.55), face(3.05, 0.55, 0.55);
+  OccupancyMap map(extent);
+  map.integrate_scan(origin, three);
+  EXPECT_NEAR(map.log_odds(map.index_of(crossed)), 3 * l_miss, 1e-5);
+  EXPECT_NEAR(map.log_odds(map.index_of(Vec3(2.05, 0.55, 0.55))), 3 * l_hit, 1e-5);
+  // The face cell is seen free for a few scans (clamped at l_min), then four returns of one scan
+  // end in it: l_min + 4 l_hit >= logit(0.7), occupied at once.
+  for (int i = 0; i < 4; ++i) map.integrate_scan(origin, {Vec3(4.55, 0.55, 0.55)});
+  ASSERT_NEAR(map.log_odds(map.index_of(face)), l_min, 1e-5);
+  const std::vector<Vec3> four = {Vec3(3.01, 0.55, 0.55), Vec3(3.04, 0.53, 0.55), Vec3(3.07, 0.57, 0.55),
+                                  Vec3(3.09, 0.55, 0.56)};
+  map.integrate_scan(origin, four);
+  EXPECT_NEAR(map.log_odds(map.index_of(face)), l_min + 4 * l_hit, 1e-5);
+  EXPECT_EQ(map.state_at(face), CellState::kOccupied);
+  EXPECT_TRUE(map.inflated(map.index_of(face)));
+  // The unweighted model (one l_hit per scan) leaves the same face free.
+  OccupancyMapOptions unweighted;
+  unweighted.weight_by_ray_count = false;
+  OccupancyMap old_map(extent, unweighted);
+  for (int i = 0; i < 4; ++i) old_map.integrate_scan(origin, {Vec3(4.55, 0.55, 0.55)});
+  old_map.integrate_scan(origin, four);
+  EXPECT_EQ(old_map.state_at(face), CellState::kFree);
+}
+
 TEST(OccupancyMap, UnknownBoundaryPointsSeparateKnownFreeFromUnknown) {
   OccupancyMap map(Aabb{Vec3(0, 0, 0), Vec3(2, 2, 1)});
   // One ray along x at y = z = 0.55: a tube of free cells in an unknown grid.

@@ -3,9 +3,9 @@
 // scan into a log-odds grid; reference.md section 6.1).
 //
 // Model (decided here, documented in the .cpp): every cell holds a log-odds value and a "seen" flag.
-// Per scan each cell receives at most one update: +l_hit when a ray ends in it, otherwise -l_miss
-// when at least one ray passes through it (3-D DDA, Amanatides and Woo 1987, from the sensor origin
-// to each hit; the hit cell itself is not cleared). Values are clamped to [l_min, l_max]. A cell is
+// Per scan each cell receives at most one update, as in ROG-Map: +n * l_hit when n returns end in
+// it, otherwise -m * l_miss when m rays pass through it (3-D DDA, Amanatides and Woo 1987, from the
+// sensor origin to each hit; the hit cell itself is not cleared). Values are clamped to [l_min, l_max]. A cell is
 //   unknown     when no ray ever touched it,
 //   occupied    when seen and log-odds >= l_occupied,
 //   known free  when seen and log-odds <  l_occupied.
@@ -51,6 +51,10 @@ struct OccupancyMapOptions {
   double inflation_radius_m = 0.3;
   // Rays are cut at this length; a cut ray clears its cells but marks no hit [m].
   double max_ray_range_m = 6.0;
+  // As ROG-Map (ProbMap::probabilisticMapFromCache): a cell hit by n returns of one scan gains
+  // n * l_hit, a cell crossed by m rays and hit by none gains m * l_miss. Off: one l_hit or one
+  // l_miss per scan and cell whatever the ray count.
+  bool weight_by_ray_count = true;
 };
 
 // A dense grid over a fixed box. Not thread-safe; one per planner instance.
@@ -117,6 +121,8 @@ class OccupancyMap {
   // Ray from a to b: every in-map cell gets a miss this scan unless hit; b's cell gets a hit when
   // mark_hit is set.
   void cast(const Vec3& a, const Vec3& b, bool mark_hit);
+  // Count a hit or a pass-through of an in-map cell in the current scan.
+  void touch(std::int64_t i, bool hit);
   // Apply one update to a cell (tracks occupied transitions).
   void update(std::int64_t i, const Index3& c, double delta);
 
@@ -129,6 +135,10 @@ class OccupancyMap {
   std::vector<std::uint16_t> inflated_;
   // Per-cell stamp (scan_id << 1 | hit) so a cell gets one update per scan.
   std::vector<std::uint32_t> mark_;
+  // Returns ending in / rays crossing each cell in the current scan (valid where mark_ is current).
+  std::vector<std::uint16_t> scan_hits_, scan_misses_;
+  // Cells touched by the current scan.
+  std::vector<std::int64_t> touched_;
   std::uint32_t scan_id_ = 0;
   // Offsets of the inflation kernel.
   std::vector<Index3> kernel_;
