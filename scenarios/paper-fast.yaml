@@ -42,7 +42,7 @@ tracker:                         # ground-truth boxes of side 2 r + 0.5 m within
 planning:
   z_min_m: 0.8
   z_max_m: 3.0
-  xy_margin_m: 2.0
+  xy_margin_m: 0.0                # planners get the arena as bounds (the comparison's rules)
   latency_model: fixed           # fixed (deterministic) | measured
   latency_s: 0.05
 campaign:

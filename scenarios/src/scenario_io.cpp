@@ -106,7 +106,7 @@ class Reader {
     }
     std::map<std::string, SourceMark> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
-      const YAML::Node& key = it->first;
+      const YAML::Node key = it->first;  // a copy: it-> returns a temporary proxy
       if (!key.IsScalar()) {
         Error(key, path.empty() ? "(document)" : path, "keys must be plain names");
         continue;
@@ -567,8 +567,8 @@ class Reader {
       }
       std::set<std::string> seen;
       for (auto it = o.begin(); it != o.end(); ++it) {
-        const YAML::Node& k = it->first;
-        const YAML::Node& v = it->second;
+        const YAML::Node k = it->first;  // copies: it-> returns a temporary proxy
+        const YAML::Node v = it->second;
         const std::string kp = p + ".options." + (k.IsScalar() ? k.Scalar() : "?");
         if (!k.IsScalar()) { Error(k, p + ".options", "keys must be plain names"); ok = false; continue; }
         if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }

@@ -118,8 +118,9 @@ struct PlanningSpec {
   // Planning volume z range [m] (SPOT's code: 0.8 to 3.0).
   double z_min_m = 0.8;
   double z_max_m = 3.0;
-  // How far the vehicle may leave the arena's x-y box [m].
-  double xy_margin_m = 2.0;
+  // How far the planners' x-y bounds extend beyond the arena [m]. 0 by the comparison's rules: the
+  // vehicle flies only where obstacles move (leaving the arena is out_of_bounds whatever this is).
+  double xy_margin_m = 0.0;
   LatencyModel latency_model = LatencyModel::kFixed;
   // Fixed latency [s].
   double latency_s = 0.05;
