@@ -11,6 +11,11 @@ if(TARGET spot_trace_render)  # `spotsim render` (render_command.cpp; refuses wh
   target_compile_definitions(spot_cli PRIVATE SPOT_HAVE_RENDER=1)
 endif()
 
+if(TARGET spot_report)  # `spotsim report` (bench/report)
+  target_link_libraries(spot_cli PRIVATE spot_report)
+  target_compile_definitions(spot_cli PRIVATE SPOT_HAVE_REPORT=1 SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
 add_executable(spotsim main.cpp)
 target_link_libraries(spotsim PRIVATE spot::cli)
 if(TARGET spot_loop)

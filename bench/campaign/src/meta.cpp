@@ -188,6 +188,11 @@ std::string MetaJson(const PreparedCampaign& p, const std::string& start_utc, co
       << ", \"ran\": " << summary->ran << ", \"success\": " << summary->success << ", \"errors\": "
       << summary->errors << ", \"wall_s\": " << Num(summary->wall_s) << "}";
   }
+  // Traces (issue 15): which were kept, where, and how much disk they take (at the end).
+  j << ",\n  \"traces\": {\"mode\": \"" << (!o.trace ? "off" : o.trace_failures_only ? "failures" : "all")
+    << "\", \"dir\": " << (o.trace ? JsonString(o.out_dir + "/traces") : "null");
+  if (summary) j << ", \"files\": " << summary->trace_files << ", \"bytes\": " << summary->trace_bytes;
+  j << "}";
   j << "\n}\n";
   return j.str();
 }

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <dirent.h>
 #include <map>
 #include <set>
 #include <sstream>
@@ -417,12 +418,56 @@ TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_wa
   return ErrorRecord(spec, *c.trial, DescribeStatus(status), wall);
 }
 
+// The name a trace is written under while its trial runs (--trace all and failures alike).
+std::string PartialTracePath(const RunOptions& o, const PlannedTrial& t) {
+  return TracePath(o.out_dir, t.method.name, t.obstacles, t.trial) + ".part";
+}
+
+// A trial's row is about to be recorded: give its trace the final name, or drop it when only
+// failures are kept and the trial succeeded. Runs before the row is appended (resume safety).
+void FinalizeTrace(const RunOptions& o, const TrialRecord& r) {
+  if (!o.trace) return;
+  const std::string final_path = TracePath(o.out_dir, r.method, r.obstacles, r.trial);
+  const std::string part = final_path + ".part";
+  if (o.trace_failures_only && r.outcome == Outcome::kSuccess) {
+    ::unlink(part.c_str());
+    ::unlink(final_path.c_str());  // a stale one from an earlier, killed run
+  } else if (FileExists(part)) {
+    ::rename(part.c_str(), final_path.c_str());
+  }
+}
+
+// End of a traced run: delete stray *.part files (trials of a killed run that are rerun on the
+// next resume) and count the final traces and their bytes.
+void SweepTraces(const std::string& dir, RunSummary* s) {
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  std::vector<std::string> names;
+  while (const dirent* e = ::readdir(d)) names.emplace_back(e->d_name);
+  ::closedir(d);
+  std::sort(names.begin(), names.end());
+  for (const std::string& n : names) {
+    const std::string path = dir + "/" + n;
+    auto ends_with = [&](const char* suf) {
+      const std::size_t k = std::strlen(suf);
+      return n.size() > k && n.compare(n.size() - k, k, suf) == 0;
+    };
+    struct stat st;
+    if (ends_with(".jsonl.part")) {
+      ::unlink(path.c_str());
+    } else if (ends_with(".jsonl") && ::stat(path.c_str(), &st) == 0) {
+      ++s->trace_files;
+      s->trace_bytes += static_cast<long long>(st.st_size);
+    }
+  }
+}
+
 [[noreturn]] void ChildMain(const PreparedCampaign& p, const PlannedTrial& t, const TrialFunction& fn,
                             int write_fd, pid_t parent) {
   // Die with the runner: a killed campaign must not leave trials running.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(3);
-  const std::string trace = p.options.trace ? TracePath(p.options.out_dir, t.method.name, t.obstacles, t.trial) : "";
+  const std::string trace = p.options.trace ? PartialTracePath(p.options, t) : "";
   const TrialRecord r = RunOneTrial(*p.spec, t, fn, trace, p.watchdog_s);
   const std::string row = FormatTrialRow(r);
   std::size_t done = 0;
@@ -471,6 +516,7 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
   std::vector<TrialRecord> rows = p.existing;
   Progress progress(o.progress, s.planned, s.skipped);
   auto record = [&](const TrialRecord& r) {
+    FinalizeTrace(o, r);
     if (!out.Append(FormatTrialRow(r), error)) return false;
     ++s.ran;
     if (r.outcome == Outcome::kSuccess) ++s.success;
@@ -482,7 +528,7 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
 
   if (!o.isolate) {
     for (const PlannedTrial& t : p.todo) {
-      const std::string trace = o.trace ? TracePath(o.out_dir, t.method.name, t.obstacles, t.trial) : "";
+      const std::string trace = o.trace ? PartialTracePath(o, t) : "";
       if (!record(RunOneTrial(spec, t, trial_fn, trace, p.watchdog_s))) return false;
     }
   } else {
@@ -559,6 +605,7 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
   // Canonical order for comparisons and tables (the appended file was in completion order).
   SortCanonical(&rows);
   if (!WriteTrialsCsvAtomic(o.out_dir + "/trials.csv", rows, error)) return false;
+  if (o.trace) SweepTraces(o.out_dir + "/traces", &s);
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!WriteFileAtomic(o.out_dir + "/meta.json", MetaJson(p, start_utc, UtcNow(), &s), error)) return false;
   if (summary) *summary = s;

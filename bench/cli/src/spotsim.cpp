@@ -14,6 +14,9 @@
 #include "spot/campaign/tables.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/scenario/scenario_io.hpp"
+#ifdef SPOT_HAVE_REPORT
+#include "spot/report/report.hpp"
+#endif
 
 namespace spot::cli {
 
@@ -87,6 +90,8 @@ struct RunFlags {
   std::string scenario_file, methods, obstacles, trials, seed, jobs = "1", out, shard = "0/1",
                                                               progress = "auto", watchdog;
   bool resume = false, trace = false, no_isolate = false;
+  // `--trace [all|failures]`: the value as typed ("" when given alone = all).
+  std::string trace_mode;
 };
 
 int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>& argv) {
@@ -95,6 +100,10 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
   o.argv = argv;
   o.resume = f.resume;
   o.trace = f.trace;
+  if (f.trace && !f.trace_mode.empty() && f.trace_mode != "all") {
+    if (f.trace_mode == "failures") o.trace_failures_only = true;
+    else errors.push_back(FlagError("--trace '" + f.trace_mode + "': expected all or failures"));
+  }
   o.isolate = !f.no_isolate;
   long long v = 0;
   if (!ParseNonNegativeInt(f.jobs, 4096, &v) || v < 1) {
@@ -245,7 +254,11 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   run->add_option("--out", rf.out, "output folder (default results/<scenario name>)");
   run->add_flag("--resume", rf.resume, "continue the campaign in --out, skipping the trials already there");
   run->add_option("--shard", rf.shard, "I/N: run only the trials with index I mod N (0-based)");
-  run->add_flag("--trace", rf.trace, "write DIR/traces/<method>-<obstacles>-<trial>.jsonl");
+  CLI::Option* trace_opt =
+      run->add_option("--trace", rf.trace_mode,
+                      "[all|failures] write DIR/traces/<method>-<obstacles>-<trial>.jsonl (alone: all; "
+                      "failures: keep only the traces of trials that did not succeed)")
+          ->expected(0, 1);
   run->add_option("--progress", rf.progress, "auto|always|never (progress on stderr)");
   run->add_option("--watchdog-s", rf.watchdog,
                   "per-trial wall-time limit before the trial process is killed (default 60 + 20 x time_limit_s; 0: off)");
@@ -269,6 +282,16 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   int render_rc = kExitOk;
   CLI::App* render = AddRenderCommand(app, &render_rc);  // spotsim render (render_command.cpp)
 
+  // spotsim report (bench/report).
+  std::string report_dir, report_out;
+  int report_max_clips = -1;
+  CLI::App* report = app.add_subcommand("report", "write a static HTML page of a campaign (tables, figures, failure gallery)");
+  report->add_option("dir", report_dir, "result folder (with trials.csv)")->required();
+  report->add_option("--out", report_out, "output folder (default DIR/report)");
+  report->add_option("--max-clips", report_max_clips,
+                     "render clips for at most N failed trials (first failure of each method and obstacle count "
+                     "first); the rest get the command that makes them (default: all)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -277,7 +300,10 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
     return kExitBadInput;
   }
   try {
-    if (run->parsed()) return Run(rf, hooks, all_args);
+    if (run->parsed()) {
+      rf.trace = trace_opt->count() > 0;
+      return Run(rf, hooks, all_args);
+    }
     if (merge->parsed()) {
       int rows = 0;
       std::string error;
@@ -289,6 +315,23 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
     if (table->parsed()) return Table(table_dir, table_format);
     if (validate->parsed()) return Validate(validate_files, hooks);
     if (render->parsed()) return render_rc;
+    if (report->parsed()) {
+#ifdef SPOT_HAVE_REPORT
+      report::ReportRequest rq;
+      rq.dir = report_dir;
+      rq.out_dir = report_out;
+      rq.max_clips = report_max_clips;
+      rq.figures_script = std::string(SPOT_SOURCE_DIR) + "/scripts/figures.py";
+      if (report_max_clips < -1) {
+        std::cerr << FlagError("--max-clips must be >= 0") << "\n";
+        return kExitBadInput;
+      }
+      return report::WriteReport(rq, std::cerr, std::cerr);
+#else
+      std::cerr << FlagError("this spotsim was built without the report (needs the renderer)") << "\n";
+      return kExitInternal;
+#endif
+    }
   } catch (const std::exception& ex) {
     std::cerr << "spotsim: internal error: " << ex.what() << "\n";
     return kExitInternal;

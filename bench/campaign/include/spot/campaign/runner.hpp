@@ -74,6 +74,11 @@ struct RunOptions {
   Shard shard;
   // Write DIR/traces/<method>-<obstacles>-<trial>.jsonl.
   bool trace = false;
+  // With trace: keep only the traces of trials that did not succeed (`--trace failures`). Every
+  // trace is written as <name>.jsonl.part and, when the trial's row is recorded, renamed to its
+  // final name or deleted (before the row is appended, so a kill at any moment leaves a final
+  // trace only for a trial that finished; --resume reruns and rewrites the others).
+  bool trace_failures_only = false;
   ProgressMode progress = ProgressMode::kAuto;
   // Per-trial wall-time watchdog [s]; < 0: automatic (60 + 20 x time_limit_s); 0: none.
   double watchdog_s = -1.0;
@@ -113,6 +118,10 @@ struct RunSummary {
   int success = 0;    // outcome success among those executed now
   int errors = 0;     // outcome error among those executed now
   double wall_s = 0;  // wall time of the run
+  // With trace: the final *.jsonl files in DIR/traces at the end (resumed ones included) and
+  // their total size [bytes].
+  int trace_files = 0;
+  long long trace_bytes = 0;
 };
 
 // Run the prepared campaign: create DIR, write meta.json, run trials, append rows, rewrite

@@ -1,0 +1,487 @@
+// Why the tables go through RenderTables' csv format: Table I's intervals, the breakdown and
+// Table II are defined once (bench/campaign/src/tables.cpp); the page formats those numbers and
+// only adds what the tables do not have (the flown speed maxima, read by header name).
+#include "spot/report/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "spot/campaign/csv.hpp"
+#include "spot/campaign/runner.hpp"
+#include "spot/campaign/stats.hpp"
+#include "spot/campaign/tables.hpp"
+#include "spot/trace/trace_scene.hpp"
+
+namespace spot::report {
+
+namespace fs = std::filesystem;
+
+int CsvTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+bool ParseCsv(const std::string& text, CsvTable* out, std::string* error) {
+  *out = CsvTable{};
+  std::vector<std::vector<std::string>> lines;
+  std::vector<std::string> row;
+  std::string cell;
+  bool quoted = false, any = false;
+  int line_no = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') cell += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cell += c;
+      continue;
+    }
+    if (c == '"') quoted = true, any = true;
+    else if (c == ',') row.push_back(cell), cell.clear(), any = true;
+    else if (c == '\n') {
+      row.push_back(cell);
+      lines.push_back(row);
+      row.clear(), cell.clear(), any = false;
+      ++line_no;
+    } else if (c != '\r') cell += c, any = true;
+  }
+  if (quoted) {
+    *error = "line " + std::to_string(line_no) + ": a quoted cell is not closed";
+    return false;
+  }
+  (void)any;  // a last line without newline is torn: dropped
+  if (lines.empty()) {
+    *error = "no header line";
+    return false;
+  }
+  out->header = lines[0];
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].size() == 1 && lines[i][0].empty()) continue;
+    if (lines[i].size() != out->header.size()) {
+      *error = "line " + std::to_string(i + 1) + ": " + std::to_string(lines[i].size()) + " cells, the header has " +
+               std::to_string(out->header.size());
+      return false;
+    }
+    out->rows.push_back(lines[i]);
+  }
+  return true;
+}
+
+std::string RetraceCommand(const std::string& spotsim, const std::string& scenario_file, const std::string& method,
+                           int obstacles, int trial, const std::string& campaign_seed, const std::string& out_dir) {
+  std::ostringstream c;
+  c << spotsim << " run --scenario " << scenario_file << " --method " << method << " --obstacles " << obstacles
+    << " --trials " << trial + 1 << " --shard " << trial << "/" << trial + 1 << " --seed " << campaign_seed
+    << " --trace --out " << out_dir;
+  return c.str();
+}
+
+namespace {
+
+std::string Html(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += c;
+    }
+  }
+  return o;
+}
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+bool ReadText(const std::string& p, std::string* out) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  *out = s.str();
+  return true;
+}
+
+// scenario_file and campaign seed from meta.json (a merge's: from its first source).
+void FindProvenance(const nlohmann::json& j, std::string* scenario_file, std::string* seed) {
+  if (!j.is_object()) return;
+  if (scenario_file->empty() && j.contains("scenario_file") && j["scenario_file"].is_string())
+    *scenario_file = j["scenario_file"].get<std::string>();
+  if (seed->empty() && j.contains("campaign") && j["campaign"].is_object() && j["campaign"].contains("seed") &&
+      j["campaign"]["seed"].is_number_unsigned())
+    *seed = std::to_string(j["campaign"]["seed"].get<std::uint64_t>());
+  if (j.contains("source_meta") && j["source_meta"].is_array())
+    for (const auto& s : j["source_meta"]) FindProvenance(s, scenario_file, seed);
+}
+
+struct Key {
+  std::string table, method, metric;
+  int obstacles;
+  bool operator<(const Key& o) const {
+    return std::tie(table, method, obstacles, metric) < std::tie(o.table, o.method, o.obstacles, o.metric);
+  }
+};
+struct Val {
+  double value = 0;
+  int n = 0;
+};
+
+// One failed trial in the gallery.
+struct Failure {
+  std::size_t row = 0;  // index into the CSV rows
+  bench::TrialRecord rec;
+  std::string trace;  // path when it exists
+  bool clip = false;
+  std::string top_gif, chase_gif;  // relative to out_dir
+};
+
+const char* kStyle =
+    "body{font-family:sans-serif;margin:1.5em;color:#222;max-width:1400px}"
+    "table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #bbb;padding:3px 7px;"
+    "text-align:right;font-size:13px}th{background:#eef}td.l,th.l{text-align:left}"
+    ".fail{border:1px solid #ccc;margin:0 0 1.2em;padding:.6em}.fail img{margin-right:6px;border:1px solid #999}"
+    "pre{background:#f4f4f4;padding:4px;white-space:pre-wrap;font-size:12px}"
+    ".row td{font-size:11px}.legend span{display:inline-block;width:12px;height:12px;margin:0 3px 0 10px}";
+
+}  // namespace
+
+int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) {
+  // ---- Checks first: nothing is written on bad input. ----
+  if (req.dir.empty()) {
+    err << "spotsim: error: report: a campaign folder is required\n";
+    return 2;
+  }
+  const std::string csv_path = (fs::path(req.dir) / "trials.csv").string();
+  std::string text;
+  if (!fs::is_regular_file(csv_path) || !ReadText(csv_path, &text)) {
+    err << "spotsim: error: " << csv_path << ": no such file (is " << req.dir << " a campaign folder?)\n";
+    return 2;
+  }
+  CsvTable csv;
+  std::string e;
+  if (!ParseCsv(text, &csv, &e)) {
+    err << "spotsim: error: " << csv_path << ": " << e << "\n";
+    return 2;
+  }
+  const std::vector<std::string>& cols = campaign::TrialCsvColumns();
+  std::vector<int> idx;
+  for (const std::string& c : cols) {
+    idx.push_back(csv.column(c));
+    if (idx.back() < 0) {
+      err << "spotsim: error: " << csv_path << ": no column '" << c << "'\n";
+      return 2;
+    }
+  }
+  std::vector<bench::TrialRecord> recs;
+  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
+    std::string line;
+    for (std::size_t k = 0; k < cols.size(); ++k) {
+      std::string cell = csv.rows[i][static_cast<std::size_t>(idx[k])];
+      if (cols[k] == "message") {
+        std::string q = "\"";
+        for (char ch : cell) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+        cell = q + "\"";
+      }
+      line += (k ? "," : "") + cell;
+    }
+    bench::TrialRecord r;
+    if (!campaign::ParseTrialRow(line, &r, &e)) {
+      err << "spotsim: error: " << csv_path << ": line " << i + 2 << ": " << e << "\n";
+      return 2;
+    }
+    recs.push_back(r);
+  }
+  if (recs.empty()) {
+    err << "spotsim: error: " << csv_path << " has no trials\n";
+    return 2;
+  }
+  if (req.clip_width_px < 16 || req.clip_height_px < 16 || !(req.clip_fps > 0) || !(req.clip_last_s > 0)) {
+    err << "spotsim: error: report: bad clip size, rate or length\n";
+    return 2;
+  }
+  const std::string out_dir = req.out_dir.empty() ? (fs::path(req.dir) / "report").string() : req.out_dir;
+
+  std::string scenario_file, seed, meta_text;
+  if (ReadText((fs::path(req.dir) / "meta.json").string(), &meta_text)) {
+    const nlohmann::json j = nlohmann::json::parse(meta_text, nullptr, false);
+    if (!j.is_discarded()) FindProvenance(j, &scenario_file, &seed);
+  }
+  if (scenario_file.empty()) scenario_file = "scenarios/" + recs[0].scenario + ".yaml";
+  if (seed.empty()) seed = "SEED";
+
+  // ---- Numbers from the table code. ----
+  CsvTable tab;
+  if (!ParseCsv(campaign::RenderTables(recs, campaign::TableFormat::kCsv), &tab, &e)) {
+    err << "spotsim: internal error: table csv: " << e << "\n";
+    return 1;
+  }
+  std::map<Key, Val> num;
+  std::set<std::string> method_set;
+  std::set<int> count_set;
+  for (const auto& r : tab.rows) {
+    Key k{r[0], r[1], r[3], std::atoi(r[2].c_str())};
+    num[k] = Val{std::strtod(r[4].c_str(), nullptr), std::atoi(r[5].c_str())};
+    method_set.insert(r[1]);
+    count_set.insert(k.obstacles);
+  }
+  const std::vector<std::string> methods = campaign::OrderMethods({method_set.begin(), method_set.end()});
+  const std::vector<int> counts(count_set.begin(), count_set.end());
+  auto get = [&](const char* t, const std::string& m, int c, const char* metric, Val* v) {
+    auto it = num.find(Key{t, m, metric, c});
+    if (it == num.end()) return false;
+    *v = it->second;
+    return true;
+  };
+
+  // ---- Failures, traces, which get clips. ----
+  std::vector<Failure> fails;
+  for (std::size_t i = 0; i < recs.size(); ++i) {
+    if (recs[i].outcome == bench::Outcome::kSuccess) continue;
+    Failure f;
+    f.row = i;
+    f.rec = recs[i];
+    const std::string t = campaign::TracePath(req.dir, f.rec.method, f.rec.obstacles, f.rec.trial);
+    if (fs::is_regular_file(t)) f.trace = t;
+    fails.push_back(f);
+  }
+  std::sort(fails.begin(), fails.end(), [&](const Failure& a, const Failure& b) {
+    const auto ma = std::find(methods.begin(), methods.end(), a.rec.method) - methods.begin();
+    const auto mb = std::find(methods.begin(), methods.end(), b.rec.method) - methods.begin();
+    return std::tie(ma, a.rec.obstacles, a.rec.trial) < std::tie(mb, b.rec.obstacles, b.rec.trial);
+  });
+  {
+    std::vector<std::size_t> order;
+    std::set<std::pair<std::string, int>> first_seen;
+    for (std::size_t i = 0; i < fails.size(); ++i)
+      if (!fails[i].trace.empty() && first_seen.insert({fails[i].rec.method, fails[i].rec.obstacles}).second)
+        order.push_back(i);
+    for (std::size_t i = 0; i < fails.size(); ++i)
+      if (!fails[i].trace.empty() && std::find(order.begin(), order.end(), i) == order.end()) order.push_back(i);
+    const std::size_t budget = req.max_clips < 0 ? order.size() : std::min<std::size_t>(order.size(), req.max_clips);
+    for (std::size_t k = 0; k < budget; ++k) fails[order[k]].clip = true;
+  }
+
+  // ---- Write. ----
+  std::error_code ec;
+  fs::create_directories(fs::path(out_dir) / "clips", ec);
+  if (ec) {
+    err << "spotsim: error: cannot create " << out_dir << ": " << ec.message() << "\n";
+    return 2;
+  }
+  // Figures: the PNGs of scripts/figures.py, copied beside the page.
+  std::vector<std::string> figures;
+  auto list_pngs = [&]() {
+    std::vector<std::string> v;
+    const fs::path fd = fs::path(req.dir) / "figures";
+    if (fs::is_directory(fd))
+      for (const auto& de : fs::directory_iterator(fd))
+        if (de.path().extension() == ".png") v.push_back(de.path().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  std::vector<std::string> pngs = list_pngs();
+  if (pngs.empty() && !req.figures_script.empty() && fs::is_regular_file(req.figures_script)) {
+    const std::string cmd = "/usr/bin/python3 '" + req.figures_script + "' '" + req.dir + "' >/dev/null 2>&1";
+    if (std::system(cmd.c_str()) == 0) pngs = list_pngs();
+  }
+  if (!pngs.empty()) fs::create_directories(fs::path(out_dir) / "figures", ec);
+  for (const std::string& p : pngs) {
+    const fs::path dst = fs::path(out_dir) / "figures" / fs::path(p).filename();
+    fs::copy_file(p, dst, fs::copy_options::overwrite_existing, ec);
+    if (!ec) figures.push_back("figures/" + fs::path(p).filename().string());
+  }
+  // Clips.
+  render::Renderer renderer;
+  render::RenderOptions ro;
+  ro.width_px = req.clip_width_px;
+  ro.height_px = req.clip_height_px;
+  for (Failure& f : fails) {
+    if (!f.clip) continue;
+    trace::Trace tr;
+    trace::TraceError te;
+    if (!trace::ReadTrace(f.trace, &tr, &te)) {
+      log << "spotsim: warning: " << te.to_string() << " (no clip)\n";
+      f.clip = false;
+      continue;
+    }
+    trace::ClipRequest cr;
+    cr.last_s = req.clip_last_s;
+    cr.fps = req.clip_fps;
+    std::vector<double> times;
+    if (!trace::ClipTimes(cr, tr.t_end_s(), &times, &e)) {
+      f.clip = false;
+      continue;
+    }
+    const std::string stem = f.rec.method + "-" + std::to_string(f.rec.obstacles) + "-" + std::to_string(f.rec.trial);
+    f.top_gif = "clips/" + stem + "-top.gif";
+    f.chase_gif = "clips/" + stem + "-chase.gif";
+    for (auto [view, rel] : {std::pair{render::View::kTop, f.top_gif}, std::pair{render::View::kChase, f.chase_gif}}) {
+      if (trace::WriteClip(tr, times, req.clip_fps, view, ro, &renderer, (fs::path(out_dir) / rel).string(), &e) != 0) {
+        err << "spotsim: internal error: " << e << "\n";
+        return 1;
+      }
+    }
+    log << "spotsim: report: clips of " << stem << "\n";
+  }
+
+  // ---- The page. ----
+  std::ostringstream h;
+  const bench::TrialRecord& r0 = recs[0];
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>SPOT bench report: "
+    << Html(r0.scenario) << "</title><style>" << kStyle << "</style></head><body>\n";
+  h << "<h1>Campaign report: " << Html(r0.scenario) << "</h1>\n<p>" << recs.size() << " trials from <code>"
+    << Html(csv_path) << "</code>, " << fails.size() << " did not succeed. Scenario file <code>"
+    << Html(scenario_file) << "</code>, campaign seed " << Html(seed) << ".</p>\n";
+
+  h << "<h2 id=\"table1\">Table I: success rate (%)</h2>\n<p>Wilson 95 % score interval in brackets, n trials "
+       "per cell (errors count as failures).</p>\n<table id=\"table-i\"><tr><th class=\"l\">method</th>";
+  for (int c : counts) h << "<th>" << c << " obstacles</th>";
+  h << "</tr>\n";
+  for (const std::string& m : methods) {
+    h << "<tr><td class=\"l\">" << Html(campaign::MethodLabel(m)) << "</td>";
+    for (int c : counts) {
+      Val s, lo, hi;
+      if (get("I", m, c, "success_pct", &s) && get("I", m, c, "wilson_lo_pct", &lo) &&
+          get("I", m, c, "wilson_hi_pct", &hi)) {
+        h << "<td class=\"t1\" data-method=\"" << Html(m) << "\" data-obstacles=\"" << c << "\">"
+          << Fmt("%.1f", s.value) << " [" << Fmt("%.1f", lo.value) << ", " << Fmt("%.1f", hi.value)
+          << "] n=" << s.n << "</td>";
+      } else {
+        h << "<td>-</td>";
+      }
+    }
+    h << "</tr>\n";
+  }
+  h << "</table>\n";
+
+  h << "<h2>Failure breakdown</h2>\n<table id=\"failures\"><tr><th class=\"l\">method</th><th>obstacles</th>"
+       "<th>n</th><th>success</th><th>collision dynamic</th><th>collision static</th><th>collision ground</th>"
+       "<th>timeout</th><th>error</th></tr>\n";
+  for (const std::string& m : methods)
+    for (int c : counts) {
+      Val s, v;
+      if (!get("I", m, c, "success_pct", &s)) continue;
+      h << "<tr><td class=\"l\">" << Html(campaign::MethodLabel(m)) << "</td><td>" << c << "</td><td>" << s.n
+        << "</td><td>" << std::lround(s.value * s.n / 100.0) << "</td>";
+      for (const char* k : {"collision_dynamic", "collision_static", "collision_ground", "timeout", "error"})
+        h << "<td>" << (get("failures", m, c, k, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
+      h << "</tr>\n";
+    }
+  h << "</table>\n";
+
+  // Table II plus the flown maxima (columns by name, when trials.csv has them).
+  const int c_speed = csv.column("max_speed_mps"), c_accel = csv.column("max_accel_mps2");
+  h << "<h2>Table II: successful trials (mean / median)</h2>\n<table id=\"table-ii\"><tr><th class=\"l\">method</th>"
+       "<th>obstacles</th><th>n</th><th>length (m)</th><th>replans</th><th>backups</th><th>time (s)</th>";
+  if (c_speed >= 0) h << "<th>flown max speed (m/s), max / median</th>";
+  if (c_accel >= 0) h << "<th>flown max accel. (m/s&sup2;), max / median</th>";
+  h << "</tr>\n";
+  for (const std::string& m : methods)
+    for (int c : counts) {
+      Val a, b;
+      if (!get("II", m, c, "length_m_mean", &a)) continue;
+      h << "<tr><td class=\"l\">" << Html(campaign::MethodLabel(m)) << "</td><td>" << c << "</td><td>" << a.n << "</td>";
+      for (const char* k : {"length_m", "replans", "backups", "time_s"}) {
+        get("II", m, c, (std::string(k) + "_mean").c_str(), &a);
+        get("II", m, c, (std::string(k) + "_median").c_str(), &b);
+        h << "<td>" << Fmt("%.2f", a.value) << " / " << Fmt("%.2f", b.value) << "</td>";
+      }
+      for (int col : {c_speed, c_accel}) {
+        if (col < 0) continue;
+        std::vector<double> v;
+        for (std::size_t i = 0; i < recs.size(); ++i)
+          if (recs[i].method == m && recs[i].obstacles == c && recs[i].outcome == bench::Outcome::kSuccess) {
+            char* end = nullptr;
+            const std::string& cell = csv.rows[i][static_cast<std::size_t>(col)];
+            const double x = std::strtod(cell.c_str(), &end);
+            if (end != cell.c_str() && std::isfinite(x)) v.push_back(x);
+          }
+        if (v.empty()) h << "<td>-</td>";
+        else
+          h << "<td>" << Fmt("%.2f", *std::max_element(v.begin(), v.end())) << " / "
+            << Fmt("%.2f", campaign::Median(v)) << "</td>";
+      }
+      h << "</tr>\n";
+    }
+  h << "</table>\n";
+
+  h << "<h2>Figures</h2>\n";
+  if (figures.empty()) h << "<p>No figures (run <code>scripts/figures.py " << Html(req.dir) << "</code>).</p>\n";
+  for (const std::string& f : figures) h << "<img class=\"figure\" src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\" width=\"420\">\n";
+
+  h << "<h2 id=\"gallery\">Failed trials</h2>\n<p class=\"legend\">Clips: the last " << Fmt("%g", req.clip_last_s)
+    << " s at " << Fmt("%g", req.clip_fps) << " fps. The bar at the bottom is the whole trial, coloured by the "
+       "planner mode:<span style=\"background:#3366cc\"></span>Initial<span style=\"background:#33a64d\"></span>"
+       "Incremental<span style=\"background:#f28c0d\"></span>Backup<span style=\"background:#404040\"></span>hover "
+       "(grey after now, black cursor at now, red: the collision instant). The red ring marks the contact point.</p>\n";
+  const fs::path out_abs = fs::absolute(out_dir);
+  for (const Failure& f : fails) {
+    const std::string stem = f.rec.method + "-" + std::to_string(f.rec.obstacles) + "-" + std::to_string(f.rec.trial);
+    h << "<div class=\"fail\" id=\"fail-" << Html(stem) << "\"><h3>" << Html(campaign::MethodLabel(f.rec.method))
+      << ", " << f.rec.obstacles << " obstacles, trial " << f.rec.trial << ": "
+      << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("outcome"))]);
+    if (f.rec.outcome == bench::Outcome::kCollision)
+      h << " (" << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("collision_with"))]) << ")";
+    h << "</h3>\n";
+    if (f.clip) {
+      h << "<img src=\"" << f.top_gif << "\" alt=\"top view\" width=\"" << req.clip_width_px << "\" height=\""
+        << req.clip_height_px << "\"><img src=\"" << f.chase_gif << "\" alt=\"chase view\" width=\""
+        << req.clip_width_px << "\" height=\"" << req.clip_height_px << "\">\n";
+    }
+    h << "<table class=\"row\"><tr>";
+    for (const std::string& c : csv.header) h << "<th>" << Html(c) << "</th>";
+    h << "</tr><tr>";
+    for (const std::string& c : csv.rows[f.row]) h << "<td>" << Html(c) << "</td>";
+    h << "</tr></table>\n";
+    if (!f.trace.empty()) {
+      const std::string rel = fs::relative(fs::absolute(f.trace), out_abs, ec).string();
+      h << "<p>Trace: <a class=\"trace\" href=\"" << Html(rel) << "\">" << Html(f.trace) << "</a></p>\n";
+      if (!f.clip) {
+        h << "<p>Clips not rendered (--max-clips); make them with:</p><pre class=\"cmd\">" << Html(req.spotsim)
+          << " render --trace " << Html(f.trace) << " --clip " << Html(stem) << "-top.gif --last "
+          << Fmt("%g", req.clip_last_s) << " --view top\n" << Html(req.spotsim) << " render --trace " << Html(f.trace)
+          << " --clip " << Html(stem) << "-chase.gif --last " << Fmt("%g", req.clip_last_s) << " --view chase</pre>\n";
+      }
+    } else {
+      h << "<p>No trace; retrace this trial with:</p><pre class=\"cmd retrace\">"
+        << Html(RetraceCommand(req.spotsim, scenario_file, f.rec.method, f.rec.obstacles, f.rec.trial, seed,
+                               "retrace/" + stem))
+        << "</pre>\n";
+    }
+    h << "</div>\n";
+  }
+  if (fails.empty()) h << "<p>Every trial succeeded.</p>\n";
+  h << "</body></html>\n";
+  const std::string index = (fs::path(out_dir) / "index.html").string();
+  {
+    std::ofstream o(index + ".tmp", std::ios::binary);
+    o << h.str();
+    if (!o) {
+      err << "spotsim: internal error: cannot write " << index << "\n";
+      return 1;
+    }
+  }
+  fs::rename(index + ".tmp", index, ec);
+  if (ec) {
+    err << "spotsim: internal error: " << index << ": " << ec.message() << "\n";
+    return 1;
+  }
+  log << "spotsim: report: wrote " << index << " (" << fails.size() << " failed trials)\n";
+  return 0;
+}
+
+}  // namespace spot::report
