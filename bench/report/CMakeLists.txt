@@ -15,5 +15,7 @@ if(TARGET spot_report AND SPOT_BUILD_TESTS)
   add_dependencies(spot_report_tests spotsim)
   target_compile_definitions(spot_report_tests PRIVATE
     SPOTSIM="$<TARGET_FILE:spotsim>"
-    SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    SPOTSIM_FAKE="$<TARGET_FILE:spotsim_fake>")
+  add_dependencies(spot_report_tests spotsim_fake)
 endif()

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -114,7 +115,7 @@ class Campaign : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new std::string(Tmp("paper") + "/c");
     const Result r = RunTool(kSpotsim, {"run", "--scenario", kSource + "/scenarios/paper.yaml", "--method", "straight",
-                                    "--obstacles", "10,30", "--trials", "3", "--jobs", "2", "--trace", "failures",
+                                    "--obstacles", "0,30", "--trials", "3", "--jobs", "2", "--trace", "failures",
                                     "--progress", "never", "--out", *dir_});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
@@ -379,6 +380,41 @@ TEST_F(Campaign, ReportOpensInHeadlessChromiumWithEveryCellEntryAndImage) {
     }
   EXPECT_GT(colours.size(), 50u);
   EXPECT_GT(non_white, im.width * im.height / 4 / 50);
+}
+
+// Kill the runner (SIGKILL) mid-campaign, resume: still exactly the failed trials' traces, no
+// partial files (the fake trial function: deterministic outcomes, FAKE_SLEEP_MS per trial).
+TEST(TraceFailures, KillAndResumeKeepExactlyTheFailedTrialsTraces) {
+  const std::string d = Tmp("resume");
+  const std::string sc = d + "/s.yaml";
+  std::ofstream(sc) << "name: fakeresume\nobstacles: {counts: [5]}\ncampaign: {methods: [fake], trials: 24, seed: 3}\n";
+  for (int round = 0; round < 2; ++round) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_WRONLY);
+      ::dup2(devnull, 1), ::dup2(devnull, 2);
+      ::setenv("FAKE_SLEEP_MS", "120", 1);
+      std::vector<std::string> a = {SPOTSIM_FAKE, "run", "--scenario", sc, "--jobs", "2", "--trace", "failures",
+                                    "--progress", "never", "--out", d + "/o"};
+      if (round > 0) a.push_back("--resume");
+      std::vector<char*> argv;
+      for (auto& x : a) argv.push_back(x.data());
+      argv.push_back(nullptr);
+      ::execv(SPOTSIM_FAKE, argv.data());
+      ::_exit(127);
+    }
+    ::usleep(round == 0 ? 700000 : 500000);
+    ::kill(pid, SIGKILL);
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+  }
+  const Result r = RunTool(SPOTSIM_FAKE, {"run", "--scenario", sc, "--jobs", "2", "--trace", "failures", "--progress",
+                                          "never", "--resume", "--out", d + "/o"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(Rows(d + "/o").size(), 24u);
+  const std::set<std::string> want = FailedTraceNames(d + "/o");
+  ASSERT_FALSE(want.empty());
+  EXPECT_EQ(FilesIn(d + "/o/traces"), want);
 }
 
 TEST(Report, RetraceCommandSelectsExactlyTheTrial) {

@@ -69,8 +69,11 @@ TEST(RenderCommand, BadFlagsExitTwo) {
   EXPECT_EQ(RunCli({"render", "--trace", trace, "--width", "-3", "--out", dir + "/o"}), 2);
   EXPECT_EQ(RunCli({"render", "--trace", trace, "--supersample", "7", "--out", dir + "/o"}), 2);
   EXPECT_FALSE(fs::exists(dir + "/o"));
-  // Missing --out and a non-numeric --at are CLI11 parse errors (spotsim maps them to exit 2).
-  EXPECT_GT(RunCli({"render", "--trace", trace}), 100);
+  // Neither --out nor --clip: refused by the command (exit 2, nothing written).
+  EXPECT_EQ(RunCli({"render", "--trace", trace}), 2);
+  EXPECT_EQ(RunCli({"render", "--trace", trace, "--last", "2", "--out", dir + "/o"}), 2);  // --last needs --clip
+  EXPECT_FALSE(fs::exists(dir + "/o"));
+  // A non-numeric --at is a CLI11 parse error (spotsim maps it to exit 2).
   EXPECT_GT(RunCli({"render", "--trace", trace, "--at", "soon", "--out", dir + "/o"}), 100);
 }
 
