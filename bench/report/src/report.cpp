@@ -155,7 +155,7 @@ const char* kStyle =
     "text-align:right;font-size:13px}th{background:#eef}td.l,th.l{text-align:left}"
     ".fail{border:1px solid #ccc;margin:0 0 1.2em;padding:.6em}.fail img{margin-right:6px;border:1px solid #999}"
     "pre{background:#f4f4f4;padding:4px;white-space:pre-wrap;font-size:12px}"
-    ".row td{font-size:11px}.legend span{display:inline-block;width:12px;height:12px;margin:0 3px 0 10px}";
+    ".row td,.row th{font-size:11px}.rowwrap{overflow-x:auto}.legend span{display:inline-block;width:12px;height:12px;margin:0 3px 0 10px}";
 
 }  // namespace
 
@@ -442,11 +442,11 @@ int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) 
         << req.clip_height_px << "\"><img src=\"" << f.chase_gif << "\" alt=\"chase view\" width=\""
         << req.clip_width_px << "\" height=\"" << req.clip_height_px << "\">\n";
     }
-    h << "<table class=\"row\"><tr>";
+    h << "<div class=\"rowwrap\"><table class=\"row\"><tr>";
     for (const std::string& c : csv.header) h << "<th>" << Html(c) << "</th>";
     h << "</tr><tr>";
     for (const std::string& c : csv.rows[f.row]) h << "<td>" << Html(c) << "</td>";
-    h << "</tr></table>\n";
+    h << "</tr></table></div>\n";
     if (!f.trace.empty()) {
       const std::string rel = fs::relative(fs::absolute(f.trace), out_abs, ec).string();
       h << "<p>Trace: <a class=\"trace\" href=\"" << Html(rel) << "\">" << Html(f.trace) << "</a></p>\n";

@@ -329,7 +329,9 @@ TEST_F(Campaign, ReportOpensInHeadlessChromiumWithEveryCellEntryAndImage) {
     const std::string stem = row.method + "-" + std::to_string(row.obstacles) + "-" + std::to_string(row.trial);
     const std::size_t at = html.find("id=\"fail-" + stem + "\"");
     ASSERT_NE(at, std::string::npos) << stem;
-    const std::string entry = html.substr(at, html.find("</div>", at) - at);
+    std::size_t end = html.find("class=\"fail\"", at);
+    if (end == std::string::npos) end = html.find("</body>", at);
+    const std::string entry = html.substr(at, end - at);
     EXPECT_NE(entry.find(stem + ".jsonl"), std::string::npos) << entry;
     EXPECT_NE(entry.find(std::to_string(row.seed)), std::string::npos) << "its trials.csv row";
     if (entry.find(stem + "-top.gif\"") != std::string::npos) {

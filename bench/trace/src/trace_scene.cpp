@@ -307,6 +307,11 @@ int WriteClip(const Trace& trace, const std::vector<double>& times, double fps, 
     return 1;
   }
   std::error_code ec;
+  // giflib creates files owner-only (0600); a clip is meant to be served and shared like a PNG.
+  std::filesystem::permissions(tmp,
+                               std::filesystem::perms::owner_read | std::filesystem::perms::owner_write |
+                                   std::filesystem::perms::group_read | std::filesystem::perms::others_read,
+                               ec);
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::remove(tmp.c_str());
