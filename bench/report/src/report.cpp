@@ -421,7 +421,7 @@ int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) 
 
   h << "<h2>Figures</h2>\n";
   if (figures.empty()) h << "<p>No figures (run <code>scripts/figures.py " << Html(req.dir) << "</code>).</p>\n";
-  for (const std::string& f : figures) h << "<img class=\"figure\" src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\" width=\"420\">\n";
+  for (const std::string& f : figures) h << "<img class=\"figure\" src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\" width=\"300\">\n";
 
   h << "<h2 id=\"gallery\">Failed trials</h2>\n<p class=\"legend\">Clips: the last " << Fmt("%g", req.clip_last_s)
     << " s at " << Fmt("%g", req.clip_fps) << " fps. The bar at the bottom is the whole trial, coloured by the "
