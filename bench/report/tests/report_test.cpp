@@ -16,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -417,6 +418,37 @@ TEST(TraceFailures, KillAndResumeKeepExactlyTheFailedTrialsTraces) {
   const std::set<std::string> want = FailedTraceNames(d + "/o");
   ASSERT_FALSE(want.empty());
   EXPECT_EQ(FilesIn(d + "/o/traces"), want);
+}
+
+// trials.csv is read by header name: the flown maxima columns (appended after `message`) show in
+// Table II as the max and median over the successful trials of each cell.
+TEST_F(Campaign, TableIIShowsTheFlownMaximaWhenTrialsCsvHasThem) {
+  const std::string d = Tmp("maxima") + "/c";
+  fs::create_directories(d);
+  std::istringstream in(Slurp(*dir_ + "/trials.csv"));
+  std::ofstream out(d + "/trials.csv");
+  std::string line;
+  std::getline(in, line);
+  out << line << ",max_speed_mps,max_accel_mps2,cell\n";
+  const auto rows = Rows(*dir_);
+  std::map<int, std::vector<double>> speeds;
+  for (std::size_t i = 0; std::getline(in, line); ++i) {
+    const double v = 1.0 + 0.25 * static_cast<double>(i), a = 2.0 + static_cast<double>(i);
+    out << line << "," << v << "," << a << ",\n";
+    if (rows[i].outcome == spot::bench::Outcome::kSuccess) speeds[rows[i].obstacles].push_back(v);
+  }
+  out.close();
+  const Result r = RunTool(kSpotsim, {"report", d, "--max-clips", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = Slurp(d + "/report/index.html");
+  EXPECT_NE(html.find("flown max speed"), std::string::npos);
+  ASSERT_FALSE(speeds.empty());
+  for (const auto& [obstacles, v] : speeds) {
+    char want[64];
+    std::snprintf(want, sizeof want, "<td>%.2f / %.2f</td>", *std::max_element(v.begin(), v.end()),
+                  spot::campaign::Median(v));
+    EXPECT_NE(html.find(want), std::string::npos) << obstacles << ": " << want;
+  }
 }
 
 TEST(Report, RetraceCommandSelectsExactlyTheTrial) {
