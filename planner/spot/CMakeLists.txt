@@ -5,7 +5,7 @@ spot_add_library(spot_fsm ALIAS spot::spot_planner
   DEPS spot::core spot::collision spot::st_rrt spot::backup)
 
 spot_add_test(spot_fsm_tests
-  SOURCES tests/safety_monitor_test.cpp tests/spot_planner_test.cpp
+  SOURCES tests/safety_monitor_test.cpp tests/spot_planner_test.cpp tests/backup_encounter_test.cpp
   DEPS spot::spot_planner)
 
 # SPOT in the closed loop (bench::RunTrial): linked by target name, which CMake resolves after

@@ -2,9 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
+#include "spot/core/dynamic_limits.hpp"
+
 namespace spot {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
 StRrtOptions DefaultBackupTreeOptions() {
   StRrtOptions o;
@@ -23,6 +30,13 @@ StRrtOptions DefaultBackupTreeOptions() {
   o.r_min_m = 0.6;
   // The backup box is +-3 m: a local box of the same size is the whole sampling volume anyway.
   o.local_box_half_m = 3.0;
+  return o;
+}
+
+PathTrajectoryOptions DefaultBackupPathOptions() {
+  PathTrajectoryOptions o;
+  o.corridor.near_root_window_s = 0.4;
+  o.corridor.near_root_span_s = 1.2;
   return o;
 }
 
@@ -100,6 +114,40 @@ Vec3 BackupGoal(const HPolytope& poly, const Vec3& p, const Vec3& dir,
   return p + std::max(0.0, s - options.goal_margin_m) * dir;
 }
 
+void ScoreEscape(EscapeCandidate& c, const State& start, const Vec3& escape_dir, const Vec3& goal,
+                 const ClearanceMap& map, const BackupOptions& options) {
+  const double window = std::max(3.0, options.conflict_window_s);
+  const double dt = std::max(1e-3, options.conflict_dt_s);
+  const int n = static_cast<int>(std::ceil(window / dt));
+  c.first_conflict_s = std::numeric_limits<double>::infinity();
+  c.clearance_m = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= n; ++k) {
+    const double t = start.t_s + std::min(window, k * dt);
+    // After its end a trajectory holds its end position (the vehicle hovers there).
+    const double d = map.dynamic_distance(c.trajectory.position(t), t);
+    c.clearance_m = std::min(c.clearance_m, d);
+    if (d < options.conflict_distance_m) {
+      c.first_conflict_s = t - start.t_s;
+      break;
+    }
+  }
+  const Vec3 end = c.trajectory.position(c.trajectory.t_end());
+  Vec3 dp = end - start.p;
+  dp.z() = 0.0;
+  const double toward_goal = (goal - start.p).norm() - (goal - end).norm();
+  c.score = options.weight_escape * dp.dot(escape_dir) + options.weight_goal * toward_goal +
+            options.weight_clearance * std::min(c.clearance_m, options.clearance_cap_m);
+}
+
+bool BetterEscape(const EscapeCandidate& a, const EscapeCandidate& b) {
+  const bool a_free = !std::isfinite(a.first_conflict_s);
+  const bool b_free = !std::isfinite(b.first_conflict_s);
+  if (a_free != b_free) return a_free;
+  if (!a_free && a.first_conflict_s != b.first_conflict_s)
+    return a.first_conflict_s > b.first_conflict_s;
+  return a.score > b.score;
+}
+
 BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng& rng,
                         const BackupOptions& options) {
   BackupResult r;
@@ -132,7 +180,13 @@ BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng
   std::string notes = have_poly ? "" : "C_static failed (" + std::string(to_string(poly.status)) +
                                            "); ";
 
-  // 4. ST-RRT* to the backup goal (first solution), corridor, MINCO (tree at 0.6 vmax).
+  // 4. Candidates, every one within the caps and inside C_static (or the box): the tree's
+  //    trajectory, escape lines over line_headings headings (the escape direction first), braking.
+  const DynamicLimits limits{vmax, options.max_accel_mps2};
+  const HPolytope region = have_poly ? poly.polytope
+                                     : HPolytope::FromAabb(BoxAround(start.p, options.box_half_m,
+                                                                     request.bounds));
+  std::vector<EscapeCandidate> candidates;
   if ((r.backup_goal - start.p).norm() > 1e-3) {
     StRrtStar tree(options.tree);
     StRrtProblem problem;
@@ -145,73 +199,84 @@ BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng
     if (tr.status == StRrtStatus::kSolved && tr.path.size() >= 2) {
       PathTrajectoryResult pt = PathToTrajectory(start, tr.path, request.cloud, options.trajectory);
       r.work += pt.evaluations;
-      if (pt.ok()) {
-        r.status = BackupStatus::kTreeTrajectory;
-        r.trajectory = std::move(pt.trajectory);
-        r.path = std::move(pt.path);
-        r.corridor = std::move(pt.corridor.polytopes);
-        r.message = notes + (pt.message.empty() ? "backup: tree" : "backup: tree, " + pt.message);
-        return r;
+      if (pt.ok() && WithinLimits(pt.trajectory, limits)) {
+        EscapeCandidate c;
+        c.status = BackupStatus::kTreeTrajectory;
+        c.trajectory = std::move(pt.trajectory);
+        c.path = std::move(pt.path);
+        c.corridor = std::move(pt.corridor.polytopes);
+        c.note = pt.message.empty() ? "tree" : "tree, " + pt.message;
+        candidates.push_back(std::move(c));
+      } else {
+        notes += "tree path rejected: " + pt.message + "; ";
       }
-      notes += "tree path rejected: " + pt.message + "; ";
     } else {
       notes += std::string("backup tree: ") + to_string(tr.status) + "; ";
     }
   }
-
-  // 5. Straight move inside C_static at straight_speed_fraction vmax. The escape direction comes
-  //    first; when its line meets a moving obstacle (predicted dynamic distance below
-  //    straight_min_dynamic_m), the direction is turned in straight_turn_step_deg steps, both
-  //    ways, and the first safe line is taken (else the one with the largest predicted distance).
-  if (have_poly) {
-    const double speed = options.straight_speed_fraction * vmax;
-    const double step = options.straight_turn_step_deg * 3.14159265358979323846 / 180.0;
-    const int turns = std::max(0, static_cast<int>(std::floor(180.0 / options.straight_turn_step_deg)));
-    double best_margin = -std::numeric_limits<double>::infinity();
-    PiecewisePolynomial best;
-    Vec3 best_goal = r.backup_goal, best_dir = r.escape_direction;
-    for (int k = 0; k <= 2 * turns; ++k) {
-      const int j = (k + 1) / 2;
-      const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * step;
-      if (k > 0 && j * step > 3.14159265358979323846 + 1e-9) continue;
-      const Vec3 dir = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * r.escape_direction;
-      const Vec3 goal = BackupGoal(poly.polytope, start.p, dir, options);
-      if ((goal - start.p).norm() < 1e-3) continue;
-      PiecewisePolynomial traj = StraightTrajectory(start, goal, speed);
-      if (!traj.all_finite()) continue;
-      if (MaxPolytopeViolation(traj, poly.polytope, traj.t_begin(), traj.t_end(), 0.05) >
-          options.straight_tolerance_m)
-        continue;
-      double margin = std::numeric_limits<double>::infinity();
-      for (double t = traj.t_begin(); t <= traj.t_end() + 1e-9; t += 0.1)
-        margin = std::min(margin, map.dynamic_distance(traj.position(t), t));
-      if (margin > best_margin) {
-        best_margin = margin;
-        best = std::move(traj);
-        best_goal = goal;
-        best_dir = dir;
+  const int headings = std::max(1, options.line_headings);
+  for (int k = 0; k < headings; ++k) {
+    // Order 0, +1, -1, +2, -2, ... steps from the escape direction.
+    const int j = (k + 1) / 2;
+    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * 2.0 * kPi / headings;
+    const Vec3 dir = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * r.escape_direction;
+    double length = RayExitDistance(region, start.p, dir);
+    if (!std::isfinite(length)) length = options.box_half_m;
+    length = std::min(length, options.box_half_m) - options.goal_margin_m;
+    for (int attempt = 0; attempt < 3 && length >= options.line.min_length_m; ++attempt) {
+      PiecewisePolynomial traj = EscapeLineTrajectory(start, dir, length, limits, options.line);
+      if (!traj.empty() &&
+          MaxPolytopeViolation(traj, region, traj.t_begin(), traj.t_end(), 0.05) <=
+              options.straight_tolerance_m) {
+        EscapeCandidate c;
+        c.status = BackupStatus::kStraight;
+        c.trajectory = std::move(traj);
+        c.note = "escape line " + std::to_string(static_cast<int>(std::lround(ang * 180.0 / kPi))) +
+                 " deg";
+        candidates.push_back(std::move(c));
+        break;
       }
-      if (margin >= options.straight_min_dynamic_m) break;
+      length *= 0.6;  // the start velocity carries the line out of the region: shorten it
     }
-    if (!best.empty()) {
-      r.status = BackupStatus::kStraight;
-      r.trajectory = std::move(best);
-      r.backup_goal = best_goal;
-      r.escape_direction = best_dir;
-      r.path = {PathNode{start.p, start.t_s}, PathNode{r.backup_goal, r.trajectory.t_end()}};
-      r.corridor = {poly.polytope};
-      r.message = notes + "backup: straight fallback";
-      return r;
-    }
-    notes += "every straight move leaves C_static; ";
+  }
+  {
+    EscapeCandidate c;
+    c.status = BackupStatus::kBraking;
+    c.trajectory = BrakingTrajectory(start, request.bounds, limits, options.brake_decel_mps2);
+    c.note = "braking";
+    if (WithinLimits(c.trajectory, limits)) candidates.push_back(std::move(c));
   }
 
-  // 6. Nothing better: brake to rest.
-  r.status = BackupStatus::kBraking;
-  r.trajectory = BrakingTrajectory(start, request.bounds);
+  // 5. Score: first predicted conflict over the window, then the documented preference.
+  int best = -1;
+  for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
+    EscapeCandidate& c = candidates[k];
+    ScoreEscape(c, start, r.escape_direction, request.goal, map, options);
+    if (best < 0 || BetterEscape(c, candidates[best])) best = k;
+  }
+  if (best < 0) {
+    r.status = BackupStatus::kFailed;
+    r.message = notes + "backup: no candidate within the caps";
+    return r;
+  }
+  EscapeCandidate& c = candidates[best];
+  r.status = c.status;
+  r.trajectory = std::move(c.trajectory);
   r.backup_goal = r.trajectory.position(r.trajectory.t_end());
-  r.path = {PathNode{start.p, start.t_s}, PathNode{r.backup_goal, r.trajectory.t_end()}};
-  r.message = notes + "backup: braking";
+  r.path = c.path.empty() ? std::vector<PathNode>{PathNode{start.p, start.t_s},
+                                                 PathNode{r.backup_goal, r.trajectory.t_end()}}
+                          : std::move(c.path);
+  r.corridor = c.corridor.empty() && have_poly ? Corridor{poly.polytope} : std::move(c.corridor);
+  r.first_conflict_s = c.first_conflict_s;
+  r.candidates = static_cast<int>(candidates.size());
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "backup: %s (%d candidates, %s, score %.2f)", c.note.c_str(),
+                r.candidates,
+                std::isfinite(c.first_conflict_s)
+                    ? ("conflict in " + std::to_string(c.first_conflict_s) + " s").c_str()
+                    : "conflict-free",
+                c.score);
+  r.message = notes + buf;
   return r;
 }
 

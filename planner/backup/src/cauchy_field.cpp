@@ -33,10 +33,26 @@ Vec3 CauchyForce(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacle& ob
   return Vec3(c * fx - s * fy, s * fx + c * fy, 0.0);
 }
 
+double ApproachWeight(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacle& obstacle,
+                      const CauchyFieldOptions& options) {
+  if (!options.approach_weighting) return 1.0;
+  const Vec2 d(p_uav.x() - obstacle.center.x(), p_uav.y() - obstacle.center.y());
+  const Vec2 v_rel(obstacle.velocity.x() - v_uav.x(), obstacle.velocity.y() - v_uav.y());
+  const double vv = v_rel.squaredNorm();
+  if (!(vv > options.still_speed_mps * options.still_speed_mps)) return 1.0;
+  const double closing = d.dot(v_rel);
+  if (!(closing > 0.0)) return 0.0;
+  const double t_ca = closing / vv;
+  return 1.0 + options.ttc_tau_s / std::max(t_ca, std::max(options.ttc_min_s, 1e-6));
+}
+
 Vec3 CauchyForceSum(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacles& obstacles,
                     const CauchyFieldOptions& options) {
   Vec3 sum = Vec3::Zero();
-  for (const TrackedObstacle& o : obstacles) sum += CauchyForce(p_uav, v_uav, o, options);
+  for (const TrackedObstacle& o : obstacles) {
+    const double w = ApproachWeight(p_uav, v_uav, o, options);
+    if (w > 0.0) sum += w * CauchyForce(p_uav, v_uav, o, options);
+  }
   return sum;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/minco/minco.hpp"
 
 namespace spot {
@@ -52,29 +53,31 @@ MincoJerk::Boundary BoundaryOf(const Vec3& p, const Vec3& v, const Vec3& a) {
   return b;
 }
 
-// Largest speed and acceleration sampled every 0.05 s.
-void PeakDynamics(const PiecewisePolynomial& traj, double* vmax_seen, double* amax_seen) {
-  *vmax_seen = 0.0;
-  *amax_seen = 0.0;
-  for (double t = traj.t_begin(); t <= traj.t_end() + 1e-9; t += 0.05) {
-    *vmax_seen = std::max(*vmax_seen, traj.velocity(t).norm());
-    *amax_seen = std::max(*amax_seen, traj.acceleration(t).norm());
-  }
+DynamicLimits LimitsOf(const PathTrajectoryOptions& options) {
+  return DynamicLimits{options.optimizer.max_speed_mps, options.optimizer.max_accel_mps2};
 }
 
-// Soft penalties do not bound speed and acceleration: a short piece (a truncated corridor, close
-// node times) can give a curve the vehicle cannot track (seen in closed loop: a controller upset
-// into the ground). Such trajectories are refused.
+// The hard caps (dynamic_limits.hpp): soft penalties do not bound speed and acceleration, so every
+// trajectory is checked densely before it is handed over.
 bool Trackable(const PiecewisePolynomial& traj, const PathTrajectoryOptions& options,
-               std::string* why) {
+               std::string* why, TrajectoryPeaks* peaks_out = nullptr) {
   if (!traj.all_finite()) return false;
-  double v = 0.0, a = 0.0;
-  PeakDynamics(traj, &v, &a);
-  const bool ok = v <= options.fallback_limit_factor * options.optimizer.max_speed_mps &&
-                  a <= options.fallback_limit_factor * options.optimizer.max_accel_mps2;
+  TrajectoryPeaks peaks;
+  const bool ok = WithinLimits(traj, LimitsOf(options), kHandOverTolerance, &peaks);
+  if (peaks_out) *peaks_out = peaks;
   if (!ok)
-    *why = "refused: speed " + std::to_string(v) + " m/s, accel " + std::to_string(a) + " m/s^2";
+    *why = "refused: speed " + std::to_string(peaks.speed_mps) + " m/s, accel " +
+           std::to_string(peaks.accel_mps2) + " m/s^2";
   return ok;
+}
+
+// Duration scale that brings sampled peaks back under the caps (speed scales with 1/k, acceleration
+// with 1/k^2 for a pure time scaling; the boundary states keep it approximate, hence the rounds).
+double RetimeFactor(const TrajectoryPeaks& peaks, const PathTrajectoryOptions& options) {
+  const DynamicLimits lim = LimitsOf(options);
+  const double kv = peaks.speed_mps / std::max(lim.max_speed_mps, 1e-6);
+  const double ka = std::sqrt(peaks.accel_mps2 / std::max(lim.max_accel_mps2, 1e-6));
+  return std::max(1.1, 1.05 * std::max(kv, ka));
 }
 
 }  // namespace
@@ -128,16 +131,42 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
   State s0 = start;
   s0.t_s = nodes.front().t_s;
 
+  auto converged = [&](const TrajOptResult& o) {
+    return (o.status == TrajOptStatus::kSuccess || o.status == TrajOptStatus::kNoProgress) &&
+           !o.trajectory.empty() && o.trajectory.all_finite() && std::isfinite(o.cost) &&
+           o.max_corridor_violation_m <= options.max_corridor_violation_m;
+  };
   TrajOptResult opt =
       OptimizeInCorridor(s0, goal, r.corridor.polytopes, durations, waypoints, options.optimizer);
   r.evaluations = opt.evaluations;
-  const bool opt_ok = (opt.status == TrajOptStatus::kSuccess ||
-                       opt.status == TrajOptStatus::kNoProgress) &&
-                      !opt.trajectory.empty() && opt.trajectory.all_finite() &&
-                      std::isfinite(opt.cost) &&
-                      opt.max_corridor_violation_m <= options.max_corridor_violation_m;
+  bool opt_ok = converged(opt);
   std::string refusal;
-  if (opt_ok && Trackable(opt.trajectory, options, &refusal)) {
+  TrajectoryPeaks peaks;
+  if (opt_ok && !Trackable(opt.trajectory, options, &refusal, &peaks)) {
+    // Above the caps: a stiffer retry, then re-timed retries (never a slack).
+    TrajOptOptions stiff = options.optimizer;
+    stiff.weight_dynamics *= options.stiff_weight_factor;
+    std::vector<double> T = durations;
+    for (int round = 0; round <= options.max_retime_rounds; ++round) {
+      if (round > 0) {
+        const double k = RetimeFactor(peaks, options);
+        for (double& d : T) d *= k;
+      }
+      TrajOptResult again = OptimizeInCorridor(s0, goal, r.corridor.polytopes, T, waypoints, stiff);
+      r.evaluations += again.evaluations;
+      if (!converged(again)) continue;
+      std::string why_again;
+      if (Trackable(again.trajectory, options, &why_again, &peaks)) {
+        r.trajectory = std::move(again.trajectory);
+        r.status = PathTrajectoryStatus::kOptimized;
+        r.message = notes + (notes.empty() ? "" : "; ") +
+                    (round == 0 ? "stiffer retry within the caps"
+                                : "re-timed x" + std::to_string(T[0] / durations[0]) +
+                                      " within the caps");
+        return r;
+      }
+    }
+  } else if (opt_ok) {
     r.trajectory = std::move(opt.trajectory);
     r.status = PathTrajectoryStatus::kOptimized;
     r.message = notes;
@@ -157,18 +186,22 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
     for (int i = 0; i + 1 < n; ++i) q.col(i) = waypoints[i];
     Eigen::VectorXd T(n);
     for (int i = 0; i < n; ++i) T[i] = durations[i];
-    if (minco.set_parameters(q, T)) {
+    std::string fallback_refusal;
+    for (int round = 0; round <= options.max_retime_rounds; ++round) {
+      if (!minco.set_parameters(q, T)) break;
       PiecewisePolynomial traj = minco.trajectory(s0.t_s);
-      std::string fallback_refusal;
-      const bool trackable = Trackable(traj, options, &fallback_refusal);
-      if (!fallback_refusal.empty()) why += "; fallback " + fallback_refusal;
-      if (trackable) {
+      TrajectoryPeaks fp;
+      if (Trackable(traj, options, &fallback_refusal, &fp)) {
         r.trajectory = std::move(traj);
         r.status = PathTrajectoryStatus::kFallback;
-        r.message = why + "; fallback: unoptimised MINCO through the corridor nodes";
+        r.message = why + "; fallback: unoptimised MINCO through the corridor nodes" +
+                    (round > 0 ? " (re-timed)" : "");
         return r;
       }
+      if (!traj.all_finite()) break;
+      T *= RetimeFactor(fp, options);
     }
+    if (!fallback_refusal.empty()) why += "; fallback " + fallback_refusal;
   }
   r.status = PathTrajectoryStatus::kOptimizerFailed;
   r.message = why;
@@ -189,6 +222,87 @@ PiecewisePolynomial BrakingTrajectory(const State& start, const Aabb& bounds, do
   State a = start;
   a.j.setZero();
   return PiecewisePolynomial::QuinticBetween(a, end);
+}
+
+PiecewisePolynomial BrakingTrajectory(const State& start, const Aabb& bounds,
+                                      const DynamicLimits& limits, double decel_mps2,
+                                      double min_duration_s) {
+  double T = std::max(min_duration_s, 2.0 * start.v.norm() / std::max(decel_mps2, 1e-3));
+  PiecewisePolynomial traj;
+  for (int round = 0; round <= 12; ++round) {
+    traj = BrakingTrajectory(start, bounds, decel_mps2, T);
+    if (WithinLimits(traj, limits)) return traj;
+    T *= 1.25;
+  }
+  return traj;
+}
+
+namespace {
+
+// A quintic piece's coefficients (lowest power first) and a constant-velocity piece's.
+PiecewisePolynomial::Coeffs QuinticCoeffs(const State& a, const State& b) {
+  return PiecewisePolynomial::QuinticBetween(a, b).coeffs().front();
+}
+PiecewisePolynomial::Coeffs CruiseCoeffs(const Vec3& p, const Vec3& v) {
+  PiecewisePolynomial::Coeffs c = PiecewisePolynomial::Coeffs::Zero(3, 6);
+  c.col(0) = p;
+  c.col(1) = v;
+  return c;
+}
+
+}  // namespace
+
+PiecewisePolynomial EscapeLineTrajectory(const State& start, const Vec3& dir_in, double length_m,
+                                         const DynamicLimits& limits,
+                                         const EscapeLineOptions& options) {
+  const double dn = dir_in.norm();
+  if (!(dn > 1e-9) || !(length_m >= options.min_length_m) || !start.p.allFinite() ||
+      !start.v.allFinite() || !start.a.allFinite())
+    return {};
+  const Vec3 dir = dir_in / dn;
+  const double a_use = std::max(1e-3, options.accel_fraction * limits.max_accel_mps2);
+  double scale = 1.0;
+  for (int round = 0; round < 8; ++round, scale *= 1.2) {
+    for (double vc = limits.max_speed_mps; vc >= options.min_cruise_mps; vc *= 0.85) {
+      const Vec3 v1 = vc * dir;
+      const double T1 = scale * std::max(0.3, 1.875 * (v1 - start.v).norm() / a_use);
+      const Vec3 p1 = start.p + 0.5 * (start.v + v1) * T1 + start.a * T1 * T1 / 12.0;
+      const double T3 = scale * std::max(0.3, 1.875 * vc / a_use);
+      const double s1 = dir.dot(p1 - start.p);
+      const double s3 = 0.5 * vc * T3;
+      const double cruise = length_m - s1 - s3;
+      if (cruise < 0.0) continue;
+      const double T2 = cruise / vc;
+      State a = start;
+      a.j.setZero();
+      State b;
+      b.p = p1;
+      b.v = v1;
+      b.t_s = a.t_s + T1;
+      State c = b;
+      c.p = p1 + cruise * dir;
+      c.t_s = b.t_s + T2;
+      State d;
+      d.p = c.p + s3 * dir;
+      d.t_s = c.t_s + T3;
+      std::vector<double> breaks{a.t_s, b.t_s};
+      std::vector<PiecewisePolynomial::Coeffs> coeffs{QuinticCoeffs(a, b)};
+      if (T2 > 1e-3) {
+        breaks.push_back(c.t_s);
+        coeffs.push_back(CruiseCoeffs(b.p, v1));
+      } else {
+        c = b;
+        d.p = c.p + s3 * dir;
+        d.t_s = c.t_s + T3;
+      }
+      breaks.push_back(d.t_s);
+      coeffs.push_back(QuinticCoeffs(c, d));
+      PiecewisePolynomial traj(std::move(breaks), std::move(coeffs));
+      if (traj.all_finite() && WithinLimits(traj, limits)) return traj;
+      break;  // this scale overshoots the caps: lengthen the transitions
+    }
+  }
+  return {};
 }
 
 PiecewisePolynomial StraightTrajectory(const State& start, const Vec3& goal, double speed_mps,

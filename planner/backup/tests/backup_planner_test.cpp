@@ -4,7 +4,10 @@
 
 #include <cmath>
 
+#include "spot/core/rng.hpp"
+
 #include "spot/backup/backup_planner.hpp"
+#include "spot/core/dynamic_limits.hpp"
 
 namespace spot {
 namespace {
@@ -116,15 +119,20 @@ TEST(BackupPlanner, BackupTrajectoryEscapesTheOncomingObstacle) {
   // Toward the backup goal (all the way unless the corridor had to be truncated at a segment that
   // a moving obstacle sweeps; the FSM then leaves Backup when the trajectory ends).
   EXPECT_LT((end - r.backup_goal).norm(), (req.start.p - r.backup_goal).norm());
-  if (r.message.find("truncated") == std::string::npos)
+  if (r.message.find("truncated") == std::string::npos) {
     EXPECT_LT((end - r.backup_goal).norm(), 1.0) << r.message;
+  }
   auto obstacle_at = [&](double t) {
     return Vec3(7.5 - 0.4 * (t - req.cloud.stamp_s), 0.3, 0.0);
   };
   auto horizontal = [](Vec3 v) { v.z() = 0; return v.norm(); };
   EXPECT_GT(horizontal(end - obstacle_at(t_end)), horizontal(req.start.p - obstacle_at(t_end)));
-  // The tree path keeps the vehicle (radius 0.3 m) off the moving cylinder (radius 0.4 m).
-  EXPECT_EQ(r.status, BackupStatus::kTreeTrajectory) << r.message;
+  // Whichever candidate won (tree or escape line), it keeps the vehicle (radius 0.3 m) off the
+  // moving cylinder (radius 0.4 m), within the caps, conflict-free over the window.
+  EXPECT_TRUE(r.status == BackupStatus::kTreeTrajectory || r.status == BackupStatus::kStraight)
+      << r.message;
+  EXPECT_TRUE(WithinLimits(r.trajectory, DynamicLimits{1.0, 2.0})) << r.message;
+  EXPECT_FALSE(std::isfinite(r.first_conflict_s)) << r.message;
   for (double t = r.trajectory.t_begin(); t <= t_end; t += 0.05)
     EXPECT_GT(horizontal(r.trajectory.position(t) - obstacle_at(t)) - 0.4, 0.3) << t;
   // Never closer than the vehicle radius to the wall (static) points.
@@ -143,6 +151,55 @@ TEST(BackupPlanner, BrakingTrajectoryComesToRest) {
   EXPECT_NEAR((b.velocity(3.0) - s.v).norm(), 0.0, 1e-9);
   EXPECT_NEAR(b.velocity(b.t_end()).norm(), 0.0, 1e-9);
   EXPECT_NEAR(b.acceleration(b.t_end()).norm(), 0.0, 1e-9);
+}
+
+TEST(BackupPlanner, EscapeLineGetsGoingWithinTheCapsAndStopsOnTheLine) {
+  // From rest, a 3 m line: peak speed reaches the cap (1 m/s; a rest-to-rest min-jerk move over
+  // 3 m at the old 0.5 m/s peak would take 11 s), the acceleration stays within 1.05 x 2 m/s^2,
+  // after 2 s the vehicle is more than 1 m along, and it ends at rest at most 3 m along the line.
+  const DynamicLimits caps{1.0, 2.0};
+  Rng rng(5);
+  for (int k = 0; k < 50; ++k) {
+    State s;
+    s.t_s = 2.0;
+    s.p = Vec3(rng.uniform(-3, 3), rng.uniform(-3, 3), 1.5);
+    if (k > 0) s.v = Vec3(rng.uniform(-0.7, 0.7), rng.uniform(-0.7, 0.7), 0);
+    if (k > 0) s.a = Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 0);
+    const double ang = rng.uniform(-kPi, kPi);
+    const Vec3 dir(std::cos(ang), std::sin(ang), 0);
+    const PiecewisePolynomial e = EscapeLineTrajectory(s, dir, 3.0, caps);
+    ASSERT_FALSE(e.empty()) << k;
+    TrajectoryPeaks peaks;
+    EXPECT_TRUE(WithinLimits(e, caps, kHandOverTolerance, &peaks)) << k;
+    EXPECT_NEAR((e.position(s.t_s) - s.p).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((e.velocity(s.t_s) - s.v).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((e.acceleration(s.t_s) - s.a).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(e.velocity(e.t_end()).norm(), 0.0, 1e-9);
+    const Vec3 end = e.position(e.t_end());
+    EXPECT_LE((end - s.p).dot(dir), 3.0 + 1e-9) << k;
+    if (k == 0) {
+      EXPECT_GT(peaks.speed_mps, 0.95);
+      EXPECT_GT((e.position(s.t_s + 2.0) - s.p).norm(), 1.0);
+      EXPECT_NEAR((end - s.p).cross(dir).norm(), 0.0, 1e-9);  // from rest: on the line
+      EXPECT_LT(e.duration(), 5.0);
+    }
+  }
+  // Too short a line: nothing.
+  EXPECT_TRUE(EscapeLineTrajectory(State{}, Vec3::UnitX(), 0.1, caps).empty());
+}
+
+TEST(BackupPlanner, BrakingWithLimitsStaysWithinTheCaps) {
+  State s;
+  s.p = Vec3(0, 0, 1.5);
+  s.v = Vec3(1.0, 0.3, 0);
+  s.a = Vec3(-1.8, 0.9, 0);
+  const DynamicLimits caps{1.0, 2.0};
+  const PiecewisePolynomial b =
+      BrakingTrajectory(s, Aabb{Vec3(-10, -10, 0), Vec3(10, 10, 5)}, caps, 1.0, 0.3);
+  EXPECT_TRUE(WithinLimits(b, caps));
+  EXPECT_NEAR(b.velocity(b.t_end()).norm(), 0.0, 1e-9);
+  // The plain 0.3 s stop from that state would not be (the oracle that the growth is needed).
+  EXPECT_FALSE(WithinLimits(BrakingTrajectory(s, Aabb{Vec3(-10, -10, 0), Vec3(10, 10, 5)}, 10.0, 0.3), caps));
 }
 
 }  // namespace

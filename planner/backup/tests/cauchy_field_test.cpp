@@ -31,7 +31,10 @@ TEST(CauchyField, SingleObstacleEscapePointsAwayFromIt) {
     const Vec3 p(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 2));
     const Vec3 vo(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0);
     const Vec3 vu(rng.uniform(-1, 1), rng.uniform(-1, 1), 0);
-    const Vec3 dir = EscapeDirection(p, vu, {Box(c, rng.uniform(0.2, 0.5), vo)}, Vec3(100, 0, 0));
+    CauchyFieldOptions reference;  // the unweighted field of reference.md Sec. 7
+    reference.approach_weighting = false;
+    const Vec3 dir =
+        EscapeDirection(p, vu, {Box(c, rng.uniform(0.2, 0.5), vo)}, Vec3(100, 0, 0), reference);
     Vec3 away = p - c;
     away.z() = 0;
     if (away.norm() < 1e-6) continue;
@@ -113,6 +116,53 @@ TEST(CauchyField, AnisotropicAxesFollowTheRelativeVelocityFrame) {
   const Vec3 f_rot = CauchyForce(p_rot, Vec3::Zero(), moving_y, o);
   EXPECT_NEAR(f_rot.x(), -f.y(), 1e-12);
   EXPECT_NEAR(f_rot.y(), f.x(), 1e-12);
+}
+
+TEST(CauchyField, ApproachWeightMatchesTheTimeToClosestApproach) {
+  // Closed form against random configurations: w = 1 + tau / max(t_ca, t_min) when approaching,
+  // t_ca = d.v_rel / |v_rel|^2 computed here from the geometry, 0 when receding.
+  CauchyFieldOptions o;
+  Rng rng(11);
+  int approaching = 0, receding = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Vec2 c(rng.uniform(-4, 4), rng.uniform(-4, 4));
+    const Vec2 p(rng.uniform(-4, 4), rng.uniform(-4, 4));
+    const Vec2 vo(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec2 vu(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec2 d = p - c, vr = vo - vu;
+    if (vr.norm() <= o.still_speed_mps) continue;
+    const TrackedObstacle box = Box(Vec3(c.x(), c.y(), 1.5), 0.3, Vec3(vo.x(), vo.y(), 0));
+    const double w = ApproachWeight(Vec3(p.x(), p.y(), 1.0), Vec3(vu.x(), vu.y(), 0.3), box, o);
+    // Time of closest approach by brute force over the relative motion d - vr t.
+    double best_t = 0.0, best = d.norm();
+    for (double t = 0.0; t <= 50.0; t += 1e-3)
+      if ((d - vr * t).norm() < best) best = (d - vr * t).norm(), best_t = t;
+    if (best_t <= 1e-3) {
+      ++receding;
+      EXPECT_EQ(w, 0.0) << k;
+    } else if (best_t < 49.9) {
+      ++approaching;
+      EXPECT_NEAR(w, 1.0 + o.ttc_tau_s / std::max(best_t, o.ttc_min_s), 2e-2 * w) << k;
+    }
+  }
+  EXPECT_GT(approaching, 50);
+  EXPECT_GT(receding, 50);
+  // No relative motion: weight 1 (a static obstacle next to a hovering vehicle still repels).
+  EXPECT_EQ(ApproachWeight(Vec3::Zero(), Vec3::Zero(), Box(Vec3(1, 0, 0), 0.3), o), 1.0);
+}
+
+TEST(CauchyField, ImminentObstacleOutweighsANearerRecedingOne) {
+  const Vec3 p(0, 0, 1.5);
+  // Nearer obstacle at +x moving away (+x); farther one at -y approaching fast.
+  const TrackedObstacles obs = {Box(Vec3(1.2, 0, 1.5), 0.3, Vec3(0.8, 0, 0)),
+                                Box(Vec3(0, -2.0, 1.5), 0.3, Vec3(0, 1.0, 0))};
+  const Vec3 dir = EscapeDirection(p, Vec3::Zero(), obs, Vec3(10, 0, 1.5));
+  // Weighted: the receding obstacle is ignored, so the escape is straight away from the other (+y).
+  EXPECT_NEAR(dir.y(), 1.0, 1e-9);
+  CauchyFieldOptions reference;
+  reference.approach_weighting = false;
+  const Vec3 unweighted = EscapeDirection(p, Vec3::Zero(), obs, Vec3(10, 0, 1.5), reference);
+  EXPECT_LT(unweighted.x(), -0.3);  // the reference field is pushed back by the receding one
 }
 
 }  // namespace

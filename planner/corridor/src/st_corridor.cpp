@@ -66,10 +66,28 @@ StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, 
   for (std::size_t i = 0; i + 1 < path.size() && length < options.max_length_m; ++i) {
     length += (path[i + 1].p - path[i].p).norm();
     const double dt = path[i + 1].t_s - path[i].t_s;
-    const int parts = options.max_window_s > 0.0 ? std::max(1, static_cast<int>(std::ceil(dt / options.max_window_s - 1e-9))) : 1;
-    for (int k = 1; k <= parts; ++k) {
-      nodes.push_back(k == parts ? path[i + 1] : Lerp(path[i], path[i + 1], static_cast<double>(k) / parts));
+    const bool near_root = options.near_root_window_s > 0.0 && options.near_root_span_s > 0.0 &&
+                           path[i].t_s < path[0].t_s + options.near_root_span_s;
+    if (!near_root) {
+      const int parts = options.max_window_s > 0.0 ? std::max(1, static_cast<int>(std::ceil(dt / options.max_window_s - 1e-9))) : 1;
+      for (int k = 1; k <= parts; ++k) {
+        nodes.push_back(k == parts ? path[i + 1] : Lerp(path[i], path[i + 1], static_cast<double>(k) / parts));
+        source.push_back(static_cast<int>(i));
+      }
+      continue;
+    }
+    // Near the root: windows of at most near_root_window_s until near_root_span_s after the root,
+    // then max_window_s; a remainder shorter than a quarter window joins the previous window.
+    const double t_root_end = path[0].t_s + options.near_root_span_s;
+    double t = path[i].t_s;
+    while (t < path[i + 1].t_s - 1e-9) {
+      const double w = t < t_root_end - 1e-9 ? options.near_root_window_s
+                                             : (options.max_window_s > 0.0 ? options.max_window_s : dt);
+      double next = std::min(path[i + 1].t_s, t + w);
+      if (path[i + 1].t_s - next < 0.25 * w) next = path[i + 1].t_s;
+      nodes.push_back(next >= path[i + 1].t_s ? path[i + 1] : Lerp(path[i], path[i + 1], (next - path[i].t_s) / dt));
       source.push_back(static_cast<int>(i));
+      t = next;
     }
   }
 

@@ -18,8 +18,11 @@ SafetyReport CheckTrajectory(const PiecewisePolynomial& trajectory, double t_now
                              const ClearanceMap& map, const SafetyMonitorOptions& options) {
   SafetyReport rep;
   if (trajectory.empty() || map.grid().empty()) return rep;
-  const double horizon =
+  double horizon =
       std::max(options.min_horizon_s, options.horizon_fraction * trajectory.duration());
+  // Ends at rest inside the look-ahead: keep checking the hover at its end position.
+  if (trajectory.t_end() < t_now_s + horizon)
+    horizon = std::max(horizon, trajectory.t_end() + options.rest_hold_s - t_now_s);
   const double dt = std::max(options.sample_dt_s, 1e-3);
   const int n = static_cast<int>(std::ceil(horizon / dt));
   for (int k = 0; k <= n; ++k) {

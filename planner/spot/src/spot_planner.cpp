@@ -5,6 +5,7 @@
 #include <string>
 #include <utility>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/fsm/cloud_filter.hpp"
 
 namespace spot {
@@ -29,6 +30,7 @@ SpotPlanner::SpotPlanner(const SpotOptions& options)
   options_.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
   options_.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
   options_.backup.max_speed_mps = options_.max_speed_mps;
+  options_.backup.max_accel_mps2 = options_.max_accel_mps2;
   options_.backup.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
   options_.backup.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
 }
@@ -83,11 +85,23 @@ PlanResult SpotPlanner::plan(const PlanRequest& request) {
     err.work = out.work;
     mode_ = PlannerMode::kHover;
     err.mode_switches.push_back(PlannerMode::kHover);
-    err.trajectory = BrakingTrajectory(request.start, request.bounds, options_.brake_decel_mps2);
+    err.trajectory = BrakingTrajectory(request.start, request.bounds,
+                                       DynamicLimits{options_.max_speed_mps, options_.max_accel_mps2},
+                                       options_.brake_decel_mps2);
     err.status = PlanStatus::kNewTrajectory;
     err.message = std::string("exception: ") + e.what() + "; braking";
     hovering_on_brake_ = true;
     out = std::move(err);
+  }
+  // Hard caps (dynamic_limits.hpp): every trajectory SPOT hands over is within 1.05 x its caps.
+  // The builders already guarantee it; this is the last line, a braking stop within the caps.
+  const DynamicLimits limits{options_.max_speed_mps, options_.max_accel_mps2};
+  if (out.status == PlanStatus::kNewTrajectory && !WithinLimits(out.trajectory, limits)) {
+    out.trajectory =
+        BrakingTrajectory(request.start, request.bounds, limits, options_.brake_decel_mps2);
+    out.path.clear();
+    out.corridor.clear();
+    out.message += "; above the caps, replaced by braking";
   }
   out.mode = mode_;
   return out;
@@ -116,43 +130,51 @@ void SpotPlanner::brake(Cycle& c, PlanResult& out, const std::string& why) {
     out.status = PlanStatus::kKeepTrajectory;
     return;
   }
-  out.trajectory = BrakingTrajectory(c.req.start, c.req.bounds, options_.brake_decel_mps2);
+  out.trajectory = BrakingTrajectory(c.req.start, c.req.bounds,
+                                     DynamicLimits{options_.max_speed_mps, options_.max_accel_mps2},
+                                     options_.brake_decel_mps2);
   out.status = PlanStatus::kNewTrajectory;
   out.path.clear();
   out.corridor.clear();
   hovering_on_brake_ = true;
 }
 
-void SpotPlanner::run_initial(Cycle& c, PlanResult& out, bool is_retry) {
+bool SpotPlanner::try_goal_plan(Cycle& c, PlanResult& out, int samples, std::string* why) {
   const PlanRequest& req = c.req;
   StRrtProblem problem;
   problem.start = req.start.p;
   problem.t_start_s = req.start.t_s;
   problem.goal = req.goal;
   problem.bounds = req.bounds;
-  const StRrtResult tr = tree_.plan(problem, c.map, rng_, options_.initial_samples);
+  const StRrtResult tr = tree_.plan(problem, c.map, rng_, samples);
   out.work += tr.samples;
+  if (tr.status != StRrtStatus::kSolved) {
+    *why = std::string("st-rrt*: ") + to_string(tr.status);
+    return false;
+  }
+  PathTrajectoryResult pt = PathToTrajectory(req.start, tr.path, req.cloud, options_.trajectory);
+  out.work += pt.evaluations;
+  if (!pt.ok()) {
+    *why = pt.message;
+    return false;
+  }
+  // The new trajectory must pass the monitor that would otherwise discard it next cycle.
+  const SafetyReport rep = CheckTrajectory(pt.trajectory, req.start.t_s, c.map, options_.monitor);
+  if (rep.verdict != SafetyVerdict::kSafe) {
+    *why = std::string("trajectory fails the monitor (") + to_string(rep.verdict) + " at t=" +
+           std::to_string(rep.t_violation_s) + ")";
+    return false;
+  }
+  initial_failures_ = 0;
+  accept(c, std::move(pt), out);
+  return true;
+}
+
+void SpotPlanner::run_initial(Cycle& c, PlanResult& out, bool is_retry) {
   std::string why;
-  if (tr.status == StRrtStatus::kSolved) {
-    PathTrajectoryResult pt = PathToTrajectory(req.start, tr.path, req.cloud, options_.trajectory);
-    out.work += pt.evaluations;
-    if (pt.ok()) {
-      // The new trajectory must pass the monitor that would otherwise discard it next cycle.
-      const SafetyReport rep = CheckTrajectory(pt.trajectory, req.start.t_s, c.map,
-                                               options_.monitor);
-      if (rep.verdict == SafetyVerdict::kSafe) {
-        initial_failures_ = 0;
-        accept(c, std::move(pt), out);
-        enter(PlannerMode::kIncremental, out);
-        return;
-      }
-      why = std::string("trajectory fails the monitor (") + to_string(rep.verdict) + " at t=" +
-            std::to_string(rep.t_violation_s) + ")";
-    } else {
-      why = pt.message;
-    }
-  } else {
-    why = std::string("st-rrt*: ") + to_string(tr.status);
+  if (try_goal_plan(c, out, options_.initial_samples, &why)) {
+    enter(PlannerMode::kIncremental, out);
+    return;
   }
   ++initial_failures_;
   if (mode_ != PlannerMode::kHover) enter(PlannerMode::kHover, out);
@@ -171,7 +193,7 @@ void SpotPlanner::run_incremental(Cycle& c, PlanResult& out) {
     out.message = "monitor: collision predicted at t=" + std::to_string(rep.t_violation_s);
     if (options_.enable_backup) {
       enter(PlannerMode::kBackup, out);
-      plan_backup(c, out);
+      backup_cycle(c, out);
     } else {
       enter(PlannerMode::kInitial, out);
       run_initial(c, out, false);
@@ -239,19 +261,55 @@ void SpotPlanner::plan_backup(Cycle& c, PlanResult& out) {
   hovering_on_brake_ = false;
 }
 
+bool SpotPlanner::backup_goal_attempt(Cycle& c, PlanResult& out) {
+  // Paper Fig. 1 d: back to goal-directed planning as soon as a path to the goal exists. The
+  // Initial pipeline runs with its own budget; a trajectory that passes the monitor ends Backup.
+  std::string why;
+  PlanResult trial;
+  if (!try_goal_plan(c, trial, options_.backup_goal_samples, &why)) {
+    out.work += trial.work;
+    out.message += (out.message.empty() ? "" : "; ") + ("goal attempt: " + why);
+    return false;
+  }
+  out.work += trial.work;
+  enter(PlannerMode::kInitial, out);
+  enter(PlannerMode::kIncremental, out);
+  out.status = trial.status;
+  out.trajectory = std::move(trial.trajectory);
+  out.path = std::move(trial.path);
+  out.corridor = std::move(trial.corridor);
+  out.message += (out.message.empty() ? "" : "; ") + ("goal path safe, leaving backup" +
+                                                      (trial.message.empty() ? "" : ": " + trial.message));
+  return true;
+}
+
+void SpotPlanner::backup_cycle(Cycle& c, PlanResult& out) {
+  if (backup_goal_attempt(c, out)) return;
+  plan_backup(c, out);
+}
+
 void SpotPlanner::run_backup(Cycle& c, PlanResult& out) {
   const PlanRequest& req = c.req;
+  if (backup_goal_attempt(c, out)) return;
   const bool reached = (req.measured.p - backup_goal_).norm() < options_.backup_reached_m;
-  if (reached || req.t_now_s >= backup_end_s_ || req.active.empty()) {
-    enter(PlannerMode::kInitial, out);
-    run_initial(c, out, false);
-    return;
-  }
-  const SafetyReport rep = CheckTrajectory(req.active, req.t_now_s, c.map, options_.monitor);
-  if (rep.verdict == SafetyVerdict::kUrgent) {
-    out.message = "monitor: backup trajectory unsafe at t=" + std::to_string(rep.t_violation_s);
+  const SafetyReport rep = req.active.empty()
+                               ? SafetyReport{}
+                               : CheckTrajectory(req.active, req.t_now_s, c.map, options_.monitor);
+  if (rep.verdict != SafetyVerdict::kSafe || req.active.empty()) {
+    out.message += (out.message.empty() ? "" : "; ") +
+                   ("monitor: backup trajectory unsafe at t=" + std::to_string(rep.t_violation_s));
     enter(PlannerMode::kBackup, out);
     plan_backup(c, out);
+    return;
+  }
+  if (reached || req.t_now_s >= backup_end_s_) {
+    // The refuge is reached and still safe, but no goal path yet (the attempt above failed): wait
+    // there like Initial would (Hover retries Initial every cycle and re-enters Backup when the
+    // hover becomes unsafe).
+    enter(PlannerMode::kInitial, out);
+    initial_failures_ = 1;  // this cycle's goal attempt was the failed Initial
+    enter(PlannerMode::kHover, out);
+    brake(c, out, "backup goal reached, no goal path yet");
     return;
   }
   out.status = PlanStatus::kKeepTrajectory;
@@ -263,7 +321,7 @@ void SpotPlanner::run_hover(Cycle& c, PlanResult& out) {
     if (unsafe || initial_failures_ >= options_.initial_failures_before_backup) {
       out.message = unsafe ? "hover unsafe" : "no path within the budget";
       enter(PlannerMode::kBackup, out);
-      plan_backup(c, out);
+      backup_cycle(c, out);
       return;
     }
   }

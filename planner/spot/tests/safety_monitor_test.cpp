@@ -48,6 +48,46 @@ TEST(SafetyMonitor, CrossingAfterThreeSecondsIsLaterAndBeyondTheHorizonIsSafe) {
             SafetyVerdict::kSafe);
 }
 
+TEST(SafetyMonitor, ShortStubTrajectoryStillLooksThreeSecondsAhead) {
+  // A 0.2 s stub that ends at rest at (0, 0, 1.5); a point arriving there at t = 2.6 s. With the
+  // reference's max(1 s, 0.5 T) = 1 s look-ahead this is invisible; the monitor must see it.
+  State a;
+  a.p = Vec3(0, 0, 1.5);
+  a.t_s = 0.0;
+  State b = a;
+  b.t_s = 0.2;
+  const PiecewisePolynomial stub = PiecewisePolynomial::QuinticBetween(a, b);
+  const ClearanceMap map = OnePoint(Vec3(-2.6, 0, 1.5), Vec3(1.0, 0, 0));
+  const SafetyReport r = CheckTrajectory(stub, 0.0, map);
+  EXPECT_EQ(r.verdict, SafetyVerdict::kUrgent);
+  EXPECT_GT(r.t_violation_s, 1.9);
+  EXPECT_LT(r.t_violation_s, 2.7);
+  SafetyMonitorOptions old_horizon;  // the reference's 1 s look-ahead, no hover check
+  old_horizon.min_horizon_s = 1.0;
+  old_horizon.rest_hold_s = 0.0;
+  EXPECT_EQ(CheckTrajectory(stub, 0.0, map, old_horizon).verdict, SafetyVerdict::kSafe);
+}
+
+TEST(SafetyMonitor, HoverAtTheEndIsCheckedBeyondTheLookAhead) {
+  // A 4 s trajectory from rest to rest at (4, 0, 1.5). From t_now = 2 the look-ahead is
+  // max(3, 2) = 3 s, to t = 5; the trajectory ends at t = 4 inside it, so the hover at its end is
+  // checked until t = 4 + 3 = 7. A point reaching the end at t = 6.5 (within 0.5 m after 5.5) is a
+  // later violation; without the hover hold it is not seen.
+  State a, b;
+  a.p = Vec3(0, 0, 1.5);
+  b.p = Vec3(4, 0, 1.5);
+  b.t_s = 4.0;
+  const PiecewisePolynomial traj = PiecewisePolynomial::QuinticBetween(a, b);
+  const ClearanceMap map = OnePoint(b.p + Vec3(0, -3.25, 0), Vec3(0, 0.5, 0));
+  const SafetyReport with_hold = CheckTrajectory(traj, 2.0, map);
+  EXPECT_EQ(with_hold.verdict, SafetyVerdict::kLater);
+  EXPECT_GT(with_hold.t_violation_s, 5.4);
+  EXPECT_LT(with_hold.t_violation_s, 6.6);
+  SafetyMonitorOptions no_hold;
+  no_hold.rest_hold_s = 0.0;
+  EXPECT_EQ(CheckTrajectory(traj, 2.0, map, no_hold).verdict, SafetyVerdict::kSafe);
+}
+
 TEST(SafetyMonitor, HoverClosestApproachMatchesDenseSampling) {
   Rng rng(3);
   for (int k = 0; k < 50; ++k) {

@@ -112,7 +112,12 @@ TEST(SpotPlanner, ObstacleOnCollisionCourseTriggersBackupWithinOneCycle) {
   const PlanRequest req = MakeRequest(f.t, f.active, kStart, cc.world, kGoal);
   const PlanResult r = planner.plan(req);
   EXPECT_EQ(Count(r.mode_switches, PlannerMode::kBackup), 1) << r.message;
-  EXPECT_EQ(r.mode, PlannerMode::kBackup);
+  // Backup first tries a goal-directed plan (paper Fig. 1 d): either it passed the monitor and the
+  // FSM is back in Incremental via Initial, or a backup trajectory is flown.
+  if (r.mode == PlannerMode::kIncremental)
+    EXPECT_EQ(Count(r.mode_switches, PlannerMode::kInitial), 1) << r.message;
+  else
+    EXPECT_EQ(r.mode, PlannerMode::kBackup) << r.message;
   ASSERT_EQ(r.status, PlanStatus::kNewTrajectory);
   // The backup trajectory no longer meets the obstacle at t_hit.
   const Vec2 obstacle = cc.world.back().at(cc.t_hit);
@@ -134,7 +139,7 @@ TEST(SpotPlanner, WithoutBackupTheSameThreatReplansInstead) {
   EXPECT_NE(r.mode, PlannerMode::kBackup);
 }
 
-TEST(SpotPlanner, ReachingTheBackupGoalReturnsToInitial) {
+TEST(SpotPlanner, BackupIsLeftForInitialOnlyForAGoalPathOrAtTheBackupGoal) {
   SpotPlanner planner;
   planner.reset(5);
   Flight f;
@@ -142,29 +147,30 @@ TEST(SpotPlanner, ReachingTheBackupGoalReturnsToInitial) {
   Flight g = f;
   g.switches.clear();
   bool was_in_backup = false;
-  bool left_at_backup_goal = false;
+  bool left_properly = true;
+  int left = 0;
   double backup_end_s = 0.0;
   g.fly(planner, cc.world, f.t + 30.0, [&](const PlanRequest& req, const PlanResult& r) {
-    if (!was_in_backup) {
-      was_in_backup = r.mode == PlannerMode::kBackup;
-      if (was_in_backup) backup_end_s = r.trajectory.t_end();
-      return false;
-    }
+    const bool entered = Count(r.mode_switches, PlannerMode::kBackup) > 0;
+    const bool was = was_in_backup || planner.mode() == PlannerMode::kBackup;
     if (r.mode == PlannerMode::kBackup && r.status == PlanStatus::kNewTrajectory)
-      backup_end_s = r.trajectory.t_end();  // a new backup (the old one became unsafe)
-    if (Count(r.mode_switches, PlannerMode::kInitial) > 0) {
-      // Left Backup for Initial: within 1 m of the backup goal, or the backup trajectory is over.
-      left_at_backup_goal = (req.measured.p - planner.backup_goal()).norm() < 1.0 ||
-                            req.t_now_s >= backup_end_s;
-      return true;
+      backup_end_s = r.trajectory.t_end();
+    if ((was || entered) && Count(r.mode_switches, PlannerMode::kInitial) > 0) {
+      // Leaving Backup: a goal path that passed the monitor (now Incremental), or at the backup
+      // goal / end of the backup trajectory (then Initial, which may hover).
+      const bool goal_path = r.mode == PlannerMode::kIncremental &&
+                             r.message.find("goal path safe") != std::string::npos;
+      const bool at_goal = (req.measured.p - planner.backup_goal()).norm() < 1.0 ||
+                           req.t_now_s >= backup_end_s;
+      left_properly = left_properly && (goal_path || at_goal);
+      ++left;
     }
-    // Still in Backup: then the vehicle is not yet within 1 m of the backup goal.
-    EXPECT_FALSE((req.measured.p - planner.backup_goal()).norm() < 1.0 &&
-                 r.mode == PlannerMode::kBackup && r.mode_switches.empty());
-    return false;
+    was_in_backup = r.mode == PlannerMode::kBackup;
+    return left > 0 && r.mode == PlannerMode::kIncremental;
   });
-  EXPECT_TRUE(was_in_backup);
-  EXPECT_TRUE(left_at_backup_goal);
+  EXPECT_TRUE(left_properly);
+  EXPECT_GE(Count(g.switches, PlannerMode::kBackup), 1);
+  EXPECT_GE(left, 1);
   EXPECT_GE(Count(g.switches, PlannerMode::kInitial), 1);
 }
 

@@ -5,16 +5,31 @@
 // 2. Escape direction from the Cauchy potential field over the tracked boxes (cauchy_field.hpp).
 // 3. Backup goal: where the ray from the vehicle along the escape direction leaves C_static,
 //    minus goal_margin_m.
-// 4. ST-RRT* to the backup goal (first solution) against the full clearance map (static and
-//    dynamic), corridor, MINCO with durations from a tree at 0.6 vmax.
-// 5. If that fails: a straight minimum-jerk move at straight_speed_fraction vmax (peak) that stays
-//    inside C_static; the escape direction first, turned in straight_turn_step_deg steps when its
-//    line meets a predicted moving obstacle (our addition: the reference's single straight line
-//    ignores the dynamic points). 6. Finally a braking trajectory.
-// The FSM leaves Backup for Initial within 1 m of the backup goal (see spot_planner.hpp).
+// 4. Candidates (deviations from the paper, issue 10, each below):
+//    - the ST-RRT* path to the backup goal (first solution) against the full clearance map, its
+//      corridor and MINCO with durations from a tree at 0.6 vmax; near the root the corridor uses
+//      short windows (near_root_window_s over near_root_span_s, st_corridor.hpp) so that an
+//      approaching obstacle's whole 2 s sweep does not fill the escape's first polytope;
+//    - escape lines over line_headings headings starting at the escape direction: each
+//      accelerates to vmax within the acceleration cap and comes to rest inside C_static
+//      (EscapeLineTrajectory; the reference's fallback is a rest-to-rest move at 0.5 vmax);
+//    - braking to rest.
+//    Every candidate is within the caps (dynamic_limits.hpp, 1.05 x vmax and a_max).
+// 5. Selection: each candidate is sampled every conflict_dt_s over a window of
+//    max(3 s, conflict_window_s) from its start (holding its end position after it ends, i.e.
+//    hovering there) against the predicted dynamic points (constant velocity, the clearance map's
+//    spatio-temporal hash grid); its first conflict is the first sample closer than
+//    conflict_distance_m. A conflict-free candidate always beats one with a conflict; among
+//    conflicting ones the later conflict wins; among free ones (or equal conflict times) the higher
+//      score = weight_escape (p_end - p0) . e  +  weight_goal (|p0 - g| - |p_end - g|)
+//              + weight_clearance min(clearance over the window, clearance_cap_m)
+//    (e the escape direction, g the goal) wins. The backup goal is the chosen trajectory's end.
+// The FSM tries a goal-directed plan every backup cycle and leaves Backup as soon as one passes
+// the safety monitor (see spot_planner.hpp).
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -33,12 +48,29 @@ namespace spot {
 // backup's speed), node safety margin r_min 0.6 m, goal clearance 0.5 m.
 StRrtOptions DefaultBackupTreeOptions();
 
+// Path -> corridor -> MINCO options of the backup tree's path: SPOT's, with the near-root short
+// windows (0.4 s windows over the first 1.2 s).
+PathTrajectoryOptions DefaultBackupPathOptions();
+
 // Parameters of the backup planner (defaults: reference.md at vmax = 1 m/s).
 struct BackupOptions {
-  // Vehicle top speed vmax [m/s].
+  // Vehicle caps: top speed vmax [m/s] and acceleration [m/s^2].
   double max_speed_mps = 1.0;
-  // Straight fallback peak speed = straight_speed_fraction vmax (reference: 0.5).
-  double straight_speed_fraction = 0.5;
+  double max_accel_mps2 = 2.0;
+  // Escape lines (accelerate to vmax, then rest) and how many headings are tried [count].
+  EscapeLineOptions line;
+  int line_headings = 16;
+  // Candidate scoring: conflict window (at least 3 s is used) [s], sampling step [s], conflict
+  // distance to a predicted dynamic point [m], score weights [-] and clearance cap [m].
+  double conflict_window_s = 4.0;
+  double conflict_dt_s = 0.1;
+  double conflict_distance_m = 0.5;
+  double weight_escape = 1.0;
+  double weight_goal = 0.5;
+  double weight_clearance = 1.0;
+  double clearance_cap_m = 2.0;
+  // Deceleration of the braking candidate [m/s^2].
+  double brake_decel_mps2 = 1.0;
   // Half side of the box around the vehicle C_static is built in [m] (reference: 3).
   double box_half_m = 3.0;
   // The backup goal stays this far inside C_static along the ray [m].
@@ -56,19 +88,15 @@ struct BackupOptions {
   // Sample budget of the backup tree [samples] (reference: 1.5 s wall clock in SPOT's code).
   std::int64_t max_samples = 1500;
   // Path -> corridor -> MINCO (speed limit vmax; the tree's speed sets the pace).
-  PathTrajectoryOptions trajectory;
-  // Polytope containment tolerance of the straight fallback [m].
+  PathTrajectoryOptions trajectory = DefaultBackupPathOptions();
+  // Polytope containment tolerance of the escape lines [m].
   double straight_tolerance_m = 0.05;
-  // Straight fallback: a line whose predicted distance to the dynamic points stays above this is
-  // safe [m]; otherwise the direction is turned by straight_turn_step_deg (both ways) [deg].
-  double straight_min_dynamic_m = 0.5;
-  double straight_turn_step_deg = 30.0;
 };
 
 // Which kind of backup trajectory was produced.
 enum class BackupStatus {
   kTreeTrajectory,  // ST-RRT* + corridor + MINCO
-  kStraight,        // straight move inside C_static
+  kStraight,        // escape line inside C_static (accelerate to vmax, then rest)
   kBraking,         // nothing better: stop where we are
   kFailed,          // no trajectory at all (invalid input)
 };
@@ -91,9 +119,32 @@ struct BackupResult {
   Corridor corridor;
   // Samples plus optimiser evaluations.
   std::int64_t work = 0;
-  // What happened (which fallback and why).
+  // What happened (which candidate and why).
   std::string message;
+  // First predicted conflict of the chosen candidate after its start [s] (+inf: none in window).
+  double first_conflict_s = std::numeric_limits<double>::infinity();
+  // Number of candidates scored.
+  int candidates = 0;
 };
+
+// One backup candidate and its score (see 5. above).
+struct EscapeCandidate {
+  BackupStatus status = BackupStatus::kFailed;
+  PiecewisePolynomial trajectory;
+  std::vector<PathNode> path;
+  Corridor corridor;
+  std::string note;
+  double first_conflict_s = std::numeric_limits<double>::infinity();  // [s] after start
+  double clearance_m = std::numeric_limits<double>::infinity();       // min over the window [m]
+  double score = 0.0;
+};
+
+// Fill first_conflict_s, clearance_m and score of c (c.trajectory starts at start.t_s).
+void ScoreEscape(EscapeCandidate& c, const State& start, const Vec3& escape_dir, const Vec3& goal,
+                 const ClearanceMap& map, const BackupOptions& options = {});
+
+// True when a is preferred to b (conflict-free first, then later conflict, then higher score).
+bool BetterEscape(const EscapeCandidate& a, const EscapeCandidate& b);
 
 // Distance along the unit ray origin + s dir until it leaves {A x <= b} (0 when origin is outside,
 // +infinity when the ray never leaves).

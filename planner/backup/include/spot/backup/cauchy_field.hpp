@@ -10,6 +10,14 @@
 // Cauchy kernel's denominator, scaled); it is rotated back to the world frame and summed. The
 // escape direction is the normalised sum; when the sum (nearly) vanishes, the goal direction.
 // The field is horizontal (the obstacles are vertical cylinders): z of the force is zero.
+//
+// Velocity weighting (our addition, issue 10; the reference field only rotates its frame to the
+// relative-velocity azimuth, which with a = b changes nothing): each obstacle's force is scaled by
+//   w = 1                                    when |v_rel| <= still_speed_mps (no relative motion),
+//   w = 0                                    when d . v_rel <= 0 (receding: it cannot hit us),
+//   w = 1 + ttc_tau_s / max(t_ca, ttc_min_s) otherwise, with t_ca = d . v_rel / |v_rel|^2
+// (the time to closest approach of the constant-velocity relative motion; d and v_rel horizontal),
+// so an obstacle about to arrive dominates one that is merely near. Sum = sum_i w_i F_i.
 #pragma once
 
 #include "spot/core/tracked_obstacle.hpp"
@@ -27,7 +35,16 @@ struct CauchyFieldOptions {
   double axis_margin_m = 0.5;
   // A summed force below this norm counts as zero (goal direction is used) [force units].
   double zero_force_tolerance = 1e-9;
+  // Velocity weighting (see above); false gives the reference's unweighted sum.
+  bool approach_weighting = true;
+  double ttc_tau_s = 1.0;         // [s]
+  double ttc_min_s = 0.25;        // [s] (caps w at 1 + tau / t_min)
+  double still_speed_mps = 0.05;  // [m/s]
 };
+
+// The weight w of one obstacle (formula above; 1 when approach_weighting is off).
+double ApproachWeight(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacle& obstacle,
+                      const CauchyFieldOptions& options = {});
 
 // Obstacle radius recovered from a tracked box: max(0, (max(side_x, side_y) - box_margin) / 2) [m].
 double ObstacleRadiusFromBox(const TrackedObstacle& obstacle, const CauchyFieldOptions& options);
@@ -36,7 +53,7 @@ double ObstacleRadiusFromBox(const TrackedObstacle& obstacle, const CauchyFieldO
 Vec3 CauchyForce(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacle& obstacle,
                  const CauchyFieldOptions& options = {});
 
-// Sum of CauchyForce over every obstacle (world frame, z = 0).
+// Sum of ApproachWeight x CauchyForce over every obstacle (world frame, z = 0).
 Vec3 CauchyForceSum(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacles& obstacles,
                     const CauchyFieldOptions& options = {});
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/core/piecewise_polynomial.hpp"
 #include "spot/core/planner.hpp"
 #include "spot/core/point_cloud.hpp"
@@ -30,9 +31,15 @@ struct PathTrajectoryOptions {
   bool truncate_at_failed_segment = true;
   // On optimiser failure, fall back to the unoptimised MINCO through the corridor nodes.
   bool fallback_unoptimized = true;
-  // A trajectory (optimised or fallback) is refused when its sampled speed or acceleration exceeds
-  // this factor times the optimiser's limits (the penalties are soft) [-].
-  double fallback_limit_factor = 1.5;
+  // Hard caps (no slack; deviation from SPOT's code, whose penalties are soft): every returned
+  // trajectory passes spot::WithinLimits (dynamic_limits.hpp, kHandOverTolerance = 1.05) against
+  // the optimiser's max_speed_mps / max_accel_mps2. When the optimum overshoots, the optimiser is
+  // re-run with the dynamics weight times stiff_weight_factor; if it still overshoots, with every
+  // piece duration scaled by k = 1.05 max(v_peak / v_cap, sqrt(a_peak / a_cap)) (at most
+  // max_retime_rounds times; the corridor's time windows keep the node times they were built for,
+  // the safety monitor re-checks the re-timed trajectory against the predicted obstacles).
+  double stiff_weight_factor = 100.0;
+  int max_retime_rounds = 3;
 };
 
 // How PathToTrajectory ended.
@@ -80,6 +87,31 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
 // 2 |v| / decel) [decel m/s^2, min_duration_s s].
 PiecewisePolynomial BrakingTrajectory(const State& start, const Aabb& bounds,
                                       double decel_mps2 = 1.0, double min_duration_s = 1.0);
+
+// The same stop, with T grown (x1.25, at most 12 times) until it is within `limits`
+// (kHandOverTolerance); the last attempt is returned if none is.
+PiecewisePolynomial BrakingTrajectory(const State& start, const Aabb& bounds,
+                                      const DynamicLimits& limits, double decel_mps2,
+                                      double min_duration_s = 1.0);
+
+// An escape that gets going (our deviation from SPOT's rest-to-rest straight move, issue 10):
+// three pieces along the unit direction `dir` over at most `length_m`:
+//   1. a quintic from `start` (p0, v0, a0) to (p1, vc dir, 0) in T1 = max(0.3, 1.875 |vc dir - v0|
+//      / (accel_fraction a_max)) s with p1 = p0 + (v0 + vc dir) T1 / 2 + a0 T1^2 / 12 (the
+//      minimum-jerk velocity transition: peak acceleration 1.875 dv / T1 from rest);
+//   2. constant velocity vc dir;
+//   3. a quintic to rest over T3 = 1.875 vc / (accel_fraction a_max) s covering vc T3 / 2.
+// vc starts at v_max and is lowered (x0.85) until pieces 1 and 3 fit into length_m; T1 and T3 are
+// scaled (x1.2) until the trajectory is within `limits` (kHandOverTolerance). Empty when
+// length_m < min_length_m or nothing fits.
+struct EscapeLineOptions {
+  double accel_fraction = 0.9;   // of limits.max_accel_mps2 [-]
+  double min_length_m = 0.2;     // shorter lines are not flown [m]
+  double min_cruise_mps = 0.15;  // vc is not lowered below this [m/s]
+};
+PiecewisePolynomial EscapeLineTrajectory(const State& start, const Vec3& dir, double length_m,
+                                         const DynamicLimits& limits,
+                                         const EscapeLineOptions& options = {});
 
 // Minimum-jerk quintic from `start` to rest at `goal` with duration 1.875 d / speed (rest-to-rest
 // peak speed = speed), at least min_duration_s.

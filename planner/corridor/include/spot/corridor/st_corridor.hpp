@@ -30,6 +30,12 @@ struct StCorridorOptions {
   double prediction_dt_s = 0.2;
   // Longest time window of one polytope [s]; longer segments are split.
   double max_window_s = 2.0;
+  // Near the root (our addition for SPOT's backup; 0 = off, SPOT's normal modes): segment parts
+  // starting within near_root_span_s of the first node use windows of at most near_root_window_s,
+  // so each polytope only sees the dynamic points where they are at the matching times (an
+  // approaching obstacle's whole 2 s sweep would otherwise fill the escape's first polytope).
+  double near_root_window_s = 0.0;
+  double near_root_span_s = 0.0;
   // Neighbours whose intersection has a Chebyshev radius below this get a joining polytope [m].
   double min_overlap_m = 0.1;
   // Half-length of the joining polytope's seed segment on each side of the junction [m]

@@ -2,7 +2,10 @@
 // of the trajectory currently being executed"), as free functions.
 //
 // Trajectory check: sample the trajectory every sample_dt_s over [t_now, t_now + horizon] with
-// horizon = max(min_horizon_s, horizon_fraction T) (T its duration); at each sample the predicted
+// horizon = max(min_horizon_s, horizon_fraction T) (T its duration; min_horizon_s = 3 s, our
+// deviation from the reference's 1 s, issue 10: a short trajectory still gets 3 s of look-ahead).
+// When the trajectory ends (at rest) before t_now + horizon, the samples continue at its end
+// position until t_end + rest_hold_s: hovering there must be safe too. At each sample the predicted
 // distance to the dynamic points (constant velocity, the spatio-temporal hash grid) below
 // min_dynamic_distance_m is a violation: within urgent_within_s of t_now it is URGENT (stop and go
 // Backup), later it is a LATER violation (go Initial).
@@ -25,7 +28,9 @@ struct SafetyMonitorOptions {
   // Look-ahead as a fraction of the trajectory's duration [-].
   double horizon_fraction = 0.5;
   // Shortest look-ahead [s] (a nearly finished trajectory still gets its hold checked).
-  double min_horizon_s = 1.0;
+  double min_horizon_s = 3.0;
+  // A trajectory ending inside the look-ahead is checked hovering at its end this long [s].
+  double rest_hold_s = 3.0;
   // Predicted distance to a dynamic point below this is a violation [m].
   double min_dynamic_distance_m = 0.5;
   // A violation sooner than this after t_now is urgent [s].

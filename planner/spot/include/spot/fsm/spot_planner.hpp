@@ -16,9 +16,13 @@
 //     target (it will be passed before the next cycle) the corridor and trajectory are rebuilt from
 //     the refined path starting at request.start and a new commit target is set; else the tree is
 //     refined (refine_samples). No solution at the commit target -> Initial.
-//   Backup: backup_planner.hpp; within backup_reached_m of the backup goal, or when the backup
-//     trajectory has ended, -> Initial; an urgent monitor verdict on the backup trajectory plans a
-//     new backup.
+//   Backup: backup_planner.hpp. Every backup cycle (and on entering Backup) first tries a
+//     goal-directed plan (the Initial pipeline, backup_goal_samples) and, when it passes the
+//     monitor, switches to Initial -> Incremental at once (paper Fig. 1 d; deviation from the
+//     reference's "within 1 m of the backup goal -> Initial", which waited for a refuge that moved
+//     with every replan). Otherwise any monitor violation on the backup trajectory plans a new
+//     backup; within backup_reached_m of the backup goal, or when the backup has ended, and still
+//     safe -> Initial (which, having just failed, hovers).
 //   Hover (while awaiting a path): retries Initial silently (a retry is not a new replan).
 //   GoalReached: within goal_reached_m of the goal; keeps the trajectory.
 // PlanResult::mode_switches lists every mode entered in the call (replans = entries into Initial
@@ -30,6 +34,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 #include "spot/backup/backup_planner.hpp"
@@ -82,6 +87,8 @@ struct SpotOptions {
   BackupOptions backup;
   // Backup -> Initial within this distance of the backup goal [m].
   double backup_reached_m = 1.0;
+  // Sample budget of the goal-directed attempt made in every backup cycle [samples].
+  int backup_goal_samples = 1000;
   // Consecutive Initial failures (while hovering) that trigger Backup [count].
   int initial_failures_before_backup = 2;
   // Goal reached within this distance [m].
@@ -116,6 +123,13 @@ class SpotPlanner final : public Planner {
   struct Cycle;
   // Mode handlers; each fills `out` and may switch mode.
   void run_initial(Cycle& c, PlanResult& out, bool is_retry);
+  // The Initial pipeline with `samples`: on a trajectory that passes the monitor, accept it into
+  // `out` and return true; else `why` and false (no mode change, nothing accepted).
+  bool try_goal_plan(Cycle& c, PlanResult& out, int samples, std::string* why);
+  // Backup: the goal attempt; true when it succeeded (mode is Incremental).
+  bool backup_goal_attempt(Cycle& c, PlanResult& out);
+  // Entering Backup: goal attempt, else a backup plan.
+  void backup_cycle(Cycle& c, PlanResult& out);
   void run_incremental(Cycle& c, PlanResult& out);
   void run_backup(Cycle& c, PlanResult& out);
   void run_hover(Cycle& c, PlanResult& out);
