@@ -2,6 +2,8 @@
 // its window's sample times by the robot radius, contains its node pair, windows are short.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "spot/corridor/ellipsoid.hpp"
 #include "spot/corridor/st_corridor.hpp"
 #include "spot/corridor/vertices.hpp"
@@ -117,6 +119,44 @@ TEST(StCorridor, BadPathsAreReported) {
   EXPECT_EQ(BuildSpatioTemporalCorridor({PathNode{}}, cloud).status, CorridorStatus::kEmptyPath);
   std::vector<PathNode> back_in_time{PathNode{Vec3(0, 0, 1), 1.0}, PathNode{Vec3(1, 0, 1), 0.5}};
   EXPECT_EQ(BuildSpatioTemporalCorridor(back_in_time, cloud).status, CorridorStatus::kInvalidInput);
+}
+
+TEST(StCorridor, NearRootShortWindowsKeepAnEscapeThatTheFullSweepCutsOff) {
+  // The vehicle escapes along +x, (0,0) at t = 0 to (2,0) at t = 2. A cylinder (r 0.3) crosses
+  // behind it, coming down -y at 1 m/s: at t = 2 its surface is 0.35 m from the path's start. A
+  // single 2 s window holds its whole sweep, so the seed segment is in collision; with 0.4 s
+  // windows near the root every polytope only holds the points where they are at its own times.
+  PointCloud cloud;
+  cloud.stamp_s = 0.0;
+  const double kPi = 3.14159265358979323846;
+  for (int i = 0; i < 24; ++i)
+    for (double z = 0.5; z <= 2.5; z += 0.25) {
+      const double a = 2 * kPi * i / 24;
+      cloud.push_back(Vec3(0.6 + 0.3 * std::cos(a), 2.65 + 0.3 * std::sin(a), z), Vec3(0, -1, 0));
+    }
+  const std::vector<PathNode> path = {PathNode{Vec3(0, 0, 1.5), 0.0}, PathNode{Vec3(2, 0, 1.5), 2.0}};
+  StCorridorOptions plain;
+  const StCorridorResult full = BuildSpatioTemporalCorridor(path, cloud, plain);
+  EXPECT_NE(full.status, CorridorStatus::kSuccess);
+  StCorridorOptions root = plain;
+  root.near_root_window_s = 0.4;
+  root.near_root_span_s = 1.2;
+  const StCorridorResult r = BuildSpatioTemporalCorridor(path, cloud, root);
+  ASSERT_EQ(r.status, CorridorStatus::kSuccess) << r.message;
+  ASSERT_GE(r.corridor.polytopes.size(), 4u);
+  for (const HPolytope& poly : r.corridor.polytopes) {
+    const double w = poly.t_end_s - poly.t_begin_s;
+    if (poly.t_begin_s < 1.2 - 1e-9) {
+      EXPECT_LE(w, 0.4 + 1e-9);
+    }
+    EXPECT_LE(w, 2.0 + 1e-9);
+    // Excludes the points at every sample time of its own window by the robot radius.
+    for (const Vec3& q : WindowObstaclePoints(cloud, poly.t_begin_s, poly.t_end_s, 0.2))
+      EXPECT_GE(poly.max_violation(q), root.ciri.robot_radius_m - 1e-6);
+  }
+  // The windows tile [0, 2] in order.
+  EXPECT_NEAR(r.corridor.nodes.front().t_s, 0.0, 1e-12);
+  EXPECT_NEAR(r.corridor.nodes.back().t_s, 2.0, 1e-12);
 }
 
 }  // namespace
