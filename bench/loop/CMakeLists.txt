@@ -14,3 +14,8 @@ target_link_libraries(spot_loop PUBLIC spot::super spot::sogm)
 spot_add_test(spot_loop_tests
   SOURCES tests/loop_test.cpp tests/registry_test.cpp
   DEPS spot::loop)
+
+# SPOT's backup in scripted encounters through the real loop (issue 10).
+spot_add_test(spot_backup_loop_tests
+  SOURCES tests/backup_encounter_test.cpp
+  DEPS spot::loop)
