@@ -305,18 +305,6 @@ PiecewisePolynomial EscapeLineTrajectory(const State& start, const Vec3& dir_in,
   return {};
 }
 
-PiecewisePolynomial StraightTrajectory(const State& start, const Vec3& goal, double speed_mps,
-                                       double min_duration_s) {
-  const double d = (goal - start.p).norm();
-  const double T = std::max(min_duration_s, 1.875 * d / std::max(speed_mps, 1e-3));
-  State end;
-  end.p = goal;
-  end.t_s = start.t_s + T;
-  State a = start;
-  a.j.setZero();
-  return PiecewisePolynomial::QuinticBetween(a, end);
-}
-
 double MaxPolytopeViolation(const PiecewisePolynomial& traj, const HPolytope& poly, double t0_s,
                             double t1_s, double dt_s) {
   double worst = -std::numeric_limits<double>::infinity();

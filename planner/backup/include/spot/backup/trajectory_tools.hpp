@@ -1,7 +1,7 @@
 // Trajectory building blocks shared by SPOT's normal modes and its backup mode (SPOT paper
 // Sec. III-C and III-D): a spatio-temporal path -> spatio-temporal corridor -> MINCO minimum-jerk
 // trajectory with the durations fixed from the node times, plus the simple fallbacks (a braking
-// trajectory to rest, a straight rest-to-rest move). Free functions with one options struct each.
+// trajectory to rest, an escape line). Free functions with one options struct each.
 #pragma once
 
 #include <string>
@@ -112,11 +112,6 @@ struct EscapeLineOptions {
 PiecewisePolynomial EscapeLineTrajectory(const State& start, const Vec3& dir, double length_m,
                                          const DynamicLimits& limits,
                                          const EscapeLineOptions& options = {});
-
-// Minimum-jerk quintic from `start` to rest at `goal` with duration 1.875 d / speed (rest-to-rest
-// peak speed = speed), at least min_duration_s.
-PiecewisePolynomial StraightTrajectory(const State& start, const Vec3& goal, double speed_mps,
-                                       double min_duration_s = 0.5);
 
 // Largest distance from p to the trajectory's samples outside `poly` over [t0, t1] every dt_s
 // (max_violation of the polytope; <= 0 when every sample is inside) [m].
