@@ -13,6 +13,7 @@
 #include "spot/campaign/merge.hpp"
 #include "spot/campaign/tables.hpp"
 #include "spot/cli/render_command.hpp"
+#include "spot/cluster/cluster_command.hpp"
 #include "spot/scenario/scenario_io.hpp"
 
 namespace spot::cli {
@@ -89,32 +90,13 @@ struct RunFlags {
   bool resume = false, trace = false, no_isolate = false;
 };
 
-int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>& argv) {
-  std::vector<std::string> errors;
-  campaign::RunOptions o;
-  o.argv = argv;
-  o.resume = f.resume;
-  o.trace = f.trace;
-  o.isolate = !f.no_isolate;
+// Load the scenario and apply the campaign flags (--method, --obstacles, --trials, --seed) over
+// the file's campaign; shared by `run` and `submit`. File errors are printed, flag errors appended.
+bool ResolveCampaign(const RunFlags& f, const CliHooks& hooks, scenario::ScenarioSpec* spec_out,
+                     std::vector<std::string>* errors_out) {
+  std::vector<std::string>& errors = *errors_out;
+  scenario::ScenarioSpec& spec = *spec_out;
   long long v = 0;
-  if (!ParseNonNegativeInt(f.jobs, 4096, &v) || v < 1) {
-    errors.push_back(FlagError("--jobs '" + f.jobs + "': expected an integer from 1 to 4096"));
-  } else {
-    o.jobs = static_cast<int>(v);
-  }
-  std::string e;
-  if (!campaign::ParseShard(f.shard, &o.shard, &e)) errors.push_back(FlagError(e));
-  if (f.progress == "auto") o.progress = campaign::ProgressMode::kAuto;
-  else if (f.progress == "always") o.progress = campaign::ProgressMode::kAlways;
-  else if (f.progress == "never") o.progress = campaign::ProgressMode::kNever;
-  else errors.push_back(FlagError("--progress '" + f.progress + "': expected auto, always or never"));
-  if (!f.watchdog.empty()) {
-    char* end = nullptr;
-    const double w = std::strtod(f.watchdog.c_str(), &end);
-    if (*end != '\0' || !(w >= 0)) errors.push_back(FlagError("--watchdog-s '" + f.watchdog + "': expected seconds >= 0"));
-    else o.watchdog_s = w;
-  }
-  scenario::ScenarioSpec spec;
   const bool file_ok = LoadAndCheck(f.scenario_file, hooks, &spec);
   // Flags override the file's campaign.
   if (!f.methods.empty()) {
@@ -160,6 +142,36 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
     if (!digits || errno == ERANGE) errors.push_back(FlagError("--seed '" + f.seed + "': expected an unsigned 64-bit integer"));
     else spec.campaign.seed = s;
   }
+  return file_ok;
+}
+
+int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>& argv) {
+  std::vector<std::string> errors;
+  campaign::RunOptions o;
+  o.argv = argv;
+  o.resume = f.resume;
+  o.trace = f.trace;
+  o.isolate = !f.no_isolate;
+  long long v = 0;
+  if (!ParseNonNegativeInt(f.jobs, 4096, &v) || v < 1) {
+    errors.push_back(FlagError("--jobs '" + f.jobs + "': expected an integer from 1 to 4096"));
+  } else {
+    o.jobs = static_cast<int>(v);
+  }
+  std::string e;
+  if (!campaign::ParseShard(f.shard, &o.shard, &e)) errors.push_back(FlagError(e));
+  if (f.progress == "auto") o.progress = campaign::ProgressMode::kAuto;
+  else if (f.progress == "always") o.progress = campaign::ProgressMode::kAlways;
+  else if (f.progress == "never") o.progress = campaign::ProgressMode::kNever;
+  else errors.push_back(FlagError("--progress '" + f.progress + "': expected auto, always or never"));
+  if (!f.watchdog.empty()) {
+    char* end = nullptr;
+    const double w = std::strtod(f.watchdog.c_str(), &end);
+    if (*end != '\0' || !(w >= 0)) errors.push_back(FlagError("--watchdog-s '" + f.watchdog + "': expected seconds >= 0"));
+    else o.watchdog_s = w;
+  }
+  scenario::ScenarioSpec spec;
+  const bool file_ok = ResolveCampaign(f, hooks, &spec, &errors);
   o.out_dir = f.out.empty() ? "results/" + spec.name : f.out;
   for (const std::string& m : errors) std::cerr << m << "\n";
   if (!file_ok || !errors.empty()) return kExitBadInput;
@@ -269,6 +281,20 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   int render_rc = kExitOk;
   CLI::App* render = AddRenderCommand(app, &render_rc);  // spotsim render (render_command.cpp)
 
+  // spotsim submit / status (bench/cluster), resolving the campaign flags exactly as `run` does.
+  auto resolve = [&hooks](const cluster::CampaignFlags& c, scenario::ScenarioSpec* spec) {
+    RunFlags f;
+    f.scenario_file = c.scenario_file, f.methods = c.methods, f.obstacles = c.obstacles, f.trials = c.trials,
+    f.seed = c.seed;
+    std::vector<std::string> errors;
+    const bool ok = ResolveCampaign(f, hooks, spec, &errors);
+    for (const std::string& m : errors) std::cerr << m << "\n";
+    return ok && errors.empty();
+  };
+  int cluster_rc = kExitOk;
+  CLI::App* submit = cluster::AddSubmitCommand(app, resolve, all_args, &cluster_rc);
+  CLI::App* status = cluster::AddStatusCommand(app, resolve, &cluster_rc);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -289,6 +315,7 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
     if (table->parsed()) return Table(table_dir, table_format);
     if (validate->parsed()) return Validate(validate_files, hooks);
     if (render->parsed()) return render_rc;
+    if (submit->parsed() || status->parsed()) return cluster_rc;
   } catch (const std::exception& ex) {
     std::cerr << "spotsim: internal error: " << ex.what() << "\n";
     return kExitInternal;
