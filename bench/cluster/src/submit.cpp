@@ -130,6 +130,13 @@ std::string Trim(std::string s) {
   return s;
 }
 
+// A client's message on one line ("a\nb" -> "a; b").
+std::string OneLine(const std::string& s) {
+  std::string out = Trim(s);
+  for (std::size_t i = 0; (i = out.find('\n', i)) != std::string::npos;) out.replace(i, 1, "; ");
+  return out;
+}
+
 // Per shard, the Slurm job id of its latest submission ("" when never submitted to Slurm); and
 // the latest merge job.
 struct LatestJobs {
@@ -465,7 +472,7 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
     for (const auto& [what, text] : {std::pair<const char*, const std::string*>{"array", &array_text}, {"merge", &merge_text}}) {
       const CommandResult r = RunCommand({"sbatch", "--test-only"}, *text);
       if (r.status != 0) {
-        std::cerr << "spotsim: error: Slurm rejects the " << what << " job (sbatch --test-only): " << Trim(r.err + r.out)
+        std::cerr << "spotsim: error: Slurm rejects the " << what << " job (sbatch --test-only): " << OneLine(r.err + r.out)
                   << "\n";
         return kBadInput;
       }
@@ -577,7 +584,7 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
     const CommandResult r = RunCommand(cmd);
     array_id = ParsableId(r.out);
     if (r.status != 0 || array_id.empty()) {
-      std::cerr << "spotsim: error: sbatch of the array failed: " << Trim(r.err + r.out) << "\n";
+      std::cerr << "spotsim: error: sbatch of the array failed: " << OneLine(r.err + r.out) << "\n";
       return kInternal;
     }
     sub["array_job"] = array_id;
@@ -596,7 +603,7 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
   const CommandResult r = RunCommand(cmd);
   const std::string merge_id = ParsableId(r.out);
   if (r.status != 0 || merge_id.empty()) {
-    std::cerr << "spotsim: error: sbatch of the merge failed: " << Trim(r.err + r.out) << "\n";
+    std::cerr << "spotsim: error: sbatch of the merge failed: " << OneLine(r.err + r.out) << "\n";
     if (!array_id.empty()) {
       RunCommand({"scancel", array_id});
       std::cerr << "spotsim: cancelled array job " << array_id << "\n";
