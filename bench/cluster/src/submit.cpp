@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -51,19 +52,10 @@ std::string Absolute(const std::string& p) {
 }
 
 bool MakeDirs(const std::string& path, std::string* error) {
-  std::string cur;
-  std::stringstream ss(path);
-  std::string part;
-  if (!path.empty() && path[0] == '/') cur = "/";
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) continue;
-    cur += part + "/";
-    if (::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) {
-      *error = cur + ": " + std::strerror(errno);
-      return false;
-    }
-  }
-  return true;
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) *error = path + ": " + ec.message();
+  return !ec;
 }
 
 bool WriteScript(const std::string& path, const std::string& text, std::string* error) {
@@ -148,11 +140,10 @@ LatestJobs Latest(const json& submit, int shards) {
   LatestJobs l;
   l.shard_job.assign(static_cast<std::size_t>(shards), "");
   for (const json& s : submit.value("submissions", json::array())) {
+    // A later local or GNU parallel submission of a shard replaces its Slurm job.
     const std::string array = s.value("array_job", "");
-    if (!array.empty()) {
-      for (int i : s.value("shards", std::vector<int>{})) {
-        if (i >= 0 && i < shards) l.shard_job[static_cast<std::size_t>(i)] = array + "_" + std::to_string(i);
-      }
+    for (int i : s.value("shards", std::vector<int>{})) {
+      if (i >= 0 && i < shards) l.shard_job[static_cast<std::size_t>(i)] = array.empty() ? "" : array + "_" + std::to_string(i);
     }
     const std::string merge = s.value("merge_job", "");
     if (!merge.empty()) l.merge_job = merge;
@@ -681,6 +672,14 @@ int Status(const StatusFlags& f, const ResolveCampaignFn& resolve) {
   }
 
   const std::vector<ShardProgress> parts = CountParts(spec, dir, shards);
+  const std::vector<int> recorded = doc.value("expected_per_shard", std::vector<int>{});
+  for (const ShardProgress& p : parts) {
+    if (recorded.size() == parts.size() && recorded[static_cast<std::size_t>(p.shard)] != p.expected) {
+      std::cerr << "spotsim: warning: shard " << p.shard << " now expects " << p.expected << " trials but "
+                << recorded[static_cast<std::size_t>(p.shard)] << " when submitted: the scenario file "
+                << doc["campaign_flags"].value("scenario_file", "") << " changed since\n";
+    }
+  }
   int done = 0, expected = 0, incomplete = 0;
   std::printf("campaign %s: scenario '%s', %d shards, scheduler %s\n", dir.c_str(), spec.name.c_str(), shards,
               doc.value("scheduler", "?").c_str());
