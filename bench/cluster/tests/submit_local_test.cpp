@@ -63,6 +63,10 @@ TEST_F(SubmitLocal, BadInputExitsTwoWithAClearMessageAndWritesNothing) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(bad + ":2:"), std::string::npos) << r.err;
   EXPECT_FALSE(Exists(out));
+  // status of a folder no submit made.
+  const CommandResult st = Spotsim({"status", scratch_});
+  EXPECT_EQ(st.status, 2);
+  EXPECT_NE(st.err.find("is not a campaign made by `spotsim submit`"), std::string::npos) << st.err;
 }
 
 TEST_F(SubmitLocal, LocalShardsMergeToTheSingleProcessRunAndResumeRedoesOnlyTheDamagedPart) {
