@@ -4,6 +4,8 @@
 // a part's trials.csv says which trials exist.
 #include "spot/cluster/submit.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -56,6 +58,19 @@ bool MakeDirs(const std::string& path, std::string* error) {
   std::filesystem::create_directories(path, ec);
   if (ec) *error = path + ": " + ec.message();
   return !ec;
+}
+
+// An exclusive lock on DIR/slurm/submit.lock for as long as this submit works on DIR, so that two
+// submits (say two `--resume --scheduler local`) never run the same shard at once. The folder
+// must exist. -1 when another process holds it (or it cannot be opened).
+int LockCampaign(const std::string& slurm_dir) {
+  const int fd = ::open((slurm_dir + "/submit.lock").c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return -1;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;  // released when the process ends
 }
 
 bool WriteScript(const std::string& path, const std::string& text, std::string* error) {
@@ -378,6 +393,12 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
     return kBadInput;
   }
   const bool submitted_before = have_previous && !previous.value("submissions", json::array()).empty();
+  auto busy = [&] {
+    std::cerr << "spotsim: error: another `spotsim submit` is working on " << l.out_dir << " (" << l.out_dir
+              << "/slurm/submit.lock); wait for it to end\n";
+    return kBadInput;
+  };
+  if (have_previous && LockCampaign(l.out_dir + "/slurm") < 0) return busy();
   if (f.resume) {
     if (!have_previous) {
       std::cerr << "spotsim: error: --resume: " << submit_json << " does not exist (nothing was submitted into "
@@ -477,6 +498,7 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
     std::cerr << "spotsim: internal error: " << e << "\n";
     return kInternal;
   }
+  if (!have_previous && LockCampaign(sdir) < 0) return busy();
   if (sched == "parallel" &&
       (!campaign::WriteFileAtomic(sdir + "/jobs.parallel", ParallelJobList(l, todo), &e) ||
        !WriteScript(sdir + "/parallel.sh", ParallelRunner(l), &e))) {

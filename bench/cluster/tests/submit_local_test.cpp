@@ -1,7 +1,9 @@
 // `spotsim submit` without a scheduler daemon: input checks, --scheduler local (including a
 // submit killed mid-run and resumed), --scheduler parallel run by GNU parallel. Every sharded
 // result is compared with a single-process `spotsim run` of the same campaign.
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -142,6 +144,14 @@ TEST_F(SubmitLocal, KilledLocalSubmitLeavesIncompletePartsThatResumeCompletes) {
   EXPECT_FALSE(Exists(dir + "/trials.csv"));
   std::vector<std::string> resume = {"submit", "--scenario", kPaper, "--shards", "4", "--out", dir, "--scheduler", "local", "--resume"};
   resume.insert(resume.end(), kPaperFlags.begin(), kPaperFlags.end());
+  // While another submit holds the campaign, a second one refuses (it would run the same shards).
+  const int lock = ::open((dir + "/slurm/submit.lock").c_str(), O_WRONLY | O_CREAT, 0644);
+  ASSERT_GE(lock, 0);
+  ASSERT_EQ(::flock(lock, LOCK_EX), 0);
+  r = Spotsim(resume);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("another `spotsim submit` is working on"), std::string::npos) << r.err;
+  ::close(lock);
   r = Spotsim(resume);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("shard 0/4 started"), std::string::npos) << "the complete shard ran again";
