@@ -54,11 +54,27 @@ void BM_HashGridBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_HashGridBuild)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
 
+// The eager cost: build() plus sorting every one of the 81 bins (what a cycle pays when its
+// queries touch every bin; BM_HashGridBuild is the lazy build alone).
+void BM_HashGridBuildAllBins(benchmark::State& state) {
+  std::vector<Vec3> pts, vel;
+  CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
+  for (auto _ : state) {
+    StHashGrid grid;
+    grid.build(pts, vel, 0.0);
+    grid.prepare_all_bins();
+    benchmark::DoNotOptimize(grid.num_bins());
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_HashGridBuildAllBins)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
+
 void BM_HashGridQuery(benchmark::State& state) {
   std::vector<Vec3> pts, vel;
   CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
   StHashGrid grid;
   grid.build(pts, vel, 0.0);
+  grid.prepare_all_bins();  // queries only, not the lazy bin builds
   const auto q = Queries(4096, 2);
   std::size_t i = 0;
   for (auto _ : state) {
@@ -89,6 +105,7 @@ void BM_HashGridQueryAlongEdges(benchmark::State& state) {
   CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
   StHashGrid grid;
   grid.build(pts, vel, 0.0);
+  grid.prepare_all_bins();
   const auto q = EdgeQueries(200, 8);  // 4200 queries
   std::size_t i = 0;
   for (auto _ : state) {

@@ -46,15 +46,14 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   inv_cell_ = 1.0 / options_.cell_size_m;
   bins_.clear();
   motion_.clear();
-  order_.clear();
-  chunks_.clear();
-  cell_boxes_.clear();
   max_speed_mps_ = 0.0;
   const std::size_t n = std::min(points.size(), velocities.size());
   num_points_ = n;
   const int num_bins =
       std::max(1, static_cast<int>(std::lround(options_.horizon_s / options_.time_bin_s)) + 1);
   bins_.resize(static_cast<std::size_t>(num_bins));
+  built_ = std::make_unique<std::once_flag[]>(static_cast<std::size_t>(num_bins));
+  for (int k = 0; k < num_bins; ++k) bins_[static_cast<std::size_t>(k)].dt_s = k * options_.time_bin_s;
   if (n == 0) return;
   for (std::size_t i = 0; i < n; ++i) max_speed_mps_ = std::max(max_speed_mps_, velocities[i].norm());
   motion_.resize(6 * n);
@@ -64,116 +63,134 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
       motion_[6 * i + 3 + a] = velocities[i][a];
     }
   }
-  order_.resize(n * static_cast<std::size_t>(num_bins));
-  chunks_.reserve(static_cast<std::size_t>(num_bins) * (n / 4 + 16));
+}
 
+const StHashGrid::Bin& StHashGrid::bin(int k) const {
+  std::call_once(built_[static_cast<std::size_t>(k)], [this, k] { build_bin(k); });
+  return bins_[static_cast<std::size_t>(k)];
+}
+
+void StHashGrid::prepare_all_bins() const {
+  for (int k = 0; k < num_bins(); ++k) bin(k);
+}
+
+int StHashGrid::num_built_bins() const {
+  int c = 0;
+  for (const Bin& b : bins_) c += b.cell_start.empty() ? 0 : 1;
+  return c;
+}
+
+void StHashGrid::build_bin(int k) const {
+  Bin& b = bins_[static_cast<std::size_t>(k)];
+  const std::size_t n = num_points_;
+  if (n == 0) return;
+  const double* motion = motion_.data();
   const double sub_inv = 4.0 * inv_cell_;  // Morton sub-cells of c / 4 inside a cell
-  std::vector<Vec3> prop(n);
+  std::vector<double> prop(3 * n);
   std::vector<std::int32_t> cell(3 * n);
   std::vector<std::uint8_t> morton(n);
-  std::vector<std::uint32_t> slot(n), order(n), point_start;
-  for (int k = 0; k < num_bins; ++k) {
-    Bin& b = bins_[static_cast<std::size_t>(k)];
-    b.first = static_cast<std::size_t>(k) * n;
-    b.first_chunk = chunks_.size();
-    b.first_cell = cell_boxes_.size();
-    const double dt = k * options_.time_bin_s;
-    b.dt_s = dt;
-    std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX};
-    std::int32_t hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
-    for (std::size_t i = 0; i < n; ++i) {
-      prop[i] = points[i] + velocities[i] * dt;
-      std::uint8_t m = 0;
-      for (int a = 0; a < 3; ++a) {
-        const std::int32_t c = CellOf(prop[i][a], inv_cell_);
-        cell[3 * i + a] = c;
-        lo[a] = std::min(lo[a], c);
-        hi[a] = std::max(hi[a], c);
-        const int sub = std::clamp(static_cast<int>(std::floor(prop[i][a] * sub_inv)) - 4 * c, 0, 3);
-        m = static_cast<std::uint8_t>(m | ((sub & 1) << a) | ((sub >> 1) << (a + 3)));
-      }
-      morton[i] = m;
+  std::vector<std::uint32_t> slot(n), point_start;
+  std::vector<std::uint32_t>& order = b.order;
+  order.resize(n);
+  b.chunks.reserve(n / 4 + 16);
+  const double dt = b.dt_s;
+  std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX};
+  std::int32_t hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint8_t m = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double x = motion[6 * i + a] + motion[6 * i + 3 + a] * dt;
+      prop[3 * i + a] = x;
+      const std::int32_t c = CellOf(x, inv_cell_);
+      cell[3 * i + a] = c;
+      lo[a] = std::min(lo[a], c);
+      hi[a] = std::max(hi[a], c);
+      const int sub = std::clamp(static_cast<int>(std::floor(x * sub_inv)) - 4 * c, 0, 3);
+      m = static_cast<std::uint8_t>(m | ((sub & 1) << a) | ((sub >> 1) << (a + 3)));
     }
-    std::int64_t ext[3];
-    for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
-    const std::int64_t cells = ext[0] * ext[1] * ext[2];
-    b.dense = cells <= options_.max_dense_cells_per_bin;
-    // 1. order[] = point indices sorted by cell; point_start[] = per-cell offsets into order.
-    if (b.dense) {
-      for (int a = 0; a < 3; ++a) {
-        b.lo[a] = lo[a];
-        b.n[a] = static_cast<std::int32_t>(ext[a]);
-      }
-      point_start.assign(static_cast<std::size_t>(cells) + 1, 0);
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::int64_t idx = ((std::int64_t{cell[3 * i]} - lo[0]) * ext[1] +
-                                  (cell[3 * i + 1] - lo[1])) * ext[2] + (cell[3 * i + 2] - lo[2]);
-        slot[i] = static_cast<std::uint32_t>(idx);
-        ++point_start[static_cast<std::size_t>(idx) + 1];
-      }
-      std::partial_sum(point_start.begin(), point_start.end(), point_start.begin());
-      std::vector<std::uint32_t> fill(point_start.begin(), point_start.end() - 1);
-      for (std::size_t i = 0; i < n; ++i) order[fill[slot[i]]++] = static_cast<std::uint32_t>(i);
-    } else {
-      std::vector<std::pair<std::int64_t, std::uint32_t>> keyed(n);
-      for (std::size_t i = 0; i < n; ++i) {
-        keyed[i] = {PackKey(cell[3 * i], cell[3 * i + 1], cell[3 * i + 2]), static_cast<std::uint32_t>(i)};
-      }
-      std::sort(keyed.begin(), keyed.end());
-      b.keys.clear();
-      point_start.clear();
-      for (std::size_t j = 0; j < n; ++j) {
-        if (j == 0 || keyed[j].first != keyed[j - 1].first) {
-          b.keys.push_back(keyed[j].first);
-          point_start.push_back(static_cast<std::uint32_t>(j));
-        }
-        order[j] = keyed[j].second;
-      }
-      point_start.push_back(static_cast<std::uint32_t>(n));
-    }
-    // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box.
-    const std::size_t num_cells = point_start.size() - 1;
-    b.cell_start.assign(num_cells + 1, 0);
-    for (std::size_t c = 0; c < num_cells; ++c) {
-      const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
-      b.cell_start[c] = static_cast<std::uint32_t>(chunks_.size() - b.first_chunk);
-      CellBox box;
-      for (int a = 0; a < 3; ++a) {
-        box.lo[a] = std::numeric_limits<float>::infinity();
-        box.hi[a] = -std::numeric_limits<float>::infinity();
-      }
-      if (a1 - a0 > 1) {
-        std::sort(order.begin() + a0, order.begin() + a1, [&](std::uint32_t x, std::uint32_t y) {
-          return morton[x] < morton[y] || (morton[x] == morton[y] && x < y);
-        });
-      }
-      for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
-        Chunk ch;
-        ch.begin = c0;
-        ch.end = std::min<std::uint32_t>(c0 + 8, a1);
-        for (int a = 0; a < 3; ++a) {
-          ch.lo[a] = std::numeric_limits<float>::infinity();
-          ch.hi[a] = -std::numeric_limits<float>::infinity();
-        }
-        for (std::uint32_t j = ch.begin; j < ch.end; ++j) {
-          const Vec3& p = prop[order[j]];
-          order_[b.first + j] = order[j];
-          for (int a = 0; a < 3; ++a) {
-            // Round the box outward so that float never shrinks it below a stored point.
-            ch.lo[a] = std::min(ch.lo[a], std::nextafter(static_cast<float>(p[a]), -INFINITY));
-            ch.hi[a] = std::max(ch.hi[a], std::nextafter(static_cast<float>(p[a]), INFINITY));
-          }
-        }
-        for (int a = 0; a < 3; ++a) {
-          box.lo[a] = std::min(box.lo[a], ch.lo[a]);
-          box.hi[a] = std::max(box.hi[a], ch.hi[a]);
-        }
-        chunks_.push_back(ch);
-      }
-      cell_boxes_.push_back(box);
-    }
-    b.cell_start[num_cells] = static_cast<std::uint32_t>(chunks_.size() - b.first_chunk);
+    morton[i] = m;
   }
+  std::int64_t ext[3];
+  for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
+  const std::int64_t cells = ext[0] * ext[1] * ext[2];
+  b.dense = cells <= options_.max_dense_cells_per_bin;
+  // 1. order[] = point indices sorted by cell; point_start[] = per-cell offsets into order.
+  if (b.dense) {
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = lo[a];
+      b.n[a] = static_cast<std::int32_t>(ext[a]);
+    }
+    point_start.assign(static_cast<std::size_t>(cells) + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int64_t idx = ((std::int64_t{cell[3 * i]} - lo[0]) * ext[1] +
+                                (cell[3 * i + 1] - lo[1])) * ext[2] + (cell[3 * i + 2] - lo[2]);
+      slot[i] = static_cast<std::uint32_t>(idx);
+      ++point_start[static_cast<std::size_t>(idx) + 1];
+    }
+    std::partial_sum(point_start.begin(), point_start.end(), point_start.begin());
+    std::vector<std::uint32_t> fill(point_start.begin(), point_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[slot[i]]++] = static_cast<std::uint32_t>(i);
+  } else {
+    std::vector<std::pair<std::int64_t, std::uint32_t>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      keyed[i] = {PackKey(cell[3 * i], cell[3 * i + 1], cell[3 * i + 2]), static_cast<std::uint32_t>(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    b.keys.clear();
+    point_start.clear();
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == 0 || keyed[j].first != keyed[j - 1].first) {
+        b.keys.push_back(keyed[j].first);
+        point_start.push_back(static_cast<std::uint32_t>(j));
+      }
+      order[j] = keyed[j].second;
+    }
+    point_start.push_back(static_cast<std::uint32_t>(n));
+  }
+  // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box. The box
+  //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
+  //    coordinate once equals the min/max of the rounded coordinates (rounding is monotone).
+  const std::size_t num_cells = point_start.size() - 1;
+  b.cell_start.assign(num_cells + 1, 0);
+  b.cell_boxes.resize(num_cells);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
+  for (std::size_t c = 0; c < num_cells; ++c) {
+    const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
+    b.cell_start[c] = static_cast<std::uint32_t>(b.chunks.size());
+    CellBox box;
+    for (int a = 0; a < 3; ++a) {
+      box.lo[a] = kInfF;
+      box.hi[a] = -kInfF;
+    }
+    if (a1 - a0 > 1) {
+      std::sort(order.begin() + a0, order.begin() + a1, [&](std::uint32_t x, std::uint32_t y) {
+        return morton[x] < morton[y] || (morton[x] == morton[y] && x < y);
+      });
+    }
+    for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
+      Chunk ch;
+      ch.begin = c0;
+      ch.end = std::min<std::uint32_t>(c0 + 8, a1);
+      double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
+      for (std::uint32_t j = ch.begin; j < ch.end; ++j) {
+        const double* p = prop.data() + 3 * static_cast<std::size_t>(order[j]);
+        for (int a = 0; a < 3; ++a) {
+          mn[a] = std::min(mn[a], p[a]);
+          mx[a] = std::max(mx[a], p[a]);
+        }
+      }
+      for (int a = 0; a < 3; ++a) {
+        ch.lo[a] = mn[a] == kInf ? kInfF : std::nextafter(static_cast<float>(mn[a]), -kInfF);
+        ch.hi[a] = mx[a] == -kInf ? -kInfF : std::nextafter(static_cast<float>(mx[a]), kInfF);
+        box.lo[a] = std::min(box.lo[a], ch.lo[a]);
+        box.hi[a] = std::max(box.hi[a], ch.hi[a]);
+      }
+      b.chunks.push_back(ch);
+    }
+    b.cell_boxes[c] = box;
+  }
+  b.cell_start[num_cells] = static_cast<std::uint32_t>(b.chunks.size());
 }
 
 int StHashGrid::nearest_bin(double t_s) const {
@@ -185,6 +202,7 @@ int StHashGrid::nearest_bin(double t_s) const {
 }
 
 int StHashGrid::num_sparse_bins() const {
+  prepare_all_bins();
   int c = 0;
   for (const Bin& b : bins_) c += b.dense ? 0 : 1;
   return c;
@@ -238,7 +256,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   StGridHit hit;
   if (num_points_ == 0 || bins_.empty()) return hit;  // +infinity: nothing moves
   hit.bin = nearest_bin(t_s);
-  const Bin& b = bins_[static_cast<std::size_t>(hit.bin)];
+  const Bin& b = bin(hit.bin);
   const double c = options_.cell_size_m;
   const double radius = std::min(c, cap_m);
   const std::int32_t cx = CellOf(q.x(), inv_cell_);
@@ -252,9 +270,9 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   const double fx = q.x() - cx * c;
   const double fy = q.y() - cy * c;
   static constexpr int kOrder[3] = {0, -1, 1};
-  const std::uint32_t* idx = order_.data() + b.first;
-  const Chunk* chunks = chunks_.data() + b.first_chunk;
-  const CellBox* boxes = cell_boxes_.data() + b.first_cell;
+  const std::uint32_t* idx = b.order.data();
+  const Chunk* chunks = b.chunks.data();
+  const CellBox* boxes = b.cell_boxes.data();
   const std::uint32_t* cell_start = b.cell_start.data();
   // 1. The (at most 27) non-empty cells whose box is closer than the radius, nearest first: the
   //    first cells scanned usually hold the nearest point, and the scan stops at the first cell

@@ -91,6 +91,29 @@ TEST(StHashGrid, QueriesAcrossTheOriginAndAtNegativeCoordinatesAreExact) {
   EXPECT_NEAR(far.distance(Vec3(-2.3, 0.5, 0.5), 0.0), 1.9, 1e-12);
 }
 
+TEST(StHashGrid, AQueryBuildsOnlyItsBinAndLazyBinsEqualPreparedOnes) {
+  Rng rng(11);
+  std::vector<Vec3> pts, vel;
+  test::MovingClusters(rng, 12, 25, Vec3(-7, -7, -3), Vec3(5, 5, 3), 1.0, &pts, &vel);
+  StHashGrid lazy, eager;
+  lazy.build(pts, vel, 1.0);
+  eager.build(pts, vel, 1.0);
+  EXPECT_EQ(lazy.num_built_bins(), 0);
+  eager.prepare_all_bins();
+  EXPECT_EQ(eager.num_built_bins(), eager.num_bins());
+  const Vec3 q0(0.3, -0.2, 0.1);
+  lazy.query(q0, 1.0 + 2.0);  // bin 20
+  EXPECT_EQ(lazy.num_built_bins(), 1);
+  for (int i = 0; i < 400; ++i) {
+    const Vec3 q(rng.uniform(-8, 6), rng.uniform(-8, 6), rng.uniform(-4, 4));
+    const double t = rng.uniform(0.0, 10.0);
+    const StGridHit a = lazy.query(q, t), b = eager.query(q, t);
+    ASSERT_EQ(a.distance_m, b.distance_m);
+    ASSERT_EQ(a.bin, b.bin);
+    ASSERT_EQ(a.exact, b.exact);
+  }
+}
+
 TEST(StHashGrid, NearestBinRoundsAndClampsToTheHorizon) {
   StHashGrid grid;
   grid.build({Vec3(0, 0, 0)}, {Vec3(1, 0, 0)}, 10.0);

@@ -29,10 +29,17 @@
 // max_dense_cells_per_bin). Positions are not stored per bin: a bin holds 4-byte indices and the
 // position p + v * (k * time_bin_s) is recomputed from the one shared (p, v) array, which keeps the
 // grid a few MB (it fits the caches) and the distances bit-identical to that closed form.
+//
+// Bins are built lazily: build() stores (p, v) and the bin count; bin k is sorted on its first
+// query (std::call_once, so concurrent const queries stay safe). A cycle that queries a few bins
+// pays for those only; the contents of a bin, and so every query result, are the same as an eager
+// build's. prepare_all_bins() builds every bin up front (tests, benchmarks of the full cost).
 #pragma once
 
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "spot/core/types.hpp"
@@ -63,10 +70,13 @@ struct StGridHit {
   int bin = 0;
 };
 
-// Immutable after build(); queries are const and thread-safe.
+// Logically immutable after build() (bins are filled on first use); queries are const and
+// thread-safe. Not copyable (share it through a pointer, as ClearanceMap does).
 class StHashGrid {
  public:
   StHashGrid() = default;
+  StHashGrid(const StHashGrid&) = delete;
+  StHashGrid& operator=(const StHashGrid&) = delete;
   // Build from dynamic points (positions and velocities, equal length) observed at t_start_s.
   void build(const std::vector<Vec3>& points, const std::vector<Vec3>& velocities, double t_start_s,
              const StHashGridOptions& options = {});
@@ -96,10 +106,26 @@ class StHashGrid {
   double max_speed_mps() const { return max_speed_mps_; }
   // Options used at build.
   const StHashGridOptions& options() const { return options_; }
-  // Number of bins that use the sparse fallback (for tests).
+  // Number of bins that use the sparse fallback (for tests; builds every bin).
   int num_sparse_bins() const;
+  // Build every bin now (otherwise each is built on its first query).
+  void prepare_all_bins() const;
+  // Number of bins built so far (lazy build; for tests and benchmarks).
+  int num_built_bins() const;
 
  private:
+  // Up to 8 consecutive points of one cell with their bounding box.
+  struct Chunk {
+    float lo[3];
+    float hi[3];
+    std::uint32_t begin;  // index within the bin's order
+    std::uint32_t end;
+  };
+  // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf).
+  struct CellBox {
+    float lo[3];
+    float hi[3];
+  };
   // One time bin: points sorted by cell plus a cell lookup structure.
   struct Bin {
     // Lower corner of the cell box and its extent (dense mode).
@@ -111,15 +137,19 @@ class StHashGrid {
     std::vector<std::int64_t> keys;
     // Offsets into this bin's chunks, per cell (dense: n0*n1*n2 + 1; sparse: keys + 1).
     std::vector<std::uint32_t> cell_start;
-    // Offset of this bin's chunks in chunks_.
-    std::size_t first_chunk = 0;
-    // Offset of this bin's points in order_.
-    std::size_t first = 0;
-    // Offset of this bin's cell boxes in cell_boxes_ (one per entry of cell_start but the last).
-    std::size_t first_cell = 0;
+    // Point indices into motion_, sorted by cell.
+    std::vector<std::uint32_t> order;
+    // Chunks of the cells, cell after cell.
+    std::vector<Chunk> chunks;
+    // One box per cell (per entry of cell_start but the last).
+    std::vector<CellBox> cell_boxes;
     // Time since t_start of this bin, k * time_bin_s [s].
     double dt_s = 0.0;
   };
+  // Bin k, built on first use.
+  const Bin& bin(int k) const;
+  // Sort the points into bin k (called once per bin).
+  void build_bin(int k) const;
   // Range [begin, end) of cell indices (into cell_start) of column (x, y), z in [z0, z1] of bin b.
   void column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0, std::int32_t z1,
                     std::uint32_t* begin, std::uint32_t* end) const;
@@ -129,25 +159,12 @@ class StHashGrid {
   double inv_cell_ = 0.5;
   std::size_t num_points_ = 0;
   double max_speed_mps_ = 0.0;
-  std::vector<Bin> bins_;
+  // Bins, filled lazily (mutable: a query may build its bin; guarded by built_).
+  mutable std::vector<Bin> bins_;
+  // One flag per bin.
+  std::unique_ptr<std::once_flag[]> built_;
   // Observed positions and velocities, (px, py, pz, vx, vy, vz) per point.
   std::vector<double> motion_;
-  // Point indices into motion_, bin after bin, sorted by cell within a bin.
-  std::vector<std::uint32_t> order_;
-  // Up to 8 consecutive points of one cell with their bounding box.
-  struct Chunk {
-    float lo[3];
-    float hi[3];
-    std::uint32_t begin;  // index within the bin's range of order_
-    std::uint32_t end;
-  };
-  std::vector<Chunk> chunks_;
-  // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf).
-  struct CellBox {
-    float lo[3];
-    float hi[3];
-  };
-  std::vector<CellBox> cell_boxes_;
 };
 
 }  // namespace spot
