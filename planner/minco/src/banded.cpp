@@ -1,6 +1,13 @@
 // Banded LU without pivoting (GCOPTER's choice for MINCO): MINCO's rows are ordered so that every
 // diagonal entry is a structural pivot (k!, T^(2s-1) or -k!), which keeps the factors inside the band
 // and the work at O(n (lower) (upper)).
+//
+// Why the profile: MINCO's band is mostly structural zeros (a head row has one entry, a waypoint row
+// 2s of 4s + 1). After factorize() the first non-zero of every row of L and the last of every row of
+// U (and the same per column, for the transposed solve) are recorded, and the solves run only over
+// those ranges. Skipped terms are exact zeros (x - 0 * y == x for finite y), so the results are the
+// same as the full-band loops, in the same order; the three right-hand-side columns of MINCO are
+// swept together so the band is read once.
 #include "spot/minco/banded.hpp"
 
 #include <algorithm>
@@ -9,8 +16,25 @@
 
 namespace spot {
 
-BandedMatrix::BandedMatrix(int n, int lower, int upper)
-    : n_(n), lower_(lower), upper_(upper), data_(Eigen::MatrixXd::Zero(lower + upper + 1, n)) {}
+BandedMatrix::BandedMatrix(int n, int lower, int upper) { reset(n, lower, upper); }
+
+void BandedMatrix::reset(int n, int lower, int upper) {
+  n_ = n;
+  lower_ = lower;
+  upper_ = upper;
+  if (data_.rows() != lower + upper + 1 || data_.cols() != n) data_.resize(lower + upper + 1, n);
+  data_.setZero();
+  l_row_first_.resize(static_cast<std::size_t>(n));
+  u_row_last_.resize(static_cast<std::size_t>(n));
+  u_col_first_.resize(static_cast<std::size_t>(n));
+  l_col_last_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    l_row_first_[i] = std::max(0, i - lower);
+    u_row_last_[i] = std::min(n - 1, i + upper);
+    u_col_first_[i] = std::max(0, i - upper);
+    l_col_last_[i] = std::min(n - 1, i + lower);
+  }
+}
 
 double& BandedMatrix::operator()(int i, int j) {
   assert(i - j <= lower_ && j - i <= upper_);
@@ -28,7 +52,9 @@ bool BandedMatrix::factorize() {
     const double pivot = a(k, k);
     if (!(std::abs(pivot) > 1e-300) || !std::isfinite(pivot)) return false;
     const int i_end = std::min(n_ - 1, k + lower_);
-    const int j_end = std::min(n_ - 1, k + upper_);
+    // Row k of U is final now; its trailing zeros contribute nothing to the updates.
+    int j_end = std::min(n_ - 1, k + upper_);
+    while (j_end > k && a(k, j_end) == 0.0) --j_end;
     for (int i = k + 1; i <= i_end; ++i) {
       double& lik = a(i, k);
       if (lik == 0.0) continue;
@@ -36,48 +62,102 @@ bool BandedMatrix::factorize() {
       for (int j = k + 1; j <= j_end; ++j) a(i, j) -= lik * a(k, j);
     }
   }
+  // Profile of the factors (exact zeros outside it).
+  for (int i = 0; i < n_; ++i) {
+    int f = std::max(0, i - lower_);
+    while (f < i && a(i, f) == 0.0) ++f;
+    l_row_first_[i] = f;
+    int l = std::min(n_ - 1, i + upper_);
+    while (l > i && a(i, l) == 0.0) --l;
+    u_row_last_[i] = l;
+    int cf = std::max(0, i - upper_);
+    while (cf < i && a(cf, i) == 0.0) ++cf;
+    u_col_first_[i] = cf;
+    int cl = std::min(n_ - 1, i + lower_);
+    while (cl > i && a(cl, i) == 0.0) --cl;
+    l_col_last_[i] = cl;
+  }
   return true;
 }
 
-// The solves run column by column on raw storage: the same operations in the same order as the
-// row-wise form (so results are unchanged) without the strided row expressions of a dynamic Ref.
+namespace {
+
+// The sweeps of one triangular solve for C right-hand sides at once; column c's operations are
+// exactly those of a single-column sweep, in the same order.
+template <int C>
+void SolveColumns(const double* d, int n, int upper, int ld, const int* l_row_first,
+                  const int* u_row_last, double* const* x) {
+  for (int i = 0; i < n; ++i) {
+    double xi[C];
+    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
+    for (int j = l_row_first[i]; j < i; ++j) {
+      const double l = d[(i - j + upper) + j * ld];
+      for (int c = 0; c < C; ++c) xi[c] -= l * x[c][j];
+    }
+    for (int c = 0; c < C; ++c) x[c][i] = xi[c];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double xi[C];
+    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
+    for (int j = i + 1; j <= u_row_last[i]; ++j) {
+      const double u = d[(i - j + upper) + j * ld];
+      for (int c = 0; c < C; ++c) xi[c] -= u * x[c][j];
+    }
+    const double piv = d[upper + i * ld];
+    for (int c = 0; c < C; ++c) x[c][i] = xi[c] / piv;
+  }
+}
+
+template <int C>
+void SolveTransposedColumns(const double* d, int n, int upper, int ld, const int* u_col_first,
+                            const int* l_col_last, double* const* x) {
+  // A^T = U^T L^T: first U^T z = b (forward), then L^T x = z (backward, unit diagonal).
+  for (int i = 0; i < n; ++i) {
+    double xi[C];
+    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
+    for (int j = u_col_first[i]; j < i; ++j) {
+      const double u = d[(j - i + upper) + i * ld];
+      for (int c = 0; c < C; ++c) xi[c] -= u * x[c][j];
+    }
+    const double piv = d[upper + i * ld];
+    for (int c = 0; c < C; ++c) x[c][i] = xi[c] / piv;
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double xi[C];
+    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
+    for (int j = i + 1; j <= l_col_last[i]; ++j) {
+      const double l = d[(j - i + upper) + i * ld];
+      for (int c = 0; c < C; ++c) xi[c] -= l * x[c][j];
+    }
+    for (int c = 0; c < C; ++c) x[c][i] = xi[c];
+  }
+}
+
+}  // namespace
+
 void BandedMatrix::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
-  const double* d = data_.data();
   const int ld = lower_ + upper_ + 1;
-  // Entry (i, j) of the band at d[(i - j + upper_) + j * ld].
-  for (Eigen::Index col = 0; col < rhs.cols(); ++col) {
-    double* x = rhs.col(col).data();
-    for (int i = 0; i < n_; ++i) {
-      double xi = x[i];
-      for (int j = std::max(0, i - lower_); j < i; ++j) xi -= d[(i - j + upper_) + j * ld] * x[j];
-      x[i] = xi;
-    }
-    for (int i = n_ - 1; i >= 0; --i) {
-      double xi = x[i];
-      const int j_end = std::min(n_ - 1, i + upper_);
-      for (int j = i + 1; j <= j_end; ++j) xi -= d[(i - j + upper_) + j * ld] * x[j];
-      x[i] = xi / d[upper_ + i * ld];
-    }
+  Eigen::Index col = 0;
+  for (; col + 3 <= rhs.cols(); col += 3) {
+    double* x[3] = {rhs.col(col).data(), rhs.col(col + 1).data(), rhs.col(col + 2).data()};
+    SolveColumns<3>(data_.data(), n_, upper_, ld, l_row_first_.data(), u_row_last_.data(), x);
+  }
+  for (; col < rhs.cols(); ++col) {
+    double* x[1] = {rhs.col(col).data()};
+    SolveColumns<1>(data_.data(), n_, upper_, ld, l_row_first_.data(), u_row_last_.data(), x);
   }
 }
 
 void BandedMatrix::solve_transposed(Eigen::Ref<Eigen::MatrixXd> rhs) const {
-  const double* d = data_.data();
   const int ld = lower_ + upper_ + 1;
-  // A^T = U^T L^T: first U^T z = b (forward), then L^T x = z (backward, unit diagonal).
-  for (Eigen::Index col = 0; col < rhs.cols(); ++col) {
-    double* x = rhs.col(col).data();
-    for (int i = 0; i < n_; ++i) {
-      double xi = x[i];
-      for (int j = std::max(0, i - upper_); j < i; ++j) xi -= d[(j - i + upper_) + i * ld] * x[j];
-      x[i] = xi / d[upper_ + i * ld];
-    }
-    for (int i = n_ - 1; i >= 0; --i) {
-      double xi = x[i];
-      const int j_end = std::min(n_ - 1, i + lower_);
-      for (int j = i + 1; j <= j_end; ++j) xi -= d[(j - i + upper_) + i * ld] * x[j];
-      x[i] = xi;
-    }
+  Eigen::Index col = 0;
+  for (; col + 3 <= rhs.cols(); col += 3) {
+    double* x[3] = {rhs.col(col).data(), rhs.col(col + 1).data(), rhs.col(col + 2).data()};
+    SolveTransposedColumns<3>(data_.data(), n_, upper_, ld, u_col_first_.data(), l_col_last_.data(), x);
+  }
+  for (; col < rhs.cols(); ++col) {
+    double* x[1] = {rhs.col(col).data()};
+    SolveTransposedColumns<1>(data_.data(), n_, upper_, ld, u_col_first_.data(), l_col_last_.data(), x);
   }
 }
 

@@ -10,13 +10,22 @@
 namespace spot {
 namespace {
 
-// p! / (p - k)! (0 when k > p).
-double FallingFactorial(int p, int k) {
-  if (k > p) return 0.0;
-  double r = 1.0;
-  for (int i = p - k + 1; i <= p; ++i) r *= i;
-  return r;
-}
+// p! / (p - k)! (0 when k > p), for p, k < 8 (exact small integers, so the table holds the same
+// doubles the product loop gave).
+struct FallingFactorials {
+  double v[8][8] = {};
+  constexpr FallingFactorials() {
+    for (int p = 0; p < 8; ++p) {
+      for (int k = 0; k <= p; ++k) {
+        double r = 1.0;
+        for (int i = p - k + 1; i <= p; ++i) r *= i;
+        v[p][k] = r;
+      }
+    }
+  }
+};
+constexpr FallingFactorials kFalling{};
+inline double FallingFactorial(int p, int k) { return kFalling.v[p][k]; }
 
 }  // namespace
 
@@ -28,6 +37,7 @@ void Minco<S>::set_conditions(const Boundary& head, const Boundary& tail, int pi
   durations_ = Eigen::VectorXd::Zero(pieces);
   coeffs_ = Eigen::MatrixX3d::Zero(kCoeffs * pieces, 3);
   factorized_ = false;
+  powers_.assign(static_cast<std::size_t>(pieces) * kPowers, 0.0);
 }
 
 template <int S>
@@ -41,10 +51,16 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
   const bool reuse = factorized_ && durations_s == durations_;
   factorized_ = false;
   durations_ = durations_s;
-  if (!reuse) system_ = BandedMatrix(dim, kCoeffs, kCoeffs);
-  if (rhs_.rows() != dim || rhs_.cols() != 3) rhs_.resize(dim, 3);
-  rhs_.setZero();
-  Eigen::MatrixXd& rhs = rhs_;
+  if (!reuse) {
+    system_.reset(dim, kCoeffs, kCoeffs);
+    // t^e per piece for the energy terms (std::pow, as the closed forms use it).
+    for (int i = 0; i < n; ++i) {
+      for (int e = 0; e < kPowers; ++e) powers_[static_cast<std::size_t>(i) * kPowers + e] = std::pow(durations_(i), e);
+    }
+  }
+  // The right-hand side is solved in place in coeffs_ (no copy).
+  coeffs_.setZero();
+  Eigen::MatrixX3d& rhs = coeffs_;
   BandedMatrix& a = system_;
   if (reuse) {
     for (int k = 0; k < S; ++k) rhs.row(k) = head_.col(k).transpose();
@@ -53,7 +69,6 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
     system_.solve(rhs);
     if (!rhs.allFinite()) return false;
     factorized_ = true;
-    coeffs_ = rhs;
     return true;
   }
 
@@ -95,7 +110,6 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
   system_.solve(rhs);
   if (!rhs.allFinite()) return false;
   factorized_ = true;
-  coeffs_ = rhs;
   return true;
 }
 
@@ -103,13 +117,13 @@ template <int S>
 double Minco<S>::energy() const {
   double e = 0.0;
   for (int i = 0; i < pieces_; ++i) {
-    const double t = durations_(i);
+    const double* tp = powers_.data() + static_cast<std::size_t>(i) * kPowers;
     const int base = kCoeffs * i;
     for (int p = S; p < kCoeffs; ++p) {
       for (int q = S; q < kCoeffs; ++q) {
         const int e_pow = p + q - 2 * S + 1;
         e += coeffs_.row(base + p).dot(coeffs_.row(base + q)) * FallingFactorial(p, S) *
-             FallingFactorial(q, S) * std::pow(t, e_pow) / e_pow;
+             FallingFactorial(q, S) * tp[e_pow] / e_pow;
       }
     }
   }
@@ -119,12 +133,12 @@ double Minco<S>::energy() const {
 template <int S>
 void Minco<S>::add_energy_grad_coeffs(Eigen::MatrixX3d* grad) const {
   for (int i = 0; i < pieces_; ++i) {
-    const double t = durations_(i);
+    const double* tp = powers_.data() + static_cast<std::size_t>(i) * kPowers;
     const int base = kCoeffs * i;
     for (int p = S; p < kCoeffs; ++p) {
       for (int q = S; q < kCoeffs; ++q) {
         const int e_pow = p + q - 2 * S + 1;
-        const double w = 2.0 * FallingFactorial(p, S) * FallingFactorial(q, S) * std::pow(t, e_pow) / e_pow;
+        const double w = 2.0 * FallingFactorial(p, S) * FallingFactorial(q, S) * tp[e_pow] / e_pow;
         grad->row(base + p) += w * coeffs_.row(base + q);
       }
     }
@@ -134,12 +148,12 @@ void Minco<S>::add_energy_grad_coeffs(Eigen::MatrixX3d* grad) const {
 template <int S>
 void Minco<S>::add_energy_grad_durations(Eigen::VectorXd* grad) const {
   for (int i = 0; i < pieces_; ++i) {
-    const double t = durations_(i);
+    const double* tp = powers_.data() + static_cast<std::size_t>(i) * kPowers;
     const int base = kCoeffs * i;
     for (int p = S; p < kCoeffs; ++p) {
       for (int q = S; q < kCoeffs; ++q) {
         (*grad)(i) += coeffs_.row(base + p).dot(coeffs_.row(base + q)) * FallingFactorial(p, S) *
-                      FallingFactorial(q, S) * std::pow(t, p + q - 2 * S);
+                      FallingFactorial(q, S) * tp[p + q - 2 * S];
       }
     }
   }
@@ -149,7 +163,8 @@ template <int S>
 void Minco<S>::propagate_grad(const Eigen::MatrixX3d& grad_coeffs, const Eigen::VectorXd& grad_durations,
                               Eigen::Matrix3Xd* grad_waypoints, Eigen::VectorXd* grad_durations_total) const {
   const int n = pieces_;
-  Eigen::MatrixXd lambda = grad_coeffs;
+  Eigen::MatrixX3d& lambda = lambda_;
+  lambda = grad_coeffs;  // workspace sized once per piece count
   system_.solve_transposed(lambda);
   grad_waypoints->resize(3, n - 1);
   for (int i = 0; i + 1 < n; ++i) grad_waypoints->col(i) = lambda.row(kCoeffs * i + kCoeffs - 1).transpose();

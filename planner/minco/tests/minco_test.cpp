@@ -230,6 +230,32 @@ TEST(Banded, SolvesMatchDenseLu) {
   EXPECT_LT((dense.transpose() * y - b).norm(), 1e-12);
 }
 
+TEST(Banded, SolvesWithStructuralZerosMatchDenseLuForOneToFourColumns) {
+  // A band with holes (as MINCO's: most in-band entries are zero), so the profile-limited sweeps
+  // are exercised; every column count goes through the fused (3) and single-column paths.
+  Rng rng(21);
+  const int n = 48, lo = 6, up = 6;
+  BandedMatrix band(n, lo, up);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) {
+      if (i != j && rng.uniform() < 0.6) continue;
+      const double v = (i == j) ? 10.0 + rng.uniform() : rng.uniform(-1, 1);
+      band(i, j) = v;
+      dense(i, j) = v;
+    }
+  ASSERT_TRUE(band.factorize());
+  for (int cols = 1; cols <= 4; ++cols) {
+    Eigen::MatrixXd b(n, cols);
+    for (int i = 0; i < b.size(); ++i) b(i) = rng.uniform(-1, 1);
+    Eigen::MatrixXd x = b, y = b;
+    band.solve(x);
+    band.solve_transposed(y);
+    EXPECT_LT((dense * x - b).norm(), 1e-12) << cols;
+    EXPECT_LT((dense.transpose() * y - b).norm(), 1e-12) << cols;
+  }
+}
+
 TEST(Minco, RejectsNonPositiveDurations) {
   Minco<3> m;
   m.set_conditions(Minco<3>::Boundary::Zero(), Minco<3>::Boundary::Zero(), 2);

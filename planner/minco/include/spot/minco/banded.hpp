@@ -3,6 +3,8 @@
 // system (Wang et al., T-RO 2022) is ordered so that its leading minors are non-singular.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace spot {
@@ -12,6 +14,8 @@ class BandedMatrix {
   BandedMatrix() = default;
   // An n x n zero matrix with `lower` sub-diagonals and `upper` super-diagonals.
   BandedMatrix(int n, int lower, int upper);
+  // Make this an n x n zero matrix with the given band, reusing the storage when the shape is unchanged.
+  void reset(int n, int lower, int upper);
 
   // Size n.
   int size() const { return n_; }
@@ -20,7 +24,8 @@ class BandedMatrix {
   // Entry (i, j) (read-only).
   double operator()(int i, int j) const;
 
-  // Factorise in place (A = L U, L unit lower). Returns false on a (near-)zero pivot.
+  // Factorise in place (A = L U, L unit lower). Returns false on a (near-)zero pivot. Records the
+  // profile of the factors (first/last non-zero per row and column) that the solves then use.
   bool factorize();
   // Solve A X = B in place (B: n x k), after factorize().
   void solve(Eigen::Ref<Eigen::MatrixXd> rhs) const;
@@ -33,6 +38,9 @@ class BandedMatrix {
   int upper_ = 0;
   // Entry (i, j) stored at data_(i - j + upper_, j): an (upper + lower + 1) x n array.
   Eigen::MatrixXd data_;
+  // Profile after factorize(): row i of L starts at l_row_first_[i], row i of U ends at
+  // u_row_last_[i]; column i of U starts at u_col_first_[i], column i of L ends at l_col_last_[i].
+  std::vector<int> l_row_first_, u_row_last_, u_col_first_, l_col_last_;
 };
 
 }  // namespace spot

@@ -13,6 +13,8 @@
 // One template for both orders; instantiated for s = 3 and s = 4 in minco.cpp.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "spot/core/piecewise_polynomial.hpp"
@@ -51,6 +53,7 @@ class Minco {
   void add_energy_grad_durations(Eigen::VectorXd* grad) const;
 
   // Total gradients from partial ones: given dK/dc (2sN x 3) and the explicit dK/dT (N), return
+  // (uses a workspace of this object: not for concurrent calls on one Minco)
   // dK/dq (3 x (N-1)) and the total dK/dT (N), using one adjoint banded solve.
   void propagate_grad(const Eigen::MatrixX3d& grad_coeffs, const Eigen::VectorXd& grad_durations,
                       Eigen::Matrix3Xd* grad_waypoints, Eigen::VectorXd* grad_durations_total) const;
@@ -67,8 +70,11 @@ class Minco {
   Eigen::MatrixX3d coeffs_;
   // True when system_ holds the factorisation for durations_ (reused while they are unchanged).
   bool factorized_ = false;
-  // Right-hand side workspace (2sN x 3), kept to avoid an allocation per solve.
-  Eigen::MatrixXd rhs_;
+  // Powers t^0 .. t^(2s-1) of every duration (kPowers per piece), refreshed with the factorisation.
+  static constexpr int kPowers = 2 * S;
+  std::vector<double> powers_;
+  // Adjoint workspace of propagate_grad (2sN x 3), kept to avoid an allocation per call.
+  mutable Eigen::MatrixX3d lambda_;
 };
 
 // Minimum jerk (quintic pieces): boundary p, v, a.
