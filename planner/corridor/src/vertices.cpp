@@ -14,23 +14,46 @@
 namespace spot {
 namespace {
 
-// Unit rows with near-duplicates merged (the tighter offset kept).
+// Unit rows with near-duplicates merged (the tighter offset kept). The same arithmetic as
+// HPolytope::normalized() followed by the pairwise merge, but the rows are written once into
+// preallocated storage (growing A row by row was a sixth of a vertex enumeration).
 HPolytope CleanFaces(const HPolytope& in) {
-  const HPolytope unit = in.normalized();
-  HPolytope out;
-  out.t_begin_s = in.t_begin_s;
-  out.t_end_s = in.t_end_s;
-  std::vector<char> dropped(unit.num_faces(), 0);
-  for (int i = 0; i < unit.num_faces(); ++i) {
+  const int m_in = in.num_faces();
+  Eigen::Matrix<double, Eigen::Dynamic, 3> unit_a(m_in, 3);
+  Eigen::VectorXd unit_b(m_in);
+  int m = 0;
+  for (int i = 0; i < m_in; ++i) {
+    const double n = in.A.row(i).norm();
+    if (!(n > 1e-12)) continue;
+    unit_a.row(m) = in.A.row(i) / n;
+    unit_b(m) = in.b(i) / n;
+    ++m;
+  }
+  std::vector<char> dropped(static_cast<std::size_t>(m), 0);
+  std::vector<int> kept;
+  std::vector<double> offset;
+  kept.reserve(static_cast<std::size_t>(m));
+  offset.reserve(static_cast<std::size_t>(m));
+  for (int i = 0; i < m; ++i) {
     if (dropped[i]) continue;
-    double d = unit.b(i);
-    for (int j = i + 1; j < unit.num_faces(); ++j) {
-      if (!dropped[j] && (unit.A.row(i) - unit.A.row(j)).squaredNorm() < 1e-24) {
-        d = std::min(d, unit.b(j));
+    double d = unit_b(i);
+    for (int j = i + 1; j < m; ++j) {
+      if (!dropped[j] && (unit_a.row(i) - unit_a.row(j)).squaredNorm() < 1e-24) {
+        d = std::min(d, unit_b(j));
         dropped[j] = 1;
       }
     }
-    out.add_halfspace(unit.A.row(i).transpose(), d);
+    kept.push_back(i);
+    offset.push_back(d);
+  }
+  HPolytope out;
+  out.t_begin_s = in.t_begin_s;
+  out.t_end_s = in.t_end_s;
+  out.A.resize(static_cast<Eigen::Index>(kept.size()), 3);
+  out.b.resize(static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t r = 0; r < kept.size(); ++r) {
+    out.A.row(static_cast<Eigen::Index>(r)) = unit_a.row(kept[r]);
+    out.b(static_cast<Eigen::Index>(r)) = offset[r];
   }
   return out;
 }
