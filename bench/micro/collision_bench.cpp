@@ -117,9 +117,9 @@ void BM_HashGridQueryAlongEdges(benchmark::State& state) {
 }
 BENCHMARK(BM_HashGridQueryAlongEdges)->Arg(10)->Arg(30);
 
-void BM_StaticNearest(benchmark::State& state) {
-  const auto backend = static_cast<StaticIndexBackend>(state.range(0));
-  const auto n = static_cast<std::size_t>(state.range(1));
+// Named by backend: BM_StaticNearest/<nanoflann|pcl|brute>/<points>.
+void BM_StaticNearest(benchmark::State& state, StaticIndexBackend backend) {
+  const auto n = static_cast<std::size_t>(state.range(0));
   Rng rng(3);
   std::vector<Vec3> pts(n);
   for (auto& p : pts) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
@@ -129,29 +129,25 @@ void BM_StaticNearest(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(index->distance(q[i++ & 4095].first));
   state.SetLabel(to_string(backend));
 }
-BENCHMARK(BM_StaticNearest)
-    ->ArgsProduct({{static_cast<int>(StaticIndexBackend::kNanoflann), static_cast<int>(StaticIndexBackend::kPcl)},
-                   {1000, 10000, 100000, 600000}})
-    ->Args({static_cast<int>(StaticIndexBackend::kBruteForce), 1000})
-    ->Args({static_cast<int>(StaticIndexBackend::kBruteForce), 10000})
-    ->Args({static_cast<int>(StaticIndexBackend::kBruteForce), 100000});
+BENCHMARK_CAPTURE(BM_StaticNearest, nanoflann, StaticIndexBackend::kNanoflann)
+    ->Arg(1000)->Arg(10000)->Arg(100000)->Arg(600000);
+BENCHMARK_CAPTURE(BM_StaticNearest, pcl, StaticIndexBackend::kPcl)->Arg(1000)->Arg(10000)->Arg(100000)->Arg(600000);
+BENCHMARK_CAPTURE(BM_StaticNearest, brute, StaticIndexBackend::kBruteForce)->Arg(1000)->Arg(10000)->Arg(100000);
 
-void BM_StaticIndexBuild(benchmark::State& state) {
-  const auto backend = static_cast<StaticIndexBackend>(state.range(0));
+void BM_StaticIndexBuild(benchmark::State& state, StaticIndexBackend backend) {
   Rng rng(5);
-  std::vector<Vec3> pts(static_cast<std::size_t>(state.range(1)));
+  std::vector<Vec3> pts(static_cast<std::size_t>(state.range(0)));
   for (auto& p : pts) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
   for (auto _ : state) benchmark::DoNotOptimize(MakeStaticIndex(backend, pts)->size());
   state.SetLabel(to_string(backend));
 }
-BENCHMARK(BM_StaticIndexBuild)
-    ->ArgsProduct({{static_cast<int>(StaticIndexBackend::kNanoflann), static_cast<int>(StaticIndexBackend::kPcl)},
-                   {10000, 100000}})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StaticIndexBuild, nanoflann, StaticIndexBackend::kNanoflann)
+    ->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_StaticIndexBuild, pcl, StaticIndexBackend::kPcl)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 // One ST-RRT* edge (1.5 m over 2 s, 21 samples at 0.1 s) against 20 k static points and 30 moving
-// cylinders; arg 0: both terms, arg 1: dynamic only (what the tree checks).
-void BM_EdgeClearance(benchmark::State& state) {
+// cylinders; BM_EdgeClearance/both (static and dynamic), /dynamic_only (what the tree checks).
+void BM_EdgeClearance(benchmark::State& state, ClearanceTerms terms) {
   std::vector<Vec3> dyn, vel;
   CylinderCloud(30, 1, &dyn, &vel);
   Rng rng(6);
@@ -161,7 +157,6 @@ void BM_EdgeClearance(benchmark::State& state) {
   opt.free_beyond_range = false;
   const ClearanceMap map(stat, dyn, vel, 0.0, Vec3(8, 0, 1.5), opt);
   const auto q = Queries(4096, 7);
-  const ClearanceTerms terms = state.range(0) == 0 ? ClearanceTerms::kBoth : ClearanceTerms::kDynamicOnly;
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& a = q[i++ & 4095];
@@ -170,7 +165,8 @@ void BM_EdgeClearance(benchmark::State& state) {
   }
   state.SetLabel(to_string(terms));
 }
-BENCHMARK(BM_EdgeClearance)->Arg(0)->Arg(1);
+BENCHMARK_CAPTURE(BM_EdgeClearance, both, ClearanceTerms::kBoth);
+BENCHMARK_CAPTURE(BM_EdgeClearance, dynamic_only, ClearanceTerms::kDynamicOnly);
 
 }  // namespace
 }  // namespace spot

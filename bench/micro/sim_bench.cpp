@@ -60,12 +60,13 @@ void BM_ControllerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerStep);
 
-void BM_LidarScan(benchmark::State& state) {
+// Named by ray backend: BM_LidarScan/bullet (Bullet ray tests), /analytic (closed form, the trials').
+void BM_LidarScan(benchmark::State& state, sim::RayBackend backend) {
   sim::RigidBodyState s0;
   s0.p = Vec3(8, 0, 1.5);
   sim::World world(Model(30), s0);
   sim::LidarParams lp;  // 360 x 20
-  lp.backend = state.range(0) ? sim::RayBackend::kAnalytic : sim::RayBackend::kBullet;
+  lp.backend = backend;
   PointCloud cloud;
   sim::ScanStats st;
   for (auto _ : state) {
@@ -76,7 +77,8 @@ void BM_LidarScan(benchmark::State& state) {
   state.counters["object_tests"] = static_cast<double>(st.object_tests);
   state.counters["points"] = static_cast<double>(cloud.size());
 }
-BENCHMARK(BM_LidarScan)->ArgName("analytic")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LidarScan, bullet, sim::RayBackend::kBullet)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_LidarScan, analytic, sim::RayBackend::kAnalytic)->Unit(benchmark::kMicrosecond);
 
 // Reference: the same 7200 rays through Bullet's own broadphase (btCollisionWorld::rayTest).
 void BM_LidarScanBulletBroadphase(benchmark::State& state) {
@@ -99,20 +101,23 @@ void BM_LidarScanBulletBroadphase(benchmark::State& state) {
 }
 BENCHMARK(BM_LidarScanBulletBroadphase)->Unit(benchmark::kMicrosecond);
 
-void BM_DepthFrame(benchmark::State& state) {
+// BM_DepthFrame/<bullet|analytic>/<width>/<height>.
+void BM_DepthFrame(benchmark::State& state, sim::RayBackend backend) {
   sim::RigidBodyState s0;
   s0.p = Vec3(2, 0, 1.5);
   sim::World world(Model(30), s0);
   sim::DepthCameraParams cp;  // 160 x 96
   cp.width_px = static_cast<int>(state.range(0));
   cp.height_px = static_cast<int>(state.range(1));
-  cp.backend = state.range(2) ? sim::RayBackend::kAnalytic : sim::RayBackend::kBullet;
+  cp.backend = backend;
   sim::DepthImage img;
   for (auto _ : state) {
     sim::CaptureDepth(world, cp, &img, nullptr);
     benchmark::DoNotOptimize(img.depth_m.data());
   }
 }
-BENCHMARK(BM_DepthFrame)->Args({160, 96, 0})->Args({160, 96, 1})->Args({320, 192, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DepthFrame, bullet, sim::RayBackend::kBullet)->Args({160, 96})->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_DepthFrame, analytic, sim::RayBackend::kAnalytic)
+    ->Args({160, 96})->Args({320, 192})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
