@@ -36,46 +36,59 @@ void BandedMatrix::reset(int n, int lower, int upper) {
   }
 }
 
-double& BandedMatrix::operator()(int i, int j) {
-  assert(i - j <= lower_ && j - i <= upper_);
-  return data_(i - j + upper_, j);
-}
-
-double BandedMatrix::operator()(int i, int j) const {
-  assert(i - j <= lower_ && j - i <= upper_);
-  return data_(i - j + upper_, j);
-}
-
 bool BandedMatrix::factorize() {
-  BandedMatrix& a = *this;
+  // Raw band: entry (i, j) at d[(i - j + upper_) + j * ld]. Per step k the multipliers of column k
+  // are formed first, then each column j of the trailing block is updated (a(i, j) -= l_ik a(k, j)
+  // once per (i, j), the same operation as the row-wise loop, in a cache-friendly order).
+  double* d = data_.data();
+  const int ld = lower_ + upper_ + 1;
   for (int k = 0; k < n_; ++k) {
-    const double pivot = a(k, k);
+    const double pivot = d[upper_ + k * ld];
     if (!(std::abs(pivot) > 1e-300) || !std::isfinite(pivot)) return false;
     const int i_end = std::min(n_ - 1, k + lower_);
     // Row k of U is final now; its trailing zeros contribute nothing to the updates.
     int j_end = std::min(n_ - 1, k + upper_);
-    while (j_end > k && a(k, j_end) == 0.0) --j_end;
+    while (j_end > k && d[(k - j_end + upper_) + j_end * ld] == 0.0) --j_end;
+    double* col_k = d + (upper_ - k) + k * ld;  // col_k[i] = a(i, k)
+    int i_first = k + 1, i_last = k;             // rows with a non-zero multiplier span [i_first, i_last]
     for (int i = k + 1; i <= i_end; ++i) {
-      double& lik = a(i, k);
-      if (lik == 0.0) continue;
-      lik /= pivot;
-      for (int j = k + 1; j <= j_end; ++j) a(i, j) -= lik * a(k, j);
+      if (col_k[i] == 0.0) continue;
+      col_k[i] /= pivot;
+      if (i_last < i_first) i_first = i;
+      i_last = i;
+    }
+    if (i_last < i_first) continue;
+    for (int j = k + 1; j <= j_end; ++j) {
+      double* col_j = d + (upper_ - j) + j * ld;  // col_j[i] = a(i, j)
+      const double akj = col_j[k];
+      if (std::isfinite(akj)) {
+        // A zero multiplier changes nothing here (x - 0 * finite == x): no branch, vectorisable.
+        for (int i = i_first; i <= i_last; ++i) col_j[i] -= col_k[i] * akj;
+      } else {
+        for (int i = i_first; i <= i_last; ++i)
+          if (col_k[i] != 0.0) col_j[i] -= col_k[i] * akj;
+      }
     }
   }
-  // Profile of the factors (exact zeros outside it).
+  // Profile of the factors (exact zeros outside it). Column i of the band is contiguous: rows
+  // i - upper .. i + lower at d[i * ld + 0 .. ld - 1].
   for (int i = 0; i < n_; ++i) {
-    int f = std::max(0, i - lower_);
-    while (f < i && a(i, f) == 0.0) ++f;
-    l_row_first_[i] = f;
-    int l = std::min(n_ - 1, i + upper_);
-    while (l > i && a(i, l) == 0.0) --l;
-    u_row_last_[i] = l;
+    const double* col = d + i * ld + upper_ - i;  // col[r] = a(r, i)
     int cf = std::max(0, i - upper_);
-    while (cf < i && a(cf, i) == 0.0) ++cf;
+    while (cf < i && col[cf] == 0.0) ++cf;
     u_col_first_[i] = cf;
     int cl = std::min(n_ - 1, i + lower_);
-    while (cl > i && a(cl, i) == 0.0) --cl;
+    while (cl > i && col[cl] == 0.0) --cl;
     l_col_last_[i] = cl;
+  }
+  // Row profiles from the column ones: a(i, j) != 0 with j < i lies in column j's L range.
+  for (int i = 0; i < n_; ++i) {
+    l_row_first_[i] = i;
+    u_row_last_[i] = i;
+  }
+  for (int j = 0; j < n_; ++j) {
+    for (int i = l_col_last_[j]; i > j; --i) l_row_first_[i] = std::min(l_row_first_[i], j);
+    for (int i = u_col_first_[j]; i < j; ++i) u_row_last_[i] = std::max(u_row_last_[i], j);
   }
   return true;
 }

@@ -38,6 +38,7 @@ void Minco<S>::set_conditions(const Boundary& head, const Boundary& tail, int pi
   coeffs_ = Eigen::MatrixX3d::Zero(kCoeffs * pieces, 3);
   factorized_ = false;
   powers_.assign(static_cast<std::size_t>(pieces) * kPowers, 0.0);
+  powers_valid_ = false;
 }
 
 template <int S>
@@ -53,10 +54,7 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
   durations_ = durations_s;
   if (!reuse) {
     system_.reset(dim, kCoeffs, kCoeffs);
-    // t^e per piece for the energy terms (std::pow, as the closed forms use it).
-    for (int i = 0; i < n; ++i) {
-      for (int e = 0; e < kPowers; ++e) powers_[static_cast<std::size_t>(i) * kPowers + e] = std::pow(durations_(i), e);
-    }
+    powers_valid_ = false;  // the energy terms' powers are recomputed on first use
   }
   // The right-hand side is solved in place in coeffs_ (no copy).
   coeffs_.setZero();
@@ -114,7 +112,18 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
 }
 
 template <int S>
+void Minco<S>::ensure_powers() const {
+  if (powers_valid_) return;
+  // t^e per piece for the energy terms (std::pow, as the closed forms used it per term).
+  for (int i = 0; i < pieces_; ++i) {
+    for (int e = 0; e < kPowers; ++e) powers_[static_cast<std::size_t>(i) * kPowers + e] = std::pow(durations_(i), e);
+  }
+  powers_valid_ = true;
+}
+
+template <int S>
 double Minco<S>::energy() const {
+  ensure_powers();
   double e = 0.0;
   for (int i = 0; i < pieces_; ++i) {
     const double* tp = powers_.data() + static_cast<std::size_t>(i) * kPowers;
@@ -132,6 +141,7 @@ double Minco<S>::energy() const {
 
 template <int S>
 void Minco<S>::add_energy_grad_coeffs(Eigen::MatrixX3d* grad) const {
+  ensure_powers();
   for (int i = 0; i < pieces_; ++i) {
     const double* tp = powers_.data() + static_cast<std::size_t>(i) * kPowers;
     const int base = kCoeffs * i;
@@ -147,6 +157,7 @@ void Minco<S>::add_energy_grad_coeffs(Eigen::MatrixX3d* grad) const {
 
 template <int S>
 void Minco<S>::add_energy_grad_durations(Eigen::VectorXd* grad) const {
+  ensure_powers();
   for (int i = 0; i < pieces_; ++i) {
     const double* tp = powers_.data() + static_cast<std::size_t>(i) * kPowers;
     const int base = kCoeffs * i;

@@ -3,6 +3,7 @@
 // system (Wang et al., T-RO 2022) is ordered so that its leading minors are non-singular.
 #pragma once
 
+#include <cassert>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,9 +21,15 @@ class BandedMatrix {
   // Size n.
   int size() const { return n_; }
   // Entry (i, j); |i - j| must lie inside the band (checked in debug builds).
-  double& operator()(int i, int j);
+  double& operator()(int i, int j) {
+    assert(i - j <= lower_ && j - i <= upper_);
+    return data_(i - j + upper_, j);
+  }
   // Entry (i, j) (read-only).
-  double operator()(int i, int j) const;
+  double operator()(int i, int j) const {
+    assert(i - j <= lower_ && j - i <= upper_);
+    return data_(i - j + upper_, j);
+  }
 
   // Factorise in place (A = L U, L unit lower). Returns false on a (near-)zero pivot. Records the
   // profile of the factors (first/last non-zero per row and column) that the solves then use.

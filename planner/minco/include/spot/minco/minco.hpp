@@ -71,8 +71,12 @@ class Minco {
   // True when system_ holds the factorisation for durations_ (reused while they are unchanged).
   bool factorized_ = false;
   // Powers t^0 .. t^(2s-1) of every duration (kPowers per piece), refreshed with the factorisation.
+  // Computed on the first energy call after a change of durations (mutable: a cache).
   static constexpr int kPowers = 2 * S;
-  std::vector<double> powers_;
+  mutable std::vector<double> powers_;
+  mutable bool powers_valid_ = false;
+  // Fill powers_ if the durations changed since.
+  void ensure_powers() const;
   // Adjoint workspace of propagate_grad (2sN x 3), kept to avoid an allocation per call.
   mutable Eigen::MatrixX3d lambda_;
 };
