@@ -89,7 +89,7 @@ void StHashGrid::build_bin(int k) const {
   std::vector<double> prop(3 * n);
   std::vector<std::int32_t> cell(3 * n);
   std::vector<std::uint8_t> morton(n);
-  std::vector<std::uint32_t> slot(n), point_start;
+  std::vector<std::uint32_t> slot(n), point_start, scratch(n);
   std::vector<std::uint32_t>& order = b.order;
   order.resize(n);
   b.chunks.reserve(n / 4 + 16);
@@ -164,9 +164,14 @@ void StHashGrid::build_bin(int k) const {
       box.hi[a] = -kInfF;
     }
     if (a1 - a0 > 1) {
-      std::sort(order.begin() + a0, order.begin() + a1, [&](std::uint32_t x, std::uint32_t y) {
-        return morton[x] < morton[y] || (morton[x] == morton[y] && x < y);
-      });
+      // Order by (Morton code, index): a cell's points arrive in ascending index order (step 1 is
+      // a stable counting sort, the sparse path sorts (key, index) pairs), so a stable counting sort
+      // on the 6-bit code gives exactly that order.
+      std::uint32_t count[65] = {};
+      for (std::uint32_t j = a0; j < a1; ++j) ++count[morton[order[j]] + 1];
+      for (int m = 0; m < 64; ++m) count[m + 1] += count[m];
+      for (std::uint32_t j = a0; j < a1; ++j) scratch[count[morton[order[j]]]++] = order[j];
+      std::copy(scratch.begin(), scratch.begin() + (a1 - a0), order.begin() + a0);
     }
     for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
       Chunk ch;
