@@ -12,6 +12,11 @@ int main(int argc, char** argv) {
   const spot::loop::MethodRegistry registry = spot::loop::BuiltinMethods();
   hooks.method_names = registry.names();
   hooks.check_method = [&registry](const spot::scenario::MethodSpec& m) { return registry.validate(m); };
+  // Declared caps at each method's defaults (`table` flags flown maxima above 1.15x these).
+  for (const std::string& name : registry.names()) {
+    spot::DynamicLimits caps;
+    if (registry.caps(spot::scenario::MethodSpec{name, {}, {}}, &caps)) hooks.method_caps[name] = caps;
+  }
   hooks.run_trial = [&registry](const spot::bench::TrialConfig& config) {
     spot::bench::TrialConfig c = config;
     c.methods = &registry;

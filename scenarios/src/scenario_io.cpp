@@ -76,6 +76,60 @@ std::vector<std::string> PaperMethodNames() {
 
 namespace {
 
+// The keys each section accepts (one table for the walker and for sweep keys).
+const std::vector<std::string>& KnownKeys(const std::string& section) {
+  static const std::map<std::string, std::vector<std::string>> kKeys = {
+      {"", {"name", "arena", "start", "goal", "goal_tolerance_m", "time_limit_s", "ground_z_m", "obstacles",
+            "vehicle", "sensor", "tracker", "planning", "campaign"}},
+      {"arena", {"lo", "hi"}},
+      {"obstacles", {"counts", "diameter_m", "height_m", "velocity_model", "speed_mps", "axis_velocity_mps",
+                     "clear_of_start_goal_m", "min_gap_m", "max_spawn_attempts"}},
+      {"vehicle", {"collision_radius_m", "collision_height_m", "thrust_to_weight", "drag", "ground_effect",
+                   "physics_hz", "control_hz"}},
+      {"sensor", {"kind", "range_m", "rate_hz", "mount_height_m", "lidar_horizontal_rays", "lidar_vertical_rays",
+                  "lidar_elevation_half_deg", "depth_fov_h_deg", "depth_fov_v_deg", "depth_width_px",
+                  "depth_height_px", "yaw_follows_motion"}},
+      {"tracker", {"range_m", "box_margin_m", "position_sigma_m", "velocity_sigma_mps", "dropout_probability"}},
+      {"planning", {"z_min_m", "z_max_m", "xy_margin_m", "latency_model", "latency_s"}},
+      {"campaign", {"methods", "trials", "seed", "sweep", "cells"}},
+  };
+  static const std::vector<std::string> kNone;
+  const auto it = kKeys.find(section);
+  return it == kKeys.end() ? kNone : it->second;
+}
+
+// Every key a sweep may set: `section.field` of the sections above and the top-level values;
+// not the name (it seeds the worlds), not the campaign, not obstacles.counts (a campaign
+// dimension already).
+std::vector<std::string> SweepableKeys() {
+  std::vector<std::string> out = {"start", "goal", "goal_tolerance_m", "time_limit_s", "ground_z_m"};
+  for (const char* section : {"arena", "obstacles", "vehicle", "sensor", "tracker", "planning"})
+    for (const std::string& k : KnownKeys(section))
+      if (!(std::string(section) == "obstacles" && k == "counts")) out.push_back(std::string(section) + "." + k);
+  return out;
+}
+
+// Compact text of a value node (scalars as written, lists as [a,b]).
+std::string CompactText(const YAML::Node& n) {
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsSequence()) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < n.size(); ++i) s += (i ? "," : "") + CompactText(n[i]);
+    return s + "]";
+  }
+  if (n.IsMap()) {
+    std::string s = "{";
+    bool first = true;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const YAML::Node k = it->first, v = it->second;
+      s += (first ? "" : ",") + CompactText(k) + ":" + CompactText(v);
+      first = false;
+    }
+    return s + "}";
+  }
+  return "null";
+}
+
 // Walks one document, collecting diagnostics.
 class Reader {
  public:
@@ -294,10 +348,7 @@ class Reader {
   }
 
   void Parse(const YAML::Node& root, ScenarioSpec* spec) {
-    static const std::vector<std::string> kTop = {
-        "name", "arena", "start", "goal", "goal_tolerance_m", "time_limit_s", "ground_z_m",
-        "obstacles", "vehicle", "sensor", "tracker", "planning", "campaign"};
-    if (!CheckMap(root, "", kTop)) return;
+    if (!CheckMap(root, "", KnownKeys(""))) return;
     if (const YAML::Node n = root["name"]) {
       if (!n.IsScalar() || n.Scalar().empty()) {
         Error(n, "name", "expected a non-empty name, got " + KindName(n));
@@ -316,7 +367,7 @@ class Reader {
     bool arena_ok = true;
     if (const YAML::Node a = root["arena"]) {
       arena_mark = MarkOf(a);
-      if (CheckMap(a, "arena", {"lo", "hi"})) {
+      if (CheckMap(a, "arena", KnownKeys("arena"))) {
         Vec3 lo = spec->arena.lo, hi = spec->arena.hi;
         if (a["lo"]) arena_ok = Vector3(a["lo"], "arena.lo", &lo) && arena_ok;
         if (a["hi"]) arena_ok = Vector3(a["hi"], "arena.hi", &hi) && arena_ok;
@@ -368,9 +419,7 @@ class Reader {
     const std::string p = "obstacles";
     ObstacleSpec& o = spec->obstacles;
     o.mark = MarkOf(n);
-    if (!CheckMap(n, p, {"counts", "diameter_m", "height_m", "velocity_model", "speed_mps",
-                         "axis_velocity_mps", "clear_of_start_goal_m", "min_gap_m", "max_spawn_attempts"}))
-      return;
+    if (!CheckMap(n, p, KnownKeys(p))) return;
     if (const YAML::Node c = n["counts"]) {
       if (!c.IsSequence() || c.size() == 0) {
         Error(c, p + ".counts", "expected a non-empty list of obstacle counts, got " + KindName(c));
@@ -409,9 +458,7 @@ class Reader {
 
   void ParseVehicle(const YAML::Node& n, VehicleSpec* v) {
     const std::string p = "vehicle";
-    if (!CheckMap(n, p, {"collision_radius_m", "collision_height_m", "thrust_to_weight", "drag",
-                         "ground_effect", "physics_hz", "control_hz"}))
-      return;
+    if (!CheckMap(n, p, KnownKeys(p))) return;
     Real(n, "collision_radius_m", p, &v->collision_radius_m, 0.0, 10.0, true);
     Real(n, "collision_height_m", p, &v->collision_height_m, 0.0, 10.0, true);
     Real(n, "thrust_to_weight", p, &v->thrust_to_weight, 1.0, 100.0, true);
@@ -441,10 +488,7 @@ class Reader {
   void ParseSensor(const YAML::Node& n, ScenarioSpec* spec) {
     const std::string p = "sensor";
     SensorSpec& s = spec->sensor;
-    if (!CheckMap(n, p, {"kind", "range_m", "rate_hz", "mount_height_m", "lidar_horizontal_rays",
-                         "lidar_vertical_rays", "lidar_elevation_half_deg", "depth_fov_h_deg",
-                         "depth_fov_v_deg", "depth_width_px", "depth_height_px", "yaw_follows_motion"}))
-      return;
+    if (!CheckMap(n, p, KnownKeys(p))) return;
     Enum<SensorKind>(n, "kind", p, &s.kind, {{"lidar", SensorKind::kLidar}, {"depth", SensorKind::kDepth}});
     Real(n, "range_m", p, &s.range_m, 0.0, 1000.0, true);
     Real(n, "rate_hz", p, &s.rate_hz, 0.0, 100000.0, true);
@@ -465,9 +509,7 @@ class Reader {
 
   void ParseTracker(const YAML::Node& n, TrackerSpec* t) {
     const std::string p = "tracker";
-    if (!CheckMap(n, p, {"range_m", "box_margin_m", "position_sigma_m", "velocity_sigma_mps",
-                         "dropout_probability"}))
-      return;
+    if (!CheckMap(n, p, KnownKeys(p))) return;
     Real(n, "range_m", p, &t->range_m, 0.0, 1000.0);
     Real(n, "box_margin_m", p, &t->box_margin_m, 0.0, 100.0);
     Real(n, "position_sigma_m", p, &t->position_sigma_m, 0.0, 100.0);
@@ -477,7 +519,7 @@ class Reader {
 
   void ParsePlanning(const YAML::Node& n, PlanningSpec* pl) {
     const std::string p = "planning";
-    if (!CheckMap(n, p, {"z_min_m", "z_max_m", "xy_margin_m", "latency_model", "latency_s"})) return;
+    if (!CheckMap(n, p, KnownKeys(p))) return;
     Real(n, "z_min_m", p, &pl->z_min_m, -1e9);
     Real(n, "z_max_m", p, &pl->z_max_m, -1e9);
     Real(n, "xy_margin_m", p, &pl->xy_margin_m, 0.0);
@@ -493,7 +535,11 @@ class Reader {
   void ParseCampaign(const YAML::Node& n, CampaignSpec* c) {
     const std::string p = "campaign";
     c->mark = MarkOf(n);
-    if (!CheckMap(n, p, {"methods", "trials", "seed"})) return;
+    if (!CheckMap(n, p, KnownKeys(p))) return;
+    if (!cell_mode_) {
+      if (const YAML::Node sw = n["sweep"]) { sweep_.reset(sw); has_sweep_ = true; }
+      if (const YAML::Node cl = n["cells"]) { cells_.reset(cl); has_cells_ = true; }
+    }
     if (const YAML::Node m = n["methods"]) {
       if (!m.IsSequence() || m.size() == 0) {
         Error(m, p + ".methods", "expected a non-empty list of methods, got " + KindName(m) +
@@ -588,11 +634,202 @@ class Reader {
     return ok;
   }
 
+  // Parse as one cell of a sweep: campaign.sweep and campaign.cells are not read again.
+  void set_cell_mode() { cell_mode_ = true; }
+
+  // One setting of a cell before it is applied: the key path and where its value sits in the
+  // document (campaign.sweep.KEY[index] or campaign.cells[index].set.KEY).
+  struct PendingSetting {
+    std::string key;
+    bool from_sweep = true;
+    std::size_t index = 0;
+    std::string value_text;
+    SourceMark mark;
+  };
+  struct PendingCell {
+    std::string name;
+    std::vector<PendingSetting> settings;
+  };
+
+  // A sweep key: a field the scenario has (SweepableKeys), written as section.field.
+  bool CheckSweepKey(const YAML::Node& key, const std::string& path) {
+    if (!key.IsScalar() || key.Scalar().empty()) {
+      Error(key, path, "expected a scenario field such as planning.latency_s, got " + KindName(key));
+      return false;
+    }
+    const std::string k = key.Scalar();
+    const std::vector<std::string> keys = SweepableKeys();
+    if (std::find(keys.begin(), keys.end(), k) != keys.end()) return true;
+    std::string msg;
+    if (k == "name") msg = "the scenario name cannot be swept (it seeds the worlds)";
+    else if (k.rfind("campaign", 0) == 0) msg = "the campaign cannot be swept (methods, trials and seed are the same in every cell)";
+    else if (k == "obstacles.counts") msg = "obstacle counts are a campaign dimension already: list them in obstacles.counts";
+    else {
+      msg = "'" + k + "' is not a scenario field (write section.field, e.g. planning.latency_s)";
+      const std::string sug = SuggestClosest(k, keys);
+      if (!sug.empty()) msg += "; did you mean '" + sug + "'?";
+    }
+    Error(key, Join(path, k), msg);
+    return false;
+  }
+
+  // Reads campaign.sweep / campaign.cells (noted by ParseCampaign) into cell definitions.
+  std::vector<PendingCell> ReadCellDefinitions() {
+    std::vector<PendingCell> out;
+    if (has_sweep_ && has_cells_) {
+      Error(cells_, "campaign.cells", "give either campaign.sweep (a cartesian product) or campaign.cells (named cells), not both");
+      return out;
+    }
+    if (has_sweep_) {
+      const std::string p = "campaign.sweep";
+      if (!sweep_.IsMap() || sweep_.size() == 0) {
+        Error(sweep_, p, "expected a mapping of scenario fields to lists of values, got " + KindName(sweep_));
+        return out;
+      }
+      std::vector<std::pair<std::string, YAML::Node>> axes;
+      std::set<std::string> seen;
+      bool ok = true;
+      for (auto it = sweep_.begin(); it != sweep_.end(); ++it) {
+        const YAML::Node k = it->first, v = it->second;  // copies: it-> returns a temporary proxy
+        if (!CheckSweepKey(k, p)) { ok = false; continue; }
+        const std::string kp = Join(p, k.Scalar());
+        if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }
+        if (!v.IsSequence() || v.size() == 0) {
+          Error(v, kp, "expected a non-empty list of values, got " + KindName(v) + (v.IsSequence() ? " (empty)" : ""));
+          ok = false;
+          continue;
+        }
+        axes.push_back({k.Scalar(), v});
+      }
+      if (!ok || axes.empty()) return {};
+      std::vector<std::size_t> at(axes.size(), 0);
+      while (true) {
+        PendingCell c;
+        for (std::size_t a = 0; a < axes.size(); ++a) {
+          const YAML::Node v = axes[a].second[at[a]];
+          PendingSetting st{axes[a].first, true, at[a], CompactText(v), MarkOf(v)};
+          c.name += (c.name.empty() ? "" : " ") + st.key + "=" + st.value_text;
+          c.settings.push_back(st);
+        }
+        out.push_back(std::move(c));
+        // Odometer: the last key varies fastest.
+        std::size_t a = axes.size();
+        bool carried_out = true;
+        while (a > 0) {
+          --a;
+          if (++at[a] < axes[a].second.size()) { carried_out = false; break; }
+          at[a] = 0;
+        }
+        if (carried_out) return out;
+      }
+    }
+    if (has_cells_) {
+      const std::string p = "campaign.cells";
+      if (!cells_.IsSequence() || cells_.size() == 0) {
+        Error(cells_, p, "expected a non-empty list of cells {name: ..., set: {field: value, ...}}, got " +
+                             KindName(cells_) + (cells_.IsSequence() ? " (empty)" : ""));
+        return out;
+      }
+      std::map<std::string, int> names;
+      bool ok = true;
+      for (std::size_t i = 0; i < cells_.size(); ++i) {
+        const YAML::Node c = cells_[i];
+        const std::string ip = p + "[" + std::to_string(i) + "]";
+        if (!CheckMap(c, ip, {"name", "set"})) { ok = false; continue; }
+        PendingCell pc;
+        const YAML::Node name = c["name"];
+        if (!name) { Error(c, ip, "missing required key 'name'"); ok = false; continue; }
+        const std::string np = ip + ".name";
+        if (!name.IsScalar() || name.Scalar().empty()) { Error(name, np, "expected a non-empty name, got " + KindName(name)); ok = false; continue; }
+        pc.name = name.Scalar();
+        const bool clean = std::all_of(pc.name.begin(), pc.name.end(), [](char ch) {
+          return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.' || ch == '=';
+        });
+        if (!clean) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only (it names trace folders)"); ok = false; continue; }
+        auto [pos, inserted] = names.emplace(pc.name, MarkOf(name).line);
+        if (!inserted) { Error(name, np, "cell '" + pc.name + "' listed twice (first at line " + std::to_string(pos->second) + ")"); ok = false; continue; }
+        if (const YAML::Node set = c["set"]) {
+          const std::string sp = ip + ".set";
+          if (!set.IsMap() && !set.IsNull()) { Error(set, sp, "expected a mapping of scenario fields to values, got " + KindName(set)); ok = false; continue; }
+          std::set<std::string> seen;
+          if (set.IsMap()) {
+            for (auto it = set.begin(); it != set.end(); ++it) {
+              const YAML::Node k = it->first, v = it->second;  // copies
+              if (!CheckSweepKey(k, sp)) { ok = false; continue; }
+              if (!seen.insert(k.Scalar()).second) { Error(k, Join(sp, k.Scalar()), "duplicate key"); ok = false; continue; }
+              pc.settings.push_back(PendingSetting{k.Scalar(), false, i, CompactText(v), MarkOf(v)});
+            }
+          }
+        }
+        out.push_back(std::move(pc));
+      }
+      if (!ok) return {};
+    }
+    return out;
+  }
+
+  // campaign.sweep and campaign.cells of the document (undefined when absent).
+  YAML::Node sweep_, cells_;
+  bool has_sweep_ = false, has_cells_ = false;
+
  private:
   std::string file_;
   std::vector<Diagnostic>* errors_;
   double physics_hz_ = VehicleSpec{}.physics_hz;
+  bool cell_mode_ = false;
 };
+
+// Sets `key` (section.field or a top-level field) of `root` to `value` (the node itself, so that
+// its marks stay the ones of the file).
+void SetPath(YAML::Node root, const std::string& key, const YAML::Node& value) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  YAML::Node cur = root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = cur[parts[i]];
+    cur.reset(next);  // rebind (operator= would overwrite the node cur refers to)
+  }
+  cur[parts.back()] = value;
+}
+
+// Every cell's scenario: the document parsed again with the cell's values set; an error that the
+// file alone does not have belongs to the cell (the message names it) and carries the mark of
+// the value that caused it.
+void BuildCells(const std::string& text, const std::string& file_name, Reader* base, LoadResult* r) {
+  const std::vector<Reader::PendingCell> defs = base->ReadCellDefinitions();
+  if (defs.empty() || !r->errors.empty()) return;
+  std::set<std::string> known;
+  std::vector<SweepCell> cells;
+  for (const Reader::PendingCell& def : defs) {
+    YAML::Node root = YAML::Load(text);
+    for (const Reader::PendingSetting& st : def.settings) {
+      YAML::Node value;
+      if (st.from_sweep) value.reset(root["campaign"]["sweep"][st.key][st.index]);
+      else value.reset(root["campaign"]["cells"][st.index]["set"][st.key]);
+      SetPath(root, st.key, value);
+    }
+    std::vector<Diagnostic> cell_errors;
+    Reader reader(file_name, &cell_errors);
+    reader.set_cell_mode();
+    auto spec = std::make_shared<ScenarioSpec>();
+    spec->source_file = file_name;
+    spec->campaign.methods.clear();
+    reader.Parse(root, spec.get());
+    for (Diagnostic d : cell_errors) {
+      d.message += " (in sweep cell '" + def.name + "')";
+      if (known.insert(FormatDiagnostic(d)).second) r->errors.push_back(d);
+    }
+    SweepCell c;
+    c.name = def.name;
+    for (const Reader::PendingSetting& st : def.settings) c.settings.push_back(SweepSetting{st.key, st.value_text, st.mark});
+    c.spec = std::move(spec);
+    cells.push_back(std::move(c));
+  }
+  if (r->errors.empty()) r->spec.campaign.cells = std::move(cells);
+}
+
 
 }  // namespace
 
@@ -612,6 +849,7 @@ LoadResult ParseScenarioText(const std::string& text, const std::string& file_na
   Reader reader(file_name, &r.errors);
   try {
     reader.Parse(root, &r.spec);
+    BuildCells(text, file_name, &reader, &r);
   } catch (const YAML::Exception& e) {
     // Defensive: the walker checks kinds before access, so this should not happen.
     r.errors.push_back(Diagnostic{SourceMark{file_name, e.mark.line + 1, e.mark.column + 1}, "", e.msg});

@@ -1,11 +1,18 @@
 #include "spot/straight/straight_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace spot::baselines {
 
 double MinimumJerkDuration(double distance_m, double max_speed_mps) {
   return 1.875 * distance_m / max_speed_mps;
+}
+
+double MinimumJerkDuration(double distance_m, double max_speed_mps, double max_accel_mps2) {
+  // Peak |s''| of 10 tau^3 - 15 tau^4 + 6 tau^5 is 10 / sqrt(3) at tau = 1/2 -/+ sqrt(3)/6.
+  const double by_accel = max_accel_mps2 > 0.0 ? std::sqrt(10.0 / std::sqrt(3.0) * distance_m / max_accel_mps2) : 0.0;
+  return std::max(MinimumJerkDuration(distance_m, max_speed_mps), by_accel);
 }
 
 StraightLinePlanner::StraightLinePlanner(const StraightOptions& options) : options_(options) {}
@@ -34,7 +41,7 @@ PlanResult StraightLinePlanner::plan(const PlanRequest& request) {
   State b;
   b.p = request.goal;
   const double d = (b.p - a.p).norm();
-  b.t_s = a.t_s + std::max(MinimumJerkDuration(d, options_.max_speed_mps), 1e-3);
+  b.t_s = a.t_s + std::max(MinimumJerkDuration(d, options_.max_speed_mps, options_.max_accel_mps2), 1e-3);
   r.trajectory = PiecewisePolynomial::QuinticBetween(a, b);
   r.status = PlanStatus::kNewTrajectory;
   r.mode = PlannerMode::kInitial;

@@ -30,6 +30,7 @@ const char* OutcomeName(Outcome o) {
     case Outcome::kCollision: return "collision";
     case Outcome::kTimeout: return "timeout";
     case Outcome::kError: return "error";
+    case Outcome::kOutOfBounds: return "out_of_bounds";
   }
   return "error";
 }
@@ -134,9 +135,15 @@ const std::vector<std::string>& TrialCsvColumns() {
   static const std::vector<std::string> kColumns = {
       "scenario", "method", "obstacles", "trial", "seed", "outcome", "collision_with",
       "path_length_m", "flight_time_s", "replans", "backups", "min_clearance_m", "plan_calls",
-      "plan_ms_median", "plan_ms_max", "wall_s", "message"};
+      "plan_ms_median", "plan_ms_max", "wall_s", "message", "max_speed_mps", "max_accel_mps2", "cell"};
   return kColumns;
 }
+
+namespace {
+// Columns of the first schema (before the flown maxima and the sweep cell were appended): files
+// written then are still read, the later columns taking their defaults.
+constexpr std::size_t kFirstSchemaColumns = 17;
+}  // namespace
 
 std::string TrialCsvHeader() {
   std::string h;
@@ -151,12 +158,13 @@ std::string FormatTrialRow(const TrialRecord& r) {
     << Fixed(r.path_length_m, 6) << ',' << Fixed(r.flight_time_s, 6) << ',' << r.replans << ','
     << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','
     << Fixed(r.plan_ms_median, 3) << ',' << Fixed(r.plan_ms_max, 3) << ',' << Fixed(r.wall_s, 3)
-    << ',' << Quote(r.message) << '\n';
+    << ',' << Quote(r.message) << ',' << Fixed(r.max_speed_mps, 6) << ',' << Fixed(r.max_accel_mps2, 6) << ','
+    << Quote(r.cell) << '\n';
   return s.str();
 }
 
 bool ParseOutcome(const std::string& s, Outcome* out) {
-  for (Outcome o : {Outcome::kSuccess, Outcome::kCollision, Outcome::kTimeout, Outcome::kError}) {
+  for (Outcome o : {Outcome::kSuccess, Outcome::kCollision, Outcome::kTimeout, Outcome::kError, Outcome::kOutOfBounds}) {
     if (s == OutcomeName(o)) {
       *out = o;
       return true;
@@ -182,7 +190,8 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
     *error = "bad CSV quoting";
     return false;
   }
-  if (f.size() < TrialCsvColumns().size()) {
+  // A row of the first schema (17 columns) or of the current one.
+  if (f.size() != kFirstSchemaColumns && f.size() < TrialCsvColumns().size()) {
     *error = "expected " + std::to_string(TrialCsvColumns().size()) + " columns, got " +
              std::to_string(f.size());
     return false;
@@ -201,6 +210,13 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
     return false;
   }
   r.message = f[16];
+  if (f.size() > kFirstSchemaColumns) {
+    if (!ToDouble(f[17], &r.max_speed_mps) || !ToDouble(f[18], &r.max_accel_mps2)) {
+      *error = "a column has a value of the wrong type";
+      return false;
+    }
+    r.cell = f[19];
+  }
   *out = std::move(r);
   return true;
 }
@@ -227,7 +243,11 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std:
     pos = nl + 1;
     ++line_no;
     if (line_no == 1) {
-      if (line + "\n" != TrialCsvHeader() && line.rfind(TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1), 0) != 0) {
+      // The current header (possibly followed by later columns), or the first schema's.
+      std::string first;
+      for (std::size_t i = 0; i < kFirstSchemaColumns; ++i) first += (i ? "," : "") + TrialCsvColumns()[i];
+      const std::string current = TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1);
+      if (line != first && line.rfind(current, 0) != 0) {
         *error = path + ":1:1: error: not a trials.csv header (expected the columns of results/SCHEMA.md)";
         return false;
       }
@@ -247,7 +267,7 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std:
 
 void SortCanonical(std::vector<TrialRecord>* rows) {
   std::stable_sort(rows->begin(), rows->end(), [](const TrialRecord& a, const TrialRecord& b) {
-    return std::tie(a.method, a.obstacles, a.trial) < std::tie(b.method, b.obstacles, b.trial);
+    return std::tie(a.cell, a.method, a.obstacles, a.trial) < std::tie(b.cell, b.method, b.obstacles, b.trial);
   });
 }
 
@@ -264,8 +284,9 @@ bool WriteTrialsCsvAtomic(const std::string& path, const std::vector<TrialRecord
   return WriteFileAtomic(path, text, error);
 }
 
-std::string TrialKeyString(const std::string& method, int obstacles, int trial) {
-  return method + "/" + std::to_string(obstacles) + "/" + std::to_string(trial);
+std::string TrialKeyString(const std::string& method, int obstacles, int trial, const std::string& cell) {
+  const std::string key = method + "/" + std::to_string(obstacles) + "/" + std::to_string(trial);
+  return cell.empty() ? key : cell + "/" + key;
 }
 
 }  // namespace spot::campaign

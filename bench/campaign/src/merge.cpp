@@ -64,7 +64,7 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
                  scenario + "'";
         return 2;
       }
-      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial);
+      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial, r.cell);
       const std::string det = DeterministicRow(r);
       auto [it, inserted] = seen.emplace(key, std::make_pair(dir, det));
       if (!inserted) {

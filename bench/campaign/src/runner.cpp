@@ -19,6 +19,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <cctype>
+#include <tuple>
 #include <map>
 #include <set>
 #include <sstream>
@@ -59,20 +61,38 @@ bool ParseShard(const std::string& text, Shard* out, std::string* error) {
 
 std::vector<PlannedTrial> PlanCampaign(const scenario::ScenarioSpec& spec) {
   std::vector<PlannedTrial> all;
-  for (const scenario::MethodSpec& m : spec.campaign.methods) {
-    for (int count : spec.obstacles.counts) {
-      for (int t = 0; t < spec.campaign.trials; ++t) {
-        PlannedTrial p;
-        p.index = all.size();
-        p.method = m;
-        p.obstacles = count;
-        p.trial = t;
-        p.seed = scenario::TrialSeed(spec.campaign.seed, spec.name, count, t);
-        all.push_back(std::move(p));
+  std::vector<const scenario::SweepCell*> cells;
+  for (const scenario::SweepCell& c : spec.campaign.cells) cells.push_back(&c);
+  if (cells.empty()) cells.push_back(nullptr);
+  for (const scenario::SweepCell* cell : cells) {
+    for (const scenario::MethodSpec& m : spec.campaign.methods) {
+      for (int count : spec.obstacles.counts) {
+        for (int t = 0; t < spec.campaign.trials; ++t) {
+          PlannedTrial p;
+          p.index = all.size();
+          p.method = m;
+          p.obstacles = count;
+          p.trial = t;
+          p.seed = scenario::TrialSeed(spec.campaign.seed, spec.name, count, t);
+          if (cell) {
+            p.cell = cell->name;
+            p.cell_spec = cell->spec.get();
+          }
+          all.push_back(std::move(p));
+        }
       }
     }
   }
   return all;
+}
+
+scenario::ScenarioSpec TrialScenario(const scenario::ScenarioSpec& spec, const PlannedTrial& planned) {
+  if (!planned.cell_spec) return spec;
+  scenario::ScenarioSpec s = *planned.cell_spec;
+  s.campaign = spec.campaign;
+  s.campaign.cells.clear();
+  s.obstacles.counts = spec.obstacles.counts;
+  return s;
 }
 
 std::vector<PlannedTrial> SelectShard(const std::vector<PlannedTrial>& all, Shard shard) {
@@ -92,8 +112,16 @@ const char* to_string(ProgressMode m) {
   return "auto";
 }
 
-std::string TracePath(const std::string& out_dir, const std::string& method, int obstacles, int trial) {
-  return out_dir + "/traces/" + method + "-" + std::to_string(obstacles) + "-" + std::to_string(trial) + ".jsonl";
+std::string TraceDir(const std::string& out_dir, const std::string& cell) {
+  std::string safe = cell;
+  for (char& c : safe)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_' || c == '=')) c = '_';
+  return cell.empty() ? out_dir + "/traces" : out_dir + "/traces/" + safe;
+}
+
+std::string TracePath(const std::string& out_dir, const std::string& method, int obstacles, int trial,
+                      const std::string& cell) {
+  return TraceDir(out_dir, cell) + "/" + method + "-" + std::to_string(obstacles) + "-" + std::to_string(trial) + ".jsonl";
 }
 
 namespace {
@@ -112,14 +140,15 @@ std::string MarkPrefix(const scenario::SourceMark& m) {
 
 bool CheckWorlds(const scenario::ScenarioSpec& spec, const std::vector<PlannedTrial>& trials,
                  std::vector<std::string>* errors) {
-  std::set<std::pair<int, int>> checked;
+  std::set<std::tuple<std::string, int, int>> checked;
   for (const PlannedTrial& t : trials) {
-    if (!checked.insert({t.obstacles, t.trial}).second) continue;
+    if (!checked.insert({t.cell, t.obstacles, t.trial}).second) continue;
     WorldDef w;
     std::string e;
-    if (!scenario::TryGenerateWorld(spec, t.obstacles, t.seed, &w, &e)) {
+    if (!scenario::TryGenerateWorld(TrialScenario(spec, t), t.obstacles, t.seed, &w, &e)) {
       errors->push_back(MarkPrefix(spec.obstacles.mark) + "obstacles: " + std::to_string(t.obstacles) +
-                        " obstacles, trial " + std::to_string(t.trial) + ": " + e);
+                        " obstacles, trial " + std::to_string(t.trial) + (t.cell.empty() ? "" : ", cell '" + t.cell + "'") +
+                        ": " + e);
       return false;
     }
   }
@@ -164,9 +193,9 @@ bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& optio
       return false;
     }
     std::map<std::string, std::uint64_t> expected;
-    for (const PlannedTrial& t : p.all) expected[TrialKeyString(t.method.name, t.obstacles, t.trial)] = t.seed;
+    for (const PlannedTrial& t : p.all) expected[TrialKeyString(t.method.name, t.obstacles, t.trial, t.cell)] = t.seed;
     for (const TrialRecord& r : p.existing) {
-      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial);
+      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial, r.cell);
       if (r.scenario != spec.name) {
         errors->push_back("spotsim: error: " + csv + " holds scenario '" + r.scenario +
                           "', not '" + spec.name + "': cannot resume it with this scenario");
@@ -183,7 +212,7 @@ bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& optio
     }
   }
   for (PlannedTrial& t : mine) {
-    if (done.count(TrialKeyString(t.method.name, t.obstacles, t.trial)) == 0) p.todo.push_back(std::move(t));
+    if (done.count(TrialKeyString(t.method.name, t.obstacles, t.trial, t.cell)) == 0) p.todo.push_back(std::move(t));
   }
   *out = std::move(p);
   return true;
@@ -194,8 +223,10 @@ TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& 
                         double wall_limit_s) {
   const auto t0 = std::chrono::steady_clock::now();
   TrialRecord r;
+  const scenario::ScenarioSpec trial_spec = TrialScenario(spec, planned);
   bench::TrialConfig config;
-  config.scenario = &spec;
+  config.scenario = &trial_spec;
+  config.cell = planned.cell;
   config.method = planned.method;
   config.obstacles = planned.obstacles;
   config.trial = planned.trial;
@@ -203,7 +234,7 @@ TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& 
   config.trace_path = trace_path;
   config.wall_limit_s = wall_limit_s;
   std::string gen_error;
-  if (!scenario::TryGenerateWorld(spec, planned.obstacles, planned.seed, &config.world, &gen_error)) {
+  if (!scenario::TryGenerateWorld(trial_spec, planned.obstacles, planned.seed, &config.world, &gen_error)) {
     r.outcome = Outcome::kError;
     r.message = "world generation: " + gen_error;
   } else {
@@ -245,6 +276,7 @@ TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& 
   r.obstacles = planned.obstacles;
   r.trial = planned.trial;
   r.seed = planned.seed;
+  r.cell = planned.cell;
   if (r.wall_s <= 0.0) {
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
@@ -379,6 +411,7 @@ TrialRecord ErrorRecord(const scenario::ScenarioSpec& spec, const PlannedTrial& 
   r.obstacles = t.obstacles;
   r.trial = t.trial;
   r.seed = t.seed;
+  r.cell = t.cell;
   r.outcome = Outcome::kError;
   r.message = msg;
   r.wall_s = wall_s;
@@ -422,7 +455,8 @@ TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_wa
   // Die with the runner: a killed campaign must not leave trials running.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(3);
-  const std::string trace = p.options.trace ? TracePath(p.options.out_dir, t.method.name, t.obstacles, t.trial) : "";
+  const std::string trace =
+      p.options.trace ? TracePath(p.options.out_dir, t.method.name, t.obstacles, t.trial, t.cell) : "";
   const TrialRecord r = RunOneTrial(*p.spec, t, fn, trace, p.watchdog_s);
   const std::string row = FormatTrialRow(r);
   std::size_t done = 0;
@@ -460,6 +494,9 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
   const RunOptions& o = p.options;
   if (!MakeDirs(o.out_dir, error)) return false;
   if (o.trace && !MakeDirs(o.out_dir + "/traces", error)) return false;
+  if (o.trace)
+    for (const scenario::SweepCell& c : spec.campaign.cells)
+      if (!MakeDirs(TraceDir(o.out_dir, c.name), error)) return false;
   const std::string start_utc = UtcNow();
   RunSummary s;
   s.planned = static_cast<int>(p.todo.size());
@@ -482,7 +519,7 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
 
   if (!o.isolate) {
     for (const PlannedTrial& t : p.todo) {
-      const std::string trace = o.trace ? TracePath(o.out_dir, t.method.name, t.obstacles, t.trial) : "";
+      const std::string trace = o.trace ? TracePath(o.out_dir, t.method.name, t.obstacles, t.trial, t.cell) : "";
       if (!record(RunOneTrial(spec, t, trial_fn, trace, p.watchdog_s))) return false;
     }
   } else {

@@ -46,8 +46,11 @@ std::string F(const char* fmt, double v) {
 
 // One (method, obstacles) cell.
 struct Cell {
-  int n = 0, success = 0, dynamic = 0, stat = 0, ground = 0, other_collision = 0, timeout = 0, error = 0;
+  int n = 0, success = 0, dynamic = 0, stat = 0, ground = 0, other_collision = 0, timeout = 0, error = 0,
+      out_of_bounds = 0;
   std::vector<double> length, replans, backups, time;
+  // Flown maxima over every trial of the cell.
+  double max_speed = 0.0, max_accel = 0.0;
 };
 
 struct Grid {
@@ -57,10 +60,23 @@ struct Grid {
   // The paper's numbers are shown only beside rows of the paper scenario (another scenario's
   // success rate is not comparable to them).
   bool paper_scenario = true;
+  // Declared caps by method (may be empty).
+  std::map<std::string, DynamicLimits> caps;
 };
 
-Grid Tabulate(const std::vector<TrialRecord>& rows) {
+// "" or a flag when a flown maximum exceeds kFlownCapFlag x the method's cap.
+std::string CapFlag(const Grid& g, const std::string& m, const Cell& k) {
+  const auto it = g.caps.find(m);
+  if (it == g.caps.end()) return "";
+  std::string f;
+  if (k.max_speed > kFlownCapFlag * it->second.max_speed_mps) f += "speed";
+  if (k.max_accel > kFlownCapFlag * it->second.max_accel_mps2) f += f.empty() ? "accel" : "+accel";
+  return f.empty() ? "" : " ABOVE 1.15x CAP (" + f + ")";
+}
+
+Grid Tabulate(const std::vector<TrialRecord>& rows, const std::map<std::string, DynamicLimits>& caps) {
   Grid g;
+  g.caps = caps;
   std::set<std::string> methods;
   std::set<int> counts;
   for (const TrialRecord& r : rows) {
@@ -69,6 +85,8 @@ Grid Tabulate(const std::vector<TrialRecord>& rows) {
     counts.insert(r.obstacles);
     Cell& c = g.cells[{r.method, r.obstacles}];
     ++c.n;
+    c.max_speed = std::max(c.max_speed, r.max_speed_mps);
+    c.max_accel = std::max(c.max_accel, r.max_accel_mps2);
     switch (r.outcome) {
       case Outcome::kSuccess:
         ++c.success;
@@ -85,6 +103,7 @@ Grid Tabulate(const std::vector<TrialRecord>& rows) {
         break;
       case Outcome::kTimeout: ++c.timeout; break;
       case Outcome::kError: ++c.error; break;
+      case Outcome::kOutOfBounds: ++c.out_of_bounds; break;
     }
   }
   g.methods = OrderMethods({methods.begin(), methods.end()});
@@ -138,22 +157,25 @@ void Markdown(const Grid& g, std::ostringstream& o) {
   }
   o << "\n## Failure breakdown (trials per outcome)\n\n"
        "| Method | Obstacles | n | success | collision dynamic | collision static | collision ground | "
-       "timeout | error |\n|---|---|---|---|---|---|---|---|---|\n";
+       "timeout | out of bounds | error |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : g.methods) {
     for (int c : g.counts) {
       auto it = g.cells.find({m, c});
       if (it == g.cells.end()) continue;
       const Cell& k = it->second;
       o << "| " << MethodLabel(m) << " | " << c << " | " << k.n << " | " << k.success << " | " << k.dynamic
-        << " | " << k.stat << " | " << k.ground + k.other_collision << " | " << k.timeout << " | " << k.error
-        << " |\n";
+        << " | " << k.stat << " | " << k.ground + k.other_collision << " | " << k.timeout << " | "
+        << k.out_of_bounds << " | " << k.error << " |\n";
     }
   }
   o << "\n## Table II: ablation over successful trials (mean / median)\n\n"
        "\"Replans\" counts switches into Initial mode after the first, \"Backup\" switches into Backup "
-       "mode; n = successful trials. Paper (SPOT only) means in the last column.\n\n"
-       "| Method | Obstacles | n | Length (m) | Replans | Backup | Time (s) | paper: length, replans, backup, time |\n"
-       "|---|---|---|---|---|---|---|---|\n";
+       "mode; n = successful trials. Paper (SPOT only) means in the last column. \"Flown max\": the "
+       "largest speed and acceleration the loop measured over all trials of the cell (cap in brackets; "
+       "flagged above 1.15x the cap).\n\n"
+       "| Method | Obstacles | n | Length (m) | Replans | Backup | Time (s) | Flown max speed (m/s) | "
+       "Flown max accel (m/s^2) | paper: length, replans, backup, time |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : g.methods) {
     for (int c : g.counts) {
       auto it = g.cells.find({m, c});
@@ -163,8 +185,14 @@ void Markdown(const Grid& g, std::ostringstream& o) {
         if (v.empty()) return std::string("-");
         return F(fmt, Mean(v)) + " / " + F(fmt, Median(v));
       };
+      const auto cap = g.caps.find(m);
+      auto capped = [&](double v, double cap_value) {
+        return F("%.2f", v) + (cap == g.caps.end() ? std::string() : " [" + F("%.2g", cap_value) + "]");
+      };
       o << "| " << MethodLabel(m) << " | " << c << " | " << k.success << " | " << mm(k.length, "%.2f") << " | "
-        << mm(k.replans, "%.1f") << " | " << mm(k.backups, "%.1f") << " | " << mm(k.time, "%.2f") << " | ";
+        << mm(k.replans, "%.1f") << " | " << mm(k.backups, "%.1f") << " | " << mm(k.time, "%.2f") << " | "
+        << capped(k.max_speed, cap == g.caps.end() ? 0.0 : cap->second.max_speed_mps) << " | "
+        << capped(k.max_accel, cap == g.caps.end() ? 0.0 : cap->second.max_accel_mps2) << CapFlag(g, m, k) << " | ";
       PaperAblation p;
       if (g.paper_scenario && PaperAblationFor(m, c, &p)) {
         o << F("%.2f", p.length_m) << ", " << F("%.0f", p.replans) << ", " << F("%.0f", p.backups) << ", "
@@ -203,8 +231,8 @@ void Latex(const Grid& g, std::ostringstream& o) {
   o << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
   o << "\\begin{table}[t]\n\\centering\n\\caption{Ablation across obstacle densities (successful trials: "
        "mean, median in parentheses).}\n\\label{tab:spot_ablation}\n\\resizebox{\\columnwidth}{!}{%\n"
-       "\\begin{tabular}{llccccc}\n\\toprule\n\\textbf{Method} & \\textbf{Obstacles} & $n$ & \\textbf{Length (m)} & "
-       "\\textbf{Replans} & \\textbf{Backup} & \\textbf{Time (s)} \\\\\n\\midrule\n";
+       "\\begin{tabular}{llccccccc}\n\\toprule\n\\textbf{Method} & \\textbf{Obstacles} & $n$ & \\textbf{Length (m)} & "
+       "\\textbf{Replans} & \\textbf{Backup} & \\textbf{Time (s)} & $\\max|v|$ & $\\max|a|$ \\\\\n\\midrule\n";
   bool first_method = true;
   for (const std::string& m : g.methods) {
     if (!first_method) o << "\\midrule\n";
@@ -218,14 +246,16 @@ void Latex(const Grid& g, std::ostringstream& o) {
         return F(fmt, Mean(v)) + " (" + F(fmt, Median(v)) + ")";
       };
       o << LatexLabel(m) << " & " << c << " & " << k.success << " & " << mm(k.length, "%.2f") << " & "
-        << mm(k.replans, "%.1f") << " & " << mm(k.backups, "%.1f") << " & " << mm(k.time, "%.2f") << " \\\\\n";
+        << mm(k.replans, "%.1f") << " & " << mm(k.backups, "%.1f") << " & " << mm(k.time, "%.2f") << " & "
+        << F("%.2f", k.max_speed) << " & " << F("%.2f", k.max_accel) << (CapFlag(g, m, k).empty() ? "" : "$^\\dagger$")
+        << " \\\\\n";
     }
   }
   o << "\\bottomrule\n\\end{tabular}%\n}\n\\end{table}\n";
 }
 
-void Csv(const Grid& g, std::ostringstream& o) {
-  o << "table,method,obstacles,metric,value,n\n";
+void Csv(const Grid& g, const std::string& cell_name, bool header, std::ostringstream& o) {
+  if (header) o << "table,method,obstacles,metric,value,n,cell\n";
   for (const std::string& m : g.methods) {
     for (int c : g.counts) {
       auto it = g.cells.find({m, c});
@@ -233,7 +263,8 @@ void Csv(const Grid& g, std::ostringstream& o) {
       const Cell& k = it->second;
       const Interval w = WilsonInterval(k.success, k.n);
       auto row = [&](const char* table, const char* metric, double v, int n) {
-        o << table << "," << m << "," << c << "," << metric << "," << F("%.6g", v) << "," << n << "\n";
+        o << table << "," << m << "," << c << "," << metric << "," << F("%.6g", v) << "," << n << ",\""
+          << cell_name << "\"\n";
       };
       row("I", "success_pct", 100.0 * k.success / k.n, k.n);
       row("I", "wilson_lo_pct", 100.0 * w.lo, k.n);
@@ -244,7 +275,16 @@ void Csv(const Grid& g, std::ostringstream& o) {
       row("failures", "collision_static", k.stat, k.n);
       row("failures", "collision_ground", k.ground + k.other_collision, k.n);
       row("failures", "timeout", k.timeout, k.n);
+      row("failures", "out_of_bounds", k.out_of_bounds, k.n);
       row("failures", "error", k.error, k.n);
+      row("flown", "max_speed_mps", k.max_speed, k.n);
+      row("flown", "max_accel_mps2", k.max_accel, k.n);
+      const auto cap = g.caps.find(m);
+      if (cap != g.caps.end()) {
+        row("flown", "cap_speed_mps", cap->second.max_speed_mps, k.n);
+        row("flown", "cap_accel_mps2", cap->second.max_accel_mps2, k.n);
+        row("flown", "above_flag", CapFlag(g, m, k).empty() ? 0 : 1, k.n);
+      }
       if (k.success > 0) {
         row("II", "length_m_mean", Mean(k.length), k.success);
         row("II", "length_m_median", Median(k.length), k.success);
@@ -304,13 +344,33 @@ double PaperSuccessPercent(const std::string& m, int obstacles) {
   return -1.0;
 }
 
-std::string RenderTables(const std::vector<TrialRecord>& rows, TableFormat format) {
-  const Grid g = Tabulate(rows);
+std::string RenderTables(const std::vector<TrialRecord>& rows, TableFormat format,
+                         const std::map<std::string, DynamicLimits>& caps) {
+  // Cells in the order they first appear (the runner writes them in file order).
+  std::vector<std::string> cells;
+  for (const TrialRecord& r : rows)
+    if (std::find(cells.begin(), cells.end(), r.cell) == cells.end()) cells.push_back(r.cell);
+  if (cells.empty()) cells.push_back("");
   std::ostringstream o;
-  switch (format) {
-    case TableFormat::kMarkdown: Markdown(g, o); break;
-    case TableFormat::kLatex: Latex(g, o); break;
-    case TableFormat::kCsv: Csv(g, o); break;
+  bool first = true;
+  for (const std::string& cell : cells) {
+    std::vector<TrialRecord> subset;
+    for (const TrialRecord& r : rows)
+      if (r.cell == cell) subset.push_back(r);
+    const Grid g = Tabulate(subset, caps);
+    const bool titled = cells.size() > 1 || !cell.empty();
+    switch (format) {
+      case TableFormat::kMarkdown:
+        if (titled) o << (first ? "" : "\n") << "# Cell: " << cell << "\n\n";
+        Markdown(g, o);
+        break;
+      case TableFormat::kLatex:
+        if (titled) o << (first ? "" : "\n") << "% Cell: " << cell << "\n";
+        Latex(g, o);
+        break;
+      case TableFormat::kCsv: Csv(g, cell, first, o); break;
+    }
+    first = false;
   }
   return o.str();
 }

@@ -99,7 +99,41 @@ TEST(Csv, RowRoundTripsAndIsOneLine) {
 TEST(Csv, HeaderHasTheSchemaColumnsInOrder) {
   EXPECT_EQ(TrialCsvHeader(),
             "scenario,method,obstacles,trial,seed,outcome,collision_with,path_length_m,flight_time_s,replans,"
-            "backups,min_clearance_m,plan_calls,plan_ms_median,plan_ms_max,wall_s,message\n");
+            "backups,min_clearance_m,plan_calls,plan_ms_median,plan_ms_max,wall_s,message,max_speed_mps,"
+            "max_accel_mps2,cell\n");
+}
+
+TEST(Csv, NewColumnsRoundTripAndFirstSchemaFilesStillRead) {
+  TrialRecord r = Sample();
+  r.outcome = Outcome::kOutOfBounds;
+  r.max_speed_mps = 1.234567;
+  r.max_accel_mps2 = 2.5;
+  r.cell = "planning.latency_s=0.2 tracker.velocity_sigma_mps=0.1";
+  TrialRecord back;
+  std::string e;
+  const std::string row = FormatTrialRow(r);
+  ASSERT_TRUE(ParseTrialRow(row.substr(0, row.size() - 1), &back, &e)) << e;
+  EXPECT_EQ(back.outcome, Outcome::kOutOfBounds);
+  EXPECT_DOUBLE_EQ(back.max_speed_mps, 1.234567);
+  EXPECT_DOUBLE_EQ(back.max_accel_mps2, 2.5);
+  EXPECT_EQ(back.cell, r.cell);
+  // A file of the first schema (17 columns) reads with the new columns at their defaults.
+  const std::string path = ::testing::TempDir() + "/first_schema_trials.csv";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("scenario,method,obstacles,trial,seed,outcome,collision_with,path_length_m,flight_time_s,replans,"
+               "backups,min_clearance_m,plan_calls,plan_ms_median,plan_ms_max,wall_s,message\n"
+               "paper,spot,10,0,42,success,none,16.5,20.1,1,0,0.4,100,1.0,2.0,3.0,\"\"\n", f);
+    std::fclose(f);
+  }
+  std::vector<TrialRecord> rows;
+  ASSERT_TRUE(ReadTrialsCsv(path, &rows, &e)) << e;
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].seed, 42u);
+  EXPECT_EQ(rows[0].max_speed_mps, 0.0);
+  EXPECT_TRUE(rows[0].cell.empty());
+  // A row of neither width is malformed.
+  EXPECT_FALSE(ParseTrialRow("paper,spot,10,0,42,success,none,16.5,20.1,1,0,0.4,100,1.0,2.0,3.0,\"\",1.0", &back, &e));
 }
 
 TEST(Csv, TornLastLineIsSkippedAndReported) {

@@ -188,7 +188,7 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
   return kExitOk;
 }
 
-int Table(const std::string& dir, const std::string& format) {
+int Table(const std::string& dir, const std::string& format, const CliHooks& hooks) {
   campaign::TableFormat tf;
   if (!campaign::ParseTableFormat(format, &tf)) {
     std::cerr << FlagError("--format '" + format + "': expected md, latex or csv") << "\n";
@@ -202,7 +202,7 @@ int Table(const std::string& dir, const std::string& format) {
     return kExitBadInput;
   }
   if (torn > 0) std::cerr << "spotsim: warning: " << dir << "/trials.csv ends in a torn row (ignored)\n";
-  std::cout << campaign::RenderTables(rows, tf);
+  std::cout << campaign::RenderTables(rows, tf, hooks.method_caps);
   return kExitOk;
 }
 
@@ -218,7 +218,8 @@ int Validate(const std::vector<std::string>& files, const CliHooks& hooks) {
     }
     if (ok) {
       std::size_t trials = spec.campaign.methods.size() * spec.obstacles.counts.size() *
-                           static_cast<std::size_t>(spec.campaign.trials);
+                           static_cast<std::size_t>(spec.campaign.trials) *
+                           std::max<std::size_t>(1, spec.campaign.cells.size());
       std::cout << f << ": ok (scenario '" << spec.name << "', " << trials << " trials)\n";
     } else {
       all_ok = false;
@@ -286,7 +287,7 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
       else std::cerr << "spotsim: merged " << rows << " rows into " << merge_out << "/trials.csv\n";
       return rc;
     }
-    if (table->parsed()) return Table(table_dir, table_format);
+    if (table->parsed()) return Table(table_dir, table_format, hooks);
     if (validate->parsed()) return Validate(validate_files, hooks);
     if (render->parsed()) return render_rc;
   } catch (const std::exception& ex) {

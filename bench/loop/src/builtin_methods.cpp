@@ -1,5 +1,8 @@
 // The one place where methods are registered. Adding a method = one `r.add(...)` line here (its
-// option table may live next to it or in the method's own library).
+// option table may live next to it or in the method's own library). Every method declares its
+// speed and acceleration caps here, from its resolved options (the comparison's hard limits):
+// spot / spot-nobackup 1 m/s, 2 m/s^2 (SpotOptions); sogm 1 m/s, 2.5 m/s^2 (SogmOptions);
+// super-5 5 m/s, 5 m/s^2; super-1 1 m/s, 5 m/s^2; straight 1 m/s, 2 m/s^2.
 #include "spot/loop/method_registry.hpp"
 #include "spot/straight/straight_planner.hpp"
 #include "spot/sogm/sogm_planner.hpp"
@@ -14,11 +17,14 @@ MethodEntry StraightMethod() {
   using baselines::StraightOptions;
   OptionTable<StraightOptions> table;
   table.add("max_speed_mps", &StraightOptions::max_speed_mps, "top speed along the line [m/s], default 1.0")
+      .add("max_accel_mps2", &StraightOptions::max_accel_mps2, "acceleration cap [m/s^2], default 2.0")
       .add("period_s", &StraightOptions::period_s, "planning period [s], default 0.2");
-  return MakeMethod("straight", std::move(table), StraightOptions{},
-                    [](const StraightOptions& o, const scenario::ScenarioSpec&) {
-                      return std::make_unique<baselines::StraightLinePlanner>(o);
-                    });
+  return MakeMethod(
+      "straight", std::move(table), StraightOptions{},
+      [](const StraightOptions& o, const scenario::ScenarioSpec&) {
+        return std::make_unique<baselines::StraightLinePlanner>(o);
+      },
+      [](const StraightOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
 }
 
 // SPOT (`spot`) and its ablation without the backup mode (`spot-nobackup`): one planner, one option.
@@ -40,7 +46,8 @@ MethodEntry SpotMethod(const char* name, bool enable_backup) {
                       SpotOptions opt = o;
                       opt.tree.robot_radius_m = sc.vehicle.collision_radius_m;
                       return std::make_unique<SpotPlanner>(opt);
-                    });
+                    },
+                    [](const SpotOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
 }
 
 // SUPER (`super-5`, `super-1`): one planner, the speed limit differs. The vehicle radius and the
@@ -69,7 +76,7 @@ MethodEntry SuperMethod(const char* name, const super::SuperOptions& defaults) {
     opt.no_return.vertical_rays = sc.sensor.lidar_vertical_rays;
     opt.no_return.elevation_half_deg = sc.sensor.lidar_elevation_half_deg;
     return std::make_unique<super::SuperPlanner>(opt);
-  });
+  }, [](const SuperOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
 }
 
 // wu2024ICRA (`sogm`): spatio-temporal occupancy grid + kinodynamic space-time A*.
@@ -86,7 +93,7 @@ MethodEntry SogmMethod() {
     SogmOptions opt = o;
     opt.robot_radius_m = sc.vehicle.collision_radius_m;
     return std::make_unique<sogm::SogmPlanner>(opt);
-  });
+  }, [](const SogmOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
 }
 
 }  // namespace

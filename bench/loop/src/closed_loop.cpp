@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <exception>
 #include <limits>
 #include <vector>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/loop/method_registry.hpp"
 #include "spot/loop/trace_writer.hpp"
@@ -22,6 +24,7 @@ const char* to_string(Outcome o) {
     case Outcome::kCollision: return "collision";
     case Outcome::kTimeout: return "timeout";
     case Outcome::kError: return "error";
+    case Outcome::kOutOfBounds: return "out_of_bounds";
   }
   return "unknown";
 }
@@ -47,6 +50,11 @@ using bench::Outcome;
 using bench::TrialConfig;
 using bench::TrialRecord;
 using Clock = std::chrono::steady_clock;
+
+// Window of the flown-acceleration measurement [s]: the mean acceleration over 50 ms (12 physics
+// steps at 240 Hz, between two and three 48 Hz control updates), so that the thrust step of a
+// single control update is averaged, not differentiated.
+constexpr double kAccelWindow_s = 0.05;
 
 sim::WorldModel MakeWorldModel(const scenario::ScenarioSpec& spec, const WorldDef& world) {
   sim::WorldModel m;
@@ -137,6 +145,7 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
   rec.obstacles = config.obstacles;
   rec.trial = config.trial;
   rec.seed = config.seed;
+  rec.cell = config.cell;
   rec.min_clearance_m = std::numeric_limits<double>::infinity();
   auto wall_s = [&] { return std::chrono::duration<double>(Clock::now() - wall_start).count(); };
   if (!config.scenario) {
@@ -158,6 +167,10 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
     rec.wall_s = wall_s();
     return rec;
   }
+  // The method's declared caps: every handed-over trajectory is checked against them.
+  DynamicLimits caps;
+  const bool have_caps = registry.caps(config.method, &caps);
+  TrajectoryPeaks worst_handover;
 
   // --- World, controller, sensor, tracker.
   const sim::WorldModel model = MakeWorldModel(spec, config.world);
@@ -239,6 +252,13 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
   Vec3 last_p = initial.p;
   int scans = 0;
   bool done = false;
+  // Flown maxima: speed at every physics step; acceleration as the velocity difference over a
+  // sliding window of kAccelWindow physics steps (results/SCHEMA.md, "max_accel_mps2").
+  const int accel_window = std::max(1, static_cast<int>(std::lround(kAccelWindow_s * model.physics_hz)));
+  const long ring = accel_window + 1;
+  std::vector<Vec3> v_ring(static_cast<std::size_t>(ring), initial.v);  // the last `ring` velocities
+  long v_count = 1;
+  const double arena_margin = model.vehicle.collision_radius_m;
 
   auto finish = [&](Outcome o, CollisionWith with, std::string msg) {
     rec.outcome = o;
@@ -315,6 +335,12 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
       }
       next_plan_step = k + plan_every;
       if (g.result.status == PlanStatus::kNewTrajectory) {
+        TrajectoryPeaks peaks;
+        if (have_caps && !WithinLimits(g.result.trajectory, caps, kHandOverTolerance, &peaks)) {
+          ++rec.limit_violations;
+          worst_handover.speed_mps = std::max(worst_handover.speed_mps, peaks.speed_mps);
+          worst_handover.accel_mps2 = std::max(worst_handover.accel_mps2, peaks.accel_mps2);
+        }
         pending = std::move(g.result.trajectory);
         have_pending = true;
         // The new trajectory takes over at its start time; with measured latency not before the
@@ -362,6 +388,16 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
     rec.path_length_m += (s.p - last_p).norm();
     last_p = s.p;
     rec.min_clearance_m = std::min(rec.min_clearance_m, clearance_now());
+    // Flown maxima (a contact's impulse is not flight: that step ends the trial uncounted).
+    if (world.contacts().empty()) {
+      rec.max_speed_mps = std::max(rec.max_speed_mps, s.v.norm());
+      v_ring[static_cast<std::size_t>(v_count % ring)] = s.v;
+      ++v_count;
+      if (v_count >= ring) {
+        const Vec3& old = v_ring[static_cast<std::size_t>((v_count - ring) % ring)];
+        rec.max_accel_mps2 = std::max(rec.max_accel_mps2, (s.v - old).norm() / (accel_window * dt));
+      }
+    }
     // 5. Outcomes.
     if (!world.contacts().empty()) {
       // Prefer an obstacle over the ground when both touch.
@@ -377,6 +413,14 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
       finish(Outcome::kCollision, ToCollisionWith(first.kind), msg);
       break;
     }
+    if (s.p.x() < spec.arena.lo.x() - arena_margin || s.p.x() > spec.arena.hi.x() + arena_margin ||
+        s.p.y() < spec.arena.lo.y() - arena_margin || s.p.y() > spec.arena.hi.y() + arena_margin) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "left the arena at (%.2f, %.2f) (x-y box +- the vehicle radius %.2f m)",
+                    s.p.x(), s.p.y(), arena_margin);
+      finish(Outcome::kOutOfBounds, CollisionWith::kNone, buf);
+      break;
+    }
     if ((s.p - config.world.goal).norm() <= spec.goal_tolerance_m) {
       finish(Outcome::kSuccess, CollisionWith::kNone, "");
       break;
@@ -388,6 +432,13 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
   }
   if (!done) finish(Outcome::kError, CollisionWith::kNone, "loop ended unexpectedly");
 
+  if (rec.limit_violations > 0) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%d handed-over trajectories above %.2fx the caps (%.2f m/s, %.2f m/s^2; peaks %.2f m/s, %.2f m/s^2)",
+                  rec.limit_violations, kHandOverTolerance, caps.max_speed_mps, caps.max_accel_mps2,
+                  worst_handover.speed_mps, worst_handover.accel_mps2);
+    rec.message = rec.message.empty() ? std::string(buf) : rec.message + "; " + buf;
+  }
   rec.flight_time_s = world.time_s();
   rec.replans = std::max(0, initial_entries - 1);
   rec.plan_ms_median = Median(plan_ms);

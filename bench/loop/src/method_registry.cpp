@@ -87,6 +87,13 @@ std::string MethodRegistry::validate(const scenario::MethodSpec& spec) const {
   return {};
 }
 
+bool MethodRegistry::caps(const scenario::MethodSpec& spec, DynamicLimits* out) const {
+  const MethodEntry* e = find(spec.name);
+  if (!e || !e->caps || !validate(spec).empty()) return false;
+  *out = e->caps(spec);
+  return true;
+}
+
 std::unique_ptr<Planner> MethodRegistry::create(const scenario::MethodSpec& spec,
                                                 const scenario::ScenarioSpec& scenario, std::string* error) const {
   std::string msg = validate(spec);

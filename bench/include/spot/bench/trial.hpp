@@ -15,7 +15,9 @@ class MethodRegistry;
 
 namespace spot::bench {
 
-enum class Outcome { kSuccess, kCollision, kTimeout, kError };
+// kOutOfBounds: the vehicle left the arena's x-y box by more than its collision radius (the
+// region obstacles move in is the region every method may fly).
+enum class Outcome { kSuccess, kCollision, kTimeout, kError, kOutOfBounds };
 const char* to_string(Outcome o);
 
 enum class CollisionWith { kNone, kDynamic, kStatic, kGround };
@@ -41,6 +43,8 @@ struct TrialConfig {
   double wall_limit_s = 0.0;
   // Methods to build the planner from (not owned); null = loop::BuiltinMethods().
   const loop::MethodRegistry* methods = nullptr;
+  // Sweep cell name (empty without a sweep); copied into the record.
+  std::string cell;
 };
 
 // One row of trials.csv (see results/SCHEMA.md for each column).
@@ -62,6 +66,14 @@ struct TrialRecord {
   double plan_ms_max = 0.0;
   double wall_s = 0.0;
   std::string message;
+  // Flown maxima measured by the loop (results/SCHEMA.md): |v| [m/s] and |a| [m/s^2] of the body.
+  double max_speed_mps = 0.0;
+  double max_accel_mps2 = 0.0;
+  // Sweep cell (empty without a sweep).
+  std::string cell;
+  // Handed-over trajectories above kHandOverTolerance x the method's caps (not a CSV column: the
+  // message names the count when it is not zero).
+  int limit_violations = 0;
 };
 
 // Fly one trial. Thread-safe with respect to other trials (no shared mutable state).

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
@@ -140,6 +141,27 @@ struct MethodSpec {
   SourceMark mark;
 };
 
+struct ScenarioSpec;
+
+// One value of a swept scenario field, as written (key path `section.field`, value text).
+struct SweepSetting {
+  std::string key;
+  std::string value;
+  SourceMark mark;
+};
+
+// One cell of a parameter sweep: the scenario with some fields set to other values.
+struct SweepCell {
+  // Name in the `cell` column of trials.csv: the `name` of an explicit cell, or
+  // `key=value key=value` of a cartesian one.
+  std::string name;
+  // What the cell sets (empty: the scenario as written).
+  std::vector<SweepSetting> settings;
+  // The scenario with the cell's values, validated like the file itself (its campaign has no
+  // cells; the runner uses the file's methods, counts, trials and seed for every cell).
+  std::shared_ptr<const ScenarioSpec> spec;
+};
+
 struct CampaignSpec {
   // Methods to run (defaults to the five of Table I).
   std::vector<MethodSpec> methods;
@@ -149,6 +171,9 @@ struct CampaignSpec {
   std::uint64_t seed = 1;
   // Where the `campaign:` section was written (0 when absent).
   SourceMark mark;
+  // Sweep cells (`campaign.sweep`, cartesian product, or `campaign.cells`, a list of named cells);
+  // empty without a sweep. The same worlds (trial seeds) in every cell.
+  std::vector<SweepCell> cells;
 };
 
 struct ScenarioSpec {

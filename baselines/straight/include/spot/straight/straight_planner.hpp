@@ -13,10 +13,15 @@ struct StraightOptions {
   double max_speed_mps = 1.0;
   // Planning period [s] (after the first call it only keeps its trajectory).
   double period_s = 0.2;
+  // Acceleration cap [m/s^2]: the duration is stretched when the line is short enough for the
+  // quintic's peak acceleration 5.7735 d / T^2 to exceed it.
+  double max_accel_mps2 = 2.0;
 };
 
 // Duration of a rest-to-rest minimum-jerk move of length d with peak speed vmax [s].
 double MinimumJerkDuration(double distance_m, double max_speed_mps);
+// The same with the peak acceleration within amax as well: max(1.875 d / vmax, sqrt(5.7735 d / amax)).
+double MinimumJerkDuration(double distance_m, double max_speed_mps, double max_accel_mps2);
 
 // Method `straight`: plans once, then keeps the trajectory.
 class StraightLinePlanner final : public Planner {

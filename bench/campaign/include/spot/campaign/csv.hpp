@@ -1,5 +1,5 @@
 // trials.csv: the row format of results/SCHEMA.md, reading (tolerant of a torn last line) and
-// the canonical order used for comparisons (method, obstacles, trial).
+// the canonical order used for comparisons (cell, method, obstacles, trial).
 #pragma once
 
 #include <string>
@@ -33,7 +33,7 @@ bool ParseCollisionWith(const std::string& s, bench::CollisionWith* out);
 bool ReadTrialsCsv(const std::string& path, std::vector<bench::TrialRecord>* rows, std::string* error,
                    long* torn_tail_bytes = nullptr);
 
-// Sort rows into the canonical order: method (byte order), obstacles, trial.
+// Sort rows into the canonical order: cell, method (byte order), obstacles, trial.
 void SortCanonical(std::vector<bench::TrialRecord>* rows);
 
 // The row with the non-deterministic columns (plan_ms_median, plan_ms_max, wall_s) blanked:
@@ -44,7 +44,8 @@ std::string DeterministicRow(const bench::TrialRecord& r);
 bool WriteTrialsCsvAtomic(const std::string& path, const std::vector<bench::TrialRecord>& rows,
                           std::string* error);
 
-// The (method, obstacles, trial) key of a row as one string, e.g. "spot/10/3".
-std::string TrialKeyString(const std::string& method, int obstacles, int trial);
+// The (cell, method, obstacles, trial) key of a row as one string, e.g. "spot/10/3" (no cell) or
+// "latency_s=0.2/spot/10/3".
+std::string TrialKeyString(const std::string& method, int obstacles, int trial, const std::string& cell = "");
 
 }  // namespace spot::campaign

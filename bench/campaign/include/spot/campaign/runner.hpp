@@ -37,6 +37,9 @@ struct PlannedTrial {
   int obstacles = 0;
   int trial = 0;
   std::uint64_t seed = 0;
+  // Sweep cell name (empty without a sweep) and its scenario (null: the campaign's own).
+  std::string cell;
+  const scenario::ScenarioSpec* cell_spec = nullptr;
 };
 
 // I/N: this process runs the trials with index % count == index.
@@ -48,8 +51,13 @@ struct Shard {
 // Parse "I/N" with 0 <= I < N. False with *error (e.g. "3/2: shard index must be below 2").
 bool ParseShard(const std::string& text, Shard* out, std::string* error);
 
-// The full trial list of a scenario's campaign, in the stable order.
+// The full trial list of a scenario's campaign, in the stable order (cells of a sweep outermost,
+// in file order; the trial seed does not depend on the cell: the same worlds in every cell).
 std::vector<PlannedTrial> PlanCampaign(const scenario::ScenarioSpec& spec);
+
+// The scenario a trial runs in: the campaign's own, or its cell's with the campaign's methods,
+// obstacle counts, trials and seed (command-line overrides included).
+scenario::ScenarioSpec TrialScenario(const scenario::ScenarioSpec& spec, const PlannedTrial& planned);
 
 // The trials of one shard, in the full list's order.
 std::vector<PlannedTrial> SelectShard(const std::vector<PlannedTrial>& all, Shard shard);
@@ -127,7 +135,12 @@ bench::TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const Planned
                                const TrialFunction& trial_fn, const std::string& trace_path,
                                double wall_limit_s);
 
-// The trace file path of a trial inside DIR (DIR/traces/<method>-<obstacles>-<trial>.jsonl).
-std::string TracePath(const std::string& out_dir, const std::string& method, int obstacles, int trial);
+// The trace file path of a trial inside DIR (DIR/traces/<method>-<obstacles>-<trial>.jsonl; in a
+// sweep DIR/traces/<cell>/..., the cell name with every character but letters, digits and . - _ =
+// replaced by _).
+std::string TracePath(const std::string& out_dir, const std::string& method, int obstacles, int trial,
+                      const std::string& cell = "");
+// The folder of a cell's traces inside DIR.
+std::string TraceDir(const std::string& out_dir, const std::string& cell);
 
 }  // namespace spot::campaign

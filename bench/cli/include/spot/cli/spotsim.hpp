@@ -4,10 +4,12 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "spot/campaign/runner.hpp"
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/scenario/scenario.hpp"
 
 namespace spot::cli {
@@ -23,6 +25,8 @@ struct CliHooks {
   std::function<std::string(const scenario::MethodSpec&)> check_method;
   // Known method names (for suggestions and --help).
   std::vector<std::string> method_names;
+  // Declared caps by method name at the method's defaults (for `table`; may be empty).
+  std::map<std::string, DynamicLimits> method_caps;
 };
 
 // Exit codes: 0 success, 2 bad input (nothing written), 1 internal failure.

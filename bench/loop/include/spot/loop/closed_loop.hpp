@@ -5,7 +5,11 @@
 // Outcomes: success (within goal_tolerance_m of the goal before time_limit_s, no collision),
 // collision (contact of the collision cylinder, or z < ground_z_m), timeout, error (planner threw,
 // returned kError or a non-finite trajectory, the simulation diverged, or the wall-clock
-// watchdog fired). Everything but the wall-clock fields is deterministic for a seed with the
+// watchdog fired), out_of_bounds (left the arena's x-y box by more than the collision radius).
+// The rules, the same for every method: planners get the arena as bounds; each handed-over
+// trajectory is checked against kHandOverTolerance x the method's declared caps (count in
+// TrialRecord::limit_violations and the message); the flown maxima are measured (max_speed_mps:
+// |v| at every physics step; max_accel_mps2: |v(t) - v(t - 50 ms)| / 50 ms). Everything but the wall-clock fields is deterministic for a seed with the
 // `fixed` latency model.
 #pragma once
 

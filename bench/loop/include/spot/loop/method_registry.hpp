@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/core/planner.hpp"
 #include "spot/scenario/scenario.hpp"
 
@@ -34,6 +35,9 @@ struct OptionDecl {
 using PlannerFactory =
     std::function<std::unique_ptr<Planner>(const scenario::MethodSpec&, const scenario::ScenarioSpec&)>;
 
+// A method's speed and acceleration caps for a validated method spec (its options may change them).
+using CapsFunction = std::function<DynamicLimits(const scenario::MethodSpec&)>;
+
 // A registered method.
 struct MethodEntry {
   // Name on the command line (spot, super-5, straight, ...).
@@ -42,6 +46,10 @@ struct MethodEntry {
   std::vector<OptionDecl> options;
   // Planner factory (may throw on bad values; create() turns that into an error message).
   PlannerFactory factory;
+  // The caps the method declares (the comparison's hard limits: the loop checks every handed-over
+  // trajectory against kHandOverTolerance x these and measures the flown maxima against them).
+  // Empty: undeclared (test planners only; no hand-over check).
+  CapsFunction caps;
 };
 
 // "FILE:LINE:COL: error: message" (or "error: message" when the mark has no file).
@@ -60,6 +68,8 @@ class MethodRegistry {
   // Empty when the spec is valid; else the first problem as FormatError text (unknown method,
   // unknown option, wrong type).
   std::string validate(const scenario::MethodSpec& spec) const;
+  // The declared caps of a (valid) spec; false when the method is unknown or declares none.
+  bool caps(const scenario::MethodSpec& spec, DynamicLimits* out) const;
   // Validate and build; on failure returns null and sets *error (never throws).
   std::unique_ptr<Planner> create(const scenario::MethodSpec& spec, const scenario::ScenarioSpec& scenario,
                                   std::string* error) const;
@@ -124,18 +134,33 @@ class OptionTable {
 };
 
 // A method entry from an option table and a maker (const Options&, const ScenarioSpec&) ->
-// unique_ptr<Planner>: start from `defaults`, apply the spec's options, build.
-template <class Options, class Maker>
-MethodEntry MakeMethod(std::string name, OptionTable<Options> table, Options defaults, Maker maker) {
+// unique_ptr<Planner>: start from `defaults`, apply the spec's options, build. `caps_of`
+// (const Options&) -> DynamicLimits declares the caps from the same resolved options.
+template <class Options, class Maker, class CapsOf>
+MethodEntry MakeMethod(std::string name, OptionTable<Options> table, Options defaults, Maker maker, CapsOf caps_of) {
   MethodEntry e;
   e.name = std::move(name);
   e.options = table.decls();
+  e.caps = [table, defaults, caps_of](const scenario::MethodSpec& spec) -> DynamicLimits {
+    Options o = defaults;
+    table.apply(spec, &o);
+    return caps_of(o);
+  };
   e.factory = [table = std::move(table), defaults = std::move(defaults), maker = std::move(maker)](
                   const scenario::MethodSpec& spec, const scenario::ScenarioSpec& sc) -> std::unique_ptr<Planner> {
     Options o = defaults;
     table.apply(spec, &o);
     return maker(o, sc);
   };
+  return e;
+}
+
+// The same without declared caps (tests only).
+template <class Options, class Maker>
+MethodEntry MakeMethod(std::string name, OptionTable<Options> table, Options defaults, Maker maker) {
+  MethodEntry e = MakeMethod(std::move(name), std::move(table), std::move(defaults), std::move(maker),
+                             [](const Options&) { return DynamicLimits{}; });
+  e.caps = nullptr;
   return e;
 }
 
