@@ -12,5 +12,8 @@ target_include_directories(spot_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../inclu
 target_link_libraries(spot_loop PUBLIC spot::super spot::sogm)
 
 spot_add_test(spot_loop_tests
-  SOURCES tests/loop_test.cpp tests/registry_test.cpp
+  SOURCES tests/loop_test.cpp tests/registry_test.cpp tests/rules_test.cpp
   DEPS spot::loop)
+if(SPOT_BUILD_TESTS)
+  target_compile_definitions(spot_loop_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -106,3 +106,71 @@ TEST(ScenarioIo, SuggestClosestFindsTyposOnly) {
 
 }  // namespace
 }  // namespace spot::scenario
+
+namespace spot::scenario {
+namespace {
+
+TEST(ScenarioSweep, CartesianSweepExpandsInFileOrderWithTheValuesApplied) {
+  const LoadResult r = ParseScenarioText(
+      "name: t\nplanning: {z_min_m: 0.8}\ncampaign:\n  sweep:\n    planning.latency_s: [0.05, 0.2, 0.4]\n"
+      "    tracker.velocity_sigma_mps: [0, 0.1]\n",
+      "s.yaml");
+  ASSERT_TRUE(r.ok()) << FormatDiagnostic(r.errors.front());
+  const std::vector<SweepCell>& cells = r.spec.campaign.cells;
+  ASSERT_EQ(cells.size(), 6u);
+  const double lat[] = {0.05, 0.05, 0.2, 0.2, 0.4, 0.4};
+  const double vel[] = {0.0, 0.1, 0.0, 0.1, 0.0, 0.1};
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    ASSERT_TRUE(cells[i].spec);
+    EXPECT_DOUBLE_EQ(cells[i].spec->planning.latency_s, lat[i]) << cells[i].name;
+    EXPECT_DOUBLE_EQ(cells[i].spec->tracker.velocity_sigma_mps, vel[i]) << cells[i].name;
+    // Everything else is the file's.
+    EXPECT_EQ(cells[i].spec->name, "t");
+    EXPECT_DOUBLE_EQ(cells[i].spec->planning.z_min_m, 0.8);
+    EXPECT_TRUE(cells[i].spec->campaign.cells.empty());
+    ASSERT_EQ(cells[i].settings.size(), 2u);
+  }
+  EXPECT_EQ(cells[0].name, "planning.latency_s=0.05 tracker.velocity_sigma_mps=0");
+  EXPECT_EQ(cells[5].name, "planning.latency_s=0.4 tracker.velocity_sigma_mps=0.1");
+  // The file's own scenario is untouched by the sweep.
+  EXPECT_DOUBLE_EQ(r.spec.planning.latency_s, PlanningSpec{}.latency_s);
+}
+
+TEST(ScenarioSweep, NamedCellsSetBundlesAndAnEmptyCellIsTheFileItself) {
+  const LoadResult r = ParseScenarioText(
+      "name: t\nobstacles: {speed_mps: [0.0, 0.5]}\ncampaign:\n  cells:\n    - {name: none}\n"
+      "    - {name: noise, set: {tracker.position_sigma_m: 0.1, tracker.dropout_probability: 0.1}}\n"
+      "    - {name: fast, set: {obstacles.speed_mps: [0.0, 1.0]}}\n",
+      "c.yaml");
+  ASSERT_TRUE(r.ok()) << FormatDiagnostic(r.errors.front());
+  const std::vector<SweepCell>& cells = r.spec.campaign.cells;
+  ASSERT_EQ(cells.size(), 3u);
+  EXPECT_EQ(cells[0].name, "none");
+  EXPECT_TRUE(cells[0].settings.empty());
+  EXPECT_DOUBLE_EQ(cells[0].spec->tracker.position_sigma_m, 0.0);
+  EXPECT_DOUBLE_EQ(cells[1].spec->tracker.position_sigma_m, 0.1);
+  EXPECT_DOUBLE_EQ(cells[1].spec->tracker.dropout_probability, 0.1);
+  EXPECT_DOUBLE_EQ(cells[1].spec->obstacles.speed_mps.hi, 0.5);
+  EXPECT_DOUBLE_EQ(cells[2].spec->obstacles.speed_mps.hi, 1.0);
+  EXPECT_DOUBLE_EQ(cells[2].spec->tracker.position_sigma_m, 0.0);
+}
+
+TEST(ScenarioSweep, EveryBadValueIsReportedAtItsOwnMark) {
+  // Two bad values of one key, a cross-field conflict (z_min_m above z_max_m), an unknown key.
+  const LoadResult r = ParseScenarioText(
+      "name: t\ncampaign:\n  sweep:\n    planning.latency_s: [-1, 0.1, 11]\n", "b.yaml");
+  ASSERT_EQ(r.errors.size(), 2u);
+  EXPECT_EQ(r.errors[0].mark.line, 4);
+  EXPECT_EQ(r.errors[0].mark.column, 26);
+  EXPECT_EQ(r.errors[1].mark.column, 34);
+  EXPECT_TRUE(r.spec.campaign.cells.empty());
+  const LoadResult z = ParseScenarioText("name: t\ncampaign:\n  sweep: {planning.z_min_m: [0.5, 4.0]}\n", "z.yaml");
+  ASSERT_EQ(z.errors.size(), 1u);
+  EXPECT_NE(z.errors[0].message.find("planning.z_min_m=4.0"), std::string::npos) << z.errors[0].message;
+  const LoadResult k = ParseScenarioText("name: t\ncampaign:\n  sweep: {tracker.sigma: [0.1]}\n", "k.yaml");
+  ASSERT_EQ(k.errors.size(), 1u);
+  EXPECT_EQ(k.errors[0].mark.column, 11);
+}
+
+}  // namespace
+}  // namespace spot::scenario

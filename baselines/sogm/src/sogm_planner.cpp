@@ -14,19 +14,34 @@
 #include <algorithm>
 #include <cmath>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/corridor/ciri.hpp"
 #include "spot/minco/traj_opt.hpp"
 
 namespace spot::sogm {
 
+namespace {
+// Duration stretching after the stiffer penalties: rounds and factor per round (1.25^3 = 1.95x).
+constexpr int kStretchRounds = 3;
+constexpr double kStretchFactor = 1.25;
+}  // namespace
+
 PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2) {
   const double speed = start.v.norm();
-  const double T = std::max(0.5, 1.875 * speed / std::max(max_accel_mps2, 1e-3));
-  State end;
-  end.t_s = start.t_s + T;
-  // A quintic from v to rest with zero end acceleration covers v T / 2.
-  end.p = start.p + 0.5 * T * start.v;
-  return PiecewisePolynomial::QuinticBetween(start, end);
+  double T = std::max(0.5, 1.875 * speed / std::max(max_accel_mps2, 1e-3));
+  PiecewisePolynomial out;
+  // The quintic's peak deceleration is 1.875 v / T from a start without acceleration; the start's
+  // own acceleration adds to it, so T grows until the whole stop keeps the acceleration cap (the
+  // speed never rises above the start's).
+  for (int k = 0; k < 12; ++k, T *= 1.25) {
+    State end;
+    end.t_s = start.t_s + T;
+    // A quintic from v to rest with zero end acceleration covers v T / 2.
+    end.p = start.p + 0.5 * T * start.v;
+    out = PiecewisePolynomial::QuinticBetween(start, end);
+    if (SampledPeaks(out).accel_mps2 <= kHandOverTolerance * max_accel_mps2) break;
+  }
+  return out;
 }
 
 SogmPlanner::SogmPlanner(SogmOptions options) : options_(std::move(options)) {
@@ -154,16 +169,29 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
   topt.max_speed_mps = options_.max_speed_mps;
   topt.max_accel_mps2 = options_.max_accel_mps2;
   topt.max_evaluations = options_.traj_max_evaluations;
-  // The limits are soft penalties: a result far beyond them (short lattice segments squeezed
-  // through small polytopes can ask for 20 m/s^2) is not flyable. One retry with stiffer penalties;
-  // then the replan fails (the durations are the lattice's times, which the time-indexed corridor
-  // depends on, so they cannot be stretched).
-  const double speed_cap = std::max(options_.speed_slack * options_.max_speed_mps, start.v.norm() + 0.05);
-  const double accel_cap = std::max(options_.accel_slack * options_.max_accel_mps2, start.a.norm() + 0.2);
+  // The limits are soft penalties in the optimiser: a result above the caps (spot::WithinLimits,
+  // kHandOverTolerance) is optimised again with stiffer penalties; when that is not enough, the
+  // durations are stretched (the lattice's times are the corridor's time windows, so a stretched
+  // trajectory is accepted only when every sample, every 0.05 s, is free in the spatio-temporal
+  // occupancy grid at its own time, the same prediction the search used). Then the replan fails.
+  const DynamicLimits caps{options_.max_speed_mps, options_.max_accel_mps2};
+  auto free_in_grid = [&](const PiecewisePolynomial& tr) {
+    for (double t = tr.t_begin(); t <= tr.t_end() + 1e-9; t += 0.05) {
+      const Vec3 p = tr.position(std::min(t, tr.t_end()));
+      if (!bounds.contains(p)) return false;
+      const int layer = std::min(grid.layers() - 1, static_cast<int>(std::lround((t - t0) / dt)));
+      if (grid.value(grid.voxel_of(p), layer) >= kInflated) return false;
+    }
+    return true;
+  };
   TrajOptResult traj;
   std::string reason;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
+  std::vector<double> stretched = durations;
+  for (int attempt = 0; attempt < 2 + kStretchRounds; ++attempt) {
+    const bool stretching = attempt >= 2;
+    if (stretching)
+      for (double& d : stretched) d *= kStretchFactor;
+    traj = OptimizeInCorridor(start, tail, corridor, stretching ? stretched : durations, interior, topt);
     result->work += traj.evaluations;
     if (traj.trajectory.empty() || !traj.trajectory.all_finite() || traj.status == TrajOptStatus::kInvalidInput ||
         traj.status == TrajOptStatus::kNoVertices || traj.status == TrajOptStatus::kNumericalFailure ||
@@ -171,20 +199,20 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
       *why = std::string("trajectory: ") + to_string(traj.status) + " " + traj.message;
       return false;
     }
-    double vpk = 0.0, apk = 0.0;
-    for (int k = 0; k <= 120; ++k) {
-      const double t = traj.trajectory.t_begin() + (traj.trajectory.t_end() - traj.trajectory.t_begin()) * k / 120.0;
-      vpk = std::max(vpk, traj.trajectory.velocity(t).norm());
-      apk = std::max(apk, traj.trajectory.acceleration(t).norm());
-    }
-    if (vpk <= speed_cap && apk <= accel_cap) break;
-    reason = "trajectory: dynamic limits exceeded (" + std::to_string(vpk) + " m/s, " + std::to_string(apk) + " m/s^2)";
-    if (attempt == 1) {
+    TrajectoryPeaks peaks;
+    const bool within = WithinLimits(traj.trajectory, caps, kHandOverTolerance, &peaks);
+    if (within && (!stretching || free_in_grid(traj.trajectory))) break;
+    reason = within ? "trajectory: stretched in time, it meets a predicted obstacle"
+                    : "trajectory: dynamic limits exceeded (" + std::to_string(peaks.speed_mps) + " m/s, " +
+                          std::to_string(peaks.accel_mps2) + " m/s^2)";
+    if (attempt + 1 == 2 + kStretchRounds) {
       *why = reason;
       return false;
     }
-    topt.weight_dynamics *= 30.0;
-    topt.max_evaluations *= 2;
+    if (attempt == 0) {
+      topt.weight_dynamics *= 30.0;
+      topt.max_evaluations *= 2;
+    }
   }
   result->trajectory = traj.trajectory;
   result->path = nodes;

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/corridor/ciri.hpp"
 #include "spot/minco/traj_opt.hpp"
 
@@ -23,9 +24,11 @@ namespace spot::super {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// Tolerance on the speed and acceleration limits of a planned trajectory (the optimiser keeps them
-// with soft penalties, so a few per cent of overshoot remain).
-constexpr double kLimitSlack = 1.1;
+// Re-timing rounds of the exploratory trajectory: the optimiser keeps the limits with soft
+// penalties and fixed durations, so a result above the caps (spot::WithinLimits, 1.05x) is
+// optimised again with every duration 1.3x longer, as SUPER's own time optimisation would lengthen
+// them (1.3^6 = 4.8x at most).
+constexpr int kRetimeRounds = 7;
 
 // Split every segment longer than max_len into equal parts.
 std::vector<Vec3> SplitLong(const std::vector<Vec3>& path, double max_len) {
@@ -60,17 +63,6 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
   return best;
 }
 
-// Largest speed and acceleration of `traj` on [t0, t1] over `samples` + 1 evenly spaced instants.
-void DynamicPeaks(const PiecewisePolynomial& traj, double t0, double t1, int samples, double* speed_mps,
-                  double* accel_mps2) {
-  *speed_mps = 0.0;
-  *accel_mps2 = 0.0;
-  for (int k = 0; k <= samples; ++k) {
-    const double t = t0 + (t1 - t0) * k / samples;
-    *speed_mps = std::max(*speed_mps, traj.velocity(t).norm());
-    *accel_mps2 = std::max(*accel_mps2, traj.acceleration(t).norm());
-  }
-}
 
 }  // namespace
 
@@ -185,15 +177,13 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
   TrajOptResult r = OptimizeInCorridor(branch, goal, corridor, durations, waypoints, topt);
   if (r.trajectory.empty() || !r.trajectory.all_finite()) return {};
-  // Verify containment and the dynamic limits on a dense sample. The acceleration may exceed the
-  // limit only by what the branch state already carries (plus the optimiser's soft-penalty slack):
-  // a backup that brakes harder than the vehicle can is no backup.
-  const double accel_cap = std::max(kLimitSlack * max_accel_mps2, branch.a.norm() + 0.2);
+  // Verify containment on a dense sample and the caps with the one hand-over check (every 10 ms):
+  // a backup that brakes harder than the caps is no backup.
   for (int k = 0; k <= 40; ++k) {
     const double t = branch.t_s + total_s * k / 40.0;
     if (polytope.max_violation(r.trajectory.position(t)) > 0.02) return {};
-    if (r.trajectory.acceleration(t).norm() > accel_cap) return {};
   }
+  if (!WithinLimits(r.trajectory, DynamicLimits{max_speed_mps, max_accel_mps2})) return {};
   return r.trajectory;
 }
 }  // namespace
@@ -202,7 +192,7 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
                                  double max_accel_mps2, double max_jerk_mps3, double margin_m) {
   // A longer stop brakes more gently (until the polytope's length limits it): the shortest stop
   // time whose result keeps the acceleration limit wins.
-  for (double scale : {1.0, 1.6, 2.5}) {
+  for (double scale : {1.0, 1.6, 2.5, 4.0}) {
     PiecewisePolynomial b = BackupAttempt(branch, polytope, max_speed_mps, max_accel_mps2, max_jerk_mps3, margin_m, scale);
     if (!b.empty()) return b;
   }
@@ -347,12 +337,11 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), options_.max_speed_mps, options_.max_accel_mps2);
   std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
   TrajOptResult traj;
-  // The limits are soft in the optimiser and the durations fixed: a result that breaks them (by
-  // more than the slack, or than the start state already does) is retried with longer durations.
-  const double speed_cap = std::max(kLimitSlack * options_.max_speed_mps, start.v.norm() + 0.05);
-  const double accel_cap = std::max(kLimitSlack * options_.max_accel_mps2, start.a.norm() + 0.2);
+  // The limits are soft in the optimiser and the durations fixed: a result above the caps is
+  // retried with longer durations (kRetimeRounds).
+  const DynamicLimits caps{options_.max_speed_mps, options_.max_accel_mps2};
   std::string last_reason;
-  for (int attempt = 0; attempt < 4; ++attempt) {
+  for (int attempt = 0; attempt < kRetimeRounds; ++attempt) {
     traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
     last_reason = std::string(to_string(traj.status)) + ", corridor violation " +
                   std::to_string(traj.max_corridor_violation_m) + " m";
@@ -361,10 +350,9 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
               traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
               traj.status != TrajOptStatus::kNumericalFailure && traj.max_corridor_violation_m < 0.05;
     if (ok) {
-      double vpk = 0.0, apk = 0.0;
-      DynamicPeaks(traj.trajectory, traj.trajectory.t_begin(), traj.trajectory.t_end(), 120, &vpk, &apk);
-      ok = vpk <= speed_cap && apk <= accel_cap;
-      if (!ok) last_reason = "peaks " + std::to_string(vpk) + " m/s, " + std::to_string(apk) + " m/s^2";
+      TrajectoryPeaks peaks;
+      ok = WithinLimits(traj.trajectory, caps, kHandOverTolerance, &peaks);
+      if (!ok) last_reason = "peaks " + std::to_string(peaks.speed_mps) + " m/s, " + std::to_string(peaks.accel_mps2) + " m/s^2";
     }
     if (ok) break;
     traj.trajectory = {};
@@ -451,10 +439,13 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
                                               options_.max_jerk_mps3);
     if (work) *work += 1;
     if (backup.empty()) continue;
+    PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan.exploratory, tb), backup);
+    // The pair is handed over as one trajectory: it keeps the caps as a whole.
+    if (!WithinLimits(committed, caps)) continue;
     plan.branch_time_s = tb;
     plan.backup = backup;
     plan.backup_polytope = poly;
-    plan.committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan.exploratory, tb), backup);
+    plan.committed = std::move(committed);
     return plan;
   }
   return fail("no backup trajectory comes to rest in known-free space");

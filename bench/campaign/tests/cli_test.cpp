@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "spot/campaign/csv.hpp"
@@ -350,6 +352,51 @@ TEST(SpotsimRealLoop, SmokeKilledAtRandomMomentsThenResumedGivesTheUninterrupted
                                         "--progress", "never"});
   ASSERT_EQ(fin.exit_code, 0) << fin.err;
   EXPECT_EQ(Canonical(out), reference);
+}
+
+TEST(SpotsimRealLoop, SweepCellsHaveTheSameWorldsAndJobsOrShardsDoNotChangeTheRows) {
+  const std::string tmp = TempDir("sweep");
+  std::string text = ReadFile(SourceFile("scenarios/smoke.yaml"));
+  const std::size_t at = text.find("campaign:");
+  ASSERT_NE(at, std::string::npos);
+  text = text.substr(0, at) +
+         "campaign:\n  methods: [straight]\n  trials: 2\n  seed: 7\n  sweep:\n"
+         "    planning.latency_s: [0.05, 0.4]\n    obstacles.speed_mps: [[0.0, 0.5], [0.0, 1.0]]\n";
+  text.replace(text.find("counts: [0, 5, 10]"), 18, "counts: [5]");
+  const std::string sc = tmp + "/sweep.yaml";
+  { std::ofstream(sc) << text; }
+  ASSERT_EQ(RunTool(kSpotsim, {"run", "--scenario", sc, "--out", tmp + "/j1", "--progress", "never"}).exit_code, 0);
+  ASSERT_EQ(RunTool(kSpotsim, {"run", "--scenario", sc, "--out", tmp + "/j2", "--jobs", "2", "--progress", "never"})
+                .exit_code, 0);
+  std::vector<std::string> merge = {"merge"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string out = tmp + "/s" + std::to_string(i);
+    ASSERT_EQ(RunTool(kSpotsim, {"run", "--scenario", sc, "--out", out, "--shard", std::to_string(i) + "/3",
+                                 "--progress", "never"}).exit_code, 0);
+    merge.push_back(out);
+  }
+  merge.insert(merge.end(), {"--out", tmp + "/merged"});
+  ASSERT_EQ(RunTool(kSpotsim, merge).exit_code, 0);
+  const std::string reference = Canonical(tmp + "/j1");
+  EXPECT_EQ(CountRows(reference), 8);  // 4 cells x 2 trials
+  EXPECT_EQ(Canonical(tmp + "/j2"), reference);
+  EXPECT_EQ(Canonical(tmp + "/merged"), reference);
+  std::vector<spot::bench::TrialRecord> rows;
+  std::string e;
+  ASSERT_TRUE(spot::campaign::ReadTrialsCsv(tmp + "/j1/trials.csv", &rows, &e)) << e;
+  std::map<int, std::set<std::uint64_t>> seeds;
+  std::set<std::string> cells;
+  for (const auto& r : rows) {
+    seeds[r.trial].insert(r.seed);
+    cells.insert(r.cell);
+  }
+  EXPECT_EQ(cells.size(), 4u);
+  EXPECT_TRUE(cells.count("planning.latency_s=0.4 obstacles.speed_mps=[0.0,1.0]"));
+  for (const auto& [trial, s] : seeds) EXPECT_EQ(s.size(), 1u) << "trial " << trial << " has a seed per cell";
+  const Result t = RunTool(kSpotsim, {"table", tmp + "/j1"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("# Cell: planning.latency_s=0.05 obstacles.speed_mps=[0.0,0.5]"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("Flown max speed"), std::string::npos);
 }
 
 }  // namespace

@@ -51,10 +51,16 @@ using bench::TrialConfig;
 using bench::TrialRecord;
 using Clock = std::chrono::steady_clock;
 
-// Window of the flown-acceleration measurement [s]: the mean acceleration over 50 ms (12 physics
-// steps at 240 Hz, between two and three 48 Hz control updates), so that the thrust step of a
-// single control update is averaged, not differentiated.
-constexpr double kAccelWindow_s = 0.05;
+// Window of the flown-acceleration measurement [s]: the mean acceleration over 0.1 s (24 physics
+// steps at 240 Hz, about five 48 Hz control updates), so that the attitude loop's vibration (the
+// velocity ripples by ~1 cm/s at ~10 Hz even on a straight line, 0.2 to 0.4 m/s^2 over a 50 ms
+// window) is averaged while a manoeuvre (the reference's acceleration, held for tenths of a second)
+// is measured.
+constexpr double kAccelWindow_s = 0.1;
+// Heading rate limit when the camera's yaw follows the motion [rad/s] (EGO-Planner's and
+// SUPER's trajectory servers limit the yaw rate the same way, to pi rad/s).
+constexpr double kMaxYawRate_radps = 3.14159265358979323846;
+constexpr double kPi = 3.14159265358979323846;
 
 sim::WorldModel MakeWorldModel(const scenario::ScenarioSpec& spec, const WorldDef& world) {
   sim::WorldModel m;
@@ -367,7 +373,15 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
         ref.v = active.velocity(t);
         ref.a = active.acceleration(t);
       }
-      if (ss.yaw_follows_motion && ref.v.head<2>().norm() > 0.1) ref_yaw = std::atan2(ref.v.y(), ref.v.x());
+      if (ss.yaw_follows_motion && ref.v.head<2>().norm() > 0.1) {
+        // The heading turns toward the direction of motion at most kMaxYawRate (a step of up to
+        // 180 deg whenever a replan reverses the reference saturated the motors: the yaw torque
+        // took the thrust margin and the vehicle lost its position and height).
+        const double want = std::atan2(ref.v.y(), ref.v.x());
+        const double step = std::clamp(std::remainder(want - ref_yaw, 2.0 * kPi), -kMaxYawRate_radps * control_dt,
+                                       kMaxYawRate_radps * control_dt);
+        ref_yaw = std::remainder(ref_yaw + step, 2.0 * kPi);
+      }
       ref.yaw_rad = ref_yaw;
       ref_p = ref.p;
       rpm = controller.compute(world.vehicle(), ref, control_dt);

@@ -12,6 +12,8 @@
 //      meets an obstacle;
 //   4. a minimum-snap MINCO trajectory (planner/minco) inside the corridor, durations fixed by the
 //      lattice times, ending with the lattice's velocity at the corridor's end.
+//      A result above 1.05x the caps is optimised again with stiffer penalties, then with stretched
+//      durations verified against the occupancy grid at every sample's own time.
 // After `max_failures` consecutive failed replans it stops (emergency hover: a brake-to-rest
 // trajectory) and keeps trying from the hover. No backup: in a deadlock it hovers.
 #pragma once
@@ -32,11 +34,9 @@ struct SogmOptions {
   // Top speed [m/s] and acceleration limit of the trajectory [m/s^2].
   double max_speed_mps = 1.0;
   double max_accel_mps2 = 2.5;
-  // A trajectory is accepted when its speed and acceleration peaks stay within these factors of
-  // the limits (the optimiser keeps them softly; the tracking controller loses a reference far
-  // beyond them).
-  double speed_slack = 1.5;
-  double accel_slack = 1.6;
+  // These are the method's caps (the comparison's hard limits): no trajectory above
+  // kHandOverTolerance (1.05) x them is handed over (sogm_planner.cpp: stiffer penalties, then
+  // durations stretched and checked against the occupancy prediction, else the replan fails).
   // Replanning period [s].
   double replan_period_s = 0.5;
   // Consecutive failed replans before the emergency hover.

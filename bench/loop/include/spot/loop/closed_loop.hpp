@@ -9,7 +9,7 @@
 // The rules, the same for every method: planners get the arena as bounds; each handed-over
 // trajectory is checked against kHandOverTolerance x the method's declared caps (count in
 // TrialRecord::limit_violations and the message); the flown maxima are measured (max_speed_mps:
-// |v| at every physics step; max_accel_mps2: |v(t) - v(t - 50 ms)| / 50 ms). Everything but the wall-clock fields is deterministic for a seed with the
+// |v| at every physics step; max_accel_mps2: |v(t) - v(t - 0.1 s)| / 0.1 s). Everything but the wall-clock fields is deterministic for a seed with the
 // `fixed` latency model.
 #pragma once
 
