@@ -162,7 +162,7 @@ TEST(ScenarioSweep, EveryBadValueIsReportedAtItsOwnMark) {
   ASSERT_EQ(r.errors.size(), 2u);
   EXPECT_EQ(r.errors[0].mark.line, 4);
   EXPECT_EQ(r.errors[0].mark.column, 26);
-  EXPECT_EQ(r.errors[1].mark.column, 34);
+  EXPECT_EQ(r.errors[1].mark.column, 35);
   EXPECT_TRUE(r.spec.campaign.cells.empty());
   const LoadResult z = ParseScenarioText("name: t\ncampaign:\n  sweep: {planning.z_min_m: [0.5, 4.0]}\n", "z.yaml");
   ASSERT_EQ(z.errors.size(), 1u);

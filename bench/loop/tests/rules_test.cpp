@@ -14,6 +14,7 @@
 #include "spot/loop/method_registry.hpp"
 #include "spot/scenario/scenario_io.hpp"
 #include "spot/scenario/world_gen.hpp"
+#include "spot/sim/controller.hpp"
 
 namespace spot::loop {
 namespace {
@@ -235,6 +236,43 @@ TEST(Rules, NoMethodHandsOverATrajectoryAboveItsCaps) {
       }
       // The loop's own count agrees with the independent check.
       EXPECT_EQ(r.limit_violations > 0, above > 0) << name << " world " << t;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace spot::loop
+
+namespace spot::loop {
+namespace {
+
+// super-5 and super-1 over five fixed pedestrians.yaml worlds (their first seconds: take-off,
+// the first replans with the camera's narrow view): no ground contact, no dive below the
+// planning floor.
+TEST(Rules, SuperWithTheDepthCameraNeverHitsTheGround) {
+  const scenario::LoadResult lr =
+      scenario::LoadScenarioFile(std::string(SPOT_SOURCE_DIR) + "/scenarios/pedestrians.yaml");
+  ASSERT_TRUE(lr.ok());
+  scenario::ScenarioSpec spec = lr.spec;
+  // The configuration the ground hits were traced in (planners' bounds 2 m beyond the arena, as
+  // main had them): without the heading rate limit super-5 hit the ground in world 0 at 3.6 s,
+  // after spinning on heading steps of up to 180 deg.
+  spec.planning.xy_margin_m = 2.0;
+  spec.time_limit_s = 4.5;
+  for (const char* method : {"super-5", "super-1"}) {
+    for (int t = 0; t < 5; ++t) {
+      const std::uint64_t seed = scenario::TrialSeed(5, spec.name, 5, t);
+      bench::TrialConfig c = Config(&spec, scenario::GenerateWorld(spec, 5, seed), method, nullptr);
+      c.seed = seed;
+      double min_z = 1e9;
+      LoopHooks hooks;
+      hooks.on_physics_step = [&](const sim::World& w, const PiecewisePolynomial&) {
+        min_z = std::min(min_z, w.vehicle().p.z());
+      };
+      const bench::TrialRecord r = RunTrialWithHooks(c, hooks);
+      EXPECT_NE(r.collision_with, CollisionWith::kGround) << method << " world " << t << ": " << r.message;
+      EXPECT_NE(r.outcome, Outcome::kError) << method << " world " << t << ": " << r.message;
+      EXPECT_GT(min_z, spec.planning.z_min_m - 0.3) << method << " world " << t;
     }
   }
 }
