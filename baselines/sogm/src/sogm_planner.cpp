@@ -21,7 +21,9 @@
 namespace spot::sogm {
 
 namespace {
-// Duration stretching after the stiffer penalties: rounds and factor per round (1.25^3 = 1.95x).
+// Optimisation rounds with the dynamics penalty 30x stiffer each (and twice the evaluations), then
+// duration stretching: rounds and factor per round (1.25^3 = 1.95x).
+constexpr int kStiffRounds = 3;
 constexpr int kStretchRounds = 3;
 constexpr double kStretchFactor = 1.25;
 }  // namespace
@@ -187,8 +189,8 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
   TrajOptResult traj;
   std::string reason;
   std::vector<double> stretched = durations;
-  for (int attempt = 0; attempt < 2 + kStretchRounds; ++attempt) {
-    const bool stretching = attempt >= 2;
+  for (int attempt = 0; attempt < kStiffRounds + kStretchRounds; ++attempt) {
+    const bool stretching = attempt >= kStiffRounds;
     if (stretching)
       for (double& d : stretched) d *= kStretchFactor;
     traj = OptimizeInCorridor(start, tail, corridor, stretching ? stretched : durations, interior, topt);
@@ -205,11 +207,11 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
     reason = within ? "trajectory: stretched in time, it meets a predicted obstacle"
                     : "trajectory: dynamic limits exceeded (" + std::to_string(peaks.speed_mps) + " m/s, " +
                           std::to_string(peaks.accel_mps2) + " m/s^2)";
-    if (attempt + 1 == 2 + kStretchRounds) {
+    if (attempt + 1 == kStiffRounds + kStretchRounds) {
       *why = reason;
       return false;
     }
-    if (attempt == 0) {
+    if (attempt + 1 < kStiffRounds) {
       topt.weight_dynamics *= 30.0;
       topt.max_evaluations *= 2;
     }
