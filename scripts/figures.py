@@ -50,6 +50,60 @@ def save(fig, out_dir, name):
     plt.close(fig)
 
 
+# The paper's default of each factor of scenarios/sensitivity.yaml (where the `default` cell sits).
+FACTOR_DEFAULTS = {"latency_s": "0.05", "noise": "none", "speed_max": "0.5"}
+FACTOR_LABELS = {"latency_s": "planning latency (s)", "noise": "tracker noise",
+                 "speed_max": "obstacle top speed (m/s)"}
+
+
+def sensitivity(rows, cells, out):
+    """Success rate vs each factor of a sweep (cells named factor=value; a cell named `default`
+    joins every factor at FACTOR_DEFAULTS), Wilson 95 % intervals: DIR/figures/sensitivity."""
+    groups = {}
+    for c in cells:
+        if "=" in c and " " not in c:
+            k, v = c.split("=", 1)
+            groups.setdefault(k, []).append((v, c))
+    if not groups:  # cartesian cells: one axis, the cell names
+        groups = {"cell": [(c, c) for c in cells]}
+    if "default" in cells:
+        for k in groups:
+            groups[k].append((FACTOR_DEFAULTS.get(k, "default"), "default"))
+    for k in groups:
+        def key(vc):
+            try:
+                return (0, float(vc[0]), "")
+            except ValueError:
+                return (0 if vc[0] in ("none", "default") else 1, 0.0, vc[0])
+        groups[k].sort(key=key)
+    methods = order(r["method"] for r in rows)
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.4 * len(groups), 3.4), sharey=True, squeeze=False)
+    for ax, (k, vcs) in zip(axes[0], groups.items()):
+        for i, m in enumerate(methods):
+            xs, ys, lo, hi = [], [], [], []
+            for j, (v, c) in enumerate(vcs):
+                rs = [r for r in rows if r["method"] == m and r.get("cell", "") == c]
+                if not rs:
+                    continue
+                n = len(rs)
+                s = sum(r["outcome"] == "success" for r in rs)
+                a, b = wilson(s, n)
+                p = 100.0 * s / n
+                xs.append(j + 0.08 * (i - (len(methods) - 1) / 2))
+                ys.append(p)
+                lo.append(p - 100 * a)
+                hi.append(100 * b - p)
+            ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=3, label=LABELS.get(m, m))
+        ax.set_xticks(range(len(vcs)))
+        ax.set_xticklabels([v for v, _ in vcs])
+        ax.set_xlabel(FACTOR_LABELS.get(k, k))
+        ax.set_ylim(0, 105)
+    axes[0][0].set_ylabel("success rate (%)")
+    axes[0][-1].legend(fontsize=7)
+    fig.suptitle("Sensitivity: success rate (Wilson 95 % interval), one factor at a time")
+    save(fig, out, "sensitivity")
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
@@ -61,6 +115,14 @@ def main(argv):
         return 2
     out = os.path.join(d, "figures")
     os.makedirs(out, exist_ok=True)
+    cells = []
+    for r in rows:
+        if r.get("cell", "") not in cells:
+            cells.append(r.get("cell", ""))
+    if cells != [""]:
+        sensitivity(rows, cells, out)
+        # The per-count figures below show the first cell (the default of a one-factor study).
+        rows = [r for r in rows if r.get("cell", "") == cells[0]]
     methods = order(r["method"] for r in rows)
     counts = sorted({int(r["obstacles"]) for r in rows})
     cell = {}
@@ -121,7 +183,8 @@ def main(argv):
     axes[0][0].set_ylabel("fraction of trials at the goal")
     axes[0][-1].legend(fontsize=7)
     save(fig, out, "time_to_goal_ecdf")
-    print(f"figures: wrote {out}/{{success_rate,path_length,time_to_goal_ecdf}}.{{png,pdf}}")
+    extra = ",sensitivity" if cells != [""] else ""
+    print(f"figures: wrote {out}/{{success_rate,path_length,time_to_goal_ecdf{extra}}}.{{png,pdf}}")
     return 0
 
 
