@@ -14,3 +14,11 @@ target_link_libraries(spot_loop PUBLIC spot::super spot::sogm)
 spot_add_test(spot_loop_tests
   SOURCES tests/loop_test.cpp tests/registry_test.cpp
   DEPS spot::loop)
+
+# Recorded hashes of paper.yaml worlds and `straight` trial records (built by the Clang lane too).
+spot_add_test(spot_determinism_tests
+  SOURCES tests/determinism_test.cpp
+  DEPS spot::loop)
+if(TARGET spot_determinism_tests)
+  target_compile_definitions(spot_determinism_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -19,7 +19,7 @@ void CylinderCloud(int count, std::uint64_t seed, std::vector<Vec3>* pts, std::v
   Rng rng(seed);
   for (int i = 0; i < count; ++i) {
     CylinderDef c;
-    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
+    c.center_xy = Vec2{rng.uniform(0, 16), rng.uniform(-8, 8)};
     c.radius_m = 0.5 * rng.uniform(0.4, 1.0);
     const double speed = rng.uniform(0, 0.5), heading = rng.uniform(0, 6.283185307179586);
     c.velocity_xy = speed * Vec2(std::cos(heading), std::sin(heading));
@@ -38,7 +38,7 @@ void CylinderCloud(int count, std::uint64_t seed, std::vector<Vec3>* pts, std::v
 std::vector<std::pair<Vec3, double>> Queries(std::size_t n, std::uint64_t seed) {
   Rng rng(seed);
   std::vector<std::pair<Vec3, double>> q(n);
-  for (auto& x : q) x = {Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0.8, 3.0)), rng.uniform(0, 8)};
+  for (auto& x : q) x = {Vec3{rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0.8, 3.0)}, rng.uniform(0, 8)};
   return q;
 }
 
@@ -76,8 +76,8 @@ std::vector<std::pair<Vec3, double>> EdgeQueries(std::size_t edges, std::uint64_
   Rng rng(seed);
   std::vector<std::pair<Vec3, double>> q;
   for (std::size_t e = 0; e < edges; ++e) {
-    const Vec3 a(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0.8, 3.0));
-    const Vec3 d = Vec3(rng.normal(), rng.normal(), 0.2 * rng.normal()).normalized() * 1.5;
+    const Vec3 a{rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0.8, 3.0)};
+    const Vec3 d = Vec3{rng.normal(), rng.normal(), 0.2 * rng.normal()}.normalized() * 1.5;
     const double t0 = rng.uniform(0, 6);
     for (int k = 0; k <= 20; ++k) q.push_back({a + d * (k / 20.0), t0 + 0.1 * k});
   }
@@ -105,7 +105,7 @@ void BM_StaticNearest(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(1));
   Rng rng(3);
   std::vector<Vec3> pts(n);
-  for (auto& p : pts) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
+  for (auto& p : pts) p = Vec3{rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5)};
   const auto index = MakeStaticIndex(backend, pts);
   const auto q = Queries(4096, 4);
   std::size_t i = 0;
@@ -123,7 +123,7 @@ void BM_StaticIndexBuild(benchmark::State& state) {
   const auto backend = static_cast<StaticIndexBackend>(state.range(0));
   Rng rng(5);
   std::vector<Vec3> pts(static_cast<std::size_t>(state.range(1)));
-  for (auto& p : pts) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
+  for (auto& p : pts) p = Vec3{rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5)};
   for (auto _ : state) benchmark::DoNotOptimize(MakeStaticIndex(backend, pts)->size());
   state.SetLabel(to_string(backend));
 }
@@ -139,7 +139,7 @@ void BM_EdgeClearance(benchmark::State& state) {
   CylinderCloud(30, 1, &dyn, &vel);
   Rng rng(6);
   std::vector<Vec3> stat(20000);
-  for (auto& p : stat) p = Vec3(rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5));
+  for (auto& p : stat) p = Vec3{rng.uniform(0, 16), rng.uniform(-8, 8), rng.uniform(0, 5)};
   ClearanceOptions opt;
   opt.free_beyond_range = false;
   const ClearanceMap map(stat, dyn, vel, 0.0, Vec3(8, 0, 1.5), opt);

@@ -21,10 +21,10 @@ PointCloud CylinderCloud(int target, std::uint64_t seed) {
   for (int c = 0; c < cylinders; ++c) {
     Vec3 centre;
     do {
-      centre = Vec3(rng.uniform(-1, 7), rng.uniform(-4, 4), 0.0);
+      centre = Vec3{rng.uniform(-1, 7), rng.uniform(-4, 4), 0.0};
     } while (std::abs(centre.y()) < 1.3);
     const double r = rng.uniform(0.2, 0.5);
-    const Vec3 vel = c % 3 == 0 ? Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0) : Vec3::Zero();
+    const Vec3 vel = c % 3 == 0 ? Vec3{rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0} : Vec3::Zero();
     for (int i = 0; i < per; ++i) {
       const double a = rng.uniform(0, 6.283185307179586);
       cloud.push_back(centre + Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(0.0, 3.0)), vel);
@@ -48,7 +48,7 @@ void BM_Mvie(benchmark::State& state) {
   Rng rng(2);
   HPolytope p = HPolytope::FromAabb(Aabb{Vec3(-1, -1, -1), Vec3(1, 1, 1)});
   for (int i = 0; i < state.range(0); ++i) {
-    const Vec3 n = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Vec3 n = Vec3{rng.normal(), rng.normal(), rng.normal()}.normalized();
     p.add_halfspace(n, rng.uniform(0.4, 1.0));
   }
   for (auto _ : state) {

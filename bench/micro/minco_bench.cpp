@@ -33,7 +33,7 @@ void BM_TrajOpt8Pieces(benchmark::State& state) {
   for (int k = 0; k < 8; ++k) nodes.push_back(nodes.back() + Vec3(1.0, k % 2 ? 0.6 : -0.6, 0.0));
   std::vector<Vec3> pts;
   while (pts.size() < 2000) {
-    const Vec3 p(rng.uniform(-1, 9), rng.uniform(-4, 4), rng.uniform(0, 3));
+    const Vec3 p{rng.uniform(-1, 9), rng.uniform(-4, 4), rng.uniform(0, 3)};
     bool clear = true;
     for (size_t k = 0; k + 1 < nodes.size() && clear; ++k) {
       const Vec3 ab = nodes[k + 1] - nodes[k];

@@ -21,7 +21,7 @@ WorldDef PaperLikeWorld(int n, std::uint64_t seed) {
   w.goal = Vec3(16, 0, 1.5);
   for (int i = 0; i < n; ++i) {
     CylinderDef c;
-    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
+    c.center_xy = Vec2{rng.uniform(0, 16), rng.uniform(-8, 8)};
     c.radius_m = rng.uniform(0.2, 0.5);
     const double sp = rng.uniform(0, 0.5), hd = rng.uniform(0, 2 * M_PI);
     c.velocity_xy = sp * Vec2(std::cos(hd), std::sin(hd));

@@ -17,7 +17,7 @@ ClearanceMap PaperLikeMap(int cylinders, std::uint64_t seed, const Vec3& origin)
   Rng rng(seed);
   std::vector<Vec3> dyn, vel, stat;
   for (int i = 0; i < cylinders; ++i) {
-    Vec2 c(rng.uniform(0, 16), rng.uniform(-8, 8));
+    Vec2 c{rng.uniform(0, 16), rng.uniform(-8, 8)};
     if ((c - Vec2(0, 0)).norm() < 2.5 || (c - Vec2(16, 0)).norm() < 2.5) continue;
     const double r = 0.5 * rng.uniform(0.4, 1.0);
     const double speed = rng.uniform(0, 0.5), heading = rng.uniform(0, 6.283185307179586);

@@ -45,7 +45,11 @@ bool TryGenerateWorld(const ScenarioSpec& spec, int obstacles, std::uint64_t see
       const double diameter = o.diameter_m.lo + (o.diameter_m.hi - o.diameter_m.lo) * rng.uniform();
       c.radius_m = 0.5 * diameter;
       c.height_m = o.height_m;
-      c.center_xy = Vec2(x_lo + (x_hi - x_lo) * rng.uniform(), y_lo + (y_hi - y_lo) * rng.uniform());
+      // One draw per statement: argument order is unspecified (GCC draws right to left, Clang left
+      // to right). y first keeps the worlds every committed result was made with.
+      const double uy = rng.uniform();
+      const double ux = rng.uniform();
+      c.center_xy = Vec2(x_lo + (x_hi - x_lo) * ux, y_lo + (y_hi - y_lo) * uy);
       if (SurfaceDistanceXY(c.center_xy, c.radius_m, spec.start) < o.clear_of_start_goal_m) continue;
       if (SurfaceDistanceXY(c.center_xy, c.radius_m, spec.goal) < o.clear_of_start_goal_m) continue;
       bool overlaps = false;
@@ -79,9 +83,12 @@ bool TryGenerateWorld(const ScenarioSpec& spec, int obstacles, std::uint64_t see
         break;
       }
       case VelocityModel::kPerAxis:
-        c.velocity_xy = Vec2(velocity_rng.uniform(o.axis_velocity_mps.lo, o.axis_velocity_mps.hi),
-                             velocity_rng.uniform(o.axis_velocity_mps.lo, o.axis_velocity_mps.hi));
+      {
+        const double vy = velocity_rng.uniform(o.axis_velocity_mps.lo, o.axis_velocity_mps.hi);
+        const double vx = velocity_rng.uniform(o.axis_velocity_mps.lo, o.axis_velocity_mps.hi);
+        c.velocity_xy = Vec2(vx, vy);  // y drawn first, as above
         break;
+      }
       case VelocityModel::kStatic:
         c.velocity_xy = Vec2::Zero();
         break;

@@ -18,7 +18,7 @@ WorldDef RandomWorld(std::uint64_t seed, int n) {
   w.arena = Aabb{Vec3(0, -8, 0), Vec3(16, 8, 6)};
   for (int i = 0; i < n; ++i) {
     CylinderDef c;
-    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
+    c.center_xy = Vec2{rng.uniform(0, 16), rng.uniform(-8, 8)};
     c.radius_m = rng.uniform(0.2, 0.5);
     c.height_m = 5.0;
     const double speed = rng.uniform(0.0, 0.5), heading = rng.uniform(0, 2 * M_PI);
@@ -119,10 +119,10 @@ TEST(Clearance, ClosedFormMatchesBruteForceOverBothCylinders) {
   const Aabb arena{Vec3(0, -8, 0), Vec3(16, 8, 6)};
   for (int trial = 0; trial < 200; ++trial) {
     CylinderDef c;
-    c.center_xy = Vec2(rng.uniform(4, 6), rng.uniform(-1, 1));
+    c.center_xy = Vec2{rng.uniform(4, 6), rng.uniform(-1, 1)};
     c.radius_m = rng.uniform(0.2, 0.5);
     c.height_m = rng.uniform(1.0, 3.0);
-    const Vec3 p(rng.uniform(3, 7), rng.uniform(-2, 2), rng.uniform(0.5, 4.0));
+    const Vec3 p{rng.uniform(3, 7), rng.uniform(-2, 2), rng.uniform(0.5, 4.0)};
     const double r = 0.3, h = 0.1;
     const double closed = VehicleCylinderClearance(p, r, h, c, arena, 0.0);
     if (closed <= 0.0) continue;  // the brute force below measures separation only

@@ -34,8 +34,8 @@ TEST(OccupancyMap, TraverseSegmentMatchesSupersampledMarch) {
   Rng rng(7);
   const Vec3 origin(-1.0, -2.0, 0.0);
   for (int trial = 0; trial < 30; ++trial) {
-    const Vec3 a(rng.uniform(-1, 3), rng.uniform(-2, 2), rng.uniform(0, 2));
-    const Vec3 b(rng.uniform(-1, 3), rng.uniform(-2, 2), rng.uniform(0, 2));
+    const Vec3 a{rng.uniform(-1, 3), rng.uniform(-2, 2), rng.uniform(0, 2)};
+    const Vec3 b{rng.uniform(-1, 3), rng.uniform(-2, 2), rng.uniform(0, 2)};
     std::vector<Index3> dda;
     TraverseSegment(a, b, origin, 0.1, [&](const Index3& c) { dda.push_back(c); return true; });
     // Every sampled cell is visited, in the same order...
@@ -77,7 +77,7 @@ TEST(OccupancyMap, ScanClearsCellsAlongRaysAndOccupiesHitCells) {
   const Vec3 origin(2.03, 1.97, 1.01);
   Rng rng(3);
   std::vector<Vec3> hits;
-  for (int i = 0; i < 60; ++i) hits.push_back(Vec3(rng.uniform(0.05, 3.95), rng.uniform(0.05, 3.95), rng.uniform(0.05, 1.95)));
+  for (int i = 0; i < 60; ++i) hits.push_back(Vec3{rng.uniform(0.05, 3.95), rng.uniform(0.05, 3.95), rng.uniform(0.05, 1.95)});
   map.integrate_scan(origin, hits);
   // Brute force: hit cells are occupied; cells a ray passes before its own hit cell are free unless
   // some ray ends in them; every other cell is unknown.
@@ -110,7 +110,7 @@ TEST(OccupancyMap, InflationMatchesBruteForceOverOccupiedCells) {
   OccupancyMap map(extent, opt);
   Rng rng(11);
   std::vector<Vec3> hits;
-  for (int i = 0; i < 25; ++i) hits.push_back(Vec3(rng.uniform(0.1, 2.9), rng.uniform(0.1, 2.9), rng.uniform(0.1, 1.4)));
+  for (int i = 0; i < 25; ++i) hits.push_back(Vec3{rng.uniform(0.1, 2.9), rng.uniform(0.1, 2.9), rng.uniform(0.1, 1.4)});
   map.integrate_scan(Vec3(1.5, 1.5, 0.75), hits);
   // A second scan from elsewhere clears some of them again (the counters must follow).
   std::vector<Vec3> far;

@@ -208,7 +208,7 @@ WorldDef MovingWorld(std::uint64_t seed, int n) {
   Rng rng(seed);
   while (static_cast<int>(w.cylinders.size()) < n) {
     CylinderDef c;
-    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
+    c.center_xy = Vec2{rng.uniform(0, 16), rng.uniform(-8, 8)};
     c.radius_m = rng.uniform(0.2, 0.5);
     const double sp = rng.uniform(0, 0.5), hd = rng.uniform(0, 2 * M_PI);
     c.velocity_xy = sp * Vec2(std::cos(hd), std::sin(hd));

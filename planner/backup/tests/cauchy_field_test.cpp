@@ -27,10 +27,10 @@ TEST(CauchyField, RadiusIsRecoveredFromTheTrackerBox) {
 TEST(CauchyField, SingleObstacleEscapePointsAwayFromIt) {
   Rng rng(7);
   for (int k = 0; k < 200; ++k) {
-    const Vec3 c(rng.uniform(-5, 5), rng.uniform(-5, 5), 1.5);
-    const Vec3 p(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 2));
-    const Vec3 vo(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0);
-    const Vec3 vu(rng.uniform(-1, 1), rng.uniform(-1, 1), 0);
+    const Vec3 c{rng.uniform(-5, 5), rng.uniform(-5, 5), 1.5};
+    const Vec3 p{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 2)};
+    const Vec3 vo{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0};
+    const Vec3 vu{rng.uniform(-1, 1), rng.uniform(-1, 1), 0};
     const Vec3 dir = EscapeDirection(p, vu, {Box(c, rng.uniform(0.2, 0.5), vo)}, Vec3(100, 0, 0));
     Vec3 away = p - c;
     away.z() = 0;

@@ -34,7 +34,7 @@ TEST(ClearanceMap, ClearanceIsMinOfStaticAndDynamicWithinTheCellSize) {
   opt.free_beyond_range = false;
   const ClearanceMap map(w.stat, w.dyn, w.vel, 0.0, Vec3::Zero(), opt);
   for (int i = 0; i < 2000; ++i) {
-    const Vec3 q(rng.uniform(-7, 7), rng.uniform(-7, 7), rng.uniform(-0.5, 3.5));
+    const Vec3 q{rng.uniform(-7, 7), rng.uniform(-7, 7), rng.uniform(-0.5, 3.5)};
     const double t = rng.uniform(-1, 10);
     const double oracle = OracleClearance(w, q, t);
     const double c = map.clearance(q, t);
@@ -85,8 +85,8 @@ TEST(ClearanceMap, EdgeClearanceIsTheMinimumOverItsSamplesAndEdgeIsClearAgrees) 
   const ClearanceMap map(w.stat, w.dyn, w.vel, 0.0, Vec3::Zero(), opt);
   const EdgeCheckOptions edge;
   for (int i = 0; i < 300; ++i) {
-    const Vec3 a(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(0, 3));
-    const Vec3 b = a + Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 0.3));
+    const Vec3 a{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(0, 3)};
+    const Vec3 b = a + Vec3{rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 0.3)};
     const double ta = rng.uniform(0, 6), tb = ta + rng.uniform(0.5, 2.0);
     const int n = EdgeSampleCount(a, ta, b, tb, edge);
     ASSERT_GE(n, std::ceil((b - a).norm() / edge.step_m) + 1);
@@ -127,7 +127,7 @@ TEST(ClearanceMap, CappedQueriesAreExactBelowTheCapAndEqualToItAbove) {
   opt.free_beyond_range = false;
   const ClearanceMap map(w.stat, w.dyn, w.vel, 0.0, Vec3::Zero(), opt);
   for (int i = 0; i < 2000; ++i) {
-    const Vec3 q(rng.uniform(-7, 7), rng.uniform(-7, 7), rng.uniform(-0.5, 3.5));
+    const Vec3 q{rng.uniform(-7, 7), rng.uniform(-7, 7), rng.uniform(-0.5, 3.5)};
     const double t = rng.uniform(-1, 10);
     const double cap = rng.uniform(0.05, 1.9);
     const double oracle = OracleClearance(w, q, t);

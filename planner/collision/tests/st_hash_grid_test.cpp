@@ -45,7 +45,8 @@ void CheckAgainstBruteForce(std::int64_t max_dense_cells, std::uint64_t seed) {
       if (i % 3 == 0) {
         // Near a point (exact regime), including points that moved to negative coordinates.
         const std::size_t j = rng.uniform_int(pts.size());
-        q = pts[j] + vel[j] * rng.uniform(0, 8) + Vec3(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1));
+        const double dt = rng.uniform(0, 8);
+        q = pts[j] + vel[j] * dt + Vec3{rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1)};
       } else {
         for (int a = 0; a < 3; ++a) q[a] = rng.uniform(-12, 10);
       }

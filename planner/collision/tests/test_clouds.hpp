@@ -27,7 +27,7 @@ inline void MovingClusters(Rng& rng, int clusters, int per_cluster, const Vec3& 
       v[a] = rng.uniform(-max_speed, max_speed);
     }
     for (int i = 0; i < per_cluster; ++i) {
-      pts->push_back(centre + Vec3(rng.normal(0, 0.3), rng.normal(0, 0.3), rng.normal(0, 0.3)));
+      pts->push_back(centre + Vec3{rng.normal(0, 0.3), rng.normal(0, 0.3), rng.normal(0, 0.3)});
       vel->push_back(v);
     }
   }

@@ -18,8 +18,8 @@ TEST(WorldDef, ReflectionStaysInsideAndPreservesSpeed) {
   const Aabb arena = Arena();
   for (int i = 0; i < 200; ++i) {
     CylinderDef c;
-    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
-    c.velocity_xy = Vec2(rng.uniform(-2, 2), rng.uniform(-2, 2));
+    c.center_xy = Vec2{rng.uniform(0, 16), rng.uniform(-8, 8)};
+    c.velocity_xy = Vec2{rng.uniform(-2, 2), rng.uniform(-2, 2)};
     for (double t = 0; t < 600; t += 0.37) {
       const Vec2 p = CylinderCenterAt(c, arena, t);
       ASSERT_GE(p.x(), 0.0);

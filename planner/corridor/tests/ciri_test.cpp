@@ -17,8 +17,9 @@ double SegmentDistance(const Vec3& a, const Vec3& b, const Vec3& p) {
 // A random seed segment at least `clear` from every point (nullopt-like: false when none found).
 bool RandomFreeSegment(Rng& rng, const std::vector<Vec3>& pts, double clear, Vec3* a, Vec3* b) {
   for (int attempt = 0; attempt < 200; ++attempt) {
-    *a = Vec3(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-1, 1));
-    *b = *a + rng.uniform(0.0, 2.5) * test::RandomUnit(rng);
+    *a = Vec3{rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-1, 1)};
+    const double length = rng.uniform(0.0, 2.5);
+    *b = *a + length * test::RandomUnit(rng);
     bool ok = true;
     for (const Vec3& p : pts) ok = ok && SegmentDistance(*a, *b, p) >= clear;
     if (ok) return true;
@@ -86,7 +87,8 @@ TEST(Ciri, ConsecutivePolytopesOfAStaticCorridorIntersect) {
     if (!RandomFreeSegment(rng, pts, 0.2, &a, &b)) continue;
     path = {a, b};
     for (int k = 0; k < 3; ++k) {
-      Vec3 c = path.back() + rng.uniform(0.3, 1.5) * test::RandomUnit(rng);
+      const double step = rng.uniform(0.3, 1.5);
+      Vec3 c = path.back() + step * test::RandomUnit(rng);
       bool ok = true;
       for (const Vec3& p : pts) ok = ok && SegmentDistance(path.back(), c, p) >= 0.2;
       if (ok) path.push_back(c);

@@ -31,9 +31,9 @@ TEST(Mvie, BoxGivesAxisAlignedEllipsoidWithHalfSides) {
 TEST(Mvie, RotatedBoxGivesRotatedEllipsoid) {
   Rng rng(7);
   for (int trial = 0; trial < 20; ++trial) {
-    const Mat3 rot = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix();
-    const Vec3 half(rng.uniform(0.2, 3), rng.uniform(0.2, 3), rng.uniform(0.2, 3));
-    const Vec3 t(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5));
+    const Mat3 rot = Eigen::Quaterniond{rng.normal(), rng.normal(), rng.normal(), rng.normal()}.normalized().toRotationMatrix();
+    const Vec3 half{rng.uniform(0.2, 3), rng.uniform(0.2, 3), rng.uniform(0.2, 3)};
+    const Vec3 t{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5)};
     const HPolytope box = AffineImage(HPolytope::FromAabb(Aabb{-half, half}), rot, t);
     const MvieResult r = MaxVolumeInscribedEllipsoid(box);
     ASSERT_EQ(r.status, MvieStatus::kSuccess);
@@ -64,7 +64,7 @@ TEST(Mvie, AffineImageOfSimplexGivesImageOfInsphere) {
     Mat3 m;
     for (int i = 0; i < 9; ++i) m(i) = rng.uniform(-2, 2);
     if (std::abs(m.determinant()) < 0.2) continue;
-    const Vec3 t(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3));
+    const Vec3 t{rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3)};
     const MvieResult r = MaxVolumeInscribedEllipsoid(AffineImage(RegularSimplex(), m, t));
     ASSERT_EQ(r.status, MvieStatus::kSuccess);
     const Mat3 expected = m * m.transpose() / 9.0;

@@ -33,15 +33,15 @@ Case RandomCase(Rng& rng) {
   Case c;
   c.cloud.stamp_s = 0.0;
   for (int s = 0; s < 6; ++s) {
-    const Vec3 centre(rng.uniform(0, 8), rng.uniform(-3, 3), rng.uniform(0, 3));
-    const Vec3 vel = s % 2 ? Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.0) : Vec3::Zero();
+    const Vec3 centre{rng.uniform(0, 8), rng.uniform(-3, 3), rng.uniform(0, 3)};
+    const Vec3 vel = s % 2 ? Vec3{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.0} : Vec3::Zero();
     const double r = rng.uniform(0.2, 0.5);
     for (int i = 0; i < 30; ++i) c.cloud.push_back(centre + r * test::RandomUnit(rng), vel);
   }
   PathNode n{Vec3(0, 0, 1.5), 0.0};
   c.path.push_back(n);
   for (int k = 0; k < 8; ++k) {
-    n.p += Vec3(rng.uniform(0.5, 1.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2));
+    n.p += Vec3{rng.uniform(0.5, 1.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2)};
     n.t_s += rng.uniform(0.5, 2.6);
     c.path.push_back(n);
   }

@@ -12,7 +12,7 @@ namespace spot::test {
 // A uniformly random unit vector.
 inline Vec3 RandomUnit(Rng& rng) {
   for (;;) {
-    Vec3 v(rng.normal(), rng.normal(), rng.normal());
+    Vec3 v{rng.normal(), rng.normal(), rng.normal()};
     if (v.norm() > 1e-6) return v.normalized();
   }
 }
@@ -20,7 +20,10 @@ inline Vec3 RandomUnit(Rng& rng) {
 // Box [-1, 1]^3 cut by `planes` random half-spaces at distance [0.3, 1.2] from the origin.
 inline HPolytope RandomPolytope(Rng& rng, int planes) {
   HPolytope p = HPolytope::FromAabb(Aabb{Vec3(-1, -1, -1), Vec3(1, 1, 1)});
-  for (int i = 0; i < planes; ++i) p.add_halfspace(RandomUnit(rng), rng.uniform(0.3, 1.2));
+  for (int i = 0; i < planes; ++i) {
+    const Vec3 n = RandomUnit(rng);
+    p.add_halfspace(n, rng.uniform(0.3, 1.2));
+  }
   return p;
 }
 

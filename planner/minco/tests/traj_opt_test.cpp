@@ -89,12 +89,12 @@ TEST(TrajOpt, TrajectoriesInRandomCiriCorridorsStayInsideAndUnderSpeedLimit) {
   for (int trial = 0; trial < 40; ++trial) {
     // Obstacles: random point spheres off a zig-zag path.
     std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
-    for (int k = 0; k < 6; ++k) nodes.push_back(nodes.back() + Vec3(rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)));
+    for (int k = 0; k < 6; ++k) nodes.push_back(nodes.back() + Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
     std::vector<Vec3> pts;
     for (int s = 0; s < 25; ++s) {
-      const Vec3 c(rng.uniform(-1, 9), rng.uniform(-3, 3), rng.uniform(0, 3));
+      const Vec3 c{rng.uniform(-1, 9), rng.uniform(-3, 3), rng.uniform(0, 3)};
       for (int i = 0; i < 30; ++i) {
-        Vec3 d(rng.normal(), rng.normal(), rng.normal());
+        Vec3 d{rng.normal(), rng.normal(), rng.normal()};
         pts.push_back(c + 0.3 * d.normalized());
       }
     }

@@ -52,9 +52,11 @@ TEST(SafetyMonitor, HoverClosestApproachMatchesDenseSampling) {
   Rng rng(3);
   for (int k = 0; k < 50; ++k) {
     PointCloud cloud;
-    for (int i = 0; i < 20; ++i)
-      cloud.push_back(Vec3(rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(0.5, 2.5)),
-                      Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0));
+    for (int i = 0; i < 20; ++i) {
+      const Vec3 p{rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(0.5, 2.5)};
+      const Vec3 v{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0};
+      cloud.push_back(p, v);
+    }
     cloud.push_back(Vec3(0.5, 0.5, 1.5), Vec3::Zero());  // static: ignored
     const Vec3 p(0, 0, 1.5);
     SafetyMonitorOptions o;

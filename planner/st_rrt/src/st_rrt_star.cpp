@@ -220,15 +220,22 @@ struct StRrtStar::Impl {
     return nodes[static_cast<std::size_t>(g.node)].cost + g.edge_cost;
   }
 
-  // Uniform point in the box [lo, hi].
+  // Uniform point in the box [lo, hi]. One draw per statement (argument order is unspecified);
+  // z, y, x is the order GCC gave the committed results.
   static Vec3 in_box(Rng& rng, const Vec3& lo, const Vec3& hi) {
-    return Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+    const double z = rng.uniform(lo.z(), hi.z());
+    const double y = rng.uniform(lo.y(), hi.y());
+    const double x = rng.uniform(lo.x(), hi.x());
+    return Vec3(x, y, z);
   }
   // Uniform point in the prolate spheroid with foci a, b and major axis length `major`
   // (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample).
   static Vec3 in_spheroid(Rng& rng, const Vec3& a, const Vec3& b, double major) {
     const double d = (b - a).norm();
-    Vec3 x(rng.normal(), rng.normal(), rng.normal());
+    const double nz = rng.normal();  // z, y, x: see in_box
+    const double ny = rng.normal();
+    const double nx = rng.normal();
+    Vec3 x(nx, ny, nz);
     const double n = x.norm();
     if (n < 1e-12) x = Vec3(1, 0, 0); else x /= n;
     x *= std::cbrt(rng.uniform());

@@ -23,7 +23,8 @@ Scene MakeDemoScene(int obstacles, std::uint64_t seed) {
   for (int tries = 0; static_cast<int>(s.cylinders.size()) < obstacles && tries < 100000; ++tries) {
     SceneCylinder c;
     c.radius_m = 0.5 * rng.uniform(0.4, 1.0);
-    c.center_xy = Vec2(rng.uniform(0, 16), rng.uniform(-8, 8));
+    const double y = rng.uniform(-8, 8);  // one draw per statement, y first (as GCC did)
+    c.center_xy = Vec2(rng.uniform(0, 16), y);
     bool ok = (c.center_xy - s.start->head<2>()).norm() > c.radius_m + 2.0 &&
               (c.center_xy - s.goal->head<2>()).norm() > c.radius_m + 2.0 &&
               (c.center_xy - v.p.head<2>()).norm() > c.radius_m + 1.0;

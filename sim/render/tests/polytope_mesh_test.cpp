@@ -56,7 +56,7 @@ TEST(PolytopeMesh, RandomPolytopeVolumeMatchesMonteCarlo) {
   const Vec3 c(3, -1, 2);
   HPolytope p;
   for (int i = 0; i < 24; ++i) {
-    const Vec3 n = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Vec3 n = Vec3{rng.normal(), rng.normal(), rng.normal()}.normalized();
     p.add_halfspace(n, n.dot(c) + 1.0);
   }
   p.add_halfspace(Vec3(1, 0, 0), c.x() + 50.0);  // redundant
@@ -73,7 +73,7 @@ TEST(PolytopeMesh, RandomPolytopeVolumeMatchesMonteCarlo) {
   const int n = 200000;
   int inside = 0;
   for (int i = 0; i < n; ++i) {
-    const Vec3 x(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+    const Vec3 x{rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z())};
     if (p.contains(x)) ++inside;
   }
   const double box_volume = (hi - lo).prod();
