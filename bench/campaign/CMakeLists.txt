@@ -1,3 +1,4 @@
+find_package(nlohmann_json 3 REQUIRED)
 # spot::campaign: campaign runner (forked, isolated trials; crash-safe CSV; resume; shards),
 # merge, meta.json, Table I / Table II.
 spot_add_library(spot_campaign ALIAS spot::campaign
@@ -8,8 +9,18 @@ spot_add_library(spot_campaign ALIAS spot::campaign
     src/meta.cpp
     src/merge.cpp
     src/tables.cpp
-  DEPS spot::scenario)
+    ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
+  DEPS spot::scenario
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_include_directories(spot_campaign PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+# The binary's own git revision (spotsim --version, meta.json): regenerated at every build, the
+# file only rewritten when HEAD or the dirty state changed.
+add_custom_target(spot_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/WriteBuildInfo.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
+  COMMENT "git revision -> build_info.cpp")
+add_dependencies(spot_campaign spot_build_info)
 target_compile_definitions(spot_campaign PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 if(SPOT_BUILD_TESTS)

@@ -1,4 +1,6 @@
 #include "spot/campaign/csv.hpp"
+
+#include "spot/bench/number_text.hpp"
 #include "spot/campaign/meta.hpp"
 
 #include <fcntl.h>
@@ -44,17 +46,8 @@ const char* CollisionName(CollisionWith c) {
   return "none";
 }
 
-// Fixed decimals; "-0.000000" is printed as "0.000000" so that the text is a function of the value
-// rounded, not of the sign of a zero. Non-finite values print as nan/inf (the runner turns a
-// record with those into an error row before it gets here).
-std::string Fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
-}
+// Fixed decimals, -0 printed as 0, locale-independent (bench/number_text.hpp).
+std::string Fixed(double v, int decimals) { return bench::FixedText(v, decimals); }
 
 std::string Quote(const std::string& s) {
   std::string q = "\"";
@@ -101,32 +94,10 @@ bool SplitCsv(const std::string& line, std::vector<std::string>* fields) {
   return true;
 }
 
-bool ToInt(const std::string& s, int* out) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno == ERANGE) return false;
-  *out = static_cast<int>(v);
-  return true;
-}
-
-bool ToU64(const std::string& s, std::uint64_t* out) {
-  if (s.empty() || s[0] == '-') return false;
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
-  if (*end != '\0' || errno == ERANGE) return false;
-  *out = v;
-  return true;
-}
-
-bool ToDouble(const std::string& s, double* out) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0') return false;
-  *out = v;
-  return true;
-}
+// std::from_chars (locale-independent, whole field): bench/number_text.hpp.
+bool ToInt(const std::string& s, int* out) { return bench::ParseInt(s, out); }
+bool ToU64(const std::string& s, std::uint64_t* out) { return bench::ParseU64(s, out); }
+bool ToDouble(const std::string& s, double* out) { return bench::ParseDouble(s, out); }
 
 }  // namespace
 

@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/meta.hpp"
 
@@ -42,6 +44,47 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
     *error = "spotsim: error: " + out_dir + "/trials.csv exists; merge into a new folder";
     return 2;
   }
+  // Every input must describe the same campaign: the same scenario and seed (config_hash) and the
+  // same options for a method present in two inputs.
+  using nlohmann::json;
+  std::vector<json> metas;
+  DecisiveConfig first_config;
+  json methods = json::array();
+  std::map<std::string, bool> method_seen;
+  for (const std::string& dir : inputs) {
+    const std::string text = ReadAll(dir + "/meta.json");
+    json m = json::parse(text, nullptr, false);
+    DecisiveConfig c;
+    std::string e;
+    if (text.empty() || m.is_discarded() || !DecisiveConfigFromMeta(text, &c, &e)) {
+      *error = "spotsim: error: merge: " + dir + "/meta.json: " +
+               (text.empty() ? std::string("missing or empty") : e.empty() ? std::string("not valid JSON") : e);
+      return 2;
+    }
+    if (metas.empty()) {
+      first_config = c;
+    } else {
+      const std::vector<std::string> diff = ConfigDifferences(first_config, c);
+      if (!diff.empty()) {
+        std::string keys;
+        for (const std::string& k : diff) keys += (keys.empty() ? "" : ", ") + k;
+        *error = "spotsim: error: merge: " + dir + " is another campaign than " + inputs.front() + " (config_hash " +
+                 ConfigHash(c) + " vs " + ConfigHash(first_config) + "; differs in " + keys + ")";
+        return 2;
+      }
+    }
+    for (const auto& [name, opts] : c.methods) first_config.methods.emplace(name, opts);
+    if (m.contains("campaign") && m["campaign"].contains("methods") && m["campaign"]["methods"].is_array()) {
+      for (const json& mm : m["campaign"]["methods"]) {
+        if (mm.is_object() && mm.contains("name") && mm["name"].is_string() &&
+            !method_seen[mm["name"].get<std::string>()]) {
+          method_seen[mm["name"].get<std::string>()] = true;
+          methods.push_back(mm);
+        }
+      }
+    }
+    metas.push_back(std::move(m));
+  }
   std::vector<bench::TrialRecord> all;
   std::map<std::string, std::pair<std::string, std::string>> seen;  // key -> (input, deterministic row)
   std::string scenario;
@@ -76,24 +119,30 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
     }
   }
   SortCanonical(&all);
-  if (::mkdir(out_dir.c_str(), 0755) != 0 && !Exists(out_dir)) {
-    *error = "spotsim: error: merge: cannot create " + out_dir;
+  std::string e;
+  if (!MakeDirs(out_dir, &e)) {
+    *error = "spotsim: error: merge: cannot create " + out_dir + ": " + e;
     return 1;
   }
   if (!WriteTrialsCsvAtomic(out_dir + "/trials.csv", all, error)) return 1;
-  std::ostringstream j;
-  j << "{\n  \"tool\": \"spotsim merge\",\n  \"sources\": [";
-  for (std::size_t i = 0; i < inputs.size(); ++i) j << (i ? ", " : "") << JsonString(inputs[i]);
-  j << "],\n  \"rows\": " << all.size() << ",\n  \"git_revision\": " << JsonString(GitRevision())
-    << ",\n  \"host\": " << JsonString(HostName()) << ",\n  \"end_utc\": " << JsonString(UtcNow())
-    << ",\n  \"source_meta\": [";
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    std::string m = ReadAll(inputs[i] + "/meta.json");
-    while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
-    j << (i ? ",\n" : "\n") << (m.empty() ? "null" : m);
+  // One merged meta.json: the campaign (scenario and seed of the sources, the union of their
+  // methods), so that it can be merged or resumed again, and each source's meta.json parsed.
+  json j;
+  j["tool"] = "spotsim merge";
+  j["sources"] = inputs;
+  j["rows"] = all.size();
+  j["config_hash"] = ConfigHash(first_config);
+  if (metas.front().contains("scenario")) j["scenario"] = metas.front()["scenario"];
+  json campaign = metas.front().value("campaign", json::object());
+  campaign["methods"] = methods;
+  j["campaign"] = campaign;
+  j["git_revision"] = GitRevision();
+  j["host"] = HostName();
+  j["end_utc"] = UtcNow();
+  j["source_meta"] = metas;
+  if (!WriteFileAtomic(out_dir + "/meta.json", j.dump(2, ' ', false, json::error_handler_t::replace) + "\n", error)) {
+    return 1;
   }
-  j << "\n  ]\n}\n";
-  if (!WriteFileAtomic(out_dir + "/meta.json", j.str(), error)) return 1;
   if (rows_written) *rows_written = static_cast<int>(all.size());
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "spot/campaign/meta.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,51 +11,177 @@
 #include <set>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "spot/campaign/build_info.hpp"
 #include "spot/scenario/scenario_io.hpp"
 
 namespace spot::campaign {
 
 namespace {
 
-// Run a shell command and return its first output line ("" on failure).
-std::string FirstLine(const std::string& cmd) {
-  FILE* f = ::popen(cmd.c_str(), "r");
-  if (!f) return "";
-  char buf[256];
-  std::string out;
-  if (std::fgets(buf, sizeof buf, f)) out = buf;
-  const int rc = ::pclose(f);
-  if (rc != 0) return "";
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
+using nlohmann::json;
+
+json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json Range(const scenario::UniformRange& r) { return json::array({r.lo, r.hi}); }
+
+json Options(const scenario::MethodSpec& m) {
+  json o = json::object();
+  for (const auto& [k, ov] : m.options) {
+    if (const double* d = std::get_if<double>(&ov.value)) o[k] = *d;
+    else if (const bool* b = std::get_if<bool>(&ov.value)) o[k] = *b;
+    else o[k] = std::get<std::string>(ov.value);
+  }
+  return o;
 }
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
+// The resolved scenario (every field of scenario.hpp), as meta.json's `scenario`.
+json ScenarioJson(const scenario::ScenarioSpec& s) {
+  json j;
+  j["name"] = s.name;
+  j["arena"] = {{"lo", Vec(s.arena.lo)}, {"hi", Vec(s.arena.hi)}};
+  j["start"] = Vec(s.start);
+  j["goal"] = Vec(s.goal);
+  j["goal_tolerance_m"] = s.goal_tolerance_m;
+  j["time_limit_s"] = s.time_limit_s;
+  j["ground_z_m"] = s.ground_z_m;
+  const scenario::ObstacleSpec& ob = s.obstacles;
+  j["obstacles"] = {{"counts", ob.counts},
+                    {"diameter_m", Range(ob.diameter_m)},
+                    {"height_m", ob.height_m},
+                    {"velocity_model", scenario::to_string(ob.velocity_model)},
+                    {"speed_mps", Range(ob.speed_mps)},
+                    {"axis_velocity_mps", Range(ob.axis_velocity_mps)},
+                    {"clear_of_start_goal_m", ob.clear_of_start_goal_m},
+                    {"min_gap_m", ob.min_gap_m},
+                    {"max_spawn_attempts", ob.max_spawn_attempts}};
+  const scenario::VehicleSpec& v = s.vehicle;
+  j["vehicle"] = {{"collision_radius_m", v.collision_radius_m}, {"collision_height_m", v.collision_height_m},
+                  {"thrust_to_weight", v.thrust_to_weight},     {"drag", v.drag},
+                  {"ground_effect", v.ground_effect},           {"physics_hz", v.physics_hz},
+                  {"control_hz", v.control_hz}};
+  const scenario::SensorSpec& se = s.sensor;
+  j["sensor"] = {{"kind", scenario::to_string(se.kind)},
+                 {"range_m", se.range_m},
+                 {"rate_hz", se.rate_hz},
+                 {"mount_height_m", se.mount_height_m},
+                 {"lidar_horizontal_rays", se.lidar_horizontal_rays},
+                 {"lidar_vertical_rays", se.lidar_vertical_rays},
+                 {"lidar_elevation_half_deg", se.lidar_elevation_half_deg},
+                 {"depth_fov_h_deg", se.depth_fov_h_deg},
+                 {"depth_fov_v_deg", se.depth_fov_v_deg},
+                 {"depth_width_px", se.depth_width_px},
+                 {"depth_height_px", se.depth_height_px},
+                 {"yaw_follows_motion", se.yaw_follows_motion}};
+  const scenario::TrackerSpec& t = s.tracker;
+  j["tracker"] = {{"range_m", t.range_m},
+                  {"box_margin_m", t.box_margin_m},
+                  {"position_sigma_m", t.position_sigma_m},
+                  {"velocity_sigma_mps", t.velocity_sigma_mps},
+                  {"dropout_probability", t.dropout_probability}};
+  const scenario::PlanningSpec& pl = s.planning;
+  j["planning"] = {{"z_min_m", pl.z_min_m},
+                   {"z_max_m", pl.z_max_m},
+                   {"xy_margin_m", pl.xy_margin_m},
+                   {"latency_model", scenario::to_string(pl.latency_model)},
+                   {"latency_s", pl.latency_s}};
+  return j;
 }
 
-std::string Vec(const Vec3& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
+json CampaignJson(const scenario::ScenarioSpec& s) {
+  json methods = json::array();
+  for (const scenario::MethodSpec& m : s.campaign.methods) methods.push_back({{"name", m.name}, {"options", Options(m)}});
+  return {{"methods", methods}, {"trials", s.campaign.trials}, {"seed", s.campaign.seed}};
+}
 
-std::string Range(const scenario::UniformRange& r) { return "[" + Num(r.lo) + ", " + Num(r.hi) + "]"; }
+// A number as canonical text: integers and doubles of the same value compare equal (meta.json
+// files written before nlohmann wrote 10 significant digits, "%.10g").
+std::string Canonical(const json& v) {
+  if (v.is_number()) {
+    const double d = v.get<double>();
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.10g", d);
+    return buf;
+  }
+  return v.dump();
+}
 
-std::string Bool(bool b) { return b ? "true" : "false"; }
+DecisiveConfig FromJson(const json& scenario_j, const json& campaign_j) {
+  DecisiveConfig c;
+  json sc = scenario_j;
+  if (sc.contains("obstacles") && sc["obstacles"].is_object()) sc["obstacles"].erase("counts");
+  const json flat = sc.flatten();  // a local: items() of a temporary would dangle
+  for (const auto& [ptr, v] : flat.items()) {
+    std::string key = "scenario" + ptr;
+    for (char& ch : key) ch = ch == '/' ? '.' : ch;
+    c.world[key] = Canonical(v);
+  }
+  if (campaign_j.contains("seed")) c.world["campaign.seed"] = campaign_j["seed"].dump();
+  if (campaign_j.contains("methods") && campaign_j["methods"].is_array()) {
+    for (const json& m : campaign_j["methods"]) {
+      if (!m.is_object() || !m.contains("name") || !m["name"].is_string()) continue;
+      json opts = m.contains("options") ? m["options"] : json::object();
+      std::string canon;
+      for (const auto& [k, v] : opts.items()) canon += k + "=" + Canonical(v) + ";";
+      c.methods[m["name"].get<std::string>()] = canon;
+    }
+  }
+  return c;
+}
 
 }  // namespace
 
-std::string GitRevision() {
-#ifdef SPOT_SOURCE_DIR
-  const std::string dir = SPOT_SOURCE_DIR;
-#else
-  const std::string dir = ".";
-#endif
-  const std::string q = "'" + dir + "'";
-  std::string rev = FirstLine("git -C " + q + " rev-parse HEAD 2>/dev/null");
-  if (rev.empty()) rev = FirstLine("git rev-parse HEAD 2>/dev/null");
-  if (rev.empty()) return "unknown";
-  const std::string dirty = FirstLine("git -C " + q + " status --porcelain --untracked-files=no 2>/dev/null | head -1");
-  return dirty.empty() ? rev : rev + "-dirty";
+std::string GitRevision() { return BuildRevisionString(); }
+
+DecisiveConfig DecisiveConfigOf(const scenario::ScenarioSpec& spec) {
+  return FromJson(ScenarioJson(spec), CampaignJson(spec));
+}
+
+bool DecisiveConfigFromMeta(const std::string& text, DecisiveConfig* out, std::string* error) {
+  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) {
+    *error = "not valid JSON";
+    return false;
+  }
+  if (!j.contains("scenario") || !j["scenario"].is_object() || !j.contains("campaign") ||
+      !j["campaign"].is_object()) {
+    *error = "no `scenario` and `campaign` objects (not written by `spotsim run`)";
+    return false;
+  }
+  *out = FromJson(j["scenario"], j["campaign"]);
+  return true;
+}
+
+std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const DecisiveConfig& now) {
+  std::vector<std::string> diff;
+  std::set<std::string> keys;
+  for (const auto& kv : before.world) keys.insert(kv.first);
+  for (const auto& kv : now.world) keys.insert(kv.first);
+  for (const std::string& k : keys) {
+    const auto a = before.world.find(k), b = now.world.find(k);
+    if (a == before.world.end() || b == now.world.end() || a->second != b->second) diff.push_back(k);
+  }
+  for (const auto& [name, opts] : now.methods) {
+    const auto it = before.methods.find(name);
+    if (it != before.methods.end() && it->second != opts) diff.push_back("campaign.methods." + name + ".options");
+  }
+  return diff;
+}
+
+std::string ConfigHash(const DecisiveConfig& c) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  auto feed = [&h](const std::string& s) {
+    for (unsigned char ch : s) h = (h ^ ch) * 0x100000001b3ULL;
+    h = (h ^ 0xffu) * 0x100000001b3ULL;  // separator
+  };
+  for (const auto& [k, v] : c.world) {
+    feed(k);
+    feed(v);
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 std::string CompilerVersion() {
@@ -81,115 +208,86 @@ std::string UtcNow() {
 }
 
 std::string JsonString(const std::string& s) {
-  std::string o = "\"";
-  for (unsigned char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\r': o += "\\r"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += static_cast<char>(c);
-        }
-    }
-  }
-  return o + "\"";
+  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::string MetaJson(const PreparedCampaign& p, const std::string& start_utc, const std::string& end_utc,
                      const RunSummary* summary) {
   const scenario::ScenarioSpec& s = *p.spec;
   const RunOptions& o = p.options;
-  std::ostringstream j;
-  j << "{\n";
-  j << "  \"tool\": \"spotsim run\",\n";
-  j << "  \"argv\": [";
-  for (std::size_t i = 0; i < o.argv.size(); ++i) j << (i ? ", " : "") << JsonString(o.argv[i]);
-  j << "],\n";
-  j << "  \"scenario_file\": " << JsonString(s.source_file) << ",\n";
-  j << "  \"scenario\": {\n";
-  j << "    \"name\": " << JsonString(s.name) << ",\n";
-  j << "    \"arena\": {\"lo\": " << Vec(s.arena.lo) << ", \"hi\": " << Vec(s.arena.hi) << "},\n";
-  j << "    \"start\": " << Vec(s.start) << ", \"goal\": " << Vec(s.goal) << ",\n";
-  j << "    \"goal_tolerance_m\": " << Num(s.goal_tolerance_m) << ", \"time_limit_s\": " << Num(s.time_limit_s)
-    << ", \"ground_z_m\": " << Num(s.ground_z_m) << ",\n";
-  const scenario::ObstacleSpec& ob = s.obstacles;
-  j << "    \"obstacles\": {\"counts\": [";
-  for (std::size_t i = 0; i < ob.counts.size(); ++i) j << (i ? ", " : "") << ob.counts[i];
-  j << "], \"diameter_m\": " << Range(ob.diameter_m) << ", \"height_m\": " << Num(ob.height_m)
-    << ", \"velocity_model\": " << JsonString(scenario::to_string(ob.velocity_model))
-    << ", \"speed_mps\": " << Range(ob.speed_mps) << ", \"axis_velocity_mps\": " << Range(ob.axis_velocity_mps)
-    << ", \"clear_of_start_goal_m\": " << Num(ob.clear_of_start_goal_m) << ", \"min_gap_m\": " << Num(ob.min_gap_m)
-    << ", \"max_spawn_attempts\": " << ob.max_spawn_attempts << "},\n";
-  const scenario::VehicleSpec& v = s.vehicle;
-  j << "    \"vehicle\": {\"collision_radius_m\": " << Num(v.collision_radius_m) << ", \"collision_height_m\": "
-    << Num(v.collision_height_m) << ", \"thrust_to_weight\": " << Num(v.thrust_to_weight) << ", \"drag\": "
-    << Bool(v.drag) << ", \"ground_effect\": " << Bool(v.ground_effect) << ", \"physics_hz\": " << Num(v.physics_hz)
-    << ", \"control_hz\": " << Num(v.control_hz) << "},\n";
-  const scenario::SensorSpec& se = s.sensor;
-  j << "    \"sensor\": {\"kind\": " << JsonString(scenario::to_string(se.kind)) << ", \"range_m\": " << Num(se.range_m)
-    << ", \"rate_hz\": " << Num(se.rate_hz) << ", \"mount_height_m\": " << Num(se.mount_height_m)
-    << ", \"lidar_horizontal_rays\": " << se.lidar_horizontal_rays << ", \"lidar_vertical_rays\": "
-    << se.lidar_vertical_rays << ", \"lidar_elevation_half_deg\": " << Num(se.lidar_elevation_half_deg)
-    << ", \"depth_fov_h_deg\": " << Num(se.depth_fov_h_deg) << ", \"depth_fov_v_deg\": " << Num(se.depth_fov_v_deg)
-    << ", \"depth_width_px\": " << se.depth_width_px << ", \"depth_height_px\": " << se.depth_height_px
-    << ", \"yaw_follows_motion\": " << Bool(se.yaw_follows_motion) << "},\n";
-  const scenario::TrackerSpec& t = s.tracker;
-  j << "    \"tracker\": {\"range_m\": " << Num(t.range_m) << ", \"box_margin_m\": " << Num(t.box_margin_m)
-    << ", \"position_sigma_m\": " << Num(t.position_sigma_m) << ", \"velocity_sigma_mps\": "
-    << Num(t.velocity_sigma_mps) << ", \"dropout_probability\": " << Num(t.dropout_probability) << "},\n";
-  const scenario::PlanningSpec& pl = s.planning;
-  j << "    \"planning\": {\"z_min_m\": " << Num(pl.z_min_m) << ", \"z_max_m\": " << Num(pl.z_max_m)
-    << ", \"xy_margin_m\": " << Num(pl.xy_margin_m) << ", \"latency_model\": "
-    << JsonString(scenario::to_string(pl.latency_model)) << ", \"latency_s\": " << Num(pl.latency_s) << "}\n";
-  j << "  },\n";
-  j << "  \"campaign\": {\"methods\": [";
-  for (std::size_t i = 0; i < s.campaign.methods.size(); ++i) {
-    const scenario::MethodSpec& m = s.campaign.methods[i];
-    j << (i ? ", " : "") << "{\"name\": " << JsonString(m.name) << ", \"options\": {";
-    bool first = true;
-    for (const auto& [k, ov] : m.options) {
-      j << (first ? "" : ", ") << JsonString(k) << ": ";
-      first = false;
-      if (const double* d = std::get_if<double>(&ov.value)) j << Num(*d);
-      else if (const bool* b = std::get_if<bool>(&ov.value)) j << Bool(*b);
-      else j << JsonString(std::get<std::string>(ov.value));
-    }
-    j << "}}";
-  }
-  j << "], \"trials\": " << s.campaign.trials << ", \"seed\": " << s.campaign.seed << "},\n";
-  j << "  \"run\": {\"out\": " << JsonString(o.out_dir) << ", \"jobs\": " << o.jobs << ", \"shard\": \""
-    << o.shard.index << "/" << o.shard.count << "\", \"resume\": " << Bool(o.resume) << ", \"trace\": "
-    << Bool(o.trace) << ", \"watchdog_s\": " << Num(p.watchdog_s) << ", \"isolate\": " << Bool(o.isolate)
-    << ", \"trials_in_campaign\": " << p.all.size() << ", \"trials_to_run\": " << p.todo.size() << "},\n";
-  j << "  \"trial_seeds\": [";
+  json j;
+  j["tool"] = "spotsim run";
+  j["argv"] = o.argv;
+  j["scenario_file"] = s.source_file;
+  j["scenario"] = ScenarioJson(s);
+  j["campaign"] = CampaignJson(s);
+  j["config_hash"] = ConfigHash(DecisiveConfigOf(s));
+  j["run"] = {{"out", o.out_dir},
+              {"jobs", o.jobs},
+              {"shard", std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count)},
+              {"resume", o.resume},
+              {"force_config", o.force_config},
+              {"trace", o.trace},
+              {"watchdog_s", p.watchdog_s},
+              {"isolate", o.isolate},
+              {"trials_in_campaign", p.all.size()},
+              {"trials_to_run", p.todo.size()}};
+  json seeds = json::array();
   std::set<std::pair<int, int>> seen;
-  bool first = true;
-  for (const PlannedTrial& t2 : p.all) {
-    if (!seen.insert({t2.obstacles, t2.trial}).second) continue;
-    j << (first ? "\n    " : ",\n    ") << "{\"obstacles\": " << t2.obstacles << ", \"trial\": " << t2.trial
-      << ", \"seed\": " << t2.seed << "}";
-    first = false;
+  for (const PlannedTrial& t : p.all) {
+    if (!seen.insert({t.obstacles, t.trial}).second) continue;
+    seeds.push_back({{"obstacles", t.obstacles}, {"trial", t.trial}, {"seed", t.seed}});
   }
-  j << "\n  ],\n";
-  j << "  \"git_revision\": " << JsonString(p.git_revision.empty() ? GitRevision() : p.git_revision) << ",\n";
-  j << "  \"compiler\": " << JsonString(CompilerVersion()) << ",\n";
-  j << "  \"host\": " << JsonString(HostName()) << ",\n";
-  j << "  \"start_utc\": " << JsonString(start_utc) << ",\n";
-  j << "  \"end_utc\": " << (end_utc.empty() ? "null" : JsonString(end_utc));
+  j["trial_seeds"] = seeds;
+  const std::string rev = p.git_revision.empty() ? GitRevision() : p.git_revision;
+  j["git_revision"] = rev;
+  j["compiler"] = CompilerVersion();
+  j["host"] = HostName();
+  j["start_utc"] = start_utc;
+  j["end_utc"] = end_utc.empty() ? json(nullptr) : json(end_utc);
   if (summary) {
-    j << ",\n  \"summary\": {\"planned\": " << summary->planned << ", \"skipped_resumed\": " << summary->skipped
-      << ", \"ran\": " << summary->ran << ", \"success\": " << summary->success << ", \"errors\": "
-      << summary->errors << ", \"wall_s\": " << Num(summary->wall_s) << "}";
+    j["summary"] = {{"planned", summary->planned}, {"skipped_resumed", summary->skipped}, {"ran", summary->ran},
+                    {"success", summary->success}, {"errors", summary->errors},      {"wall_s", summary->wall_s}};
   }
-  j << "\n}\n";
-  return j.str();
+  // History: every run into this folder, oldest first; a resume appends, never overwrites.
+  json history = json::array();
+  if (!p.previous_meta.empty()) {
+    const json prev = json::parse(p.previous_meta, nullptr, false);
+    if (prev.is_object() && prev.contains("history") && prev["history"].is_array()) {
+      history = prev["history"];
+    } else if (prev.is_object()) {  // a folder written before the history existed: its one run
+      json e = {{"time_utc", prev.value("start_utc", "")}, {"argv", prev.value("argv", json::array())},
+                {"binary_revision", prev.value("git_revision", "unknown")}};
+      if (prev.contains("summary") && prev["summary"].is_object()) e["trials_run"] = prev["summary"].value("ran", 0);
+      history.push_back(e);
+    }
+  }
+  json entry = {{"time_utc", start_utc},
+                {"argv", o.argv},
+                {"binary_revision", rev},
+                {"config_hash", j["config_hash"]},
+                {"trials_to_run", p.todo.size()}};
+  entry["trials_run"] = summary ? json(summary->ran) : json(nullptr);
+  history.push_back(entry);
+  j["history"] = history;
+  // NaN and infinities (a watchdog or summary gone wrong) become null: the file stays valid JSON.
+  return j.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+bool MakeDirs(const std::string& path, std::string* error) {
+  std::string cur;
+  std::stringstream ss(path);
+  std::string part;
+  if (!path.empty() && path[0] == '/') cur = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    cur += part + "/";
+    if (::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) {
+      *error = cur + ": " + std::strerror(errno);
+      return false;
+    }
+  }
+  return true;
 }
 
 bool WriteFileAtomic(const std::string& path, const std::string& text, std::string* error) {

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -126,6 +127,36 @@ bool CheckWorlds(const scenario::ScenarioSpec& spec, const std::vector<PlannedTr
   return true;
 }
 
+namespace {
+
+// On resume: the folder's meta.json must describe the same trials (scenario, seed, options of the
+// methods already there) unless --force-config; more trials, methods or counts extend it.
+bool CheckResumeConfig(const scenario::ScenarioSpec& spec, const RunOptions& options, std::string* previous_meta,
+                       std::vector<std::string>* errors) {
+  const std::string path = options.out_dir + "/meta.json";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return true;  // a folder without meta.json (killed before it was written): nothing to compare
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  *previous_meta = ss.str();
+  DecisiveConfig before;
+  std::string e;
+  if (!DecisiveConfigFromMeta(*previous_meta, &before, &e)) {
+    if (options.force_config) return true;
+    errors->push_back("spotsim: error: " + path + ": " + e + "; pass --force-config to resume anyway");
+    return false;
+  }
+  const std::vector<std::string> diff = ConfigDifferences(before, DecisiveConfigOf(spec));
+  if (diff.empty() || options.force_config) return true;
+  std::string keys;
+  for (const std::string& k : diff) keys += (keys.empty() ? "" : ", ") + k;
+  errors->push_back("spotsim: error: --resume: the configuration differs from " + path + " in " + keys +
+                    " (trials with these settings would not be comparable); pass --force-config to resume anyway");
+  return false;
+}
+
+}  // namespace
+
 bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& options,
                      PreparedCampaign* out, std::vector<std::string>* errors) {
   const std::size_t errors_before = errors->size();
@@ -159,6 +190,7 @@ bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& optio
       return false;
     }
     std::string e;
+    if (!CheckResumeConfig(spec, options, &p.previous_meta, errors)) return false;
     if (!ReadTrialsCsv(csv, &p.existing, &e, &p.torn_tail_bytes)) {
       errors->push_back(e);
       return false;
@@ -433,22 +465,6 @@ TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_wa
     done += static_cast<std::size_t>(n);
   }
   ::_exit(0);  // no atexit handlers, no stdio flush of the parent's buffers
-}
-
-bool MakeDirs(const std::string& path, std::string* error) {
-  std::string cur;
-  std::stringstream ss(path);
-  std::string part;
-  if (!path.empty() && path[0] == '/') cur = "/";
-  while (std::getline(ss, part, '/')) {
-    if (part.empty()) continue;
-    cur += part + "/";
-    if (::mkdir(cur.c_str(), 0755) != 0 && errno != EEXIST) {
-      *error = cur + ": " + std::strerror(errno);
-      return false;
-    }
-  }
-  return true;
 }
 
 }  // namespace

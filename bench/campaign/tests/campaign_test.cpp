@@ -2,11 +2,17 @@
 // round trips, shard partitions, error capture of a failing trial, table contents.
 #include <gtest/gtest.h>
 
+#include <clocale>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <set>
 #include <stdexcept>
 
+#include "spot/bench/number_text.hpp"
 #include "spot/campaign/csv.hpp"
+#include "spot/campaign/meta.hpp"
+#include "spot/core/rng.hpp"
 #include "spot/campaign/runner.hpp"
 #include "spot/campaign/stats.hpp"
 #include "spot/campaign/tables.hpp"
@@ -241,6 +247,108 @@ TEST(Tables, PaperNumbersAppearOnlyBesideThePaperScenario) {
 TEST(Tables, MethodOrderFollowsThePaper) {
   EXPECT_EQ(OrderMethods({"straight", "super-1", "sogm", "spot", "super-5", "spot-nobackup"}),
             (std::vector<std::string>{"spot", "spot-nobackup", "sogm", "super-5", "super-1", "straight"}));
+}
+
+TEST(NumberText, ShortestFormOfRandomDoublesRoundTripsBitForBit) {
+  Rng rng(12);
+  int checked = 0;
+  for (int i = 0; i < 200000; ++i) {
+    // Every bit pattern: subnormals, huge and tiny exponents, both signs.
+    const std::uint64_t bits = rng.next_u64();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    if (!std::isfinite(v)) continue;
+    const std::string text = bench::ShortestText(v);
+    double back = 0;
+    ASSERT_TRUE(bench::ParseDouble(text, &back)) << text;
+    std::uint64_t back_bits;
+    std::memcpy(&back_bits, &back, sizeof back);
+    ASSERT_EQ(back_bits, bits) << text;
+    ++checked;
+  }
+  EXPECT_GT(checked, 199000);
+  for (const double v : {0.1, 1e-300, 123456.0, -2.5}) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    EXPECT_LE(bench::ShortestText(v).size(), std::strlen(buf)) << v;
+  }
+  EXPECT_EQ(bench::ShortestText(0.1), "0.1");
+}
+
+TEST(NumberText, FixedMatchesPrintfInTheCLocaleAndIgnoresTheGlobalLocale) {
+  Rng rng(3);
+  for (int i = 0; i < 20000; ++i) {
+    const double v = rng.uniform(-1e6, 1e6) * std::pow(10.0, rng.uniform(-8, 2));
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%.6f", v);
+    std::string expected = buf;
+    if (expected[0] == '-' && expected.find_first_not_of("-0.") == std::string::npos) expected.erase(0, 1);
+    ASSERT_EQ(bench::FixedText(v, 6), expected) << v;
+    double back = 0;
+    ASSERT_TRUE(bench::ParseDouble(expected, &back));
+    EXPECT_NEAR(back, v, 5e-7 * (1 + std::abs(v)));
+  }
+  EXPECT_EQ(bench::FixedText(-1e-9, 6), "0.000000");
+  // A locale with a decimal comma (when installed) changes printf and strtod, not these.
+  if (std::setlocale(LC_NUMERIC, "de_DE.UTF-8")) {
+    EXPECT_EQ(bench::FixedText(3.5, 3), "3.500");
+    double v = 0;
+    EXPECT_TRUE(bench::ParseDouble("3.5", &v));
+    EXPECT_EQ(v, 3.5);
+    std::setlocale(LC_NUMERIC, "C");
+  }
+}
+
+TEST(NumberText, ParsersRefuseWhatTheWritersNeverWrite) {
+  double d = 0;
+  int i = 0;
+  std::uint64_t u = 0;
+  for (const char* bad : {"", " 1", "+1", "1,5", "1e", "1.5x", "0x10"}) EXPECT_FALSE(bench::ParseDouble(bad, &d)) << bad;
+  EXPECT_TRUE(bench::ParseDouble("inf", &d));
+  EXPECT_TRUE(std::isinf(d));
+  EXPECT_FALSE(bench::ParseInt("2147483648", &i));
+  EXPECT_FALSE(bench::ParseU64("-1", &u));
+  EXPECT_FALSE(bench::ParseU64("18446744073709551616", &u));
+  EXPECT_TRUE(bench::ParseU64("18446744073709551615", &u));
+  EXPECT_EQ(u, 18446744073709551615ULL);
+}
+
+TEST(Csv, NumbersInARowRoundTripThroughFromChars) {
+  Rng rng(5);
+  for (int k = 0; k < 2000; ++k) {
+    bench::TrialRecord r;
+    r.scenario = "s";
+    r.method = "m";
+    r.seed = rng.next_u64();
+    r.outcome = bench::Outcome::kSuccess;
+    r.path_length_m = rng.uniform(0, 1e4);
+    r.flight_time_s = rng.uniform(0, 1e3);
+    r.min_clearance_m = rng.uniform(-1, 10);
+    const std::string row = FormatTrialRow(r);
+    bench::TrialRecord back;
+    std::string e;
+    ASSERT_TRUE(ParseTrialRow(row.substr(0, row.size() - 1), &back, &e)) << e;
+    EXPECT_EQ(back.seed, r.seed);
+    EXPECT_EQ(FormatTrialRow(back), row);  // 6 decimals: printing the parsed value gives the same text
+  }
+}
+
+TEST(Meta, NanAndInfinityBecomeNullAndTheTextIsJson) {
+  const scenario::ScenarioSpec spec = Smoke();
+  PreparedCampaign p;
+  p.spec = &spec;
+  p.watchdog_s = std::nan("");
+  RunSummary s;
+  s.wall_s = std::numeric_limits<double>::infinity();
+  const std::string j = MetaJson(p, "2026-01-01T00:00:00Z", "", &s);
+  EXPECT_NE(j.find("\"watchdog_s\": null"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"wall_s\": null"), std::string::npos);
+  EXPECT_EQ(j.find("nan"), std::string::npos);
+  EXPECT_EQ(j.find("inf"), std::string::npos);
+  DecisiveConfig c;
+  std::string e;
+  EXPECT_TRUE(DecisiveConfigFromMeta(j, &c, &e)) << e;
+  EXPECT_TRUE(ConfigDifferences(c, DecisiveConfigOf(spec)).empty());
 }
 
 }  // namespace

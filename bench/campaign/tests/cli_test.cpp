@@ -353,3 +353,112 @@ TEST(SpotsimRealLoop, SmokeKilledAtRandomMomentsThenResumedGivesTheUninterrupted
 }
 
 }  // namespace
+
+// ---- Results are protected (issue 12): resume checks the configuration, meta.json keeps a history,
+// merge checks that its inputs are one campaign.
+
+int HistoryLength(const std::string& meta) {
+  // Each history entry carries exactly one "trials_to_run" key.
+  int n = 0;
+  for (std::size_t p = meta.find("\"trials_to_run\""); p != std::string::npos; p = meta.find("\"trials_to_run\"", p + 1)) ++n;
+  return n - 1;  // the `run` object has one too
+}
+
+// A real-loop scenario of `straight` trials (each a fraction of a second), with a method option.
+std::string WriteStraightScenario(const std::string& dir, const std::string& file, double speed, int seed) {
+  const std::string path = dir + "/" + file;
+  std::ofstream f(path);
+  f << "name: tinycamp\narena: {lo: [0, -4, 0], hi: [6, 4, 4]}\nstart: [0, 0, 1.5]\ngoal: [6, 0, 1.5]\n"
+    << "time_limit_s: 15\nobstacles:\n  counts: [0, 2]\ncampaign:\n  methods: [{name: straight, options: {max_speed_mps: "
+    << speed << "}}]\n  trials: 1\n  seed: " << seed << "\n";
+  return path;
+}
+
+TEST(SpotsimResume, ChangedSeedOrMethodOptionIsRefusedWithExitTwoAndNothingWritten) {
+  const std::string tmp = TempDir("refuse");
+  const std::string sc = WriteStraightScenario(tmp, "a.yaml", 1.0, 1);
+  const std::string out = tmp + "/o";
+  ASSERT_EQ(RunTool(kSpotsim, {"run", "--scenario", sc, "--out", out, "--progress", "never"}).exit_code, 0);
+  const std::string csv = ReadFile(out + "/trials.csv"), meta = ReadFile(out + "/meta.json");
+  const Result seed = RunTool(kSpotsim, {"run", "--scenario", sc, "--out", out, "--resume", "--seed", "2", "--trials", "2"});
+  EXPECT_EQ(seed.exit_code, 2) << seed.err;
+  EXPECT_NE(seed.err.find("campaign.seed"), std::string::npos) << seed.err;
+  const std::string faster = WriteStraightScenario(tmp, "b.yaml", 0.8, 1);
+  const Result opt = RunTool(kSpotsim, {"run", "--scenario", faster, "--out", out, "--resume", "--trials", "2"});
+  EXPECT_EQ(opt.exit_code, 2) << opt.err;
+  EXPECT_NE(opt.err.find("campaign.methods.straight.options"), std::string::npos) << opt.err;
+  EXPECT_EQ(ReadFile(out + "/trials.csv"), csv);
+  EXPECT_EQ(ReadFile(out + "/meta.json"), meta);
+  // --force-config takes the responsibility: it resumes.
+  const Result forced =
+      RunTool(kSpotsim, {"run", "--scenario", faster, "--out", out, "--resume", "--force-config", "--progress", "never"});
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+}
+
+TEST(SpotsimResume, MoreTrialsAndAnotherCountExtendTheCampaignAndEachResumeAddsOneHistoryEntry) {
+  const std::string tmp = TempDir("extend");
+  const std::string sc = WriteScenario(tmp, "[straight, fake]", 2);
+  const std::string out = tmp + "/o";
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", out, "--obstacles", "0,5", "--progress", "never"}).exit_code, 0);
+  EXPECT_EQ(CountRows(Canonical(out)), 2 * 2 * 2);
+  EXPECT_EQ(HistoryLength(ReadFile(out + "/meta.json")), 1);
+  const Result more = RunTool(kFake, {"run", "--scenario", sc, "--out", out, "--obstacles", "0,5", "--trials", "3",
+                                      "--resume", "--progress", "never"});
+  ASSERT_EQ(more.exit_code, 0) << more.err;
+  EXPECT_EQ(CountRows(Canonical(out)), 2 * 2 * 3);
+  EXPECT_EQ(HistoryLength(ReadFile(out + "/meta.json")), 2);
+  const Result count = RunTool(kFake, {"run", "--scenario", sc, "--out", out, "--obstacles", "0,5,10", "--trials", "3",
+                                       "--resume", "--progress", "never"});
+  ASSERT_EQ(count.exit_code, 0) << count.err;
+  EXPECT_EQ(CountRows(Canonical(out)), 2 * 3 * 3);
+  const std::string meta = ReadFile(out + "/meta.json");
+  EXPECT_EQ(HistoryLength(meta), 3);
+  EXPECT_NE(meta.find("\"binary_revision\""), std::string::npos);
+  // The extended folder equals one run of the whole campaign.
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/whole", "--obstacles", "0,5,10", "--trials", "3",
+                            "--progress", "never"}).exit_code, 0);
+  EXPECT_EQ(Canonical(out), Canonical(tmp + "/whole"));
+}
+
+TEST(SpotsimMerge, IntoANestedNewFolderWithOneParsedMeta) {
+  const std::string tmp = TempDir("nested");
+  const std::string sc = WriteScenario(tmp, "[straight]", 2);
+  for (int i = 0; i < 2; ++i) {
+    ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/p" + std::to_string(i), "--shard",
+                              std::to_string(i) + "/2", "--progress", "never"}).exit_code, 0);
+  }
+  const Result m = RunTool(kFake, {"merge", tmp + "/p0", tmp + "/p1", "--out", tmp + "/a/b/c"});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(CountRows(Canonical(tmp + "/a/b/c")), 3 * 2);
+  const std::string meta = ReadFile(tmp + "/a/b/c/meta.json");
+  EXPECT_NE(meta.find("\"tool\": \"spotsim merge\""), std::string::npos);
+  EXPECT_NE(meta.find("\"source_meta\""), std::string::npos);
+  // The merged folder is itself a part of the same campaign: it merges again.
+  EXPECT_EQ(RunTool(kFake, {"merge", tmp + "/a/b/c", "--out", tmp + "/again"}).exit_code, 0);
+}
+
+TEST(SpotsimMerge, PartsOfTwoDifferentCampaignsAreRefused) {
+  const std::string tmp = TempDir("twocamps");
+  const std::string sc = WriteScenario(tmp, "[straight]", 2);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/p0", "--shard", "0/2", "--progress", "never"}).exit_code, 0);
+  ASSERT_EQ(RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/p1", "--shard", "1/2", "--seed", "9", "--progress",
+                            "never"}).exit_code, 0);
+  const Result m = RunTool(kFake, {"merge", tmp + "/p0", tmp + "/p1", "--out", tmp + "/m"});
+  EXPECT_EQ(m.exit_code, 2) << m.err;
+  EXPECT_NE(m.err.find("campaign.seed"), std::string::npos) << m.err;
+  EXPECT_FALSE(Exists(tmp + "/m"));
+}
+
+TEST(SpotsimRun, DefaultOutIsOutScenarioNeverResultsAndVersionNamesTheRevision) {
+  const std::string tmp = TempDir("defaultout");
+  const std::string sc = WriteScenario(tmp, "[straight]", 1);
+  const std::string cmd = "cd '" + tmp + "' && '" + kFake + "' run --scenario '" + sc +
+                          "' --obstacles 0 --progress never > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(Exists(tmp + "/out/fakecamp/trials.csv"));
+  EXPECT_FALSE(Exists(tmp + "/results"));
+  const Result v = RunTool(kSpotsim, {"--version"});
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE((v.out + v.err).find("spotsim "), std::string::npos);
+  EXPECT_EQ((v.out + v.err).find("unknown"), std::string::npos) << "built outside git? " << v.out;
+}

@@ -9,8 +9,10 @@
 #include <iostream>
 #include <sstream>
 
+#include "spot/campaign/build_info.hpp"
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/merge.hpp"
+#include "spot/campaign/meta.hpp"
 #include "spot/campaign/tables.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/scenario/scenario_io.hpp"
@@ -86,7 +88,7 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
 struct RunFlags {
   std::string scenario_file, methods, obstacles, trials, seed, jobs = "1", out, shard = "0/1",
                                                               progress = "auto", watchdog;
-  bool resume = false, trace = false, no_isolate = false;
+  bool resume = false, trace = false, no_isolate = false, force_config = false;
 };
 
 int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>& argv) {
@@ -94,6 +96,7 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
   campaign::RunOptions o;
   o.argv = argv;
   o.resume = f.resume;
+  o.force_config = f.force_config;
   o.trace = f.trace;
   o.isolate = !f.no_isolate;
   long long v = 0;
@@ -160,9 +163,11 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
     if (!digits || errno == ERANGE) errors.push_back(FlagError("--seed '" + f.seed + "': expected an unsigned 64-bit integer"));
     else spec.campaign.seed = s;
   }
-  o.out_dir = f.out.empty() ? "results/" + spec.name : f.out;
+  // Never a committed folder by default: results/ changes only when named with --out.
+  o.out_dir = f.out.empty() ? "out/" + spec.name : f.out;
   for (const std::string& m : errors) std::cerr << m << "\n";
   if (!file_ok || !errors.empty()) return kExitBadInput;
+  if (hooks.parse_only) return kExitOk;
   campaign::PreparedCampaign prepared;
   if (!campaign::PrepareCampaign(spec, o, &prepared, &errors)) {
     for (const std::string& m : errors) std::cerr << m << "\n";
@@ -232,6 +237,9 @@ int Validate(const std::vector<std::string>& files, const CliHooks& hooks) {
 int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   CLI::App app{"spotsim: batch benchmark of UAV planners among moving obstacles (SPOT, ICRA 2026)", "spotsim"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("spotsim ") + campaign::BuildGitRevision() +
+                                        (campaign::BuildGitDirty() ? " (dirty: built with uncommitted changes)" : "") +
+                                        "\ncompiler " + campaign::CompilerVersion());
   std::vector<std::string> all_args(argv, argv + argc);
 
   RunFlags rf;
@@ -242,8 +250,10 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   run->add_option("--trials", rf.trials, "trials per cell (overrides the file)");
   run->add_option("--seed", rf.seed, "campaign seed (overrides the file)");
   run->add_option("--jobs", rf.jobs, "trials run in parallel, each in its own process (default 1)");
-  run->add_option("--out", rf.out, "output folder (default results/<scenario name>)");
+  run->add_option("--out", rf.out, "output folder (default out/<scenario name>)");
   run->add_flag("--resume", rf.resume, "continue the campaign in --out, skipping the trials already there");
+  run->add_flag("--force-config", rf.force_config,
+                "with --resume: continue even if the scenario, seed or method options differ from DIR/meta.json");
   run->add_option("--shard", rf.shard, "I/N: run only the trials with index I mod N (0-based)");
   run->add_flag("--trace", rf.trace, "write DIR/traces/<method>-<obstacles>-<trial>.jsonl");
   run->add_option("--progress", rf.progress, "auto|always|never (progress on stderr)");
@@ -276,6 +286,7 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
     std::cerr << "spotsim: error: " << e.what() << "\n";
     return kExitBadInput;
   }
+  if (hooks.parse_only && !run->parsed()) return kExitOk;
   try {
     if (run->parsed()) return Run(rf, hooks, all_args);
     if (merge->parsed()) {

@@ -1,6 +1,7 @@
 // DIR/meta.json: what produced a result folder (results/SCHEMA.md "meta.json").
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -8,8 +9,8 @@
 
 namespace spot::campaign {
 
-// `git rev-parse HEAD` of the source tree (SPOT_SOURCE_DIR, else the working directory), with
-// "-dirty" when `git status --porcelain` reports changes; "unknown" when git is unavailable.
+// The git revision this binary was built from (build_info.hpp: baked in at build time), with
+// "-dirty" when tracked files had changed; "unknown" when built outside git.
 std::string GitRevision();
 
 // The compiler that built this binary (__VERSION__).
@@ -27,6 +28,27 @@ std::string JsonString(const std::string& s);
 // meta.json text for a prepared run; end_utc empty while the run is in progress.
 std::string MetaJson(const PreparedCampaign& prepared, const std::string& start_utc,
                      const std::string& end_utc, const RunSummary* summary);
+
+// Everything that decides a trial's outcome, flattened to "key -> canonical JSON value":
+// `scenario.<field>...` for the resolved scenario without obstacles.counts (another count extends
+// a campaign), `campaign.seed`, and `campaign.methods.<name>.options` per method. The trial count
+// and the method list are not in it: more trials or another method extend the campaign.
+struct DecisiveConfig {
+  std::map<std::string, std::string> world;    // scenario.* and campaign.seed
+  std::map<std::string, std::string> methods;  // method name -> its options as canonical JSON
+};
+DecisiveConfig DecisiveConfigOf(const scenario::ScenarioSpec& spec);
+// The same, read back from a meta.json written by `spotsim run` (its `scenario` and `campaign`).
+bool DecisiveConfigFromMeta(const std::string& meta_json_text, DecisiveConfig* out, std::string* error);
+// The keys in which two configurations differ: every world key that differs or is missing on one
+// side, and the options of every method present in both that differ. Empty: compatible.
+std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const DecisiveConfig& now);
+// FNV-1a hash (16 hex digits) of the world keys (scenario and seed): equal for every part of one
+// campaign (shards, resumed runs, added methods or counts).
+std::string ConfigHash(const DecisiveConfig& c);
+
+// Create a folder and its parents (mkdir -p).
+bool MakeDirs(const std::string& path, std::string* error);
 
 // Write text to path atomically (temporary file, fsync, rename).
 bool WriteFileAtomic(const std::string& path, const std::string& text, std::string* error);

@@ -81,6 +81,8 @@ struct RunOptions {
   bool isolate = true;
   // The command line, recorded in meta.json.
   std::vector<std::string> argv;
+  // Resume even when the folder's meta.json describes another configuration (--force-config).
+  bool force_config = false;
 };
 
 // What to run, checked: produced by PrepareCampaign.
@@ -96,8 +98,10 @@ struct PreparedCampaign {
   long torn_tail_bytes = 0;
   // The watchdog actually used [s] (0: none).
   double watchdog_s = 0.0;
-  // git revision of the source tree, taken once (meta.json).
+  // git revision of the binary (baked in at build time; meta.json).
   std::string git_revision;
+  // On resume: the folder's meta.json as it was (its history is continued), else empty.
+  std::string previous_meta;
 };
 
 // Check and plan a run. Writes nothing. On bad input returns false with every problem in

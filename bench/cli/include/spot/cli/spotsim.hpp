@@ -23,6 +23,10 @@ struct CliHooks {
   std::function<std::string(const scenario::MethodSpec&)> check_method;
   // Known method names (for suggestions and --help).
   std::vector<std::string> method_names;
+  // Stop after checking the command line (for `run`: after its flags and the scenario file are
+  // checked, before anything is planned or written); returns 0 when it is valid. For the fuzzer
+  // (bench/fuzz) and tests: nothing runs, nothing is written, the process never exits.
+  bool parse_only = false;
 };
 
 // Exit codes: 0 success, 2 bad input (nothing written), 1 internal failure.
