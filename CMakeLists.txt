@@ -8,6 +8,7 @@ option(SPOT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SPOT_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks (spot_micro)" ON)
 option(SPOT_BUILD_RENDER "Build the OSMesa offscreen renderer (spot::render)" ON)
 option(SPOT_WERROR "Treat warnings as errors" OFF)
+option(SPOT_BUILD_FUZZERS "Build the libFuzzer targets in bench/fuzz (Clang; the `fuzz` preset)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -3,6 +3,7 @@ spot_optional_subdirectory(loop)       # spot::loop: closed-loop trial, method r
 spot_optional_subdirectory(trace)      # spot::trace: JSON and trace-file reading (renderer, analysis)
 spot_optional_subdirectory(campaign)   # spot::campaign: runner, CSV, merge, tables
 spot_optional_subdirectory(cli)        # spotsim
+spot_optional_subdirectory(fuzz)       # fuzzed entry points, libFuzzer drivers, corpus replay
 if(SPOT_BUILD_BENCHMARKS)
   spot_optional_subdirectory(micro)    # spot_micro: every *_bench.cpp in bench/micro/
 endif()

@@ -1,0 +1,24 @@
+// The fuzzed entry points (bench/fuzz): each takes arbitrary bytes and must return without a
+// crash, a hang or a sanitizer report, whatever the input. The libFuzzer drivers (fuzz_*.cpp,
+// built with -DSPOT_BUILD_FUZZERS=ON under Clang) and the corpus replay test (corpus_test.cpp, in
+// the normal suite) call the same functions.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace spot::fuzz {
+
+// Scenario loader: YAML text in, the spec or FILE:LINE:COL diagnostics out.
+void ScenarioText(const std::uint8_t* data, std::size_t size);
+// Trace reader: JSONL text in (ParseTrace, then frames at a few times).
+void TraceText(const std::uint8_t* data, std::size_t size);
+// trials.csv reader (the resume path): each line through ParseTrialRow, the whole text through
+// ReadTrialsCsv (torn-last-line handling) via a temporary file.
+void TrialsCsvText(const std::uint8_t* data, std::size_t size);
+// spotsim's command line: the input split at newlines into arguments, parsed and checked by
+// SpotsimMain with CliHooks::parse_only (nothing runs, nothing is written, no exit). Arguments
+// holding '/' are dropped so that only the (empty) working directory can be named.
+void SpotsimArgs(const std::uint8_t* data, std::size_t size);
+
+}  // namespace spot::fuzz
