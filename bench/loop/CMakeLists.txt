@@ -22,3 +22,11 @@ spot_add_test(spot_determinism_tests
 if(TARGET spot_determinism_tests)
   target_compile_definitions(spot_determinism_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+
+# TraceWriter -> spot::trace reader round trip (and NaN -> null).
+spot_add_test(spot_trace_round_trip_tests
+  SOURCES tests/trace_round_trip_test.cpp
+  DEPS spot::loop spot::trace)
+if(TARGET spot_trace_round_trip_tests)
+  target_compile_definitions(spot_trace_round_trip_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

@@ -207,10 +207,6 @@ std::string UtcNow() {
   return buf;
 }
 
-std::string JsonString(const std::string& s) {
-  return json(s).dump(-1, ' ', false, json::error_handler_t::replace);
-}
-
 std::string MetaJson(const PreparedCampaign& p, const std::string& start_utc, const std::string& end_utc,
                      const RunSummary* summary) {
   const scenario::ScenarioSpec& s = *p.spec;

@@ -1,5 +1,7 @@
 #include "spot/loop/json_writer.hpp"
 
+#include "spot/bench/number_text.hpp"
+
 #include <cmath>
 #include <cstdio>
 
@@ -75,10 +77,9 @@ JsonWriter& JsonWriter::value(double x) {
     out_ += "null";
     return *this;
   }
-  char buf[32];
-  // 12 significant digits: sub-micrometre for positions, exact enough for coefficients.
-  std::snprintf(buf, sizeof buf, "%.12g", x);
-  out_ += buf;
+  // 12 significant digits: sub-micrometre for positions, exact enough for coefficients
+  // (std::to_chars: the decimal point is '.' whatever the locale).
+  bench::AppendGeneral(&out_, x, 12);
   return *this;
 }
 JsonWriter& JsonWriter::value(std::int64_t x) {

@@ -29,6 +29,18 @@ inline std::string ShortestText(double v) {
   return s;
 }
 
+// printf's "%.{digits}g" without the locale: the trace writer's format (12 significant digits,
+// sub-micrometre for positions). Non-finite: as AppendShortest.
+inline void AppendGeneral(std::string* out, double v, int digits) {
+  if (!std::isfinite(v)) {
+    AppendShortest(out, v);
+    return;
+  }
+  char buf[64];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits);
+  out->append(buf, r.ptr);
+}
+
 // Fixed decimals; a value that rounds to zero prints without a sign ("-0.000000" -> "0.000000"),
 // so that the text is a function of the rounded value. Non-finite: as AppendShortest.
 inline std::string FixedText(double v, int decimals) {

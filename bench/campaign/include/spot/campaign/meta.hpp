@@ -22,9 +22,6 @@ std::string HostName();
 // Now as ISO 8601 UTC, e.g. 2026-01-31T12:00:00Z.
 std::string UtcNow();
 
-// A JSON string literal (quoted, escaped).
-std::string JsonString(const std::string& s);
-
 // meta.json text for a prepared run; end_utc empty while the run is in progress.
 std::string MetaJson(const PreparedCampaign& prepared, const std::string& start_utc,
                      const std::string& end_utc, const RunSummary* summary);
