@@ -10,6 +10,7 @@ if(SPOT_MICRO_SOURCES)
     endif()
   endforeach()
   spot_warnings(spot_micro)
+  target_compile_definitions(spot_micro PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")  # trace_bench.cpp
   if(SPOT_BUILD_TESTS)
     # Keep the suite from rotting: every benchmark runs once, briefly.
     add_test(NAME spot_micro_smoke COMMAND spot_micro --benchmark_min_time=0.001
