@@ -81,10 +81,12 @@ WorldDef RandomWorld(Rng* rng, int n) {
   w.arena = Aabb{Vec3(0, -8, 0), Vec3(16, 8, 6)};
   for (int i = 0; i < n; ++i) {
     CylinderDef c;
-    c.center_xy = Vec2{rng->uniform(0, 16), rng->uniform(-8, 8)};
+    const double y = rng->uniform(-8, 8);  // y before x: the order these seeded worlds were made with
+    c.center_xy = Vec2(rng->uniform(0, 16), y);
     c.radius_m = rng->uniform(0.2, 0.5);
     c.height_m = rng->uniform(1.0, 5.0);
-    c.velocity_xy = Vec2{rng->uniform(-0.5, 0.5), rng->uniform(-0.5, 0.5)};
+    const double vy = rng->uniform(-0.5, 0.5);
+    c.velocity_xy = Vec2(rng->uniform(-0.5, 0.5), vy);
     w.cylinders.push_back(c);
   }
   return w;
@@ -93,7 +95,9 @@ WorldDef RandomWorld(Rng* rng, int n) {
 // A sensor origin outside every cylinder (with a margin).
 Vec3 FreeOrigin(const WorldDef& w, double t, Rng* rng) {
   for (;;) {
-    const Vec3 p{rng->uniform(2, 14), rng->uniform(-6, 6), rng->uniform(0.5, 3.0)};
+    const double z = rng->uniform(0.5, 3.0);  // z, y, x: as above
+    const double y = rng->uniform(-6, 6);
+    const Vec3 p(rng->uniform(2, 14), y, z);
     bool ok = true;
     for (const CylinderDef& c : w.cylinders)
       if (DistanceToCylinder(p, c, w.arena, t) < 0.2) ok = false;

@@ -45,12 +45,15 @@ World RandomWorld(Rng& rng, int pillars, int blobs) {
   w.prob.bounds.lo = Vec3(-1, -4, 0.8);
   w.prob.bounds.hi = Vec3(10, 4, 2.5);
   for (int i = 0; i < pillars; ++i) {
-    const Vec3 c{rng.uniform(2, 7), rng.uniform(-4, 4), 0};
+    const double y = rng.uniform(-4, 4);  // y before x: the order these seeded worlds were made with
+    const Vec3 c(rng.uniform(2, 7), y, 0);
     for (double z = 0; z <= 3.0; z += 0.25) w.stat.push_back(c + Vec3(0, 0, z));
   }
   for (int i = 0; i < blobs; ++i) {
-    const Vec3 c{rng.uniform(1, 8), rng.uniform(-4, 4), 1.5};
-    const Vec3 v{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0};
+    const double y = rng.uniform(-4, 4);  // y before x, as above
+    const Vec3 c(rng.uniform(1, 8), y, 1.5);
+    const double vy = rng.uniform(-0.5, 0.5);
+    const Vec3 v(rng.uniform(-0.5, 0.5), vy, 0);
     for (double z = 0; z <= 3.0; z += 0.3) {
       w.dyn.push_back(c + Vec3(0, 0, z - 1.5));
       w.vel.push_back(v);
