@@ -5,6 +5,7 @@ spot_optional_subdirectory(campaign)   # spot::campaign: runner, CSV, merge, tab
 spot_optional_subdirectory(report)     # spot::report: `spotsim report` (HTML page, failure gallery, clips)
 spot_optional_subdirectory(cluster)    # spot::cluster: spotsim submit/status (Slurm arrays, local, GNU parallel)
 spot_optional_subdirectory(cli)        # spotsim
+spot_optional_subdirectory(fuzz)       # fuzzed entry points, libFuzzer drivers, corpus replay
 if(SPOT_BUILD_BENCHMARKS)
   spot_optional_subdirectory(micro)    # spot_micro: every *_bench.cpp in bench/micro/
 endif()

@@ -27,10 +27,10 @@ TEST(CauchyField, RadiusIsRecoveredFromTheTrackerBox) {
 TEST(CauchyField, SingleObstacleEscapePointsAwayFromIt) {
   Rng rng(7);
   for (int k = 0; k < 200; ++k) {
-    const Vec3 c(rng.uniform(-5, 5), rng.uniform(-5, 5), 1.5);
-    const Vec3 p(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 2));
-    const Vec3 vo(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0);
-    const Vec3 vu(rng.uniform(-1, 1), rng.uniform(-1, 1), 0);
+    const Vec3 c{rng.uniform(-5, 5), rng.uniform(-5, 5), 1.5};
+    const Vec3 p{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 2)};
+    const Vec3 vo{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0};
+    const Vec3 vu{rng.uniform(-1, 1), rng.uniform(-1, 1), 0};
     CauchyFieldOptions reference;  // the unweighted field of reference.md Sec. 7
     reference.approach_weighting = false;
     const Vec3 dir =

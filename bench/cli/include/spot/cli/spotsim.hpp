@@ -27,6 +27,10 @@ struct CliHooks {
   std::vector<std::string> method_names;
   // Declared caps by method name at the method's defaults (for `table`; may be empty).
   std::map<std::string, DynamicLimits> method_caps;
+  // Stop after checking the command line (for `run`: after its flags and the scenario file are
+  // checked, before anything is planned or written); returns 0 when it is valid. For the fuzzer
+  // (bench/fuzz) and tests: nothing runs, nothing is written, the process never exits.
+  bool parse_only = false;
 };
 
 // Exit codes: 0 success, 2 bad input (nothing written), 1 internal failure.
