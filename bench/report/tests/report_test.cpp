@@ -429,12 +429,22 @@ TEST_F(Campaign, TableIIShowsTheFlownMaximaWhenTrialsCsvHasThem) {
   std::ofstream out(d + "/trials.csv");
   std::string line;
   std::getline(in, line);
-  out << line << ",max_speed_mps,max_accel_mps2,cell\n";
+  // This build's trials.csv already ends with the three appended columns: replace their values.
+  const std::string appended = ",max_speed_mps,max_accel_mps2,cell";
+  const bool has_appended = line.size() > appended.size() &&
+                            line.compare(line.size() - appended.size(), appended.size(), appended) == 0;
+  auto strip = [&](std::string s) {
+    if (has_appended) {
+      for (int k = 0; k < 3; ++k) s.erase(s.rfind(','));  // cell is empty, the maxima are plain numbers
+    }
+    return s;
+  };
+  out << strip(line) << appended << "\n";
   const auto rows = Rows(*dir_);
   std::map<int, std::vector<double>> speeds;
   for (std::size_t i = 0; std::getline(in, line); ++i) {
     const double v = 1.0 + 0.25 * static_cast<double>(i), a = 2.0 + static_cast<double>(i);
-    out << line << "," << v << "," << a << ",\n";
+    out << strip(line) << "," << v << "," << a << ",\n";
     if (rows[i].outcome == spot::bench::Outcome::kSuccess) speeds[rows[i].obstacles].push_back(v);
   }
   out.close();
