@@ -1,10 +1,13 @@
-# spot::trace: a small JSON reader of our own and the reader of trace files (results/SCHEMA.md).
+# spot::trace: the reader of trace files (results/SCHEMA.md), JSON parsed by simdjson (Debian's
+# libsimdjson-dev, its CMake package).
+find_package(simdjson REQUIRED)
 spot_add_library(spot_trace ALIAS spot::trace
-  SOURCES src/json.cpp src/trace_reader.cpp
-  DEPS spot::core)
+  SOURCES src/trace_reader.cpp
+  DEPS spot::core
+  PRIVATE_DEPS simdjson::simdjson)
 
 spot_add_test(spot_trace_tests
-  SOURCES tests/json_test.cpp tests/trace_reader_test.cpp
+  SOURCES tests/trace_reader_test.cpp
   DEPS spot::trace)
 
 # spot::trace_render: trace -> Scene -> PNG frames (the body of `spotsim render`); needs spot::render.

@@ -1,12 +1,16 @@
 // A hand-written trace in the format of results/SCHEMA.md ("Trace files") read back field by field,
-// frame selection at given times, and malformed traces reported as FILE:LINE:COL.
+// frame selection at given times, malformed traces reported as FILE:LINE:COL (JSON through simdjson),
+// numbers of the outcome in their source spelling.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "spot/core/rng.hpp"
 #include "spot/trace/trace_reader.hpp"
 
 namespace spot::trace {
@@ -160,11 +164,12 @@ TEST(TraceReader, OutOfOrderLinesAreSortedByTime) {
 
 TEST(TraceReader, MalformedLinesReportFileLineColumn) {
   const std::string header = R"({"type":"header","arena":{"lo":[0,0,0],"hi":[1,1,1]}})";
-  // JSON syntax error on line 3 (blank line 2 still counts), column of the offending character.
-  TraceError e = MustFail(header + "\n\n{\"type\":\"state\",\"t\":1,\"p\":[1,2 3]}\n");
+  // JSON syntax error on line 3 (blank line 2 still counts). simdjson reports no position inside
+  // the line: the column is that of the line's first non-blank byte.
+  TraceError e = MustFail(header + "\n\n  {\"type\":\"state\",\"t\":1,\"p\":[1,2 3]}\n");
   EXPECT_EQ(e.line, 3);
-  EXPECT_EQ(e.column, 32);  // the "3" after "2 "
-  EXPECT_EQ(e.to_string().rfind("bad.jsonl:3:32: error: ", 0), 0u) << e.to_string();
+  EXPECT_EQ(e.column, 3);
+  EXPECT_EQ(e.to_string().rfind("bad.jsonl:3:3: error: invalid JSON: ", 0), 0u) << e.to_string();
 
   e = MustFail(header + "\n{\"type\":\"state\",\"t\":1,\"p\":[1,2]}\n");
   EXPECT_EQ(e.line, 2);
@@ -195,6 +200,94 @@ TEST(TraceReader, MalformedLinesReportFileLineColumn) {
 
   e = MustFail(header + "\n{\"type\":\"plan\",\"t\":0,\"corridor\":[{\"A\":[[1,0,0]],\"b\":[1,2]}]}\n");
   EXPECT_NE(e.message.find("rows"), std::string::npos) << e.message;
+}
+
+TEST(TraceReader, EveryKindOfMalformedJsonIsAnErrorOnItsLine) {
+  // RFC 8259 violations simdjson rejects, each on line 2 after a valid header: a clear message naming
+  // the line, never a crash. A bare NaN is among them: writers emit null for non-finite numbers.
+  const std::string header = R"({"type":"header","arena":{"lo":[0,0,0],"hi":[1,1,1]}})";
+  const std::string bad[] = {
+      R"({"type":"state","t":1,"p":[1,2,3],})",      // trailing comma
+      R"({"type":"state","t":NaN,"p":[1,2,3]})",     // bare NaN
+      R"({"type":"state","t":Infinity,"p":[1,2,3]})",
+      R"({"type":"state","t":01,"p":[1,2,3]})",      // leading zero
+      R"({'type':'state'})",                         // single quotes
+      R"({"type":"state","t":1,"p":[1,2,3])",        // unclosed object
+      R"({"type":"sta)",                              // unclosed string
+      "{\"type\":\"st\xff\xfe\",\"t\":1}",           // invalid UTF-8
+      R"({"type":"state"} {"type":"state"})",        // two documents on one line
+      std::string(100000, '[') + std::string(100000, ']'),  // nesting deeper than the parser allows
+  };
+  for (const std::string& line : bad) {
+    const TraceError e = MustFail(header + "\n" + line + "\n" + header + "\n");
+    EXPECT_EQ(e.line, 2) << line.substr(0, 60);
+    EXPECT_GE(e.column, 1);
+    EXPECT_EQ(e.to_string().rfind("bad.jsonl:2:", 0), 0u) << e.to_string();
+    EXPECT_NE(e.message.find("invalid JSON"), std::string::npos) << e.message;
+  }
+}
+
+TEST(TraceReader, OutcomeKeepsNumbersInTheirSourceSpelling) {
+  // The DOM keeps only values; the outcome text must be the writer's spelling (0.10 is not 0.1, 1e-3
+  // not 0.001, a 64-bit seed not a rounded double).
+  const std::string text = std::string(R"({"type":"header","arena":{"lo":[0,0,0],"hi":[1,1,1]}})") + "\n" +
+                           R"({"type":"outcome", "a":0.10 ,"b":1e-3,"seed":18446744073709551615,"c":-0,"s":"x\"y\u00e9","n":null,"t":true,"arr":[1, 2.50]})" +
+                           "\n";
+  const Trace t = MustParse(text);
+  const std::vector<std::pair<std::string, std::string>> want = {
+      {"a", "0.10"}, {"b", "1e-3"}, {"seed", "18446744073709551615"}, {"c", "-0"},
+      {"s", "x\"y\xc3\xa9"}, {"n", "null"}, {"t", "true"}, {"arr", "[1, 2.50]"}};
+  EXPECT_EQ(t.outcome, want);
+}
+
+TEST(TraceReader, SixtyFourBitSeedAndIntegersStayExact) {
+  // 2^64 - 1 is not a double; integral numbers spelled with a fraction are integers too.
+  const std::string arena = R"("arena":{"lo":[0,0,0],"hi":[1,1,1]})";
+  Trace t = MustParse(R"({"type":"header","seed":18446744073709551615,"trial":7.0,)" + arena + "}\n");
+  EXPECT_EQ(t.header.seed, 18446744073709551615ull);
+  EXPECT_EQ(t.header.trial, 7);
+  t = MustParse(R"({"type":"header","seed":9007199254740993,)" + arena + "}\n");
+  EXPECT_EQ(t.header.seed, 9007199254740993ull);  // 2^53 + 1
+  TraceError e = MustFail(R"({"type":"header","seed":-1,)" + arena + "}\n");
+  EXPECT_NE(e.message.find("'seed' must be an unsigned 64-bit integer"), std::string::npos) << e.message;
+  e = MustFail(R"({"type":"header","trial":2.5,)" + arena + "}\n");
+  EXPECT_NE(e.message.find("'trial' must be an integer"), std::string::npos) << e.message;
+  e = MustFail(R"({"type":"header","start":[0,"x",0],)" + arena + "}\n");
+  EXPECT_NE(e.message.find("'start' must be a number, not string"), std::string::npos) << e.message;
+}
+
+TEST(TraceReader, MutatedTracesNeverCrash) {
+  // Random edits of the hand-written trace: each either parses or fails on an existing line with
+  // a message; a trace that parses has time-ordered lines.
+  Rng rng(11);
+  const std::string base = kTrace;
+  const std::string alphabet = "{}[]\",:\\u0123456789.eE+-tfnalN \n";
+  int lines = 0;
+  for (char c : base) lines += c == '\n';
+  int failures = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    std::string s = base;
+    const int edits = 1 + static_cast<int>(rng.uniform_int(4));
+    for (int k = 0; k < edits; ++k) {
+      const std::size_t at = rng.uniform_int(s.size() + 1);
+      const int op = static_cast<int>(rng.uniform_int(3));
+      const char c = alphabet[rng.uniform_int(alphabet.size())];
+      if (op == 0 && at < s.size()) s.erase(at, 1);
+      else if (op == 1) s.insert(at, 1, c);
+      else if (at < s.size()) s[at] = c;
+    }
+    Trace t;
+    TraceError e;
+    if (!ParseTrace(s, "m.jsonl", &t, &e)) {
+      ++failures;
+      EXPECT_GE(e.line, 1);
+      EXPECT_LE(e.line, lines + 4);
+      EXPECT_FALSE(e.message.empty());
+    } else {
+      for (std::size_t i = 1; i < t.states.size(); ++i) EXPECT_LE(t.states[i - 1].t_s, t.states[i].t_s);
+    }
+  }
+  EXPECT_GT(failures, 500);  // most edits break a line
 }
 
 TEST(TraceReader, ReadsFromFileAndReportsMissingFile) {
