@@ -91,8 +91,8 @@ def sensitivity(rows, cells, out):
                 p = 100.0 * s / n
                 xs.append(j + 0.08 * (i - (len(methods) - 1) / 2))
                 ys.append(p)
-                lo.append(p - 100 * a)
-                hi.append(100 * b - p)
+                lo.append(max(0.0, p - 100 * a))  # rounding at 0 or 100 %
+                hi.append(max(0.0, 100 * b - p))
             ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=3, label=LABELS.get(m, m))
         ax.set_xticks(range(len(vcs)))
         ax.set_xticklabels([v for v, _ in vcs])
@@ -143,8 +143,8 @@ def main(argv):
             a, b = wilson(k, len(rs))
             xs.append(j + (i - (len(methods) - 1) / 2) * width)
             ys.append(p)
-            lo.append(p - 100 * a)
-            hi.append(100 * b - p)
+            lo.append(max(0.0, p - 100 * a))  # rounding at 0 or 100 %
+            hi.append(max(0.0, 100 * b - p))
         ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=LABELS.get(m, m))
     ax.set_xticks(range(len(counts)))
     ax.set_xticklabels([f"{c} obstacles" for c in counts])
