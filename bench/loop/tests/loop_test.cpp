@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "test_worlds.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/loop/closed_loop.hpp"
 #include "spot/loop/method_registry.hpp"
@@ -19,13 +20,7 @@ namespace {
 using bench::CollisionWith;
 using bench::Outcome;
 
-WorldDef EmptyPaperWorld() {
-  WorldDef w;
-  w.arena = Aabb{Vec3(0, -8, 0), Vec3(16, 8, 6)};
-  w.start = Vec3(0, 0, 1.5);
-  w.goal = Vec3(16, 0, 1.5);
-  return w;
-}
+using test::EmptyPaperWorld;
 
 bench::TrialConfig Config(const scenario::ScenarioSpec* spec, const WorldDef& w, const std::string& method = "straight") {
   bench::TrialConfig c;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "test_worlds.hpp"
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/loop/closed_loop.hpp"
 #include "spot/loop/method_registry.hpp"
@@ -22,13 +23,7 @@ namespace {
 using bench::CollisionWith;
 using bench::Outcome;
 
-WorldDef EmptyPaperWorld() {
-  WorldDef w;
-  w.arena = Aabb{Vec3(0, -8, 0), Vec3(16, 8, 6)};
-  w.start = Vec3(0, 0, 1.5);
-  w.goal = Vec3(16, 0, 1.5);
-  return w;
-}
+using test::EmptyPaperWorld;
 
 // Flies one quintic from the start to a fixed point (which may lie outside the arena), at rest.
 class ScriptedPlanner final : public Planner {
