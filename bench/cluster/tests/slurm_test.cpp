@@ -104,18 +104,24 @@ TEST_F(Slurm, CancelledTaskShowsIncompleteAndResumeCompletesItExactly) {
   const std::string dir = scratch_ + "/c";
   std::vector<std::string> args = {"--scenario", kPaper, "--shards", "4", "--out", dir};
   args.insert(args.end(), kPaperFlags.begin(), kPaperFlags.end());
+  // The partition is down while the array is submitted, so shard 1 cannot start (and finish) before
+  // scancel reaches it: cancelling a running task raced a fast trial on an idle machine.
+  std::string partition = RunCommand({"sinfo", "-h", "-o", "%P"}).out;
+  partition = partition.substr(0, partition.find_first_of("*\n"));
+  ASSERT_FALSE(partition.empty());
+  struct PartitionUp {
+    std::string name;
+    ~PartitionUp() { RunCommand({"scontrol", "update", "partitionname=" + name, "state=UP"}); }
+  } up{partition};
+  ASSERT_EQ(RunCommand({"scontrol", "update", "partitionname=" + partition, "state=DOWN"}).status, 0);
   CommandResult r = Submit(args);
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string array = JobId(r, "array");
-  // Shard 1 is spot's trial 1 (several seconds): cancel it while it runs.
   const std::string task = array + "_1";
-  const auto t0 = std::chrono::steady_clock::now();
-  while (RunCommand({"squeue", "-h", "-r", "-j", array, "-t", "all", "-o", "%i %T"}).out.find(task + " RUNNING") ==
-         std::string::npos) {
-    ASSERT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(300)) << "task " << task << " never ran";
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  // Holding one pending task splits it into its own job record, so squeue keeps it as CANCELLED.
+  ASSERT_EQ(RunCommand({"scontrol", "hold", task}).status, 0);
   ASSERT_EQ(RunCommand({"scancel", task}).status, 0);
+  ASSERT_EQ(RunCommand({"scontrol", "update", "partitionname=" + partition, "state=UP"}).status, 0);
   r = WaitStatus(dir);
   ASSERT_EQ(r.status, 0) << r.err << r.out;
   ASSERT_NE(StatusLine(r.out, 1).find("0/1"), std::string::npos)
