@@ -7,11 +7,12 @@ function(spot_warnings target)
 endfunction()
 
 # spot_add_library(NAME ALIAS spot::x SOURCES ... DEPS ...)
-# A static library with include/ as its public include directory.
+# A static library with include/ as its public include directory (in the build tree; an installed
+# library gets the install prefix's include/ from spot_install_libraries, cmake/SpotInstall.cmake).
 function(spot_add_library name)
   cmake_parse_arguments(ARG "" "ALIAS" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   spot_warnings(${name})
   if(ARG_ALIAS)
@@ -37,10 +38,3 @@ function(spot_add_test name)
                        WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                        PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
 endfunction()
-
-# Add a subdirectory only when it has a CMakeLists.txt (modules land one at a time).
-macro(spot_optional_subdirectory dir)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endmacro()

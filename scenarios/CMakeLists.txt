@@ -12,7 +12,7 @@ spot_add_library(spot_scenario ALIAS spot::scenario
 spot_add_test(spot_scenario_tests
   SOURCES tests/scenario_io_test.cpp tests/world_gen_test.cpp
   DEPS spot::scenario)
-if(TARGET spot_scenario_tests)
+if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_scenario_tests PRIVATE
     SPOT_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()

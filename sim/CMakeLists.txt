@@ -18,5 +18,5 @@ spot_add_test(spot_sim_tests
   DEPS spot::sim)
 
 if(SPOT_BUILD_RENDER)
-  spot_optional_subdirectory(render)
+  add_subdirectory(render)
 endif()

@@ -10,9 +10,8 @@ spot_add_library(spot_campaign ALIAS spot::campaign
     src/merge.cpp
     src/tables.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
-  DEPS spot::scenario
+  DEPS spot::bench spot::scenario
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
-target_include_directories(spot_campaign PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 # The binary's own git revision (spotsim --version, meta.json): regenerated at every build, the
 # file only rewritten when HEAD or the dirty state changed.
 add_custom_target(spot_build_info

@@ -1,13 +1,9 @@
 // spotsim: the front end wired to the closed loop (bench/loop: RunTrial and the method registry).
 #include "spot/cli/spotsim.hpp"
-
-#ifdef SPOT_HAVE_LOOP
 #include "spot/loop/method_registry.hpp"
-#endif
 
 int main(int argc, char** argv) {
   spot::cli::CliHooks hooks;
-#ifdef SPOT_HAVE_LOOP
   // One registry for the whole process; forked trial processes inherit it.
   const spot::loop::MethodRegistry registry = spot::loop::BuiltinMethods();
   hooks.method_names = registry.names();
@@ -22,9 +18,5 @@ int main(int argc, char** argv) {
     c.methods = &registry;
     return spot::bench::RunTrial(c);
   };
-#else
-  // Without bench/loop this binary validates and tabulates but cannot fly trials.
-  hooks.method_names = {"spot", "spot-nobackup", "sogm", "super-1", "super-5", "straight"};
-#endif
   return spot::cli::SpotsimMain(argc, argv, hooks);
 }

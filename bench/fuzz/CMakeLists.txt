@@ -19,6 +19,6 @@ endif()
 spot_add_test(spot_fuzz_corpus_tests
   SOURCES corpus_test.cpp
   DEPS spot::fuzz_entries)
-if(TARGET spot_fuzz_corpus_tests)
+if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_fuzz_corpus_tests PRIVATE SPOT_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 endif()

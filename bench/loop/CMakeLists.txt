@@ -1,4 +1,6 @@
 # spot::loop: the closed-loop trial (bench::RunTrial), the method registry and the trace writer.
+# Every method (spot, spot-nobackup, straight, super-1, super-5, sogm) is registered in
+# src/builtin_methods.cpp.
 spot_add_library(spot_loop ALIAS spot::loop
   SOURCES
     src/closed_loop.cpp
@@ -6,10 +8,8 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/builtin_methods.cpp
     src/json_writer.cpp
     src/trace_writer.cpp
-  DEPS spot::core spot::sim spot::scenario spot::straight spot::spot_planner)
-target_include_directories(spot_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
-# The baselines (super-1, super-5, sogm) are registered in src/builtin_methods.cpp.
-target_link_libraries(spot_loop PUBLIC spot::super spot::sogm)
+  DEPS spot::bench spot::core spot::sim spot::scenario spot::straight spot::spot spot::super
+       spot::sogm)
 
 spot_add_test(spot_loop_tests
   SOURCES tests/loop_test.cpp tests/registry_test.cpp tests/rules_test.cpp
@@ -17,6 +17,11 @@ spot_add_test(spot_loop_tests
 if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_loop_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+
+# SPOT in the closed loop on the paper scenario: succeeds, reproducible bit for bit.
+spot_add_test(spot_spot_loop_tests
+  SOURCES tests/spot_closed_loop_test.cpp
+  DEPS spot::loop)
 
 # SPOT's backup in scripted encounters through the real loop (issue 10).
 spot_add_test(spot_backup_loop_tests
@@ -27,7 +32,7 @@ spot_add_test(spot_backup_loop_tests
 spot_add_test(spot_determinism_tests
   SOURCES tests/determinism_test.cpp
   DEPS spot::loop)
-if(TARGET spot_determinism_tests)
+if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_determinism_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
@@ -35,6 +40,6 @@ endif()
 spot_add_test(spot_trace_round_trip_tests
   SOURCES tests/trace_round_trip_test.cpp
   DEPS spot::loop spot::trace)
-if(TARGET spot_trace_round_trip_tests)
+if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_trace_round_trip_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()

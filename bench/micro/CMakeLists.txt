@@ -4,11 +4,11 @@ file(GLOB SPOT_MICRO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_ben
 if(SPOT_MICRO_SOURCES)
   add_executable(spot_micro ${SPOT_MICRO_SOURCES})
   target_link_libraries(spot_micro PRIVATE benchmark::benchmark benchmark::benchmark_main)
-  foreach(t spot_core spot_planner spot_sim spot_scenario spot_loop spot_baselines spot_render spot_trace spot_campaign)
-    if(TARGET ${t})
-      target_link_libraries(spot_micro PRIVATE ${t})
-    endif()
-  endforeach()
+  # spot::loop brings the planner, the baselines, the simulator and the scenarios.
+  target_link_libraries(spot_micro PRIVATE spot::loop spot::campaign spot::trace)
+  if(SPOT_BUILD_RENDER)
+    target_link_libraries(spot_micro PRIVATE spot::render)
+  endif()
   spot_warnings(spot_micro)
   target_compile_definitions(spot_micro PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")  # trace_bench.cpp
   if(SPOT_BUILD_TESTS)

@@ -1,6 +1,6 @@
 # spot::report: `spotsim report DIR` (static HTML page of a campaign with a failure gallery).
 # Needs the renderer (clips) and nlohmann-json (meta.json).
-if(TARGET spot_trace_render)
+if(SPOT_BUILD_RENDER)
   find_package(nlohmann_json REQUIRED)
   spot_add_library(spot_report ALIAS spot::report
     SOURCES src/report.cpp
@@ -8,7 +8,7 @@ if(TARGET spot_trace_render)
     PRIVATE_DEPS nlohmann_json::nlohmann_json)
 endif()
 
-if(TARGET spot_report AND SPOT_BUILD_TESTS)
+if(SPOT_BUILD_RENDER AND SPOT_BUILD_TESTS)
   spot_add_test(spot_report_tests
     SOURCES tests/report_test.cpp
     DEPS spot::report nlohmann_json::nlohmann_json)

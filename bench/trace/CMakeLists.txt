@@ -11,7 +11,7 @@ spot_add_test(spot_trace_tests
   DEPS spot::trace)
 
 # spot::trace_render: trace -> Scene -> PNG frames (the body of `spotsim render`); needs spot::render.
-if(TARGET spot_render)
+if(SPOT_BUILD_RENDER)
   spot_add_library(spot_trace_render ALIAS spot::trace_render
     SOURCES src/trace_scene.cpp
     DEPS spot::trace spot::render)
@@ -21,7 +21,7 @@ if(TARGET spot_render)
 endif()
 
 # `spotsim render` (bench/cli/render_command.cpp) driven through CLI11 without the rest of spotsim.
-if(TARGET spot_trace_render AND SPOT_BUILD_TESTS)
+if(SPOT_BUILD_RENDER AND SPOT_BUILD_TESTS)
   find_package(CLI11 REQUIRED)
   spot_add_test(spot_render_command_tests
     SOURCES tests/render_command_test.cpp ${PROJECT_SOURCE_DIR}/bench/cli/render_command.cpp
