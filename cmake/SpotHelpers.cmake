@@ -1,8 +1,10 @@
 # Shared helpers for every module.
 
-# Warnings for a target of ours.
+# Warnings for a target of ours; SPOT_WERROR=ON (CI) makes them errors. -Wshadow=local is GCC's
+# (Clang has no such option and would warn about it).
 function(spot_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic
+                                           $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>
                                            $<$<BOOL:${SPOT_WERROR}>:-Werror>)
 endfunction()
 

@@ -29,8 +29,8 @@ struct RenderFlags {
   bool have_from = false, have_to = false, have_last = false, have_size = false, have_wh = false;
 };
 
-// "WxH" -> sizes; false when malformed.
-bool ParseSize(const std::string& s, int* w, int* h) {
+// "WxH" -> sizes; false when malformed (unused without SPOT_HAVE_RENDER).
+[[maybe_unused]] bool ParseSize(const std::string& s, int* w, int* h) {
   const std::size_t x = s.find('x');
   if (x == std::string::npos || x == 0 || x + 1 >= s.size() || s.size() > 11) return false;
   for (std::size_t i = 0; i < s.size(); ++i)

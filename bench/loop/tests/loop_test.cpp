@@ -153,10 +153,10 @@ MethodRegistry TestMethods() {
   MethodRegistry m = BuiltinMethods();
   m.add({"thrower", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
            return std::unique_ptr<Planner>(std::make_unique<ThrowingPlanner>());
-         }});
+         }, /*caps: undeclared*/ {}});
   m.add({"nan", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
            return std::unique_ptr<Planner>(std::make_unique<NanPlanner>());
-         }});
+         }, /*caps: undeclared*/ {}});
   return m;
 }
 

@@ -112,7 +112,7 @@ TEST(Rules, ScriptedFlightOutOfTheArenaEndsOutOfBounds) {
   MethodRegistry m;
   m.add({"scripted", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
            return std::unique_ptr<Planner>(new ScriptedPlanner(Vec3(0, -10, 1.5)));  // 2 m beyond y = -8
-         }});
+         }, /*caps: undeclared*/ {}});
   const bench::TrialRecord r = bench::RunTrial(Config(&spec, EmptyPaperWorld(), "scripted", &m));
   ASSERT_EQ(r.outcome, Outcome::kOutOfBounds) << r.message;
   EXPECT_EQ(r.collision_with, CollisionWith::kNone);
@@ -124,7 +124,7 @@ TEST(Rules, ScriptedFlightOutOfTheArenaEndsOutOfBounds) {
   MethodRegistry inside;
   inside.add({"scripted", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
                 return std::unique_ptr<Planner>(new ScriptedPlanner(Vec3(0, -8.2, 1.5)));
-              }});
+              }, /*caps: undeclared*/ {}});
   spec.time_limit_s = 25.0;
   const bench::TrialRecord in = bench::RunTrial(Config(&spec, EmptyPaperWorld(), "scripted", &inside));
   EXPECT_EQ(in.outcome, Outcome::kTimeout) << in.message;
