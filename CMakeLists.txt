@@ -36,6 +36,7 @@ if(SPOT_BUILD_TESTS)
 endif()
 
 add_subdirectory(planner)
+add_subdirectory(world)
 add_subdirectory(scenarios)
 add_subdirectory(sim)
 add_subdirectory(baselines)

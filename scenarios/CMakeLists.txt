@@ -6,7 +6,7 @@ spot_add_library(spot_scenario ALIAS spot::scenario
   SOURCES
     src/scenario_io.cpp
     src/world_gen.cpp
-  DEPS spot::core
+  DEPS spot::core spot::world
   PRIVATE_DEPS yaml-cpp)
 
 spot_add_test(spot_scenario_tests

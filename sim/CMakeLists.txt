@@ -11,7 +11,7 @@ spot_add_library(spot_sim ALIAS spot::sim
     src/world.cpp
     src/sensors.cpp
     src/tracker.cpp
-  DEPS spot::core PkgConfig::BULLET64)
+  DEPS spot::core spot::world PkgConfig::BULLET64)
 
 spot_add_test(spot_sim_tests
   SOURCES tests/dynamics_test.cpp tests/sensors_test.cpp tests/world_test.cpp

@@ -6,7 +6,7 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/builtin_methods.cpp
     src/json_writer.cpp
     src/trace_writer.cpp
-  DEPS spot::core spot::sim spot::scenario spot::straight spot::spot_planner)
+  DEPS spot::core spot::world spot::sim spot::scenario spot::straight spot::spot_planner)
 target_include_directories(spot_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../include)
 # The baselines (super-1, super-5, sogm) are registered in src/builtin_methods.cpp.
 target_link_libraries(spot_loop PUBLIC spot::super spot::sogm)

@@ -8,7 +8,7 @@
 
 #include "spot/collision/clearance.hpp"
 #include "spot/core/rng.hpp"
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot {
 namespace {

@@ -9,10 +9,10 @@
 #include <cmath>
 #include <vector>
 
-#include "spot/core/world_def.hpp"
 #include "spot/fsm/spot_planner.hpp"
 #include "spot/scenario/scenario.hpp"
 #include "spot/scenario/world_gen.hpp"
+#include "spot/world/world_def.hpp"
 #include "synthetic_request.hpp"
 
 namespace spot {

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "spot/core/rng.hpp"
-#include "spot/core/world_def.hpp"
 #include "spot/st_rrt/st_rrt_star.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "spot/core/planner.hpp"
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot {
 namespace bench {

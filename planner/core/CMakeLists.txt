@@ -5,11 +5,10 @@ spot_add_library(spot_core ALIAS spot::core
     src/hpolytope.cpp
     src/planner.cpp
     src/rng.cpp
-    src/world_def.cpp
     src/dynamic_limits.cpp
   DEPS Eigen3::Eigen)
 
 spot_add_test(spot_core_tests
-  SOURCES tests/piecewise_polynomial_test.cpp tests/rng_test.cpp tests/world_def_test.cpp
+  SOURCES tests/piecewise_polynomial_test.cpp tests/rng_test.cpp
           tests/hpolytope_test.cpp tests/dynamic_limits_test.cpp
   DEPS spot::core)

@@ -1,7 +1,7 @@
 // Worlds shared by the loop's tests.
 #pragma once
 
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::loop::test {
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <system_error>
 
-#include "spot/core/world_def.hpp"
 #include "spot/render/image.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::trace {
 

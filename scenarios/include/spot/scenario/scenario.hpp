@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "spot/core/types.hpp"
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::scenario {
 

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <string>
 
-#include "spot/core/world_def.hpp"
 #include "spot/scenario/scenario.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::scenario {
 

@@ -6,7 +6,7 @@
 #include "spot/core/point_cloud.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/core/tracked_obstacle.hpp"
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::sim {
 

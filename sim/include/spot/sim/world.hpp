@@ -2,7 +2,7 @@
 // kinematic obstacle cylinders and the vehicle's collision cylinder, stepped at a fixed rate.
 //
 // Model (immutable after construction): WorldModel. State (mutable): the vehicle's RigidBodyState
-// and the clock. Obstacles follow spot::CylinderCenterAt exactly (planner/core/world_def.hpp);
+// and the clock. Obstacles follow spot::CylinderCenterAt exactly (spot/world/world_def.hpp);
 // they are placed in the Bullet world at every step as kinematic bodies. The vehicle's 6-DoF
 // dynamics are integrated by StepQuadrotor (RK4, CF2X inertia) and its collision cylinder is moved
 // to the new pose before Bullet's collision detection runs, so contacts refer to the state at the
@@ -12,8 +12,8 @@
 #include <memory>
 #include <vector>
 
-#include "spot/core/world_def.hpp"
 #include "spot/sim/quadrotor.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::sim {
 

@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "spot/bench/trial.hpp"
-#include "spot/core/world_def.hpp"
 #include "spot/scenario/scenario.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::campaign {
 

@@ -18,7 +18,7 @@
 #include "spot/core/planner.hpp"
 #include "spot/core/tracked_obstacle.hpp"
 #include "spot/core/types.hpp"
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot::trace {
 
@@ -39,7 +39,7 @@ struct TraceHeader {
   double vehicle_height_m = 0.1;
   // Sensing range [m].
   double sensing_range_m = 6.0;
-  // Obstacles at t = 0; later positions from CylinderCenterAt (planner/core/world_def.hpp).
+  // Obstacles at t = 0; later positions from CylinderCenterAt (spot/world/world_def.hpp).
   std::vector<CylinderDef> cylinders;
 
   // The world the header describes (arena, cylinders, start, goal).

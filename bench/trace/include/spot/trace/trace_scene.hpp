@@ -16,7 +16,7 @@
 
 namespace spot::trace {
 
-// The scene at frame.t_s. Cylinders are placed with CylinderCenterAt (planner/core/world_def.hpp)
+// The scene at frame.t_s. Cylinders are placed with CylinderCenterAt (spot/world/world_def.hpp)
 // and flagged in sensing range when their surface is within header.sensing_range_m of the vehicle
 // (horizontally); everything else is copied from the frame.
 render::Scene BuildScene(const Trace& trace, const TraceFrame& frame);

@@ -1,4 +1,4 @@
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 #include <algorithm>
 #include <cmath>

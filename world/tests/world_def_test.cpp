@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "spot/core/rng.hpp"
-#include "spot/core/world_def.hpp"
+#include "spot/world/world_def.hpp"
 
 namespace spot {
 namespace {

@@ -1,0 +1,87 @@
+# The world boundary: no library under planner/ or baselines/ links spot::world, directly or
+# through another target, and no library source there includes spot/world/. Tests are exempt
+# (planner/spot's closed-loop tests fly through bench's loop, which owns a world). Checked twice:
+# - at configure time (deferred to the end of the top-level directory, when every target exists),
+#   walking each planner/ and baselines/ library's LINK_LIBRARIES and INTERFACE_LINK_LIBRARIES;
+# - by the ctest spot_world_boundary (cmake/SpotWorldBoundaryGrep.cmake), which greps the
+#   #include lines of planner/ and baselines/ (outside tests/) for spot/world/.
+
+function(_spot_world_collect_targets dir out)
+  get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
+  get_property(subdirs DIRECTORY ${dir} PROPERTY SUBDIRECTORIES)
+  foreach(sub ${subdirs})
+    _spot_world_collect_targets(${sub} sub_targets)
+    list(APPEND targets ${sub_targets})
+  endforeach()
+  set(${out} ${targets} PARENT_SCOPE)
+endfunction()
+
+# Sets ${out} to the chain of targets from `target` to spot_world, or empty.
+function(_spot_world_path target out)
+  get_property(seen GLOBAL PROPERTY _SPOT_WORLD_SEEN)
+  if(target IN_LIST seen)
+    set(${out} "" PARENT_SCOPE)
+    return()
+  endif()
+  set_property(GLOBAL APPEND PROPERTY _SPOT_WORLD_SEEN ${target})
+  get_target_property(aliased ${target} ALIASED_TARGET)
+  if(aliased)
+    set(target ${aliased})
+  endif()
+  if(target STREQUAL "spot_world")
+    set(${out} spot_world PARENT_SCOPE)
+    return()
+  endif()
+  set(libs "")
+  get_target_property(type ${target} TYPE)
+  if(NOT type STREQUAL "INTERFACE_LIBRARY")
+    get_target_property(direct ${target} LINK_LIBRARIES)
+    if(direct)
+      list(APPEND libs ${direct})
+    endif()
+  endif()
+  get_target_property(iface ${target} INTERFACE_LINK_LIBRARIES)
+  if(iface)
+    list(APPEND libs ${iface})
+  endif()
+  foreach(lib ${libs})
+    string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" lib "${lib}")
+    if(TARGET ${lib})
+      _spot_world_path(${lib} chain)
+      if(chain)
+        set(${out} "${target} -> ${chain}" PARENT_SCOPE)
+        return()
+      endif()
+    endif()
+  endforeach()
+  set(${out} "" PARENT_SCOPE)
+endfunction()
+
+function(spot_check_world_boundary)
+  foreach(dir planner baselines)
+    if(NOT EXISTS ${CMAKE_SOURCE_DIR}/${dir})
+      continue()
+    endif()
+    _spot_world_collect_targets(${CMAKE_SOURCE_DIR}/${dir} targets)
+    foreach(t ${targets})
+      get_target_property(type ${t} TYPE)
+      if(NOT type MATCHES "LIBRARY$")
+        continue()
+      endif()
+      set_property(GLOBAL PROPERTY _SPOT_WORLD_SEEN "")
+      _spot_world_path(${t} chain)
+      if(chain)
+        message(FATAL_ERROR "world boundary: ${dir}/ target ${t} links spot::world (${chain}); "
+                            "a planner knows only its PlanRequest (world/CMakeLists.txt)")
+      endif()
+    endforeach()
+  endforeach()
+endfunction()
+
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL spot_check_world_boundary)
+
+if(SPOT_BUILD_TESTS)
+  add_test(NAME spot_world_boundary
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_LIST_DIR}/SpotWorldBoundaryGrep.cmake)
+endif()
