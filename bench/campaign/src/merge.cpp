@@ -30,6 +30,8 @@ std::string ReadAll(const std::string& path) {
 
 }  // namespace
 
+// 116 lines, left whole on purpose for now: its error messages are being moved to the shared
+// Diagnostic type (issue 14, item 4); split it into read-metas / read-rows / write stages then.
 int MergeResults(const std::vector<std::string>& inputs, const std::string& out_dir, int* rows_written,
                  std::string* error) {
   if (inputs.empty()) {

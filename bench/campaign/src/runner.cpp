@@ -547,118 +547,168 @@ void SweepTraces(const std::string& dir, RunSummary* s) {
   ::_exit(0);  // no atexit handlers, no stdio flush of the parent's buffers
 }
 
+// Stage "prepare": the output folders (traces/ and one per sweep cell when tracing).
+bool MakeOutputDirs(const PreparedCampaign& p, std::string* error) {
+  const RunOptions& o = p.options;
+  if (!MakeDirs(o.out_dir, error)) return false;
+  if (o.trace && !MakeDirs(o.out_dir + "/traces", error)) return false;
+  if (o.trace)
+    for (const scenario::SweepCell& c : p.spec->campaign.cells)
+      if (!MakeDirs(TraceDir(o.out_dir, c.name), error)) return false;
+  return true;
+}
+
+// Stage "record": every finished trial's trace is finalized, its row appended to trials.csv
+// (crash-safe), counted in the summary, shown by the progress line and kept for the canonical
+// rewrite at the end.
+class TrialSink {
+ public:
+  TrialSink(const PreparedCampaign& p, RunSummary* summary)
+      : options_(p.options), summary_(*summary), rows_(p.existing),
+        progress_(p.options.progress, summary->planned, summary->skipped) {}
+
+  bool Open(const PreparedCampaign& p, std::string* error) {
+    return out_.Open(options_.out_dir + "/trials.csv", p.torn_tail_bytes, error);
+  }
+
+  bool Record(const TrialRecord& r, std::string* error) {
+    FinalizeTrace(options_, r);
+    if (!out_.Append(FormatTrialRow(r), error)) return false;
+    ++summary_.ran;
+    if (r.outcome == Outcome::kSuccess) ++summary_.success;
+    if (r.outcome == Outcome::kError) ++summary_.errors;
+    rows_.push_back(r);
+    progress_.Update(r);
+    return true;
+  }
+
+  // The appended file is in completion order: sync it, then rewrite it in canonical order.
+  bool Close(std::string* error) {
+    out_.Sync();
+    SortCanonical(&rows_);
+    return WriteTrialsCsvAtomic(options_.out_dir + "/trials.csv", rows_, error);
+  }
+
+ private:
+  const RunOptions& options_;
+  RunSummary& summary_;
+  RowAppender out_;
+  std::vector<TrialRecord> rows_;
+  Progress progress_;
+};
+
+// Every trial in this process, one after the other (no isolation: a crash ends the campaign).
+bool RunInProcess(const PreparedCampaign& p, const TrialFunction& trial_fn, TrialSink* sink, std::string* error) {
+  for (const PlannedTrial& t : p.todo) {
+    const std::string trace = p.options.trace ? PartialTracePath(p.options, t) : "";
+    if (!sink->Record(RunOneTrial(*p.spec, t, trial_fn, trace, p.watchdog_s), error)) return false;
+  }
+  return true;
+}
+
+// Fork one child for trial t; its record comes back through a pipe (ChildMain).
+bool SpawnChild(const PreparedCampaign& p, const PlannedTrial& t, const TrialFunction& trial_fn, pid_t parent,
+                std::vector<Child>* running, std::string* error) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) {
+    *error = std::string("pipe: ") + std::strerror(errno);
+    return false;
+  }
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    *error = std::string("fork: ") + std::strerror(errno);
+    return false;
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    ChildMain(p, t, trial_fn, fds[1], parent);
+  }
+  ::close(fds[1]);
+  Child c;
+  c.pid = pid;
+  c.fd = fds[0];
+  c.start = std::chrono::steady_clock::now();
+  c.trial = &t;
+  running->push_back(std::move(c));
+  return true;
+}
+
+// Wait for output from the running children (at most 200 ms when a watchdog is set), read what
+// came, and list the children that are done (pipe closed) or killed by the watchdog, in index order.
+bool PollChildren(const PreparedCampaign& p, std::vector<Child>* running, std::vector<std::size_t>* finished,
+                  std::vector<bool>* watchdog, std::string* error) {
+  std::vector<pollfd> pfds;
+  for (const Child& c : *running) pfds.push_back(pollfd{c.fd, POLLIN, 0});
+  int timeout_ms = -1;
+  if (p.watchdog_s > 0) timeout_ms = 200;
+  const int rc = ::poll(pfds.data(), pfds.size(), timeout_ms);
+  if (rc < 0 && errno != EINTR) {
+    *error = std::string("poll: ") + std::strerror(errno);
+    return false;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  finished->clear();
+  watchdog->assign(running->size(), false);
+  for (std::size_t i = 0; i < running->size(); ++i) {
+    Child& c = (*running)[i];
+    if (rc > 0 && (pfds[i].revents & (POLLIN | POLLHUP | POLLERR))) {
+      char buf[4096];
+      const ssize_t n = ::read(c.fd, buf, sizeof buf);
+      if (n > 0) {
+        c.buffer.append(buf, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) finished->push_back(i);
+      continue;
+    }
+    if (p.watchdog_s > 0 && std::chrono::duration<double>(now - c.start).count() > p.watchdog_s) {
+      ::kill(c.pid, SIGKILL);
+      (*watchdog)[i] = true;
+      finished->push_back(i);
+    }
+  }
+  return true;
+}
+
+// Every trial in a forked child, at most options.jobs at a time (a crash or a hang is one
+// trial's error record).
+bool RunIsolated(const PreparedCampaign& p, const TrialFunction& trial_fn, TrialSink* sink, std::string* error) {
+  std::vector<Child> running;
+  std::size_t next = 0;
+  const pid_t parent = ::getpid();
+  std::vector<std::size_t> finished;
+  std::vector<bool> watchdog;
+  while (next < p.todo.size() || !running.empty()) {
+    for (; next < p.todo.size() && static_cast<int>(running.size()) < p.options.jobs; ++next)
+      if (!SpawnChild(p, p.todo[next], trial_fn, parent, &running, error)) return false;
+    if (!PollChildren(p, &running, &finished, &watchdog, error)) return false;
+    // Reap in index order, then erase from the back so indices stay valid.
+    for (std::size_t i : finished)
+      if (!sink->Record(Reap(*p.spec, running[i], watchdog[i], p.watchdog_s), error)) return false;
+    for (auto it = finished.rbegin(); it != finished.rend(); ++it)
+      running.erase(running.begin() + static_cast<std::ptrdiff_t>(*it));
+  }
+  return true;
+}
+
 }  // namespace
 
 bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, RunSummary* summary,
                      std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
-  const scenario::ScenarioSpec& spec = *p.spec;
   const RunOptions& o = p.options;
-  if (!MakeDirs(o.out_dir, error)) return false;
-  if (o.trace && !MakeDirs(o.out_dir + "/traces", error)) return false;
-  if (o.trace)
-    for (const scenario::SweepCell& c : spec.campaign.cells)
-      if (!MakeDirs(TraceDir(o.out_dir, c.name), error)) return false;
+  if (!MakeOutputDirs(p, error)) return false;
   const std::string start_utc = UtcNow();
   RunSummary s;
   s.planned = static_cast<int>(p.todo.size());
   s.skipped = static_cast<int>(SelectShard(p.all, o.shard).size()) - s.planned;
+  // meta.json of a run in progress (rewritten with the summary at the end).
   if (!WriteFileAtomic(o.out_dir + "/meta.json", MetaJson(p, start_utc, "", nullptr), error)) return false;
-  RowAppender out;
-  if (!out.Open(o.out_dir + "/trials.csv", p.torn_tail_bytes, error)) return false;
-
-  std::vector<TrialRecord> rows = p.existing;
-  Progress progress(o.progress, s.planned, s.skipped);
-  auto record = [&](const TrialRecord& r) {
-    FinalizeTrace(o, r);
-    if (!out.Append(FormatTrialRow(r), error)) return false;
-    ++s.ran;
-    if (r.outcome == Outcome::kSuccess) ++s.success;
-    if (r.outcome == Outcome::kError) ++s.errors;
-    rows.push_back(r);
-    progress.Update(r);
-    return true;
-  };
-
-  if (!o.isolate) {
-    for (const PlannedTrial& t : p.todo) {
-      const std::string trace = o.trace ? PartialTracePath(o, t) : "";
-      if (!record(RunOneTrial(spec, t, trial_fn, trace, p.watchdog_s))) return false;
-    }
-  } else {
-    std::vector<Child> running;
-    std::size_t next = 0;
-    const pid_t parent = ::getpid();
-    while (next < p.todo.size() || !running.empty()) {
-      while (next < p.todo.size() && static_cast<int>(running.size()) < o.jobs) {
-        int fds[2];
-        if (::pipe2(fds, O_CLOEXEC) != 0) {
-          *error = std::string("pipe: ") + std::strerror(errno);
-          return false;
-        }
-        std::fflush(nullptr);
-        const pid_t pid = ::fork();
-        if (pid < 0) {
-          *error = std::string("fork: ") + std::strerror(errno);
-          return false;
-        }
-        if (pid == 0) {
-          ::close(fds[0]);
-          ChildMain(p, p.todo[next], trial_fn, fds[1], parent);
-        }
-        ::close(fds[1]);
-        Child c;
-        c.pid = pid;
-        c.fd = fds[0];
-        c.start = std::chrono::steady_clock::now();
-        c.trial = &p.todo[next];
-        running.push_back(std::move(c));
-        ++next;
-      }
-      std::vector<pollfd> pfds;
-      for (const Child& c : running) pfds.push_back(pollfd{c.fd, POLLIN, 0});
-      int timeout_ms = -1;
-      if (p.watchdog_s > 0) timeout_ms = 200;
-      const int rc = ::poll(pfds.data(), pfds.size(), timeout_ms);
-      if (rc < 0 && errno != EINTR) {
-        *error = std::string("poll: ") + std::strerror(errno);
-        return false;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      std::vector<std::size_t> finished;
-      std::vector<bool> watchdog(running.size(), false);
-      for (std::size_t i = 0; i < running.size(); ++i) {
-        Child& c = running[i];
-        if (rc > 0 && (pfds[i].revents & (POLLIN | POLLHUP | POLLERR))) {
-          char buf[4096];
-          const ssize_t n = ::read(c.fd, buf, sizeof buf);
-          if (n > 0) {
-            c.buffer.append(buf, static_cast<std::size_t>(n));
-            continue;
-          }
-          if (n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN)) finished.push_back(i);
-          continue;
-        }
-        if (p.watchdog_s > 0 && std::chrono::duration<double>(now - c.start).count() > p.watchdog_s) {
-          ::kill(c.pid, SIGKILL);
-          watchdog[i] = true;
-          finished.push_back(i);
-        }
-      }
-      // Reap in index order, then erase from the back so indices stay valid.
-      for (std::size_t i : finished) {
-        if (!record(Reap(spec, running[i], watchdog[i], p.watchdog_s))) return false;
-      }
-      for (auto it = finished.rbegin(); it != finished.rend(); ++it) {
-        running.erase(running.begin() + static_cast<std::ptrdiff_t>(*it));
-      }
-    }
-  }
-
-  out.Sync();
-  // Canonical order for comparisons and tables (the appended file was in completion order).
-  SortCanonical(&rows);
-  if (!WriteTrialsCsvAtomic(o.out_dir + "/trials.csv", rows, error)) return false;
+  TrialSink sink(p, &s);
+  if (!sink.Open(p, error)) return false;
+  if (!(o.isolate ? RunIsolated(p, trial_fn, &sink, error) : RunInProcess(p, trial_fn, &sink, error))) return false;
+  if (!sink.Close(error)) return false;
   if (o.trace) SweepTraces(o.out_dir + "/traces", &s);
   s.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!WriteFileAtomic(o.out_dir + "/meta.json", MetaJson(p, start_utc, UtcNow(), &s), error)) return false;

@@ -2,14 +2,19 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/core/rng.hpp"
+#include "spot/loop/loop_observer.hpp"
 #include "spot/loop/method_registry.hpp"
 #include "spot/loop/trace_writer.hpp"
 #include "spot/sim/controller.hpp"
@@ -142,10 +147,441 @@ GuardedPlan CallPlanner(Planner* planner, const PlanRequest& request) {
   return g;
 }
 
-}  // namespace
+// The scenario's sensor as the simulator's lidar and depth camera, and its tracker. Bullet's GJK
+// ray cast costs ~3 us per ray-object test (a 7200-ray scan ~15 ms, a trial at 30 obstacles then
+// runs barely faster than real time); the closed-form backend gives the same points to 1 mm
+// (sim/tests/sensors_test.cpp) at ~100x the speed, so trials use it. Contacts and the scene itself
+// stay Bullet's.
+sim::LidarParams LidarParamsOf(const scenario::SensorSpec& s) {
+  sim::LidarParams p;
+  p.horizontal_rays = s.lidar_horizontal_rays;
+  p.vertical_rays = s.lidar_vertical_rays;
+  p.elevation_half_deg = s.lidar_elevation_half_deg;
+  p.range_m = s.range_m;
+  p.mount_height_m = s.mount_height_m;
+  p.backend = sim::RayBackend::kAnalytic;
+  return p;
+}
 
-TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks) {
-  const auto wall_start = Clock::now();
+sim::DepthCameraParams DepthCameraParamsOf(const scenario::SensorSpec& s) {
+  sim::DepthCameraParams p;
+  p.fov_h_deg = s.depth_fov_h_deg;
+  p.fov_v_deg = s.depth_fov_v_deg;
+  p.width_px = s.depth_width_px;
+  p.height_px = s.depth_height_px;
+  p.range_m = s.range_m;
+  p.mount_height_m = s.mount_height_m;
+  p.yaw_follows_motion = s.yaw_follows_motion;
+  p.backend = sim::RayBackend::kAnalytic;
+  return p;
+}
+
+sim::TrackerParams TrackerParamsOf(const scenario::TrackerSpec& t) {
+  sim::TrackerParams p;
+  p.range_m = t.range_m;
+  p.box_margin_m = t.box_margin_m;
+  p.position_sigma_m = t.position_sigma_m;
+  p.velocity_sigma_mps = t.velocity_sigma_mps;
+  p.dropout_probability = t.dropout_probability;
+  return p;
+}
+
+// The planners' bounds: the arena's x-y box (+ xy_margin_m) and the planning z range.
+Aabb PlanningBounds(const scenario::ScenarioSpec& spec) {
+  const scenario::PlanningSpec& pl = spec.planning;
+  Aabb b;
+  b.lo = Vec3(spec.arena.lo.x() - pl.xy_margin_m, spec.arena.lo.y() - pl.xy_margin_m, pl.z_min_m);
+  b.hi = Vec3(spec.arena.hi.x() + pl.xy_margin_m, spec.arena.hi.y() + pl.xy_margin_m, pl.z_max_m);
+  return b;
+}
+
+// Stage "sense": the sensor at its rate, the ground-truth tracker and the segmentation.
+class Sensing {
+ public:
+  Sensing(const scenario::SensorSpec& sensor, const scenario::TrackerSpec& tracker, std::uint64_t seed)
+      : sensor_(sensor), lidar_(LidarParamsOf(sensor)), camera_(DepthCameraParamsOf(sensor)),
+        tracker_(TrackerParamsOf(tracker)),
+        rng_(Rng(seed).split(HashString("tracker"))) {}
+
+  // One scan of `world` at its time, boxes of `truth`'s obstacles near the sensor, the cloud segmented.
+  void update(const sim::World& world, const WorldDef& truth, PointCloud* cloud, TrackedObstacles* boxes) {
+    if (sensor_.kind == scenario::SensorKind::kDepth)
+      sim::CaptureDepth(world, camera_, nullptr, cloud);
+    else
+      sim::ScanLidar(world, lidar_, cloud);
+    const Vec3 sensor_at = world.vehicle().p + Vec3(0, 0, sensor_.mount_height_m);
+    *boxes = sim::TrackGroundTruth(truth, world.time_s(), sensor_at, tracker_, &rng_);
+    sim::SegmentCloud(*boxes, cloud);
+  }
+
+ private:
+  const scenario::SensorSpec& sensor_;
+  sim::LidarParams lidar_;
+  sim::DepthCameraParams camera_;
+  sim::TrackerParams tracker_;
+  Rng rng_;
+};
+
+// The flown maxima: speed at every physics step; acceleration as the velocity difference over a
+// sliding window of kAccelWindow_s (results/SCHEMA.md, "max_accel_mps2").
+class FlownPeaks {
+ public:
+  FlownPeaks(double physics_hz, double dt, const Vec3& v0)
+      : window_(std::max(1, static_cast<int>(std::lround(kAccelWindow_s * physics_hz)))),
+        ring_(window_ + 1),
+        dt_(dt),
+        v_(static_cast<std::size_t>(ring_), v0) {}
+
+  void add(const Vec3& v, TrialRecord* rec) {
+    rec->max_speed_mps = std::max(rec->max_speed_mps, v.norm());
+    v_[static_cast<std::size_t>(count_ % ring_)] = v;
+    ++count_;
+    if (count_ >= ring_) {
+      const Vec3& old = v_[static_cast<std::size_t>((count_ - ring_) % ring_)];
+      rec->max_accel_mps2 = std::max(rec->max_accel_mps2, (v - old).norm() / (window_ * dt_));
+    }
+  }
+
+ private:
+  int window_;
+  long ring_;
+  double dt_;
+  std::vector<Vec3> v_;  // the last ring_ velocities
+  long count_ = 1;
+};
+
+// Notifies every observer in order.
+class Observers {
+ public:
+  explicit Observers(std::vector<LoopObserver*> list) : list_(std::move(list)) {}
+  template <typename F>
+  void notify(F&& f) const {
+    for (LoopObserver* o : list_) f(*o);
+  }
+
+ private:
+  std::vector<LoopObserver*> list_;
+};
+
+// LoopHooks as an observer.
+class HooksObserver : public LoopObserver {
+ public:
+  explicit HooksObserver(const LoopHooks& hooks) : hooks_(hooks) {}
+  void on_physics_step(const sim::World& world, const PiecewisePolynomial& active) override {
+    hooks_.on_physics_step(world, active);
+  }
+
+ private:
+  const LoopHooks& hooks_;
+};
+
+// One trial's closed loop once the planner exists: per physics step k, the stages sense (at the
+// sensor's rate), plan (at the planner's period, unless a trajectory is pending), hand over,
+// control (at control_hz), step (physics and measurements) and judge (the outcome rules).
+class ClosedLoop {
+ public:
+  // The model is MakeWorldModel(*config.scenario, config.world); the planner has been reset.
+  ClosedLoop(const TrialConfig& config, const sim::WorldModel& model, Planner* planner, const DynamicLimits* caps,
+             Clock::time_point wall_start, const Observers& observers, TrialRecord* rec)
+      : config_(config),
+        spec_(*config.scenario),
+        planner_(planner),
+        caps_(caps),
+        wall_start_(wall_start),
+        observers_(observers),
+        rec_(*rec),
+        model_(model),
+        initial_(InitialState(model_, config.world)),
+        world_(model_, initial_),
+        controller_(model_.vehicle),
+        sensing_(spec_.sensor, spec_.tracker, config.seed),
+        bounds_(PlanningBounds(spec_)),
+        dt_(world_.dt_s()),
+        control_every_(StepsPer(model_.physics_hz, spec_.vehicle.control_hz)),
+        control_dt_(control_every_ * dt_),
+        sensor_every_(StepsPer(model_.physics_hz, spec_.sensor.rate_hz)),
+        latency_s_(std::max(0.0, spec_.planning.latency_s)),
+        measured_latency_(spec_.planning.latency_model == scenario::LatencyModel::kMeasured),
+        plan_every_(std::max(1, static_cast<int>(std::lround(planner->period_s() * model_.physics_hz)))),
+        max_steps_(static_cast<long>(std::ceil(spec_.time_limit_s * model_.physics_hz - 1e-9))),
+        arena_margin_(model_.vehicle.collision_radius_m),
+        rpm_(initial_.rpm),
+        ref_p_(initial_.p),
+        last_p_(initial_.p),
+        peaks_(model_.physics_hz, dt_, initial_.v) {}
+
+  // Run to an outcome and complete the record.
+  void run() {
+    rec_.min_clearance_m = clearance_now();
+    for (long k = 0; !done_; ++k) tick(k);
+    summarize();
+  }
+
+ private:
+  static sim::RigidBodyState InitialState(const sim::WorldModel& model, const WorldDef& world) {
+    sim::RigidBodyState s;
+    s.p = world.start;
+    const double hover = model.vehicle.hover_rpm();
+    s.rpm = {hover, hover, hover, hover};
+    return s;
+  }
+
+  double wall_s() const { return std::chrono::duration<double>(Clock::now() - wall_start_).count(); }
+
+  void finish(Outcome o, CollisionWith with, const std::string& msg) {
+    rec_.outcome = o;
+    rec_.collision_with = with;
+    if (!msg.empty()) rec_.message = rec_.message.empty() ? msg : msg + "; " + rec_.message;
+    done_ = true;
+  }
+
+  double clearance_now() const {
+    double c = std::numeric_limits<double>::infinity();
+    for (const CylinderDef& cyl : model_.world.cylinders)
+      c = std::min(c, sim::VehicleCylinderClearance(world_.vehicle().p, model_.vehicle.collision_radius_m,
+                                                    model_.vehicle.collision_height_m, cyl, model_.world.arena,
+                                                    world_.time_s()));
+    return c;
+  }
+
+  // One physics step of the loop; every stage that ends the trial (finish) ends the step too.
+  void tick(long k) {
+    const double t = world_.time_s();
+    if (k % sensor_every_ == 0) sense(t);
+    if (k >= next_plan_step_ && !have_pending_) {
+      plan(k, t);
+      if (done_) return;
+    }
+    hand_over(t);
+    if (k % control_every_ == 0) {
+      control(t);
+      if (done_) return;
+    }
+    step();
+    if (done_) return;
+    judge(k);
+  }
+
+  // Stage "sense".
+  void sense(double t) {
+    sensing_.update(world_, model_.world, &cloud_, &boxes_);
+    observers_.notify([&](LoopObserver& o) { o.on_sense(t, cloud_, boxes_); });
+  }
+
+  // What the planner is told at t: its measured state, the start (the active trajectory at
+  // t + latency), the goal, the segmented cloud, the boxes, the bounds and the sensing range.
+  PlanRequest make_request(double t) const {
+    PlanRequest req;
+    req.t_now_s = t;
+    const sim::RigidBodyState& vs = world_.vehicle();
+    req.measured.t_s = t;
+    req.measured.p = vs.p;
+    req.measured.v = vs.v;
+    req.measured.yaw_rad = sim::RollPitchYaw(vs.q).z();
+    req.latency_s = latency_s_;
+    if (active_.empty()) {
+      req.start.t_s = t + latency_s_;
+      req.start.p = vs.p;
+      req.start.yaw_rad = req.measured.yaw_rad;
+    } else {
+      req.start = active_.state(t + latency_s_);
+      req.start.t_s = t + latency_s_;
+      req.start.yaw_rad = ref_yaw_;
+    }
+    req.goal = config_.world.goal;
+    req.cloud = cloud_;
+    req.obstacles = boxes_;
+    req.bounds = bounds_;
+    req.sensing_range_m = spec_.sensor.range_m;
+    req.active = active_;
+    return req;
+  }
+
+  // Stage "plan": one guarded planning call; a new trajectory is checked against the caps and
+  // becomes pending.
+  void plan(long k, double t) {
+    GuardedPlan g = CallPlanner(planner_, make_request(t));
+    ++rec_.plan_calls;
+    plan_ms_.push_back(g.wall_ms);
+    for (PlannerMode m : g.result.mode_switches) {
+      if (m == PlannerMode::kInitial) ++initial_entries_;
+      if (m == PlannerMode::kBackup) ++rec_.backups;
+      observers_.notify([&](LoopObserver& o) { o.on_mode(t, mode_, m); });
+      mode_ = m;
+    }
+    if (!g.result.mode_switches.empty() || g.result.mode != mode_) mode_ = g.result.mode;
+    observers_.notify([&](LoopObserver& o) { o.on_plan(t, g.result); });
+    if (g.failed) {
+      finish(Outcome::kError, CollisionWith::kNone, g.message);
+      return;
+    }
+    next_plan_step_ = k + plan_every_;
+    if (g.result.status == PlanStatus::kNewTrajectory) accept(k, t, std::move(g.result.trajectory), g.wall_ms);
+  }
+
+  void accept(long k, double t, PiecewisePolynomial trajectory, double plan_wall_ms) {
+    TrajectoryPeaks peaks;
+    if (caps_ && !WithinLimits(trajectory, *caps_, kHandOverTolerance, &peaks)) {
+      ++rec_.limit_violations;
+      worst_handover_.speed_mps = std::max(worst_handover_.speed_mps, peaks.speed_mps);
+      worst_handover_.accel_mps2 = std::max(worst_handover_.accel_mps2, peaks.accel_mps2);
+    }
+    pending_ = std::move(trajectory);
+    have_pending_ = true;
+    // The new trajectory takes over at its start time; with measured latency not before the
+    // planning time has passed on the sim clock (the planner "thought" for that long).
+    pending_takeover_s_ = std::max(pending_.t_begin(), t);
+    if (measured_latency_) {
+      pending_takeover_s_ = std::max(pending_takeover_s_, t + 1e-3 * plan_wall_ms);
+      next_plan_step_ = std::max(next_plan_step_, k + static_cast<long>(std::ceil(1e-3 * plan_wall_ms / dt_)));
+    }
+  }
+
+  // Stage "hand over": the pending trajectory replaces the active one at its takeover time.
+  void hand_over(double t) {
+    if (have_pending_ && t + 1e-12 >= pending_takeover_s_) {
+      active_ = std::move(pending_);
+      pending_ = PiecewisePolynomial();
+      have_pending_ = false;
+    }
+  }
+
+  // Stage "control": the reference from the active trajectory (hover at the start without one),
+  // the heading, the controller's motor speeds; and the wall-clock watchdog.
+  void control(double t) {
+    sim::TrackingReference ref;
+    if (active_.empty()) {
+      ref.p = config_.world.start;
+    } else {
+      ref.p = active_.position(t);
+      ref.v = active_.velocity(t);
+      ref.a = active_.acceleration(t);
+    }
+    if (spec_.sensor.yaw_follows_motion && ref.v.head<2>().norm() > 0.1) {
+      // The heading turns toward the direction of motion at most kMaxYawRate (a step of up to
+      // 180 deg whenever a replan reverses the reference saturated the motors: the yaw torque
+      // took the thrust margin and the vehicle lost its position and height).
+      const double want = std::atan2(ref.v.y(), ref.v.x());
+      const double step = std::clamp(std::remainder(want - ref_yaw_, 2.0 * kPi), -kMaxYawRate_radps * control_dt_,
+                                     kMaxYawRate_radps * control_dt_);
+      ref_yaw_ = std::remainder(ref_yaw_ + step, 2.0 * kPi);
+    }
+    ref.yaw_rad = ref_yaw_;
+    ref_p_ = ref.p;
+    rpm_ = controller_.compute(world_.vehicle(), ref, control_dt_);
+    observers_.notify([&](LoopObserver& o) { o.on_control(world_.vehicle(), ref_p_); });
+    if (config_.wall_limit_s > 0.0 && wall_s() > config_.wall_limit_s)
+      finish(Outcome::kError, CollisionWith::kNone, "wall-clock watchdog fired");
+  }
+
+  // Stage "step": physics, then the measurements (path length, clearance, flown maxima).
+  void step() {
+    world_.step(rpm_);
+    observers_.notify([&](LoopObserver& o) { o.on_physics_step(world_, active_); });
+    const sim::RigidBodyState& s = world_.vehicle();
+    if (!StateFinite(s)) {
+      finish(Outcome::kError, CollisionWith::kNone, "simulation diverged (non-finite vehicle state)");
+      return;
+    }
+    rec_.path_length_m += (s.p - last_p_).norm();
+    last_p_ = s.p;
+    rec_.min_clearance_m = std::min(rec_.min_clearance_m, clearance_now());
+    // A contact's impulse is not flight: that step ends the trial uncounted.
+    if (world_.contacts().empty()) peaks_.add(s.v, &rec_);
+  }
+
+  // Stage "judge": collision, out of bounds, success, timeout (in this order).
+  void judge(long k) {
+    const sim::RigidBodyState& s = world_.vehicle();
+    if (!world_.contacts().empty()) {
+      // Prefer an obstacle over the ground when both touch.
+      sim::Contact first = world_.contacts().front();
+      for (const sim::Contact& c : world_.contacts())
+        if (c.kind != sim::ContactKind::kGround) {
+          first = c;
+          break;
+        }
+      std::string msg = first.kind == sim::ContactKind::kGround ? std::string("hit the ground")
+                                                                : "hit obstacle " + std::to_string(first.obstacle);
+      finish(Outcome::kCollision, ToCollisionWith(first.kind), msg);
+      return;
+    }
+    if (s.p.x() < spec_.arena.lo.x() - arena_margin_ || s.p.x() > spec_.arena.hi.x() + arena_margin_ ||
+        s.p.y() < spec_.arena.lo.y() - arena_margin_ || s.p.y() > spec_.arena.hi.y() + arena_margin_) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "left the arena at (%.2f, %.2f) (x-y box +- the vehicle radius %.2f m)",
+                    s.p.x(), s.p.y(), arena_margin_);
+      finish(Outcome::kOutOfBounds, CollisionWith::kNone, buf);
+      return;
+    }
+    if ((s.p - config_.world.goal).norm() <= spec_.goal_tolerance_m) {
+      finish(Outcome::kSuccess, CollisionWith::kNone, "");
+      return;
+    }
+    if (k + 1 >= max_steps_) finish(Outcome::kTimeout, CollisionWith::kNone, "time limit reached");
+  }
+
+  // The record's totals, then the observers' on_finish.
+  void summarize() {
+    if (rec_.limit_violations > 0) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "%d handed-over trajectories above %.2fx the caps (%.2f m/s, %.2f m/s^2; peaks %.2f m/s, %.2f m/s^2)",
+                    rec_.limit_violations, kHandOverTolerance, caps_->max_speed_mps, caps_->max_accel_mps2,
+                    worst_handover_.speed_mps, worst_handover_.accel_mps2);
+      rec_.message = rec_.message.empty() ? std::string(buf) : rec_.message + "; " + buf;
+    }
+    rec_.flight_time_s = world_.time_s();
+    rec_.replans = std::max(0, initial_entries_ - 1);
+    rec_.plan_ms_median = Median(plan_ms_);
+    rec_.plan_ms_max = plan_ms_.empty() ? 0.0 : *std::max_element(plan_ms_.begin(), plan_ms_.end());
+    rec_.wall_s = wall_s();
+    observers_.notify([&](LoopObserver& o) { o.on_finish(world_.vehicle(), ref_p_, rec_); });
+  }
+
+  // Fixed for the trial.
+  const TrialConfig& config_;
+  const scenario::ScenarioSpec& spec_;
+  Planner* planner_;
+  const DynamicLimits* caps_;  // null: the method declares none
+  Clock::time_point wall_start_;
+  const Observers& observers_;
+  TrialRecord& rec_;
+  const sim::WorldModel& model_;
+  const sim::RigidBodyState initial_;
+  sim::World world_;
+  sim::DslPidController controller_;
+  Sensing sensing_;
+  const Aabb bounds_;
+  const double dt_;
+  const int control_every_;
+  const double control_dt_;
+  const int sensor_every_;
+  const double latency_s_;
+  const bool measured_latency_;
+  const int plan_every_;
+  const long max_steps_;
+  const double arena_margin_;
+  // Loop state.
+  PointCloud cloud_;
+  TrackedObstacles boxes_;
+  PiecewisePolynomial active_, pending_;
+  double pending_takeover_s_ = 0.0;
+  bool have_pending_ = false;
+  long next_plan_step_ = 0;
+  PlannerMode mode_ = PlannerMode::kIdle;
+  int initial_entries_ = 0;
+  std::vector<double> plan_ms_;
+  TrajectoryPeaks worst_handover_;
+  sim::Rpm4 rpm_;
+  Vec3 ref_p_;
+  double ref_yaw_ = 0.0;
+  Vec3 last_p_;
+  FlownPeaks peaks_;
+  bool done_ = false;
+};
+
+TrialRecord FirstRecord(const TrialConfig& config) {
   TrialRecord rec;
   rec.method = config.method.name;
   rec.obstacles = config.obstacles;
@@ -153,20 +589,25 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
   rec.seed = config.seed;
   rec.cell = config.cell;
   rec.min_clearance_m = std::numeric_limits<double>::infinity();
+  if (config.scenario) rec.scenario = config.scenario->name;
+  return rec;
+}
+
+}  // namespace
+
+TrialRecord RunTrialObserved(const TrialConfig& config, const std::vector<LoopObserver*>& observers) {
+  const auto wall_start = Clock::now();
+  TrialRecord rec = FirstRecord(config);
   auto wall_s = [&] { return std::chrono::duration<double>(Clock::now() - wall_start).count(); };
   if (!config.scenario) {
     rec.outcome = Outcome::kError;
     rec.message = "no scenario given";
     return rec;
   }
-  const scenario::ScenarioSpec& spec = *config.scenario;
-  rec.scenario = spec.name;
-
-  // --- Planner.
   const MethodRegistry builtin = config.methods ? MethodRegistry{} : BuiltinMethods();
   const MethodRegistry& registry = config.methods ? *config.methods : builtin;
   std::string error;
-  std::unique_ptr<Planner> planner = registry.create(config.method, spec, &error);
+  std::unique_ptr<Planner> planner = registry.create(config.method, *config.scenario, &error);
   if (!planner) {
     rec.outcome = Outcome::kError;
     rec.message = error;
@@ -176,293 +617,29 @@ TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks)
   // The method's declared caps: every handed-over trajectory is checked against them.
   DynamicLimits caps;
   const bool have_caps = registry.caps(config.method, &caps);
-  TrajectoryPeaks worst_handover;
 
-  // --- World, controller, sensor, tracker.
-  const sim::WorldModel model = MakeWorldModel(spec, config.world);
-  sim::RigidBodyState initial;
-  initial.p = config.world.start;
-  const double hover = model.vehicle.hover_rpm();
-  initial.rpm = {hover, hover, hover, hover};
-  sim::World world(model, initial);
-  sim::DslPidController controller(model.vehicle);
-  const double dt = world.dt_s();
-  const int control_every = StepsPer(model.physics_hz, spec.vehicle.control_hz);
-  const double control_dt = control_every * dt;
-
-  const scenario::SensorSpec& ss = spec.sensor;
-  sim::LidarParams lidar;
-  lidar.horizontal_rays = ss.lidar_horizontal_rays;
-  lidar.vertical_rays = ss.lidar_vertical_rays;
-  lidar.elevation_half_deg = ss.lidar_elevation_half_deg;
-  lidar.range_m = ss.range_m;
-  lidar.mount_height_m = ss.mount_height_m;
-  sim::DepthCameraParams camera;
-  camera.fov_h_deg = ss.depth_fov_h_deg;
-  camera.fov_v_deg = ss.depth_fov_v_deg;
-  camera.width_px = ss.depth_width_px;
-  camera.height_px = ss.depth_height_px;
-  camera.range_m = ss.range_m;
-  camera.mount_height_m = ss.mount_height_m;
-  camera.yaw_follows_motion = ss.yaw_follows_motion;
-  // Bullet's GJK ray cast costs ~3 us per ray-object test (a 7200-ray scan ~15 ms, a trial at
-  // 30 obstacles then runs barely faster than real time); the closed-form backend gives the same
-  // points to 1 mm (sim/tests/sensors_test.cpp) at ~100x the speed, so trials use it. Contacts
-  // and the scene itself stay Bullet's.
-  lidar.backend = sim::RayBackend::kAnalytic;
-  camera.backend = sim::RayBackend::kAnalytic;
-  const int sensor_every = StepsPer(model.physics_hz, ss.rate_hz);
-  sim::TrackerParams tracker;
-  tracker.range_m = spec.tracker.range_m;
-  tracker.box_margin_m = spec.tracker.box_margin_m;
-  tracker.position_sigma_m = spec.tracker.position_sigma_m;
-  tracker.velocity_sigma_mps = spec.tracker.velocity_sigma_mps;
-  tracker.dropout_probability = spec.tracker.dropout_probability;
-  Rng root(config.seed);
-  Rng tracker_rng = root.split(HashString("tracker"));
   planner->reset(DeriveSeed(config.seed, {HashString("planner")}));
 
-  Aabb bounds;
-  bounds.lo = Vec3(spec.arena.lo.x() - spec.planning.xy_margin_m, spec.arena.lo.y() - spec.planning.xy_margin_m,
-                   spec.planning.z_min_m);
-  bounds.hi = Vec3(spec.arena.hi.x() + spec.planning.xy_margin_m, spec.arena.hi.y() + spec.planning.xy_margin_m,
-                   spec.planning.z_max_m);
-  const bool measured_latency = spec.planning.latency_model == scenario::LatencyModel::kMeasured;
-  const double latency_s = std::max(0.0, spec.planning.latency_s);
-  const int plan_every = std::max(1, static_cast<int>(std::lround(planner->period_s() * model.physics_hz)));
-  const long max_steps = static_cast<long>(std::ceil(spec.time_limit_s * model.physics_hz - 1e-9));
-
-  TraceWriter trace;
+  const sim::WorldModel model = MakeWorldModel(*config.scenario, config.world);
+  TraceObserver trace;
+  std::vector<LoopObserver*> list;
   if (!config.trace_path.empty()) {
-    std::string terr;
-    if (trace.open(config.trace_path, &terr))
-      trace.header(config, model.vehicle.collision_radius_m, model.vehicle.collision_height_m, ss.range_m);
+    std::string trace_error;
+    if (trace.open(config, model, &trace_error))
+      list.push_back(&trace);
     else
-      rec.message = terr;
+      rec.message = trace_error;
   }
-  constexpr int kCloudEveryScans = 10;
-
-  // --- Loop state.
-  PointCloud cloud;
-  TrackedObstacles boxes;
-  PiecewisePolynomial active, pending;
-  double pending_takeover_s = 0.0;
-  bool have_pending = false;
-  long next_plan_step = 0;
-  PlannerMode mode = PlannerMode::kIdle;
-  int initial_entries = 0;
-  std::vector<double> plan_ms;
-  sim::Rpm4 rpm = initial.rpm;
-  Vec3 ref_p = initial.p;
-  double ref_yaw = 0.0;
-  Vec3 last_p = initial.p;
-  int scans = 0;
-  bool done = false;
-  // Flown maxima: speed at every physics step; acceleration as the velocity difference over a
-  // sliding window of kAccelWindow physics steps (results/SCHEMA.md, "max_accel_mps2").
-  const int accel_window = std::max(1, static_cast<int>(std::lround(kAccelWindow_s * model.physics_hz)));
-  const long ring = accel_window + 1;
-  std::vector<Vec3> v_ring(static_cast<std::size_t>(ring), initial.v);  // the last `ring` velocities
-  long v_count = 1;
-  const double arena_margin = model.vehicle.collision_radius_m;
-
-  auto finish = [&](Outcome o, CollisionWith with, std::string msg) {
-    rec.outcome = o;
-    rec.collision_with = with;
-    if (!msg.empty()) rec.message = rec.message.empty() ? msg : msg + "; " + rec.message;
-    done = true;
-  };
-  auto clearance_now = [&] {
-    double c = std::numeric_limits<double>::infinity();
-    for (const CylinderDef& cyl : model.world.cylinders)
-      c = std::min(c, sim::VehicleCylinderClearance(world.vehicle().p, model.vehicle.collision_radius_m,
-                                                    model.vehicle.collision_height_m, cyl, model.world.arena,
-                                                    world.time_s()));
-    return c;
-  };
-  rec.min_clearance_m = clearance_now();
-
-  for (long k = 0; !done; ++k) {
-    const double t = world.time_s();
-    // 1. Sensing.
-    if (k % sensor_every == 0) {
-      if (ss.kind == scenario::SensorKind::kDepth)
-        sim::CaptureDepth(world, camera, nullptr, &cloud);
-      else
-        sim::ScanLidar(world, lidar, &cloud);
-      const Vec3 sensor_at = world.vehicle().p + Vec3(0, 0, ss.mount_height_m);
-      boxes = sim::TrackGroundTruth(model.world, t, sensor_at, tracker, &tracker_rng);
-      sim::SegmentCloud(boxes, &cloud);
-      if (trace.is_open()) {
-        trace.tracked(t, boxes);
-        if (scans % kCloudEveryScans == 0) trace.cloud(t, cloud);
-      }
-      ++scans;
-    }
-    // 2. Planning.
-    if (k >= next_plan_step && !have_pending) {
-      PlanRequest req;
-      req.t_now_s = t;
-      const sim::RigidBodyState& vs = world.vehicle();
-      req.measured.t_s = t;
-      req.measured.p = vs.p;
-      req.measured.v = vs.v;
-      req.measured.yaw_rad = sim::RollPitchYaw(vs.q).z();
-      req.latency_s = latency_s;
-      if (active.empty()) {
-        req.start.t_s = t + latency_s;
-        req.start.p = vs.p;
-        req.start.yaw_rad = req.measured.yaw_rad;
-      } else {
-        req.start = active.state(t + latency_s);
-        req.start.t_s = t + latency_s;
-        req.start.yaw_rad = ref_yaw;
-      }
-      req.goal = config.world.goal;
-      req.cloud = cloud;
-      req.obstacles = boxes;
-      req.bounds = bounds;
-      req.sensing_range_m = ss.range_m;
-      req.active = active;
-      GuardedPlan g = CallPlanner(planner.get(), req);
-      ++rec.plan_calls;
-      plan_ms.push_back(g.wall_ms);
-      for (PlannerMode m : g.result.mode_switches) {
-        if (m == PlannerMode::kInitial) ++initial_entries;
-        if (m == PlannerMode::kBackup) ++rec.backups;
-        if (trace.is_open()) trace.mode(t, mode, m);
-        mode = m;
-      }
-      if (!g.result.mode_switches.empty() || g.result.mode != mode) mode = g.result.mode;
-      if (trace.is_open()) trace.plan(t, g.result);
-      if (g.failed) {
-        finish(Outcome::kError, CollisionWith::kNone, g.message);
-        break;
-      }
-      next_plan_step = k + plan_every;
-      if (g.result.status == PlanStatus::kNewTrajectory) {
-        TrajectoryPeaks peaks;
-        if (have_caps && !WithinLimits(g.result.trajectory, caps, kHandOverTolerance, &peaks)) {
-          ++rec.limit_violations;
-          worst_handover.speed_mps = std::max(worst_handover.speed_mps, peaks.speed_mps);
-          worst_handover.accel_mps2 = std::max(worst_handover.accel_mps2, peaks.accel_mps2);
-        }
-        pending = std::move(g.result.trajectory);
-        have_pending = true;
-        // The new trajectory takes over at its start time; with measured latency not before the
-        // planning time has passed on the sim clock (the planner "thought" for that long).
-        pending_takeover_s = std::max(pending.t_begin(), t);
-        if (measured_latency) {
-          pending_takeover_s = std::max(pending_takeover_s, t + 1e-3 * g.wall_ms);
-          next_plan_step = std::max(next_plan_step, k + static_cast<long>(std::ceil(1e-3 * g.wall_ms / dt)));
-        }
-      }
-    }
-    if (have_pending && t + 1e-12 >= pending_takeover_s) {
-      active = std::move(pending);
-      pending = PiecewisePolynomial();
-      have_pending = false;
-    }
-    // 3. Control.
-    if (k % control_every == 0) {
-      sim::TrackingReference ref;
-      if (active.empty()) {
-        ref.p = config.world.start;
-      } else {
-        ref.p = active.position(t);
-        ref.v = active.velocity(t);
-        ref.a = active.acceleration(t);
-      }
-      if (ss.yaw_follows_motion && ref.v.head<2>().norm() > 0.1) {
-        // The heading turns toward the direction of motion at most kMaxYawRate (a step of up to
-        // 180 deg whenever a replan reverses the reference saturated the motors: the yaw torque
-        // took the thrust margin and the vehicle lost its position and height).
-        const double want = std::atan2(ref.v.y(), ref.v.x());
-        const double step = std::clamp(std::remainder(want - ref_yaw, 2.0 * kPi), -kMaxYawRate_radps * control_dt,
-                                       kMaxYawRate_radps * control_dt);
-        ref_yaw = std::remainder(ref_yaw + step, 2.0 * kPi);
-      }
-      ref.yaw_rad = ref_yaw;
-      ref_p = ref.p;
-      rpm = controller.compute(world.vehicle(), ref, control_dt);
-      if (trace.is_open()) trace.state(world.vehicle(), ref_p);
-      if (config.wall_limit_s > 0.0 && wall_s() > config.wall_limit_s) {
-        finish(Outcome::kError, CollisionWith::kNone, "wall-clock watchdog fired");
-        break;
-      }
-    }
-    // 4. Physics.
-    world.step(rpm);
-    if (hooks.on_physics_step) hooks.on_physics_step(world, active);
-    const sim::RigidBodyState& s = world.vehicle();
-    if (!StateFinite(s)) {
-      finish(Outcome::kError, CollisionWith::kNone, "simulation diverged (non-finite vehicle state)");
-      break;
-    }
-    rec.path_length_m += (s.p - last_p).norm();
-    last_p = s.p;
-    rec.min_clearance_m = std::min(rec.min_clearance_m, clearance_now());
-    // Flown maxima (a contact's impulse is not flight: that step ends the trial uncounted).
-    if (world.contacts().empty()) {
-      rec.max_speed_mps = std::max(rec.max_speed_mps, s.v.norm());
-      v_ring[static_cast<std::size_t>(v_count % ring)] = s.v;
-      ++v_count;
-      if (v_count >= ring) {
-        const Vec3& old = v_ring[static_cast<std::size_t>((v_count - ring) % ring)];
-        rec.max_accel_mps2 = std::max(rec.max_accel_mps2, (s.v - old).norm() / (accel_window * dt));
-      }
-    }
-    // 5. Outcomes.
-    if (!world.contacts().empty()) {
-      // Prefer an obstacle over the ground when both touch.
-      sim::Contact first = world.contacts().front();
-      for (const sim::Contact& c : world.contacts())
-        if (c.kind != sim::ContactKind::kGround) {
-          first = c;
-          break;
-        }
-      std::string msg = first.kind == sim::ContactKind::kGround
-                            ? std::string("hit the ground")
-                            : "hit obstacle " + std::to_string(first.obstacle);
-      finish(Outcome::kCollision, ToCollisionWith(first.kind), msg);
-      break;
-    }
-    if (s.p.x() < spec.arena.lo.x() - arena_margin || s.p.x() > spec.arena.hi.x() + arena_margin ||
-        s.p.y() < spec.arena.lo.y() - arena_margin || s.p.y() > spec.arena.hi.y() + arena_margin) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "left the arena at (%.2f, %.2f) (x-y box +- the vehicle radius %.2f m)",
-                    s.p.x(), s.p.y(), arena_margin);
-      finish(Outcome::kOutOfBounds, CollisionWith::kNone, buf);
-      break;
-    }
-    if ((s.p - config.world.goal).norm() <= spec.goal_tolerance_m) {
-      finish(Outcome::kSuccess, CollisionWith::kNone, "");
-      break;
-    }
-    if (k + 1 >= max_steps) {
-      finish(Outcome::kTimeout, CollisionWith::kNone, "time limit reached");
-      break;
-    }
-  }
-  if (!done) finish(Outcome::kError, CollisionWith::kNone, "loop ended unexpectedly");
-
-  if (rec.limit_violations > 0) {
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "%d handed-over trajectories above %.2fx the caps (%.2f m/s, %.2f m/s^2; peaks %.2f m/s, %.2f m/s^2)",
-                  rec.limit_violations, kHandOverTolerance, caps.max_speed_mps, caps.max_accel_mps2,
-                  worst_handover.speed_mps, worst_handover.accel_mps2);
-    rec.message = rec.message.empty() ? std::string(buf) : rec.message + "; " + buf;
-  }
-  rec.flight_time_s = world.time_s();
-  rec.replans = std::max(0, initial_entries - 1);
-  rec.plan_ms_median = Median(plan_ms);
-  rec.plan_ms_max = plan_ms.empty() ? 0.0 : *std::max_element(plan_ms.begin(), plan_ms.end());
-  rec.wall_s = wall_s();
-  if (trace.is_open()) {
-    trace.state(world.vehicle(), ref_p);
-    trace.outcome(rec);
-  }
+  list.insert(list.end(), observers.begin(), observers.end());
+  const Observers notify(std::move(list));
+  ClosedLoop(config, model, planner.get(), have_caps ? &caps : nullptr, wall_start, notify, &rec).run();
   return rec;
+}
+
+TrialRecord RunTrialWithHooks(const TrialConfig& config, const LoopHooks& hooks) {
+  if (!hooks.on_physics_step) return RunTrialObserved(config, {});
+  HooksObserver on_step(hooks);
+  return RunTrialObserved(config, {&on_step});
 }
 
 }  // namespace spot::loop

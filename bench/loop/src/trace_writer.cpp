@@ -142,4 +142,28 @@ void TraceWriter::outcome(const bench::TrialRecord& r) {
   out_.flush();
 }
 
+bool TraceObserver::open(const bench::TrialConfig& config, const sim::WorldModel& model, std::string* error) {
+  if (!writer_.open(config.trace_path, error)) return false;
+  writer_.header(config, model.vehicle.collision_radius_m, model.vehicle.collision_height_m,
+                 config.scenario->sensor.range_m);
+  return true;
+}
+
+void TraceObserver::on_sense(double t_s, const PointCloud& cloud, const TrackedObstacles& boxes) {
+  writer_.tracked(t_s, boxes);
+  if (scans_ % kCloudEveryScans == 0) writer_.cloud(t_s, cloud);
+  ++scans_;
+}
+
+void TraceObserver::on_mode(double t_s, PlannerMode from, PlannerMode to) { writer_.mode(t_s, from, to); }
+
+void TraceObserver::on_plan(double t_s, const PlanResult& result) { writer_.plan(t_s, result); }
+
+void TraceObserver::on_control(const sim::RigidBodyState& state, const Vec3& ref_p) { writer_.state(state, ref_p); }
+
+void TraceObserver::on_finish(const sim::RigidBodyState& state, const Vec3& ref_p, const bench::TrialRecord& record) {
+  writer_.state(state, ref_p);
+  writer_.outcome(record);
+}
+
 }  // namespace spot::loop

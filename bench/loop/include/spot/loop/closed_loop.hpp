@@ -14,9 +14,11 @@
 #pragma once
 
 #include <functional>
+#include <vector>
 
 #include "spot/bench/trial.hpp"
 #include "spot/core/piecewise_polynomial.hpp"
+#include "spot/loop/loop_observer.hpp"
 #include "spot/sim/world.hpp"
 
 namespace spot::loop {
@@ -32,5 +34,8 @@ sim::WorldModel MakeWorldModel(const scenario::ScenarioSpec& spec, const WorldDe
 
 // RunTrial with observers.
 bench::TrialRecord RunTrialWithHooks(const bench::TrialConfig& config, const LoopHooks& hooks);
+
+// RunTrial with extra observers (not owned; notified after the trace, in order).
+bench::TrialRecord RunTrialObserved(const bench::TrialConfig& config, const std::vector<LoopObserver*>& observers);
 
 }  // namespace spot::loop

@@ -7,7 +7,9 @@
 
 #include "spot/bench/trial.hpp"
 #include "spot/core/planner.hpp"
+#include "spot/loop/loop_observer.hpp"
 #include "spot/sim/quadrotor.hpp"
+#include "spot/sim/world.hpp"
 
 namespace spot::loop {
 
@@ -37,6 +39,30 @@ class TraceWriter {
   void flush_line();
   std::ofstream out_;
   std::string line_;
+};
+
+// The trace as an observer of the closed loop: open() is handed the trial's configuration once and
+// writes the header; then a `tracked` line per scan (with a `cloud` line every kCloudEveryScans
+// scans), `mode` and `plan` lines per planning call, a `state` line per control update, and the
+// final `state` and `outcome` lines.
+class TraceObserver : public LoopObserver {
+ public:
+  // A cloud line is large (thousands of points): one scan in ten is traced.
+  static constexpr int kCloudEveryScans = 10;
+
+  // Open (truncate) the file and write the header; false with *error on failure (then untraced).
+  // config.scenario must be set.
+  bool open(const bench::TrialConfig& config, const sim::WorldModel& model, std::string* error);
+
+  void on_sense(double t_s, const PointCloud& cloud, const TrackedObstacles& boxes) override;
+  void on_mode(double t_s, PlannerMode from, PlannerMode to) override;
+  void on_plan(double t_s, const PlanResult& result) override;
+  void on_control(const sim::RigidBodyState& state, const Vec3& ref_p) override;
+  void on_finish(const sim::RigidBodyState& state, const Vec3& ref_p, const bench::TrialRecord& record) override;
+
+ private:
+  TraceWriter writer_;
+  int scans_ = 0;
 };
 
 }  // namespace spot::loop
