@@ -8,7 +8,7 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/builtin_methods.cpp
     src/json_writer.cpp
     src/trace_writer.cpp
-  DEPS spot::bench spot::core spot::sim spot::scenario spot::straight spot::spot spot::super
+  DEPS spot::bench spot::core spot::world spot::sim spot::scenario spot::straight spot::spot spot::super
        spot::sogm)
 
 spot_add_test(spot_loop_tests
