@@ -7,6 +7,7 @@ spot_add_library(spot_core ALIAS spot::core
     src/rng.cpp
     src/world_def.cpp
     src/dynamic_limits.cpp
+    src/polytope_vertices.cpp
   DEPS Eigen3::Eigen)
 
 spot_add_test(spot_core_tests

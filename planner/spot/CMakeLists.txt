@@ -6,6 +6,7 @@ spot_add_library(spot_fsm ALIAS spot::spot_planner
 
 spot_add_test(spot_fsm_tests
   SOURCES tests/safety_monitor_test.cpp tests/spot_planner_test.cpp tests/backup_encounter_test.cpp
+          tests/corridor_bounds_test.cpp
   DEPS spot::spot_planner)
 
 # SPOT in the closed loop (bench::RunTrial): linked by target name, which CMake resolves after

@@ -114,6 +114,42 @@ TEST(StCorridor, ForcedJoiningPolytopesKeepTheInvariants) {
   EXPECT_GT(joins, 0);
 }
 
+// Invariant: with the planning bounds set, every corridor polytope (joining ones included) lies in
+// the bounds, checked on its vertices; a path along the arena's edge, where the unclipped seed boxes
+// (1 m margin) reach beyond it.
+bool Inside(const Aabb& box, const Vec3& p) {
+  return (p.array() >= box.lo.array() - 1e-9).all() && (p.array() <= box.hi.array() + 1e-9).all();
+}
+
+TEST(StCorridor, CorridorAlongTheArenaEdgeStaysInsideTheBounds) {
+  const Aabb bounds{Vec3(0, -8, 0.5), Vec3(16, 8, 3.0)};
+  Rng rng(5);
+  int outside_unclipped = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = RandomCase(rng);
+    // Push the path against the +y edge and the floor, ending on the edge (a goal on the boundary).
+    for (PathNode& n : c.path) n.p = Vec3(n.p.x(), bounds.hi.y() - 0.05 - 0.3 * std::abs(n.p.y()), 0.6);
+    c.path.back().p.y() = bounds.hi.y();
+    StCorridorOptions opt;
+    opt.min_overlap_m = trial % 2 ? 100.0 : opt.min_overlap_m;  // joining polytopes in every other trial
+    const StCorridorResult free = BuildSpatioTemporalCorridor(c.path, c.cloud, opt);
+    opt.ciri.clip_to_bounds = true;
+    opt.ciri.bounds = bounds;
+    const StCorridorResult r = BuildSpatioTemporalCorridor(c.path, c.cloud, opt);
+    if (r.status == CorridorStatus::kSeedInCollision) continue;
+    ASSERT_EQ(r.status, CorridorStatus::kSuccess) << r.message;
+    ExpectCorridorInvariants(c, opt, r);
+    for (const HPolytope& p : r.corridor.polytopes) {
+      const std::vector<Vec3> verts = EnumerateVertices(p);
+      ASSERT_GE(verts.size(), 4u);
+      for (const Vec3& v : verts) EXPECT_TRUE(Inside(bounds, v)) << v.transpose();
+    }
+    for (const HPolytope& p : free.corridor.polytopes)
+      for (const Vec3& v : EnumerateVertices(p)) outside_unclipped += !Inside(bounds, v);
+  }
+  EXPECT_GT(outside_unclipped, 0);  // without the bounds the same corridors leave the arena
+}
+
 TEST(StCorridor, BadPathsAreReported) {
   PointCloud cloud;
   EXPECT_EQ(BuildSpatioTemporalCorridor({PathNode{}}, cloud).status, CorridorStatus::kEmptyPath);

@@ -20,6 +20,19 @@ namespace spot {
 // The counts keep the median planning call under 10 ms (the target) and are fixed, so every run
 // of a seed gives the same flight.
 
+namespace {
+
+// The trajectory options of one request: every corridor polytope is intersected with the planning
+// bounds (the seed box is clipped to them, ciri.hpp SeedBox), so the optimised trajectory, which
+// stays in its corridor, stays inside the arena (the comparison's rules, outcome out_of_bounds).
+PathTrajectoryOptions WithinBounds(PathTrajectoryOptions options, const Aabb& bounds) {
+  options.corridor.ciri.clip_to_bounds = true;
+  options.corridor.ciri.bounds = bounds;
+  return options;
+}
+
+}  // namespace
+
 struct SpotPlanner::Cycle {
   const PlanRequest& req;
   ClearanceMap map;
@@ -152,7 +165,8 @@ bool SpotPlanner::try_goal_plan(Cycle& c, PlanResult& out, int samples, std::str
     *why = std::string("st-rrt*: ") + to_string(tr.status);
     return false;
   }
-  PathTrajectoryResult pt = PathToTrajectory(req.start, tr.path, req.cloud, options_.trajectory);
+  PathTrajectoryResult pt = PathToTrajectory(req.start, tr.path, req.cloud,
+                                            WithinBounds(options_.trajectory, req.bounds));
   out.work += pt.evaluations;
   if (!pt.ok()) {
     *why = pt.message;
@@ -213,7 +227,8 @@ void SpotPlanner::run_incremental(Cycle& c, PlanResult& out) {
     std::string why = "no path at the commit target";
     if (tree_.has_solution()) {
       PathTrajectoryResult pt =
-          PathToTrajectory(req.start, tree_.best_path(), req.cloud, options_.trajectory);
+          PathToTrajectory(req.start, tree_.best_path(), req.cloud,
+                           WithinBounds(options_.trajectory, req.bounds));
       out.work += pt.evaluations;
       if (pt.ok()) {
         const SafetyReport check =

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "spot/core/polytope_vertices.hpp"
+
 namespace spot::render {
 
 PolytopeMesh BuildPolytopeMesh(const HPolytope& poly_in, const PolytopeMeshOptions& options) {
@@ -15,27 +17,11 @@ PolytopeMesh BuildPolytopeMesh(const HPolytope& poly_in, const PolytopeMeshOptio
   if (m < 4) return mesh;
   const double tol = options.tolerance_m;
 
-  // Every vertex of a 3-polytope is the intersection of (at least) three of its planes; a triple's
-  // intersection is a vertex exactly when it satisfies every other inequality.
-  for (int i = 0; i < m; ++i) {
-    for (int j = i + 1; j < m; ++j) {
-      for (int k = j + 1; k < m; ++k) {
-        Mat3 M;
-        M.row(0) = poly.A.row(i);
-        M.row(1) = poly.A.row(j);
-        M.row(2) = poly.A.row(k);
-        const double det = M.determinant();
-        if (std::abs(det) < options.min_determinant) continue;
-        const Vec3 x = M.inverse() * Vec3(poly.b[i], poly.b[j], poly.b[k]);
-        if (!x.allFinite()) continue;
-        if (((poly.A * x - poly.b).array() > tol).any()) continue;
-        const bool seen = std::any_of(mesh.vertices.begin(), mesh.vertices.end(), [&](const Vec3& v) {
-          return (v - x).norm() < options.merge_distance_m;
-        });
-        if (!seen) mesh.vertices.push_back(x);
-      }
-    }
-  }
+  // The vertices come from the project's one vertex enumeration (spot/core/polytope_vertices.hpp).
+  VertexOptions vo;
+  vo.feasibility_tol_m = tol;
+  vo.merge_tol_m = options.merge_distance_m;
+  mesh.vertices = EnumerateVertices(poly, vo);
   if (mesh.vertices.size() < 4) {
     mesh.vertices.clear();
     return mesh;

@@ -1,6 +1,6 @@
-// Boundary of an H-polytope {x : A x <= b} for drawing: vertex enumeration by triples of planes,
-// then each face's vertices ordered into a convex polygon. O(m^3 * m) in the face count m, which is
-// what corridor polytopes (tens of faces) afford; no hull library needed.
+// Boundary of an H-polytope {x : A x <= b} for drawing: the vertices from spot::EnumerateVertices
+// (the project's one vertex enumeration, spot/core/polytope_vertices.hpp), then each face's vertices
+// ordered into a convex polygon. No hull library needed.
 #pragma once
 
 #include <vector>
@@ -34,12 +34,10 @@ struct PolytopeMeshOptions {
   double tolerance_m = 1e-7;
   // Two vertices closer than this are merged [m].
   double merge_distance_m = 1e-6;
-  // Triples of planes with |det| below this (unit normals) are treated as parallel.
-  double min_determinant = 1e-10;
 };
 
-// Enumerate the vertices and faces of `poly` (empty when any coefficient is not finite). Unbounded polytopes should be clipped first (append
-// the faces of a bounding box); otherwise only the bounded part's vertices appear.
+// Enumerate the vertices and faces of `poly` (empty when any coefficient is not finite). Unbounded
+// polytopes give an empty mesh: clip them first (append the faces of a bounding box).
 PolytopeMesh BuildPolytopeMesh(const HPolytope& poly, const PolytopeMeshOptions& options = {});
 
 // Volume enclosed by a mesh [m^3] (divergence theorem over its faces); 0 when empty.
