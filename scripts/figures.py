@@ -5,8 +5,9 @@ plots (successful trials) and the time-to-goal ECDF, as PNG and PDF in DIR/figur
 Usage: scripts/figures.py DIR        (reads DIR/trials.csv; any row order)
 """
 import csv
-import math
 import os
+import shutil
+import subprocess
 import sys
 
 import matplotlib
@@ -17,18 +18,50 @@ import matplotlib.pyplot as plt  # noqa: E402
 PAPER_ORDER = ["spot", "spot-nobackup", "sogm", "super-5", "super-1"]
 LABELS = {"spot": "SPOT", "spot-nobackup": "SPOT w/o backup", "sogm": "wu2024ICRA (sogm)",
           "super-5": "SUPER 5 m/s", "super-1": "SUPER 1 m/s"}
-Z95 = 1.959963984540054
 
 
-def wilson(k, n, z=Z95):
-    """Wilson score interval (same formula as bench/campaign/src/stats.cpp)."""
-    if n == 0:
-        return 0.0, 1.0
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z / d * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, c - h), min(1.0, c + h)
+def find_spotsim():
+    """$SPOTSIM, else this checkout's build/bin/spotsim, else `spotsim` on PATH."""
+    if os.environ.get("SPOTSIM"):
+        return os.environ["SPOTSIM"]
+    here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "bin", "spotsim")
+    return here if os.access(here, os.X_OK) else shutil.which("spotsim")
+
+
+def table_rows(d):
+    """The long-format rows of `spotsim table DIR --format csv` (results/SCHEMA.md "Tables"): the
+    Wilson intervals are computed once, in bench/campaign/src/stats.cpp, and read here. DIR/table.csv
+    (scripts/run) is used when it is newer than trials.csv; otherwise spotsim writes it afresh."""
+    cached = os.path.join(d, "table.csv")
+    trials = os.path.join(d, "trials.csv")
+    if os.path.exists(cached) and os.path.getmtime(cached) >= os.path.getmtime(trials):
+        with open(cached, newline="") as f:
+            text = f.read()
+    else:
+        exe = find_spotsim()
+        if not exe:
+            sys.exit(f"figures: no spotsim to compute the table of {d} (set SPOTSIM=build/bin/spotsim)")
+        text = subprocess.run([exe, "table", d, "--format", "csv"], check=True, capture_output=True,
+                              text=True).stdout
+    return list(csv.DictReader(text.splitlines()))
+
+
+def success_intervals(d):
+    """{(cell, method, obstacles): (success %, Wilson low %, Wilson high %)} from Table I."""
+    out = {}
+    for r in table_rows(d):
+        if r["table"] != "I":
+            continue
+        v = out.setdefault((r.get("cell", ""), r["method"], int(r["obstacles"])), {})
+        v[r["metric"]] = float(r["value"])
+    return {k: (v["success_pct"], v["wilson_lo_pct"], v["wilson_hi_pct"]) for k, v in out.items()
+            if {"success_pct", "wilson_lo_pct", "wilson_hi_pct"} <= v.keys()}
+
+
+def error_bar(iv):
+    """(y, below, above) of one interval; the clip at 0 guards the printed rounding at 0 or 100 %."""
+    p, a, b = iv
+    return p, max(0.0, p - a), max(0.0, b - p)
 
 
 def order(methods):
@@ -56,7 +89,7 @@ FACTOR_LABELS = {"latency_s": "planning latency (s)", "noise": "tracker noise",
                  "speed_max": "obstacle top speed (m/s)"}
 
 
-def sensitivity(rows, cells, out):
+def sensitivity(rows, cells, intervals, out):
     """Success rate vs each factor of a sweep (cells named factor=value; a cell named `default`
     joins every factor at FACTOR_DEFAULTS), Wilson 95 % intervals: DIR/figures/sensitivity."""
     groups = {}
@@ -82,17 +115,14 @@ def sensitivity(rows, cells, out):
         for i, m in enumerate(methods):
             xs, ys, lo, hi = [], [], [], []
             for j, (v, c) in enumerate(vcs):
-                rs = [r for r in rows if r["method"] == m and r.get("cell", "") == c]
-                if not rs:
+                ivs = [iv for (cc, mm, _), iv in intervals.items() if cc == c and mm == m]
+                if len(ivs) != 1:  # no trial, or several obstacle counts (not a one-axis sweep)
                     continue
-                n = len(rs)
-                s = sum(r["outcome"] == "success" for r in rs)
-                a, b = wilson(s, n)
-                p = 100.0 * s / n
+                p, below, above = error_bar(ivs[0])
                 xs.append(j + 0.08 * (i - (len(methods) - 1) / 2))
                 ys.append(p)
-                lo.append(max(0.0, p - 100 * a))  # rounding at 0 or 100 %
-                hi.append(max(0.0, 100 * b - p))
+                lo.append(below)
+                hi.append(above)
             ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=3, label=LABELS.get(m, m))
         ax.set_xticks(range(len(vcs)))
         ax.set_xticklabels([v for v, _ in vcs])
@@ -119,8 +149,9 @@ def main(argv):
     for r in rows:
         if r.get("cell", "") not in cells:
             cells.append(r.get("cell", ""))
+    intervals = success_intervals(d)
     if cells != [""]:
-        sensitivity(rows, cells, out)
+        sensitivity(rows, cells, intervals, out)
         # The per-count figures below show the first cell (the default of a one-factor study).
         rows = [r for r in rows if r.get("cell", "") == cells[0]]
     methods = order(r["method"] for r in rows)
@@ -135,16 +166,14 @@ def main(argv):
     for i, m in enumerate(methods):
         xs, ys, lo, hi = [], [], [], []
         for j, c in enumerate(counts):
-            rs = cell.get((m, c), [])
-            if not rs:
+            iv = intervals.get((cells[0], m, c))
+            if iv is None:
                 continue
-            k = sum(r["outcome"] == "success" for r in rs)
-            p = 100.0 * k / len(rs)
-            a, b = wilson(k, len(rs))
+            p, below, above = error_bar(iv)
             xs.append(j + (i - (len(methods) - 1) / 2) * width)
             ys.append(p)
-            lo.append(max(0.0, p - 100 * a))  # rounding at 0 or 100 %
-            hi.append(max(0.0, 100 * b - p))
+            lo.append(below)
+            hi.append(above)
         ax.bar(xs, ys, width, yerr=[lo, hi], capsize=2, label=LABELS.get(m, m))
     ax.set_xticks(range(len(counts)))
     ax.set_xticklabels([f"{c} obstacles" for c in counts])
