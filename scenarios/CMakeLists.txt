@@ -2,11 +2,14 @@
 # errors, and seeded world generation. The only module that uses yaml-cpp.
 find_package(yaml-cpp REQUIRED)
 
+# spot::diagnostic: the one Diagnostic type and its formatter (no dependency; also used by bench/trace).
+spot_add_library(spot_diagnostic ALIAS spot::diagnostic SOURCES src/diagnostic.cpp)
+
 spot_add_library(spot_scenario ALIAS spot::scenario
   SOURCES
     src/scenario_io.cpp
     src/world_gen.cpp
-  DEPS spot::core
+  DEPS spot::core spot::diagnostic
   PRIVATE_DEPS yaml-cpp)
 
 spot_add_test(spot_scenario_tests

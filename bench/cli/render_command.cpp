@@ -96,6 +96,11 @@ int Run(const RenderFlags& f) {
     std::cerr << "spotsim: error: --out is required (or --clip OUT.gif)\n";
     return 2;
   }
+  if (!f.have_at && !f.have_every) {
+    std::cerr << "spotsim: error: render needs --at T (one frame), --every S (frames from 0 to the end) or "
+                 "--clip OUT.gif (an animation)\n";
+    return 2;
+  }
 #ifdef SPOT_HAVE_RENDER
   trace::RenderFramesRequest req;
   req.trace_path = f.trace;
@@ -135,13 +140,21 @@ CLI::App* AddRenderCommand(CLI::App& app, int* exit_code) {
   CLI::App* sub = app.add_subcommand("render", "draw PNG frames of a trace (top and/or chase view)");
   sub->add_option("--trace", flags->trace, "trace file DIR/traces/<method>-<obstacles>-<trial>.jsonl")
       ->required();
-  CLI::Option* at = sub->add_option("--at", flags->at_s, "one frame at this sim time [s]");
-  CLI::Option* every =
-      sub->add_option("--every", flags->every_s, "one frame every S seconds from 0 to the end [s]");
-  sub->add_option("--view", flags->view, "top|chase|both (default top)");
-  sub->add_option("--width", flags->width_px, "frame width [px] (default 640)");
-  sub->add_option("--height", flags->height_px, "frame height [px] (default 480)");
-  sub->add_option("--supersample", flags->supersample, "draw at K x size and box-filter down (default 2)");
+  CLI::Option* at = sub->add_option("--at", flags->at_s, "one frame at this sim time [s]")
+                        ->check(CLI::NonNegativeNumber)
+                        ->type_name("SECONDS");
+  CLI::Option* every = sub->add_option("--every", flags->every_s, "one frame every S seconds from 0 to the end [s]")
+                           ->check(CLI::PositiveNumber)
+                           ->type_name("SECONDS")
+                           ->excludes(at);
+  sub->add_option("--view", flags->view, "top, chase or both (a clip: top or chase)")
+      ->check(CLI::IsMember({"top", "chase", "both"}))
+      ->capture_default_str();
+  sub->add_option("--width", flags->width_px, "frame width [px]")->check(CLI::Range(1, 8192))->capture_default_str();
+  sub->add_option("--height", flags->height_px, "frame height [px]")->check(CLI::Range(1, 8192))->capture_default_str();
+  sub->add_option("--supersample", flags->supersample, "draw at K x size and box-filter down")
+      ->check(CLI::Range(1, 4))
+      ->capture_default_str();
   sub->add_option("--out", flags->out, "output folder for frame_<view>_<time>.png");
   sub->add_option("--clip", flags->clip, "write an animated GIF of one view instead of PNG frames");
   CLI::Option* from = sub->add_option("--from", flags->from_s, "clip start [s] (default 0)");

@@ -3,7 +3,7 @@
 find_package(simdjson REQUIRED)
 spot_add_library(spot_trace ALIAS spot::trace
   SOURCES src/trace_reader.cpp
-  DEPS spot::core
+  DEPS spot::core spot::diagnostic
   PRIVATE_DEPS simdjson::simdjson)
 
 spot_add_test(spot_trace_tests

@@ -21,14 +21,6 @@
 
 namespace spot::scenario {
 
-std::string FormatDiagnostic(const Diagnostic& d) {
-  std::ostringstream s;
-  s << d.mark.file << ":" << d.mark.line << ":" << d.mark.column << ": error: ";
-  if (!d.key_path.empty()) s << d.key_path << ": ";
-  s << d.message;
-  return s.str();
-}
-
 int EditDistance(const std::string& a, const std::string& b) {
   std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
@@ -142,7 +134,7 @@ class Reader {
   }
 
   void Error(const SourceMark& mark, const std::string& path, const std::string& message) {
-    errors_->push_back(Diagnostic{mark, path, message});
+    errors_->push_back(Diagnostic{mark, path, message, Severity::kError});
   }
   void Error(const YAML::Node& n, const std::string& path, const std::string& message) {
     Error(MarkOf(n), path, message);

@@ -194,9 +194,17 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
 
 bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std::string* error,
                    long* torn_tail_bytes) {
+  Diagnostic d;
+  if (ReadTrialsCsv(path, rows, &d, torn_tail_bytes)) return true;
+  *error = d.mark.line > 0 ? FormatDiagnostic(d) : path + ": " + d.message;
+  return false;
+}
+
+bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diagnostic* error,
+                   long* torn_tail_bytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    *error = path + ": cannot open";
+    *error = Diagnostic{SourceMark{path, 0, 0}, "", "cannot open"};
     return false;
   }
   std::ostringstream ss;
@@ -219,7 +227,7 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std:
       for (std::size_t i = 0; i < kFirstSchemaColumns; ++i) first += (i ? "," : "") + TrialCsvColumns()[i];
       const std::string current = TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1);
       if (line != first && line.rfind(current, 0) != 0) {
-        *error = path + ":1:1: error: not a trials.csv header (expected the columns of results/SCHEMA.md)";
+        *error = Diagnostic{SourceMark{path, 1, 1}, "", "not a trials.csv header (expected the columns of results/SCHEMA.md)"};
         return false;
       }
       continue;
@@ -228,7 +236,7 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std:
     TrialRecord r;
     std::string e;
     if (!ParseTrialRow(line, &r, &e)) {
-      *error = path + ":" + std::to_string(line_no) + ":1: error: " + e;
+      *error = Diagnostic{SourceMark{path, line_no, 1}, "", e};
       return false;
     }
     rows->push_back(std::move(r));

@@ -323,9 +323,10 @@ class Progress {
  public:
   Progress(ProgressMode mode, int total, int already_done)
       : total_(total), base_(already_done), start_(std::chrono::steady_clock::now()) {
+    // auto: only on a terminal (a log file or a pipe gets nothing); always: also into a file or a
+    // pipe, as a plain line every 5 %; never: nothing.
     tty_ = ::isatty(STDERR_FILENO) != 0;
-    enabled_ = mode == ProgressMode::kAlways || (mode == ProgressMode::kAuto);
-    if (mode == ProgressMode::kAlways) tty_ = tty_ && true;
+    enabled_ = mode == ProgressMode::kAlways || (mode == ProgressMode::kAuto && tty_);
   }
 
   void Update(const TrialRecord& r) {

@@ -4,7 +4,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -25,63 +30,50 @@ namespace spot::cli {
 
 namespace {
 
-std::vector<std::string> SplitComma(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string part;
-  while (std::getline(ss, part, ',')) out.push_back(part);
+// The one place where the CLI prints a problem (spot/diagnostic/diagnostic.hpp formats it).
+void Print(const Diagnostic& d) { std::cerr << FormatDiagnostic(d) << "\n"; }
+void Print(const std::vector<Diagnostic>& ds) {
+  for (const Diagnostic& d : ds) Print(d);
+}
+// Library messages that are still whole lines of text (bench/campaign's runner and csv reader).
+void PrintLines(const std::vector<std::string>& lines) {
+  for (const std::string& l : lines) std::cerr << l << "\n";
+}
+
+std::string Join(const std::vector<std::string>& v, const char* sep) {
+  std::string out;
+  for (const std::string& s : v) out += (out.empty() ? "" : sep) + s;
   return out;
 }
 
-bool ParseNonNegativeInt(const std::string& s, long long max, long long* out) {
-  if (s.empty() || s.size() > 18) return false;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-  }
-  *out = std::stoll(s);
-  return *out <= max;
-}
-
-std::string FlagError(const std::string& msg) { return "spotsim: error: " + msg; }
-
-std::string Position(const scenario::SourceMark& m) {
-  if (m.file.empty() || m.line <= 0) return "spotsim: error: ";
-  return m.file + ":" + std::to_string(m.line) + ":" + std::to_string(m.column) + ": error: ";
-}
-
-// "" when valid; else `FILE:LINE:COL: error: ...` (or `error: ...` without a mark).
-std::string CheckMethod(const CliHooks& hooks, const scenario::MethodSpec& m) {
+// nullopt when valid; else the problem at the method's mark (no mark: a --method flag).
+std::optional<Diagnostic> CheckMethod(const CliHooks& hooks, const scenario::MethodSpec& m) {
   if (hooks.check_method) return hooks.check_method(m);
-  const std::string at = m.mark.file.empty() ? "error: " : Position(m.mark);
   for (const std::string& n : hooks.method_names) {
-    if (n == m.name) return m.options.empty() ? "" : at + "method '" + m.name + "' takes no options";
+    if (n == m.name) {
+      if (m.options.empty()) return std::nullopt;
+      return Diagnostic{m.mark, "", "method '" + m.name + "' takes no options"};
+    }
   }
   std::string msg = "unknown method '" + m.name + "'";
   const std::string s = scenario::SuggestClosest(m.name, hooks.method_names);
   if (!s.empty()) msg += "; did you mean '" + s + "'?";
-  std::string list;
-  for (const std::string& n : hooks.method_names) list += (list.empty() ? "" : ", ") + n;
-  return at + msg + " (known: " + list + ")";
+  return Diagnostic{m.mark, "", msg + " (known: " + Join(hooks.method_names, ", ") + ")"};
 }
 
-// Insert the key path after the position when the message is about the method's own mark, so
-// that `FILE:L:C: error: campaign.methods[1]: unknown method ...` names the entry.
-std::string WithKeyPath(const std::string& message, const scenario::MethodSpec& m, const std::string& key) {
-  const std::string at = m.mark.file.empty() ? "error: " : Position(m.mark);
-  if (message.rfind(at, 0) == 0) return at + key + ": " + message.substr(at.size());
-  return message;
-}
-
-// Load a scenario file and check its methods; print every error. True when valid.
+// Load a scenario file and check its methods; print every problem. True when valid.
 bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::ScenarioSpec* spec) {
   scenario::LoadResult r = scenario::LoadScenarioFile(file);
   bool ok = r.ok();
-  for (const scenario::Diagnostic& d : r.errors) std::cerr << scenario::FormatDiagnostic(d) << "\n";
+  Print(r.errors);
   for (std::size_t i = 0; i < r.spec.campaign.methods.size(); ++i) {
     const scenario::MethodSpec& m = r.spec.campaign.methods[i];
-    const std::string e = CheckMethod(hooks, m);
-    if (!e.empty()) {
-      std::cerr << WithKeyPath(e, m, "campaign.methods[" + std::to_string(i) + "]") << "\n";
+    if (std::optional<Diagnostic> d = CheckMethod(hooks, m)) {
+      // `FILE:L:C: error: campaign.methods[1]: unknown method ...` names the entry when the
+      // problem is at the method's own mark (an option's problem is at the option).
+      const bool at_method = d->mark.file == m.mark.file && d->mark.line == m.mark.line && d->mark.column == m.mark.column;
+      if (d->key_path.empty() && at_method) d->key_path = "campaign.methods[" + std::to_string(i) + "]";
+      Print(*d);
       ok = false;
     }
   }
@@ -89,118 +81,140 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
   return ok;
 }
 
-struct RunFlags {
-  std::string scenario_file, methods, obstacles, trials, seed, jobs = "1", out, shard = "0/1",
-                                                              progress = "auto", watchdog;
-  bool resume = false, trace = false, no_isolate = false, force_config = false;
-  // `--trace [all|failures]`: the value as typed ("" when given alone = all).
-  std::string trace_mode;
+// The campaign flags shared by `run` and `submit` (which keeps them as typed strings in its
+// submit.json and has them parsed here, by the same options): typed, with CLI11 validators.
+struct CampaignFlagValues {
+  std::string scenario_file;
+  std::vector<std::string> methods;
+  std::vector<int> obstacles;
+  int trials = 0;
+  std::uint64_t seed = 0;
+  CLI::Option *method_opt = nullptr, *obstacles_opt = nullptr, *trials_opt = nullptr, *seed_opt = nullptr;
 };
 
-// Load the scenario and apply the campaign flags (--method, --obstacles, --trials, --seed) over
-// the file's campaign; shared by `run` and `submit`. File errors are printed, flag errors appended.
-bool ResolveCampaign(const RunFlags& f, const CliHooks& hooks, scenario::ScenarioSpec* spec_out,
-                     std::vector<std::string>* errors_out) {
-  std::vector<std::string>& errors = *errors_out;
+void AddCampaignOptions(CLI::App* app, CampaignFlagValues* f, const std::vector<std::string>& method_names) {
+  app->add_option("--scenario", f->scenario_file, "scenario/campaign YAML file")->required()->check(CLI::ExistingFile);
+  f->method_opt = app->add_option("--method", f->methods,
+                                  "methods to run, comma-separated (overrides the file); `spotsim methods` lists them: " +
+                                      Join(method_names, ", "))
+                      ->delimiter(',')
+                      ->type_name("M[,M...]");
+  f->obstacles_opt = app->add_option("--obstacles", f->obstacles, "obstacle counts, comma-separated (overrides the file)")
+                         ->delimiter(',')
+                         ->check(CLI::Range(0, 100000))
+                         ->type_name("N[,N...]");
+  f->trials_opt = app->add_option("--trials", f->trials, "trials per cell (overrides the file)")->check(CLI::Range(1, 1000000));
+  f->seed_opt = app->add_option("--seed", f->seed, "campaign seed, unsigned 64-bit (overrides the file)")
+                    ->check(CLI::Validator(
+                        [](std::string& s) {
+                          const bool digits = !s.empty() && s.size() <= 20 &&
+                                              std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+                          errno = 0;
+                          if (digits) (void)std::strtoull(s.c_str(), nullptr, 10);
+                          return digits && errno != ERANGE ? std::string() : "'" + s + "' is not an unsigned 64-bit integer";
+                        },
+                        "UINT64", "uint64"))
+                    ->type_name("UINT64");
+}
+
+// Apply the parsed campaign flags over the file's campaign; shared by `run` and `submit`. File
+// problems are printed, flag problems appended to *errors.
+bool ResolveCampaign(const CampaignFlagValues& f, const CliHooks& hooks, scenario::ScenarioSpec* spec_out,
+                     std::vector<Diagnostic>* errors) {
   scenario::ScenarioSpec& spec = *spec_out;
-  long long v = 0;
   const bool file_ok = LoadAndCheck(f.scenario_file, hooks, &spec);
-  // Flags override the file's campaign.
-  if (!f.methods.empty()) {
+  if (f.method_opt && f.method_opt->count() > 0) {
     std::vector<scenario::MethodSpec> chosen;
-    for (const std::string& name : SplitComma(f.methods)) {
+    for (const std::string& name : f.methods) {
       scenario::MethodSpec m;
       m.name = name;
       for (const scenario::MethodSpec& fm : spec.campaign.methods) {
         if (fm.name == name) m = fm;  // keep the file's options for that method
       }
-      std::string me = name.empty() ? "error: empty method name" : CheckMethod(hooks, m);
-      if (me.rfind("error: ", 0) == 0) me = "spotsim: error: --method: " + me.substr(7);
-      if (!me.empty()) errors.push_back(me);
+      if (name.empty()) {
+        errors->push_back(FlagDiagnostic("--method", "empty method name"));
+      } else if (std::optional<Diagnostic> d = CheckMethod(hooks, m)) {
+        if (d->mark.file.empty()) d->key_path = "--method";
+        errors->push_back(*d);
+      }
       chosen.push_back(m);
     }
     spec.campaign.methods = chosen;
   }
-  if (!f.obstacles.empty()) {
+  if (f.obstacles_opt && f.obstacles_opt->count() > 0) {
     std::vector<int> counts;
-    for (const std::string& c : SplitComma(f.obstacles)) {
-      if (!ParseNonNegativeInt(c, 100000, &v)) {
-        errors.push_back(FlagError("--obstacles '" + c + "': expected a count from 0 to 100000"));
-      } else if (std::find(counts.begin(), counts.end(), static_cast<int>(v)) != counts.end()) {
-        errors.push_back(FlagError("--obstacles: count " + c + " is given twice"));
+    for (int c : f.obstacles) {
+      if (std::find(counts.begin(), counts.end(), c) != counts.end()) {
+        errors->push_back(FlagDiagnostic("--obstacles", "count " + std::to_string(c) + " is given twice"));
       } else {
-        counts.push_back(static_cast<int>(v));
+        counts.push_back(c);
       }
     }
     spec.obstacles.counts = counts;
   }
-  if (!f.trials.empty()) {
-    if (!ParseNonNegativeInt(f.trials, 1000000, &v) || v < 1) {
-      errors.push_back(FlagError("--trials '" + f.trials + "': expected an integer from 1 to 1000000"));
-    } else {
-      spec.campaign.trials = static_cast<int>(v);
-    }
-  }
-  if (!f.seed.empty()) {
-    bool digits = !f.seed.empty() && f.seed.size() <= 20 &&
-                  std::all_of(f.seed.begin(), f.seed.end(), [](char c) { return c >= '0' && c <= '9'; });
-    errno = 0;
-    const unsigned long long s = digits ? std::strtoull(f.seed.c_str(), nullptr, 10) : 0;
-    if (!digits || errno == ERANGE) errors.push_back(FlagError("--seed '" + f.seed + "': expected an unsigned 64-bit integer"));
-    else spec.campaign.seed = s;
-  }
+  if (f.trials_opt && f.trials_opt->count() > 0) spec.campaign.trials = f.trials;
+  if (f.seed_opt && f.seed_opt->count() > 0) spec.campaign.seed = f.seed;
   return file_ok;
 }
 
+struct RunFlags {
+  CampaignFlagValues campaign;
+  std::string out, shard = "0/1", progress = "auto";
+  int jobs = 1;
+  double watchdog_s = -1.0;
+  bool resume = false, trace = false, no_isolate = false, force_config = false;
+  // `--trace [all|failures]`: the value as typed ("" when given alone = all).
+  std::string trace_mode;
+};
+
+// `--shard I/N` as a CLI11 validator (campaign::ParseShard decides).
+CLI::Validator ShardValidator() {
+  return CLI::Validator(
+      [](std::string& s) {
+        campaign::Shard shard;
+        std::string e;
+        return campaign::ParseShard(s, &shard, &e) ? std::string() : e;
+      },
+      "I/N", "shard");
+}
+
 int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>& argv) {
-  std::vector<std::string> errors;
+  std::vector<Diagnostic> errors;
   campaign::RunOptions o;
   o.argv = argv;
   o.resume = f.resume;
   o.force_config = f.force_config;
   o.trace = f.trace;
-  if (f.trace && !f.trace_mode.empty() && f.trace_mode != "all") {
-    if (f.trace_mode == "failures") o.trace_failures_only = true;
-    else errors.push_back(FlagError("--trace '" + f.trace_mode + "': expected all or failures"));
-  }
+  o.trace_failures_only = f.trace && f.trace_mode == "failures";
   o.isolate = !f.no_isolate;
-  long long v = 0;
-  if (!ParseNonNegativeInt(f.jobs, 4096, &v) || v < 1) {
-    errors.push_back(FlagError("--jobs '" + f.jobs + "': expected an integer from 1 to 4096"));
-  } else {
-    o.jobs = static_cast<int>(v);
-  }
+  o.jobs = f.jobs;
   std::string e;
-  if (!campaign::ParseShard(f.shard, &o.shard, &e)) errors.push_back(FlagError(e));
-  if (f.progress == "auto") o.progress = campaign::ProgressMode::kAuto;
-  else if (f.progress == "always") o.progress = campaign::ProgressMode::kAlways;
-  else if (f.progress == "never") o.progress = campaign::ProgressMode::kNever;
-  else errors.push_back(FlagError("--progress '" + f.progress + "': expected auto, always or never"));
-  if (!f.watchdog.empty()) {
-    char* end = nullptr;
-    const double w = std::strtod(f.watchdog.c_str(), &end);
-    if (*end != '\0' || !(w >= 0)) errors.push_back(FlagError("--watchdog-s '" + f.watchdog + "': expected seconds >= 0"));
-    else o.watchdog_s = w;
-  }
+  campaign::ParseShard(f.shard, &o.shard, &e);  // checked by ShardValidator
+  o.progress = f.progress == "always" ? campaign::ProgressMode::kAlways
+               : f.progress == "never" ? campaign::ProgressMode::kNever
+                                       : campaign::ProgressMode::kAuto;
+  o.watchdog_s = f.watchdog_s;
   scenario::ScenarioSpec spec;
-  const bool file_ok = ResolveCampaign(f, hooks, &spec, &errors);
+  const bool file_ok = ResolveCampaign(f.campaign, hooks, &spec, &errors);
   // Never a committed folder by default: results/ changes only when named with --out.
   o.out_dir = f.out.empty() ? "out/" + spec.name : f.out;
-  for (const std::string& m : errors) std::cerr << m << "\n";
+  Print(errors);
   if (!file_ok || !errors.empty()) return kExitBadInput;
   if (hooks.parse_only) return kExitOk;
   campaign::PreparedCampaign prepared;
-  if (!campaign::PrepareCampaign(spec, o, &prepared, &errors)) {
-    for (const std::string& m : errors) std::cerr << m << "\n";
+  std::vector<std::string> prepare_errors;
+  if (!campaign::PrepareCampaign(spec, o, &prepared, &prepare_errors)) {
+    PrintLines(prepare_errors);
     return kExitBadInput;
   }
   if (!hooks.run_trial) {
-    std::cerr << "spotsim: error: this binary has no trial function (the closed loop is not built)\n";
+    std::cerr << "spotsim: internal error: this binary has no trial function (the closed loop is not built)\n";
     return kExitInternal;
   }
   if (prepared.torn_tail_bytes > 0) {
-    std::cerr << "spotsim: note: dropping a torn last line (" << prepared.torn_tail_bytes << " bytes) of "
-              << o.out_dir << "/trials.csv\n";
+    Print(Diagnostic{SourceMark{o.out_dir + "/trials.csv", 0, 0}, "",
+                     "dropping a torn last line (" + std::to_string(prepared.torn_tail_bytes) + " bytes)",
+                     Severity::kNote});
   }
   campaign::RunSummary summary;
   if (!campaign::ExecuteCampaign(prepared, hooks.run_trial, &summary, &e)) {
@@ -216,18 +230,15 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
 
 int Table(const std::string& dir, const std::string& format, const CliHooks& hooks) {
   campaign::TableFormat tf;
-  if (!campaign::ParseTableFormat(format, &tf)) {
-    std::cerr << FlagError("--format '" + format + "': expected md, latex or csv") << "\n";
-    return kExitBadInput;
-  }
+  campaign::ParseTableFormat(format, &tf);  // checked by the option's IsMember
   std::vector<bench::TrialRecord> rows;
-  std::string e;
+  Diagnostic d;
   long torn = 0;
-  if (!campaign::ReadTrialsCsv(dir + "/trials.csv", &rows, &e, &torn)) {
-    std::cerr << (e.find("error:") == std::string::npos ? FlagError(e) : e) << "\n";
+  if (!campaign::ReadTrialsCsv(dir + "/trials.csv", &rows, &d, &torn)) {
+    Print(d);
     return kExitBadInput;
   }
-  if (torn > 0) std::cerr << "spotsim: warning: " << dir << "/trials.csv ends in a torn row (ignored)\n";
+  if (torn > 0) Print(Diagnostic{SourceMark{dir + "/trials.csv", 0, 0}, "", "ends in a torn row (ignored)", Severity::kWarning});
   std::cout << campaign::RenderTables(rows, tf, hooks.method_caps);
   return kExitOk;
 }
@@ -239,7 +250,7 @@ int Validate(const std::vector<std::string>& files, const CliHooks& hooks) {
     bool ok = LoadAndCheck(f, hooks, &spec);
     std::vector<std::string> world_errors;
     if (ok && !campaign::CheckWorlds(spec, campaign::PlanCampaign(spec), &world_errors)) {
-      for (const std::string& m : world_errors) std::cerr << m << "\n";
+      PrintLines(world_errors);
       ok = false;
     }
     if (ok) {
@@ -254,6 +265,40 @@ int Validate(const std::vector<std::string>& files, const CliHooks& hooks) {
   return all_ok ? kExitOk : kExitBadInput;
 }
 
+// `spotsim methods`: every registered method, its declared caps and its options (from the option
+// tables of bench/loop/src/builtin_methods.cpp). md: the README's list.
+std::string MethodsListing(const CliHooks& hooks, bool md) {
+  std::ostringstream o;
+  std::vector<MethodInfo> list = hooks.methods;
+  if (list.empty())
+    for (const std::string& n : hooks.method_names) list.push_back(MethodInfo{n, false, {}, {}});
+  for (const MethodInfo& m : list) {
+    std::string caps;
+    if (m.has_caps) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "caps %g m/s, %g m/s^2", m.caps.max_speed_mps, m.caps.max_accel_mps2);
+      caps = buf;
+    }
+    if (md) {
+      o << "### `" << m.name << "`" << (caps.empty() ? "" : " (" + caps + ")") << "\n\n";
+      if (m.options.empty()) {
+        o << "No options.\n\n";
+        continue;
+      }
+      o << "| option | type | default | unit | meaning |\n|---|---|---|---|---|\n";
+      for (const MethodOptionInfo& op : m.options)
+        o << "| `" << op.name << "` | " << op.type << " | " << op.default_value << " | " << op.unit << " | " << op.doc << " |\n";
+      o << "\n";
+    } else {
+      o << m.name << (caps.empty() ? "" : "  (" + caps + ")") << "\n";
+      for (const MethodOptionInfo& op : m.options)
+        o << "  " << op.name << " (" << op.type << ", default " << op.default_value
+          << (op.unit == "-" ? "" : " " + op.unit) << "): " << op.doc << "\n";
+    }
+  }
+  return o.str();
+}
+
 }  // namespace
 
 int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
@@ -266,37 +311,53 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
 
   RunFlags rf;
   CLI::App* run = app.add_subcommand("run", "run a campaign (methods x obstacle counts x trials)");
-  run->add_option("--scenario", rf.scenario_file, "scenario/campaign YAML file")->required();
-  run->add_option("--method", rf.methods, "methods to run, comma-separated (overrides the file)");
-  run->add_option("--obstacles", rf.obstacles, "obstacle counts, comma-separated (overrides the file)");
-  run->add_option("--trials", rf.trials, "trials per cell (overrides the file)");
-  run->add_option("--seed", rf.seed, "campaign seed (overrides the file)");
-  run->add_option("--jobs", rf.jobs, "trials run in parallel, each in its own process (default 1)");
-  run->add_option("--out", rf.out, "output folder (default out/<scenario name>)");
+  AddCampaignOptions(run, &rf.campaign, hooks.method_names);
+  run->add_option("--jobs", rf.jobs, "trials run in parallel, each in its own process")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  run->add_option("--out", rf.out, "output folder (default out/<scenario name>)")->type_name("DIR");
   run->add_flag("--resume", rf.resume, "continue the campaign in --out, skipping the trials already there");
   run->add_flag("--force-config", rf.force_config,
                 "with --resume: continue even if the scenario, seed or method options differ from DIR/meta.json");
-  run->add_option("--shard", rf.shard, "I/N: run only the trials with index I mod N (0-based)");
+  run->add_option("--shard", rf.shard, "run only the trials with index I mod N (0-based)")
+      ->check(ShardValidator())
+      ->capture_default_str();
   CLI::Option* trace_opt =
       run->add_option("--trace", rf.trace_mode,
-                      "[all|failures] write DIR/traces/<method>-<obstacles>-<trial>.jsonl (alone: all; "
+                      "write DIR/traces/<method>-<obstacles>-<trial>.jsonl (alone: all; "
                       "failures: keep only the traces of trials that did not succeed)")
-          ->expected(0, 1);
-  run->add_option("--progress", rf.progress, "auto|always|never (progress on stderr)");
-  run->add_option("--watchdog-s", rf.watchdog,
-                  "per-trial wall-time limit before the trial process is killed (default 60 + 20 x time_limit_s; 0: off)");
+          ->expected(0, 1)
+          ->check(CLI::IsMember({"", "all", "failures"}))
+          ->type_name("[all|failures]");
+  run->add_option("--progress", rf.progress,
+                  "progress on stderr: auto = only when stderr is a terminal (a redrawn line); always = also into "
+                  "a file or pipe (a line every 5 %); never = none (nor the closing summary)")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
+  run->add_option("--watchdog-s", rf.watchdog_s,
+                  "per-trial wall-time limit [s] before the trial process is killed (default 60 + 20 x time_limit_s; 0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->type_name("SECONDS");
   run->add_flag("--no-isolate", rf.no_isolate, "run trials in this process (debugging; a crash ends the campaign)");
 
   std::vector<std::string> merge_dirs;
   std::string merge_out;
   CLI::App* merge = app.add_subcommand("merge", "join the trials.csv of shard runs");
-  merge->add_option("dirs", merge_dirs, "result folders")->required();
-  merge->add_option("--out", merge_out, "output folder")->required();
+  merge->add_option("dirs", merge_dirs, "result folders")->required()->check(CLI::ExistingDirectory);
+  merge->add_option("--out", merge_out, "output folder (must not hold a trials.csv)")->required()->type_name("DIR");
 
   std::string table_dir, table_format = "md";
   CLI::App* table = app.add_subcommand("table", "print Table I (success) and Table II (ablation)");
-  table->add_option("dir", table_dir, "result folder")->required();
-  table->add_option("--format", table_format, "md|latex|csv");
+  table->add_option("dir", table_dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
+  table->add_option("--format", table_format, "md (with the paper's values), latex (booktabs) or csv (long format)")
+      ->check(CLI::IsMember({"md", "latex", "csv"}))
+      ->capture_default_str();
+
+  std::string methods_format = "text";
+  CLI::App* methods = app.add_subcommand("methods", "list every method with its options (type, default, unit, meaning)");
+  methods->add_option("--format", methods_format, "text or md (the README's list)")
+      ->check(CLI::IsMember({"text", "md"}))
+      ->capture_default_str();
 
   std::vector<std::string> validate_files;
   CLI::App* validate = app.add_subcommand("validate", "check scenario files (exit 2 on any error)");
@@ -309,19 +370,37 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   std::string report_dir, report_out;
   int report_max_clips = -1;
   CLI::App* report = app.add_subcommand("report", "write a static HTML page of a campaign (tables, figures, failure gallery)");
-  report->add_option("dir", report_dir, "result folder (with trials.csv)")->required();
+  report->add_option("dir", report_dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
   report->add_option("--out", report_out, "output folder (default DIR/report)");
   report->add_option("--max-clips", report_max_clips,
                      "render clips for at most N failed trials (first failure of each method and obstacle count "
-                     "first); the rest get the command that makes them (default: all)");
+                     "first); the rest get the command that makes them (default: all)")
+      ->check(CLI::NonNegativeNumber);
   // spotsim submit / status (bench/cluster), resolving the campaign flags exactly as `run` does.
   auto resolve = [&hooks](const cluster::CampaignFlags& c, scenario::ScenarioSpec* spec) {
-    RunFlags f;
-    f.scenario_file = c.scenario_file, f.methods = c.methods, f.obstacles = c.obstacles, f.trials = c.trials,
-    f.seed = c.seed;
-    std::vector<std::string> errors;
+    // The typed strings submit.json keeps go through the same options as `run`'s.
+    CLI::App flags{"campaign flags", "spotsim submit"};
+    CampaignFlagValues f;
+    AddCampaignOptions(&flags, &f, hooks.method_names);
+    std::vector<std::string> args;
+    auto add = [&args](const char* name, const std::string& v) {
+      if (!v.empty()) args.insert(args.end(), {std::string(name) + "=" + v});
+    };
+    add("--scenario", c.scenario_file);
+    add("--method", c.methods);
+    add("--obstacles", c.obstacles);
+    add("--trials", c.trials);
+    add("--seed", c.seed);
+    std::reverse(args.begin(), args.end());  // CLI11 parses a vector from its back
+    try {
+      flags.parse(args);
+    } catch (const CLI::ParseError& e) {
+      Print(FlagDiagnostic("", e.what()));
+      return false;
+    }
+    std::vector<Diagnostic> errors;
     const bool ok = ResolveCampaign(f, hooks, spec, &errors);
-    for (const std::string& m : errors) std::cerr << m << "\n";
+    Print(errors);
     return ok && errors.empty();
   };
   int cluster_rc = kExitOk;
@@ -332,7 +411,19 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "spotsim: error: " << e.what() << "\n";
+    std::string msg = e.what();
+    // A mistyped subcommand: "did you mean".
+    if (argc >= 2 && argv[1][0] != '-') {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+      if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+        msg = "unknown command '" + std::string(argv[1]) + "'";
+        const std::string s = scenario::SuggestClosest(argv[1], names);
+        if (!s.empty()) msg += "; did you mean '" + s + "'?";
+        msg += " (commands: " + Join(names, ", ") + ")";
+      }
+    }
+    Print(FlagDiagnostic("", msg));
     return kExitBadInput;
   }
   if (hooks.parse_only && !run->parsed()) return kExitOk;
@@ -350,6 +441,10 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
       return rc;
     }
     if (table->parsed()) return Table(table_dir, table_format, hooks);
+    if (methods->parsed()) {
+      std::cout << MethodsListing(hooks, methods_format == "md");
+      return kExitOk;
+    }
     if (validate->parsed()) return Validate(validate_files, hooks);
     if (render->parsed()) return render_rc;
     if (report->parsed()) {
@@ -360,12 +455,12 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
       rq.max_clips = report_max_clips;
       rq.figures_script = std::string(SPOT_SOURCE_DIR) + "/scripts/figures.py";
       if (report_max_clips < -1) {
-        std::cerr << FlagError("--max-clips must be >= 0") << "\n";
+        Print(FlagDiagnostic("--max-clips", "must be >= 0"));
         return kExitBadInput;
       }
       return report::WriteReport(rq, std::cerr, std::cerr);
 #else
-      std::cerr << FlagError("this spotsim was built without the report (needs the renderer)") << "\n";
+      std::cerr << "spotsim: internal error: this spotsim was built without the report (needs the renderer)\n";
       return kExitInternal;
 #endif
     }

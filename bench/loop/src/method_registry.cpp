@@ -1,6 +1,9 @@
 #include "spot/loop/method_registry.hpp"
 
+#include "spot/scenario/scenario_io.hpp"
+
 #include <cmath>
+#include <cstdio>
 #include <exception>
 
 namespace spot::loop {
@@ -15,9 +18,24 @@ const char* to_string(OptionType t) {
   return "unknown";
 }
 
+std::string UnitOfName(const std::string& name) {
+  static const std::pair<const char*, const char*> kSuffixes[] = {
+      {"_mps3", "m/s^3"}, {"_mps2", "m/s^2"}, {"_mps", "m/s"}, {"_deg", "deg"}, {"_hz", "Hz"}, {"_m", "m"}, {"_s", "s"}};
+  for (const auto& [suffix, unit] : kSuffixes) {
+    const std::string s = suffix;
+    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return unit;
+  }
+  return "-";
+}
+
+std::string OptionText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 std::string FormatError(const scenario::SourceMark& mark, const std::string& message) {
-  if (mark.file.empty()) return "error: " + message;
-  return mark.file + ":" + std::to_string(mark.line) + ":" + std::to_string(mark.column) + ": error: " + message;
+  return FormatDiagnostic(Diagnostic{mark, "", message});
 }
 
 void MethodRegistry::add(MethodEntry entry) {
@@ -63,12 +81,15 @@ const char* HeldType(const scenario::OptionValue& v) {
 
 }  // namespace
 
-std::string MethodRegistry::validate(const scenario::MethodSpec& spec) const {
+std::optional<Diagnostic> MethodRegistry::check(const scenario::MethodSpec& spec) const {
   const MethodEntry* e = find(spec.name);
   if (!e) {
     std::string known;
     for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-    return FormatError(spec.mark, "unknown method '" + spec.name + "' (known: " + known + ")");
+    std::string msg = "unknown method '" + spec.name + "'";
+    const std::string s = scenario::SuggestClosest(spec.name, names());
+    if (!s.empty()) msg += "; did you mean '" + s + "'?";
+    return Diagnostic{spec.mark, "", msg + " (known: " + known + ")"};
   }
   for (const auto& [name, value] : spec.options) {
     const OptionDecl* decl = nullptr;
@@ -76,15 +97,26 @@ std::string MethodRegistry::validate(const scenario::MethodSpec& spec) const {
       if (d.name == name) decl = &d;
     if (!decl) {
       std::string known;
-      for (const OptionDecl& d : e->options) known += (known.empty() ? "" : ", ") + d.name;
-      return FormatError(value.mark, "unknown option '" + name + "' for method '" + spec.name + "'" +
-                                         (known.empty() ? std::string(" (it takes none)") : " (known: " + known + ")"));
+      std::vector<std::string> option_names;
+      for (const OptionDecl& d : e->options) {
+        known += (known.empty() ? "" : ", ") + d.name;
+        option_names.push_back(d.name);
+      }
+      std::string msg = "unknown option '" + name + "' for method '" + spec.name + "'";
+      const std::string s = scenario::SuggestClosest(name, option_names);
+      if (!s.empty()) msg += "; did you mean '" + s + "'?";
+      return Diagnostic{value.mark, "", msg + (known.empty() ? std::string(" (it takes none)") : " (known: " + known + ")")};
     }
     if (!Matches(value, decl->type))
-      return FormatError(value.mark, "option '" + name + "' of method '" + spec.name + "' must be " +
-                                         to_string(decl->type) + ", got " + HeldType(value));
+      return Diagnostic{value.mark, "", "option '" + name + "' of method '" + spec.name + "' must be " +
+                                            to_string(decl->type) + ", got " + HeldType(value)};
   }
-  return {};
+  return std::nullopt;
+}
+
+std::string MethodRegistry::validate(const scenario::MethodSpec& spec) const {
+  const std::optional<Diagnostic> d = check(spec);
+  return d ? FormatDiagnostic(*d) : std::string();
 }
 
 bool MethodRegistry::caps(const scenario::MethodSpec& spec, DynamicLimits* out) const {

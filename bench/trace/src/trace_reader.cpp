@@ -31,11 +31,9 @@ double Trace::t_end_s() const {
   return t;
 }
 
-std::string TraceError::to_string() const {
-  std::ostringstream os;
-  os << source << ':' << line << ':' << column << ": error: " << message;
-  return os.str();
-}
+Diagnostic TraceError::diagnostic() const { return Diagnostic{SourceMark{source, line, column}, "", message}; }
+
+std::string TraceError::to_string() const { return FormatDiagnostic(diagnostic()); }
 
 namespace {
 

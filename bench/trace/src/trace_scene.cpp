@@ -108,39 +108,38 @@ int RenderTraceFrames(const RenderFramesRequest& request, std::ostream& log, std
   constexpr int kOk = 0, kInternal = 1, kBadInput = 2;
   const render::RenderOptions& opt = request.options;
   if (opt.width_px < 1 || opt.height_px < 1 || opt.width_px > 8192 || opt.height_px > 8192) {
-    err << "spotsim: error: --width and --height must be within 1..8192 pixels\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "--width and --height must be within 1..8192 pixels")) << "\n";
     return kBadInput;
   }
   if (request.views.empty()) {
-    err << "spotsim: error: no view to render\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "no view to render")) << "\n";
     return kBadInput;
   }
   if (request.out_dir.empty()) {
-    err << "spotsim: error: --out is required\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "--out is required")) << "\n";
     return kBadInput;
   }
   if (request.trace_path.empty()) {
-    err << "spotsim: error: --trace is required\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "--trace is required")) << "\n";
     return kBadInput;
   }
   Trace trace;
   TraceError terr;
   if (!ReadTrace(request.trace_path, &trace, &terr)) {
-    if (terr.line > 0) err << terr.to_string() << "\n";
-    else err << "spotsim: error: " << terr.source << ": " << terr.message << "\n";
+    err << terr.to_string() << "\n";
     return kBadInput;
   }
   std::vector<double> times;
   std::string why;
   if (!FrameTimes(request, trace.t_end_s(), &times, &why)) {
-    err << "spotsim: error: " << why << "\n";
+    err << FormatDiagnostic(FlagDiagnostic("", why)) << "\n";
     return kBadInput;
   }
   // Checks done: only now touch the output folder.
   std::error_code ec;
   std::filesystem::create_directories(request.out_dir, ec);
   if (ec || !std::filesystem::is_directory(request.out_dir)) {
-    err << "spotsim: error: cannot create the output folder " << request.out_dir << ": "
+    err << FormatDiagnostic(FlagDiagnostic("--out", "cannot create the output folder " + request.out_dir)) << ": "
         << (ec ? ec.message() : std::string("not a directory")) << "\n";
     return kBadInput;
   }
@@ -324,35 +323,34 @@ int WriteClip(const Trace& trace, const std::vector<double>& times, double fps, 
 int RenderTraceClip(const ClipRequest& request, std::ostream& log, std::ostream& err) {
   const render::RenderOptions& opt = request.options;
   if (opt.width_px < 16 || opt.height_px < 16 || opt.width_px > 4096 || opt.height_px > 4096) {
-    err << "spotsim: error: the clip size must be within 16..4096 pixels per side\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "the clip size must be within 16..4096 pixels per side")) << "\n";
     return 2;
   }
   if (request.out_path.empty()) {
-    err << "spotsim: error: --clip needs an output file name\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "--clip needs an output file name")) << "\n";
     return 2;
   }
   if (request.trace_path.empty()) {
-    err << "spotsim: error: --trace is required\n";
+    err << FormatDiagnostic(FlagDiagnostic("", "--trace is required")) << "\n";
     return 2;
   }
   Trace trace;
   TraceError terr;
   if (!ReadTrace(request.trace_path, &trace, &terr)) {
-    if (terr.line > 0) err << terr.to_string() << "\n";
-    else err << "spotsim: error: " << terr.source << ": " << terr.message << "\n";
+    err << terr.to_string() << "\n";
     return 2;
   }
   std::vector<double> times;
   std::string why;
   if (!ClipTimes(request, trace.t_end_s(), &times, &why)) {
-    err << "spotsim: error: " << why << "\n";
+    err << FormatDiagnostic(FlagDiagnostic("", why)) << "\n";
     return 2;
   }
   const std::filesystem::path out(request.out_path);
   std::error_code ec;
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path(), ec);
   if (ec) {
-    err << "spotsim: error: cannot create the folder of " << request.out_path << ": " << ec.message() << "\n";
+    err << FormatDiagnostic(FlagDiagnostic("--clip", "cannot create the folder of " + request.out_path + ": " + ec.message())) << "\n";
     return 2;
   }
   render::Renderer renderer;

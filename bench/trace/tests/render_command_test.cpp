@@ -63,11 +63,15 @@ TEST(RenderCommand, BadFlagsExitTwo) {
   fs::create_directories(dir);
   const std::string trace = dir + "/t.jsonl";
   std::ofstream(trace) << kTrace;
-  EXPECT_EQ(RunCli({"render", "--trace", trace, "--view", "side", "--out", dir + "/o"}), 2);
-  EXPECT_EQ(RunCli({"render", "--trace", trace, "--at", "1", "--every", "1", "--out", dir + "/o"}), 2);
-  EXPECT_EQ(RunCli({"render", "--trace", dir + "/missing.jsonl", "--out", dir + "/o"}), 2);
-  EXPECT_EQ(RunCli({"render", "--trace", trace, "--width", "-3", "--out", dir + "/o"}), 2);
-  EXPECT_EQ(RunCli({"render", "--trace", trace, "--supersample", "7", "--out", dir + "/o"}), 2);
+  // Typed options with validators: rejected by CLI11 itself (> 100 here; spotsim maps it to exit 2).
+  EXPECT_GT(RunCli({"render", "--trace", trace, "--view", "side", "--at", "1", "--out", dir + "/o"}), 100);
+  EXPECT_GT(RunCli({"render", "--trace", trace, "--at", "1", "--every", "1", "--out", dir + "/o"}), 100);
+  EXPECT_EQ(RunCli({"render", "--trace", dir + "/missing.jsonl", "--at", "1", "--out", dir + "/o"}), 2);
+  EXPECT_GT(RunCli({"render", "--trace", trace, "--width", "-3", "--at", "1", "--out", dir + "/o"}), 100);
+  EXPECT_GT(RunCli({"render", "--trace", trace, "--supersample", "7", "--at", "1", "--out", dir + "/o"}), 100);
+  EXPECT_GT(RunCli({"render", "--trace", trace, "--every", "0", "--out", dir + "/o"}), 100);
+  // Neither --at nor --every (nor --clip): refused, instead of silently drawing one frame.
+  EXPECT_EQ(RunCli({"render", "--trace", trace, "--out", dir + "/o"}), 2);
   EXPECT_FALSE(fs::exists(dir + "/o"));
   // Neither --out nor --clip: refused by the command (exit 2, nothing written).
   EXPECT_EQ(RunCli({"render", "--trace", trace}), 2);

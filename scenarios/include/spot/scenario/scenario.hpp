@@ -13,15 +13,12 @@
 
 #include "spot/core/types.hpp"
 #include "spot/core/world_def.hpp"
+#include "spot/diagnostic/diagnostic.hpp"
 
 namespace spot::scenario {
 
-// Where a value came from, for FILE:LINE:COL messages (1-based; 0 = not from a file).
-struct SourceMark {
-  std::string file;
-  int line = 0;
-  int column = 0;
-};
+// Where a value came from, for FILE:LINE:COL messages (spot/diagnostic/diagnostic.hpp).
+using spot::SourceMark;
 
 // A closed interval sampled uniformly.
 struct UniformRange {

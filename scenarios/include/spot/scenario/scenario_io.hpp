@@ -16,16 +16,9 @@
 
 namespace spot::scenario {
 
-// One validation error with where it was found.
-struct Diagnostic {
-  SourceMark mark;
-  // Dotted key path, e.g. `obstacles.counts[1]` (empty for syntax errors).
-  std::string key_path;
-  std::string message;
-};
-
-// `FILE:LINE:COL: error: KEY: MESSAGE` (the key part is left out when empty).
-std::string FormatDiagnostic(const Diagnostic& d);
+// One validation error with where it was found (the project's one Diagnostic type).
+using spot::Diagnostic;
+using spot::FormatDiagnostic;
 
 // The outcome of reading one file: the spec (defaults where keys are absent) and its errors.
 struct LoadResult {

@@ -2,6 +2,8 @@
 // the canonical order used for comparisons (cell, method, obstacles, trial).
 #pragma once
 
+#include "spot/diagnostic/diagnostic.hpp"
+
 #include <string>
 #include <vector>
 
@@ -30,6 +32,9 @@ bool ParseCollisionWith(const std::string& s, bench::CollisionWith* out);
 // Read a trials.csv. A last line without newline is torn (written when a run was killed): it is
 // skipped and reported in *torn_tail_bytes (the file is not modified). A missing file is an error.
 // Header mismatch or a malformed complete row is an error naming the line.
+bool ReadTrialsCsv(const std::string& path, std::vector<bench::TrialRecord>* rows, Diagnostic* error,
+                   long* torn_tail_bytes = nullptr);
+// The same with the problem as text (FormatDiagnostic; "PATH: cannot open" for a missing file).
 bool ReadTrialsCsv(const std::string& path, std::vector<bench::TrialRecord>* rows, std::string* error,
                    long* torn_tail_bytes = nullptr);
 

@@ -9,7 +9,7 @@ class App;
 namespace spot::cli {
 
 // Register the `render` subcommand on `app`:
-//   spotsim render --trace FILE [--at T | --every S] [--view top|chase|both]
+//   spotsim render --trace FILE (--at T | --every S) [--view top|chase|both]
 //                  [--width W --height H] [--supersample K] --out DIR
 //   spotsim render --trace FILE --clip OUT.gif [--from T0 --to T1 | --last S] [--fps N]
 //                  [--view top|chase] [--size WxH]          (animated GIF, 480x360 by default)

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,17 +15,30 @@
 
 namespace spot::cli {
 
+// One option of a method (`spotsim methods`).
+struct MethodOptionInfo {
+  std::string name, type, unit, default_value, doc;
+};
+// A registered method, its declared caps (when it declares any) and its options.
+struct MethodInfo {
+  std::string name;
+  bool has_caps = false;
+  DynamicLimits caps;
+  std::vector<MethodOptionInfo> options;
+};
+
 // What the front end needs from the rest of the program.
 struct CliHooks {
   // Runs one trial (in a forked child). Required for `run`.
   campaign::TrialFunction run_trial;
-  // "" when the method and its options are valid, else the message with its position:
-  // `FILE:LINE:COL: error: ...`, or `error: ...` when the spec has no mark (a --method flag);
-  // loop::MethodRegistry::validate has this contract. When unset, a name is valid iff it is in
-  // method_names and it has no options.
-  std::function<std::string(const scenario::MethodSpec&)> check_method;
+  // nullopt when the method and its options are valid, else the problem at the method's (or the
+  // option's) mark; a spec from a --method flag has no mark. loop::MethodRegistry::check has this
+  // contract. When unset, a name is valid iff it is in method_names and it has no options.
+  std::function<std::optional<Diagnostic>(const scenario::MethodSpec&)> check_method;
   // Known method names (for suggestions and --help).
   std::vector<std::string> method_names;
+  // Every method with its options, for `spotsim methods` (may be empty: then names only).
+  std::vector<MethodInfo> methods;
   // Declared caps by method name at the method's defaults (for `table`; may be empty).
   std::map<std::string, DynamicLimits> method_caps;
   // Stop after checking the command line (for `run`: after its flags and the scenario file are

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -29,7 +30,16 @@ struct OptionDecl {
   OptionType type = OptionType::kDouble;
   // What it means, with its unit and default.
   std::string doc;
+  // The unit, from the name's suffix (_m, _s, _mps, _mps2, _mps3, _deg, _hz); "-" when none.
+  std::string unit = "-";
+  // The method's default value as text (filled by MakeMethod from its default options).
+  std::string default_value;
 };
+
+// The unit a name's suffix states (results/SCHEMA.md conventions); "-" for none.
+std::string UnitOfName(const std::string& name);
+// An option value as text for listings: %g for numbers, true/false, the string itself.
+std::string OptionText(double v);
 
 // Builds a planner for a validated method spec in a scenario.
 using PlannerFactory =
@@ -52,7 +62,8 @@ struct MethodEntry {
   CapsFunction caps;
 };
 
-// "FILE:LINE:COL: error: message" (or "error: message" when the mark has no file).
+// FormatDiagnostic of the message at mark: "FILE:LINE:COL: error: message" (or
+// "spotsim: error: message" when the mark has no file).
 std::string FormatError(const scenario::SourceMark& mark, const std::string& message);
 
 class MethodRegistry {
@@ -68,6 +79,9 @@ class MethodRegistry {
   // Empty when the spec is valid; else the first problem as FormatError text (unknown method,
   // unknown option, wrong type).
   std::string validate(const scenario::MethodSpec& spec) const;
+  // The same problem as a Diagnostic (at the method's or the option's mark; with a "did you mean"
+  // for a mistyped method or option name); nullopt when the spec is valid.
+  std::optional<Diagnostic> check(const scenario::MethodSpec& spec) const;
   // The declared caps of a (valid) spec; false when the method is unknown or declares none.
   bool caps(const scenario::MethodSpec& spec, DynamicLimits* out) const;
   // Validate and build; on failure returns null and sets *error (never throws).
@@ -88,7 +102,8 @@ class OptionTable {
  public:
   // A floating-point option.
   OptionTable& add(std::string name, double Options::*field, std::string doc) {
-    decls_.push_back({name, OptionType::kDouble, std::move(doc)});
+    decls_.push_back({name, OptionType::kDouble, std::move(doc), UnitOfName(name), {}});
+    show_.push_back([field](const Options& o) { return OptionText(o.*field); });
     setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
       o->*field = std::get<double>(v.value);
     });
@@ -96,7 +111,8 @@ class OptionTable {
   }
   // An integer option (written as a number without fraction).
   OptionTable& add(std::string name, int Options::*field, std::string doc) {
-    decls_.push_back({name, OptionType::kInt, std::move(doc)});
+    decls_.push_back({name, OptionType::kInt, std::move(doc), UnitOfName(name), {}});
+    show_.push_back([field](const Options& o) { return std::to_string(o.*field); });
     setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
       o->*field = static_cast<int>(std::get<double>(v.value));
     });
@@ -104,7 +120,8 @@ class OptionTable {
   }
   // A boolean option.
   OptionTable& add(std::string name, bool Options::*field, std::string doc) {
-    decls_.push_back({name, OptionType::kBool, std::move(doc)});
+    decls_.push_back({name, OptionType::kBool, std::move(doc), UnitOfName(name), {}});
+    show_.push_back([field](const Options& o) { return std::string(o.*field ? "true" : "false"); });
     setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
       o->*field = std::get<bool>(v.value);
     });
@@ -112,7 +129,8 @@ class OptionTable {
   }
   // A string option.
   OptionTable& add(std::string name, std::string Options::*field, std::string doc) {
-    decls_.push_back({name, OptionType::kString, std::move(doc)});
+    decls_.push_back({name, OptionType::kString, std::move(doc), UnitOfName(name), {}});
+    show_.push_back([field](const Options& o) { return o.*field; });
     setters_.emplace(std::move(name), [field](const scenario::OptionValue& v, Options* o) {
       o->*field = std::get<std::string>(v.value);
     });
@@ -120,6 +138,12 @@ class OptionTable {
   }
   // Declared options.
   const std::vector<OptionDecl>& decls() const { return decls_; }
+  // Declared options with their values in `o` as default_value.
+  std::vector<OptionDecl> decls_with_defaults(const Options& o) const {
+    std::vector<OptionDecl> out = decls_;
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].default_value = show_[i](o);
+    return out;
+  }
   // Copy the (validated) option values of spec into *options.
   void apply(const scenario::MethodSpec& spec, Options* options) const {
     for (const auto& [name, value] : spec.options) {
@@ -130,6 +154,7 @@ class OptionTable {
 
  private:
   std::vector<OptionDecl> decls_;
+  std::vector<std::function<std::string(const Options&)>> show_;
   std::map<std::string, std::function<void(const scenario::OptionValue&, Options*)>> setters_;
 };
 
@@ -140,7 +165,7 @@ template <class Options, class Maker, class CapsOf>
 MethodEntry MakeMethod(std::string name, OptionTable<Options> table, Options defaults, Maker maker, CapsOf caps_of) {
   MethodEntry e;
   e.name = std::move(name);
-  e.options = table.decls();
+  e.options = table.decls_with_defaults(defaults);
   e.caps = [table, defaults, caps_of](const scenario::MethodSpec& spec) -> DynamicLimits {
     Options o = defaults;
     table.apply(spec, &o);

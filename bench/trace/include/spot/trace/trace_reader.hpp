@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+
+#include "spot/diagnostic/diagnostic.hpp"
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -124,7 +126,9 @@ struct TraceError {
   int line = 0;
   int column = 0;
   std::string message;
-  // "SOURCE:LINE:COL: error: MESSAGE".
+  // As the project's Diagnostic (line 0: the file itself, e.g. it cannot be opened).
+  Diagnostic diagnostic() const;
+  // FormatDiagnostic(diagnostic()): "SOURCE:LINE:COL: error: MESSAGE" ("SOURCE: error: ..." at line 0).
   std::string to_string() const;
 };
 

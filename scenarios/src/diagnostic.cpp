@@ -1,0 +1,31 @@
+#include "spot/diagnostic/diagnostic.hpp"
+
+namespace spot {
+
+const char* to_string(Severity s) {
+  switch (s) {
+    case Severity::kError: return "error";
+    case Severity::kWarning: return "warning";
+    case Severity::kNote: return "note";
+  }
+  return "error";
+}
+
+std::string FormatDiagnostic(const Diagnostic& d) {
+  std::string s;
+  if (d.mark.file.empty()) {
+    s = "spotsim";
+  } else {
+    s = d.mark.file;
+    if (d.mark.line > 0) s += ":" + std::to_string(d.mark.line) + ":" + std::to_string(d.mark.column > 0 ? d.mark.column : 1);
+  }
+  s += std::string(": ") + to_string(d.severity) + ": ";
+  if (!d.key_path.empty()) s += d.key_path + ": ";
+  return s + d.message;
+}
+
+Diagnostic FlagDiagnostic(std::string key_path, std::string message) {
+  return Diagnostic{SourceMark{}, std::move(key_path), std::move(message), Severity::kError};
+}
+
+}  // namespace spot
