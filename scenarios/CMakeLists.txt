@@ -7,6 +7,7 @@ spot_add_library(spot_diagnostic ALIAS spot::diagnostic SOURCES src/diagnostic.c
 
 spot_add_library(spot_scenario ALIAS spot::scenario
   SOURCES
+    src/fields.cpp
     src/scenario_io.cpp
     src/world_gen.cpp
   DEPS spot::core spot::diagnostic

@@ -6,6 +6,8 @@
 // with the mark (line, column) of the node that is wrong.
 #include "spot/scenario/scenario_io.hpp"
 
+#include "spot/scenario/fields.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -68,23 +70,14 @@ std::vector<std::string> PaperMethodNames() {
 
 namespace {
 
-// The keys each section accepts (one table for the walker and for sweep keys).
+// The keys each section accepts: the field table (fields.hpp), one table for the walker and for
+// sweep keys.
 const std::vector<std::string>& KnownKeys(const std::string& section) {
-  static const std::map<std::string, std::vector<std::string>> kKeys = {
-      {"", {"name", "arena", "start", "goal", "goal_tolerance_m", "time_limit_s", "ground_z_m", "obstacles",
-            "vehicle", "sensor", "tracker", "planning", "campaign"}},
-      {"arena", {"lo", "hi"}},
-      {"obstacles", {"counts", "diameter_m", "height_m", "velocity_model", "speed_mps", "axis_velocity_mps",
-                     "clear_of_start_goal_m", "min_gap_m", "max_spawn_attempts"}},
-      {"vehicle", {"collision_radius_m", "collision_height_m", "thrust_to_weight", "drag", "ground_effect",
-                   "physics_hz", "control_hz"}},
-      {"sensor", {"kind", "range_m", "rate_hz", "mount_height_m", "lidar_horizontal_rays", "lidar_vertical_rays",
-                  "lidar_elevation_half_deg", "depth_fov_h_deg", "depth_fov_v_deg", "depth_width_px",
-                  "depth_height_px", "yaw_follows_motion"}},
-      {"tracker", {"range_m", "box_margin_m", "position_sigma_m", "velocity_sigma_mps", "dropout_probability"}},
-      {"planning", {"z_min_m", "z_max_m", "xy_margin_m", "latency_model", "latency_s"}},
-      {"campaign", {"methods", "trials", "seed", "sweep", "cells"}},
-  };
+  static const std::map<std::string, std::vector<std::string>> kKeys = [] {
+    std::map<std::string, std::vector<std::string>> m;
+    for (const char* s : {"", "arena", "obstacles", "vehicle", "sensor", "tracker", "planning", "campaign"}) m[s] = SectionKeys(s);
+    return m;
+  }();
   static const std::vector<std::string> kNone;
   const auto it = kKeys.find(section);
   return it == kKeys.end() ? kNone : it->second;
@@ -395,15 +388,34 @@ class Reader {
       }
     }
     if (const YAML::Node n = root["obstacles"]) ParseObstacles(n, spec);
-    if (const YAML::Node n = root["vehicle"]) ParseVehicle(n, &spec->vehicle);
+    if (const YAML::Node n = root["vehicle"]) ParseVehicle(n, spec);
     if (const YAML::Node n = root["sensor"]) ParseSensor(n, spec);
-    if (const YAML::Node n = root["tracker"]) ParseTracker(n, &spec->tracker);
-    if (const YAML::Node n = root["planning"]) ParsePlanning(n, &spec->planning);
+    if (const YAML::Node n = root["tracker"]) ParseTracker(n, spec);
+    if (const YAML::Node n = root["planning"]) ParsePlanning(n, spec);
     if (const YAML::Node n = root["campaign"]) {
       ParseCampaign(n, &spec->campaign);
     }
     if (spec->campaign.methods.empty() && !root["campaign"]) {
       for (const std::string& m : PaperMethodNames()) spec->campaign.methods.push_back(MethodSpec{m, {}, MarkOf(root)});
+    }
+  }
+
+  // The section's fields in table order (fields.hpp): numbers, integers and bools are read and
+  // range-checked from the table; every other field is handed to `other` (enums, ranges, lists).
+  void Fields(const YAML::Node& n, const std::string& section, ScenarioSpec* spec,
+              const std::function<void(const std::string& key)>& other) {
+    for (const FieldInfo& f : ScenarioFields()) {
+      if (f.section != section) continue;
+      const FieldRef ref = f.ref ? f.ref(*spec) : FieldRef{};
+      if (double* const* d = std::get_if<double*>(&ref)) {
+        Real(n, f.key.c_str(), section, *d, f.lo, f.hi, f.open_lo);
+      } else if (int* const* i = std::get_if<int*>(&ref)) {
+        Int(n, f.key.c_str(), section, *i, static_cast<long long>(f.lo), static_cast<long long>(f.hi));
+      } else if (bool* const* b = std::get_if<bool*>(&ref)) {
+        Bool(n, f.key.c_str(), section, *b);
+      } else if (other) {
+        other(f.key);
+      }
     }
   }
 
@@ -435,29 +447,23 @@ class Reader {
         o.counts = counts;
       }
     }
-    Range(n, "diameter_m", p, &o.diameter_m, 0.0, true);
-    Real(n, "height_m", p, &o.height_m, 0.0, 1e9, true);
-    Enum<VelocityModel>(n, "velocity_model", p, &o.velocity_model,
-                        {{"speed_heading", VelocityModel::kSpeedHeading},
-                         {"per_axis", VelocityModel::kPerAxis},
-                         {"static", VelocityModel::kStatic}});
-    Range(n, "speed_mps", p, &o.speed_mps, 0.0);
-    Range(n, "axis_velocity_mps", p, &o.axis_velocity_mps, -1e9);
-    Real(n, "clear_of_start_goal_m", p, &o.clear_of_start_goal_m, 0.0);
-    Real(n, "min_gap_m", p, &o.min_gap_m, 0.0);
-    Int(n, "max_spawn_attempts", p, &o.max_spawn_attempts, 1, 100000000);
+    Fields(n, p, spec, [&](const std::string& key) {
+      if (key == "diameter_m") Range(n, "diameter_m", p, &o.diameter_m, 0.0, true);
+      if (key == "velocity_model")
+        Enum<VelocityModel>(n, "velocity_model", p, &o.velocity_model,
+                            {{"speed_heading", VelocityModel::kSpeedHeading},
+                             {"per_axis", VelocityModel::kPerAxis},
+                             {"static", VelocityModel::kStatic}});
+      if (key == "speed_mps") Range(n, "speed_mps", p, &o.speed_mps, 0.0);
+      if (key == "axis_velocity_mps") Range(n, "axis_velocity_mps", p, &o.axis_velocity_mps, -1e9);
+    });
   }
 
-  void ParseVehicle(const YAML::Node& n, VehicleSpec* v) {
+  void ParseVehicle(const YAML::Node& n, ScenarioSpec* spec) {
     const std::string p = "vehicle";
+    VehicleSpec* v = &spec->vehicle;
     if (!CheckMap(n, p, KnownKeys(p))) return;
-    Real(n, "collision_radius_m", p, &v->collision_radius_m, 0.0, 10.0, true);
-    Real(n, "collision_height_m", p, &v->collision_height_m, 0.0, 10.0, true);
-    Real(n, "thrust_to_weight", p, &v->thrust_to_weight, 1.0, 100.0, true);
-    Bool(n, "drag", p, &v->drag);
-    Bool(n, "ground_effect", p, &v->ground_effect);
-    Real(n, "physics_hz", p, &v->physics_hz, 0.0, 100000.0, true);
-    Real(n, "control_hz", p, &v->control_hz, 0.0, 100000.0, true);
+    Fields(n, p, spec, nullptr);
     physics_hz_ = v->physics_hz;
     if (const YAML::Node c = n["control_hz"]; c && !Divides(v->control_hz, v->physics_hz)) {
       Error(c, p + ".control_hz",
@@ -481,43 +487,30 @@ class Reader {
     const std::string p = "sensor";
     SensorSpec& s = spec->sensor;
     if (!CheckMap(n, p, KnownKeys(p))) return;
-    Enum<SensorKind>(n, "kind", p, &s.kind, {{"lidar", SensorKind::kLidar}, {"depth", SensorKind::kDepth}});
-    Real(n, "range_m", p, &s.range_m, 0.0, 1000.0, true);
-    Real(n, "rate_hz", p, &s.rate_hz, 0.0, 100000.0, true);
-    Real(n, "mount_height_m", p, &s.mount_height_m, -10.0, 10.0);
-    Int(n, "lidar_horizontal_rays", p, &s.lidar_horizontal_rays, 1, 100000);
-    Int(n, "lidar_vertical_rays", p, &s.lidar_vertical_rays, 1, 100000);
-    Real(n, "lidar_elevation_half_deg", p, &s.lidar_elevation_half_deg, 0.0, 90.0, true);
-    Real(n, "depth_fov_h_deg", p, &s.depth_fov_h_deg, 0.0, 179.0, true);
-    Real(n, "depth_fov_v_deg", p, &s.depth_fov_v_deg, 0.0, 179.0, true);
-    Int(n, "depth_width_px", p, &s.depth_width_px, 1, 100000);
-    Int(n, "depth_height_px", p, &s.depth_height_px, 1, 100000);
-    Bool(n, "yaw_follows_motion", p, &s.yaw_follows_motion);
+    Fields(n, p, spec, [&](const std::string& key) {
+      if (key == "kind") Enum<SensorKind>(n, "kind", p, &s.kind, {{"lidar", SensorKind::kLidar}, {"depth", SensorKind::kDepth}});
+    });
     if (const YAML::Node r = n["rate_hz"]; r && !Divides(s.rate_hz, physics_hz_)) {
       Error(r, p + ".rate_hz",
             "sensor rate " + Fmt(s.rate_hz) + " Hz does not divide the physics rate " + Fmt(physics_hz_) + " Hz");
     }
   }
 
-  void ParseTracker(const YAML::Node& n, TrackerSpec* t) {
+  void ParseTracker(const YAML::Node& n, ScenarioSpec* spec) {
     const std::string p = "tracker";
     if (!CheckMap(n, p, KnownKeys(p))) return;
-    Real(n, "range_m", p, &t->range_m, 0.0, 1000.0);
-    Real(n, "box_margin_m", p, &t->box_margin_m, 0.0, 100.0);
-    Real(n, "position_sigma_m", p, &t->position_sigma_m, 0.0, 100.0);
-    Real(n, "velocity_sigma_mps", p, &t->velocity_sigma_mps, 0.0, 100.0);
-    Real(n, "dropout_probability", p, &t->dropout_probability, 0.0, 1.0);
+    Fields(n, p, spec, nullptr);
   }
 
-  void ParsePlanning(const YAML::Node& n, PlanningSpec* pl) {
+  void ParsePlanning(const YAML::Node& n, ScenarioSpec* spec) {
     const std::string p = "planning";
+    PlanningSpec* pl = &spec->planning;
     if (!CheckMap(n, p, KnownKeys(p))) return;
-    Real(n, "z_min_m", p, &pl->z_min_m, -1e9);
-    Real(n, "z_max_m", p, &pl->z_max_m, -1e9);
-    Real(n, "xy_margin_m", p, &pl->xy_margin_m, 0.0);
-    Enum<LatencyModel>(n, "latency_model", p, &pl->latency_model,
-                       {{"fixed", LatencyModel::kFixed}, {"measured", LatencyModel::kMeasured}});
-    Real(n, "latency_s", p, &pl->latency_s, 0.0, 10.0);
+    Fields(n, p, spec, [&](const std::string& key) {
+      if (key == "latency_model")
+        Enum<LatencyModel>(n, "latency_model", p, &pl->latency_model,
+                           {{"fixed", LatencyModel::kFixed}, {"measured", LatencyModel::kMeasured}});
+    });
     if (!(pl->z_min_m < pl->z_max_m)) {
       const YAML::Node at = n["z_max_m"] ? n["z_max_m"] : n;
       Error(at, p, "z_min_m " + Fmt(pl->z_min_m) + " must be below z_max_m " + Fmt(pl->z_max_m));

@@ -10,10 +10,12 @@
 #include <ctime>
 #include <set>
 #include <sstream>
+#include <variant>
 
 #include <nlohmann/json.hpp>
 
 #include "spot/campaign/build_info.hpp"
+#include "spot/scenario/fields.hpp"
 #include "spot/scenario/scenario_io.hpp"
 
 namespace spot::campaign {
@@ -21,10 +23,6 @@ namespace spot::campaign {
 namespace {
 
 using nlohmann::json;
-
-json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json Range(const scenario::UniformRange& r) { return json::array({r.lo, r.hi}); }
 
 json Options(const scenario::MethodSpec& m) {
   json o = json::object();
@@ -36,56 +34,16 @@ json Options(const scenario::MethodSpec& m) {
   return o;
 }
 
-// The resolved scenario (every field of scenario.hpp), as meta.json's `scenario`.
+// The resolved scenario, as meta.json's `scenario`: every row of the field table
+// (spot/scenario/fields.hpp), nested by section. (The same keys and JSON types as the hand-written
+// list it replaced, so config_hash is unchanged.)
 json ScenarioJson(const scenario::ScenarioSpec& s) {
-  json j;
-  j["name"] = s.name;
-  j["arena"] = {{"lo", Vec(s.arena.lo)}, {"hi", Vec(s.arena.hi)}};
-  j["start"] = Vec(s.start);
-  j["goal"] = Vec(s.goal);
-  j["goal_tolerance_m"] = s.goal_tolerance_m;
-  j["time_limit_s"] = s.time_limit_s;
-  j["ground_z_m"] = s.ground_z_m;
-  const scenario::ObstacleSpec& ob = s.obstacles;
-  j["obstacles"] = {{"counts", ob.counts},
-                    {"diameter_m", Range(ob.diameter_m)},
-                    {"height_m", ob.height_m},
-                    {"velocity_model", scenario::to_string(ob.velocity_model)},
-                    {"speed_mps", Range(ob.speed_mps)},
-                    {"axis_velocity_mps", Range(ob.axis_velocity_mps)},
-                    {"clear_of_start_goal_m", ob.clear_of_start_goal_m},
-                    {"min_gap_m", ob.min_gap_m},
-                    {"max_spawn_attempts", ob.max_spawn_attempts}};
-  const scenario::VehicleSpec& v = s.vehicle;
-  j["vehicle"] = {{"collision_radius_m", v.collision_radius_m}, {"collision_height_m", v.collision_height_m},
-                  {"thrust_to_weight", v.thrust_to_weight},     {"drag", v.drag},
-                  {"ground_effect", v.ground_effect},           {"physics_hz", v.physics_hz},
-                  {"control_hz", v.control_hz}};
-  const scenario::SensorSpec& se = s.sensor;
-  j["sensor"] = {{"kind", scenario::to_string(se.kind)},
-                 {"range_m", se.range_m},
-                 {"rate_hz", se.rate_hz},
-                 {"mount_height_m", se.mount_height_m},
-                 {"lidar_horizontal_rays", se.lidar_horizontal_rays},
-                 {"lidar_vertical_rays", se.lidar_vertical_rays},
-                 {"lidar_elevation_half_deg", se.lidar_elevation_half_deg},
-                 {"depth_fov_h_deg", se.depth_fov_h_deg},
-                 {"depth_fov_v_deg", se.depth_fov_v_deg},
-                 {"depth_width_px", se.depth_width_px},
-                 {"depth_height_px", se.depth_height_px},
-                 {"yaw_follows_motion", se.yaw_follows_motion}};
-  const scenario::TrackerSpec& t = s.tracker;
-  j["tracker"] = {{"range_m", t.range_m},
-                  {"box_margin_m", t.box_margin_m},
-                  {"position_sigma_m", t.position_sigma_m},
-                  {"velocity_sigma_mps", t.velocity_sigma_mps},
-                  {"dropout_probability", t.dropout_probability}};
-  const scenario::PlanningSpec& pl = s.planning;
-  j["planning"] = {{"z_min_m", pl.z_min_m},
-                   {"z_max_m", pl.z_max_m},
-                   {"xy_margin_m", pl.xy_margin_m},
-                   {"latency_model", scenario::to_string(pl.latency_model)},
-                   {"latency_s", pl.latency_s}};
+  json j = json::object();
+  for (const scenario::FieldInfo& f : scenario::ScenarioFields()) {
+    json v = std::visit([](const auto& x) { return json(x); }, f.get(s));
+    if (f.section.empty()) j[f.key] = std::move(v);
+    else j[f.section][f.key] = std::move(v);
+  }
   return j;
 }
 

@@ -21,6 +21,7 @@
 #include "spot/campaign/tables.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/cluster/cluster_command.hpp"
+#include "spot/scenario/fields.hpp"
 #include "spot/scenario/scenario_io.hpp"
 #ifdef SPOT_HAVE_REPORT
 #include "spot/report/report.hpp"
@@ -353,6 +354,12 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
       ->check(CLI::IsMember({"md", "latex", "csv"}))
       ->capture_default_str();
 
+  std::string schema_format = "md";
+  CLI::App* schema = app.add_subcommand("schema", "print the scenario file's fields (results/SCHEMA.md \"Scenario files\")");
+  schema->add_option("--format", schema_format, "md (the table in results/SCHEMA.md)")
+      ->check(CLI::IsMember({"md"}))
+      ->capture_default_str();
+
   std::string methods_format = "text";
   CLI::App* methods = app.add_subcommand("methods", "list every method with its options (type, default, unit, meaning)");
   methods->add_option("--format", methods_format, "text or md (the README's list)")
@@ -441,6 +448,10 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
       return rc;
     }
     if (table->parsed()) return Table(table_dir, table_format, hooks);
+    if (schema->parsed()) {
+      std::cout << scenario::ScenarioSchemaMarkdown();
+      return kExitOk;
+    }
     if (methods->parsed()) {
       std::cout << MethodsListing(hooks, methods_format == "md");
       return kExitOk;
