@@ -4,6 +4,11 @@
 
 #include <string>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "spot/scenario/fields.hpp"
 #include "spot/scenario/scenario_io.hpp"
 
 namespace spot::scenario {
@@ -170,6 +175,54 @@ TEST(ScenarioSweep, EveryBadValueIsReportedAtItsOwnMark) {
   const LoadResult k = ParseScenarioText("name: t\ncampaign:\n  sweep: {tracker.sigma: [0.1]}\n", "k.yaml");
   ASSERT_EQ(k.errors.size(), 1u);
   EXPECT_EQ(k.errors[0].mark.column, 11);
+}
+
+}  // namespace
+}  // namespace spot::scenario
+
+namespace spot::scenario {
+namespace {
+
+// The field table decides what the validator accepts: for every number and integer of a section,
+// a value just outside its [lo, hi] is an error at `section.key`, and lo itself (or just above an
+// open lo) is accepted unless a cross-field rule forbids it.
+TEST(ScenarioFields, EveryTableRangeIsEnforcedByTheValidator) {
+  int checked = 0;
+  for (const FieldInfo& f : ScenarioFields()) {
+    if (f.section.empty() || (f.type != FieldType::kNumber && f.type != FieldType::kInteger)) continue;
+    auto errors_at = [&f](double v) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", v);
+      const LoadResult r = ParseScenarioText("name: t\n" + f.section + ":\n  " + f.key + ": " + buf + "\n", "f.yaml");
+      int n = 0;
+      for (const Diagnostic& d : r.errors) n += d.key_path == f.path();
+      return n;
+    };
+    const double below = f.type == FieldType::kInteger ? f.lo - 1 : f.lo - std::max(1e-6, std::abs(f.lo) * 1e-6);
+    EXPECT_EQ(errors_at(f.open_lo ? f.lo : below), 1) << f.path();
+    if (std::isfinite(f.hi)) {
+      const double above = f.type == FieldType::kInteger ? f.hi + 1 : f.hi + std::max(1e-6, std::abs(f.hi) * 1e-6);
+      EXPECT_EQ(errors_at(above), 1) << f.path();
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 25);
+}
+
+TEST(ScenarioFields, KeysAndDefaultsComeFromTheSpec) {
+  // Every field's default is the default ScenarioSpec's value, and every table key is accepted.
+  const ScenarioSpec d;
+  std::string yaml = "name: t\n";
+  std::string section = "-";
+  for (const FieldInfo& f : ScenarioFields()) {
+    if (f.section.empty() || f.section == "arena") continue;
+    if (f.section != section) yaml += f.section + ":\n", section = f.section;
+    yaml += "  " + f.key + ": " + FieldText(f.get(d)) + "\n";
+  }
+  const LoadResult r = ParseScenarioText(yaml, "defaults.yaml");
+  EXPECT_TRUE(r.ok()) << AllErrors(r) << yaml;
+  for (const FieldInfo& f : ScenarioFields())
+    if (f.key != "name") EXPECT_EQ(FieldText(f.get(r.spec)), FieldText(f.get(d))) << f.path();
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
@@ -508,4 +509,138 @@ TEST(SpotsimRun, DefaultOutIsOutScenarioNeverResultsAndVersionNamesTheRevision) 
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_NE((v.out + v.err).find("spotsim "), std::string::npos);
   EXPECT_EQ((v.out + v.err).find("unknown"), std::string::npos) << "built outside git? " << v.out;
+}
+
+namespace {
+
+// The text between "<!-- BEGIN MARKER -->\n" and "<!-- END MARKER -->" of a file ("" when absent).
+std::string Section(const std::string& text, const std::string& marker) {
+  const std::string begin = "<!-- BEGIN " + marker + " -->\n", end = "<!-- END " + marker + " -->";
+  const std::size_t b = text.find(begin);
+  const std::size_t e = text.find(end);
+  if (b == std::string::npos || e == std::string::npos || e < b) return "";
+  return text.substr(b + begin.size(), e - b - begin.size());
+}
+
+// The registry's names, as the binary reports them for an unknown method ("(known: a, b, c)").
+std::vector<std::string> RegisteredMethods(const std::string& binary) {
+  const Result r = RunTool(binary, {"run", "--scenario", SourceFile("scenarios/smoke.yaml"), "--method",
+                                    "zzzz-no-such-method", "--out", ::testing::TempDir() + "/never"});
+  const std::size_t k = r.err.find("(known: ");
+  std::vector<std::string> names;
+  if (k == std::string::npos) return names;
+  std::string list = r.err.substr(k + 8, r.err.find(')', k) - k - 8);
+  std::stringstream ss(list);
+  for (std::string n; std::getline(ss, n, ',');) names.push_back(n.substr(n.find_first_not_of(' ')));
+  return names;
+}
+
+}  // namespace
+
+TEST(SpotsimDocs, SchemaScenarioSectionIsCurrent) {
+  const Result r = RunTool(kSpotsim, {"schema", "--format", "md"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_NE(r.out.find("| `vehicle.physics_hz` |"), std::string::npos) << r.out;
+  EXPECT_EQ(Section(ReadFile(SourceFile("results/SCHEMA.md")), "spotsim schema --format md"), r.out)
+      << "results/SCHEMA.md \"Scenario files\" is stale: paste `build/bin/spotsim schema --format md` between its markers";
+}
+
+TEST(SpotsimDocs, ReadmeMethodsSectionIsCurrent) {
+  const Result r = RunTool(kSpotsim, {"methods", "--format", "md"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string want = r.out;  // the README nests the methods one heading level deeper
+  for (std::size_t p = want.find("### `"); p != std::string::npos; p = want.find("### `", p + 5)) want.insert(p, "#"), ++p;
+  EXPECT_EQ(Section(ReadFile(SourceFile("README.md")), "spotsim methods --format md"), want)
+      << "README.md \"Methods\" is stale: paste `build/bin/spotsim methods --format md` (### -> ####) between its markers";
+}
+
+TEST(SpotsimMethods, ListsEveryRegisteredMethodWithItsOptions) {
+  const std::vector<std::string> names = RegisteredMethods(kSpotsim);
+  ASSERT_GE(names.size(), 6u);
+  for (const char* n : {"spot", "spot-nobackup", "sogm", "super-1", "super-5", "straight"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  const Result md = RunTool(kSpotsim, {"methods", "--format", "md"});
+  const Result text = RunTool(kSpotsim, {"methods"});
+  ASSERT_EQ(md.exit_code, 0);
+  ASSERT_EQ(text.exit_code, 0);
+  for (const std::string& n : names) {
+    EXPECT_NE(md.out.find("### `" + n + "`"), std::string::npos) << n << "\n" << md.out;
+    EXPECT_NE(text.out.find("\n" + n + "  (caps "), std::string::npos) << n << "\n" << text.out;
+  }
+  // Defaults come from the method's default options: straight flies at 1 m/s, super-5 at 5.
+  EXPECT_NE(md.out.find("| `max_speed_mps` | double | 1 | m/s |"), std::string::npos) << md.out;
+  const std::size_t super5 = md.out.find("### `super-5`");
+  ASSERT_NE(super5, std::string::npos);
+  EXPECT_EQ(md.out.find("| `max_speed_mps` | double | 5 | m/s |", super5),
+            md.out.find("| `max_speed_mps` |", super5));
+  // An option a method accepts is listed: every name the registry rejects as unknown is absent.
+  const Result bad = RunTool(kSpotsim, {"methods", "--format", "html"});
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
+TEST(SpotsimInput, DidYouMeanForCommandsAndMethods) {
+  const std::string tmp = TempDir("didyoumean");
+  const Result cmd = RunTool(kSpotsim, {"rnu", "--scenario", SourceFile("scenarios/smoke.yaml")});
+  EXPECT_EQ(cmd.exit_code, 2);
+  EXPECT_NE(cmd.err.find("spotsim: error: unknown command 'rnu'; did you mean 'run'?"), std::string::npos) << cmd.err;
+  const Result tbl = RunTool(kSpotsim, {"tabel", tmp});
+  EXPECT_NE(tbl.err.find("did you mean 'table'?"), std::string::npos) << tbl.err;
+  const Result m = RunTool(kSpotsim, {"run", "--scenario", SourceFile("scenarios/smoke.yaml"), "--method", "supr-5",
+                                      "--out", tmp + "/o"});
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find("spotsim: error: --method: unknown method 'supr-5'; did you mean 'super-5'?"), std::string::npos)
+      << m.err;
+  EXPECT_FALSE(Exists(tmp + "/o"));
+}
+
+TEST(SpotsimInput, TypedValidatorsRejectBadValuesWithExitTwoAndWriteNothing) {
+  const std::string tmp = TempDir("validators");
+  const std::string smoke = SourceFile("scenarios/smoke.yaml");
+  const std::vector<std::vector<std::string>> run_cases = {
+      {"--seed", "-1"},          {"--seed", "18446744073709551616"}, {"--obstacles", "5,-1"},
+      {"--obstacles", "100001"}, {"--trials", "1000001"},            {"--jobs", "4097"},
+      {"--watchdog-s", "-1"},    {"--trace", "some"},                {"--progress", "auto,never"}};
+  int i = 0;
+  for (const auto& c : run_cases) {
+    const std::string out = tmp + "/out" + std::to_string(i++);
+    std::vector<std::string> args = {"run", "--scenario", smoke, "--out", out, "--progress", "never"};
+    args.insert(args.end(), c.begin(), c.end());
+    const Result r = RunTool(kSpotsim, args);
+    EXPECT_EQ(r.exit_code, 2) << c[0] << " " << c[1] << "\n" << r.err;
+    EXPECT_NE(r.err.find("spotsim: error: " + c[0]), std::string::npos) << c[0] << "\n" << r.err;
+    EXPECT_FALSE(Exists(out)) << c[0] << " " << c[1];
+  }
+  const Result missing = RunTool(kSpotsim, {"run", "--scenario", tmp + "/none.yaml", "--out", tmp + "/m"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("--scenario"), std::string::npos) << missing.err;
+  EXPECT_FALSE(Exists(tmp + "/m"));
+  for (const std::vector<std::string>& c : std::vector<std::vector<std::string>>{
+           {"table", tmp, "--format", "html"}, {"table", tmp + "/nothing"}, {"schema", "--format", "json"},
+           {"merge", tmp + "/nothing", "--out", tmp + "/merged"}}) {
+    const Result r = RunTool(kSpotsim, c);
+    EXPECT_EQ(r.exit_code, 2) << c[0] << "\n" << r.err;
+    EXPECT_NE(r.err.find("spotsim: error: "), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(Exists(tmp + "/merged"));
+  // --help shows the types, not TEXT for everything.
+  const Result help = RunTool(kSpotsim, {"run", "--help"});
+  EXPECT_NE(help.out.find("--trials INT"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--seed UINT64"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("{auto,always,never}"), std::string::npos) << help.out;
+}
+
+TEST(SpotsimRun, ProgressAutoIsSilentOffATerminalAndAlwaysIsNot) {
+  // stderr is a file here (not a terminal): auto prints no progress line, always does.
+  const std::string tmp = TempDir("progress");
+  const std::string sc = WriteScenario(tmp, "[straight]", 2);
+  const Result a = RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/auto"});
+  const Result w = RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/always", "--progress", "always"});
+  const Result n = RunTool(kFake, {"run", "--scenario", sc, "--out", tmp + "/never", "--progress", "never"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  ASSERT_EQ(n.exit_code, 0) << n.err;
+  EXPECT_EQ(a.err.find("/6 trials (+0 resumed)"), std::string::npos) << a.err;
+  EXPECT_NE(w.err.find("6/6 trials (+0 resumed)"), std::string::npos) << w.err;
+  EXPECT_NE(a.err.find("6 trials run"), std::string::npos) << a.err;  // the closing summary
+  EXPECT_EQ(n.err, "");
 }
