@@ -28,6 +28,115 @@ std::string ReadAll(const std::string& path) {
   return ss.str();
 }
 
+using nlohmann::json;
+
+// "spotsim: error: merge: " + what, into *error; returns 2 (bad input).
+int BadInput(std::string* error, const std::string& what) {
+  *error = "spotsim: error: merge: " + what;
+  return 2;
+}
+
+// What the sources' meta.json say together: each parsed, the decisive config of the first with
+// the method options of all, and the union of their campaign methods in first-seen order.
+struct SourceMetas {
+  std::vector<json> metas;
+  DecisiveConfig config;
+  json methods = json::array();
+};
+
+// Add the campaign methods of one meta.json not seen yet.
+void AddNewMethods(const json& m, std::map<std::string, bool>* seen, json* methods) {
+  if (!m.contains("campaign") || !m["campaign"].contains("methods") || !m["campaign"]["methods"].is_array()) return;
+  for (const json& mm : m["campaign"]["methods"]) {
+    if (mm.is_object() && mm.contains("name") && mm["name"].is_string() && !(*seen)[mm["name"].get<std::string>()]) {
+      (*seen)[mm["name"].get<std::string>()] = true;
+      methods->push_back(mm);
+    }
+  }
+}
+
+// Every input must describe the same campaign: the same scenario and seed (config_hash) and the
+// same options for a method present in two inputs. 0, or 2 with *error.
+int ReadSourceMetas(const std::vector<std::string>& inputs, SourceMetas* out, std::string* error) {
+  std::map<std::string, bool> method_seen;
+  for (const std::string& dir : inputs) {
+    const std::string text = ReadAll(dir + "/meta.json");
+    json m = json::parse(text, nullptr, false);
+    DecisiveConfig c;
+    std::string e;
+    if (text.empty() || m.is_discarded() || !DecisiveConfigFromMeta(text, &c, &e)) {
+      return BadInput(error, dir + "/meta.json: " +
+                                 (text.empty() ? std::string("missing or empty") : e.empty() ? std::string("not valid JSON") : e));
+    }
+    if (out->metas.empty()) {
+      out->config = c;
+    } else {
+      const std::vector<std::string> diff = ConfigDifferences(out->config, c);
+      if (!diff.empty()) {
+        std::string keys;
+        for (const std::string& k : diff) keys += (keys.empty() ? "" : ", ") + k;
+        return BadInput(error, dir + " is another campaign than " + inputs.front() + " (config_hash " + ConfigHash(c) +
+                                   " vs " + ConfigHash(out->config) + "; differs in " + keys + ")");
+      }
+    }
+    for (const auto& [name, opts] : c.methods) out->config.methods.emplace(name, opts);
+    AddNewMethods(m, &method_seen, &out->methods);
+    out->metas.push_back(std::move(m));
+  }
+  return 0;
+}
+
+// The rows of every input's trials.csv: one scenario, no torn row, no trial key twice. 0, or 2
+// with *error.
+int ReadSourceTrials(const std::vector<std::string>& inputs, std::vector<bench::TrialRecord>* all,
+                     std::string* error) {
+  std::map<std::string, std::pair<std::string, std::string>> seen;  // key -> (input, deterministic row)
+  std::string scenario;
+  for (const std::string& dir : inputs) {
+    std::vector<bench::TrialRecord> rows;
+    long torn = 0;
+    if (!ReadTrialsCsv(dir + "/trials.csv", &rows, error, &torn)) return BadInput(error, *error);
+    if (torn > 0) {
+      return BadInput(error, dir + "/trials.csv ends in a torn row (an interrupted run): "
+                                   "finish it with `spotsim run ... --resume` first");
+    }
+    for (bench::TrialRecord& r : rows) {
+      if (scenario.empty()) scenario = r.scenario;
+      if (r.scenario != scenario) {
+        return BadInput(error, dir + " holds scenario '" + r.scenario + "' but another input holds '" + scenario + "'");
+      }
+      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial, r.cell);
+      const std::string det = DeterministicRow(r);
+      auto [it, inserted] = seen.emplace(key, std::make_pair(dir, det));
+      if (!inserted) {
+        return BadInput(error, "trial " + key + " is in both " + it->second.first + " and " + dir +
+                                   (it->second.second == det ? " (duplicate)" : " with different results (conflict)"));
+      }
+      all->push_back(std::move(r));
+    }
+  }
+  return 0;
+}
+
+// One merged meta.json: the campaign (scenario and seed of the sources, the union of their
+// methods), so that it can be merged or resumed again, and each source's meta.json parsed.
+json MergedMeta(const std::vector<std::string>& inputs, const SourceMetas& src, std::size_t rows) {
+  json j;
+  j["tool"] = "spotsim merge";
+  j["sources"] = inputs;
+  j["rows"] = rows;
+  j["config_hash"] = ConfigHash(src.config);
+  if (src.metas.front().contains("scenario")) j["scenario"] = src.metas.front()["scenario"];
+  json campaign = src.metas.front().value("campaign", json::object());
+  campaign["methods"] = src.methods;
+  j["campaign"] = campaign;
+  j["git_revision"] = GitRevision();
+  j["host"] = HostName();
+  j["end_utc"] = UtcNow();
+  j["source_meta"] = src.metas;
+  return j;
+}
+
 }  // namespace
 
 int MergeResults(const std::vector<std::string>& inputs, const std::string& out_dir, int* rows_written,
@@ -44,80 +153,10 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
     *error = "spotsim: error: " + out_dir + "/trials.csv exists; merge into a new folder";
     return 2;
   }
-  // Every input must describe the same campaign: the same scenario and seed (config_hash) and the
-  // same options for a method present in two inputs.
-  using nlohmann::json;
-  std::vector<json> metas;
-  DecisiveConfig first_config;
-  json methods = json::array();
-  std::map<std::string, bool> method_seen;
-  for (const std::string& dir : inputs) {
-    const std::string text = ReadAll(dir + "/meta.json");
-    json m = json::parse(text, nullptr, false);
-    DecisiveConfig c;
-    std::string e;
-    if (text.empty() || m.is_discarded() || !DecisiveConfigFromMeta(text, &c, &e)) {
-      *error = "spotsim: error: merge: " + dir + "/meta.json: " +
-               (text.empty() ? std::string("missing or empty") : e.empty() ? std::string("not valid JSON") : e);
-      return 2;
-    }
-    if (metas.empty()) {
-      first_config = c;
-    } else {
-      const std::vector<std::string> diff = ConfigDifferences(first_config, c);
-      if (!diff.empty()) {
-        std::string keys;
-        for (const std::string& k : diff) keys += (keys.empty() ? "" : ", ") + k;
-        *error = "spotsim: error: merge: " + dir + " is another campaign than " + inputs.front() + " (config_hash " +
-                 ConfigHash(c) + " vs " + ConfigHash(first_config) + "; differs in " + keys + ")";
-        return 2;
-      }
-    }
-    for (const auto& [name, opts] : c.methods) first_config.methods.emplace(name, opts);
-    if (m.contains("campaign") && m["campaign"].contains("methods") && m["campaign"]["methods"].is_array()) {
-      for (const json& mm : m["campaign"]["methods"]) {
-        if (mm.is_object() && mm.contains("name") && mm["name"].is_string() &&
-            !method_seen[mm["name"].get<std::string>()]) {
-          method_seen[mm["name"].get<std::string>()] = true;
-          methods.push_back(mm);
-        }
-      }
-    }
-    metas.push_back(std::move(m));
-  }
+  SourceMetas src;
+  if (const int rc = ReadSourceMetas(inputs, &src, error)) return rc;
   std::vector<bench::TrialRecord> all;
-  std::map<std::string, std::pair<std::string, std::string>> seen;  // key -> (input, deterministic row)
-  std::string scenario;
-  for (const std::string& dir : inputs) {
-    std::vector<bench::TrialRecord> rows;
-    long torn = 0;
-    if (!ReadTrialsCsv(dir + "/trials.csv", &rows, error, &torn)) {
-      *error = "spotsim: error: merge: " + *error;
-      return 2;
-    }
-    if (torn > 0) {
-      *error = "spotsim: error: merge: " + dir + "/trials.csv ends in a torn row (an interrupted run): "
-               "finish it with `spotsim run ... --resume` first";
-      return 2;
-    }
-    for (bench::TrialRecord& r : rows) {
-      if (scenario.empty()) scenario = r.scenario;
-      if (r.scenario != scenario) {
-        *error = "spotsim: error: merge: " + dir + " holds scenario '" + r.scenario + "' but another input holds '" +
-                 scenario + "'";
-        return 2;
-      }
-      const std::string key = TrialKeyString(r.method, r.obstacles, r.trial, r.cell);
-      const std::string det = DeterministicRow(r);
-      auto [it, inserted] = seen.emplace(key, std::make_pair(dir, det));
-      if (!inserted) {
-        *error = "spotsim: error: merge: trial " + key + " is in both " + it->second.first + " and " + dir +
-                 (it->second.second == det ? " (duplicate)" : " with different results (conflict)");
-        return 2;
-      }
-      all.push_back(std::move(r));
-    }
-  }
+  if (const int rc = ReadSourceTrials(inputs, &all, error)) return rc;
   SortCanonical(&all);
   std::string e;
   if (!MakeDirs(out_dir, &e)) {
@@ -125,21 +164,7 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
     return 1;
   }
   if (!WriteTrialsCsvAtomic(out_dir + "/trials.csv", all, error)) return 1;
-  // One merged meta.json: the campaign (scenario and seed of the sources, the union of their
-  // methods), so that it can be merged or resumed again, and each source's meta.json parsed.
-  json j;
-  j["tool"] = "spotsim merge";
-  j["sources"] = inputs;
-  j["rows"] = all.size();
-  j["config_hash"] = ConfigHash(first_config);
-  if (metas.front().contains("scenario")) j["scenario"] = metas.front()["scenario"];
-  json campaign = metas.front().value("campaign", json::object());
-  campaign["methods"] = methods;
-  j["campaign"] = campaign;
-  j["git_revision"] = GitRevision();
-  j["host"] = HostName();
-  j["end_utc"] = UtcNow();
-  j["source_meta"] = metas;
+  const json j = MergedMeta(inputs, src, all.size());
   if (!WriteFileAtomic(out_dir + "/meta.json", j.dump(2, ' ', false, json::error_handler_t::replace) + "\n", error)) {
     return 1;
   }

@@ -318,57 +318,86 @@ std::vector<ShardProgress> CountParts(const scenario::ScenarioSpec& spec, const 
   return out;
 }
 
-int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
-  std::vector<std::string> errors;
+namespace {
+
+// A stage's verdict: go on with the next stage, or end Submit/Status with this exit code.
+constexpr int kGoOn = -1;
+
+// Print each message on its own line on stderr.
+void PrintErrors(const std::vector<std::string>& errors) {
+  for (const std::string& m : errors) std::cerr << m << "\n";
+}
+
+// What Submit works out before it writes anything.
+struct SubmitPlan {
   JobLayout l;
+  long long seconds = 0, megabytes = 0;  // --time and --mem, parsed
+  scenario::ScenarioSpec spec;
+  std::vector<campaign::PlannedTrial> all;  // every trial of the campaign
+  CampaignFlags recorded;                   // the campaign flags, scenario file resolved
+  std::string submit_json;                  // DIR/slurm/submit.json
+  json previous;                            // its content when it exists
+  bool have_previous = false, submitted_before = false;
+  std::vector<int> todo;               // the shards to (re)run
+  std::string previous_merge_active;   // a queued merge job of the earlier submission
+};
+
+// The scheduler and resource flags into p->l, p->seconds, p->megabytes; one message per bad flag.
+void ParseSchedulerFlags(const SubmitFlags& f, SubmitPlan* p, std::vector<std::string>* errors) {
+  JobLayout& l = p->l;
   const std::string& sched = f.scheduler;
   if (sched != "slurm" && sched != "local" && sched != "parallel") {
-    errors.push_back("spotsim: error: --scheduler '" + sched + "': expected slurm, local or parallel");
+    errors->push_back("spotsim: error: --scheduler '" + sched + "': expected slurm, local or parallel");
   }
   std::string e;
-  if (!(e = ParseShardCount(f.shards, &l.shards)).empty()) errors.push_back(e);
-  if (!(e = ParseCpusPerTask(f.cpus_per_task, &l.cpus_per_task)).empty()) errors.push_back(e);
+  if (!(e = ParseShardCount(f.shards, &l.shards)).empty()) errors->push_back(e);
+  if (!(e = ParseCpusPerTask(f.cpus_per_task, &l.cpus_per_task)).empty()) errors->push_back(e);
   const long cores = std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN));
   l.concurrent = std::max(1, static_cast<int>(cores) / std::max(1, l.cpus_per_task));
   if (!f.concurrent.empty()) {
-    if (sched == "slurm") errors.push_back("spotsim: error: --concurrent applies to --scheduler local and parallel; Slurm decides how many tasks run");
-    else if (!(e = ParseConcurrent(f.concurrent, &l.concurrent)).empty()) errors.push_back(e);
+    if (sched == "slurm") errors->push_back("spotsim: error: --concurrent applies to --scheduler local and parallel; Slurm decides how many tasks run");
+    else if (!(e = ParseConcurrent(f.concurrent, &l.concurrent)).empty()) errors->push_back(e);
   }
-  long long seconds = 0, megabytes = 0;
   auto slurm_only = [&](const std::string& flag, const std::string& value) {
     if (!value.empty() && sched != "slurm") {
-      errors.push_back("spotsim: error: " + flag + " applies to --scheduler slurm only (here: " + sched + ")");
+      errors->push_back("spotsim: error: " + flag + " applies to --scheduler slurm only (here: " + sched + ")");
       return false;
     }
     return !value.empty();
   };
-  if (slurm_only("--partition", f.partition) && !(e = CheckPartition(f.partition)).empty()) errors.push_back(e);
-  if (slurm_only("--time", f.time) && !(e = ParseWallTime(f.time, &seconds)).empty()) errors.push_back(e);
-  if (slurm_only("--mem", f.mem) && !(e = ParseMemory(f.mem, &megabytes)).empty()) errors.push_back(e);
-  if (f.out.empty()) errors.push_back("spotsim: error: --out: an output folder is required");
+  if (slurm_only("--partition", f.partition) && !(e = CheckPartition(f.partition)).empty()) errors->push_back(e);
+  if (slurm_only("--time", f.time) && !(e = ParseWallTime(f.time, &p->seconds)).empty()) errors->push_back(e);
+  if (slurm_only("--mem", f.mem) && !(e = ParseMemory(f.mem, &p->megabytes)).empty()) errors->push_back(e);
+  if (f.out.empty()) errors->push_back("spotsim: error: --out: an output folder is required");
   if (sched == "slurm" && !f.dry_run && !InPath("sbatch")) {
-    errors.push_back("spotsim: error: sbatch not found in PATH (no Slurm client here): use --dry-run to only write "
-                     "the scripts, or --scheduler local");
+    errors->push_back("spotsim: error: sbatch not found in PATH (no Slurm client here): use --dry-run to only write "
+                      "the scripts, or --scheduler local");
   }
-  scenario::ScenarioSpec spec;
-  const bool campaign_ok = resolve(f.campaign, &spec);
-  for (const std::string& m : errors) std::cerr << m << "\n";
-  if (!campaign_ok || !errors.empty()) return kBadInput;
+}
 
-  const std::vector<campaign::PlannedTrial> all = campaign::PlanCampaign(spec);
-  if (all.empty()) {
+// Every flag, the scenario and the campaign's worlds checked (every message printed); the
+// campaign planned and the layout filled. kGoOn or kBadInput.
+int ResolveSubmit(const SubmitFlags& f, const ResolveCampaignFn& resolve, SubmitPlan* p) {
+  std::vector<std::string> errors;
+  ParseSchedulerFlags(f, p, &errors);
+  const bool campaign_ok = resolve(f.campaign, &p->spec);
+  PrintErrors(errors);
+  if (!campaign_ok || !errors.empty()) return kBadInput;
+  p->all = campaign::PlanCampaign(p->spec);
+  if (p->all.empty()) {
     std::cerr << "spotsim: error: the campaign has no trial\n";
     return kBadInput;
   }
-  if (static_cast<std::size_t>(l.shards) > all.size()) {
-    std::cerr << "spotsim: error: --shards " << l.shards << ": the campaign has only " << all.size()
+  if (static_cast<std::size_t>(p->l.shards) > p->all.size()) {
+    std::cerr << "spotsim: error: --shards " << p->l.shards << ": the campaign has only " << p->all.size()
               << " trials; a shard would be empty\n";
     return kBadInput;
   }
-  if (!campaign::CheckWorlds(spec, all, &errors)) {
-    for (const std::string& m : errors) std::cerr << m << "\n";
+  if (!campaign::CheckWorlds(p->spec, p->all, &errors)) {
+    PrintErrors(errors);
     return kBadInput;
   }
+  JobLayout& l = p->l;
   l.spotsim = SelfExecutable();
   char resolved[PATH_MAX];
   l.scenario_file = ::realpath(f.campaign.scenario_file.c_str(), resolved) ? resolved : Absolute(f.campaign.scenario_file);
@@ -377,235 +406,288 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
   l.trials = f.campaign.trials;
   l.seed = f.campaign.seed;
   l.out_dir = Absolute(f.out);
-  l.name = spec.name;
+  l.name = p->spec.name;
   l.partition = f.partition;
   l.time = f.time;
   l.mem = f.mem;
-  CampaignFlags recorded = f.campaign;
-  recorded.scenario_file = l.scenario_file;
+  p->recorded = f.campaign;
+  p->recorded.scenario_file = l.scenario_file;
+  return kGoOn;
+}
 
-  // The state of DIR: a fresh folder, an earlier dry run, or a campaign to resume.
-  const std::string submit_json = SubmitJsonPath(l.out_dir);
-  json previous;
-  const bool have_previous = Exists(submit_json);
-  if (have_previous && !ReadJson(submit_json, &previous, &e)) {
+int Busy(const std::string& out_dir) {
+  std::cerr << "spotsim: error: another `spotsim submit` is working on " << out_dir << " (" << out_dir
+            << "/slurm/submit.lock); wait for it to end\n";
+  return kBadInput;
+}
+
+// With --resume: the campaign flags and shard count that differ from the earlier submission's
+// (" --trials '3' (submitted: '2')"...), "" when none does.
+std::string ResumeDifferences(const SubmitPlan& p) {
+  const json was = p.previous.value("campaign_flags", json::object());
+  const json now = FlagsJson(p.recorded);
+  std::string diff;
+  for (const auto& [k, v] : now.items()) {
+    if (was.value(k, "") != v.get<std::string>()) {
+      diff += " " + (k == "scenario_file" ? std::string("--scenario") : "--" + k) + " '" + v.get<std::string>() +
+              "' (submitted: '" + was.value(k, "") + "')";
+    }
+  }
+  if (p.previous.value("shards", 0) != p.l.shards) {
+    diff += " --shards " + std::to_string(p.l.shards) + " (submitted: " + std::to_string(p.previous.value("shards", 0)) + ")";
+  }
+  return diff;
+}
+
+// The state of DIR: a fresh folder, an earlier dry run, or a campaign to resume (then the same
+// campaign). Locks DIR when it holds a submit.json. kGoOn or kBadInput.
+int CheckCampaignFolder(const SubmitFlags& f, SubmitPlan* p) {
+  const std::string& out_dir = p->l.out_dir;
+  p->submit_json = SubmitJsonPath(out_dir);
+  std::string e;
+  p->have_previous = Exists(p->submit_json);
+  if (p->have_previous && !ReadJson(p->submit_json, &p->previous, &e)) {
     std::cerr << "spotsim: error: " << e << "\n";
     return kBadInput;
   }
-  const bool submitted_before = have_previous && !previous.value("submissions", json::array()).empty();
-  auto busy = [&] {
-    std::cerr << "spotsim: error: another `spotsim submit` is working on " << l.out_dir << " (" << l.out_dir
-              << "/slurm/submit.lock); wait for it to end\n";
-    return kBadInput;
-  };
-  if (have_previous && LockCampaign(l.out_dir + "/slurm") < 0) return busy();
+  p->submitted_before = p->have_previous && !p->previous.value("submissions", json::array()).empty();
+  if (p->have_previous && LockCampaign(out_dir + "/slurm") < 0) return Busy(out_dir);
   if (f.resume) {
-    if (!have_previous) {
-      std::cerr << "spotsim: error: --resume: " << submit_json << " does not exist (nothing was submitted into "
-                << l.out_dir << ")\n";
+    if (!p->have_previous) {
+      std::cerr << "spotsim: error: --resume: " << p->submit_json << " does not exist (nothing was submitted into "
+                << out_dir << ")\n";
       return kBadInput;
     }
-    const json was = previous.value("campaign_flags", json::object());
-    const json now = FlagsJson(recorded);
-    std::string diff;
-    for (const auto& [k, v] : now.items()) {
-      if (was.value(k, "") != v.get<std::string>()) {
-        diff += " " + (k == "scenario_file" ? std::string("--scenario") : "--" + k) + " '" + v.get<std::string>() +
-                "' (submitted: '" + was.value(k, "") + "')";
-      }
-    }
-    if (previous.value("shards", 0) != l.shards) {
-      diff += " --shards " + std::to_string(l.shards) + " (submitted: " + std::to_string(previous.value("shards", 0)) + ")";
-    }
+    const std::string diff = ResumeDifferences(*p);
     if (!diff.empty()) {
-      std::cerr << "spotsim: error: --resume must continue the same campaign; these differ from " << submit_json
+      std::cerr << "spotsim: error: --resume must continue the same campaign; these differ from " << p->submit_json
                 << ":" << diff << "\n";
       return kBadInput;
     }
-  } else if (submitted_before) {
-    std::cerr << "spotsim: error: " << l.out_dir << " already holds a submitted campaign (" << submit_json
+  } else if (p->submitted_before) {
+    std::cerr << "spotsim: error: " << out_dir << " already holds a submitted campaign (" << p->submit_json
               << "); pass --resume to complete it or choose another --out\n";
     return kBadInput;
-  } else if (!have_previous && (Exists(l.out_dir + "/trials.csv") || Exists(l.out_dir + "/parts"))) {
-    std::cerr << "spotsim: error: " << l.out_dir << " already holds results (trials.csv or parts/); choose another --out\n";
+  } else if (!p->have_previous && (Exists(out_dir + "/trials.csv") || Exists(out_dir + "/parts"))) {
+    std::cerr << "spotsim: error: " << out_dir << " already holds results (trials.csv or parts/); choose another --out\n";
     return kBadInput;
   }
+  return kGoOn;
+}
 
-  // Which shards to (re)run.
-  std::vector<int> todo;
-  std::string previous_merge_active;
-  if (f.resume) {
-    if (sched == "slurm" && !f.dry_run) {
-      const LatestJobs latest = Latest(previous, l.shards);
-      const std::map<std::string, std::string> states = QuerySlurmStates(NonEmpty(latest));
-      std::string active;
-      for (const std::string& id : latest.shard_job) {
-        auto it = states.find(id);
-        if (!id.empty() && it != states.end() && IsActiveState(it->second)) active += " " + id + " (" + it->second + ")";
-      }
-      if (!active.empty()) {
-        std::cerr << "spotsim: error: --resume: tasks of the earlier submission are still queued or running:" << active
-                  << "; wait for them (spotsim status " << l.out_dir << " --wait) or scancel them first\n";
-        return kBadInput;
-      }
-      auto m = states.find(latest.merge_job);
-      if (!latest.merge_job.empty() && m != states.end() && IsActiveState(m->second)) previous_merge_active = latest.merge_job;
-    }
-    for (const ShardProgress& p : CountParts(spec, l.out_dir, l.shards)) {
-      if (!p.error.empty() || p.unexpected > 0) {
-        std::cerr << "spotsim: error: part " << p.shard << ": "
-                  << (p.error.empty() ? std::to_string(p.unexpected) + " rows do not belong to this shard" : p.error)
-                  << "\n";
-        return kBadInput;
-      }
-      if (!p.complete()) todo.push_back(p.shard);
-    }
-    const bool merged = Exists(l.out_dir + "/trials.csv");
-    if (!todo.empty() && merged) {
-      std::cerr << "spotsim: error: " << l.out_dir << "/trials.csv exists but " << todo.size()
-                << " shards are incomplete: remove the stale merge first\n";
+// With --resume on Slurm: refuse while a task of the earlier submission is queued or running;
+// note its merge job when that one still is. kGoOn or kBadInput.
+int CheckEarlierJobsEnded(SubmitPlan* p) {
+  const LatestJobs latest = Latest(p->previous, p->l.shards);
+  const std::map<std::string, std::string> states = QuerySlurmStates(NonEmpty(latest));
+  std::string active;
+  for (const std::string& id : latest.shard_job) {
+    auto it = states.find(id);
+    if (!id.empty() && it != states.end() && IsActiveState(it->second)) active += " " + id + " (" + it->second + ")";
+  }
+  if (!active.empty()) {
+    std::cerr << "spotsim: error: --resume: tasks of the earlier submission are still queued or running:" << active
+              << "; wait for them (spotsim status " << p->l.out_dir << " --wait) or scancel them first\n";
+    return kBadInput;
+  }
+  auto m = states.find(latest.merge_job);
+  if (!latest.merge_job.empty() && m != states.end() && IsActiveState(m->second)) p->previous_merge_active = latest.merge_job;
+  return kGoOn;
+}
+
+// Which shards to (re)run into p->todo: all of them, or with --resume those whose part is
+// incomplete. kGoOn, kBadInput, or kOk when there is nothing to resubmit.
+int ChooseShards(const SubmitFlags& f, SubmitPlan* p) {
+  const JobLayout& l = p->l;
+  if (!f.resume) {
+    for (int i = 0; i < l.shards; ++i) p->todo.push_back(i);
+    return kGoOn;
+  }
+  if (f.scheduler == "slurm" && !f.dry_run) {
+    if (const int rc = CheckEarlierJobsEnded(p); rc != kGoOn) return rc;
+  }
+  for (const ShardProgress& sp : CountParts(p->spec, l.out_dir, l.shards)) {
+    if (!sp.error.empty() || sp.unexpected > 0) {
+      std::cerr << "spotsim: error: part " << sp.shard << ": "
+                << (sp.error.empty() ? std::to_string(sp.unexpected) + " rows do not belong to this shard" : sp.error)
+                << "\n";
       return kBadInput;
     }
-    if (todo.empty() && (merged || !previous_merge_active.empty())) {
-      std::cout << "nothing to resubmit: all " << l.shards << " shards are complete and "
-                << (merged ? l.out_dir + "/trials.csv is merged" : "merge job " + previous_merge_active + " is queued")
+    if (!sp.complete()) p->todo.push_back(sp.shard);
+  }
+  const bool merged = Exists(l.out_dir + "/trials.csv");
+  if (!p->todo.empty() && merged) {
+    std::cerr << "spotsim: error: " << l.out_dir << "/trials.csv exists but " << p->todo.size()
+              << " shards are incomplete: remove the stale merge first\n";
+    return kBadInput;
+  }
+  if (p->todo.empty() && (merged || !p->previous_merge_active.empty())) {
+    std::cout << "nothing to resubmit: all " << l.shards << " shards are complete and "
+              << (merged ? l.out_dir + "/trials.csv is merged" : "merge job " + p->previous_merge_active + " is queued")
+              << "\n";
+    return kOk;
+  }
+  return kGoOn;
+}
+
+// Ask the controller before writing: a partition that does not exist, a limit above the
+// partition's, memory no node has. --test-only submits nothing. kGoOn or kBadInput.
+int TestWithSlurm(const std::string& array_text, const std::string& merge_text) {
+  for (const auto& [what, text] : {std::pair<const char*, const std::string*>{"array", &array_text}, {"merge", &merge_text}}) {
+    const CommandResult r = RunCommand({"sbatch", "--test-only"}, *text);
+    if (r.status != 0) {
+      std::cerr << "spotsim: error: Slurm rejects the " << what << " job (sbatch --test-only): " << OneLine(r.err + r.out)
                 << "\n";
-      return kOk;
-    }
-  } else {
-    for (int i = 0; i < l.shards; ++i) todo.push_back(i);
-  }
-
-  const std::string array_text = ArrayScript(l);
-  const std::string merge_text = MergeScript(l);
-  // Ask the controller before writing: a partition that does not exist, a limit above the
-  // partition's, memory no node has. --test-only submits nothing.
-  if (sched == "slurm" && !f.dry_run) {
-    for (const auto& [what, text] : {std::pair<const char*, const std::string*>{"array", &array_text}, {"merge", &merge_text}}) {
-      const CommandResult r = RunCommand({"sbatch", "--test-only"}, *text);
-      if (r.status != 0) {
-        std::cerr << "spotsim: error: Slurm rejects the " << what << " job (sbatch --test-only): " << OneLine(r.err + r.out)
-                  << "\n";
-        return kBadInput;
-      }
+      return kBadInput;
     }
   }
+  return kGoOn;
+}
 
-  // Everything is checked: write.
+// DIR/slurm/ with the scripts (and DIR/parts/ unless a dry run); locks a fresh DIR. kGoOn,
+// kBadInput (busy) or kInternal.
+int WriteJobScripts(const SubmitFlags& f, const SubmitPlan& p, const std::string& array_text,
+                    const std::string& merge_text) {
+  const JobLayout& l = p.l;
   const std::string sdir = l.out_dir + "/slurm";
+  std::string e;
   if (!MakeDirs(sdir + "/logs", &e) || (!f.dry_run && !MakeDirs(l.out_dir + "/parts", &e)) ||
       !WriteScript(sdir + "/array.sbatch", array_text, &e) || !WriteScript(sdir + "/merge.sbatch", merge_text, &e)) {
     std::cerr << "spotsim: internal error: " << e << "\n";
     return kInternal;
   }
-  if (!have_previous && LockCampaign(sdir) < 0) return busy();
-  if (sched == "parallel" &&
-      (!campaign::WriteFileAtomic(sdir + "/jobs.parallel", ParallelJobList(l, todo), &e) ||
+  if (!p.have_previous && LockCampaign(sdir) < 0) return Busy(l.out_dir);
+  if (f.scheduler == "parallel" &&
+      (!campaign::WriteFileAtomic(sdir + "/jobs.parallel", ParallelJobList(l, p.todo), &e) ||
        !WriteScript(sdir + "/parallel.sh", ParallelRunner(l), &e))) {
     std::cerr << "spotsim: internal error: " << e << "\n";
     return kInternal;
   }
-  json doc = have_previous ? previous : json::object();
-  if (!submitted_before) doc["submissions"] = json::array();
+  return kGoOn;
+}
+
+// submit.json without this submission: the campaign and its shards (the earlier content kept).
+json CampaignDoc(const SubmitPlan& p) {
+  const JobLayout& l = p.l;
+  json doc = p.have_previous ? p.previous : json::object();
+  if (!p.submitted_before) doc["submissions"] = json::array();
   doc["tool"] = "spotsim submit";
   doc["out"] = l.out_dir;
   doc["spotsim"] = l.spotsim;
-  doc["campaign_flags"] = FlagsJson(recorded);
+  doc["campaign_flags"] = FlagsJson(p.recorded);
   json methods = json::array();
-  for (const scenario::MethodSpec& m : spec.campaign.methods) methods.push_back(m.name);
-  doc["campaign"] = {{"scenario", spec.name}, {"methods", methods}, {"obstacles", spec.obstacles.counts},
-                     {"trials", spec.campaign.trials}, {"seed", spec.campaign.seed}, {"trials_total", all.size()}};
+  for (const scenario::MethodSpec& m : p.spec.campaign.methods) methods.push_back(m.name);
+  doc["campaign"] = {{"scenario", p.spec.name}, {"methods", methods}, {"obstacles", p.spec.obstacles.counts},
+                     {"trials", p.spec.campaign.trials}, {"seed", p.spec.campaign.seed}, {"trials_total", p.all.size()}};
   doc["shards"] = l.shards;
   std::vector<int> expected;
   for (int i = 0; i < l.shards; ++i) {
-    expected.push_back(static_cast<int>(campaign::SelectShard(all, campaign::Shard{i, l.shards}).size()));
+    expected.push_back(static_cast<int>(campaign::SelectShard(p.all, campaign::Shard{i, l.shards}).size()));
   }
   doc["expected_per_shard"] = expected;
-  json sub = {{"utc", campaign::UtcNow()},
-              {"argv", f.argv},
-              {"scheduler", sched},
-              {"resume", f.resume},
-              {"dry_run", f.dry_run},
-              {"shards", todo},
-              {"cpus_per_task", l.cpus_per_task},
-              {"partition", f.partition.empty() ? json(nullptr) : json(f.partition)},
-              {"time", f.time.empty() ? json(nullptr) : json(f.time)},
-              {"time_s", f.time.empty() ? json(nullptr) : json(seconds)},
-              {"mem", f.mem.empty() ? json(nullptr) : json(f.mem)},
-              {"mem_mb", f.mem.empty() ? json(nullptr) : json(megabytes)},
-              {"concurrent", sched == "slurm" ? json(nullptr) : json(l.concurrent)},
-              {"git_revision", campaign::GitRevision()},
-              {"host", campaign::HostName()}};
-  doc["scheduler"] = sched;
-  auto save = [&](const json& s) {
+  return doc;
+}
+
+// This submission's record (jobs and exit statuses are added as they become known).
+json SubmissionRecord(const SubmitFlags& f, const SubmitPlan& p) {
+  const std::string& sched = f.scheduler;
+  return {{"utc", campaign::UtcNow()},
+          {"argv", f.argv},
+          {"scheduler", sched},
+          {"resume", f.resume},
+          {"dry_run", f.dry_run},
+          {"shards", p.todo},
+          {"cpus_per_task", p.l.cpus_per_task},
+          {"partition", f.partition.empty() ? json(nullptr) : json(f.partition)},
+          {"time", f.time.empty() ? json(nullptr) : json(f.time)},
+          {"time_s", f.time.empty() ? json(nullptr) : json(p.seconds)},
+          {"mem", f.mem.empty() ? json(nullptr) : json(f.mem)},
+          {"mem_mb", f.mem.empty() ? json(nullptr) : json(p.megabytes)},
+          {"concurrent", sched == "slurm" ? json(nullptr) : json(p.l.concurrent)},
+          {"git_revision", campaign::GitRevision()},
+          {"host", campaign::HostName()}};
+}
+
+// Writes submit.json: doc with this submission appended (a dry run: as "dry_run").
+struct SubmitJsonWriter {
+  const json& doc;
+  const std::string& path;
+  bool dry_run;
+  bool save(const json& sub, std::string* error) const {
     json d = doc;
-    if (!f.dry_run) d["submissions"].push_back(s);
-    else d["dry_run"] = s;
-    return campaign::WriteFileAtomic(submit_json, d.dump(2) + "\n", &e);
-  };
-  if (!save(sub)) {
+    if (!dry_run) d["submissions"].push_back(sub);
+    else d["dry_run"] = sub;
+    return campaign::WriteFileAtomic(path, d.dump(2) + "\n", error);
+  }
+  // save, printing an internal error when it fails.
+  bool save_or_say(const json& sub) const {
+    std::string e;
+    if (save(sub, &e)) return true;
     std::cerr << "spotsim: internal error: " << e << "\n";
+    return false;
+  }
+};
+
+// Local scheduler: run the shards here, then the merge when all succeeded; their exit statuses
+// go into the submission record.
+int RunLocally(const SubmitPlan& p, json* sub, const SubmitJsonWriter& out) {
+  const JobLayout& l = p.l;
+  const std::string sdir = l.out_dir + "/slurm";
+  const std::map<int, int> status = RunLocalShards(l, p.todo, l.concurrent);
+  json exits = json::object();
+  int failed = 0;
+  for (const auto& [i, st] : status) {
+    exits[std::to_string(i)] = st;
+    if (st != 0) ++failed;
+  }
+  (*sub)["local_exit"] = exits;
+  if (failed == 0) {
+    const int rc = RunLocalMerge(l);
+    (*sub)["local_merge_exit"] = rc;
+    if (rc != 0) failed = -1;
+  }
+  std::string e;
+  out.save(*sub, &e);  // the exit statuses are a record only: the run's outcome stands either way
+  if (failed > 0) {
+    std::cerr << "spotsim: error: " << failed << " shards failed (logs in " << sdir
+              << "/logs/); `spotsim submit ... --resume --scheduler local` runs them again\n";
     return kInternal;
   }
-  if (f.dry_run) {
-    std::cerr << "spotsim: dry run: wrote " << sdir << "/array.sbatch and " << sdir << "/merge.sbatch (" << todo.size()
-              << " shards); nothing submitted\n";
-    return kOk;
+  if (failed < 0) {
+    std::cerr << "spotsim: error: the merge failed (" << sdir << "/logs/merge-local.err)\n";
+    return kInternal;
   }
+  std::cerr << "spotsim: " << p.todo.size() << " shards run and merged into " << l.out_dir << "/trials.csv\n";
+  return kOk;
+}
 
-  if (sched == "parallel") {
-    std::cerr << "spotsim: wrote " << sdir << "/jobs.parallel (" << todo.size() << " shards); run them with\n"
-              << "  bash " << sdir << "/parallel.sh    # SPOT_SSHLOGINFILE=FILE for remote machines\n";
-    std::cout << sdir << "/jobs.parallel\n";
-    return kOk;
+// `sbatch --parsable` of cmd: the job id, or "" with the client's message printed.
+std::string Sbatch(const std::vector<std::string>& cmd, const char* what) {
+  const CommandResult r = RunCommand(cmd);
+  const std::string id = ParsableId(r.out);
+  if (r.status != 0 || id.empty()) {
+    std::cerr << "spotsim: error: sbatch of the " << what << " failed: " << OneLine(r.err + r.out) << "\n";
+    return "";
   }
+  return id;
+}
 
-  if (sched == "local") {
-    const std::map<int, int> status = RunLocalShards(l, todo, l.concurrent);
-    json exits = json::object();
-    int failed = 0;
-    for (const auto& [i, st] : status) {
-      exits[std::to_string(i)] = st;
-      if (st != 0) ++failed;
-    }
-    sub["local_exit"] = exits;
-    if (failed == 0) {
-      const int rc = RunLocalMerge(l);
-      sub["local_merge_exit"] = rc;
-      if (rc != 0) failed = -1;
-    }
-    save(sub);
-    if (failed > 0) {
-      std::cerr << "spotsim: error: " << failed << " shards failed (logs in " << sdir
-                << "/logs/); `spotsim submit ... --resume --scheduler local` runs them again\n";
-      return kInternal;
-    }
-    if (failed < 0) {
-      std::cerr << "spotsim: error: the merge failed (" << sdir << "/logs/merge-local.err)\n";
-      return kInternal;
-    }
-    std::cerr << "spotsim: " << todo.size() << " shards run and merged into " << l.out_dir << "/trials.csv\n";
-    return kOk;
-  }
-
-  // Slurm: the array (only the shards to run), then the merge once every task succeeded.
+// Slurm: the array (only the shards to run), then the merge once every task succeeded.
+int SubmitToSlurm(const SubmitFlags& f, const SubmitPlan& p, json* sub, const SubmitJsonWriter& out) {
+  const std::string sdir = p.l.out_dir + "/slurm";
   std::string array_id;
-  if (!todo.empty()) {
+  if (!p.todo.empty()) {
     std::vector<std::string> cmd = {"sbatch", "--parsable"};
-    if (f.resume) cmd.push_back("--array=" + ArrayList(todo));
+    if (f.resume) cmd.push_back("--array=" + ArrayList(p.todo));
     cmd.push_back(sdir + "/array.sbatch");
-    const CommandResult r = RunCommand(cmd);
-    array_id = ParsableId(r.out);
-    if (r.status != 0 || array_id.empty()) {
-      std::cerr << "spotsim: error: sbatch of the array failed: " << OneLine(r.err + r.out) << "\n";
-      return kInternal;
-    }
-    sub["array_job"] = array_id;
-    AppendJobsTxt(l.out_dir, "array " + array_id + " " + ArrayList(todo));
-    std::cout << "array " << array_id << " " << ArrayList(todo) << "\n";
+    array_id = Sbatch(cmd, "array");
+    if (array_id.empty()) return kInternal;
+    (*sub)["array_job"] = array_id;
+    AppendJobsTxt(p.l.out_dir, "array " + array_id + " " + ArrayList(p.todo));
+    std::cout << "array " << array_id << " " << ArrayList(p.todo) << "\n";
   }
-  if (!previous_merge_active.empty()) {
-    RunCommand({"scancel", previous_merge_active});  // it waits on the old array; replaced below
+  if (!p.previous_merge_active.empty()) {
+    RunCommand({"scancel", p.previous_merge_active});  // it waits on the old array; replaced below
   }
   std::vector<std::string> cmd = {"sbatch", "--parsable"};
   if (!array_id.empty()) {
@@ -613,87 +695,137 @@ int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
     cmd.push_back("--kill-on-invalid-dep=yes");  // a failed task cancels the merge instead of parking it
   }
   cmd.push_back(sdir + "/merge.sbatch");
-  const CommandResult r = RunCommand(cmd);
-  const std::string merge_id = ParsableId(r.out);
-  if (r.status != 0 || merge_id.empty()) {
-    std::cerr << "spotsim: error: sbatch of the merge failed: " << OneLine(r.err + r.out) << "\n";
+  const std::string merge_id = Sbatch(cmd, "merge");
+  if (merge_id.empty()) {
     if (!array_id.empty()) {
       RunCommand({"scancel", array_id});
       std::cerr << "spotsim: cancelled array job " << array_id << "\n";
     }
     return kInternal;
   }
-  sub["merge_job"] = merge_id;
-  AppendJobsTxt(l.out_dir, "merge " + merge_id + (array_id.empty() ? "" : " afterok:" + array_id));
+  (*sub)["merge_job"] = merge_id;
+  AppendJobsTxt(p.l.out_dir, "merge " + merge_id + (array_id.empty() ? "" : " afterok:" + array_id));
   std::cout << "merge " << merge_id << (array_id.empty() ? "" : " afterok:" + array_id) << "\n";
-  if (!save(sub)) {
-    std::cerr << "spotsim: internal error: " << e << "\n";
-    return kInternal;
-  }
-  return kOk;
+  return out.save_or_say(*sub) ? kOk : kInternal;
 }
 
-int Status(const StatusFlags& f, const ResolveCampaignFn& resolve) {
-  const std::string dir = Absolute(f.dir);
-  json doc;
+}  // namespace
+
+int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
+  SubmitPlan p;
+  if (const int rc = ResolveSubmit(f, resolve, &p); rc != kGoOn) return rc;
+  if (const int rc = CheckCampaignFolder(f, &p); rc != kGoOn) return rc;
+  if (const int rc = ChooseShards(f, &p); rc != kGoOn) return rc;
+  const std::string array_text = ArrayScript(p.l);
+  const std::string merge_text = MergeScript(p.l);
+  if (f.scheduler == "slurm" && !f.dry_run) {
+    if (const int rc = TestWithSlurm(array_text, merge_text); rc != kGoOn) return rc;
+  }
+
+  // Everything is checked: write.
+  if (const int rc = WriteJobScripts(f, p, array_text, merge_text); rc != kGoOn) return rc;
+  json doc = CampaignDoc(p);
+  json sub = SubmissionRecord(f, p);
+  doc["scheduler"] = f.scheduler;
+  const SubmitJsonWriter out{doc, p.submit_json, f.dry_run};
+  if (!out.save_or_say(sub)) return kInternal;
+  const std::string sdir = p.l.out_dir + "/slurm";
+  if (f.dry_run) {
+    std::cerr << "spotsim: dry run: wrote " << sdir << "/array.sbatch and " << sdir << "/merge.sbatch ("
+              << p.todo.size() << " shards); nothing submitted\n";
+    return kOk;
+  }
+  if (f.scheduler == "parallel") {
+    std::cerr << "spotsim: wrote " << sdir << "/jobs.parallel (" << p.todo.size() << " shards); run them with\n"
+              << "  bash " << sdir << "/parallel.sh    # SPOT_SSHLOGINFILE=FILE for remote machines\n";
+    std::cout << sdir << "/jobs.parallel\n";
+    return kOk;
+  }
+  if (f.scheduler == "local") return RunLocally(p, &sub, out);
+  return SubmitToSlurm(f, p, &sub, out);
+}
+
+namespace {
+
+// The latest job ids of a campaign and their Slurm states.
+struct JobStates {
+  LatestJobs latest;
+  std::map<std::string, std::string> states;
+  void query() { states = QuerySlurmStates(NonEmpty(latest)); }
+  bool any_active() const {
+    for (const std::string& id : NonEmpty(latest)) {
+      auto it = states.find(id);
+      if (it != states.end() && IsActiveState(it->second)) return true;
+    }
+    return false;
+  }
+  // "RUNNING (job 12_3)"; "unknown (not in squeue)" for a state neither squeue nor sacct knows.
+  std::string describe(const std::string& id) const {
+    auto it = states.find(id);
+    return (it != states.end() ? it->second : std::string("unknown (not in squeue)")) + " (job " + id + ")";
+  }
+};
+
+// DIR/slurm/submit.json read, --timeout-s parsed (-1: none), the campaign resolved, the shard
+// count read. kGoOn or kBadInput.
+int LoadStatus(const StatusFlags& f, const ResolveCampaignFn& resolve, const std::string& dir, json* doc,
+               double* timeout_s, scenario::ScenarioSpec* spec, int* shards) {
   std::string e;
   if (!Exists(SubmitJsonPath(dir))) {
     std::cerr << "spotsim: error: " << SubmitJsonPath(dir) << " does not exist: " << dir
               << " is not a campaign made by `spotsim submit`\n";
     return kBadInput;
   }
-  if (!ReadJson(SubmitJsonPath(dir), &doc, &e)) {
+  if (!ReadJson(SubmitJsonPath(dir), doc, &e)) {
     std::cerr << "spotsim: error: " << e << "\n";
     return kBadInput;
   }
-  double timeout_s = -1;
+  *timeout_s = -1;
   if (!f.timeout_s.empty()) {
     char* end = nullptr;
-    timeout_s = std::strtod(f.timeout_s.c_str(), &end);
-    if (*end != '\0' || !(timeout_s >= 0)) {
+    *timeout_s = std::strtod(f.timeout_s.c_str(), &end);
+    if (*end != '\0' || !(*timeout_s >= 0)) {
       std::cerr << "spotsim: error: --timeout-s '" << f.timeout_s << "': expected seconds >= 0\n";
       return kBadInput;
     }
   }
-  scenario::ScenarioSpec spec;
-  if (!resolve(FlagsFromJson(doc.value("campaign_flags", json::object())), &spec)) return kBadInput;
-  const int shards = doc.value("shards", 0);
-  if (shards < 1) {
+  if (!resolve(FlagsFromJson(doc->value("campaign_flags", json::object())), spec)) return kBadInput;
+  *shards = doc->value("shards", 0);
+  if (*shards < 1) {
     std::cerr << "spotsim: error: " << SubmitJsonPath(dir) << ": no shard count\n";
     return kBadInput;
   }
-  const LatestJobs latest = Latest(doc, shards);
-  std::map<std::string, std::string> states = QuerySlurmStates(NonEmpty(latest));
+  return kGoOn;
+}
+
+// Poll once a second until no job is active or timeout_s (>= 0) has passed; true on timeout.
+bool WaitForJobs(JobStates* jobs, double timeout_s) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto any_active = [&] {
-    for (const std::string& id : NonEmpty(latest)) {
-      auto it = states.find(id);
-      if (it != states.end() && IsActiveState(it->second)) return true;
-    }
-    return false;
-  };
-  bool timed_out = false;
-  while (f.wait && any_active()) {
+  while (jobs->any_active()) {
     if (timeout_s >= 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
-      timed_out = true;
-      break;
+      return true;
     }
     std::this_thread::sleep_for(std::chrono::seconds(1));
-    states = QuerySlurmStates(NonEmpty(latest));
+    jobs->query();
   }
+  return false;
+}
 
-  // Local runs: the exit status recorded per shard.
-  std::map<int, int> local_exit;
-  int local_merge = INT_MIN;
+// Local runs: the exit status recorded per shard by its latest submission, and of the latest
+// local merge (INT_MIN: none).
+void LocalExits(const json& doc, std::map<int, int>* local_exit, int* local_merge) {
+  *local_merge = INT_MIN;
   for (const json& s : doc.value("submissions", json::array())) {
-    for (int i : s.value("shards", std::vector<int>{})) local_exit.erase(i);
+    for (int i : s.value("shards", std::vector<int>{})) local_exit->erase(i);
     if (s.contains("local_exit")) {
-      for (const auto& [k, v] : s["local_exit"].items()) local_exit[std::stoi(k)] = v.get<int>();
+      for (const auto& [k, v] : s["local_exit"].items()) (*local_exit)[std::stoi(k)] = v.get<int>();
     }
-    if (s.contains("local_merge_exit")) local_merge = s["local_merge_exit"].get<int>();
+    if (s.contains("local_merge_exit")) *local_merge = s["local_merge_exit"].get<int>();
   }
+}
 
-  const std::vector<ShardProgress> parts = CountParts(spec, dir, shards);
+// A warning per shard whose expected trial count differs from the one recorded at submission.
+void WarnChangedShards(const json& doc, const std::vector<ShardProgress>& parts) {
   const std::vector<int> recorded = doc.value("expected_per_shard", std::vector<int>{});
   for (const ShardProgress& p : parts) {
     if (recorded.size() == parts.size() && recorded[static_cast<std::size_t>(p.shard)] != p.expected) {
@@ -702,6 +834,43 @@ int Status(const StatusFlags& f, const ResolveCampaignFn& resolve) {
                 << doc["campaign_flags"].value("scenario_file", "") << " changed since\n";
     }
   }
+}
+
+// One line of the shard table: trials done / expected, the part's state, the job's state.
+void PrintShardRow(const ShardProgress& p, const JobStates& jobs, const std::map<int, int>& local_exit) {
+  std::string state = "-";
+  const std::string& id = jobs.latest.shard_job[static_cast<std::size_t>(p.shard)];
+  if (!id.empty()) {
+    state = jobs.describe(id);
+  } else if (local_exit.count(p.shard)) {
+    state = "local, exit " + std::to_string(local_exit.at(p.shard));
+  }
+  std::string part = p.complete() ? "complete" : (p.part_exists ? "incomplete" : "missing");
+  if (!p.error.empty()) part = "unreadable";
+  if (p.unexpected > 0) part = "foreign rows";
+  std::printf("%-6d %-15s %-9s %s\n", p.shard, (std::to_string(p.done) + "/" + std::to_string(p.expected)).c_str(),
+              part.c_str(), state.c_str());
+  if (!p.error.empty()) std::printf("       %s\n", p.error.c_str());
+}
+
+}  // namespace
+
+int Status(const StatusFlags& f, const ResolveCampaignFn& resolve) {
+  const std::string dir = Absolute(f.dir);
+  json doc;
+  double timeout_s = -1;
+  scenario::ScenarioSpec spec;
+  int shards = 0;
+  if (const int rc = LoadStatus(f, resolve, dir, &doc, &timeout_s, &spec, &shards); rc != kGoOn) return rc;
+  JobStates jobs{Latest(doc, shards), {}};
+  jobs.query();
+  const bool timed_out = f.wait && WaitForJobs(&jobs, timeout_s);
+  std::map<int, int> local_exit;
+  int local_merge = INT_MIN;
+  LocalExits(doc, &local_exit, &local_merge);
+
+  const std::vector<ShardProgress> parts = CountParts(spec, dir, shards);
+  WarnChangedShards(doc, parts);
   int done = 0, expected = 0, incomplete = 0;
   std::printf("campaign %s: scenario '%s', %d shards, scheduler %s\n", dir.c_str(), spec.name.c_str(), shards,
               doc.value("scheduler", "?").c_str());
@@ -710,32 +879,15 @@ int Status(const StatusFlags& f, const ResolveCampaignFn& resolve) {
     done += p.done;
     expected += p.expected;
     if (!p.complete()) ++incomplete;
-    std::string state = "-";
-    const std::string& id = latest.shard_job[static_cast<std::size_t>(p.shard)];
-    if (!id.empty()) {
-      auto it = states.find(id);
-      state = (it != states.end() ? it->second : std::string("unknown (not in squeue)")) + " (job " + id + ")";
-    } else if (local_exit.count(p.shard)) {
-      state = "local, exit " + std::to_string(local_exit[p.shard]);
-    }
-    std::string part = p.complete() ? "complete" : (p.part_exists ? "incomplete" : "missing");
-    if (!p.error.empty()) part = "unreadable";
-    if (p.unexpected > 0) part = "foreign rows";
-    std::printf("%-6d %-15s %-9s %s\n", p.shard, (std::to_string(p.done) + "/" + std::to_string(p.expected)).c_str(),
-                part.c_str(), state.c_str());
-    if (!p.error.empty()) std::printf("       %s\n", p.error.c_str());
+    PrintShardRow(p, jobs, local_exit);
   }
   std::string merge_state = "-";
-  if (!latest.merge_job.empty()) {
-    auto it = states.find(latest.merge_job);
-    merge_state = (it != states.end() ? it->second : std::string("unknown (not in squeue)")) + " (job " + latest.merge_job + ")";
-  } else if (local_merge != INT_MIN) {
-    merge_state = "local, exit " + std::to_string(local_merge);
-  }
+  if (!jobs.latest.merge_job.empty()) merge_state = jobs.describe(jobs.latest.merge_job);
+  else if (local_merge != INT_MIN) merge_state = "local, exit " + std::to_string(local_merge);
   const bool merged = Exists(dir + "/trials.csv");
   std::printf("merge: %s; %s/trials.csv %s\n", merge_state.c_str(), dir.c_str(), merged ? "written" : "not written");
   std::printf("total: %d/%d trials, %d of %d shards incomplete%s\n", done, expected, incomplete, shards,
-              incomplete > 0 && !any_active() ? " (spotsim submit ... --resume completes them)" : "");
+              incomplete > 0 && !jobs.any_active() ? " (spotsim submit ... --resume completes them)" : "");
   std::fflush(stdout);
   if (timed_out) {
     std::cerr << "spotsim: error: --wait: jobs still active after " << f.timeout_s << " s\n";

@@ -157,104 +157,133 @@ const char* kStyle =
     "pre{background:#f4f4f4;padding:4px;white-space:pre-wrap;font-size:12px}"
     ".row td,.row th{font-size:11px}.rowwrap{overflow-x:auto}.legend span{display:inline-block;width:12px;height:12px;margin:0 3px 0 10px}";
 
-}  // namespace
+// The file name stem of a trial's clips and gallery entry: <method>-<obstacles>-<trial>.
+std::string TrialStem(const bench::TrialRecord& r) {
+  return r.method + "-" + std::to_string(r.obstacles) + "-" + std::to_string(r.trial);
+}
 
-int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) {
-  // ---- Checks first: nothing is written on bad input. ----
-  if (req.dir.empty()) {
-    err << "spotsim: error: report: a campaign folder is required\n";
-    return 2;
+// DIR/trials.csv as read: the table by header and its rows as trial records.
+struct LoadedTrials {
+  std::string csv_path;
+  CsvTable csv;
+  std::vector<bench::TrialRecord> recs;
+};
+
+// One CSV row's cells in the column order of campaign::TrialCsvColumns (idx: where each column
+// is in the row), as one trials.csv line (the message quoted) for campaign::ParseTrialRow.
+std::string CanonicalTrialLine(const std::vector<std::string>& row, const std::vector<int>& idx) {
+  const std::vector<std::string>& cols = campaign::TrialCsvColumns();
+  std::string line;
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    std::string cell = row[static_cast<std::size_t>(idx[k])];
+    if (cols[k] == "message") {
+      std::string q = "\"";
+      for (char ch : cell) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+      cell = q + "\"";
+    }
+    line += (k ? "," : "") + cell;
   }
-  const std::string csv_path = (fs::path(req.dir) / "trials.csv").string();
+  return line;
+}
+
+// Read and check DIR/trials.csv: every column of the contract present (by name, in any order),
+// every row a trial, at least one row. 0, or 2 with the message on err.
+int LoadTrials(const std::string& dir, LoadedTrials* out, std::ostream& err) {
+  out->csv_path = (fs::path(dir) / "trials.csv").string();
+  const std::string& csv_path = out->csv_path;
   std::string text;
   if (!fs::is_regular_file(csv_path) || !ReadText(csv_path, &text)) {
-    err << "spotsim: error: " << csv_path << ": no such file (is " << req.dir << " a campaign folder?)\n";
+    err << "spotsim: error: " << csv_path << ": no such file (is " << dir << " a campaign folder?)\n";
     return 2;
   }
-  CsvTable csv;
   std::string e;
-  if (!ParseCsv(text, &csv, &e)) {
+  if (!ParseCsv(text, &out->csv, &e)) {
     err << "spotsim: error: " << csv_path << ": " << e << "\n";
     return 2;
   }
-  const std::vector<std::string>& cols = campaign::TrialCsvColumns();
   std::vector<int> idx;
-  for (const std::string& c : cols) {
-    idx.push_back(csv.column(c));
+  for (const std::string& c : campaign::TrialCsvColumns()) {
+    idx.push_back(out->csv.column(c));
     if (idx.back() < 0) {
       err << "spotsim: error: " << csv_path << ": no column '" << c << "'\n";
       return 2;
     }
   }
-  std::vector<bench::TrialRecord> recs;
-  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
-    std::string line;
-    for (std::size_t k = 0; k < cols.size(); ++k) {
-      std::string cell = csv.rows[i][static_cast<std::size_t>(idx[k])];
-      if (cols[k] == "message") {
-        std::string q = "\"";
-        for (char ch : cell) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-        cell = q + "\"";
-      }
-      line += (k ? "," : "") + cell;
-    }
+  for (std::size_t i = 0; i < out->csv.rows.size(); ++i) {
     bench::TrialRecord r;
-    if (!campaign::ParseTrialRow(line, &r, &e)) {
+    if (!campaign::ParseTrialRow(CanonicalTrialLine(out->csv.rows[i], idx), &r, &e)) {
       err << "spotsim: error: " << csv_path << ": line " << i + 2 << ": " << e << "\n";
       return 2;
     }
-    recs.push_back(r);
+    out->recs.push_back(r);
   }
-  if (recs.empty()) {
+  if (out->recs.empty()) {
     err << "spotsim: error: " << csv_path << " has no trials\n";
     return 2;
   }
-  if (req.clip_width_px < 16 || req.clip_height_px < 16 || !(req.clip_fps > 0) || !(req.clip_last_s > 0)) {
-    err << "spotsim: error: report: bad clip size, rate or length\n";
-    return 2;
-  }
-  const std::string out_dir = req.out_dir.empty() ? (fs::path(req.dir) / "report").string() : req.out_dir;
+  return 0;
+}
 
-  std::string scenario_file, seed, meta_text;
-  if (ReadText((fs::path(req.dir) / "meta.json").string(), &meta_text)) {
+// The scenario file and campaign seed shown in commands: from DIR/meta.json, else the scenario's
+// default file and the placeholder SEED.
+void ReadProvenance(const std::string& dir, const bench::TrialRecord& r0, std::string* scenario_file,
+                    std::string* seed) {
+  std::string meta_text;
+  if (ReadText((fs::path(dir) / "meta.json").string(), &meta_text)) {
     const nlohmann::json j = nlohmann::json::parse(meta_text, nullptr, false);
-    if (!j.is_discarded()) FindProvenance(j, &scenario_file, &seed);
+    if (!j.is_discarded()) FindProvenance(j, scenario_file, seed);
   }
-  if (scenario_file.empty()) scenario_file = "scenarios/" + recs[0].scenario + ".yaml";
-  if (seed.empty()) seed = "SEED";
+  if (scenario_file->empty()) *scenario_file = "scenarios/" + r0.scenario + ".yaml";
+  if (seed->empty()) *seed = "SEED";
+}
 
-  // ---- Numbers from the table code. ----
+// The numbers of RenderTables' csv format by (table, method, obstacles, metric), with the
+// methods in canonical order and the obstacle counts ascending.
+struct TableNumbers {
+  std::map<Key, Val> num;
+  std::vector<std::string> methods;
+  std::vector<int> counts;
+  // The value of one cell into *v; false (v untouched) when the tables have none.
+  bool get(const char* table, const std::string& method, int obstacles, const char* metric, Val* v) const {
+    auto it = num.find(Key{table, method, metric, obstacles});
+    if (it == num.end()) return false;
+    *v = it->second;
+    return true;
+  }
+};
+
+// 0, or 1 (internal error on err) when the table code's csv does not parse.
+int LoadTableNumbers(const std::vector<bench::TrialRecord>& recs, TableNumbers* out, std::ostream& err) {
   CsvTable tab;
+  std::string e;
   if (!ParseCsv(campaign::RenderTables(recs, campaign::TableFormat::kCsv), &tab, &e)) {
     err << "spotsim: internal error: table csv: " << e << "\n";
     return 1;
   }
-  std::map<Key, Val> num;
   std::set<std::string> method_set;
   std::set<int> count_set;
   for (const auto& r : tab.rows) {
     Key k{r[0], r[1], r[3], std::atoi(r[2].c_str())};
-    num[k] = Val{std::strtod(r[4].c_str(), nullptr), std::atoi(r[5].c_str())};
+    out->num[k] = Val{std::strtod(r[4].c_str(), nullptr), std::atoi(r[5].c_str())};
     method_set.insert(r[1]);
     count_set.insert(k.obstacles);
   }
-  const std::vector<std::string> methods = campaign::OrderMethods({method_set.begin(), method_set.end()});
-  const std::vector<int> counts(count_set.begin(), count_set.end());
-  auto get = [&](const char* t, const std::string& m, int c, const char* metric, Val* v) {
-    auto it = num.find(Key{t, m, metric, c});
-    if (it == num.end()) return false;
-    *v = it->second;
-    return true;
-  };
+  out->methods = campaign::OrderMethods({method_set.begin(), method_set.end()});
+  out->counts.assign(count_set.begin(), count_set.end());
+  return 0;
+}
 
-  // ---- Failures, traces, which get clips. ----
+// Every trial that did not succeed, with its trace when it exists, in canonical order (methods
+// as in `methods`, then obstacles, then trial).
+std::vector<Failure> ListFailures(const std::string& dir, const std::vector<bench::TrialRecord>& recs,
+                                  const std::vector<std::string>& methods) {
   std::vector<Failure> fails;
   for (std::size_t i = 0; i < recs.size(); ++i) {
     if (recs[i].outcome == bench::Outcome::kSuccess) continue;
     Failure f;
     f.row = i;
     f.rec = recs[i];
-    const std::string t = campaign::TracePath(req.dir, f.rec.method, f.rec.obstacles, f.rec.trial);
+    const std::string t = campaign::TracePath(dir, f.rec.method, f.rec.obstacles, f.rec.trial);
     if (fs::is_regular_file(t)) f.trace = t;
     fails.push_back(f);
   }
@@ -263,53 +292,63 @@ int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) 
     const auto mb = std::find(methods.begin(), methods.end(), b.rec.method) - methods.begin();
     return std::tie(ma, a.rec.obstacles, a.rec.trial) < std::tie(mb, b.rec.obstacles, b.rec.trial);
   });
-  {
-    std::vector<std::size_t> order;
-    std::set<std::pair<std::string, int>> first_seen;
-    for (std::size_t i = 0; i < fails.size(); ++i)
-      if (!fails[i].trace.empty() && first_seen.insert({fails[i].rec.method, fails[i].rec.obstacles}).second)
-        order.push_back(i);
-    for (std::size_t i = 0; i < fails.size(); ++i)
-      if (!fails[i].trace.empty() && std::find(order.begin(), order.end(), i) == order.end()) order.push_back(i);
-    const std::size_t budget = req.max_clips < 0 ? order.size() : std::min<std::size_t>(order.size(), req.max_clips);
-    for (std::size_t k = 0; k < budget; ++k) fails[order[k]].clip = true;
-  }
+  return fails;
+}
 
-  // ---- Write. ----
-  std::error_code ec;
-  fs::create_directories(fs::path(out_dir) / "clips", ec);
-  if (ec) {
-    err << "spotsim: error: cannot create " << out_dir << ": " << ec.message() << "\n";
-    return 2;
-  }
-  // Figures: the PNGs of scripts/figures.py, copied beside the page.
-  std::vector<std::string> figures;
-  auto list_pngs = [&]() {
-    std::vector<std::string> v;
-    const fs::path fd = fs::path(req.dir) / "figures";
-    if (fs::is_directory(fd))
-      for (const auto& de : fs::directory_iterator(fd))
-        if (de.path().extension() == ".png") v.push_back(de.path().string());
-    std::sort(v.begin(), v.end());
-    return v;
-  };
-  std::vector<std::string> pngs = list_pngs();
+// Mark which traced failures get clips: the first of each (method, obstacle count) first, then
+// the rest in order, at most max_clips (< 0: all).
+void ChooseClips(int max_clips, std::vector<Failure>* fails) {
+  std::vector<std::size_t> order;
+  std::set<std::pair<std::string, int>> first_seen;
+  for (std::size_t i = 0; i < fails->size(); ++i)
+    if (!(*fails)[i].trace.empty() && first_seen.insert({(*fails)[i].rec.method, (*fails)[i].rec.obstacles}).second)
+      order.push_back(i);
+  for (std::size_t i = 0; i < fails->size(); ++i)
+    if (!(*fails)[i].trace.empty() && std::find(order.begin(), order.end(), i) == order.end()) order.push_back(i);
+  const std::size_t budget = max_clips < 0 ? order.size() : std::min<std::size_t>(order.size(), max_clips);
+  for (std::size_t k = 0; k < budget; ++k) (*fails)[order[k]].clip = true;
+}
+
+// The PNGs in DIR/figures, sorted.
+std::vector<std::string> ListPngs(const std::string& dir) {
+  std::vector<std::string> v;
+  const fs::path fd = fs::path(dir) / "figures";
+  if (fs::is_directory(fd))
+    for (const auto& de : fs::directory_iterator(fd))
+      if (de.path().extension() == ".png") v.push_back(de.path().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// The PNGs of scripts/figures.py (run first when DIR/figures has none), copied beside the page;
+// their paths relative to out_dir.
+std::vector<std::string> CopyFigures(const ReportRequest& req, const std::string& out_dir) {
+  std::vector<std::string> pngs = ListPngs(req.dir);
   if (pngs.empty() && !req.figures_script.empty() && fs::is_regular_file(req.figures_script)) {
     const std::string cmd = "/usr/bin/python3 '" + req.figures_script + "' '" + req.dir + "' >/dev/null 2>&1";
-    if (std::system(cmd.c_str()) == 0) pngs = list_pngs();
+    if (std::system(cmd.c_str()) == 0) pngs = ListPngs(req.dir);
   }
+  std::error_code ec;
   if (!pngs.empty()) fs::create_directories(fs::path(out_dir) / "figures", ec);
+  std::vector<std::string> figures;
   for (const std::string& p : pngs) {
     const fs::path dst = fs::path(out_dir) / "figures" / fs::path(p).filename();
     fs::copy_file(p, dst, fs::copy_options::overwrite_existing, ec);
     if (!ec) figures.push_back("figures/" + fs::path(p).filename().string());
   }
-  // Clips.
+  return figures;
+}
+
+// The top and chase clips of every failure marked for one; a trace that cannot be read or
+// clipped loses its mark (a warning on log). 0, or 1 (on err) when a clip cannot be written.
+int RenderClips(const ReportRequest& req, const std::string& out_dir, std::vector<Failure>* fails, std::ostream& log,
+                std::ostream& err) {
   render::Renderer renderer;
   render::RenderOptions ro;
   ro.width_px = req.clip_width_px;
   ro.height_px = req.clip_height_px;
-  for (Failure& f : fails) {
+  std::string e;
+  for (Failure& f : *fails) {
     if (!f.clip) continue;
     trace::Trace tr;
     trace::TraceError te;
@@ -326,7 +365,7 @@ int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) 
       f.clip = false;
       continue;
     }
-    const std::string stem = f.rec.method + "-" + std::to_string(f.rec.obstacles) + "-" + std::to_string(f.rec.trial);
+    const std::string stem = TrialStem(f.rec);
     f.top_gif = "clips/" + stem + "-top.gif";
     f.chase_gif = "clips/" + stem + "-chase.gif";
     for (auto [view, rel] : {std::pair{render::View::kTop, f.top_gif}, std::pair{render::View::kChase, f.chase_gif}}) {
@@ -337,26 +376,41 @@ int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) 
     }
     log << "spotsim: report: clips of " << stem << "\n";
   }
+  return 0;
+}
 
-  // ---- The page. ----
-  std::ostringstream h;
-  const bench::TrialRecord& r0 = recs[0];
+// Everything the page shows.
+struct ReportData {
+  const ReportRequest& req;
+  const LoadedTrials& trials;
+  const TableNumbers& tables;
+  const std::vector<Failure>& fails;
+  const std::vector<std::string>& figures;
+  std::string scenario_file, seed, out_dir;
+};
+
+// Head, title and the summary paragraph.
+void PageHead(const ReportData& d, std::ostream& h) {
+  const bench::TrialRecord& r0 = d.trials.recs[0];
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>SPOT bench report: "
     << Html(r0.scenario) << "</title><style>" << kStyle << "</style></head><body>\n";
-  h << "<h1>Campaign report: " << Html(r0.scenario) << "</h1>\n<p>" << recs.size() << " trials from <code>"
-    << Html(csv_path) << "</code>, " << fails.size() << " did not succeed. Scenario file <code>"
-    << Html(scenario_file) << "</code>, campaign seed " << Html(seed) << ".</p>\n";
+  h << "<h1>Campaign report: " << Html(r0.scenario) << "</h1>\n<p>" << d.trials.recs.size() << " trials from <code>"
+    << Html(d.trials.csv_path) << "</code>, " << d.fails.size() << " did not succeed. Scenario file <code>"
+    << Html(d.scenario_file) << "</code>, campaign seed " << Html(d.seed) << ".</p>\n";
+}
 
+// Table I: success rate with its Wilson interval per method and obstacle count.
+void PageTableI(const TableNumbers& t, std::ostream& h) {
   h << "<h2 id=\"table1\">Table I: success rate (%)</h2>\n<p>Wilson 95 % score interval in brackets, n trials "
        "per cell (errors count as failures).</p>\n<table id=\"table-i\"><tr><th class=\"l\">method</th>";
-  for (int c : counts) h << "<th>" << c << " obstacles</th>";
+  for (int c : t.counts) h << "<th>" << c << " obstacles</th>";
   h << "</tr>\n";
-  for (const std::string& m : methods) {
+  for (const std::string& m : t.methods) {
     h << "<tr><td class=\"l\">" << Html(campaign::MethodLabel(m)) << "</td>";
-    for (int c : counts) {
+    for (int c : t.counts) {
       Val s, lo, hi;
-      if (get("I", m, c, "success_pct", &s) && get("I", m, c, "wilson_lo_pct", &lo) &&
-          get("I", m, c, "wilson_hi_pct", &hi)) {
+      if (t.get("I", m, c, "success_pct", &s) && t.get("I", m, c, "wilson_lo_pct", &lo) &&
+          t.get("I", m, c, "wilson_hi_pct", &hi)) {
         h << "<td class=\"t1\" data-method=\"" << Html(m) << "\" data-obstacles=\"" << c << "\">"
           << Fmt("%.1f", s.value) << " [" << Fmt("%.1f", lo.value) << ", " << Fmt("%.1f", hi.value)
           << "] n=" << s.n << "</td>";
@@ -367,119 +421,195 @@ int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) 
     h << "</tr>\n";
   }
   h << "</table>\n";
+}
 
+// The failure breakdown: outcome counts per method and obstacle count.
+void PageBreakdown(const TableNumbers& t, std::ostream& h) {
   h << "<h2>Failure breakdown</h2>\n<table id=\"failures\"><tr><th class=\"l\">method</th><th>obstacles</th>"
        "<th>n</th><th>success</th><th>collision dynamic</th><th>collision static</th><th>collision ground</th>"
        "<th>timeout</th><th>error</th></tr>\n";
-  for (const std::string& m : methods)
-    for (int c : counts) {
+  for (const std::string& m : t.methods)
+    for (int c : t.counts) {
       Val s, v;
-      if (!get("I", m, c, "success_pct", &s)) continue;
+      if (!t.get("I", m, c, "success_pct", &s)) continue;
       h << "<tr><td class=\"l\">" << Html(campaign::MethodLabel(m)) << "</td><td>" << c << "</td><td>" << s.n
         << "</td><td>" << std::lround(s.value * s.n / 100.0) << "</td>";
       for (const char* k : {"collision_dynamic", "collision_static", "collision_ground", "timeout", "error"})
-        h << "<td>" << (get("failures", m, c, k, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
+        h << "<td>" << (t.get("failures", m, c, k, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
       h << "</tr>\n";
     }
   h << "</table>\n";
+}
 
-  // Table II plus the flown maxima (columns by name, when trials.csv has them).
-  const int c_speed = csv.column("max_speed_mps"), c_accel = csv.column("max_accel_mps2");
+// One flown-maximum cell: max / median over the successful trials of (m, c) of column col.
+void FlownMaxCell(const LoadedTrials& tr, const std::string& m, int c, int col, std::ostream& h) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < tr.recs.size(); ++i)
+    if (tr.recs[i].method == m && tr.recs[i].obstacles == c && tr.recs[i].outcome == bench::Outcome::kSuccess) {
+      char* end = nullptr;
+      const std::string& cell = tr.csv.rows[i][static_cast<std::size_t>(col)];
+      const double x = std::strtod(cell.c_str(), &end);
+      if (end != cell.c_str() && std::isfinite(x)) v.push_back(x);
+    }
+  if (v.empty()) h << "<td>-</td>";
+  else
+    h << "<td>" << Fmt("%.2f", *std::max_element(v.begin(), v.end())) << " / " << Fmt("%.2f", campaign::Median(v))
+      << "</td>";
+}
+
+// Table II plus the flown maxima (columns by name, when trials.csv has them).
+void PageTableII(const TableNumbers& t, const LoadedTrials& tr, std::ostream& h) {
+  const int c_speed = tr.csv.column("max_speed_mps"), c_accel = tr.csv.column("max_accel_mps2");
   h << "<h2>Table II: successful trials (mean / median)</h2>\n<table id=\"table-ii\"><tr><th class=\"l\">method</th>"
        "<th>obstacles</th><th>n</th><th>length (m)</th><th>replans</th><th>backups</th><th>time (s)</th>";
   if (c_speed >= 0) h << "<th>flown max speed (m/s), max / median</th>";
   if (c_accel >= 0) h << "<th>flown max accel. (m/s&sup2;), max / median</th>";
   h << "</tr>\n";
-  for (const std::string& m : methods)
-    for (int c : counts) {
+  for (const std::string& m : t.methods)
+    for (int c : t.counts) {
       Val a, b;
-      if (!get("II", m, c, "length_m_mean", &a)) continue;
+      if (!t.get("II", m, c, "length_m_mean", &a)) continue;
       h << "<tr><td class=\"l\">" << Html(campaign::MethodLabel(m)) << "</td><td>" << c << "</td><td>" << a.n << "</td>";
       for (const char* k : {"length_m", "replans", "backups", "time_s"}) {
-        get("II", m, c, (std::string(k) + "_mean").c_str(), &a);
-        get("II", m, c, (std::string(k) + "_median").c_str(), &b);
+        t.get("II", m, c, (std::string(k) + "_mean").c_str(), &a);
+        t.get("II", m, c, (std::string(k) + "_median").c_str(), &b);
         h << "<td>" << Fmt("%.2f", a.value) << " / " << Fmt("%.2f", b.value) << "</td>";
       }
-      for (int col : {c_speed, c_accel}) {
-        if (col < 0) continue;
-        std::vector<double> v;
-        for (std::size_t i = 0; i < recs.size(); ++i)
-          if (recs[i].method == m && recs[i].obstacles == c && recs[i].outcome == bench::Outcome::kSuccess) {
-            char* end = nullptr;
-            const std::string& cell = csv.rows[i][static_cast<std::size_t>(col)];
-            const double x = std::strtod(cell.c_str(), &end);
-            if (end != cell.c_str() && std::isfinite(x)) v.push_back(x);
-          }
-        if (v.empty()) h << "<td>-</td>";
-        else
-          h << "<td>" << Fmt("%.2f", *std::max_element(v.begin(), v.end())) << " / "
-            << Fmt("%.2f", campaign::Median(v)) << "</td>";
-      }
+      for (int col : {c_speed, c_accel})
+        if (col >= 0) FlownMaxCell(tr, m, c, col, h);
       h << "</tr>\n";
     }
   h << "</table>\n";
+}
 
+void PageFigures(const ReportData& d, std::ostream& h) {
   h << "<h2>Figures</h2>\n";
-  if (figures.empty()) h << "<p>No figures (run <code>scripts/figures.py " << Html(req.dir) << "</code>).</p>\n";
-  for (const std::string& f : figures) h << "<img class=\"figure\" src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\" width=\"300\">\n";
+  if (d.figures.empty()) h << "<p>No figures (run <code>scripts/figures.py " << Html(d.req.dir) << "</code>).</p>\n";
+  for (const std::string& f : d.figures)
+    h << "<img class=\"figure\" src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\" width=\"300\">\n";
+}
 
-  h << "<h2 id=\"gallery\">Failed trials</h2>\n<p class=\"legend\">Clips: the last " << Fmt("%g", req.clip_last_s)
-    << " s at " << Fmt("%g", req.clip_fps) << " fps. The bar at the bottom is the whole trial, coloured by the "
+// The trace link and, for a failure without clips, the commands that make them; without a
+// trace, the command that retraces the trial.
+void PageFailureTrace(const ReportData& d, const Failure& f, const std::string& stem, std::ostream& h) {
+  const ReportRequest& req = d.req;
+  if (f.trace.empty()) {
+    h << "<p>No trace; retrace this trial with:</p><pre class=\"cmd retrace\">"
+      << Html(RetraceCommand(req.spotsim, d.scenario_file, f.rec.method, f.rec.obstacles, f.rec.trial, d.seed,
+                             "retrace/" + stem))
+      << "</pre>\n";
+    return;
+  }
+  std::error_code ec;
+  const std::string rel = fs::relative(fs::absolute(f.trace), fs::absolute(d.out_dir), ec).string();
+  h << "<p>Trace: <a class=\"trace\" href=\"" << Html(rel) << "\">" << Html(f.trace) << "</a></p>\n";
+  if (f.clip) return;
+  h << "<p>Clips not rendered (--max-clips); make them with:</p><pre class=\"cmd\">" << Html(req.spotsim)
+    << " render --trace " << Html(f.trace) << " --clip " << Html(stem) << "-top.gif --last "
+    << Fmt("%g", req.clip_last_s) << " --view top\n" << Html(req.spotsim) << " render --trace " << Html(f.trace)
+    << " --clip " << Html(stem) << "-chase.gif --last " << Fmt("%g", req.clip_last_s) << " --view chase</pre>\n";
+}
+
+// One failed trial: heading with outcome, clips, its trials.csv row, trace or retrace command.
+void PageFailure(const ReportData& d, const Failure& f, std::ostream& h) {
+  const CsvTable& csv = d.trials.csv;
+  const std::string stem = TrialStem(f.rec);
+  h << "<div class=\"fail\" id=\"fail-" << Html(stem) << "\"><h3>" << Html(campaign::MethodLabel(f.rec.method))
+    << ", " << f.rec.obstacles << " obstacles, trial " << f.rec.trial << ": "
+    << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("outcome"))]);
+  if (f.rec.outcome == bench::Outcome::kCollision)
+    h << " (" << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("collision_with"))]) << ")";
+  h << "</h3>\n";
+  if (f.clip) {
+    const int w = d.req.clip_width_px, ht = d.req.clip_height_px;
+    h << "<img src=\"" << f.top_gif << "\" alt=\"top view\" width=\"" << w << "\" height=\"" << ht << "\"><img src=\""
+      << f.chase_gif << "\" alt=\"chase view\" width=\"" << w << "\" height=\"" << ht << "\">\n";
+  }
+  h << "<div class=\"rowwrap\"><table class=\"row\"><tr>";
+  for (const std::string& c : csv.header) h << "<th>" << Html(c) << "</th>";
+  h << "</tr><tr>";
+  for (const std::string& c : csv.rows[f.row]) h << "<td>" << Html(c) << "</td>";
+  h << "</tr></table></div>\n";
+  PageFailureTrace(d, f, stem, h);
+  h << "</div>\n";
+}
+
+// The gallery of failed trials, with the legend of the clips.
+void PageGallery(const ReportData& d, std::ostream& h) {
+  h << "<h2 id=\"gallery\">Failed trials</h2>\n<p class=\"legend\">Clips: the last " << Fmt("%g", d.req.clip_last_s)
+    << " s at " << Fmt("%g", d.req.clip_fps) << " fps. The bar at the bottom is the whole trial, coloured by the "
        "planner mode:<span style=\"background:#3366cc\"></span>Initial<span style=\"background:#33a64d\"></span>"
        "Incremental<span style=\"background:#f28c0d\"></span>Backup<span style=\"background:#404040\"></span>hover "
        "(grey after now, black cursor at now, red: the collision instant). The red ring marks the contact point.</p>\n";
-  const fs::path out_abs = fs::absolute(out_dir);
-  for (const Failure& f : fails) {
-    const std::string stem = f.rec.method + "-" + std::to_string(f.rec.obstacles) + "-" + std::to_string(f.rec.trial);
-    h << "<div class=\"fail\" id=\"fail-" << Html(stem) << "\"><h3>" << Html(campaign::MethodLabel(f.rec.method))
-      << ", " << f.rec.obstacles << " obstacles, trial " << f.rec.trial << ": "
-      << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("outcome"))]);
-    if (f.rec.outcome == bench::Outcome::kCollision)
-      h << " (" << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("collision_with"))]) << ")";
-    h << "</h3>\n";
-    if (f.clip) {
-      h << "<img src=\"" << f.top_gif << "\" alt=\"top view\" width=\"" << req.clip_width_px << "\" height=\""
-        << req.clip_height_px << "\"><img src=\"" << f.chase_gif << "\" alt=\"chase view\" width=\""
-        << req.clip_width_px << "\" height=\"" << req.clip_height_px << "\">\n";
-    }
-    h << "<div class=\"rowwrap\"><table class=\"row\"><tr>";
-    for (const std::string& c : csv.header) h << "<th>" << Html(c) << "</th>";
-    h << "</tr><tr>";
-    for (const std::string& c : csv.rows[f.row]) h << "<td>" << Html(c) << "</td>";
-    h << "</tr></table></div>\n";
-    if (!f.trace.empty()) {
-      const std::string rel = fs::relative(fs::absolute(f.trace), out_abs, ec).string();
-      h << "<p>Trace: <a class=\"trace\" href=\"" << Html(rel) << "\">" << Html(f.trace) << "</a></p>\n";
-      if (!f.clip) {
-        h << "<p>Clips not rendered (--max-clips); make them with:</p><pre class=\"cmd\">" << Html(req.spotsim)
-          << " render --trace " << Html(f.trace) << " --clip " << Html(stem) << "-top.gif --last "
-          << Fmt("%g", req.clip_last_s) << " --view top\n" << Html(req.spotsim) << " render --trace " << Html(f.trace)
-          << " --clip " << Html(stem) << "-chase.gif --last " << Fmt("%g", req.clip_last_s) << " --view chase</pre>\n";
-      }
-    } else {
-      h << "<p>No trace; retrace this trial with:</p><pre class=\"cmd retrace\">"
-        << Html(RetraceCommand(req.spotsim, scenario_file, f.rec.method, f.rec.obstacles, f.rec.trial, seed,
-                               "retrace/" + stem))
-        << "</pre>\n";
-    }
-    h << "</div>\n";
-  }
-  if (fails.empty()) h << "<p>Every trial succeeded.</p>\n";
+  for (const Failure& f : d.fails) PageFailure(d, f, h);
+  if (d.fails.empty()) h << "<p>Every trial succeeded.</p>\n";
+}
+
+std::string RenderPage(const ReportData& d) {
+  std::ostringstream h;
+  PageHead(d, h);
+  PageTableI(d.tables, h);
+  PageBreakdown(d.tables, h);
+  PageTableII(d.tables, d.trials, h);
+  PageFigures(d, h);
+  PageGallery(d, h);
   h << "</body></html>\n";
-  const std::string index = (fs::path(out_dir) / "index.html").string();
+  return h.str();
+}
+
+// Write text to path through path.tmp and a rename. 0, or 1 (on err).
+int WriteFileViaRename(const std::string& path, const std::string& text, std::ostream& err) {
   {
-    std::ofstream o(index + ".tmp", std::ios::binary);
-    o << h.str();
+    std::ofstream o(path + ".tmp", std::ios::binary);
+    o << text;
     if (!o) {
-      err << "spotsim: internal error: cannot write " << index << "\n";
+      err << "spotsim: internal error: cannot write " << path << "\n";
       return 1;
     }
   }
-  fs::rename(index + ".tmp", index, ec);
+  std::error_code ec;
+  fs::rename(path + ".tmp", path, ec);
   if (ec) {
-    err << "spotsim: internal error: " << index << ": " << ec.message() << "\n";
+    err << "spotsim: internal error: " << path << ": " << ec.message() << "\n";
     return 1;
   }
+  return 0;
+}
+
+}  // namespace
+
+int WriteReport(const ReportRequest& req, std::ostream& log, std::ostream& err) {
+  // Checks first: nothing is written on bad input.
+  if (req.dir.empty()) {
+    err << "spotsim: error: report: a campaign folder is required\n";
+    return 2;
+  }
+  LoadedTrials trials;
+  if (const int rc = LoadTrials(req.dir, &trials, err)) return rc;
+  if (req.clip_width_px < 16 || req.clip_height_px < 16 || !(req.clip_fps > 0) || !(req.clip_last_s > 0)) {
+    err << "spotsim: error: report: bad clip size, rate or length\n";
+    return 2;
+  }
+  const std::string out_dir = req.out_dir.empty() ? (fs::path(req.dir) / "report").string() : req.out_dir;
+  std::string scenario_file, seed;
+  ReadProvenance(req.dir, trials.recs[0], &scenario_file, &seed);
+  TableNumbers tables;
+  if (const int rc = LoadTableNumbers(trials.recs, &tables, err)) return rc;
+  std::vector<Failure> fails = ListFailures(req.dir, trials.recs, tables.methods);
+  ChooseClips(req.max_clips, &fails);
+
+  // Write: the figures and clips, then the page.
+  std::error_code ec;
+  fs::create_directories(fs::path(out_dir) / "clips", ec);
+  if (ec) {
+    err << "spotsim: error: cannot create " << out_dir << ": " << ec.message() << "\n";
+    return 2;
+  }
+  const std::vector<std::string> figures = CopyFigures(req, out_dir);
+  if (const int rc = RenderClips(req, out_dir, &fails, log, err)) return rc;
+  const ReportData page{req, trials, tables, fails, figures, scenario_file, seed, out_dir};
+  const std::string index = (fs::path(out_dir) / "index.html").string();
+  if (const int rc = WriteFileViaRename(index, RenderPage(page), err)) return rc;
   log << "spotsim: report: wrote " << index << " (" << fails.size() << " failed trials)\n";
   return 0;
 }

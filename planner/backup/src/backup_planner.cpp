@@ -148,6 +148,118 @@ bool BetterEscape(const EscapeCandidate& a, const EscapeCandidate& b) {
   return a.score > b.score;
 }
 
+namespace {
+
+// The tree's trajectory toward the backup goal as a candidate, when the tree solves, the path
+// becomes a trajectory and it keeps within the caps; else a note on *notes. Adds the samples
+// and optimiser evaluations to *work.
+void AddTreeCandidate(const PlanRequest& request, const Vec3& goal, const ClearanceMap& map, Rng& rng,
+                      const BackupOptions& options, const DynamicLimits& limits,
+                      std::vector<EscapeCandidate>* candidates, std::int64_t* work, std::string* notes) {
+  const State& start = request.start;
+  StRrtStar tree(options.tree);
+  StRrtProblem problem;
+  problem.start = start.p;
+  problem.t_start_s = start.t_s;
+  problem.goal = goal;
+  problem.bounds = BoxAround(start.p, options.box_half_m, request.bounds);
+  const StRrtResult tr = tree.plan(problem, map, rng, options.max_samples);
+  *work += tr.samples;
+  if (tr.status != StRrtStatus::kSolved || tr.path.size() < 2) {
+    *notes += std::string("backup tree: ") + to_string(tr.status) + "; ";
+    return;
+  }
+  PathTrajectoryResult pt = PathToTrajectory(start, tr.path, request.cloud, options.trajectory);
+  *work += pt.evaluations;
+  if (!pt.ok() || !WithinLimits(pt.trajectory, limits)) {
+    *notes += "tree path rejected: " + pt.message + "; ";
+    return;
+  }
+  EscapeCandidate c;
+  c.status = BackupStatus::kTreeTrajectory;
+  c.trajectory = std::move(pt.trajectory);
+  c.path = std::move(pt.path);
+  c.corridor = std::move(pt.corridor.polytopes);
+  c.note = pt.message.empty() ? "tree" : "tree, " + pt.message;
+  candidates->push_back(std::move(c));
+}
+
+// Escape lines over line_headings headings in the order 0, +1, -1, +2, -2, ... steps from the
+// escape direction: per heading the longest of three ever shorter lines that stays in `region`.
+void AddEscapeLineCandidates(const State& start, const Vec3& escape_dir, const HPolytope& region,
+                             const BackupOptions& options, const DynamicLimits& limits,
+                             std::vector<EscapeCandidate>* candidates) {
+  const int headings = std::max(1, options.line_headings);
+  for (int k = 0; k < headings; ++k) {
+    const int j = (k + 1) / 2;
+    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * 2.0 * kPi / headings;
+    const Vec3 dir = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * escape_dir;
+    double length = RayExitDistance(region, start.p, dir);
+    if (!std::isfinite(length)) length = options.box_half_m;
+    length = std::min(length, options.box_half_m) - options.goal_margin_m;
+    for (int attempt = 0; attempt < 3 && length >= options.line.min_length_m; ++attempt) {
+      PiecewisePolynomial traj = EscapeLineTrajectory(start, dir, length, limits, options.line);
+      if (!traj.empty() &&
+          MaxPolytopeViolation(traj, region, traj.t_begin(), traj.t_end(), 0.05) <= options.straight_tolerance_m) {
+        EscapeCandidate c;
+        c.status = BackupStatus::kStraight;
+        c.trajectory = std::move(traj);
+        c.note = "escape line " + std::to_string(static_cast<int>(std::lround(ang * 180.0 / kPi))) + " deg";
+        candidates->push_back(std::move(c));
+        break;
+      }
+      length *= 0.6;  // the start velocity carries the line out of the region: shorten it
+    }
+  }
+}
+
+// Braking to rest inside the bounds, when it keeps within the caps.
+void AddBrakingCandidate(const PlanRequest& request, const BackupOptions& options, const DynamicLimits& limits,
+                         std::vector<EscapeCandidate>* candidates) {
+  EscapeCandidate c;
+  c.status = BackupStatus::kBraking;
+  c.trajectory = BrakingTrajectory(request.start, request.bounds, limits, options.brake_decel_mps2);
+  c.note = "braking";
+  if (WithinLimits(c.trajectory, limits)) candidates->push_back(std::move(c));
+}
+
+// Score every candidate; the index of the best (the first predicted conflict over the window,
+// then the documented preference), -1 when there is none.
+int PickBestEscape(std::vector<EscapeCandidate>* candidates, const PlanRequest& request, const Vec3& escape_dir,
+                   const ClearanceMap& map, const BackupOptions& options) {
+  int best = -1;
+  for (int k = 0; k < static_cast<int>(candidates->size()); ++k) {
+    EscapeCandidate& c = (*candidates)[k];
+    ScoreEscape(c, request.start, escape_dir, request.goal, map, options);
+    if (best < 0 || BetterEscape(c, (*candidates)[best])) best = k;
+  }
+  return best;
+}
+
+// The chosen candidate into *r: its trajectory, path (the straight start-end pair when it has
+// none), corridor (C_static when it has none and C_static exists) and a message.
+void TakeCandidate(EscapeCandidate& c, int candidates, const State& start, const PolytopeResult& poly,
+                   const std::string& notes, BackupResult* r) {
+  r->status = c.status;
+  r->trajectory = std::move(c.trajectory);
+  r->backup_goal = r->trajectory.position(r->trajectory.t_end());
+  r->path = c.path.empty() ? std::vector<PathNode>{PathNode{start.p, start.t_s},
+                                                  PathNode{r->backup_goal, r->trajectory.t_end()}}
+                           : std::move(c.path);
+  const bool have_poly = poly.status == CorridorStatus::kSuccess;
+  r->corridor = c.corridor.empty() && have_poly ? Corridor{poly.polytope} : std::move(c.corridor);
+  r->first_conflict_s = c.first_conflict_s;
+  r->candidates = candidates;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "backup: %s (%d candidates, %s, score %.2f)", c.note.c_str(), r->candidates,
+                std::isfinite(c.first_conflict_s) ? ("conflict in " + std::to_string(c.first_conflict_s) + " s").c_str()
+                                                  : "conflict-free",
+                c.score);
+  r->message = notes + buf;
+}
+
+}  // namespace
+
 BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng& rng,
                         const BackupOptions& options) {
   BackupResult r;
@@ -157,126 +269,38 @@ BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng
     r.message = "backup: non-finite start state";
     return r;
   }
-  const double vmax = options.max_speed_mps;
 
   // 1. C_static from the static points only (the paper: "incorporating only static obstacles").
-  const PolytopeResult poly = BuildStaticPolytope(start.p, StaticPoints(request.cloud),
-                                                  request.bounds, options);
+  //    Without it (the vehicle sits within the fallback radius of a static point) the box alone
+  //    bounds the goal and the escape lines; the tree and the corridor still check every point.
+  const PolytopeResult poly = BuildStaticPolytope(start.p, StaticPoints(request.cloud), request.bounds, options);
   const bool have_poly = poly.status == CorridorStatus::kSuccess;
   if (have_poly) r.static_polytope = poly.polytope;
+  const HPolytope region =
+      have_poly ? poly.polytope : HPolytope::FromAabb(BoxAround(start.p, options.box_half_m, request.bounds));
+  std::string notes = have_poly ? "" : "C_static failed (" + std::string(to_string(poly.status)) + "); ";
 
   // 2. Escape direction (CAPF over the tracked boxes), 3. backup goal on the ray.
-  r.escape_direction =
-      EscapeDirection(start.p, start.v, request.obstacles, request.goal, options.field);
-  if (have_poly) {
-    r.backup_goal = BackupGoal(poly.polytope, start.p, r.escape_direction, options);
-  } else {
-    // Without C_static (the vehicle sits within the fallback radius of a static point) the box
-    // alone bounds the goal; the tree and the corridor still check every point.
-    const HPolytope box = HPolytope::FromAabb(BoxAround(start.p, options.box_half_m,
-                                                        request.bounds));
-    r.backup_goal = BackupGoal(box, start.p, r.escape_direction, options);
-  }
-  std::string notes = have_poly ? "" : "C_static failed (" + std::string(to_string(poly.status)) +
-                                           "); ";
+  r.escape_direction = EscapeDirection(start.p, start.v, request.obstacles, request.goal, options.field);
+  r.backup_goal = BackupGoal(region, start.p, r.escape_direction, options);
 
   // 4. Candidates, every one within the caps and inside C_static (or the box): the tree's
-  //    trajectory, escape lines over line_headings headings (the escape direction first), braking.
-  const DynamicLimits limits{vmax, options.max_accel_mps2};
-  const HPolytope region = have_poly ? poly.polytope
-                                     : HPolytope::FromAabb(BoxAround(start.p, options.box_half_m,
-                                                                     request.bounds));
+  //    trajectory, escape lines (the escape direction first), braking.
+  const DynamicLimits limits{options.max_speed_mps, options.max_accel_mps2};
   std::vector<EscapeCandidate> candidates;
-  if ((r.backup_goal - start.p).norm() > 1e-3) {
-    StRrtStar tree(options.tree);
-    StRrtProblem problem;
-    problem.start = start.p;
-    problem.t_start_s = start.t_s;
-    problem.goal = r.backup_goal;
-    problem.bounds = BoxAround(start.p, options.box_half_m, request.bounds);
-    const StRrtResult tr = tree.plan(problem, map, rng, options.max_samples);
-    r.work += tr.samples;
-    if (tr.status == StRrtStatus::kSolved && tr.path.size() >= 2) {
-      PathTrajectoryResult pt = PathToTrajectory(start, tr.path, request.cloud, options.trajectory);
-      r.work += pt.evaluations;
-      if (pt.ok() && WithinLimits(pt.trajectory, limits)) {
-        EscapeCandidate c;
-        c.status = BackupStatus::kTreeTrajectory;
-        c.trajectory = std::move(pt.trajectory);
-        c.path = std::move(pt.path);
-        c.corridor = std::move(pt.corridor.polytopes);
-        c.note = pt.message.empty() ? "tree" : "tree, " + pt.message;
-        candidates.push_back(std::move(c));
-      } else {
-        notes += "tree path rejected: " + pt.message + "; ";
-      }
-    } else {
-      notes += std::string("backup tree: ") + to_string(tr.status) + "; ";
-    }
-  }
-  const int headings = std::max(1, options.line_headings);
-  for (int k = 0; k < headings; ++k) {
-    // Order 0, +1, -1, +2, -2, ... steps from the escape direction.
-    const int j = (k + 1) / 2;
-    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * 2.0 * kPi / headings;
-    const Vec3 dir = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * r.escape_direction;
-    double length = RayExitDistance(region, start.p, dir);
-    if (!std::isfinite(length)) length = options.box_half_m;
-    length = std::min(length, options.box_half_m) - options.goal_margin_m;
-    for (int attempt = 0; attempt < 3 && length >= options.line.min_length_m; ++attempt) {
-      PiecewisePolynomial traj = EscapeLineTrajectory(start, dir, length, limits, options.line);
-      if (!traj.empty() &&
-          MaxPolytopeViolation(traj, region, traj.t_begin(), traj.t_end(), 0.05) <=
-              options.straight_tolerance_m) {
-        EscapeCandidate c;
-        c.status = BackupStatus::kStraight;
-        c.trajectory = std::move(traj);
-        c.note = "escape line " + std::to_string(static_cast<int>(std::lround(ang * 180.0 / kPi))) +
-                 " deg";
-        candidates.push_back(std::move(c));
-        break;
-      }
-      length *= 0.6;  // the start velocity carries the line out of the region: shorten it
-    }
-  }
-  {
-    EscapeCandidate c;
-    c.status = BackupStatus::kBraking;
-    c.trajectory = BrakingTrajectory(start, request.bounds, limits, options.brake_decel_mps2);
-    c.note = "braking";
-    if (WithinLimits(c.trajectory, limits)) candidates.push_back(std::move(c));
-  }
+  if ((r.backup_goal - start.p).norm() > 1e-3)
+    AddTreeCandidate(request, r.backup_goal, map, rng, options, limits, &candidates, &r.work, &notes);
+  AddEscapeLineCandidates(start, r.escape_direction, region, options, limits, &candidates);
+  AddBrakingCandidate(request, options, limits, &candidates);
 
-  // 5. Score: first predicted conflict over the window, then the documented preference.
-  int best = -1;
-  for (int k = 0; k < static_cast<int>(candidates.size()); ++k) {
-    EscapeCandidate& c = candidates[k];
-    ScoreEscape(c, start, r.escape_direction, request.goal, map, options);
-    if (best < 0 || BetterEscape(c, candidates[best])) best = k;
-  }
+  // 5. Score and choose.
+  const int best = PickBestEscape(&candidates, request, r.escape_direction, map, options);
   if (best < 0) {
     r.status = BackupStatus::kFailed;
     r.message = notes + "backup: no candidate within the caps";
     return r;
   }
-  EscapeCandidate& c = candidates[best];
-  r.status = c.status;
-  r.trajectory = std::move(c.trajectory);
-  r.backup_goal = r.trajectory.position(r.trajectory.t_end());
-  r.path = c.path.empty() ? std::vector<PathNode>{PathNode{start.p, start.t_s},
-                                                 PathNode{r.backup_goal, r.trajectory.t_end()}}
-                          : std::move(c.path);
-  r.corridor = c.corridor.empty() && have_poly ? Corridor{poly.polytope} : std::move(c.corridor);
-  r.first_conflict_s = c.first_conflict_s;
-  r.candidates = static_cast<int>(candidates.size());
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "backup: %s (%d candidates, %s, score %.2f)", c.note.c_str(),
-                r.candidates,
-                std::isfinite(c.first_conflict_s)
-                    ? ("conflict in " + std::to_string(c.first_conflict_s) + " s").c_str()
-                    : "conflict-free",
-                c.score);
-  r.message = notes + buf;
+  TakeCandidate(candidates[best], static_cast<int>(candidates.size()), start, poly, notes, &r);
   return r;
 }
 

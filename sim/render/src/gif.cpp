@@ -91,19 +91,107 @@ std::vector<Rgba> ClipPaletteColors(const RenderOptions& o) {
   return out;
 }
 
-bool WriteGif(const std::string& path, const std::vector<Image>& frames, int delay_cs, const GifPalette& palette,
-              std::string* error) {
+namespace {
+
+// Every frame valid and of the first frame's size; its size in *w, *h.
+bool CheckFrameSizes(const std::vector<Image>& frames, int* w, int* h, std::string* error) {
   if (frames.empty() || !frames[0].valid()) {
     *error = "no frames to write";
     return false;
   }
-  const int w = frames[0].width, h = frames[0].height;
+  *w = frames[0].width, *h = frames[0].height;
   for (const Image& f : frames) {
-    if (f.width != w || f.height != h || !f.valid()) {
+    if (f.width != *w || f.height != *h || !f.valid()) {
       *error = "frames differ in size";
       return false;
     }
   }
+  return true;
+}
+
+// The screen descriptor with the 256-entry global palette, then the loop-forever extension.
+// nullptr when written, else the name of the block that failed.
+const char* PutScreenAndLoop(GifFileType* gif, int w, int h, const GifPalette& palette) {
+  std::vector<GifColorType> colors(256, GifColorType{0, 0, 0});
+  for (std::size_t i = 0; i < palette.colors.size(); ++i) {
+    colors[i] = GifColorType{palette.colors[i][0], palette.colors[i][1], palette.colors[i][2]};
+  }
+  ColorMapObject* cmap = GifMakeMapObject(256, colors.data());
+  EGifSetGifVersion(gif, true);
+  const bool screen_ok = EGifPutScreenDesc(gif, w, h, 8, 0, cmap) != GIF_ERROR;
+  GifFreeMapObject(cmap);
+  if (!screen_ok) return "screen descriptor";
+  // Loop forever (NETSCAPE2.0 application extension).
+  unsigned char app[] = {'N', 'E', 'T', 'S', 'C', 'A', 'P', 'E', '2', '.', '0'};
+  unsigned char loop[] = {1, 0, 0};
+  if (EGifPutExtensionLeader(gif, APPLICATION_EXT_FUNC_CODE) == GIF_ERROR ||
+      EGifPutExtensionBlock(gif, sizeof app, app) == GIF_ERROR ||
+      EGifPutExtensionBlock(gif, sizeof loop, loop) == GIF_ERROR || EGifPutExtensionTrailer(gif) == GIF_ERROR)
+    return "loop extension";
+  return nullptr;
+}
+
+// The frame's pixels as palette indices, row-major, into *out (w * h entries).
+void IndexFrame(const Image& f, const GifPalette& palette, std::vector<std::uint8_t>* out) {
+  const int n = f.width * f.height;
+  for (int i = 0; i < n; ++i) {
+    const std::uint8_t* px = f.rgba.data() + 4 * static_cast<std::size_t>(i);
+    (*out)[static_cast<std::size_t>(i)] = palette.index(px[0], px[1], px[2]);
+  }
+}
+
+// An inclusive pixel box.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+};
+
+// The box of pixels where cur differs from prev; one pixel at the origin when none does (an
+// identical frame is written as one transparent pixel).
+PixelBox ChangedBox(const std::vector<std::uint8_t>& cur, const std::vector<std::uint8_t>& prev, int w, int h) {
+  PixelBox b{w, h, -1, -1};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      if (cur[i] != prev[i]) {
+        b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y), b.y1 = std::max(b.y1, y);
+      }
+    }
+  if (b.x1 < 0) b = PixelBox{0, 0, 0, 0};
+  return b;
+}
+
+// One frame: its delay (graphics control extension), then the pixels of `box`, those equal to
+// prev as transparent (prev is null for the first frame, which is written whole and opaque).
+// nullptr when written, else the name of the block that failed.
+const char* PutFrame(GifFileType* gif, const std::vector<std::uint8_t>& cur, const std::vector<std::uint8_t>* prev,
+                     int w, const PixelBox& box, int delay_cs) {
+  GraphicsControlBlock gcb;
+  gcb.DisposalMode = DISPOSE_DO_NOT;
+  gcb.UserInputFlag = false;
+  gcb.DelayTime = delay_cs;
+  gcb.TransparentColor = prev ? kGifTransparent : NO_TRANSPARENT_COLOR;
+  GifByteType ext[4];
+  const std::size_t n = EGifGCBToExtension(&gcb, ext);
+  if (EGifPutExtension(gif, GRAPHICS_EXT_FUNC_CODE, static_cast<int>(n), ext) == GIF_ERROR) return "frame delay";
+  const int bw = box.x1 - box.x0 + 1, bh = box.y1 - box.y0 + 1;
+  if (EGifPutImageDesc(gif, box.x0, box.y0, bw, bh, false, nullptr) == GIF_ERROR) return "image descriptor";
+  std::vector<GifPixelType> line(static_cast<std::size_t>(bw));
+  for (int y = box.y0; y <= box.y1; ++y) {
+    for (int x = box.x0; x <= box.x1; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      line[static_cast<std::size_t>(x - box.x0)] = (prev && cur[i] == (*prev)[i]) ? kGifTransparent : cur[i];
+    }
+    if (EGifPutLine(gif, line.data(), bw) == GIF_ERROR) return "image data";
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+bool WriteGif(const std::string& path, const std::vector<Image>& frames, int delay_cs, const GifPalette& palette,
+              std::string* error) {
+  int w = 0, h = 0;
+  if (!CheckFrameSizes(frames, &w, &h, error)) return false;
   int code = 0;
   GifFileType* gif = EGifOpenFileName(path.c_str(), false, &code);
   if (!gif) {
@@ -116,64 +204,13 @@ bool WriteGif(const std::string& path, const std::vector<Image>& frames, int del
     EGifCloseFile(gif, &c2);
     return false;
   };
-  std::vector<GifColorType> colors(256, GifColorType{0, 0, 0});
-  for (std::size_t i = 0; i < palette.colors.size(); ++i) {
-    colors[i] = GifColorType{palette.colors[i][0], palette.colors[i][1], palette.colors[i][2]};
-  }
-  ColorMapObject* cmap = GifMakeMapObject(256, colors.data());
-  EGifSetGifVersion(gif, true);
-  if (EGifPutScreenDesc(gif, w, h, 8, 0, cmap) == GIF_ERROR) {
-    GifFreeMapObject(cmap);
-    return fail("screen descriptor");
-  }
-  GifFreeMapObject(cmap);
-  // Loop forever (NETSCAPE2.0 application extension).
-  unsigned char app[] = {'N', 'E', 'T', 'S', 'C', 'A', 'P', 'E', '2', '.', '0'};
-  unsigned char loop[] = {1, 0, 0};
-  if (EGifPutExtensionLeader(gif, APPLICATION_EXT_FUNC_CODE) == GIF_ERROR ||
-      EGifPutExtensionBlock(gif, sizeof app, app) == GIF_ERROR ||
-      EGifPutExtensionBlock(gif, sizeof loop, loop) == GIF_ERROR || EGifPutExtensionTrailer(gif) == GIF_ERROR)
-    return fail("loop extension");
-
+  if (const char* what = PutScreenAndLoop(gif, w, h, palette)) return fail(what);
+  // Each frame after the first holds only the box of pixels that changed since the previous one.
   std::vector<std::uint8_t> prev, cur(static_cast<std::size_t>(w) * h);
   for (std::size_t k = 0; k < frames.size(); ++k) {
-    const Image& f = frames[k];
-    for (int i = 0; i < w * h; ++i) {
-      const std::uint8_t* px = f.rgba.data() + 4 * static_cast<std::size_t>(i);
-      cur[static_cast<std::size_t>(i)] = palette.index(px[0], px[1], px[2]);
-    }
-    // The box of pixels that changed since the previous frame (the whole frame for the first).
-    int x0 = 0, y0 = 0, x1 = w - 1, y1 = h - 1;
-    if (k > 0) {
-      x0 = w, y0 = h, x1 = -1, y1 = -1;
-      for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * w + x;
-          if (cur[i] != prev[i]) {
-            x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-          }
-        }
-      if (x1 < 0) x0 = y0 = x1 = y1 = 0;  // identical frame: one transparent pixel
-    }
-    GraphicsControlBlock gcb;
-    gcb.DisposalMode = DISPOSE_DO_NOT;
-    gcb.UserInputFlag = false;
-    gcb.DelayTime = delay_cs;
-    gcb.TransparentColor = k > 0 ? kGifTransparent : NO_TRANSPARENT_COLOR;
-    GifByteType ext[4];
-    const std::size_t n = EGifGCBToExtension(&gcb, ext);
-    if (EGifPutExtension(gif, GRAPHICS_EXT_FUNC_CODE, static_cast<int>(n), ext) == GIF_ERROR)
-      return fail("frame delay");
-    const int bw = x1 - x0 + 1, bh = y1 - y0 + 1;
-    if (EGifPutImageDesc(gif, x0, y0, bw, bh, false, nullptr) == GIF_ERROR) return fail("image descriptor");
-    std::vector<GifPixelType> line(static_cast<std::size_t>(bw));
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        line[static_cast<std::size_t>(x - x0)] = (k > 0 && cur[i] == prev[i]) ? kGifTransparent : cur[i];
-      }
-      if (EGifPutLine(gif, line.data(), bw) == GIF_ERROR) return fail("image data");
-    }
+    IndexFrame(frames[k], palette, &cur);
+    const PixelBox box = k > 0 ? ChangedBox(cur, prev, w, h) : PixelBox{0, 0, w - 1, h - 1};
+    if (const char* what = PutFrame(gif, cur, k > 0 ? &prev : nullptr, w, box, delay_cs)) return fail(what);
     prev = cur;
   }
   if (EGifCloseFile(gif, &code) == GIF_ERROR) {
