@@ -12,4 +12,4 @@ spot_add_library(spot_render ALIAS spot::render
 
 spot_add_test(spot_render_tests
   SOURCES tests/image_test.cpp tests/polytope_mesh_test.cpp tests/renderer_test.cpp tests/gif_test.cpp
-  DEPS spot::render)
+  DEPS spot::render GIF::GIF)  # gif_test reads the frame boxes with giflib

@@ -2,8 +2,11 @@
 // back to the written frames, and the overlay marks land where they are asked to.
 #include <gtest/gtest.h>
 
+#include <gif_lib.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -49,6 +52,55 @@ TEST(Gif, PaletteColoursRoundTripExactlyThroughDifferencedFrames) {
   }
   ASSERT_TRUE(WriteGif(Tmp("b.gif"), frames, 10, pal, &err)) << err;
   EXPECT_EQ(Slurp(Tmp("a.gif")), Slurp(Tmp("b.gif")));
+}
+
+// Each frame after the first stores exactly the bounding box of the pixels that differ from the
+// previous frame (the oracle: a direct scan of the RGB frames), an unchanged frame one pixel at
+// the origin; the first frame is the whole screen without transparency.
+TEST(Gif, EachLaterFrameStoresExactlyTheBoxOfChangedPixels) {
+  const GifPalette pal = MakeGifPalette(ClipPaletteColors(RenderOptions{}));
+  std::vector<Image> frames;
+  frames.push_back(Image::Filled(40, 30, 222, 232, 245));
+  const int rects[][4] = {{3, 4, 9, 6}, {20, 2, 20, 28}, {0, 29, 39, 29}};  // x0, y0, x1, y1
+  for (const auto& r : rects) {
+    Image f = frames.back();
+    const auto& c = pal.colors[frames.size() * 11 % pal.colors.size()];
+    for (int y = r[1]; y <= r[3]; ++y)
+      for (int x = r[0]; x <= r[2]; ++x) {
+        std::uint8_t* p = f.at(x, y);
+        p[0] = c[0], p[1] = c[1], p[2] = c[2];
+      }
+    frames.push_back(f);
+  }
+  frames.push_back(frames.back());  // an unchanged frame
+  std::string err;
+  ASSERT_TRUE(WriteGif(Tmp("box.gif"), frames, 7, pal, &err)) << err;
+  int code = 0;
+  GifFileType* gif = DGifOpenFileName(Tmp("box.gif").c_str(), &code);
+  ASSERT_NE(gif, nullptr);
+  ASSERT_NE(DGifSlurp(gif), GIF_ERROR);
+  ASSERT_EQ(gif->ImageCount, static_cast<int>(frames.size()));
+  for (int k = 0; k < gif->ImageCount; ++k) {
+    int x0 = 0, y0 = 0, x1 = 39, y1 = 29;
+    if (k > 0) {
+      x0 = 40, y0 = 30, x1 = -1, y1 = -1;
+      for (int y = 0; y < 30; ++y)
+        for (int x = 0; x < 40; ++x)
+          if (std::memcmp(frames[k].at(x, y), frames[k - 1].at(x, y), 3) != 0)
+            x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+      if (x1 < 0) x0 = y0 = x1 = y1 = 0;
+    }
+    const GifImageDesc& d = gif->SavedImages[k].ImageDesc;
+    EXPECT_EQ(d.Left, x0) << "frame " << k;
+    EXPECT_EQ(d.Top, y0) << "frame " << k;
+    EXPECT_EQ(d.Width, x1 - x0 + 1) << "frame " << k;
+    EXPECT_EQ(d.Height, y1 - y0 + 1) << "frame " << k;
+    GraphicsControlBlock gcb{};
+    ASSERT_EQ(DGifSavedExtensionToGCB(gif, k, &gcb), GIF_OK);
+    EXPECT_EQ(gcb.DelayTime, 7);
+    EXPECT_EQ(gcb.TransparentColor, k > 0 ? kGifTransparent : NO_TRANSPARENT_COLOR) << "frame " << k;
+  }
+  DGifCloseFile(gif, &code);
 }
 
 TEST(Gif, ArbitraryColoursMapToTheNearbyPaletteEntry) {
