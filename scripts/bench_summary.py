@@ -20,7 +20,8 @@ TARGETS = [
     ("BM_HashGridBuildAllBins/30", "(new: build plus all 81 bins, the eager cost)", None),
     ("BM_HashGridQuery/30", "556 to 724 ns", 150.0),
     ("BM_MincoSolve<3>/8", "2.9 to 3.0 us", 1.5e3),
-    ("BM_TrajOpt8Pieces", "11.0 to 11.4 ms", 4e6),
+    ("BM_TrajOpt8Pieces/spot", "11.0 to 11.4 ms", 4e6),
+    ("BM_TrajOpt8Pieces/full", "(the defaults the baselines use: memory 16, about 400 evaluations)", None),
     ("BM_IntersectionVertices", "26.6 us", 10e3),
 ]
 

@@ -26,7 +26,10 @@ void BM_MincoSolve(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_MincoSolve, 3)->Arg(8)->Arg(64)->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_MincoSolve, 4)->Arg(8)->Unit(benchmark::kMicrosecond);
 
-void BM_TrajOpt8Pieces(benchmark::State& state) {
+// spot = SPOT's solver settings (SpotSolverSettings: L-BFGS memory 8, stall stop); full = the
+// TrajOptOptions defaults (memory 16, NLopt's ftol_rel only: runs to about 400 evaluations), which
+// the baselines use.
+void BM_TrajOpt8Pieces(benchmark::State& state, bool spot_settings) {
   // A zig-zag 8-segment path through a random cloud, its CIRI corridor built once (SPOT options).
   Rng rng(5);
   std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
@@ -54,16 +57,20 @@ void BM_TrajOpt8Pieces(benchmark::State& state) {
   State start, goal;
   start.p = nodes.front();
   goal.p = nodes.back();
-  TrajOptOptions opt;
+  const TrajOptOptions opt = spot_settings ? SpotSolverSettings() : TrajOptOptions{};
   int evaluations = 0;
+  double cost = 0.0;
   for (auto _ : state) {
     TrajOptResult r = OptimizeInCorridor(start, goal, cor.polytopes, durations, interior, opt);
     evaluations = r.evaluations;
+    cost = r.cost;
     benchmark::DoNotOptimize(r.trajectory.coeffs().data());
   }
   state.counters["evaluations"] = evaluations;
+  state.counters["cost"] = cost;
 }
-BENCHMARK(BM_TrajOpt8Pieces)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajOpt8Pieces, spot, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrajOpt8Pieces, full, false)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace spot

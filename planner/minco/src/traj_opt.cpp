@@ -63,6 +63,12 @@ struct Problem {
   TrajOptOptions opt;
   int evaluations = 0;
   bool failed = false;
+  // Stall stop (opt.stall_evaluations > 0): the running best cost after each evaluation of the
+  // current NLopt run, the best point, and whether the run was stopped for stalling.
+  nlopt_opt nl = nullptr;
+  std::vector<double> best_history;
+  std::vector<double> best_x;
+  bool stalled = false;
   // Per piece and quadrature sample j: the basis [t^p, d/dt, d2/dt2, d3/dt3] at tau_j (durations
   // are fixed, so these are computed once) and the trapezoidal weight.
   std::vector<Eigen::Matrix<double, Minco<S>::kCoeffs, 4>> basis;
@@ -222,9 +228,24 @@ struct Problem {
 
 template <int S>
 double NloptCallback(unsigned n, const double* x, double* grad, void* data) {
-  (void)n;
   auto* prob = static_cast<Problem<S>*>(data);
-  return prob->Evaluate(x, grad);
+  const double f = prob->Evaluate(x, grad);
+  const int window = prob->opt.stall_evaluations;
+  if (window > 0 && std::isfinite(f)) {
+    std::vector<double>& h = prob->best_history;
+    if (h.empty() || f < h.back()) {
+      prob->best_x.assign(x, x + n);
+      h.push_back(f);
+    } else {
+      h.push_back(h.back());
+    }
+    const std::size_t w = static_cast<std::size_t>(window);
+    if (h.size() > w && h[h.size() - 1 - w] - h.back() <= prob->opt.stall_relative * std::abs(h.back())) {
+      prob->stalled = true;
+      nlopt_force_stop(prob->nl);
+    }
+  }
+  return f;
 }
 
 template <int S>
@@ -281,12 +302,24 @@ TrajOptResult Optimize(const State& start, const State& goal, const Corridor& co
       }
     }
     nlopt_opt nl = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(x.size()));
+    prob.nl = nl;
+    prob.best_history.clear();
+    prob.best_x.clear();
+    prob.stalled = false;
     nlopt_set_min_objective(nl, &NloptCallback<S>, &prob);
     nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, options.lbfgs_memory)));
     nlopt_set_ftol_rel(nl, options.relative_tolerance);
     nlopt_set_maxeval(nl, std::max(1, options.max_evaluations));
     code = nlopt_optimize(nl, x.data(), &cost);
     nlopt_destroy(nl);
+    prob.nl = nullptr;
+    if (prob.stalled && code == NLOPT_FORCED_STOP && prob.best_x.size() == x.size()) {
+      // Stopped by the stall test: continue from the best point evaluated (maybe a line-search
+      // trial), which is by construction no worse than the last iterate.
+      x = prob.best_x;
+      cost = prob.best_history.back();
+      code = NLOPT_FTOL_REACHED;
+    }
     if (prob.failed) break;
     if (code >= 0 || code == NLOPT_ROUNDOFF_LIMITED || cost < initial_cost) break;
   }
@@ -317,6 +350,13 @@ TrajOptResult Optimize(const State& start, const State& goal, const Corridor& co
 }
 
 }  // namespace
+
+TrajOptOptions SpotSolverSettings(TrajOptOptions base) {
+  base.lbfgs_memory = 8;
+  base.stall_evaluations = 20;
+  base.stall_relative = 1e-3;
+  return base;
+}
 
 const char* to_string(TrajOptStatus s) {
   switch (s) {

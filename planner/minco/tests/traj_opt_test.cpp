@@ -117,6 +117,48 @@ TEST(TrajOpt, TrajectoriesInRandomCiriCorridorsStayInsideAndUnderSpeedLimit) {
   EXPECT_GE(solved, 8);
 }
 
+// SPOT's solver settings (memory 8, stall stop): the same containment and speed properties in the
+// same random corridors, in fewer evaluations than the full run, at a cost within 1 % of it.
+TEST(TrajOpt, SpotSolverSettingsStayInsideAndMatchTheFullRunsCost) {
+  Rng rng(31);
+  int solved = 0, fewer = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
+    for (int k = 0; k < 6; ++k) nodes.push_back(nodes.back() + Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
+    std::vector<Vec3> pts;
+    for (int s = 0; s < 25; ++s) {
+      const Vec3 c{rng.uniform(-1, 9), rng.uniform(-3, 3), rng.uniform(0, 3)};
+      for (int i = 0; i < 30; ++i) {
+        Vec3 d{rng.normal(), rng.normal(), rng.normal()};
+        pts.push_back(c + 0.3 * d.normalized());
+      }
+    }
+    CorridorOptions copt;
+    copt.robot_radius_m = 0.3;
+    const CorridorResult cor = BuildCorridor(nodes, pts, copt);
+    if (cor.status != CorridorStatus::kSuccess) continue;
+    std::vector<double> durations;
+    for (size_t i = 0; i + 1 < nodes.size(); ++i) durations.push_back((nodes[i + 1] - nodes[i]).norm() / 0.75);
+    const TrajOptOptions spot = SpotSolverSettings();
+    ASSERT_EQ(spot.lbfgs_memory, 8);
+    const TrajOptResult r = OptimizeInCorridor(AtRest(nodes.front(), 0.0), AtRest(nodes.back(), 0.0), cor.polytopes,
+                                               durations, Interior(nodes), spot);
+    const TrajOptResult full = OptimizeInCorridor(AtRest(nodes.front(), 0.0), AtRest(nodes.back(), 0.0),
+                                                  cor.polytopes, durations, Interior(nodes), TrajOptOptions{});
+    ASSERT_EQ(r.status, TrajOptStatus::kSuccess) << r.message;
+    ASSERT_EQ(full.status, TrajOptStatus::kSuccess) << full.message;
+    ++solved;
+    double viol = 0, speed = 0;
+    DenseCheck(r.trajectory, cor.polytopes, &viol, &speed);
+    EXPECT_LE(viol, 0.01) << "trial " << trial;
+    EXPECT_LE(speed, 1.05 * spot.max_speed_mps) << "trial " << trial;
+    EXPECT_LE(r.cost, 1.01 * full.cost) << "trial " << trial;
+    fewer += r.evaluations < full.evaluations ? 1 : 0;
+  }
+  EXPECT_GE(solved, 8);
+  EXPECT_GE(fewer, solved / 2);
+}
+
 TEST(TrajOpt, RepeatedRunsAreBitIdentical) {
   const Problem p = LShape(0.9);
   auto run = [&] {

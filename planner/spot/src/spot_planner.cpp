@@ -27,6 +27,9 @@ struct SpotPlanner::Cycle {
 
 SpotPlanner::SpotPlanner(const SpotOptions& options)
     : options_(options), rng_(0), tree_(options.tree) {
+  // SPOT's solver settings (L-BFGS memory 8, stall stop; the cost, weights and budgets unchanged).
+  options_.trajectory.optimizer = SpotSolverSettings(options_.trajectory.optimizer);
+  options_.backup.trajectory.optimizer = SpotSolverSettings(options_.backup.trajectory.optimizer);
   options_.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
   options_.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
   options_.backup.max_speed_mps = options_.max_speed_mps;

@@ -58,7 +58,19 @@ struct TrajOptOptions {
   double relative_tolerance = 1e-6;
   // Cap on cost evaluations [count] (deterministic budget).
   int max_evaluations = 400;
+  // Stall stop (a past-window test like liblbfgs' `past`/`delta`, which GCOPTER uses): stop once
+  // the best cost of the last stall_evaluations evaluations improved on the best before them by
+  // less than stall_relative * |best|, and return the best point evaluated. 0 disables it (then
+  // only NLopt's ftol_rel and the evaluation cap stop the run, as before).
+  int stall_evaluations = 0;
+  // Relative improvement below which a window of stall_evaluations counts as stalled [-].
+  double stall_relative = 0.0;
 };
+
+// SPOT's solver settings on top of `base` (everything but the L-BFGS bookkeeping and the stopping
+// rule is kept): L-BFGS memory 8 pairs and the stall stop over 20 evaluations at 1e-3. See
+// results/bench/profile.md for why (the run used to creep 0.2 % over its last 300 evaluations).
+TrajOptOptions SpotSolverSettings(TrajOptOptions base = {});
 
 // Result of OptimizeInCorridor.
 struct TrajOptResult {
