@@ -11,5 +11,5 @@ spot_add_library(spot_core ALIAS spot::core
 
 spot_add_test(spot_core_tests
   SOURCES tests/piecewise_polynomial_test.cpp tests/rng_test.cpp tests/world_def_test.cpp
-          tests/hpolytope_test.cpp tests/dynamic_limits_test.cpp
+          tests/hpolytope_test.cpp tests/dynamic_limits_test.cpp tests/astar_test.cpp
   DEPS spot::core)

@@ -1,38 +1,20 @@
-// Kinodynamic space-time A*. States are interned in a hash map (the lattice is far too large to
-// allocate: voxels x steps x velocities); the open list is a binary heap with deterministic ties.
-// A virtual goal node closes the search: expanding a terminal state pushes the virtual goal with
-// the terminal cost, and the search ends when the virtual goal is popped.
+// Kinodynamic space-time A* on the shared search core (spot/core/astar.hpp): states are interned
+// through 64-bit keys (the lattice is far too large to allocate: voxels x steps x velocities); a
+// terminal state (near the goal or at the horizon) closes the search through the core's virtual
+// goal with its terminal cost.
 #include "spot/sogm/st_astar.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <queue>
 #include <limits>
-#include <unordered_map>
+#include <queue>
+
+#include "spot/core/astar.hpp"
 
 namespace spot::sogm {
 namespace {
 
 using Cell = std::array<int, 3>;
-
-struct Node {
-  StState s;
-  double g;
-  int parent;
-  bool closed;
-};
-
-struct Entry {
-  double f, h;
-  std::int64_t seq;
-  int node;  // -1: the virtual goal
-  int via;   // for the virtual goal: the terminal node
-  bool operator>(const Entry& o) const {
-    if (f != o.f) return f > o.f;
-    if (h != o.h) return h > o.h;
-    return seq > o.seq;
-  }
-};
 
 }  // namespace
 
@@ -114,108 +96,103 @@ std::vector<double> ColumnCostToGo(int nx, int ny, const std::vector<std::uint8_
   return dist;
 }
 
-StSearchResult StAStar(const StProblem& problem, const StAStarOptions& o) {
-  StSearchResult result;
-  const std::vector<Cell> speeds = SpeedSet(o);
-  const int m = static_cast<int>(std::floor(o.max_speed_mps * o.time_step_s / o.resolution_m + 1e-9));
-  const int base = 2 * m + 1;
-  const int acc = AccelCells(o);
-  auto pack = [&](const StState& s) {
+namespace {
+
+// The lattice of StAStar (the core's Graph).
+class Lattice {
+ public:
+  using State = StState;
+  Lattice(const StProblem& problem, const StAStarOptions& o)
+      : problem_(problem), o_(o), speeds_(SpeedSet(o)),
+        m_(static_cast<int>(std::floor(o.max_speed_mps * o.time_step_s / o.resolution_m + 1e-9))),
+        base_(2 * m_ + 1), acc_(AccelCells(o)), eps_(std::max(1.0, o.heuristic_weight)) {}
+
+  // Largest displacement per axis [voxels per step].
+  int max_cells() const { return m_; }
+
+  std::uint64_t key(const StState& s) const {
     constexpr std::uint64_t kOff = 1 << 15;
     const std::uint64_t cell = ((std::uint64_t(s.cell[0] + kOff) & 0xffff) << 32) |
                                ((std::uint64_t(s.cell[1] + kOff) & 0xffff) << 16) |
                                (std::uint64_t(s.cell[2] + kOff) & 0xffff);
-    const std::uint64_t vi = o.velocity_state
-                                 ? std::uint64_t(((s.vel[0] + m) * base + (s.vel[1] + m)) * base + (s.vel[2] + m))
+    const std::uint64_t vi = o_.velocity_state
+                                 ? std::uint64_t(((s.vel[0] + m_) * base_ + (s.vel[1] + m_)) * base_ + (s.vel[2] + m_))
                                  : 0;
     return (cell << 16) ^ (std::uint64_t(s.step) << 10) ^ vi;
-  };
-  auto near_goal = [&](const Cell& c) {
+  }
+  bool near_goal(const Cell& c) const {
     const Vec3 q(c[0] + 0.5, c[1] + 0.5, c[2] + 0.5);
-    return (q - problem.goal_cells).norm() * o.resolution_m <= o.goal_tolerance_m;
-  };
-
-  std::vector<Node> nodes;
-  std::unordered_map<std::uint64_t, int> index;
-  index.reserve(1 << 14);
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
-  std::int64_t seq = 0;
-  StState s0;
-  s0.cell = problem.start_cell;
-  s0.vel = o.velocity_state ? problem.start_vel : Cell{0, 0, 0};
-  for (int k = 0; k < 3; ++k) s0.vel[k] = std::clamp(s0.vel[k], -m, m);
-  nodes.push_back({s0, 0.0, -1, false});
-  index.emplace(pack(s0), 0);
-  const double eps = std::max(1.0, o.heuristic_weight);
-  const double h0 = eps * StHeuristic(s0.cell, problem, o);
-  open.push({h0, h0, seq++, 0, -1});
-  int best = 0;
-  double best_h = h0;
-  int terminal = -1;
-  while (!open.empty()) {
-    const Entry e = open.top();
-    open.pop();
-    if (e.node < 0) {
-      terminal = e.via;
-      break;
-    }
-    if (nodes[e.node].closed) continue;
-    nodes[e.node].closed = true;
-    const StState s = nodes[e.node].s;
-    const double g = nodes[e.node].g;
-    if (e.h < best_h) { best_h = e.h; best = e.node; }
+    return (q - problem_.goal_cells).norm() * o_.resolution_m <= o_.goal_tolerance_m;
+  }
+  double heuristic(const StState& s) const { return eps_ * StHeuristic(s.cell, problem_, o_); }
+  // Near the goal: done (cost 0); at the horizon: the unweighted heuristic finishes it.
+  bool terminal(const StState& s, double* cost) const {
     const bool at_goal = near_goal(s.cell);
-    if (at_goal || s.step >= o.horizon_steps) {
-      const double term = at_goal ? 0.0 : StHeuristic(s.cell, problem, o);
-      open.push({g + term, 0.0, seq++, -1, e.node});
-      continue;
-    }
-    if (result.expansions >= o.max_expansions) break;
-    ++result.expansions;
-    for (const Cell& d : speeds) {
-      if (o.velocity_state &&
-          std::max({std::abs(d[0] - s.vel[0]), std::abs(d[1] - s.vel[1]), std::abs(d[2] - s.vel[2])}) > acc)
+    if (!at_goal && s.step < o_.horizon_steps) return false;
+    *cost = at_goal ? 0.0 : StHeuristic(s.cell, problem_, o_);
+    return true;
+  }
+  // Moves are checked in expand (the middle voxel belongs to the move, not to the state).
+  bool admit(const StState&) const { return true; }
+  template <typename Emit>
+  void expand(const StState& s, double g, Emit&& emit) const {
+    for (const Cell& d : speeds_) {
+      if (o_.velocity_state &&
+          std::max({std::abs(d[0] - s.vel[0]), std::abs(d[1] - s.vel[1]), std::abs(d[2] - s.vel[2])}) > acc_)
         continue;
       const Cell end = {s.cell[0] + d[0], s.cell[1] + d[1], s.cell[2] + d[2]};
       // Middle voxel of the move (rounded away from the start).
       const Cell mid = {s.cell[0] + (d[0] > 0 ? (d[0] + 1) / 2 : -((-d[0] + 1) / 2)),
                         s.cell[1] + (d[1] > 0 ? (d[1] + 1) / 2 : -((-d[1] + 1) / 2)),
                         s.cell[2] + (d[2] > 0 ? (d[2] + 1) / 2 : -((-d[2] + 1) / 2))};
-      const double r_end = problem.risk(end, s.step + 1);
-      if (r_end < 0.0 || problem.risk(mid, s.step) < 0.0 || problem.risk(mid, s.step + 1) < 0.0) continue;
-      const double len = std::sqrt(double(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) * o.resolution_m;
-      const double ng = g + len + o.time_weight * o.time_step_s + o.risk_weight * r_end * o.time_step_s;
+      const double r_end = problem_.risk(end, s.step + 1);
+      if (r_end < 0.0 || problem_.risk(mid, s.step) < 0.0 || problem_.risk(mid, s.step + 1) < 0.0) continue;
+      const double len = std::sqrt(double(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])) * o_.resolution_m;
       StState ns;
       ns.cell = end;
       ns.step = s.step + 1;
-      ns.vel = o.velocity_state ? d : Cell{0, 0, 0};
-      auto [it, inserted] = index.emplace(pack(ns), static_cast<int>(nodes.size()));
-      if (inserted) {
-        nodes.push_back({ns, ng, e.node, false});
-      } else {
-        Node& n = nodes[it->second];
-        if (n.closed || ng >= n.g) continue;
-        n.g = ng;
-        n.parent = e.node;
-      }
-      const double h = eps * StHeuristic(end, problem, o);
-      open.push({ng + h, h, seq++, it->second, -1});
+      ns.vel = o_.velocity_state ? d : Cell{0, 0, 0};
+      emit(ns, g + len + o_.time_weight * o_.time_step_s + o_.risk_weight * r_end * o_.time_step_s);
     }
   }
-  int end = terminal;
+
+ private:
+  const StProblem& problem_;
+  const StAStarOptions& o_;
+  const std::vector<Cell> speeds_;
+  const int m_, base_, acc_;
+  const double eps_;
+};
+
+}  // namespace
+
+StSearchResult StAStar(const StProblem& problem, const StAStarOptions& o) {
+  StSearchResult result;
+  const Lattice lattice(problem, o);
+  const int m = lattice.max_cells();
+  StState s0;
+  s0.cell = problem.start_cell;
+  s0.vel = o.velocity_state ? problem.start_vel : Cell{0, 0, 0};
+  for (int k = 0; k < 3; ++k) s0.vel[k] = std::clamp(s0.vel[k], -m, m);
+  AStarCoreOptions core;
+  core.max_expansions = o.max_expansions;
+  core.reserve_states = 1 << 14;
+  const AStarOutcome<StState> search = AStarSearch(s0, lattice, core);
+  result.expansions = search.expansions;
+  int end = search.terminal;
   if (end >= 0) {
-    result.status = near_goal(nodes[end].s.cell) ? StSearchStatus::kReachedGoal : StSearchStatus::kReachedHorizon;
-    result.cost = nodes[end].g + (result.status == StSearchStatus::kReachedGoal ? 0.0 : StHeuristic(nodes[end].s.cell, problem, o));
-  } else if (best != 0) {
-    end = best;
+    const Cell& cell = search.nodes[end].state.cell;
+    result.status = lattice.near_goal(cell) ? StSearchStatus::kReachedGoal : StSearchStatus::kReachedHorizon;
+    result.cost = search.nodes[end].g + (result.status == StSearchStatus::kReachedGoal ? 0.0 : StHeuristic(cell, problem, o));
+  } else if (search.best != 0) {
+    end = search.best;
     result.status = StSearchStatus::kBudget;
-    result.cost = nodes[end].g + best_h;
+    result.cost = search.nodes[end].g + search.best_h;
   } else {
     result.status = StSearchStatus::kNoPath;
     return result;
   }
-  for (int i = end; i >= 0; i = nodes[i].parent) result.states.push_back(nodes[i].s);
-  std::reverse(result.states.begin(), result.states.end());
+  result.states = search.path_to(end);
   return result;
 }
 
