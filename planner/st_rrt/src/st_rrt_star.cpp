@@ -17,7 +17,9 @@
 #include "spot/st_rrt/st_rrt_star.hpp"
 
 // nanoflann 1.4 trips -Wmaybe-uninitialized on its own root_bbox copy; the member is set before use.
+#if defined(__GNUC__) && !defined(__clang__)  // GCC's warning; Clang has no such group
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <nanoflann.hpp>
 
 #include <algorithm>
