@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "spot/core/world_def.hpp"
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 #include "spot/scenario/scenario.hpp"
 #include "spot/scenario/world_gen.hpp"
 #include "synthetic_request.hpp"

@@ -21,7 +21,7 @@ list(SORT installed)
 string(REPLACE ";" "\n  " listing "${installed}")
 message(STATUS "installed into ${prefix}:\n  ${listing}")
 foreach(f ${installed})
-  if(NOT f MATCHES "^include/spot/(core|collision|st_rrt|corridor|minco|backup|spot|fsm)/[a-z0-9_]+\\.hpp$"
+  if(NOT f MATCHES "^include/spot/(core|collision|st_rrt|corridor|minco|backup|spot)/[a-z0-9_]+\\.hpp$"
      AND NOT f MATCHES "^lib[^/]*/libspot_(core|collision|st_rrt|corridor|minco|backup|spot)\\.a$"
      AND NOT f MATCHES "^lib[^/]*/cmake/SpotBench/SpotBench[A-Za-z-]*\\.cmake$")
     message(FATAL_ERROR "unexpected file in the install tree: ${f}")

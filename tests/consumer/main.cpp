@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "spot/core/planner.hpp"
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include "spot/straight/straight_planner.hpp"
 #include "spot/sogm/sogm_planner.hpp"
 #include "spot/super/super_planner.hpp"
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 
 namespace spot::loop {
 

@@ -1,4 +1,4 @@
-#include "spot/fsm/cloud_filter.hpp"
+#include "spot/spot/cloud_filter.hpp"
 
 #include <cmath>
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "spot/fsm/safety_monitor.hpp"
+#include "spot/spot/safety_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>

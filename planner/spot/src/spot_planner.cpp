@@ -1,4 +1,4 @@
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 
 #include <cmath>
 #include <exception>
@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "spot/core/dynamic_limits.hpp"
-#include "spot/fsm/cloud_filter.hpp"
+#include "spot/spot/cloud_filter.hpp"
 
 namespace spot {
 

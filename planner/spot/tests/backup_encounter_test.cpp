@@ -15,7 +15,7 @@
 
 #include "scripted_world.hpp"
 #include "spot/core/dynamic_limits.hpp"
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 
 namespace spot {
 namespace {

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "spot/core/rng.hpp"
-#include "spot/fsm/safety_monitor.hpp"
+#include "spot/spot/safety_monitor.hpp"
 
 namespace spot {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "scripted_world.hpp"
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 
 namespace spot {
 namespace {

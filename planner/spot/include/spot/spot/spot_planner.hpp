@@ -42,7 +42,7 @@
 #include "spot/collision/clearance.hpp"
 #include "spot/core/planner.hpp"
 #include "spot/core/rng.hpp"
-#include "spot/fsm/safety_monitor.hpp"
+#include "spot/spot/safety_monitor.hpp"
 #include "spot/st_rrt/st_rrt_star.hpp"
 
 namespace spot {
