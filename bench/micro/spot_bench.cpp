@@ -9,7 +9,7 @@
 #include <cmath>
 #include <vector>
 
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 #include "spot/scenario/scenario.hpp"
 #include "spot/scenario/world_gen.hpp"
 #include "spot/world/world_def.hpp"
