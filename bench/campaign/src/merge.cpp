@@ -65,8 +65,8 @@ int ReadSourceMetas(const std::vector<std::string>& inputs, SourceMetas* out, st
     DecisiveConfig c;
     std::string e;
     if (text.empty() || m.is_discarded() || !DecisiveConfigFromMeta(text, &c, &e)) {
-      return BadInput(error, dir + "/meta.json: " +
-                                 (text.empty() ? std::string("missing or empty") : e.empty() ? std::string("not valid JSON") : e));
+      const std::string why = text.empty() ? std::string("missing or empty") : e.empty() ? std::string("not valid JSON") : e;
+      return BadInput(error, dir + "/meta.json: " + why);
     }
     if (out->metas.empty()) {
       out->config = c;

@@ -415,6 +415,7 @@ int ResolveSubmit(const SubmitFlags& f, const ResolveCampaignFn& resolve, Submit
   return kGoOn;
 }
 
+// Another submit holds DIR's lock: say so; kBadInput.
 int Busy(const std::string& out_dir) {
   std::cerr << "spotsim: error: another `spotsim submit` is working on " << out_dir << " (" << out_dir
             << "/slurm/submit.lock); wait for it to end\n";

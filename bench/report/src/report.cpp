@@ -379,7 +379,7 @@ int RenderClips(const ReportRequest& req, const std::string& out_dir, std::vecto
   return 0;
 }
 
-// Everything the page shows.
+// Everything the page shows (references into WriteReport's locals).
 struct ReportData {
   const ReportRequest& req;
   const LoadedTrials& trials;
@@ -482,6 +482,7 @@ void PageTableII(const TableNumbers& t, const LoadedTrials& tr, std::ostream& h)
   h << "</table>\n";
 }
 
+// The figures copied beside the page, or how to make them.
 void PageFigures(const ReportData& d, std::ostream& h) {
   h << "<h2>Figures</h2>\n";
   if (d.figures.empty()) h << "<p>No figures (run <code>scripts/figures.py " << Html(d.req.dir) << "</code>).</p>\n";
@@ -545,6 +546,7 @@ void PageGallery(const ReportData& d, std::ostream& h) {
   if (d.fails.empty()) h << "<p>Every trial succeeded.</p>\n";
 }
 
+// index.html, section by section.
 std::string RenderPage(const ReportData& d) {
   std::ostringstream h;
   PageHead(d, h);
