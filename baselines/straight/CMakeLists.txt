@@ -3,4 +3,4 @@ spot_add_library(spot_straight ALIAS spot::straight
   SOURCES src/straight_planner.cpp
   DEPS spot::core)
 
-spot_add_test(spot_straight_tests SOURCES tests/straight_test.cpp DEPS spot::straight)
+spot_add_test(spot_straight_tests SOURCES tests/straight_planner_test.cpp DEPS spot::straight)

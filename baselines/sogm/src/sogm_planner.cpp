@@ -60,13 +60,18 @@ void SogmPlanner::reset(std::uint64_t /*seed*/) {
   mode_ = PlannerMode::kIdle;
 }
 
-bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string* why) const {
+namespace {
+
+// The stages of SogmPlanner::replan (sogm_planner.hpp, steps 2 to 4). Each returns false with
+// *why set when the replan fails.
+
+// Step 2: the kinodynamic space-time A* from the start state on the predicted grid. Cost-to-go
+// around what blocks a whole column now and at the horizon (static obstacles; a mover's column is
+// free at one of the two times): a lower bound on the free-path length.
+StSearchResult SearchSpaceTime(const StOccupancyGrid& grid, const PlanRequest& req, const SogmOptions& o) {
   const State& start = req.start;
-  const double t0 = start.t_s;
-  const StOccupancyGrid grid(req.obstacles, req.cloud, t0, start.p, req.bounds.lo.z(), req.bounds.hi.z(),
-                             options_.occupancy);
-  const double res = options_.occupancy.resolution_m;
-  const double dt = options_.occupancy.time_step_s;
+  const double res = o.occupancy.resolution_m;
+  const double dt = o.occupancy.time_step_s;
   StProblem problem;
   problem.start_cell = grid.voxel_of(start.p);
   for (int k = 0; k < 3; ++k) problem.start_vel[k] = static_cast<int>(std::lround(start.v[k] * dt / res));
@@ -79,8 +84,6 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
     const std::uint8_t v = grid.value(c, n);
     return v >= kInflated ? -1.0 : v / double(kMaxRisk);
   };
-  // Cost-to-go around what blocks a whole column now and at the horizon (static obstacles; a
-  // mover's column is free at one of the two times): a lower bound on the free-path length.
   const Voxel dims = grid.dims();
   std::vector<std::uint8_t> column_blocked(static_cast<std::size_t>(dims[0]) * dims[1], 0);
   const int last = grid.layers() - 1;
@@ -91,41 +94,32 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
       column_blocked[static_cast<std::size_t>(y) * dims[0] + x] = all ? 1 : 0;
     }
   const std::vector<double> to_go =
-      ColumnCostToGo(dims[0], dims[1], column_blocked, problem.goal_cells, res, options_.search.goal_tolerance_m);
+      ColumnCostToGo(dims[0], dims[1], column_blocked, problem.goal_cells, res, o.search.goal_tolerance_m);
   problem.cost_to_go_m = [&](const std::array<int, 3>& c) {
     const int x = std::clamp(c[0], 0, dims[0] - 1), y = std::clamp(c[1], 0, dims[1] - 1);
     return to_go[static_cast<std::size_t>(y) * dims[0] + x];
   };
-  const StSearchResult search = StAStar(problem, options_.search);
-  result->work += search.expansions;
-  // A search that reached neither the goal nor the horizon is a failed replan (trapped or out of
-  // budget), whatever partial path it has.
-  if (search.states.size() < 2 || (search.status != StSearchStatus::kReachedGoal &&
-                                   search.status != StSearchStatus::kReachedHorizon)) {
-    *why = std::string("space-time A*: ") + to_string(search.status);
-    return false;
-  }
-  // Lattice states to (p, t); the first is the exact start.
-  std::vector<PathNode> nodes;
-  for (std::size_t i = 0; i < search.states.size(); ++i) {
-    PathNode n;
-    n.p = i == 0 ? start.p : grid.center_of(search.states[i].cell);
-    n.t_s = t0 + search.states[i].step * dt;
-    nodes.push_back(n);
-  }
+  return StAStar(problem, o.search);
+}
+
+// Step 3: the time-indexed corridor over the lattice path's first corridor_horizon_s: segments
+// [i, j] of at most segment_steps lattice steps, split at their middle step when CIRI says the seed
+// collides; each polytope is built among the layers its time window touches. `breaks` receives the
+// lattice steps where the polytopes meet (0 first).
+bool TimeIndexedCorridor(const StOccupancyGrid& grid, const std::vector<PathNode>& nodes, const SogmOptions& o,
+                         const Aabb& bounds, Corridor* corridor, std::vector<int>* breaks, std::string* why) {
+  const double dt = o.occupancy.time_step_s;
   const int max_step = std::min<int>(static_cast<int>(nodes.size()) - 1,
-                                     static_cast<int>(std::lround(options_.corridor_horizon_s / dt)));
-  // Segments [i, j] of lattice steps, split when CIRI says the seed collides.
+                                     static_cast<int>(std::lround(o.corridor_horizon_s / dt)));
   CorridorOptions co;
-  co.robot_radius_m = options_.robot_radius_m;
-  co.iterations = options_.ciri_iterations;
-  co.box_margin_m = options_.corridor_bound_m;
+  co.robot_radius_m = o.robot_radius_m;
+  co.iterations = o.ciri_iterations;
+  co.box_margin_m = o.corridor_bound_m;
   co.clip_to_bounds = true;
   co.bounds = bounds;
-  Corridor corridor;
-  std::vector<int> breaks = {0};
+  *breaks = {0};
   std::vector<std::pair<int, int>> todo;
-  for (int i = 0; i < max_step; i += options_.segment_steps) todo.push_back({i, std::min(max_step, i + options_.segment_steps)});
+  for (int i = 0; i < max_step; i += o.segment_steps) todo.push_back({i, std::min(max_step, i + o.segment_steps)});
   std::reverse(todo.begin(), todo.end());
   while (!todo.empty()) {
     const auto [i, j] = todo.back();
@@ -142,7 +136,7 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
       continue;
     }
     if (pr.status != CorridorStatus::kSuccess) {
-      if (corridor.empty()) {
+      if (corridor->empty()) {
         *why = std::string("corridor: ") + to_string(pr.status);
         return false;
       }
@@ -150,33 +144,44 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
     }
     pr.polytope.t_begin_s = nodes[i].t_s;
     pr.polytope.t_end_s = nodes[j].t_s;
-    corridor.push_back(pr.polytope);
-    breaks.push_back(j);
+    corridor->push_back(pr.polytope);
+    breaks->push_back(j);
   }
-  // Minimum-snap trajectory through the corridor, durations from the lattice.
+  return true;
+}
+
+// Step 4: the minimum-snap trajectory through the corridor, durations from the lattice, ending
+// with the lattice velocity (the plan is replaced long before its end, and forcing rest would make
+// the trajectory outrun the lattice to catch up). The limits are soft penalties in the optimiser:
+// a result above the caps (spot::CheckFlyable, kHandOverTolerance) is optimised again with stiffer
+// penalties; when that is not enough, the durations are stretched (the lattice's times are the
+// corridor's time windows, so a stretched trajectory is accepted only when every sample, every
+// 0.05 s, is free in the spatio-temporal occupancy grid at its own time, the same prediction the
+// search used). Then the replan fails.
+bool CorridorTrajectory(const StOccupancyGrid& grid, const State& start, const Aabb& bounds, const SogmOptions& o,
+                        const std::vector<PathNode>& nodes, const StSearchResult& search, const Corridor& corridor,
+                        const std::vector<int>& breaks, PlanResult* result, std::string* why) {
+  const double res = o.occupancy.resolution_m;
+  const double dt = o.occupancy.time_step_s;
+  const double t0 = start.t_s;
   std::vector<double> durations;
   std::vector<Vec3> interior;
   for (std::size_t k = 1; k < breaks.size(); ++k) {
     durations.push_back(nodes[breaks[k]].t_s - nodes[breaks[k - 1]].t_s);
     if (k + 1 < breaks.size()) interior.push_back(nodes[breaks[k]].p);
   }
-  // The end keeps the lattice velocity there: the plan is replaced long before its end, and
-  // forcing rest would make the trajectory outrun the lattice to catch up.
   State tail;
   tail.p = nodes[breaks.back()].p;
   const std::array<int, 3>& vend = search.states[breaks.back()].vel;
   tail.v = Vec3(vend[0], vend[1], vend[2]) * (res / dt);
   TrajOptOptions topt;
   topt.order = 4;
-  topt.max_speed_mps = options_.max_speed_mps;
-  topt.max_accel_mps2 = options_.max_accel_mps2;
-  topt.max_evaluations = options_.traj_max_evaluations;
-  // The limits are soft penalties in the optimiser: a result above the caps (spot::WithinLimits,
-  // kHandOverTolerance) is optimised again with stiffer penalties; when that is not enough, the
-  // durations are stretched (the lattice's times are the corridor's time windows, so a stretched
-  // trajectory is accepted only when every sample, every 0.05 s, is free in the spatio-temporal
-  // occupancy grid at its own time, the same prediction the search used). Then the replan fails.
-  const DynamicLimits caps{options_.max_speed_mps, options_.max_accel_mps2};
+  topt.max_speed_mps = o.max_speed_mps;
+  topt.max_accel_mps2 = o.max_accel_mps2;
+  topt.max_evaluations = o.traj_max_evaluations;
+  FlyabilityRules rules;
+  rules.caps = DynamicLimits{o.max_speed_mps, o.max_accel_mps2};
+  rules.max_corridor_violation_m = o.max_corridor_violation_m;
   auto free_in_grid = [&](const PiecewisePolynomial& tr) {
     for (double t = tr.t_begin(); t <= tr.t_end() + 1e-9; t += 0.05) {
       const Vec3 p = tr.position(std::min(t, tr.t_end()));
@@ -186,29 +191,29 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
     }
     return true;
   };
-  TrajOptResult traj;
-  std::string reason;
   std::vector<double> stretched = durations;
   for (int attempt = 0; attempt < kStiffRounds + kStretchRounds; ++attempt) {
     const bool stretching = attempt >= kStiffRounds;
     if (stretching)
       for (double& d : stretched) d *= kStretchFactor;
-    traj = OptimizeInCorridor(start, tail, corridor, stretching ? stretched : durations, interior, topt);
+    TrajOptResult traj = OptimizeInCorridor(start, tail, corridor, stretching ? stretched : durations, interior, topt);
     result->work += traj.evaluations;
-    if (traj.trajectory.empty() || !traj.trajectory.all_finite() || traj.status == TrajOptStatus::kInvalidInput ||
-        traj.status == TrajOptStatus::kNoVertices || traj.status == TrajOptStatus::kNumericalFailure ||
-        traj.max_corridor_violation_m > 0.05) {
+    const bool solver_ok = traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
+                           traj.status != TrajOptStatus::kNumericalFailure;
+    const FlyabilityCheck fly = CheckFlyable(traj.trajectory, rules, solver_ok, traj.max_corridor_violation_m);
+    if (!fly.ok() && fly.verdict != Flyability::kAboveCaps) {
       *why = std::string("trajectory: ") + to_string(traj.status) + " " + traj.message;
       return false;
     }
-    TrajectoryPeaks peaks;
-    const bool within = WithinLimits(traj.trajectory, caps, kHandOverTolerance, &peaks);
-    if (within && (!stretching || free_in_grid(traj.trajectory))) break;
-    reason = within ? "trajectory: stretched in time, it meets a predicted obstacle"
-                    : "trajectory: dynamic limits exceeded (" + std::to_string(peaks.speed_mps) + " m/s, " +
-                          std::to_string(peaks.accel_mps2) + " m/s^2)";
+    const bool within = fly.ok();
+    if (within && (!stretching || free_in_grid(traj.trajectory))) {
+      result->trajectory = std::move(traj.trajectory);
+      return true;
+    }
     if (attempt + 1 == kStiffRounds + kStretchRounds) {
-      *why = reason;
+      *why = within ? "trajectory: stretched in time, it meets a predicted obstacle"
+                    : "trajectory: dynamic limits exceeded (" + std::to_string(fly.peaks.speed_mps) + " m/s, " +
+                          std::to_string(fly.peaks.accel_mps2) + " m/s^2)";
       return false;
     }
     if (attempt + 1 < kStiffRounds) {
@@ -216,7 +221,38 @@ bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string
       topt.max_evaluations *= 2;
     }
   }
-  result->trajectory = traj.trajectory;
+  return false;  // not reached: the last attempt returns
+}
+
+}  // namespace
+
+bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string* why) const {
+  const State& start = req.start;
+  const double t0 = start.t_s;
+  const StOccupancyGrid grid(req.obstacles, req.cloud, t0, start.p, req.bounds.lo.z(), req.bounds.hi.z(),
+                             options_.occupancy);
+  const StSearchResult search = SearchSpaceTime(grid, req, options_);
+  result->work += search.expansions;
+  // A search that reached neither the goal nor the horizon is a failed replan (trapped or out of
+  // budget), whatever partial path it has.
+  if (search.states.size() < 2 || (search.status != StSearchStatus::kReachedGoal &&
+                                   search.status != StSearchStatus::kReachedHorizon)) {
+    *why = std::string("space-time A*: ") + to_string(search.status);
+    return false;
+  }
+  // Lattice states to (p, t); the first is the exact start.
+  std::vector<PathNode> nodes;
+  for (std::size_t i = 0; i < search.states.size(); ++i) {
+    PathNode n;
+    n.p = i == 0 ? start.p : grid.center_of(search.states[i].cell);
+    n.t_s = t0 + search.states[i].step * options_.occupancy.time_step_s;
+    nodes.push_back(n);
+  }
+  Corridor corridor;
+  std::vector<int> breaks;
+  if (!TimeIndexedCorridor(grid, nodes, options_, req.bounds, &corridor, &breaks, why)) return false;
+  if (!CorridorTrajectory(grid, start, req.bounds, options_, nodes, search, corridor, breaks, result, why))
+    return false;
   result->path = nodes;
   result->corridor = corridor;
   result->message = to_string(search.status);

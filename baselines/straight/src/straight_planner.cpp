@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace spot::baselines {
+namespace spot::straight {
 
 double MinimumJerkDuration(double distance_m, double max_speed_mps) {
   return 1.875 * distance_m / max_speed_mps;
@@ -51,4 +51,4 @@ PlanResult StraightLinePlanner::plan(const PlanRequest& request) {
   return r;
 }
 
-}  // namespace spot::baselines
+}  // namespace spot::straight

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/corridor/ciri.hpp"
@@ -29,6 +30,8 @@ constexpr double kPi = 3.14159265358979323846;
 // optimised again with every duration 1.3x longer, as SUPER's own time optimisation would lengthen
 // them (1.3^6 = 4.8x at most).
 constexpr int kRetimeRounds = 7;
+// A backup may leave its safe polytope by at most this on its dense sample [m].
+constexpr double kBackupContainment_m = 0.02;
 
 // Split every segment longer than max_len into equal parts.
 std::vector<Vec3> SplitLong(const std::vector<Vec3>& path, double max_len) {
@@ -176,14 +179,18 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   const std::vector<double> durations = {0.5 * total_s, 0.5 * total_s};
   const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
   TrajOptResult r = OptimizeInCorridor(branch, goal, corridor, durations, waypoints, topt);
-  if (r.trajectory.empty() || !r.trajectory.all_finite()) return {};
-  // Verify containment on a dense sample and the caps with the one hand-over check (every 10 ms):
-  // a backup that brakes harder than the caps is no backup.
+  if (r.trajectory.empty()) return {};
+  // The flyability check with containment on a dense sample (at most kBackupContainment_m out of
+  // the polytope) and the caps: a backup that brakes harder than the caps is no backup.
+  double violation = -std::numeric_limits<double>::infinity();
   for (int k = 0; k <= 40; ++k) {
     const double t = branch.t_s + total_s * k / 40.0;
-    if (polytope.max_violation(r.trajectory.position(t)) > 0.02) return {};
+    violation = std::max(violation, polytope.max_violation(r.trajectory.position(t)));
   }
-  if (!WithinLimits(r.trajectory, DynamicLimits{max_speed_mps, max_accel_mps2})) return {};
+  FlyabilityRules rules;
+  rules.caps = DynamicLimits{max_speed_mps, max_accel_mps2};
+  rules.max_corridor_violation_m = kBackupContainment_m;
+  if (!CheckFlyable(r.trajectory, rules, true, violation).ok()) return {};
   return r.trajectory;
 }
 }  // namespace
@@ -248,129 +255,168 @@ void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin,
   map_->integrate_scan(sensor_origin, cloud.points, free_rays);
 }
 
-std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3& goal, const Aabb& bounds,
-                                                 std::string* why, std::int64_t* work) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return std::nullopt;
-  };
-  if (!map_) return fail("no map yet");
-  const OccupancyMap& map = *map_;
-  const double res = map.resolution();
-  const double r = options_.robot_radius_m;
-  // Cells whose centre leaves the planning volume, or lies within the inflation of an obstacle.
-  auto blocked = [&](const Index3& c) {
+namespace {
+
+// The planning stages of SuperPlanner::plan_once (super_planner.hpp, steps 2 to 6). Each returns
+// false with *reason set when the cycle has to give up; `work` (may be null) counts A* expansions
+// and optimiser calls.
+
+// Cells whose centre leaves the planning volume, or lies within the inflation of an obstacle.
+struct Passability {
+  const OccupancyMap& map;
+  const Aabb& bounds;
+  bool blocked(const Index3& c) const {
     if (!map.in_map(c) || map.inflated(c)) return true;
-    const Vec3 p = map.center_of(c);
-    return !bounds.contains(p);
-  };
-  // Local goal: the goal, or the point planning_horizon_m toward it.
+    return !bounds.contains(map.center_of(c));
+  }
+};
+
+// CIRI options of both corridors.
+CorridorOptions SuperCorridorOptions(const SuperOptions& o, const Aabb& bounds) {
+  CorridorOptions co;
+  co.robot_radius_m = o.robot_radius_m;
+  co.iterations = o.ciri_iterations;
+  co.box_margin_m = o.corridor_bound_m;
+  co.clip_to_bounds = true;
+  co.bounds = bounds;
+  return co;
+}
+
+// The hand-over rules: the caps and the exploratory trajectory's corridor tolerance.
+FlyabilityRules SuperRules(const SuperOptions& o) {
+  FlyabilityRules rules;
+  rules.caps = DynamicLimits{o.max_speed_mps, o.max_accel_mps2};
+  rules.max_corridor_violation_m = o.max_corridor_violation_m;
+  return rules;
+}
+
+// Step 2: A* to the local goal (the goal, or the point planning_horizon_m toward it), greedy
+// line-of-sight shortcuts (consecutive cells stay passable along each segment), then segments of
+// at most segment_max_length_m.
+bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
+                const Aabb& bounds, std::vector<Vec3>* path, std::string* reason, std::int64_t* work) {
+  const double res = map.resolution();
+  const Passability pass{map, bounds};
+  auto blocked = [&](const Index3& c) { return pass.blocked(c); };
   Vec3 local_goal = goal;
   const Vec3 to_goal = goal - start.p;
-  if (to_goal.norm() > options_.planning_horizon_m) local_goal = start.p + to_goal * (options_.planning_horizon_m / to_goal.norm());
+  if (to_goal.norm() > o.planning_horizon_m) local_goal = start.p + to_goal * (o.planning_horizon_m / to_goal.norm());
   for (int k = 0; k < 3; ++k) local_goal[k] = std::clamp(local_goal[k], bounds.lo[k] + res, bounds.hi[k] - res);
 
   GridAStarOptions ao;
-  ao.max_expansions = options_.astar_max_expansions;
-  ao.max_radius_cells = static_cast<int>(std::ceil((options_.planning_horizon_m + 2.0) / res));
+  ao.max_expansions = o.astar_max_expansions;
+  ao.max_radius_cells = static_cast<int>(std::ceil((o.planning_horizon_m + 2.0) / res));
   const Index3 s_cell = map.index_of(start.p);
-  const Index3 g_cell = map.index_of(local_goal);
-  GridSearchResult search = GridAStar(s_cell, g_cell, blocked, ao);
+  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao);
   if (work) *work += search.expansions;
-  if (search.status == GridSearchStatus::kStartBlocked) return fail("start cell is inside the inflated map");
-  if (search.status == GridSearchStatus::kNoPath || search.cells.size() < 2) return fail("A*: no path");
-
-  // Line-of-sight shortcuts (greedy, forward): consecutive cells stay passable along each segment.
+  if (search.status == GridSearchStatus::kStartBlocked) {
+    *reason = "start cell is inside the inflated map";
+    return false;
+  }
+  if (search.status == GridSearchStatus::kNoPath || search.cells.size() < 2) {
+    *reason = "A*: no path";
+    return false;
+  }
   std::vector<Vec3> raw;
   raw.push_back(start.p);
   for (std::size_t i = 1; i < search.cells.size(); ++i) raw.push_back(map.center_of(search.cells[i]));
   auto line_free = [&](const Vec3& a, const Vec3& b) {
     bool free = true;
     TraverseSegment(a, b, map.origin(), res, [&](const Index3& c) {
-      if (c != s_cell && blocked(c)) free = false;
+      if (c != s_cell && pass.blocked(c)) free = false;
       return free;
     });
     return free;
   };
-  std::vector<Vec3> path = {raw.front()};
+  std::vector<Vec3> shortcut = {raw.front()};
   std::size_t i = 0;
   while (i + 1 < raw.size()) {
     std::size_t j = i + 1;
     while (j + 1 < raw.size() && line_free(raw[i], raw[j + 1])) ++j;
-    path.push_back(raw[j]);
+    shortcut.push_back(raw[j]);
     i = j;
   }
-  path = Dedupe(SplitLong(path, options_.segment_max_length_m));
-  if (path.size() < 2) return fail("path too short");
+  *path = Dedupe(SplitLong(shortcut, o.segment_max_length_m));
+  if (path->size() < 2) {
+    *reason = "path too short";
+    return false;
+  }
+  return true;
+}
 
-  // Exploratory corridor (unknown = free).
-  CorridorOptions co;
-  co.robot_radius_m = r;
-  co.iterations = options_.ciri_iterations;
-  co.box_margin_m = options_.corridor_bound_m;
-  co.clip_to_bounds = true;
-  co.bounds = bounds;
-  Corridor corridor;
-  for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-    const Aabb box = SeedBox(path[k], path[k + 1], co);
-    const PolytopeResult pr = BuildPolytope(path[k], path[k + 1], map.occupied_centers(box), box, co);
+// Step 3a: the exploratory corridor (unknown = free), one polytope per path segment; the path is
+// cut at the first segment that fails (the first failing is a failed cycle).
+bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, std::vector<Vec3>* path,
+                         Corridor* corridor, std::string* reason) {
+  for (std::size_t k = 0; k + 1 < path->size(); ++k) {
+    const Vec3 a = (*path)[k], b = (*path)[k + 1];
+    const Aabb box = SeedBox(a, b, co);
+    const PolytopeResult pr = BuildPolytope(a, b, map.occupied_centers(box), box, co);
     if (pr.status != CorridorStatus::kSuccess) {
-      if (k == 0) return fail(std::string("exploratory corridor: ") + to_string(pr.status));
-      path.resize(k + 1);
+      if (k == 0) {
+        *reason = std::string("exploratory corridor: ") + to_string(pr.status);
+        return false;
+      }
+      path->resize(k + 1);
       break;
     }
-    corridor.push_back(pr.polytope);
+    corridor->push_back(pr.polytope);
   }
+  return true;
+}
 
-  SuperPlan plan;
-  plan.path = path;
-  plan.exploratory_corridor = corridor;
-  // Exploratory trajectory: minimum snap, ending at rest at the path's end.
+// Step 3b: the exploratory trajectory, minimum snap ending at rest at the path's end. The limits
+// are soft in the optimiser and the durations fixed: a result that fails the flyability check is
+// retried with longer durations (kRetimeRounds).
+bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std::vector<Vec3>& path,
+                           const Corridor& corridor, PiecewisePolynomial* out, std::string* reason,
+                           std::int64_t* work) {
   TrajOptOptions topt;
   topt.order = 4;
-  topt.max_speed_mps = options_.max_speed_mps;
-  topt.max_accel_mps2 = options_.max_accel_mps2;
-  topt.max_jerk_mps3 = options_.max_jerk_mps3;
-  topt.max_evaluations = options_.traj_max_evaluations;
+  topt.max_speed_mps = o.max_speed_mps;
+  topt.max_accel_mps2 = o.max_accel_mps2;
+  topt.max_jerk_mps3 = o.max_jerk_mps3;
+  topt.max_evaluations = o.traj_max_evaluations;
   State tail;
   tail.p = path.back();
-  std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), options_.max_speed_mps, options_.max_accel_mps2);
-  std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
-  TrajOptResult traj;
-  // The limits are soft in the optimiser and the durations fixed: a result above the caps is
-  // retried with longer durations (kRetimeRounds).
-  const DynamicLimits caps{options_.max_speed_mps, options_.max_accel_mps2};
+  std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);
+  const std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
+  const FlyabilityRules rules = SuperRules(o);
   std::string last_reason;
   for (int attempt = 0; attempt < kRetimeRounds; ++attempt) {
-    traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
+    TrajOptResult traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
     last_reason = std::string(to_string(traj.status)) + ", corridor violation " +
                   std::to_string(traj.max_corridor_violation_m) + " m";
     if (work) *work += traj.evaluations;
-    bool ok = !traj.trajectory.empty() && traj.trajectory.all_finite() &&
-              traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
-              traj.status != TrajOptStatus::kNumericalFailure && traj.max_corridor_violation_m < 0.05;
-    if (ok) {
-      TrajectoryPeaks peaks;
-      ok = WithinLimits(traj.trajectory, caps, kHandOverTolerance, &peaks);
-      if (!ok) last_reason = "peaks " + std::to_string(peaks.speed_mps) + " m/s, " + std::to_string(peaks.accel_mps2) + " m/s^2";
+    const bool solver_ok = traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
+                           traj.status != TrajOptStatus::kNumericalFailure;
+    const FlyabilityCheck fly = CheckFlyable(traj.trajectory, rules, solver_ok, traj.max_corridor_violation_m);
+    if (fly.ok()) {
+      *out = std::move(traj.trajectory);
+      return true;
     }
-    if (ok) break;
-    traj.trajectory = {};
+    if (fly.verdict == Flyability::kAboveCaps)
+      last_reason = "peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2";
     for (double& d : durations) d *= 1.3;
   }
-  if (traj.trajectory.empty()) return fail("exploratory trajectory optimisation failed (" + last_reason + ")");
-  plan.exploratory = traj.trajectory;
+  *reason = "exploratory trajectory optimisation failed (" + last_reason + ")";
+  return false;
+}
 
-  // Safe corridor: known-free space only, along the first safe_corridor_length_m of the path.
+// Step 4: the safe corridor, known-free space only, along the first safe_corridor_length_m of the
+// path; a segment that meets unknown space is cut to its clear prefix and ends the corridor.
+Corridor SafeCorridor(const OccupancyMap& map, const SuperOptions& o, const CorridorOptions& co,
+                      const std::vector<Vec3>& path) {
+  const double r = o.robot_radius_m;
+  Corridor safe;
   double covered = 0.0;
-  for (std::size_t k = 0; k + 1 < path.size() && covered < options_.safe_corridor_length_m; ++k) {
+  for (std::size_t k = 0; k + 1 < path.size() && covered < o.safe_corridor_length_m; ++k) {
     const Vec3 a = path[k];
     Vec3 b = path[k + 1];
     const Aabb box = SeedBox(a, b, co);
     const std::vector<Vec3> pts = map.occupied_and_unknown_boundary_centers(box);
     bool truncated = false;
     if (SegmentClearance(a, b, pts) < r + 1e-3) {
-      // Keep the prefix of the segment that is clear of unknown space.
       const double len = (b - a).norm();
       const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
       int last_ok = -1;
@@ -385,70 +431,110 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
     }
     const PolytopeResult pr = BuildPolytope(a, b, pts, SeedBox(a, b, co), co);
     if (pr.status != CorridorStatus::kSuccess) break;
-    plan.safe_corridor.push_back(pr.polytope);
+    safe.push_back(pr.polytope);
     covered += (b - a).norm();
     if (truncated) break;
   }
-  if (plan.safe_corridor.empty()) return fail("no known-free polytope at the start");
+  return safe;
+}
 
-  // Latest branch time: the exploratory trajectory stays in the safe corridor until then, and
-  // has not gone farther than the receding distance.
-  const double t0 = start.t_s;
+// Sampling step of the branch-point scan [s].
+constexpr double kBranchScanStep_s = 0.05;
+
+// Step 5a: the samples (time, safe polytope index) of the exploratory trajectory from t0 while it
+// stays in the safe corridor (moving on to the next polytope when it enters it) and within the
+// receding distance.
+std::vector<std::pair<double, int>> SafePrefix(const SuperPlan& plan, double t0, double receding_distance_m) {
   const double t1 = plan.exploratory.t_end();
-  const double dt = 0.05;
-  double t_in = t0;
-  std::vector<std::pair<double, int>> inside;  // (time, polytope index)
-  {
-    int k = 0;
-    double travelled = 0.0;
-    Vec3 prev = plan.exploratory.position(t0);
-    for (double t = t0; t <= t1 + 1e-9; t += dt) {
-      const Vec3 p = plan.exploratory.position(t);
-      travelled += (p - prev).norm();
-      prev = p;
-      if (travelled > options_.receding_distance_m) break;
-      while (k < static_cast<int>(plan.safe_corridor.size()) && !plan.safe_corridor[k].contains(p, 1e-6)) {
-        if (k + 1 < static_cast<int>(plan.safe_corridor.size()) && plan.safe_corridor[k + 1].contains(p, 1e-6)) ++k;
-        else { k = -1; break; }
-      }
-      if (k < 0) break;
-      inside.push_back({t, k});
-      t_in = t;
+  const int n_safe = static_cast<int>(plan.safe_corridor.size());
+  std::vector<std::pair<double, int>> inside;
+  int k = 0;
+  double travelled = 0.0;
+  Vec3 prev = plan.exploratory.position(t0);
+  for (double t = t0; t <= t1 + 1e-9; t += kBranchScanStep_s) {
+    const Vec3 p = plan.exploratory.position(t);
+    travelled += (p - prev).norm();
+    prev = p;
+    if (travelled > receding_distance_m) break;
+    while (k < n_safe && !plan.safe_corridor[k].contains(p, 1e-6)) {
+      if (k + 1 < n_safe && plan.safe_corridor[k + 1].contains(p, 1e-6)) ++k;
+      else { k = -1; break; }
     }
+    if (k < 0) break;
+    inside.push_back({t, k});
   }
-  if (inside.empty()) return fail("start lies outside the safe corridor");
-  // The whole exploratory trajectory is known-safe and ends at rest: no branch needed.
-  if (t_in + dt > t1 && plan.safe_corridor[inside.back().second].contains(plan.exploratory.position(t1), 1e-6)) {
-    plan.branch_time_s = t1;
-    plan.committed = plan.exploratory;
-    plan.backup_polytope = plan.safe_corridor[inside.back().second];
-    return plan;
+  return inside;
+}
+
+// Steps 5b and 6: the latest branch time whose backup comes to rest in known-free space, and the
+// committed exploratory[t0, t_b] + backup (or the whole exploratory trajectory when it is
+// known-safe and ends at rest).
+bool CommitWithBackup(const SuperOptions& o, double t0, SuperPlan* plan, std::string* reason, std::int64_t* work) {
+  const double t1 = plan->exploratory.t_end();
+  const std::vector<std::pair<double, int>> inside = SafePrefix(*plan, t0, o.receding_distance_m);
+  if (inside.empty()) {
+    *reason = "start lies outside the safe corridor";
+    return false;
   }
-  // Try branch points from the latest backwards (at most 9 tries, the start always last).
+  const double t_in = inside.back().first;
+  if (t_in + kBranchScanStep_s > t1 && plan->safe_corridor[inside.back().second].contains(plan->exploratory.position(t1), 1e-6)) {
+    plan->branch_time_s = t1;
+    plan->committed = plan->exploratory;
+    plan->backup_polytope = plan->safe_corridor[inside.back().second];
+    return true;
+  }
+  // Branch points from the latest backwards (at most 9 tries, the start always last).
   const int n = static_cast<int>(inside.size());
   const int stride = std::max(1, n / 8);
   std::vector<int> candidates;
   for (int idx = n - 1; idx > 0; idx -= stride) candidates.push_back(idx);
   candidates.push_back(0);
+  const FlyabilityRules rules = SuperRules(o);
   for (int idx : candidates) {
     const double tb = inside[idx].first;
-    const HPolytope& poly = plan.safe_corridor[inside[idx].second];
-    State branch = plan.exploratory.state(tb);
+    const HPolytope& poly = plan->safe_corridor[inside[idx].second];
+    State branch = plan->exploratory.state(tb);
     branch.t_s = tb;
-    PiecewisePolynomial backup = BackupToRest(branch, poly, options_.max_speed_mps, options_.max_accel_mps2,
-                                              options_.max_jerk_mps3);
+    PiecewisePolynomial backup = BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3);
     if (work) *work += 1;
     if (backup.empty()) continue;
-    PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan.exploratory, tb), backup);
+    PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan->exploratory, tb), backup);
     // The pair is handed over as one trajectory: it keeps the caps as a whole.
-    if (!WithinLimits(committed, caps)) continue;
-    plan.branch_time_s = tb;
-    plan.backup = backup;
-    plan.backup_polytope = poly;
-    plan.committed = std::move(committed);
-    return plan;
+    if (!CheckFlyable(committed, rules).ok()) continue;
+    plan->branch_time_s = tb;
+    plan->backup = backup;
+    plan->backup_polytope = poly;
+    plan->committed = std::move(committed);
+    return true;
   }
-  return fail("no backup trajectory comes to rest in known-free space");
+  *reason = "no backup trajectory comes to rest in known-free space";
+  return false;
+}
+
+}  // namespace
+
+std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3& goal, const Aabb& bounds,
+                                                 std::string* why, std::int64_t* work) const {
+  std::string reason = "no map yet";
+  auto fail = [&]() {
+    if (why) *why = reason;
+    return std::nullopt;
+  };
+  if (!map_) return fail();
+  const OccupancyMap& map = *map_;
+  const CorridorOptions co = SuperCorridorOptions(options_, bounds);
+  SuperPlan plan;
+  if (!SearchPath(map, options_, start, goal, bounds, &plan.path, &reason, work)) return fail();
+  if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
+  if (!ExploratoryTrajectory(options_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
+    return fail();
+  plan.safe_corridor = SafeCorridor(map, options_, co, plan.path);
+  if (plan.safe_corridor.empty()) {
+    reason = "no known-free polytope at the start";
+    return fail();
+  }
+  if (!CommitWithBackup(options_, start.t_s, &plan, &reason, work)) return fail();
+  return plan;
 }
 
 PlanResult SuperPlanner::plan(const PlanRequest& request) {

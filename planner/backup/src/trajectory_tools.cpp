@@ -57,18 +57,31 @@ DynamicLimits LimitsOf(const PathTrajectoryOptions& options) {
   return DynamicLimits{options.optimizer.max_speed_mps, options.optimizer.max_accel_mps2};
 }
 
-// The hard caps (dynamic_limits.hpp): soft penalties do not bound speed and acceleration, so every
-// trajectory is checked densely before it is handed over.
-bool Trackable(const PiecewisePolynomial& traj, const PathTrajectoryOptions& options,
-               std::string* why, TrajectoryPeaks* peaks_out = nullptr) {
-  if (!traj.all_finite()) return false;
-  TrajectoryPeaks peaks;
-  const bool ok = WithinLimits(traj, LimitsOf(options), kHandOverTolerance, &peaks);
-  if (peaks_out) *peaks_out = peaks;
-  if (!ok)
-    *why = "refused: speed " + std::to_string(peaks.speed_mps) + " m/s, accel " +
-           std::to_string(peaks.accel_mps2) + " m/s^2";
-  return ok;
+// The hard caps and the corridor tolerance of the one flyability check (dynamic_limits.hpp): soft
+// penalties do not bound speed and acceleration, so every trajectory is checked densely before it
+// is handed over.
+FlyabilityRules RulesOf(const PathTrajectoryOptions& options) {
+  FlyabilityRules rules;
+  rules.caps = LimitsOf(options);
+  rules.max_corridor_violation_m = options.max_corridor_violation_m;
+  return rules;
+}
+
+// An optimiser result: usable when it converged (or made no progress) with a finite cost.
+FlyabilityCheck CheckOptimized(const TrajOptResult& o, const PathTrajectoryOptions& options) {
+  const bool solver_ok = (o.status == TrajOptStatus::kSuccess || o.status == TrajOptStatus::kNoProgress) &&
+                         std::isfinite(o.cost);
+  return CheckFlyable(o.trajectory, RulesOf(options), solver_ok, o.max_corridor_violation_m);
+}
+
+// Everything but the caps passed (the optimiser converged inside its corridor).
+bool Converged(const FlyabilityCheck& c) {
+  return c.verdict == Flyability::kFlyable || c.verdict == Flyability::kAboveCaps;
+}
+
+std::string Refusal(const TrajectoryPeaks& peaks) {
+  return "refused: speed " + std::to_string(peaks.speed_mps) + " m/s, accel " +
+         std::to_string(peaks.accel_mps2) + " m/s^2";
 }
 
 // Duration scale that brings sampled peaks back under the caps (speed scales with 1/k, acceleration
@@ -131,19 +144,15 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
   State s0 = start;
   s0.t_s = nodes.front().t_s;
 
-  auto converged = [&](const TrajOptResult& o) {
-    return (o.status == TrajOptStatus::kSuccess || o.status == TrajOptStatus::kNoProgress) &&
-           !o.trajectory.empty() && o.trajectory.all_finite() && std::isfinite(o.cost) &&
-           o.max_corridor_violation_m <= options.max_corridor_violation_m;
-  };
   TrajOptResult opt =
       OptimizeInCorridor(s0, goal, r.corridor.polytopes, durations, waypoints, options.optimizer);
   r.evaluations = opt.evaluations;
-  bool opt_ok = converged(opt);
+  const FlyabilityCheck first = CheckOptimized(opt, options);
   std::string refusal;
-  TrajectoryPeaks peaks;
-  if (opt_ok && !Trackable(opt.trajectory, options, &refusal, &peaks)) {
+  if (first.verdict == Flyability::kAboveCaps) {
     // Above the caps: a stiffer retry, then re-timed retries (never a slack).
+    refusal = Refusal(first.peaks);
+    TrajectoryPeaks peaks = first.peaks;
     TrajOptOptions stiff = options.optimizer;
     stiff.weight_dynamics *= options.stiff_weight_factor;
     std::vector<double> T = durations;
@@ -154,9 +163,10 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
       }
       TrajOptResult again = OptimizeInCorridor(s0, goal, r.corridor.polytopes, T, waypoints, stiff);
       r.evaluations += again.evaluations;
-      if (!converged(again)) continue;
-      std::string why_again;
-      if (Trackable(again.trajectory, options, &why_again, &peaks)) {
+      const FlyabilityCheck check = CheckOptimized(again, options);
+      if (!Converged(check)) continue;
+      peaks = check.peaks;
+      if (check.ok()) {
         r.trajectory = std::move(again.trajectory);
         r.status = PathTrajectoryStatus::kOptimized;
         r.message = notes + (notes.empty() ? "" : "; ") +
@@ -166,7 +176,7 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
         return r;
       }
     }
-  } else if (opt_ok) {
+  } else if (first.ok()) {
     r.trajectory = std::move(opt.trajectory);
     r.status = PathTrajectoryStatus::kOptimized;
     r.message = notes;
@@ -190,8 +200,9 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
     for (int round = 0; round <= options.max_retime_rounds; ++round) {
       if (!minco.set_parameters(q, T)) break;
       PiecewisePolynomial traj = minco.trajectory(s0.t_s);
-      TrajectoryPeaks fp;
-      if (Trackable(traj, options, &fallback_refusal, &fp)) {
+      const FlyabilityCheck check = CheckFlyable(traj, RulesOf(options));
+      if (check.verdict == Flyability::kAboveCaps) fallback_refusal = Refusal(check.peaks);
+      if (check.ok()) {
         r.trajectory = std::move(traj);
         r.status = PathTrajectoryStatus::kFallback;
         r.message = why + "; fallback: unoptimised MINCO through the corridor nodes" +
@@ -199,7 +210,7 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
         return r;
       }
       if (!traj.all_finite()) break;
-      T *= RetimeFactor(fp, options);
+      T *= RetimeFactor(check.peaks, options);
     }
     if (!fallback_refusal.empty()) why += "; fallback " + fallback_refusal;
   }

@@ -51,4 +51,31 @@ bool WithinLimits(const PiecewisePolynomial& trajectory, const DynamicLimits& li
          pk.accel_mps2 <= tolerance * limits.max_accel_mps2;
 }
 
+const char* to_string(Flyability f) {
+  switch (f) {
+    case Flyability::kFlyable: return "flyable";
+    case Flyability::kEmpty: return "empty";
+    case Flyability::kNotFinite: return "not_finite";
+    case Flyability::kSolverFailed: return "solver_failed";
+    case Flyability::kLeavesCorridor: return "leaves_corridor";
+    case Flyability::kAboveCaps: return "above_caps";
+  }
+  return "?";
+}
+
+FlyabilityCheck CheckFlyable(const PiecewisePolynomial& trajectory, const FlyabilityRules& rules,
+                             bool solver_ok, double corridor_violation_m) {
+  FlyabilityCheck c;
+  if (trajectory.empty()) return c;
+  c.verdict = Flyability::kNotFinite;
+  if (!trajectory.all_finite()) return c;
+  c.verdict = Flyability::kSolverFailed;
+  if (!solver_ok) return c;
+  c.verdict = Flyability::kLeavesCorridor;
+  if (!(corridor_violation_m <= rules.max_corridor_violation_m)) return c;
+  const bool within = WithinLimits(trajectory, rules.caps, rules.tolerance, &c.peaks);
+  c.verdict = within ? Flyability::kFlyable : Flyability::kAboveCaps;
+  return c;
+}
+
 }  // namespace spot

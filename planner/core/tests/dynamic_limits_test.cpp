@@ -62,5 +62,35 @@ TEST(DynamicLimits, NonFiniteIsNeverWithinLimits) {
   EXPECT_TRUE(WithinLimits(PiecewisePolynomial(), DynamicLimits{1.0, 2.0}));
 }
 
+
+// The one flyability check: each rule refuses on its own, in order, and the caps are the
+// hand-over rule (closed-form peaks of ConstantAccel: speed a T, acceleration a).
+TEST(DynamicLimits, FlyabilityCheckRefusesOnEachRuleInOrder) {
+  FlyabilityRules rules;
+  rules.caps = DynamicLimits{1.0, 2.0};
+  rules.max_corridor_violation_m = 0.05;
+  const PiecewisePolynomial good = ConstantAccel(2.0, 0.5);  // 1.0 m/s, 2.0 m/s^2
+  const FlyabilityCheck ok = CheckFlyable(good, rules, true, 0.05);
+  EXPECT_TRUE(ok.ok());
+  EXPECT_NEAR(ok.peaks.speed_mps, 1.0, 1e-12);
+  EXPECT_EQ(CheckFlyable(PiecewisePolynomial(), rules).verdict, Flyability::kEmpty);
+  PiecewisePolynomial::Coeffs c = PiecewisePolynomial::Coeffs::Zero(3, 3);
+  c(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(CheckFlyable(PiecewisePolynomial({0.0, 1.0}, {c}), rules, false, 1.0).verdict, Flyability::kNotFinite);
+  EXPECT_EQ(CheckFlyable(good, rules, false, 1.0).verdict, Flyability::kSolverFailed);
+  EXPECT_EQ(CheckFlyable(good, rules, true, 0.0501).verdict, Flyability::kLeavesCorridor);
+  EXPECT_EQ(CheckFlyable(good, rules, true, std::numeric_limits<double>::quiet_NaN()).verdict,
+            Flyability::kLeavesCorridor);
+  // Above 1.05 x the speed cap: refused with the measured peaks; no slack beyond the tolerance.
+  const FlyabilityCheck fast = CheckFlyable(ConstantAccel(2.0, 0.53), rules);
+  EXPECT_EQ(fast.verdict, Flyability::kAboveCaps);
+  EXPECT_NEAR(fast.peaks.speed_mps, 1.06, 1e-12);
+  EXPECT_TRUE(CheckFlyable(ConstantAccel(2.0, 0.52), rules).ok());
+  // The verdict agrees with WithinLimits wherever the other rules pass.
+  for (double a : {1.0, 2.0, 2.09, 2.11, 3.0})
+    for (double T : {0.2, 0.5, 0.52, 0.53, 1.0})
+      EXPECT_EQ(CheckFlyable(ConstantAccel(a, T), rules).ok(), WithinLimits(ConstantAccel(a, T), rules.caps)) << a << " " << T;
+}
+
 }  // namespace
 }  // namespace spot

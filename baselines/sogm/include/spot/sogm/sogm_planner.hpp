@@ -63,6 +63,9 @@ struct SogmOptions {
   double corridor_bound_m = 1.0;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
+  // An optimised trajectory leaving its corridor by more than this is rejected [m]
+  // (spot::CheckFlyable, dynamic_limits.hpp).
+  double max_corridor_violation_m = 0.05;
   // Within this distance of the goal (and slow) the planner reports kGoalReached [m].
   double goal_reached_m = 0.3;
 };

@@ -5,7 +5,7 @@
 
 #include "spot/core/planner.hpp"
 
-namespace spot::baselines {
+namespace spot::straight {
 
 // Options of the straight-line method.
 struct StraightOptions {
@@ -39,4 +39,11 @@ class StraightLinePlanner final : public Planner {
   bool planned_ = false;
 };
 
-}  // namespace spot::baselines
+}  // namespace spot::straight
+
+namespace spot {
+// The straight-line method lived in spot::baselines before each baseline got its own namespace;
+// bench/loop/src/builtin_methods.cpp still names it so. Drop this alias when that file says
+// straight:: (integrator, issue 14).
+namespace baselines = straight;
+}  // namespace spot

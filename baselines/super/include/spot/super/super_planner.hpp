@@ -81,6 +81,9 @@ struct SuperOptions {
   int astar_max_expansions = 60000;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
+  // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
+  // (spot::CheckFlyable, dynamic_limits.hpp).
+  double max_corridor_violation_m = 0.05;
   // Within this distance of the goal and slower than 0.2 m/s the planner reports kGoalReached [m].
   double goal_reached_m = 0.3;
   // Extra margin the map grows beyond the request's planning volume [m].

@@ -3,7 +3,14 @@
 // Each method declares its speed and acceleration caps; no planner hands over a trajectory whose
 // densely sampled speed or acceleration exceeds kHandOverTolerance times those caps. The closed
 // loop measures what was actually flown against the same caps (that check lives in bench/).
+//
+// CheckFlyable is the one flyability check of every method (SPOT's trajectory_tools.cpp, SUPER,
+// SOGM): an optimised trajectory is handed over only when it exists, is finite, its optimiser
+// reported a usable result, it leaves its corridor by at most the method's corridor tolerance and
+// its sampled peaks keep the caps (WithinLimits). The caps are hard: no slack factor anywhere.
 #pragma once
+
+#include <limits>
 
 #include "spot/core/piecewise_polynomial.hpp"
 
@@ -39,5 +46,41 @@ TrajectoryPeaks SampledPeaks(const PiecewisePolynomial& trajectory, double t0_s,
 // receives what was measured.
 bool WithinLimits(const PiecewisePolynomial& trajectory, const DynamicLimits& limits,
                   double tolerance = kHandOverTolerance, TrajectoryPeaks* peaks = nullptr);
+
+// The hand-over rules of a method: its caps and how far an optimised trajectory may leave the
+// corridor it was optimised in (the optimiser keeps the corridor with a soft penalty).
+struct FlyabilityRules {
+  DynamicLimits caps;
+  // Largest accepted corridor violation [m] (SUPER and SOGM 0.05, SPOT 0.1).
+  double max_corridor_violation_m = 0.05;
+  // Tolerance on the caps (kHandOverTolerance, the loop's own check).
+  double tolerance = kHandOverTolerance;
+};
+
+// Why a trajectory is (not) flyable, in the order the checks run.
+enum class Flyability {
+  kFlyable,
+  kEmpty,           // no trajectory
+  kNotFinite,       // NaN or infinite coefficients
+  kSolverFailed,    // the optimiser's own status rules it out (decided by the caller)
+  kLeavesCorridor,  // corridor violation above rules.max_corridor_violation_m
+  kAboveCaps,       // sampled speed or acceleration above tolerance x caps
+};
+// Name of a verdict.
+const char* to_string(Flyability f);
+
+// The verdict and, when the caps were checked, the sampled peaks.
+struct FlyabilityCheck {
+  Flyability verdict = Flyability::kEmpty;
+  TrajectoryPeaks peaks;
+  bool ok() const { return verdict == Flyability::kFlyable; }
+};
+
+// The flyability check (see the file comment). `solver_ok`: the optimiser's status allows the
+// result (each method keeps its own list of usable statuses); `corridor_violation_m`: the
+// optimiser's largest corridor violation (-inf when the trajectory comes from no corridor).
+FlyabilityCheck CheckFlyable(const PiecewisePolynomial& trajectory, const FlyabilityRules& rules,
+                             bool solver_ok = true,
+                             double corridor_violation_m = -std::numeric_limits<double>::infinity());
 
 }  // namespace spot

@@ -2,7 +2,7 @@
 
 #include "spot/straight/straight_planner.hpp"
 
-namespace spot::baselines {
+namespace spot::straight {
 namespace {
 
 TEST(StraightLinePlanner, PeakSpeedIsVmaxAndEndpointsAreAtRest) {
@@ -39,4 +39,4 @@ TEST(StraightLinePlanner, PlansOnceThenKeepsItsTrajectory) {
 }
 
 }  // namespace
-}  // namespace spot::baselines
+}  // namespace spot::straight
