@@ -33,64 +33,74 @@ StOccupancyGrid::StOccupancyGrid(const TrackedObstacles& obstacles, const PointC
   const std::int64_t per_layer = static_cast<std::int64_t>(dims_[0]) * dims_[1] * dims_[2];
   columns_.assign(static_cast<std::size_t>(dims_[0]) * dims_[1] * layers_, 0);
   static_.assign(per_layer, 0);
+  for (const TrackedObstacle& ob : obstacles) add_obstacle(ob);
+  add_static_points(cloud);
+}
+
+// One tracked obstacle swept over every layer (full-height prisms into the column store, others
+// into the 3-D layers).
+void StOccupancyGrid::add_obstacle(const TrackedObstacle& ob) {
+  const double res = options_.resolution_m;
+  const std::int64_t per_layer = static_cast<std::int64_t>(dims_[0]) * dims_[1] * dims_[2];
   const double grid_z_lo = origin_.z(), grid_z_hi = origin_.z() + dims_[2] * res;
   const double dt = options_.time_step_s;
   const double rr = options_.robot_radius_m;
-
-  for (const TrackedObstacle& ob : obstacles) {
-    const double radius = 0.5 * std::min(ob.size.x(), ob.size.y());
-    const int z0 = std::max(0, static_cast<int>(std::floor((ob.center.z() - 0.5 * ob.size.z() - rr - origin_.z()) / res)));
-    const int z1 = std::min(dims_[2] - 1, static_cast<int>(std::floor((ob.center.z() + 0.5 * ob.size.z() + rr - origin_.z()) / res)));
-    if (z0 > z1) continue;
-    // Prisms covering the grid's whole height (every cylinder of the benchmark) are stored once
-    // per (x, y) column; others go to the full 3-D layers, allocated on first use.
-    const bool full_height = ob.center.z() - 0.5 * ob.size.z() <= grid_z_lo && ob.center.z() + 0.5 * ob.size.z() >= grid_z_hi;
-    if (!full_height && cells_.empty()) cells_.assign(per_layer * layers_, 0);
-    const Vec2 c0 = ob.center.head<2>();
-    const Vec2 v = ob.velocity.head<2>();
-    for (int k = 0; k < layers_; ++k) {
-      const double tk = k * dt;
-      const Vec2 a = c0 + v * std::max(0.0, tk - 0.5 * dt);
-      const Vec2 b = c0 + v * (tk + 0.5 * dt);
-      const double halo = options_.risk_base_m + options_.risk_growth_mps * tk;
-      const double reach = radius + rr + halo;
-      const int x0 = std::max(0, static_cast<int>(std::floor((std::min(a.x(), b.x()) - reach - origin_.x()) / res)));
-      const int x1 = std::min(dims_[0] - 1, static_cast<int>(std::floor((std::max(a.x(), b.x()) + reach - origin_.x()) / res)));
-      const int y0 = std::max(0, static_cast<int>(std::floor((std::min(a.y(), b.y()) - reach - origin_.y()) / res)));
-      const int y1 = std::min(dims_[1] - 1, static_cast<int>(std::floor((std::max(a.y(), b.y()) + reach - origin_.y()) / res)));
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          const Vec2 q(origin_.x() + (x + 0.5) * res, origin_.y() + (y + 0.5) * res);
-          const double d = SegmentDistance2(q, a, b);
-          if (d > reach) continue;
-          if (full_height) {
-            std::uint8_t val;
-            if (d <= radius) val = kBody;
-            else if (d <= radius + rr) val = kInflated;
-            else val = static_cast<std::uint8_t>(std::clamp(
-                     1.0 + (kMaxRisk - 1.0) * (reach - d) / std::max(halo, 1e-9), 1.0, double(kMaxRisk)));
-            auto& cell = columns_[(static_cast<std::size_t>(k) * dims_[1] + y) * dims_[0] + x];
-            cell = std::max(cell, val);
-            continue;
-          }
-          for (int z = z0; z <= z1; ++z) {
-            // The z extent: body inside the box's height, inflation/risk by distance beyond it.
-            const double zc = origin_.z() + (z + 0.5) * res;
-            const double dz = std::max(0.0, std::abs(zc - ob.center.z()) - 0.5 * ob.size.z());
-            const double dist = dz > 0.0 ? std::hypot(std::max(0.0, d - radius), dz) + radius : d;
-            std::uint8_t val;
-            if (dist <= radius) val = kBody;
-            else if (dist <= radius + rr) val = kInflated;
-            else if (dist <= reach) val = static_cast<std::uint8_t>(std::clamp(
-                         1.0 + (kMaxRisk - 1.0) * (reach - dist) / std::max(halo, 1e-9), 1.0, double(kMaxRisk)));
-            else continue;
-            auto& cell = cells_[flat({x, y, z}, k)];
-            cell = std::max(cell, val);
-          }
+  const double radius = 0.5 * std::min(ob.size.x(), ob.size.y());
+  const int z0 = std::max(0, static_cast<int>(std::floor((ob.center.z() - 0.5 * ob.size.z() - rr - origin_.z()) / res)));
+  const int z1 = std::min(dims_[2] - 1, static_cast<int>(std::floor((ob.center.z() + 0.5 * ob.size.z() + rr - origin_.z()) / res)));
+  if (z0 > z1) return;
+  // Prisms covering the grid's whole height (every cylinder of the benchmark) are stored once
+  // per (x, y) column; others go to the full 3-D layers, allocated on first use.
+  const bool full_height = ob.center.z() - 0.5 * ob.size.z() <= grid_z_lo && ob.center.z() + 0.5 * ob.size.z() >= grid_z_hi;
+  if (!full_height && cells_.empty()) cells_.assign(per_layer * layers_, 0);
+  const Vec2 c0 = ob.center.head<2>();
+  const Vec2 v = ob.velocity.head<2>();
+  for (int k = 0; k < layers_; ++k) {
+    const double tk = k * dt;
+    const Vec2 a = c0 + v * std::max(0.0, tk - 0.5 * dt);
+    const Vec2 b = c0 + v * (tk + 0.5 * dt);
+    const double halo = options_.risk_base_m + options_.risk_growth_mps * tk;
+    const double reach = radius + rr + halo;
+    const int x0 = std::max(0, static_cast<int>(std::floor((std::min(a.x(), b.x()) - reach - origin_.x()) / res)));
+    const int x1 = std::min(dims_[0] - 1, static_cast<int>(std::floor((std::max(a.x(), b.x()) + reach - origin_.x()) / res)));
+    const int y0 = std::max(0, static_cast<int>(std::floor((std::min(a.y(), b.y()) - reach - origin_.y()) / res)));
+    const int y1 = std::min(dims_[1] - 1, static_cast<int>(std::floor((std::max(a.y(), b.y()) + reach - origin_.y()) / res)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2 q(origin_.x() + (x + 0.5) * res, origin_.y() + (y + 0.5) * res);
+        const double d = SegmentDistance2(q, a, b);
+        if (d > reach) continue;
+        if (full_height) {
+          std::uint8_t val;
+          if (d <= radius) val = kBody;
+          else if (d <= radius + rr) val = kInflated;
+          else val = static_cast<std::uint8_t>(std::clamp(
+                   1.0 + (kMaxRisk - 1.0) * (reach - d) / std::max(halo, 1e-9), 1.0, double(kMaxRisk)));
+          auto& cell = columns_[(static_cast<std::size_t>(k) * dims_[1] + y) * dims_[0] + x];
+          cell = std::max(cell, val);
+          continue;
         }
-    }
+        for (int z = z0; z <= z1; ++z) {
+          // The z extent: body inside the box's height, inflation/risk by distance beyond it.
+          const double zc = origin_.z() + (z + 0.5) * res;
+          const double dz = std::max(0.0, std::abs(zc - ob.center.z()) - 0.5 * ob.size.z());
+          const double dist = dz > 0.0 ? std::hypot(std::max(0.0, d - radius), dz) + radius : d;
+          std::uint8_t val;
+          if (dist <= radius) val = kBody;
+          else if (dist <= radius + rr) val = kInflated;
+          else if (dist <= reach) val = static_cast<std::uint8_t>(std::clamp(
+                       1.0 + (kMaxRisk - 1.0) * (reach - dist) / std::max(halo, 1e-9), 1.0, double(kMaxRisk)));
+          else continue;
+          auto& cell = cells_[flat({x, y, z}, k)];
+          cell = std::max(cell, val);
+        }
+      }
   }
+}
 
+void StOccupancyGrid::add_static_points(const PointCloud& cloud) {
+  const double res = options_.resolution_m;
+  const double rr = options_.robot_radius_m;
   // Static points: inflate by the robot radius into every layer.
   const int rc = static_cast<int>(std::ceil(rr / res));
   for (std::size_t i = 0; i < cloud.size(); ++i) {

@@ -88,6 +88,11 @@ class StOccupancyGrid {
   std::vector<Vec3> obstacle_points(const Aabb& box, int k0, int k1) const;
 
  private:
+  // Construction stages: one tracked obstacle over every layer; the static points (inflated by the
+  // robot radius, the same in every layer).
+  void add_obstacle(const TrackedObstacle& obstacle);
+  void add_static_points(const PointCloud& cloud);
+
   std::int64_t flat(const Voxel& v, int k) const {
     return ((static_cast<std::int64_t>(k) * dims_[2] + v[2]) * dims_[1] + v[1]) * dims_[0] + v[0];
   }
