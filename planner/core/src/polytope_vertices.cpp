@@ -13,21 +13,26 @@
 namespace spot {
 namespace {
 
-// Faces as unit normals and offsets in contiguous storage (the loops below touch every face per step).
+// Faces as unit normals and offsets, one array per coordinate: the loops over every face below
+// (slacks, ratio tests) then run two faces per SIMD instruction.
 struct Faces {
-  std::vector<Vec3> n;
-  std::vector<double> d;
+  std::vector<double> nx, ny, nz, d;
   int size() const { return static_cast<int>(d.size()); }
-  double slack(int i, const Vec3& x) const { return d[i] - n[i].dot(x); }
+  Vec3 n(int i) const { return Vec3(nx[i], ny[i], nz[i]); }
+  double slack(int i, const Vec3& x) const { return d[i] - (nx[i] * x.x() + ny[i] * x.y() + nz[i] * x.z()); }
 };
 
 Faces ToFaces(const HPolytope& clean) {
   Faces f;
   const int m = clean.num_faces();
-  f.n.resize(m);
+  f.nx.resize(m);
+  f.ny.resize(m);
+  f.nz.resize(m);
   f.d.resize(m);
   for (int i = 0; i < m; ++i) {
-    f.n[i] = clean.A.row(i).transpose();
+    f.nx[i] = clean.A(i, 0);
+    f.ny[i] = clean.A(i, 1);
+    f.nz[i] = clean.A(i, 2);
     f.d[i] = clean.b(i);
   }
   return f;
@@ -49,19 +54,29 @@ void SortLex(std::vector<Vec3>* verts) {
   });
 }
 
-// Smallest step along d from x to a face not in `skip` (faces with n.d > eps), using the faces'
-// slacks at x; -1 when none.
-int RatioTest(const Faces& f, const std::vector<double>& slack, const Vec3& d, const std::vector<char>& skip,
+// Smallest step along d to a face with n.d > eps, from the faces' slacks at the start point (the
+// slacks of faces to skip set to +inf); -1 when none. Two passes: the steps (vectorised), then the
+// first smallest one.
+int RatioTest(const Faces& f, const std::vector<double>& slack, const Vec3& d, std::vector<double>* scratch,
               double* step) {
+  const int m = f.size();
+  double* __restrict r = scratch->data();
+  const double* __restrict nx = f.nx.data();
+  const double* __restrict ny = f.ny.data();
+  const double* __restrict nz = f.nz.data();
+  const double* __restrict sl = slack.data();
+  const double dx = d.x(), dy = d.y(), dz = d.z();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < m; ++i) {
+    const double nd = nx[i] * dx + ny[i] * dy + nz[i] * dz;
+    const double q = std::max(0.0, sl[i]) / nd;  // unconditional, so the loop vectorises
+    r[i] = nd > 1e-12 ? q : kInf;
+  }
   int best = -1;
-  double best_step = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < f.size(); ++i) {
-    if (skip[i]) continue;
-    const double nd = f.n[i].dot(d);
-    if (nd <= 1e-12) continue;
-    const double s = std::max(0.0, slack[i] / nd);
-    if (s < best_step) {
-      best_step = s;
+  double best_step = kInf;
+  for (int i = 0; i < m; ++i) {
+    if (r[i] < best_step) {
+      best_step = r[i];
       best = i;
     }
   }
@@ -79,7 +94,7 @@ ChebyshevBall SolveBall(const Faces& f) {
   ChebyshevBall out;
   const int m = f.size();
   if (m == 0) return out;
-  auto row = [&](int i) { return Vec4(f.n[i].x(), f.n[i].y(), f.n[i].z(), 1.0); };
+  auto row = [&](int i) { return Vec4(f.nx[i], f.ny[i], f.nz[i], 1.0); };
   Vec4 z = Vec4::Zero();
   std::vector<double> slack(m);
   int first = 0;
@@ -222,33 +237,41 @@ std::vector<Vec3> EnumerateVertices(const HPolytope& poly_in, const VertexOption
   if (!ball.bounded || ball.radius_m < -options.feasibility_tol_m) return {};
 
   const double active_tol = options.merge_tol_m;
-  std::vector<double> slack(m);
+  std::vector<double> slack(m), scratch(m);
   auto set_slack = [&](const Vec3& x) {
-    for (int i = 0; i < m; ++i) slack[i] = f.slack(i, x);
+    double* __restrict out = slack.data();
+    const double* __restrict nx = f.nx.data();
+    const double* __restrict ny = f.ny.data();
+    const double* __restrict nz = f.nz.data();
+    const double* __restrict dd = f.d.data();
+    for (int i = 0; i < m; ++i) out[i] = dd[i] - (nx[i] * x.x() + ny[i] * x.y() + nz[i] * x.z());
   };
 
   // Reach a first vertex: a ray to a face, a ray inside that face, a ray along the edge.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
   Vec3 x = ball.center;
-  std::vector<char> act(m, 0);
   Vec3 d(0.2672612419124244, 0.5345224838248488, 0.8017837257372732);
   int chosen[3] = {-1, -1, -1};
   for (int stage = 0; stage < 3; ++stage) {
     if (stage == 1) {
-      const Vec3& n0 = f.n[chosen[0]];
+      const Vec3 n0 = f.n(chosen[0]);
       const Vec3 e = std::abs(n0.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
       d = (e - e.dot(n0) * n0).normalized();
     } else if (stage == 2) {
-      d = f.n[chosen[0]].cross(f.n[chosen[1]]).normalized();
+      d = f.n(chosen[0]).cross(f.n(chosen[1])).normalized();
     }
     set_slack(x);
+    for (int k = 0; k < stage; ++k) slack[chosen[k]] = kInf;
     double step = 0.0;
-    const int hit = RatioTest(f, slack, d, act, &step);
+    const int hit = RatioTest(f, slack, d, &scratch, &step);
     if (hit < 0) return {};  // unbounded
     x += step * d;
-    act[hit] = 1;
     chosen[stage] = hit;
   }
 
+  // Each pair of planes spans at most one edge (a line meets a convex set in one segment), so a pair
+  // walked from one end is never walked again from the other: every edge costs one ratio test.
+  std::vector<char> walked(static_cast<std::size_t>(m) * m, 0);
   std::vector<Vec3> verts;
   std::vector<Vec3> queue;
   std::vector<int> idx;
@@ -260,21 +283,26 @@ std::vector<Vec3> EnumerateVertices(const HPolytope& poly_in, const VertexOption
     set_slack(v);
     idx.clear();
     for (int i = 0; i < m; ++i) {
-      act[i] = std::abs(slack[i]) <= active_tol;
-      if (act[i]) idx.push_back(i);
+      if (std::abs(slack[i]) <= active_tol) {
+        idx.push_back(i);
+        slack[i] = kInf;  // active faces are not hit again
+      }
     }
     for (std::size_t a = 0; a < idx.size(); ++a) {
       for (std::size_t b = a + 1; b < idx.size(); ++b) {
-        Vec3 e = f.n[idx[a]].cross(f.n[idx[b]]);
+        char& done = walked[static_cast<std::size_t>(idx[a]) * m + idx[b]];
+        if (done) continue;
+        done = 1;
+        Vec3 e = f.n(idx[a]).cross(f.n(idx[b]));
         if (e.norm() < 1e-9) continue;
         e.normalize();
         for (double sign : {1.0, -1.0}) {
           const Vec3 dir = sign * e;
           bool feasible = true;
-          for (int l : idx) feasible = feasible && f.n[l].dot(dir) <= 1e-9;
+          for (int l : idx) feasible = feasible && f.n(l).dot(dir) <= 1e-9;
           if (!feasible) continue;
           double step = 0.0;
-          if (RatioTest(f, slack, dir, act, &step) < 0) return {};  // unbounded
+          if (RatioTest(f, slack, dir, &scratch, &step) < 0) return {};  // unbounded
           if (step <= options.merge_tol_m) continue;
           const Vec3 w = v + step * dir;
           if (AddUnique(&verts, w, options.merge_tol_m)) queue.push_back(w);
