@@ -4,7 +4,7 @@
 # RunTrial's declaration; locale-independent number text).
 add_library(spot_bench INTERFACE)
 target_include_directories(spot_bench INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(spot_bench INTERFACE spot::core spot::scenario)
+target_link_libraries(spot_bench INTERFACE spot::core spot::world spot::scenario)
 add_library(spot::bench ALIAS spot_bench)
 
 add_subdirectory(loop)       # spot::loop: closed-loop trial, method registry, trace writer

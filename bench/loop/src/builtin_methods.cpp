@@ -14,7 +14,7 @@ namespace spot::loop {
 namespace {
 
 MethodEntry StraightMethod() {
-  using baselines::StraightOptions;
+  using straight::StraightOptions;
   OptionTable<StraightOptions> table;
   table.add("max_speed_mps", &StraightOptions::max_speed_mps, "top speed along the line [m/s], default 1.0")
       .add("max_accel_mps2", &StraightOptions::max_accel_mps2, "acceleration cap [m/s^2], default 2.0")
@@ -22,7 +22,7 @@ MethodEntry StraightMethod() {
   return MakeMethod(
       "straight", std::move(table), StraightOptions{},
       [](const StraightOptions& o, const scenario::ScenarioSpec&) {
-        return std::make_unique<baselines::StraightLinePlanner>(o);
+        return std::make_unique<straight::StraightLinePlanner>(o);
       },
       [](const StraightOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
 }

@@ -5,7 +5,7 @@
 
 #include "scripted_world.hpp"
 #include "spot/core/polytope_vertices.hpp"
-#include "spot/fsm/spot_planner.hpp"
+#include "spot/spot/spot_planner.hpp"
 
 namespace spot {
 namespace {

@@ -40,10 +40,3 @@ class StraightLinePlanner final : public Planner {
 };
 
 }  // namespace spot::straight
-
-namespace spot {
-// The straight-line method lived in spot::baselines before each baseline got its own namespace;
-// bench/loop/src/builtin_methods.cpp still names it so. Drop this alias when that file says
-// straight:: (integrator, issue 14).
-namespace baselines = straight;
-}  // namespace spot
