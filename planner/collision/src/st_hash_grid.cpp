@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <utility>
@@ -24,8 +25,38 @@ namespace {
 // Cell coordinates are clamped to +-2^20 (2 000 km at c = 2 m) so they pack into 21 bits each.
 constexpr std::int64_t kCellLimit = (std::int64_t{1} << 20) - 2;
 
+// std::floor without a libm-style bit manipulation (x86-64 baseline has no roundsd): truncate,
+// then step down for negative non-integers. Bit-identical to std::floor for |x| < 2^52; anything
+// else (huge, inf, NaN) goes to std::floor.
+inline double FastFloor(double x) {
+  if (!(std::abs(x) < 4503599627370496.0)) return std::floor(x);
+  const double t = static_cast<double>(static_cast<std::int64_t>(x));
+  return t > x ? t - 1.0 : t;
+}
+
+// std::nextafter(f, -inf) / (f, +inf) for floats by stepping the bit pattern (same result for every
+// finite f; inf and NaN go to std::nextafter).
+inline float NextDown(float f) {
+  if (!std::isfinite(f)) return std::nextafter(f, -std::numeric_limits<float>::infinity());
+  if (f == 0.0f) return -std::numeric_limits<float>::denorm_min();
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  u = f > 0.0f ? u - 1 : u + 1;
+  std::memcpy(&f, &u, sizeof u);
+  return f;
+}
+inline float NextUp(float f) {
+  if (!std::isfinite(f)) return std::nextafter(f, std::numeric_limits<float>::infinity());
+  if (f == 0.0f) return std::numeric_limits<float>::denorm_min();
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  u = f > 0.0f ? u + 1 : u - 1;
+  std::memcpy(&f, &u, sizeof u);
+  return f;
+}
+
 std::int32_t CellOf(double x, double inv_cell) {
-  const double f = std::floor(x * inv_cell);
+  const double f = FastFloor(x * inv_cell);
   if (!(f > -static_cast<double>(kCellLimit))) return static_cast<std::int32_t>(-kCellLimit);
   if (f > static_cast<double>(kCellLimit)) return static_cast<std::int32_t>(kCellLimit);
   return static_cast<std::int32_t>(f);
@@ -53,6 +84,8 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
       std::max(1, static_cast<int>(std::lround(options_.horizon_s / options_.time_bin_s)) + 1);
   bins_.resize(static_cast<std::size_t>(num_bins));
   built_ = std::make_unique<std::once_flag[]>(static_cast<std::size_t>(num_bins));
+  scans_ = std::make_unique<std::atomic<int>[]>(static_cast<std::size_t>(num_bins));
+  for (int k = 0; k < num_bins; ++k) scans_[static_cast<std::size_t>(k)].store(0, std::memory_order_relaxed);
   for (int k = 0; k < num_bins; ++k) bins_[static_cast<std::size_t>(k)].dt_s = k * options_.time_bin_s;
   if (n == 0) return;
   for (std::size_t i = 0; i < n; ++i) max_speed_mps_ = std::max(max_speed_mps_, velocities[i].norm());
@@ -71,7 +104,40 @@ const StHashGrid::Bin& StHashGrid::bin(int k) const {
 }
 
 void StHashGrid::prepare_all_bins() const {
-  for (int k = 0; k < num_bins(); ++k) bin(k);
+  for (int k = 0; k < num_bins(); ++k) {
+    bin(k);
+    scans_[static_cast<std::size_t>(k)].store(options_.scan_queries_before_build, std::memory_order_relaxed);
+  }
+}
+
+StGridHit StHashGrid::scan_all(const Vec3& q, int k, double radius) const {
+  StGridHit hit;
+  hit.bin = k;
+  const double dt = bins_[static_cast<std::size_t>(k)].dt_s;
+  const double qv[3] = {q.x(), q.y(), q.z()};
+  double best2 = radius * radius;
+  std::size_t best_i = num_points_;
+  const double* m = motion_.data();
+  // The same expressions as the grid's scan in query(), so the same distances.
+  for (std::size_t i = 0; i < num_points_; ++i, m += 6) {
+    const double dx = (m[0] + m[3] * dt) - qv[0];
+    const double dy = (m[1] + m[4] * dt) - qv[1];
+    const double dz = (m[2] + m[5] * dt) - qv[2];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 < best2) {
+      best2 = d2;
+      best_i = i;
+    }
+  }
+  if (best_i != num_points_) {
+    const double* b = motion_.data() + 6 * best_i;
+    hit.point = Vec3(b[0] + b[3] * dt, b[1] + b[4] * dt, b[2] + b[5] * dt);
+    hit.distance_m = std::sqrt(best2);
+    hit.exact = true;
+  } else {
+    hit.distance_m = radius;
+  }
+  return hit;
 }
 
 int StHashGrid::num_built_bins() const {
@@ -105,7 +171,7 @@ void StHashGrid::build_bin(int k) const {
       cell[3 * i + a] = c;
       lo[a] = std::min(lo[a], c);
       hi[a] = std::max(hi[a], c);
-      const int sub = std::clamp(static_cast<int>(std::floor(x * sub_inv)) - 4 * c, 0, 3);
+      const int sub = std::clamp(static_cast<int>(FastFloor(x * sub_inv)) - 4 * c, 0, 3);
       m = static_cast<std::uint8_t>(m | ((sub & 1) << a) | ((sub >> 1) << (a + 3)));
     }
     morton[i] = m;
@@ -186,8 +252,8 @@ void StHashGrid::build_bin(int k) const {
         }
       }
       for (int a = 0; a < 3; ++a) {
-        ch.lo[a] = mn[a] == kInf ? kInfF : std::nextafter(static_cast<float>(mn[a]), -kInfF);
-        ch.hi[a] = mx[a] == -kInf ? -kInfF : std::nextafter(static_cast<float>(mx[a]), kInfF);
+        ch.lo[a] = mn[a] == kInf ? kInfF : NextDown(static_cast<float>(mn[a]));
+        ch.hi[a] = mx[a] == -kInf ? -kInfF : NextUp(static_cast<float>(mx[a]));
         box.lo[a] = std::min(box.lo[a], ch.lo[a]);
         box.hi[a] = std::max(box.hi[a], ch.hi[a]);
       }
@@ -261,9 +327,16 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   StGridHit hit;
   if (num_points_ == 0 || bins_.empty()) return hit;  // +infinity: nothing moves
   hit.bin = nearest_bin(t_s);
-  const Bin& b = bin(hit.bin);
   const double c = options_.cell_size_m;
   const double radius = std::min(c, cap_m);
+  {
+    std::atomic<int>& scans = scans_[static_cast<std::size_t>(hit.bin)];
+    if (scans.load(std::memory_order_relaxed) < options_.scan_queries_before_build &&
+        scans.fetch_add(1, std::memory_order_relaxed) < options_.scan_queries_before_build) {
+      return scan_all(q, hit.bin, radius);
+    }
+  }
+  const Bin& b = bin(hit.bin);
   const std::int32_t cx = CellOf(q.x(), inv_cell_);
   const std::int32_t cy = CellOf(q.y(), inv_cell_);
   const std::int32_t cz = CellOf(q.z(), inv_cell_);

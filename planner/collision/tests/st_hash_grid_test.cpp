@@ -115,6 +115,42 @@ TEST(StHashGrid, AQueryBuildsOnlyItsBinAndLazyBinsEqualPreparedOnes) {
   }
 }
 
+// Cold bins answered by a full scan give the grid's distances bit for bit (and the oracle's).
+TEST(StHashGrid, ColdBinScansEqualTheBuiltGridAndTheOracle) {
+  Rng rng(17);
+  std::vector<Vec3> pts, vel;
+  test::MovingClusters(rng, 12, 25, Vec3(-7, -7, -3), Vec3(5, 5, 3), 1.0, &pts, &vel);
+  StHashGridOptions scan_opt;
+  scan_opt.scan_queries_before_build = 24;
+  StHashGrid scanned, built;
+  scanned.build(pts, vel, 1.0, scan_opt);
+  built.build(pts, vel, 1.0);
+  for (int i = 0; i < 4000; ++i) {
+    const Vec3 q(rng.uniform(-8, 6), rng.uniform(-8, 6), rng.uniform(-4, 4));
+    const double t = rng.uniform(0.0, 10.0);
+    const double cap = i % 3 == 0 ? rng.uniform(0.2, 3.0) : std::numeric_limits<double>::infinity();
+    const StGridHit a = scanned.query(q, t, cap), b = built.query(q, t, cap);
+    ASSERT_EQ(a.distance_m, b.distance_m) << i;
+    ASSERT_EQ(a.bin, b.bin);
+    ASSERT_EQ(a.exact, b.exact);
+    if (a.exact) {
+      ASSERT_EQ(a.point, b.point);
+    }
+    if (cap > 2.0) {
+      const double d = OracleDistance(pts, vel, 1.0, scan_opt, q, t);
+      ASSERT_NEAR(a.distance_m, std::min(d, scan_opt.cell_size_m), 1e-12);
+    }
+  }
+  // About 50 queries per bin: the bins passed their 24 scans and were built.
+  EXPECT_GT(scanned.num_built_bins(), 0);
+  StHashGrid cold;
+  cold.build(pts, vel, 1.0, scan_opt);
+  for (int i = 0; i < 24; ++i) cold.query(Vec3(0.1 * i, 0, 0), 2.0);
+  EXPECT_EQ(cold.num_built_bins(), 0);
+  cold.query(Vec3(0, 0, 0), 2.0);
+  EXPECT_EQ(cold.num_built_bins(), 1);
+}
+
 TEST(StHashGrid, NearestBinRoundsAndClampsToTheHorizon) {
   StHashGrid grid;
   grid.build({Vec3(0, 0, 0)}, {Vec3(1, 0, 0)}, 10.0);

@@ -29,8 +29,13 @@ struct ClearanceOptions {
   double r_max_m = 1.5;
   // Static index implementation.
   StaticIndexBackend static_backend = StaticIndexBackend::kNanoflann;
-  // Spatio-temporal hash grid parameters.
-  StHashGridOptions grid;
+  // Spatio-temporal hash grid parameters; a bin's first 8 queries scan every point instead of
+  // building it (same distances; see StHashGridOptions::scan_queries_before_build).
+  StHashGridOptions grid = [] {
+    StHashGridOptions g;
+    g.scan_queries_before_build = 8;
+    return g;
+  }();
 };
 
 // Static and dynamic parts of one clearance query.

@@ -36,6 +36,7 @@
 // build's. prepare_all_bins() builds every bin up front (tests, benchmarks of the full cost).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -56,6 +57,11 @@ struct StHashGridOptions {
   double horizon_s = 8.0;
   // Largest dense cell table per bin (cells); larger bins use the sparse sorted-key fallback.
   std::int64_t max_dense_cells_per_bin = 1 << 16;
+  // The first this many queries of a bin scan every point (same distances, see the file comment)
+  // instead of building the bin; the next query builds it. Building costs about 300 instructions
+  // per point and a scan about 12, so a bin queried a few times (the safety monitor's samples over
+  // the horizon) is never sorted; 0 builds on the first query (ClearanceMap uses 8). [count]
+  int scan_queries_before_build = 0;
 };
 
 // Result of a dynamic-distance query.
@@ -163,6 +169,10 @@ class StHashGrid {
   mutable std::vector<Bin> bins_;
   // One flag per bin.
   std::unique_ptr<std::once_flag[]> built_;
+  // Queries answered by a full scan so far, per bin (see scan_queries_before_build).
+  std::unique_ptr<std::atomic<int>[]> scans_;
+  // Distance query over every point (a cold bin).
+  StGridHit scan_all(const Vec3& q, int k, double radius) const;
   // Observed positions and velocities, (px, py, pz, vx, vy, vz) per point.
   std::vector<double> motion_;
 };
