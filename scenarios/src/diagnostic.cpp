@@ -13,13 +13,13 @@ const char* to_string(Severity s) {
 
 std::string FormatDiagnostic(const Diagnostic& d) {
   std::string s;
-  if (d.mark.file.empty()) {
-    s = "spotsim";
+  if (d.mark.file.empty() || d.mark.line <= 0) {
+    s = std::string("spotsim: ") + to_string(d.severity) + ": ";
+    if (!d.mark.file.empty()) s += d.mark.file + ": ";
   } else {
-    s = d.mark.file;
-    if (d.mark.line > 0) s += ":" + std::to_string(d.mark.line) + ":" + std::to_string(d.mark.column > 0 ? d.mark.column : 1);
+    s = d.mark.file + ":" + std::to_string(d.mark.line) + ":" + std::to_string(d.mark.column > 0 ? d.mark.column : 1) +
+        ": " + to_string(d.severity) + ": ";
   }
-  s += std::string(": ") + to_string(d.severity) + ": ";
   if (!d.key_path.empty()) s += d.key_path + ": ";
   return s + d.message;
 }

@@ -221,8 +221,10 @@ TEST(ScenarioFields, KeysAndDefaultsComeFromTheSpec) {
   }
   const LoadResult r = ParseScenarioText(yaml, "defaults.yaml");
   EXPECT_TRUE(r.ok()) << AllErrors(r) << yaml;
-  for (const FieldInfo& f : ScenarioFields())
-    if (f.key != "name") EXPECT_EQ(FieldText(f.get(r.spec)), FieldText(f.get(d))) << f.path();
+  for (const FieldInfo& f : ScenarioFields()) {
+    if (f.key == "name") continue;
+    EXPECT_EQ(FieldText(f.get(r.spec)), FieldText(f.get(d))) << f.path();
+  }
 }
 
 }  // namespace

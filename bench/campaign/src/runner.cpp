@@ -133,9 +133,10 @@ bool FileExists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
-std::string MarkPrefix(const scenario::SourceMark& m) {
-  if (m.file.empty()) return "spotsim: error: ";
-  return m.file + ":" + std::to_string(std::max(m.line, 1)) + ":" + std::to_string(std::max(m.column, 1)) + ": error: ";
+// The obstacles section's mark (a world that cannot be spawned is that section's problem).
+scenario::SourceMark SectionMark(const scenario::SourceMark& m) {
+  if (m.file.empty()) return m;
+  return scenario::SourceMark{m.file, std::max(m.line, 1), std::max(m.column, 1)};
 }
 
 }  // namespace
@@ -148,9 +149,10 @@ bool CheckWorlds(const scenario::ScenarioSpec& spec, const std::vector<PlannedTr
     WorldDef w;
     std::string e;
     if (!scenario::TryGenerateWorld(TrialScenario(spec, t), t.obstacles, t.seed, &w, &e)) {
-      errors->push_back(MarkPrefix(spec.obstacles.mark) + "obstacles: " + std::to_string(t.obstacles) +
-                        " obstacles, trial " + std::to_string(t.trial) + (t.cell.empty() ? "" : ", cell '" + t.cell + "'") +
-                        ": " + e);
+      errors->push_back(FormatDiagnostic(Diagnostic{
+          SectionMark(spec.obstacles.mark), "obstacles",
+          std::to_string(t.obstacles) + " obstacles, trial " + std::to_string(t.trial) +
+              (t.cell.empty() ? "" : ", cell '" + t.cell + "'") + ": " + e}));
       return false;
     }
   }

@@ -565,7 +565,7 @@ TEST(SpotsimMethods, ListsEveryRegisteredMethodWithItsOptions) {
   ASSERT_EQ(text.exit_code, 0);
   for (const std::string& n : names) {
     EXPECT_NE(md.out.find("### `" + n + "`"), std::string::npos) << n << "\n" << md.out;
-    EXPECT_NE(text.out.find("\n" + n + "  (caps "), std::string::npos) << n << "\n" << text.out;
+    EXPECT_NE(("\n" + text.out).find("\n" + n + "  (caps "), std::string::npos) << n << "\n" << text.out;
   }
   // Defaults come from the method's default options: straight flies at 1 m/s, super-5 at 5.
   EXPECT_NE(md.out.find("| `max_speed_mps` | double | 1 | m/s |"), std::string::npos) << md.out;
@@ -626,7 +626,7 @@ TEST(SpotsimInput, TypedValidatorsRejectBadValuesWithExitTwoAndWriteNothing) {
   const Result help = RunTool(kSpotsim, {"run", "--help"});
   EXPECT_NE(help.out.find("--trials INT"), std::string::npos) << help.out;
   EXPECT_NE(help.out.find("--seed UINT64"), std::string::npos) << help.out;
-  EXPECT_NE(help.out.find("{auto,always,never}"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--progress auto|always|never"), std::string::npos) << help.out;
 }
 
 TEST(SpotsimRun, ProgressAutoIsSilentOffATerminalAndAlwaysIsNot) {

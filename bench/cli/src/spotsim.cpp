@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
@@ -82,6 +84,33 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
   return ok;
 }
 
+// A validator whose complaint reads "'VALUE': expected WHAT" (CLI11 puts the flag in front).
+CLI::Validator Expect(std::function<bool(const std::string&)> ok, const std::string& what, const std::string& name) {
+  return CLI::Validator([ok, what](std::string& v) { return ok(v) ? std::string() : "'" + v + "': expected " + what; },
+                        "", name);
+}
+
+// An integer in [lo, hi], digits only (no sign, no fraction).
+CLI::Validator IntIn(long long lo, long long hi) {
+  return Expect(
+      [lo, hi](const std::string& v) {
+        if (v.empty() || v.size() > 18 || !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; }))
+          return false;
+        const long long x = std::stoll(v);
+        return x >= lo && x <= hi;
+      },
+      "an integer from " + std::to_string(lo) + " to " + std::to_string(hi), "int-range");
+}
+
+// One of the names.
+CLI::Validator OneOf(const std::vector<std::string>& names) {
+  std::string what;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    what += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return Expect([names](const std::string& v) { return std::find(names.begin(), names.end(), v) != names.end(); },
+                what, "one-of");
+}
+
 // The campaign flags shared by `run` and `submit` (which keeps them as typed strings in its
 // submit.json and has them parsed here, by the same options): typed, with CLI11 validators.
 struct CampaignFlagValues {
@@ -102,19 +131,21 @@ void AddCampaignOptions(CLI::App* app, CampaignFlagValues* f, const std::vector<
                       ->type_name("M[,M...]");
   f->obstacles_opt = app->add_option("--obstacles", f->obstacles, "obstacle counts, comma-separated (overrides the file)")
                          ->delimiter(',')
-                         ->check(CLI::Range(0, 100000))
+                         ->check(IntIn(0, 100000))
                          ->type_name("N[,N...]");
-  f->trials_opt = app->add_option("--trials", f->trials, "trials per cell (overrides the file)")->check(CLI::Range(1, 1000000));
+  f->trials_opt = app->add_option("--trials", f->trials, "trials per cell, 1 to 1000000 (overrides the file)")
+                      ->check(IntIn(1, 1000000))
+                      ->type_name("INT");
   f->seed_opt = app->add_option("--seed", f->seed, "campaign seed, unsigned 64-bit (overrides the file)")
-                    ->check(CLI::Validator(
-                        [](std::string& s) {
+                    ->check(Expect(
+                        [](const std::string& s) {
                           const bool digits = !s.empty() && s.size() <= 20 &&
                                               std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
                           errno = 0;
                           if (digits) (void)std::strtoull(s.c_str(), nullptr, 10);
-                          return digits && errno != ERANGE ? std::string() : "'" + s + "' is not an unsigned 64-bit integer";
+                          return digits && errno != ERANGE;
                         },
-                        "UINT64", "uint64"))
+                        "an unsigned 64-bit integer", "uint64"))
                     ->type_name("UINT64");
 }
 
@@ -176,7 +207,7 @@ CLI::Validator ShardValidator() {
         std::string e;
         return campaign::ParseShard(s, &shard, &e) ? std::string() : e;
       },
-      "I/N", "shard");
+      "", "shard");
 }
 
 int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>& argv) {
@@ -313,8 +344,9 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   RunFlags rf;
   CLI::App* run = app.add_subcommand("run", "run a campaign (methods x obstacle counts x trials)");
   AddCampaignOptions(run, &rf.campaign, hooks.method_names);
-  run->add_option("--jobs", rf.jobs, "trials run in parallel, each in its own process")
-      ->check(CLI::Range(1, 4096))
+  run->add_option("--jobs", rf.jobs, "trials run in parallel, each in its own process, 1 to 4096")
+      ->check(IntIn(1, 4096))
+      ->type_name("INT")
       ->capture_default_str();
   run->add_option("--out", rf.out, "output folder (default out/<scenario name>)")->type_name("DIR");
   run->add_flag("--resume", rf.resume, "continue the campaign in --out, skipping the trials already there");
@@ -322,22 +354,31 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
                 "with --resume: continue even if the scenario, seed or method options differ from DIR/meta.json");
   run->add_option("--shard", rf.shard, "run only the trials with index I mod N (0-based)")
       ->check(ShardValidator())
+      ->type_name("I/N")
       ->capture_default_str();
   CLI::Option* trace_opt =
       run->add_option("--trace", rf.trace_mode,
                       "write DIR/traces/<method>-<obstacles>-<trial>.jsonl (alone: all; "
                       "failures: keep only the traces of trials that did not succeed)")
           ->expected(0, 1)
-          ->check(CLI::IsMember({"", "all", "failures"}))
+          ->check(Expect([](const std::string& v) { return v.empty() || v == "all" || v == "failures"; },
+                         "all or failures", "trace-mode"))
           ->type_name("[all|failures]");
   run->add_option("--progress", rf.progress,
                   "progress on stderr: auto = only when stderr is a terminal (a redrawn line); always = also into "
                   "a file or pipe (a line every 5 %); never = none (nor the closing summary)")
-      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->check(OneOf({"auto", "always", "never"}))
+      ->type_name("auto|always|never")
       ->capture_default_str();
   run->add_option("--watchdog-s", rf.watchdog_s,
                   "per-trial wall-time limit [s] before the trial process is killed (default 60 + 20 x time_limit_s; 0: off)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(Expect(
+          [](const std::string& v) {
+            char* end = nullptr;
+            const double w = std::strtod(v.c_str(), &end);
+            return !v.empty() && *end == '\0' && w >= 0 && std::isfinite(w);
+          },
+          "seconds >= 0", "seconds"))
       ->type_name("SECONDS");
   run->add_flag("--no-isolate", rf.no_isolate, "run trials in this process (debugging; a crash ends the campaign)");
 
@@ -351,19 +392,22 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
   CLI::App* table = app.add_subcommand("table", "print Table I (success) and Table II (ablation)");
   table->add_option("dir", table_dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
   table->add_option("--format", table_format, "md (with the paper's values), latex (booktabs) or csv (long format)")
-      ->check(CLI::IsMember({"md", "latex", "csv"}))
+      ->check(OneOf({"md", "latex", "csv"}))
+      ->type_name("md|latex|csv")
       ->capture_default_str();
 
   std::string schema_format = "md";
   CLI::App* schema = app.add_subcommand("schema", "print the scenario file's fields (results/SCHEMA.md \"Scenario files\")");
   schema->add_option("--format", schema_format, "md (the table in results/SCHEMA.md)")
-      ->check(CLI::IsMember({"md"}))
+      ->check(OneOf({"md"}))
+      ->type_name("md")
       ->capture_default_str();
 
   std::string methods_format = "text";
   CLI::App* methods = app.add_subcommand("methods", "list every method with its options (type, default, unit, meaning)");
   methods->add_option("--format", methods_format, "text or md (the README's list)")
-      ->check(CLI::IsMember({"text", "md"}))
+      ->check(OneOf({"text", "md"}))
+      ->type_name("text|md")
       ->capture_default_str();
 
   std::vector<std::string> validate_files;

@@ -46,7 +46,7 @@ TEST_F(SubmitLocal, BadInputExitsTwoWithAClearMessageAndWritesNothing) {
       {{"--shards", "4", "--scheduler", "local", "--mem", "1G"}, "--mem applies to --scheduler slurm only"},
       {{"--shards", "4", "--scheduler", "slurm", "--concurrent", "2", "--dry-run"}, "--concurrent applies"},
       {{"--shards", "4", "--method", "strait"}, "unknown method 'strait'"},
-      {{"--shards", "4", "--trials", "0"}, "--trials '0'"},
+      {{"--shards", "4", "--trials", "0"}, "--trials: '0'"},
       {{"--shards", "4", "--resume", "--scheduler", "local"}, "nothing was submitted"},
   };
   for (const Case& c : cases) {

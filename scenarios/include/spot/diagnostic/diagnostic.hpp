@@ -29,9 +29,9 @@ struct Diagnostic {
   Severity severity = Severity::kError;
 };
 
-// `FILE:LINE:COL: error: KEY: MESSAGE` when the mark names a file with a line, `FILE: error: ...`
-// with a file but no line, and `spotsim: error: KEY: MESSAGE` without a file (flags); the key part
-// is left out when empty.
+// `FILE:LINE:COL: error: KEY: MESSAGE` when the mark names a file with a line, `spotsim: error:
+// FILE: KEY: MESSAGE` for a file as a whole (line 0: cannot open it) and `spotsim: error: KEY:
+// MESSAGE` without a file (flags); the key part is left out when empty.
 std::string FormatDiagnostic(const Diagnostic& d);
 
 // A flag or other input without a position: `spotsim: error: KEY: MESSAGE`.
