@@ -24,29 +24,6 @@ using bench::TrialRecord;
 
 namespace {
 
-// Names as in results/SCHEMA.md. Local (not bench::to_string) so that this library does not depend
-// on the closed-loop library that defines those.
-const char* OutcomeName(Outcome o) {
-  switch (o) {
-    case Outcome::kSuccess: return "success";
-    case Outcome::kCollision: return "collision";
-    case Outcome::kTimeout: return "timeout";
-    case Outcome::kError: return "error";
-    case Outcome::kOutOfBounds: return "out_of_bounds";
-  }
-  return "error";
-}
-
-const char* CollisionName(CollisionWith c) {
-  switch (c) {
-    case CollisionWith::kNone: return "none";
-    case CollisionWith::kDynamic: return "dynamic";
-    case CollisionWith::kStatic: return "static";
-    case CollisionWith::kGround: return "ground";
-  }
-  return "none";
-}
-
 // Fixed decimals, -0 printed as 0, locale-independent (bench/number_text.hpp).
 std::string Fixed(double v, int decimals) { return bench::FixedText(v, decimals); }
 
@@ -125,7 +102,7 @@ std::string TrialCsvHeader() {
 std::string FormatTrialRow(const TrialRecord& r) {
   std::ostringstream s;
   s << r.scenario << ',' << r.method << ',' << r.obstacles << ',' << r.trial << ',' << r.seed << ','
-    << OutcomeName(r.outcome) << ',' << CollisionName(r.collision_with) << ','
+    << bench::to_string(r.outcome) << ',' << bench::to_string(r.collision_with) << ','
     << Fixed(r.path_length_m, 6) << ',' << Fixed(r.flight_time_s, 6) << ',' << r.replans << ','
     << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','
     << Fixed(r.plan_ms_median, 3) << ',' << Fixed(r.plan_ms_max, 3) << ',' << Fixed(r.wall_s, 3)
@@ -136,7 +113,7 @@ std::string FormatTrialRow(const TrialRecord& r) {
 
 bool ParseOutcome(const std::string& s, Outcome* out) {
   for (Outcome o : {Outcome::kSuccess, Outcome::kCollision, Outcome::kTimeout, Outcome::kError, Outcome::kOutOfBounds}) {
-    if (s == OutcomeName(o)) {
+    if (s == bench::to_string(o)) {
       *out = o;
       return true;
     }
@@ -147,7 +124,7 @@ bool ParseOutcome(const std::string& s, Outcome* out) {
 bool ParseCollisionWith(const std::string& s, CollisionWith* out) {
   for (CollisionWith c : {CollisionWith::kNone, CollisionWith::kDynamic, CollisionWith::kStatic,
                           CollisionWith::kGround}) {
-    if (s == CollisionName(c)) {
+    if (s == bench::to_string(c)) {
       *out = c;
       return true;
     }

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "spot/bench/median.hpp"
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/loop/loop_observer.hpp"
@@ -22,27 +23,6 @@
 #include "spot/sim/tracker.hpp"
 
 namespace spot::bench {
-
-const char* to_string(Outcome o) {
-  switch (o) {
-    case Outcome::kSuccess: return "success";
-    case Outcome::kCollision: return "collision";
-    case Outcome::kTimeout: return "timeout";
-    case Outcome::kError: return "error";
-    case Outcome::kOutOfBounds: return "out_of_bounds";
-  }
-  return "unknown";
-}
-
-const char* to_string(CollisionWith c) {
-  switch (c) {
-    case CollisionWith::kNone: return "none";
-    case CollisionWith::kDynamic: return "dynamic";
-    case CollisionWith::kStatic: return "static";
-    case CollisionWith::kGround: return "ground";
-  }
-  return "unknown";
-}
 
 TrialRecord RunTrial(const TrialConfig& config) { return loop::RunTrialWithHooks(config, loop::LoopHooks{}); }
 
@@ -86,13 +66,6 @@ namespace {
 int StepsPer(double physics_hz, double rate_hz) {
   if (!(rate_hz > 0.0)) return 1;
   return std::max(1, static_cast<int>(std::lround(physics_hz / rate_hz)));
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 CollisionWith ToCollisionWith(sim::ContactKind k) {
@@ -533,7 +506,7 @@ class ClosedLoop {
     }
     rec_.flight_time_s = world_.time_s();
     rec_.replans = std::max(0, initial_entries_ - 1);
-    rec_.plan_ms_median = Median(plan_ms_);
+    rec_.plan_ms_median = bench::Median(plan_ms_);
     rec_.plan_ms_max = plan_ms_.empty() ? 0.0 : *std::max_element(plan_ms_.begin(), plan_ms_.end());
     rec_.wall_s = wall_s();
     observers_.notify([&](LoopObserver& o) { o.on_finish(world_.vehicle(), ref_p_, rec_); });

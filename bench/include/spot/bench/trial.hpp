@@ -18,10 +18,31 @@ namespace spot::bench {
 // kOutOfBounds: the vehicle left the arena's x-y box by more than its collision radius (the
 // region obstacles move in is the region every method may fly).
 enum class Outcome { kSuccess, kCollision, kTimeout, kError, kOutOfBounds };
-const char* to_string(Outcome o);
 
 enum class CollisionWith { kNone, kDynamic, kStatic, kGround };
-const char* to_string(CollisionWith c);
+
+// Names as in results/SCHEMA.md (trials.csv's outcome and collision_with columns). Inline here so
+// that the loop and the CSV code share them without the CSV library linking the loop.
+inline const char* to_string(Outcome o) {
+  switch (o) {
+    case Outcome::kSuccess: return "success";
+    case Outcome::kCollision: return "collision";
+    case Outcome::kTimeout: return "timeout";
+    case Outcome::kError: return "error";
+    case Outcome::kOutOfBounds: return "out_of_bounds";
+  }
+  return "error";
+}
+
+inline const char* to_string(CollisionWith c) {
+  switch (c) {
+    case CollisionWith::kNone: return "none";
+    case CollisionWith::kDynamic: return "dynamic";
+    case CollisionWith::kStatic: return "static";
+    case CollisionWith::kGround: return "ground";
+  }
+  return "none";
+}
 
 struct TrialConfig {
   // The scenario (not owned; outlives the trial).

@@ -3,6 +3,8 @@
 
 #include <vector>
 
+#include "spot/bench/median.hpp"
+
 namespace spot::campaign {
 
 // A closed interval [lo, hi] of proportions in [0, 1].
@@ -18,7 +20,7 @@ Interval WilsonInterval(int k, int n, double z = 1.959963984540054);
 // Arithmetic mean (0 for an empty list).
 double Mean(const std::vector<double>& v);
 
-// Median (mean of the two middle values for an even count; 0 for an empty list).
-double Median(std::vector<double> v);
+// Median (mean of the two middle values for an even count; 0 for an empty list): the one the loop uses.
+using bench::Median;
 
 }  // namespace spot::campaign
