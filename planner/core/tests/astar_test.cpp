@@ -199,8 +199,11 @@ TEST(AStarCore, BudgetAndAdmitAreRespected) {
   EXPECT_EQ(out.expansions, 25);
   // Every state is admitted once, when first reached (the start is not asked).
   EXPECT_EQ(graph.admitted, static_cast<int>(out.nodes.size()) - 1);
-  for (const AStarNode<Cell>& n : out.nodes)
-    if (g.blocked[g.id(n.state)]) EXPECT_TRUE(n.closed);
+  for (const AStarNode<Cell>& n : out.nodes) {
+    if (g.blocked[g.id(n.state)]) {
+      EXPECT_TRUE(n.closed);
+    }
+  }
   // Unlimited: exhausts exactly the passable cells reachable from the start.
   GridGraph all{g, {}, {}, false};
   const AStarOutcome<Cell> full = AStarSearch(s, all, AStarCoreOptions{});
