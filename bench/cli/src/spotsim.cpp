@@ -14,6 +14,7 @@
 #include <optional>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "spot/campaign/build_info.hpp"
@@ -331,46 +332,42 @@ std::string MethodsListing(const CliHooks& hooks, bool md) {
   return o.str();
 }
 
-}  // namespace
+// One subcommand: its CLI11 node and what it does once parsed (its values live in the handler).
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> handle;
+};
 
-int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
-  CLI::App app{"spotsim: batch benchmark of UAV planners among moving obstacles (SPOT, ICRA 2026)", "spotsim"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("spotsim ") + campaign::BuildGitRevision() +
-                                        (campaign::BuildGitDirty() ? " (dirty: built with uncommitted changes)" : "") +
-                                        "\ncompiler " + campaign::CompilerVersion());
-  std::vector<std::string> all_args(argv, argv + argc);
-
-  RunFlags rf;
-  CLI::App* run = app.add_subcommand("run", "run a campaign (methods x obstacle counts x trials)");
-  AddCampaignOptions(run, &rf.campaign, hooks.method_names);
-  run->add_option("--jobs", rf.jobs, "trials run in parallel, each in its own process, 1 to 4096")
+// `run`'s own options (the campaign flags are AddCampaignOptions'); returns the --trace option,
+// whose count says whether --trace was given at all.
+CLI::Option* AddRunOptions(CLI::App* run, RunFlags* rf) {
+  run->add_option("--jobs", rf->jobs, "trials run in parallel, each in its own process, 1 to 4096")
       ->check(IntIn(1, 4096))
       ->type_name("INT")
       ->capture_default_str();
-  run->add_option("--out", rf.out, "output folder (default out/<scenario name>)")->type_name("DIR");
-  run->add_flag("--resume", rf.resume, "continue the campaign in --out, skipping the trials already there");
-  run->add_flag("--force-config", rf.force_config,
+  run->add_option("--out", rf->out, "output folder (default out/<scenario name>)")->type_name("DIR");
+  run->add_flag("--resume", rf->resume, "continue the campaign in --out, skipping the trials already there");
+  run->add_flag("--force-config", rf->force_config,
                 "with --resume: continue even if the scenario, seed or method options differ from DIR/meta.json");
-  run->add_option("--shard", rf.shard, "run only the trials with index I mod N (0-based)")
+  run->add_option("--shard", rf->shard, "run only the trials with index I mod N (0-based)")
       ->check(ShardValidator())
       ->type_name("I/N")
       ->capture_default_str();
   CLI::Option* trace_opt =
-      run->add_option("--trace", rf.trace_mode,
+      run->add_option("--trace", rf->trace_mode,
                       "write DIR/traces/<method>-<obstacles>-<trial>.jsonl (alone: all; "
                       "failures: keep only the traces of trials that did not succeed)")
           ->expected(0, 1)
           ->check(Expect([](const std::string& v) { return v.empty() || v == "all" || v == "failures"; },
                          "all or failures", "trace-mode"))
           ->type_name("[all|failures]");
-  run->add_option("--progress", rf.progress,
+  run->add_option("--progress", rf->progress,
                   "progress on stderr: auto = only when stderr is a terminal (a redrawn line); always = also into "
                   "a file or pipe (a line every 5 %); never = none (nor the closing summary)")
       ->check(OneOf({"auto", "always", "never"}))
       ->type_name("auto|always|never")
       ->capture_default_str();
-  run->add_option("--watchdog-s", rf.watchdog_s,
+  run->add_option("--watchdog-s", rf->watchdog_s,
                   "per-trial wall-time limit [s] before the trial process is killed (default 60 + 20 x time_limit_s; 0: off)")
       ->check(Expect(
           [](const std::string& v) {
@@ -380,146 +377,227 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
           },
           "seconds >= 0", "seconds"))
       ->type_name("SECONDS");
-  run->add_flag("--no-isolate", rf.no_isolate, "run trials in this process (debugging; a crash ends the campaign)");
+  run->add_flag("--no-isolate", rf->no_isolate, "run trials in this process (debugging; a crash ends the campaign)");
+  return trace_opt;
+}
 
-  std::vector<std::string> merge_dirs;
-  std::string merge_out;
+// `argv` must outlive the handler (SpotsimMain's copy of the command line).
+Command AddRunCommand(CLI::App& app, const CliHooks& hooks, const std::vector<std::string>& argv) {
+  auto rf = std::make_shared<RunFlags>();
+  CLI::App* run = app.add_subcommand("run", "run a campaign (methods x obstacle counts x trials)");
+  AddCampaignOptions(run, &rf->campaign, hooks.method_names);
+  CLI::Option* trace_opt = AddRunOptions(run, rf.get());
+  return {run, [rf, trace_opt, &hooks, &argv] {
+            rf->trace = trace_opt->count() > 0;
+            return Run(*rf, hooks, argv);
+          }};
+}
+
+int Merge(const std::vector<std::string>& dirs, const std::string& out) {
+  int rows = 0;
+  std::string error;
+  const int rc = campaign::MergeResults(dirs, out, &rows, &error);
+  if (rc != 0) std::cerr << error << "\n";
+  else std::cerr << "spotsim: merged " << rows << " rows into " << out << "/trials.csv\n";
+  return rc;
+}
+
+Command AddMergeCommand(CLI::App& app) {
+  struct Values {
+    std::vector<std::string> dirs;
+    std::string out;
+  };
+  auto v = std::make_shared<Values>();
   CLI::App* merge = app.add_subcommand("merge", "join the trials.csv of shard runs");
-  merge->add_option("dirs", merge_dirs, "result folders")->required()->check(CLI::ExistingDirectory);
-  merge->add_option("--out", merge_out, "output folder (must not hold a trials.csv)")->required()->type_name("DIR");
+  merge->add_option("dirs", v->dirs, "result folders")->required()->check(CLI::ExistingDirectory);
+  merge->add_option("--out", v->out, "output folder (must not hold a trials.csv)")->required()->type_name("DIR");
+  return {merge, [v] { return Merge(v->dirs, v->out); }};
+}
 
-  std::string table_dir, table_format = "md";
+Command AddTableCommand(CLI::App& app, const CliHooks& hooks) {
+  struct Values {
+    std::string dir, format = "md";
+  };
+  auto v = std::make_shared<Values>();
   CLI::App* table = app.add_subcommand("table", "print Table I (success) and Table II (ablation)");
-  table->add_option("dir", table_dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
-  table->add_option("--format", table_format, "md (with the paper's values), latex (booktabs) or csv (long format)")
+  table->add_option("dir", v->dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
+  table->add_option("--format", v->format, "md (with the paper's values), latex (booktabs) or csv (long format)")
       ->check(OneOf({"md", "latex", "csv"}))
       ->type_name("md|latex|csv")
       ->capture_default_str();
+  return {table, [v, &hooks] { return Table(v->dir, v->format, hooks); }};
+}
 
-  std::string schema_format = "md";
+Command AddSchemaCommand(CLI::App& app) {
+  auto format = std::make_shared<std::string>("md");
   CLI::App* schema = app.add_subcommand("schema", "print the scenario file's fields (results/SCHEMA.md \"Scenario files\")");
-  schema->add_option("--format", schema_format, "md (the table in results/SCHEMA.md)")
+  schema->add_option("--format", *format, "md (the table in results/SCHEMA.md)")
       ->check(OneOf({"md"}))
       ->type_name("md")
       ->capture_default_str();
+  return {schema, [format] {  // holds the bound --format (md is the only one)
+            (void)format;
+            std::cout << scenario::ScenarioSchemaMarkdown();
+            return kExitOk;
+          }};
+}
 
-  std::string methods_format = "text";
+Command AddMethodsCommand(CLI::App& app, const CliHooks& hooks) {
+  auto format = std::make_shared<std::string>("text");
   CLI::App* methods = app.add_subcommand("methods", "list every method with its options (type, default, unit, meaning)");
-  methods->add_option("--format", methods_format, "text or md (the README's list)")
+  methods->add_option("--format", *format, "text or md (the README's list)")
       ->check(OneOf({"text", "md"}))
       ->type_name("text|md")
       ->capture_default_str();
+  return {methods, [format, &hooks] {
+            std::cout << MethodsListing(hooks, *format == "md");
+            return kExitOk;
+          }};
+}
 
-  std::vector<std::string> validate_files;
+Command AddValidateCommand(CLI::App& app, const CliHooks& hooks) {
+  auto files = std::make_shared<std::vector<std::string>>();
   CLI::App* validate = app.add_subcommand("validate", "check scenario files (exit 2 on any error)");
-  validate->add_option("files", validate_files, "scenario files")->required();
+  validate->add_option("files", *files, "scenario files")->required();
+  return {validate, [files, &hooks] { return Validate(*files, hooks); }};
+}
 
-  int render_rc = kExitOk;
-  CLI::App* render = AddRenderCommand(app, &render_rc);  // spotsim render (render_command.cpp)
+// spotsim render (render_command.cpp): it runs inside the parse and leaves its exit code.
+Command AddRender(CLI::App& app) {
+  auto rc = std::make_shared<int>(kExitOk);
+  CLI::App* render = AddRenderCommand(app, rc.get());
+  return {render, [rc] { return *rc; }};
+}
 
-  // spotsim report (bench/report).
-  std::string report_dir, report_out;
-  int report_max_clips = -1;
+struct ReportFlags {
+  std::string dir, out;
+  int max_clips = -1;
+};
+
+int Report(const ReportFlags& f) {
+#ifdef SPOT_HAVE_REPORT
+  report::ReportRequest rq;
+  rq.dir = f.dir;
+  rq.out_dir = f.out;
+  rq.max_clips = f.max_clips;
+  rq.figures_script = std::string(SPOT_SOURCE_DIR) + "/scripts/figures.py";
+  if (f.max_clips < -1) {
+    Print(FlagDiagnostic("--max-clips", "must be >= 0"));
+    return kExitBadInput;
+  }
+  return report::WriteReport(rq, std::cerr, std::cerr);
+#else
+  (void)f;
+  std::cerr << "spotsim: internal error: this spotsim was built without the report (needs the renderer)\n";
+  return kExitInternal;
+#endif
+}
+
+// spotsim report (bench/report).
+Command AddReportCommand(CLI::App& app) {
+  auto f = std::make_shared<ReportFlags>();
   CLI::App* report = app.add_subcommand("report", "write a static HTML page of a campaign (tables, figures, failure gallery)");
-  report->add_option("dir", report_dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
-  report->add_option("--out", report_out, "output folder (default DIR/report)");
-  report->add_option("--max-clips", report_max_clips,
+  report->add_option("dir", f->dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
+  report->add_option("--out", f->out, "output folder (default DIR/report)");
+  report->add_option("--max-clips", f->max_clips,
                      "render clips for at most N failed trials (first failure of each method and obstacle count "
                      "first); the rest get the command that makes them (default: all)")
       ->check(CLI::NonNegativeNumber);
-  // spotsim submit / status (bench/cluster), resolving the campaign flags exactly as `run` does.
-  auto resolve = [&hooks](const cluster::CampaignFlags& c, scenario::ScenarioSpec* spec) {
-    // The typed strings submit.json keeps go through the same options as `run`'s.
-    CLI::App flags{"campaign flags", "spotsim submit"};
-    CampaignFlagValues f;
-    AddCampaignOptions(&flags, &f, hooks.method_names);
-    std::vector<std::string> args;
-    auto add = [&args](const char* name, const std::string& v) {
-      if (!v.empty()) args.insert(args.end(), {std::string(name) + "=" + v});
-    };
-    add("--scenario", c.scenario_file);
-    add("--method", c.methods);
-    add("--obstacles", c.obstacles);
-    add("--trials", c.trials);
-    add("--seed", c.seed);
-    std::reverse(args.begin(), args.end());  // CLI11 parses a vector from its back
-    try {
-      flags.parse(args);
-    } catch (const CLI::ParseError& e) {
-      Print(FlagDiagnostic("", e.what()));
-      return false;
-    }
-    std::vector<Diagnostic> errors;
-    const bool ok = ResolveCampaign(f, hooks, spec, &errors);
-    Print(errors);
-    return ok && errors.empty();
+  return {report, [f] { return Report(*f); }};
+}
+
+// spotsim submit / status (bench/cluster), resolving the campaign flags exactly as `run` does:
+// the typed strings submit.json keeps go through the same options as `run`'s.
+bool ResolveClusterCampaign(const CliHooks& hooks, const cluster::CampaignFlags& c, scenario::ScenarioSpec* spec) {
+  CLI::App flags{"campaign flags", "spotsim submit"};
+  CampaignFlagValues f;
+  AddCampaignOptions(&flags, &f, hooks.method_names);
+  std::vector<std::string> args;
+  auto add = [&args](const char* name, const std::string& v) {
+    if (!v.empty()) args.insert(args.end(), {std::string(name) + "=" + v});
   };
-  int cluster_rc = kExitOk;
-  CLI::App* submit = cluster::AddSubmitCommand(app, resolve, all_args, &cluster_rc);
-  CLI::App* status = cluster::AddStatusCommand(app, resolve, &cluster_rc);
+  add("--scenario", c.scenario_file);
+  add("--method", c.methods);
+  add("--obstacles", c.obstacles);
+  add("--trials", c.trials);
+  add("--seed", c.seed);
+  std::reverse(args.begin(), args.end());  // CLI11 parses a vector from its back
+  try {
+    flags.parse(args);
+  } catch (const CLI::ParseError& e) {
+    Print(FlagDiagnostic("", e.what()));
+    return false;
+  }
+  std::vector<Diagnostic> errors;
+  const bool ok = ResolveCampaign(f, hooks, spec, &errors);
+  Print(errors);
+  return ok && errors.empty();
+}
+
+// Both run inside the parse and leave their exit code.
+std::vector<Command> AddClusterCommands(CLI::App& app, const CliHooks& hooks, const std::vector<std::string>& argv) {
+  auto resolve = [&hooks](const cluster::CampaignFlags& c, scenario::ScenarioSpec* spec) {
+    return ResolveClusterCampaign(hooks, c, spec);
+  };
+  auto rc = std::make_shared<int>(kExitOk);
+  CLI::App* submit = cluster::AddSubmitCommand(app, resolve, argv, rc.get());
+  CLI::App* status = cluster::AddStatusCommand(app, resolve, rc.get());
+  return {{submit, [rc] { return *rc; }}, {status, [rc] { return *rc; }}};
+}
+
+// The message for a failed parse; a mistyped subcommand gets "did you mean".
+std::string ParseErrorMessage(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
+  std::string msg = e.what();
+  if (argc >= 2 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      msg = "unknown command '" + std::string(argv[1]) + "'";
+      const std::string s = scenario::SuggestClosest(argv[1], names);
+      if (!s.empty()) msg += "; did you mean '" + s + "'?";
+      msg += " (commands: " + Join(names, ", ") + ")";
+    }
+  }
+  return msg;
+}
+
+std::string VersionText() {
+  return std::string("spotsim ") + campaign::BuildGitRevision() +
+         (campaign::BuildGitDirty() ? " (dirty: built with uncommitted changes)" : "") + "\ncompiler " +
+         campaign::CompilerVersion();
+}
+
+}  // namespace
+
+int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
+  CLI::App app{"spotsim: batch benchmark of UAV planners among moving obstacles (SPOT, ICRA 2026)", "spotsim"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", VersionText());
+  const std::vector<std::string> all_args(argv, argv + argc);
+
+  // In the order `spotsim --help` lists them.
+  const Command run = AddRunCommand(app, hooks, all_args);
+  std::vector<Command> commands = {run,
+                                   AddMergeCommand(app),
+                                   AddTableCommand(app, hooks),
+                                   AddSchemaCommand(app),
+                                   AddMethodsCommand(app, hooks),
+                                   AddValidateCommand(app, hooks),
+                                   AddRender(app),
+                                   AddReportCommand(app)};
+  for (Command& c : AddClusterCommands(app, hooks, all_args)) commands.push_back(std::move(c));
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
-    std::string msg = e.what();
-    // A mistyped subcommand: "did you mean".
-    if (argc >= 2 && argv[1][0] != '-') {
-      std::vector<std::string> names;
-      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
-      if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-        msg = "unknown command '" + std::string(argv[1]) + "'";
-        const std::string s = scenario::SuggestClosest(argv[1], names);
-        if (!s.empty()) msg += "; did you mean '" + s + "'?";
-        msg += " (commands: " + Join(names, ", ") + ")";
-      }
-    }
-    Print(FlagDiagnostic("", msg));
+    Print(FlagDiagnostic("", ParseErrorMessage(app, e, argc, argv)));
     return kExitBadInput;
   }
-  if (hooks.parse_only && !run->parsed()) return kExitOk;
+  if (hooks.parse_only && !run.app->parsed()) return kExitOk;
   try {
-    if (run->parsed()) {
-      rf.trace = trace_opt->count() > 0;
-      return Run(rf, hooks, all_args);
-    }
-    if (merge->parsed()) {
-      int rows = 0;
-      std::string error;
-      const int rc = campaign::MergeResults(merge_dirs, merge_out, &rows, &error);
-      if (rc != 0) std::cerr << error << "\n";
-      else std::cerr << "spotsim: merged " << rows << " rows into " << merge_out << "/trials.csv\n";
-      return rc;
-    }
-    if (table->parsed()) return Table(table_dir, table_format, hooks);
-    if (schema->parsed()) {
-      std::cout << scenario::ScenarioSchemaMarkdown();
-      return kExitOk;
-    }
-    if (methods->parsed()) {
-      std::cout << MethodsListing(hooks, methods_format == "md");
-      return kExitOk;
-    }
-    if (validate->parsed()) return Validate(validate_files, hooks);
-    if (render->parsed()) return render_rc;
-    if (report->parsed()) {
-#ifdef SPOT_HAVE_REPORT
-      report::ReportRequest rq;
-      rq.dir = report_dir;
-      rq.out_dir = report_out;
-      rq.max_clips = report_max_clips;
-      rq.figures_script = std::string(SPOT_SOURCE_DIR) + "/scripts/figures.py";
-      if (report_max_clips < -1) {
-        Print(FlagDiagnostic("--max-clips", "must be >= 0"));
-        return kExitBadInput;
-      }
-      return report::WriteReport(rq, std::cerr, std::cerr);
-#else
-      std::cerr << "spotsim: internal error: this spotsim was built without the report (needs the renderer)\n";
-      return kExitInternal;
-#endif
-    }
-    if (submit->parsed() || status->parsed()) return cluster_rc;
+    for (const Command& c : commands)
+      if (c.app->parsed()) return c.handle();
   } catch (const std::exception& ex) {
     std::cerr << "spotsim: internal error: " << ex.what() << "\n";
     return kExitInternal;
