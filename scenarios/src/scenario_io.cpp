@@ -332,43 +332,54 @@ class Reader {
     return ok;
   }
 
+  // The top-level `name` (required; it names files).
+  void ParseName(const YAML::Node& root, ScenarioSpec* spec) {
+    const YAML::Node n = root["name"];
+    if (!n) {
+      Error(MarkOf(root), "name", "missing required key 'name'");
+      return;
+    }
+    if (!n.IsScalar() || n.Scalar().empty()) {
+      Error(n, "name", "expected a non-empty name, got " + KindName(n));
+      return;
+    }
+    const std::string& s = n.Scalar();
+    const bool clean = std::all_of(s.begin(), s.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+    });
+    if (!clean) Error(n, "name", "use letters, digits, '-', '_' and '.' only (it names files)");
+    else spec->name = s;
+  }
+
+  // `arena` (optional: the default box). True when the arena in *spec is valid; *arena_mark is
+  // where start/goal problems are reported when they are defaulted.
+  bool ParseArena(const YAML::Node& root, ScenarioSpec* spec, SourceMark* arena_mark) {
+    *arena_mark = MarkOf(root);
+    const YAML::Node a = root["arena"];
+    if (!a) return true;
+    *arena_mark = MarkOf(a);
+    if (!CheckMap(a, "arena", KnownKeys("arena"))) return false;
+    bool arena_ok = true;
+    Vec3 lo = spec->arena.lo, hi = spec->arena.hi;
+    if (a["lo"]) arena_ok = Vector3(a["lo"], "arena.lo", &lo) && arena_ok;
+    if (a["hi"]) arena_ok = Vector3(a["hi"], "arena.hi", &hi) && arena_ok;
+    if (arena_ok) {
+      for (int i = 0; i < 3; ++i) {
+        if (!(lo[i] < hi[i])) {
+          Error(a, "arena", std::string("lo ") + Fmt(lo[i]) + " >= hi " + Fmt(hi[i]) + " on axis " + "xyz"[i]);
+          arena_ok = false;
+        }
+      }
+    }
+    if (arena_ok) spec->arena = Aabb{lo, hi};
+    return arena_ok;
+  }
+
   void Parse(const YAML::Node& root, ScenarioSpec* spec) {
     if (!CheckMap(root, "", KnownKeys(""))) return;
-    if (const YAML::Node n = root["name"]) {
-      if (!n.IsScalar() || n.Scalar().empty()) {
-        Error(n, "name", "expected a non-empty name, got " + KindName(n));
-      } else {
-        const std::string& s = n.Scalar();
-        const bool clean = std::all_of(s.begin(), s.end(), [](char c) {
-          return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-        });
-        if (!clean) Error(n, "name", "use letters, digits, '-', '_' and '.' only (it names files)");
-        else spec->name = s;
-      }
-    } else {
-      Error(MarkOf(root), "name", "missing required key 'name'");
-    }
-    SourceMark arena_mark = MarkOf(root);
-    bool arena_ok = true;
-    if (const YAML::Node a = root["arena"]) {
-      arena_mark = MarkOf(a);
-      if (CheckMap(a, "arena", KnownKeys("arena"))) {
-        Vec3 lo = spec->arena.lo, hi = spec->arena.hi;
-        if (a["lo"]) arena_ok = Vector3(a["lo"], "arena.lo", &lo) && arena_ok;
-        if (a["hi"]) arena_ok = Vector3(a["hi"], "arena.hi", &hi) && arena_ok;
-        if (arena_ok) {
-          for (int i = 0; i < 3; ++i) {
-            if (!(lo[i] < hi[i])) {
-              Error(a, "arena", std::string("lo ") + Fmt(lo[i]) + " >= hi " + Fmt(hi[i]) + " on axis " + "xyz"[i]);
-              arena_ok = false;
-            }
-          }
-        }
-        if (arena_ok) spec->arena = Aabb{lo, hi};
-      } else {
-        arena_ok = false;
-      }
-    }
+    ParseName(root, spec);
+    SourceMark arena_mark;
+    const bool arena_ok = ParseArena(root, spec, &arena_mark);
     Real(root, "goal_tolerance_m", "", &spec->goal_tolerance_m, 0.0, 1e9, true);
     Real(root, "time_limit_s", "", &spec->time_limit_s, 0.0, 1e9, true);
     Real(root, "ground_z_m", "", &spec->ground_z_m, -1e9);
@@ -660,97 +671,128 @@ class Reader {
 
   // Reads campaign.sweep / campaign.cells (noted by ParseCampaign) into cell definitions.
   std::vector<PendingCell> ReadCellDefinitions() {
-    std::vector<PendingCell> out;
     if (has_sweep_ && has_cells_) {
       Error(cells_, "campaign.cells", "give either campaign.sweep (a cartesian product) or campaign.cells (named cells), not both");
-      return out;
+      return {};
     }
-    if (has_sweep_) {
-      const std::string p = "campaign.sweep";
-      if (!sweep_.IsMap() || sweep_.size() == 0) {
-        Error(sweep_, p, "expected a mapping of scenario fields to lists of values, got " + KindName(sweep_));
-        return out;
-      }
-      std::vector<std::pair<std::string, YAML::Node>> axes;
-      std::set<std::string> seen;
-      bool ok = true;
-      for (auto it = sweep_.begin(); it != sweep_.end(); ++it) {
-        const YAML::Node k = it->first, v = it->second;  // copies: it-> returns a temporary proxy
-        if (!CheckSweepKey(k, p)) { ok = false; continue; }
-        const std::string kp = Join(p, k.Scalar());
-        if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }
-        if (!v.IsSequence() || v.size() == 0) {
-          Error(v, kp, "expected a non-empty list of values, got " + KindName(v) + (v.IsSequence() ? " (empty)" : ""));
-          ok = false;
-          continue;
-        }
-        axes.push_back({k.Scalar(), v});
-      }
-      if (!ok || axes.empty()) return {};
-      std::vector<std::size_t> at(axes.size(), 0);
-      while (true) {
-        PendingCell c;
-        for (std::size_t a = 0; a < axes.size(); ++a) {
-          const YAML::Node v = axes[a].second[at[a]];
-          PendingSetting st{axes[a].first, true, at[a], CompactText(v), MarkOf(v)};
-          c.name += (c.name.empty() ? "" : " ") + st.key + "=" + st.value_text;
-          c.settings.push_back(st);
-        }
-        out.push_back(std::move(c));
-        // Odometer: the last key varies fastest.
-        std::size_t a = axes.size();
-        bool carried_out = true;
-        while (a > 0) {
-          --a;
-          if (++at[a] < axes[a].second.size()) { carried_out = false; break; }
-          at[a] = 0;
-        }
-        if (carried_out) return out;
-      }
+    if (has_sweep_) return ReadSweep();
+    if (has_cells_) return ReadCells();
+    return {};
+  }
+
+  // One axis of campaign.sweep: a scenario field and its list of values.
+  using SweepAxis = std::pair<std::string, YAML::Node>;
+
+  // campaign.sweep: the cartesian product of its axes (empty after any problem).
+  std::vector<PendingCell> ReadSweep() {
+    const std::string p = "campaign.sweep";
+    if (!sweep_.IsMap() || sweep_.size() == 0) {
+      Error(sweep_, p, "expected a mapping of scenario fields to lists of values, got " + KindName(sweep_));
+      return {};
     }
-    if (has_cells_) {
-      const std::string p = "campaign.cells";
-      if (!cells_.IsSequence() || cells_.size() == 0) {
-        Error(cells_, p, "expected a non-empty list of cells {name: ..., set: {field: value, ...}}, got " +
-                             KindName(cells_) + (cells_.IsSequence() ? " (empty)" : ""));
-        return out;
+    std::vector<SweepAxis> axes;
+    if (!ReadSweepAxes(p, &axes) || axes.empty()) return {};
+    return ExpandSweep(axes);
+  }
+
+  // Checks every key and value list of campaign.sweep (reporting each problem). True when all valid.
+  bool ReadSweepAxes(const std::string& p, std::vector<SweepAxis>* axes) {
+    std::set<std::string> seen;
+    bool ok = true;
+    for (auto it = sweep_.begin(); it != sweep_.end(); ++it) {
+      const YAML::Node k = it->first, v = it->second;  // copies: it-> returns a temporary proxy
+      if (!CheckSweepKey(k, p)) { ok = false; continue; }
+      const std::string kp = Join(p, k.Scalar());
+      if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }
+      if (!v.IsSequence() || v.size() == 0) {
+        Error(v, kp, "expected a non-empty list of values, got " + KindName(v) + (v.IsSequence() ? " (empty)" : ""));
+        ok = false;
+        continue;
       }
-      std::map<std::string, int> names;
-      bool ok = true;
-      for (std::size_t i = 0; i < cells_.size(); ++i) {
-        const YAML::Node c = cells_[i];
-        const std::string ip = p + "[" + std::to_string(i) + "]";
-        if (!CheckMap(c, ip, {"name", "set"})) { ok = false; continue; }
-        PendingCell pc;
-        const YAML::Node name = c["name"];
-        if (!name) { Error(c, ip, "missing required key 'name'"); ok = false; continue; }
-        const std::string np = ip + ".name";
-        if (!name.IsScalar() || name.Scalar().empty()) { Error(name, np, "expected a non-empty name, got " + KindName(name)); ok = false; continue; }
-        pc.name = name.Scalar();
-        const bool clean = std::all_of(pc.name.begin(), pc.name.end(), [](char ch) {
-          return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.' || ch == '=';
-        });
-        if (!clean) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only (it names trace folders)"); ok = false; continue; }
-        auto [pos, inserted] = names.emplace(pc.name, MarkOf(name).line);
-        if (!inserted) { Error(name, np, "cell '" + pc.name + "' listed twice (first at line " + std::to_string(pos->second) + ")"); ok = false; continue; }
-        if (const YAML::Node set = c["set"]) {
-          const std::string sp = ip + ".set";
-          if (!set.IsMap() && !set.IsNull()) { Error(set, sp, "expected a mapping of scenario fields to values, got " + KindName(set)); ok = false; continue; }
-          std::set<std::string> seen;
-          if (set.IsMap()) {
-            for (auto it = set.begin(); it != set.end(); ++it) {
-              const YAML::Node k = it->first, v = it->second;  // copies
-              if (!CheckSweepKey(k, sp)) { ok = false; continue; }
-              if (!seen.insert(k.Scalar()).second) { Error(k, Join(sp, k.Scalar()), "duplicate key"); ok = false; continue; }
-              pc.settings.push_back(PendingSetting{k.Scalar(), false, i, CompactText(v), MarkOf(v)});
-            }
-          }
-        }
-        out.push_back(std::move(pc));
-      }
-      if (!ok) return {};
+      axes->push_back({k.Scalar(), v});
     }
+    return ok;
+  }
+
+  // Every combination of the axes' values, named "key=value key=value"; the last key varies fastest.
+  std::vector<PendingCell> ExpandSweep(const std::vector<SweepAxis>& axes) const {
+    std::vector<PendingCell> out;
+    std::vector<std::size_t> at(axes.size(), 0);
+    while (true) {
+      PendingCell c;
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        const YAML::Node v = axes[a].second[at[a]];
+        PendingSetting st{axes[a].first, true, at[a], CompactText(v), MarkOf(v)};
+        c.name += (c.name.empty() ? "" : " ") + st.key + "=" + st.value_text;
+        c.settings.push_back(st);
+      }
+      out.push_back(std::move(c));
+      // Odometer: the last key varies fastest.
+      std::size_t a = axes.size();
+      bool carried_out = true;
+      while (a > 0) {
+        --a;
+        if (++at[a] < axes[a].second.size()) { carried_out = false; break; }
+        at[a] = 0;
+      }
+      if (carried_out) return out;
+    }
+  }
+
+  // campaign.cells: the named cells in file order (empty after any problem).
+  std::vector<PendingCell> ReadCells() {
+    const std::string p = "campaign.cells";
+    if (!cells_.IsSequence() || cells_.size() == 0) {
+      Error(cells_, p, "expected a non-empty list of cells {name: ..., set: {field: value, ...}}, got " +
+                           KindName(cells_) + (cells_.IsSequence() ? " (empty)" : ""));
+      return {};
+    }
+    std::vector<PendingCell> out;
+    std::map<std::string, int> names;  // cell name -> its line, for "listed twice"
+    bool ok = true;
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+      PendingCell pc;
+      if (!ReadCell(i, &names, &pc)) { ok = false; continue; }
+      out.push_back(std::move(pc));
+    }
+    if (!ok) return {};
     return out;
+  }
+
+  // campaign.cells[i]: its name (checked, unique) and its settings. False after any problem.
+  bool ReadCell(std::size_t i, std::map<std::string, int>* names, PendingCell* pc) {
+    const YAML::Node c = cells_[i];
+    const std::string ip = "campaign.cells[" + std::to_string(i) + "]";
+    if (!CheckMap(c, ip, {"name", "set"})) return false;
+    const YAML::Node name = c["name"];
+    if (!name) { Error(c, ip, "missing required key 'name'"); return false; }
+    const std::string np = ip + ".name";
+    if (!name.IsScalar() || name.Scalar().empty()) { Error(name, np, "expected a non-empty name, got " + KindName(name)); return false; }
+    pc->name = name.Scalar();
+    const bool clean = std::all_of(pc->name.begin(), pc->name.end(), [](char ch) {
+      return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.' || ch == '=';
+    });
+    if (!clean) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only (it names trace folders)"); return false; }
+    auto [pos, inserted] = names->emplace(pc->name, MarkOf(name).line);
+    if (!inserted) { Error(name, np, "cell '" + pc->name + "' listed twice (first at line " + std::to_string(pos->second) + ")"); return false; }
+    const YAML::Node set = c["set"];
+    if (!set) return true;
+    return ReadCellSettings(set, ip + ".set", i, pc);
+  }
+
+  // A cell's `set:` mapping (null: no settings). False after any problem.
+  bool ReadCellSettings(const YAML::Node& set, const std::string& sp, std::size_t i, PendingCell* pc) {
+    if (!set.IsMap() && !set.IsNull()) { Error(set, sp, "expected a mapping of scenario fields to values, got " + KindName(set)); return false; }
+    if (!set.IsMap()) return true;
+    std::set<std::string> seen;
+    bool ok = true;
+    for (auto it = set.begin(); it != set.end(); ++it) {
+      const YAML::Node k = it->first, v = it->second;  // copies
+      if (!CheckSweepKey(k, sp)) { ok = false; continue; }
+      if (!seen.insert(k.Scalar()).second) { Error(k, Join(sp, k.Scalar()), "duplicate key"); ok = false; continue; }
+      pc->settings.push_back(PendingSetting{k.Scalar(), false, i, CompactText(v), MarkOf(v)});
+    }
+    return ok;
   }
 
   // campaign.sweep and campaign.cells of the document (undefined when absent).

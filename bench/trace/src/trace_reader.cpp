@@ -411,20 +411,90 @@ void SortByTime(std::vector<T>* v) {
   std::stable_sort(v->begin(), v->end(), [](const T& a, const T& b) { return a.t_s < b.t_s; });
 }
 
+// A problem with one line: the 1-based column and the message.
+struct LineProblem {
+  int column = 1;
+  std::string message;
+};
+
+// What the lines of one trace share: the padded text, the parsers and whether the header was seen.
+class TraceLineParser {
+ public:
+  // One padded copy of the whole text: every line is parsed in place, the bytes after it (the next
+  // lines, then simdjson's padding) serve as the padding simdjson reads past a document's end.
+  TraceLineParser(std::string_view text, Trace* out)
+      : padded_(text.empty() ? simdjson::padded_string() : simdjson::padded_string(text.data(), text.size())),
+        capacity_(padded_.size() + simdjson::SIMDJSON_PADDING),
+        out_(out) {}
+
+  bool have_header() const { return have_header_; }
+
+  // The non-blank line of `size` bytes at `line_pos` of the text, its first non-blank byte at
+  // `first`, into the trace. nullopt when it is well formed.
+  std::optional<LineProblem> Parse(std::size_t line_pos, std::size_t size, std::size_t first) {
+    element obj;
+    if (const simdjson::error_code e = parser_.parse(padded_.data() + line_pos, size, false).get(obj); e)
+      return LineProblem{static_cast<int>(first) + 1, std::string("invalid JSON: ") + simdjson::error_message(e)};
+    if (!obj.is_object()) return LineProblem{1, "a trace line must be a JSON object"};
+    std::string_view kind;
+    if (obj["type"].get_string().get(kind) != simdjson::SUCCESS)
+      return LineProblem{1, "a trace line needs a string field 'type'"};
+    try {
+      return Record(kind, obj, line_pos, size);
+    } catch (const FieldError& e) {
+      return LineProblem{1, std::string(kind) + ": " + e.message};
+    }
+  }
+
+ private:
+  // One record by its `type` (the header first, once); unknown types are counted. Throws
+  // FieldError on a bad field.
+  std::optional<LineProblem> Record(std::string_view kind, const element& obj, std::size_t line_pos, std::size_t size) {
+    if (!have_header_ && kind != "header")
+      return LineProblem{1, "the first line must be the header, not '" + std::string(kind) + "'"};
+    if (kind == "header") {
+      if (have_header_) return LineProblem{1, "a second header line"};
+      ParseHeader(obj, &out_->header);
+      have_header_ = true;
+    } else if (kind == "state") {
+      out_->states.emplace_back();
+      ParseState(obj, &out_->states.back());
+    } else if (kind == "tracked") {
+      out_->tracked.emplace_back();
+      ParseTracked(obj, &out_->tracked.back());
+    } else if (kind == "cloud") {
+      out_->clouds.emplace_back();
+      ParseCloud(obj, &out_->clouds.back());
+    } else if (kind == "mode") {
+      out_->modes.emplace_back();
+      ParseMode(obj, &out_->modes.back());
+    } else if (kind == "plan") {
+      out_->plans.emplace_back();
+      ParsePlan(obj, &out_->plans.back());
+    } else if (kind == "outcome") {
+      std::string why;
+      const simdjson::padded_string_view view(padded_.data() + line_pos, size, capacity_ - line_pos);
+      if (!OutcomeMembers(&outcome_parser_, view, &out_->outcome, &why)) return LineProblem{1, "outcome: " + why};
+    } else {
+      ++out_->unknown_lines;
+    }
+    return std::nullopt;
+  }
+
+  const simdjson::padded_string padded_;
+  const std::size_t capacity_;
+  simdjson::dom::parser parser_;  // reused across lines: its buffers grow to the longest line
+  simdjson::ondemand::parser outcome_parser_;
+  bool have_header_ = false;
+  Trace* out_;
+};
+
 }  // namespace
 
 bool ParseTrace(std::string_view text, std::string_view source, Trace* out, TraceError* error) {
   *out = Trace();
   out->source = std::string(source);
-  // One padded copy of the whole text: every line is parsed in place, the bytes after it (the next
-  // lines, then simdjson's padding) serve as the padding simdjson reads past a document's end.
-  const simdjson::padded_string padded =
-      text.empty() ? simdjson::padded_string() : simdjson::padded_string(text.data(), text.size());
-  const char* const base = padded.data();
-  const std::size_t capacity = padded.size() + simdjson::SIMDJSON_PADDING;
-  simdjson::dom::parser parser;  // reused across lines: its buffers grow to the longest line
-  simdjson::ondemand::parser outcome_parser;
-  bool have_header = false;
+  TraceLineParser lines(text, out);
   int line_no = 0;
   std::size_t pos = 0;
   auto fail = [&](int column, const std::string& msg) {
@@ -444,47 +514,10 @@ bool ParseTrace(std::string_view text, std::string_view source, Trace* out, Trac
     ++line_no;
     const std::size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string_view::npos) continue;
-    element obj;
-    if (const simdjson::error_code e = parser.parse(base + line_pos, line.size(), false).get(obj); e)
-      return fail(static_cast<int>(first) + 1, std::string("invalid JSON: ") + simdjson::error_message(e));
-    if (!obj.is_object()) return fail(1, "a trace line must be a JSON object");
-    std::string_view kind;
-    if (obj["type"].get_string().get(kind) != simdjson::SUCCESS)
-      return fail(1, "a trace line needs a string field 'type'");
-    try {
-      if (!have_header && kind != "header")
-        return fail(1, "the first line must be the header, not '" + std::string(kind) + "'");
-      if (kind == "header") {
-        if (have_header) return fail(1, "a second header line");
-        ParseHeader(obj, &out->header);
-        have_header = true;
-      } else if (kind == "state") {
-        out->states.emplace_back();
-        ParseState(obj, &out->states.back());
-      } else if (kind == "tracked") {
-        out->tracked.emplace_back();
-        ParseTracked(obj, &out->tracked.back());
-      } else if (kind == "cloud") {
-        out->clouds.emplace_back();
-        ParseCloud(obj, &out->clouds.back());
-      } else if (kind == "mode") {
-        out->modes.emplace_back();
-        ParseMode(obj, &out->modes.back());
-      } else if (kind == "plan") {
-        out->plans.emplace_back();
-        ParsePlan(obj, &out->plans.back());
-      } else if (kind == "outcome") {
-        std::string why;
-        const simdjson::padded_string_view view(base + line_pos, line.size(), capacity - line_pos);
-        if (!OutcomeMembers(&outcome_parser, view, &out->outcome, &why)) return fail(1, "outcome: " + why);
-      } else {
-        ++out->unknown_lines;
-      }
-    } catch (const FieldError& e) {
-      return fail(1, std::string(kind) + ": " + e.message);
-    }
+    if (const std::optional<LineProblem> bad = lines.Parse(line_pos, line.size(), first))
+      return fail(bad->column, bad->message);
   }
-  if (!have_header) {
+  if (!lines.have_header()) {
     line_no = std::max(line_no, 1);
     return fail(1, "no header line (empty trace)");
   }
