@@ -93,6 +93,141 @@ double RetimeFactor(const TrajectoryPeaks& peaks, const PathTrajectoryOptions& o
   return std::max(1.1, 1.05 * std::max(kv, ka));
 }
 
+// The optimisation problem of one corridor: boundary states, piece durations and inner waypoints.
+struct CorridorProblem {
+  State s0, goal;
+  std::vector<double> durations;
+  std::vector<Vec3> waypoints;
+  int pieces = 0;
+};
+
+// Builds r->corridor along r->path; on failure of a later segment (with truncation enabled) the
+// path is cut at that segment and the corridor rebuilt. Sets r->status/message and returns false
+// when no usable corridor results; *notes receives the truncation remark.
+bool BuildCorridorForPath(const PointCloud& cloud, const PathTrajectoryOptions& options,
+                          PathTrajectoryResult* r, std::string* notes) {
+  StCorridorResult cr = BuildSpatioTemporalCorridor(r->path, cloud, options.corridor);
+  if (cr.status != CorridorStatus::kSuccess && options.truncate_at_failed_segment &&
+      cr.failed_segment >= 1 && cr.failed_segment < static_cast<int>(r->path.size()) - 1) {
+    // The segments before the failing one are fine: fly those and stop at the failing segment's
+    // first node (the tree certified it at its time); the next cycles replace the trajectory.
+    *notes = std::string("corridor truncated at segment ") + std::to_string(cr.failed_segment) +
+             " (" + to_string(cr.status) + ")";
+    r->path.resize(cr.failed_segment + 1);
+    cr = BuildSpatioTemporalCorridor(r->path, cloud, options.corridor);
+  }
+  if (cr.status != CorridorStatus::kSuccess || cr.corridor.polytopes.empty() ||
+      cr.corridor.nodes.size() != cr.corridor.polytopes.size() + 1) {
+    r->status = PathTrajectoryStatus::kCorridorFailed;
+    r->message = std::string("corridor: ") + to_string(cr.status) + " at segment " +
+                 std::to_string(cr.failed_segment) + (cr.message.empty() ? "" : ": " + cr.message);
+    return false;
+  }
+  r->corridor = std::move(cr.corridor);
+  return true;
+}
+
+// Piece durations and inner waypoints from the corridor's nodes; false (with r->status/message)
+// when the node times are not strictly increasing.
+bool SetUpCorridorProblem(const State& start, PathTrajectoryResult* r, CorridorProblem* pb) {
+  const std::vector<PathNode>& nodes = r->corridor.nodes;
+  const int n = static_cast<int>(r->corridor.polytopes.size());
+  pb->pieces = n;
+  pb->durations.assign(n, 0.0);
+  pb->waypoints.reserve(n > 0 ? n - 1 : 0);
+  for (int i = 0; i < n; ++i) {
+    pb->durations[i] = nodes[i + 1].t_s - nodes[i].t_s;
+    if (!(pb->durations[i] > 0.0)) {
+      r->status = PathTrajectoryStatus::kCorridorFailed;
+      r->message = "corridor nodes are not strictly increasing in time";
+      return false;
+    }
+    if (i > 0) pb->waypoints.push_back(nodes[i].p);
+  }
+  pb->goal.p = nodes.back().p;
+  pb->goal.t_s = nodes.back().t_s;
+  pb->s0 = start;
+  pb->s0.t_s = nodes.front().t_s;
+  return true;
+}
+
+// Above the caps: a stiffer retry, then re-timed retries (never a slack). True (with r filled)
+// when one of them is flyable.
+bool RetryWithinCaps(const CorridorProblem& pb, TrajectoryPeaks peaks,
+                     const PathTrajectoryOptions& options, const std::string& notes,
+                     PathTrajectoryResult* r) {
+  TrajOptOptions stiff = options.optimizer;
+  stiff.weight_dynamics *= options.stiff_weight_factor;
+  std::vector<double> T = pb.durations;
+  for (int round = 0; round <= options.max_retime_rounds; ++round) {
+    if (round > 0) {
+      const double k = RetimeFactor(peaks, options);
+      for (double& d : T) d *= k;
+    }
+    TrajOptResult again =
+        OptimizeInCorridor(pb.s0, pb.goal, r->corridor.polytopes, T, pb.waypoints, stiff);
+    r->evaluations += again.evaluations;
+    const FlyabilityCheck check = CheckOptimized(again, options);
+    if (!Converged(check)) continue;
+    peaks = check.peaks;
+    if (check.ok()) {
+      r->trajectory = std::move(again.trajectory);
+      r->status = PathTrajectoryStatus::kOptimized;
+      r->message = notes + (notes.empty() ? "" : "; ") +
+                   (round == 0 ? "stiffer retry within the caps"
+                               : "re-timed x" + std::to_string(T[0] / pb.durations[0]) +
+                                     " within the caps");
+      return true;
+    }
+  }
+  return false;
+}
+
+// Why the optimiser's result was not used.
+std::string OptimizerFailure(const TrajOptResult& opt, const std::string& notes,
+                             const std::string& refusal) {
+  std::string why = (notes.empty() ? "" : notes + "; ") + "optimizer: " + to_string(opt.status);
+  if (!opt.message.empty()) why += " (" + opt.message + ")";
+  if (opt.status == TrajOptStatus::kSuccess || opt.status == TrajOptStatus::kNoProgress)
+    why += ", corridor violation " + std::to_string(opt.max_corridor_violation_m) + " m";
+  if (!refusal.empty()) why += ", " + refusal;
+  return why;
+}
+
+// The minimum-jerk curve through the corridor nodes themselves: the nodes are centres of free
+// spheres, so this is the tree's own path made smooth; it is what the optimiser started from.
+// True (with r filled) when it, or a re-timed version, is flyable; else a refusal is added to *why.
+bool UnoptimizedFallback(const CorridorProblem& pb, const PathTrajectoryOptions& options,
+                         std::string* why, PathTrajectoryResult* r) {
+  const int n = pb.pieces;
+  const State& s0 = pb.s0;
+  const State& goal = pb.goal;
+  MincoJerk minco;
+  minco.set_conditions(BoundaryOf(s0.p, s0.v, s0.a), BoundaryOf(goal.p, goal.v, goal.a), n);
+  Eigen::Matrix3Xd q(3, std::max(0, n - 1));
+  for (int i = 0; i + 1 < n; ++i) q.col(i) = pb.waypoints[i];
+  Eigen::VectorXd T(n);
+  for (int i = 0; i < n; ++i) T[i] = pb.durations[i];
+  std::string fallback_refusal;
+  for (int round = 0; round <= options.max_retime_rounds; ++round) {
+    if (!minco.set_parameters(q, T)) break;
+    PiecewisePolynomial traj = minco.trajectory(s0.t_s);
+    const FlyabilityCheck check = CheckFlyable(traj, RulesOf(options));
+    if (check.verdict == Flyability::kAboveCaps) fallback_refusal = Refusal(check.peaks);
+    if (check.ok()) {
+      r->trajectory = std::move(traj);
+      r->status = PathTrajectoryStatus::kFallback;
+      r->message = *why + "; fallback: unoptimised MINCO through the corridor nodes" +
+                   (round > 0 ? " (re-timed)" : "");
+      return true;
+    }
+    if (!traj.all_finite()) break;
+    T *= RetimeFactor(check.peaks, options);
+  }
+  if (!fallback_refusal.empty()) *why += "; fallback " + fallback_refusal;
+  return false;
+}
+
 }  // namespace
 
 PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<PathNode>& path,
@@ -105,115 +240,27 @@ PathTrajectoryResult PathToTrajectory(const State& start, const std::vector<Path
     r.message = "path has fewer than two usable nodes";
     return r;
   }
-  StCorridorResult cr = BuildSpatioTemporalCorridor(r.path, cloud, options.corridor);
   std::string notes;
-  if (cr.status != CorridorStatus::kSuccess && options.truncate_at_failed_segment &&
-      cr.failed_segment >= 1 && cr.failed_segment < static_cast<int>(r.path.size()) - 1) {
-    // The segments before the failing one are fine: fly those and stop at the failing segment's
-    // first node (the tree certified it at its time); the next cycles replace the trajectory.
-    notes = std::string("corridor truncated at segment ") + std::to_string(cr.failed_segment) +
-            " (" + to_string(cr.status) + ")";
-    r.path.resize(cr.failed_segment + 1);
-    cr = BuildSpatioTemporalCorridor(r.path, cloud, options.corridor);
-  }
-  if (cr.status != CorridorStatus::kSuccess || cr.corridor.polytopes.empty() ||
-      cr.corridor.nodes.size() != cr.corridor.polytopes.size() + 1) {
-    r.status = PathTrajectoryStatus::kCorridorFailed;
-    r.message = std::string("corridor: ") + to_string(cr.status) + " at segment " +
-                std::to_string(cr.failed_segment) + (cr.message.empty() ? "" : ": " + cr.message);
-    return r;
-  }
-  r.corridor = std::move(cr.corridor);
-  const std::vector<PathNode>& nodes = r.corridor.nodes;
-  const int n = static_cast<int>(r.corridor.polytopes.size());
-  std::vector<double> durations(n);
-  std::vector<Vec3> waypoints;
-  waypoints.reserve(n > 0 ? n - 1 : 0);
-  for (int i = 0; i < n; ++i) {
-    durations[i] = nodes[i + 1].t_s - nodes[i].t_s;
-    if (!(durations[i] > 0.0)) {
-      r.status = PathTrajectoryStatus::kCorridorFailed;
-      r.message = "corridor nodes are not strictly increasing in time";
-      return r;
-    }
-    if (i > 0) waypoints.push_back(nodes[i].p);
-  }
-  State goal;
-  goal.p = nodes.back().p;
-  goal.t_s = nodes.back().t_s;
-  State s0 = start;
-  s0.t_s = nodes.front().t_s;
+  if (!BuildCorridorForPath(cloud, options, &r, &notes)) return r;
+  CorridorProblem pb;
+  if (!SetUpCorridorProblem(start, &r, &pb)) return r;
 
-  TrajOptResult opt =
-      OptimizeInCorridor(s0, goal, r.corridor.polytopes, durations, waypoints, options.optimizer);
+  TrajOptResult opt = OptimizeInCorridor(pb.s0, pb.goal, r.corridor.polytopes, pb.durations,
+                                         pb.waypoints, options.optimizer);
   r.evaluations = opt.evaluations;
   const FlyabilityCheck first = CheckOptimized(opt, options);
   std::string refusal;
   if (first.verdict == Flyability::kAboveCaps) {
-    // Above the caps: a stiffer retry, then re-timed retries (never a slack).
     refusal = Refusal(first.peaks);
-    TrajectoryPeaks peaks = first.peaks;
-    TrajOptOptions stiff = options.optimizer;
-    stiff.weight_dynamics *= options.stiff_weight_factor;
-    std::vector<double> T = durations;
-    for (int round = 0; round <= options.max_retime_rounds; ++round) {
-      if (round > 0) {
-        const double k = RetimeFactor(peaks, options);
-        for (double& d : T) d *= k;
-      }
-      TrajOptResult again = OptimizeInCorridor(s0, goal, r.corridor.polytopes, T, waypoints, stiff);
-      r.evaluations += again.evaluations;
-      const FlyabilityCheck check = CheckOptimized(again, options);
-      if (!Converged(check)) continue;
-      peaks = check.peaks;
-      if (check.ok()) {
-        r.trajectory = std::move(again.trajectory);
-        r.status = PathTrajectoryStatus::kOptimized;
-        r.message = notes + (notes.empty() ? "" : "; ") +
-                    (round == 0 ? "stiffer retry within the caps"
-                                : "re-timed x" + std::to_string(T[0] / durations[0]) +
-                                      " within the caps");
-        return r;
-      }
-    }
+    if (RetryWithinCaps(pb, first.peaks, options, notes, &r)) return r;
   } else if (first.ok()) {
     r.trajectory = std::move(opt.trajectory);
     r.status = PathTrajectoryStatus::kOptimized;
     r.message = notes;
     return r;
   }
-  std::string why = (notes.empty() ? "" : notes + "; ") + "optimizer: " + to_string(opt.status);
-  if (!opt.message.empty()) why += " (" + opt.message + ")";
-  if (opt.status == TrajOptStatus::kSuccess || opt.status == TrajOptStatus::kNoProgress)
-    why += ", corridor violation " + std::to_string(opt.max_corridor_violation_m) + " m";
-  if (!refusal.empty()) why += ", " + refusal;
-  if (options.fallback_unoptimized) {
-    // The minimum-jerk curve through the corridor nodes themselves: the nodes are centres of free
-    // spheres, so this is the tree's own path made smooth; it is what the optimiser started from.
-    MincoJerk minco;
-    minco.set_conditions(BoundaryOf(s0.p, s0.v, s0.a), BoundaryOf(goal.p, goal.v, goal.a), n);
-    Eigen::Matrix3Xd q(3, std::max(0, n - 1));
-    for (int i = 0; i + 1 < n; ++i) q.col(i) = waypoints[i];
-    Eigen::VectorXd T(n);
-    for (int i = 0; i < n; ++i) T[i] = durations[i];
-    std::string fallback_refusal;
-    for (int round = 0; round <= options.max_retime_rounds; ++round) {
-      if (!minco.set_parameters(q, T)) break;
-      PiecewisePolynomial traj = minco.trajectory(s0.t_s);
-      const FlyabilityCheck check = CheckFlyable(traj, RulesOf(options));
-      if (check.verdict == Flyability::kAboveCaps) fallback_refusal = Refusal(check.peaks);
-      if (check.ok()) {
-        r.trajectory = std::move(traj);
-        r.status = PathTrajectoryStatus::kFallback;
-        r.message = why + "; fallback: unoptimised MINCO through the corridor nodes" +
-                    (round > 0 ? " (re-timed)" : "");
-        return r;
-      }
-      if (!traj.all_finite()) break;
-      T *= RetimeFactor(check.peaks, options);
-    }
-    if (!fallback_refusal.empty()) why += "; fallback " + fallback_refusal;
-  }
+  std::string why = OptimizerFailure(opt, notes, refusal);
+  if (options.fallback_unoptimized && UnoptimizedFallback(pb, options, &why, &r)) return r;
   r.status = PathTrajectoryStatus::kOptimizerFailed;
   r.message = why;
   return r;
