@@ -43,25 +43,32 @@ std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, dou
   return out;
 }
 
-StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, const PointCloud& cloud,
-                                             const StCorridorOptions& options) {
-  StCorridorResult out;
+namespace {
+
+// False (with out->status/failed_segment/message) unless the path has two or more finite nodes
+// with strictly increasing times.
+bool ValidatePath(const std::vector<PathNode>& path, StCorridorResult* out) {
   if (path.size() < 2) {
-    out.status = CorridorStatus::kEmptyPath;
-    out.message = "path needs at least two nodes";
-    return out;
+    out->status = CorridorStatus::kEmptyPath;
+    out->message = "path needs at least two nodes";
+    return false;
   }
   for (std::size_t i = 0; i < path.size(); ++i) {
     if (!path[i].p.allFinite() || !std::isfinite(path[i].t_s) || (i > 0 && !(path[i].t_s > path[i - 1].t_s))) {
-      out.status = CorridorStatus::kInvalidInput;
-      out.failed_segment = static_cast<int>(i > 0 ? i - 1 : 0);
-      out.message = "path nodes must be finite with strictly increasing times";
-      return out;
+      out->status = CorridorStatus::kInvalidInput;
+      out->failed_segment = static_cast<int>(i > 0 ? i - 1 : 0);
+      out->message = "path nodes must be finite with strictly increasing times";
+      return false;
     }
   }
-  // Seeds: nodes until max_length_m of path (the node that reaches it included), long windows split.
+  return true;
+}
+
+// Seeds: nodes until max_length_m of path (the node that reaches it included), long windows split.
+// *source receives the path segment of each seed window.
+std::vector<PathNode> SeedNodes(const std::vector<PathNode>& path, const StCorridorOptions& options,
+                                std::vector<int>* source) {
   std::vector<PathNode> nodes{path[0]};
-  std::vector<int> source;
   double length = 0.0;
   for (std::size_t i = 0; i + 1 < path.size() && length < options.max_length_m; ++i) {
     length += (path[i + 1].p - path[i].p).norm();
@@ -72,7 +79,7 @@ StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, 
       const int parts = options.max_window_s > 0.0 ? std::max(1, static_cast<int>(std::ceil(dt / options.max_window_s - 1e-9))) : 1;
       for (int k = 1; k <= parts; ++k) {
         nodes.push_back(k == parts ? path[i + 1] : Lerp(path[i], path[i + 1], static_cast<double>(k) / parts));
-        source.push_back(static_cast<int>(i));
+        source->push_back(static_cast<int>(i));
       }
       continue;
     }
@@ -86,43 +93,55 @@ StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, 
       double next = std::min(path[i + 1].t_s, t + w);
       if (path[i + 1].t_s - next < 0.25 * w) next = path[i + 1].t_s;
       nodes.push_back(next >= path[i + 1].t_s ? path[i + 1] : Lerp(path[i], path[i + 1], (next - path[i].t_s) / dt));
-      source.push_back(static_cast<int>(i));
+      source->push_back(static_cast<int>(i));
       t = next;
     }
   }
+  return nodes;
+}
 
-  auto build = [&](const PathNode& a, const PathNode& b) {
-    const std::vector<Vec3> pts = WindowObstaclePoints(cloud, a.t_s, b.t_s, options.prediction_dt_s);
-    PolytopeResult pr = BuildPolytope(a.p, b.p, pts, SeedBox(a.p, b.p, options.ciri), options.ciri);
-    pr.polytope.t_begin_s = a.t_s;
-    pr.polytope.t_end_s = b.t_s;
-    return pr;
-  };
+// The polytope of one window [a, b] around the obstacles predicted over its time span.
+PolytopeResult WindowPolytope(const PathNode& a, const PathNode& b, const PointCloud& cloud,
+                              const StCorridorOptions& options) {
+  const std::vector<Vec3> pts = WindowObstaclePoints(cloud, a.t_s, b.t_s, options.prediction_dt_s);
+  PolytopeResult pr = BuildPolytope(a.p, b.p, pts, SeedBox(a.p, b.p, options.ciri), options.ciri);
+  pr.polytope.t_begin_s = a.t_s;
+  pr.polytope.t_end_s = b.t_s;
+  return pr;
+}
 
-  StCorridor& cor = out.corridor;
+// One polytope per seed window into out->corridor; false (with out's failure fields and an empty
+// corridor) at the first window that fails.
+bool BuildWindowPolytopes(const std::vector<PathNode>& nodes, const std::vector<int>& source,
+                          const PointCloud& cloud, const StCorridorOptions& options,
+                          StCorridorResult* out) {
+  StCorridor& cor = out->corridor;
   for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
-    PolytopeResult pr = build(nodes[k], nodes[k + 1]);
+    PolytopeResult pr = WindowPolytope(nodes[k], nodes[k + 1], cloud, options);
     if (pr.status != CorridorStatus::kSuccess) {
-      out.status = pr.status;
-      out.failed_segment = source[k];
-      out.message = "segment " + std::to_string(source[k]) + ": " + pr.message;
-      out.corridor = StCorridor{};
-      return out;
+      out->status = pr.status;
+      out->failed_segment = source[k];
+      out->message = "segment " + std::to_string(source[k]) + ": " + pr.message;
+      out->corridor = StCorridor{};
+      return false;
     }
     cor.polytopes.push_back(std::move(pr.polytope));
   }
   cor.nodes = nodes;
   cor.source_segment = source;
+  return true;
+}
 
-  // Joining polytopes where neighbours barely overlap (processed back to front so indices hold).
+// Joining polytopes where neighbours barely overlap (processed back to front so indices hold).
+void JoinThinOverlaps(const PointCloud& cloud, const StCorridorOptions& options, StCorridor* cor) {
   MvieOptions cheb_options;
   cheb_options.gap_tolerance = 1e-4;
-  for (int k = static_cast<int>(cor.polytopes.size()) - 2; k >= 0; --k) {
-    const ChebyshevResult overlap = ChebyshevCenter(Intersect(cor.polytopes[k], cor.polytopes[k + 1]), cheb_options);
+  for (int k = static_cast<int>(cor->polytopes.size()) - 2; k >= 0; --k) {
+    const ChebyshevResult overlap = ChebyshevCenter(Intersect(cor->polytopes[k], cor->polytopes[k + 1]), cheb_options);
     if (overlap.radius_m >= options.min_overlap_m) continue;
-    const PathNode& prev = cor.nodes[k];
-    const PathNode& mid = cor.nodes[k + 1];
-    const PathNode& next = cor.nodes[k + 2];
+    const PathNode& prev = cor->nodes[k];
+    const PathNode& mid = cor->nodes[k + 1];
+    const PathNode& next = cor->nodes[k + 2];
     const double len_prev = (mid.p - prev.p).norm();
     const double len_next = (next.p - mid.p).norm();
     if (len_prev <= 1e-9 || len_next <= 1e-9) continue;
@@ -130,13 +149,25 @@ StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, 
     const double h_next = std::min(options.join_half_length_m, 0.25 * len_next);
     const PathNode a = Lerp(mid, prev, h_prev / len_prev);
     const PathNode b = Lerp(mid, next, h_next / len_next);
-    PolytopeResult pr = build(a, b);
+    PolytopeResult pr = WindowPolytope(a, b, cloud, options);
     if (pr.status != CorridorStatus::kSuccess) continue;  // keep the thin overlap
-    cor.polytopes.insert(cor.polytopes.begin() + k + 1, std::move(pr.polytope));
-    cor.nodes[k + 1] = a;
-    cor.nodes.insert(cor.nodes.begin() + k + 2, b);
-    cor.source_segment.insert(cor.source_segment.begin() + k + 1, -1);
+    cor->polytopes.insert(cor->polytopes.begin() + k + 1, std::move(pr.polytope));
+    cor->nodes[k + 1] = a;
+    cor->nodes.insert(cor->nodes.begin() + k + 2, b);
+    cor->source_segment.insert(cor->source_segment.begin() + k + 1, -1);
   }
+}
+
+}  // namespace
+
+StCorridorResult BuildSpatioTemporalCorridor(const std::vector<PathNode>& path, const PointCloud& cloud,
+                                             const StCorridorOptions& options) {
+  StCorridorResult out;
+  if (!ValidatePath(path, &out)) return out;
+  std::vector<int> source;
+  const std::vector<PathNode> nodes = SeedNodes(path, options, &source);
+  if (!BuildWindowPolytopes(nodes, source, cloud, options, &out)) return out;
+  JoinThinOverlaps(cloud, options, &out.corridor);
   out.status = CorridorStatus::kSuccess;
   return out;
 }

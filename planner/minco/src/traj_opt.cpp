@@ -248,15 +248,14 @@ double NloptCallback(unsigned n, const double* x, double* grad, void* data) {
   return f;
 }
 
+// Boundary conditions, normalised corridor and per-piece precomputation of the problem.
 template <int S>
-TrajOptResult Optimize(const State& start, const State& goal, const Corridor& corridor,
-                       const std::vector<double>& durations_s, const std::vector<Vec3>& initial_waypoints,
-                       const TrajOptOptions& options) {
-  TrajOptResult out;
+void SetUpProblem(const State& start, const State& goal, const Corridor& corridor,
+                  const std::vector<double>& durations_s, const TrajOptOptions& options,
+                  Problem<S>* prob) {
   const int n = static_cast<int>(corridor.size());
-  Problem<S> prob;
-  prob.opt = options;
-  prob.durations = Eigen::Map<const Eigen::VectorXd>(durations_s.data(), n);
+  prob->opt = options;
+  prob->durations = Eigen::Map<const Eigen::VectorXd>(durations_s.data(), n);
   typename Minco<S>::Boundary head, tail;
   const Vec3 hs[4] = {start.p, start.v, start.a, start.j};
   const Vec3 ts[4] = {goal.p, goal.v, goal.a, goal.j};
@@ -264,26 +263,112 @@ TrajOptResult Optimize(const State& start, const State& goal, const Corridor& co
     head.col(k) = hs[k];
     tail.col(k) = ts[k];
   }
-  prob.minco.set_conditions(head, tail, n);
-  for (const HPolytope& p : corridor) prob.polys.push_back(p.normalized());
-  prob.Precompute();
+  prob->minco.set_conditions(head, tail, n);
+  for (const HPolytope& p : corridor) prob->polys.push_back(p.normalized());
+  prob->Precompute();
+}
 
-  std::vector<double> x;
+// Each inner waypoint as convex weights (square roots in *x) over the vertices of the overlap of
+// its two polytopes. False (with out->status/message) when an overlap is empty.
+template <int S>
+bool InitialWaypointWeights(const Corridor& corridor, const std::vector<Vec3>& initial_waypoints,
+                            Problem<S>* prob, std::vector<double>* x, TrajOptResult* out) {
+  const int n = static_cast<int>(corridor.size());
   for (int i = 0; i + 1 < n; ++i) {
     const std::vector<Vec3> verts = EnumerateVertices(Intersect(corridor[i], corridor[i + 1]));
     if (verts.empty()) {
-      out.status = TrajOptStatus::kNoVertices;
-      out.message = "polytopes " + std::to_string(i) + " and " + std::to_string(i + 1) + " do not intersect";
-      return out;
+      out->status = TrajOptStatus::kNoVertices;
+      out->message = "polytopes " + std::to_string(i) + " and " + std::to_string(i + 1) + " do not intersect";
+      return false;
     }
     Eigen::Matrix3Xd v(3, verts.size());
     for (std::size_t k = 0; k < verts.size(); ++k) v.col(k) = verts[k];
     const Eigen::VectorXd w = ConvexWeights(v, initial_waypoints[i]);
-    prob.offsets.push_back(static_cast<int>(x.size()));
-    for (int k = 0; k < w.size(); ++k) x.push_back(std::sqrt(w(k)));
-    prob.vertices.push_back(std::move(v));
+    prob->offsets.push_back(static_cast<int>(x->size()));
+    for (int k = 0; k < w.size(); ++k) x->push_back(std::sqrt(w(k)));
+    prob->vertices.push_back(std::move(v));
   }
+  return true;
+}
 
+// L-BFGS from *x (updated in place, *cost set); returns NLopt's code. NLopt's L-BFGS occasionally
+// gives up on its very first line search (NLOPT_FAILURE); then it is restarted from the vertex
+// centroids, a deterministic and well-scaled second start.
+template <int S>
+int RunLbfgs(const TrajOptOptions& options, double initial_cost, Problem<S>* prob,
+             std::vector<double>* xp, double* cost) {
+  std::vector<double>& x = *xp;
+  int code = NLOPT_SUCCESS;
+  for (int attempt = 0; attempt < 2 && !x.empty(); ++attempt) {
+    if (attempt == 1) {
+      for (std::size_t i = 0; i < prob->vertices.size(); ++i) {
+        const int k = static_cast<int>(prob->vertices[i].cols());
+        for (int m = 0; m < k; ++m) x[prob->offsets[i] + m] = std::sqrt(1.0 / k);
+      }
+    }
+    nlopt_opt nl = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(x.size()));
+    prob->nl = nl;
+    prob->best_history.clear();
+    prob->best_x.clear();
+    prob->stalled = false;
+    nlopt_set_min_objective(nl, &NloptCallback<S>, prob);
+    nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, options.lbfgs_memory)));
+    nlopt_set_ftol_rel(nl, options.relative_tolerance);
+    nlopt_set_maxeval(nl, std::max(1, options.max_evaluations));
+    code = nlopt_optimize(nl, x.data(), cost);
+    nlopt_destroy(nl);
+    prob->nl = nullptr;
+    if (prob->stalled && code == NLOPT_FORCED_STOP && prob->best_x.size() == x.size()) {
+      // Stopped by the stall test: continue from the best point evaluated (maybe a line-search
+      // trial), which is by construction no worse than the last iterate.
+      x = prob->best_x;
+      *cost = prob->best_history.back();
+      code = NLOPT_FTOL_REACHED;
+    }
+    if (prob->failed) break;
+    if (code >= 0 || code == NLOPT_ROUNDOFF_LIMITED || *cost < initial_cost) break;
+  }
+  return code;
+}
+
+// The result at the returned point x: re-evaluated so the coefficients match x, then the status
+// from NLopt's code and the progress over the initial cost.
+template <int S>
+void FinishResult(const State& start, double initial_cost, int code, const std::vector<double>& x,
+                  Problem<S>* prob, TrajOptResult* out) {
+  const double final_cost = prob->Evaluate(x.data(), nullptr);
+  out->evaluations = prob->evaluations;
+  out->cost = final_cost;
+  if (prob->failed || !std::isfinite(final_cost)) {
+    out->status = TrajOptStatus::kNumericalFailure;
+    out->message = "non-finite cost during optimisation (nlopt code " + std::to_string(code) + ")";
+    return;
+  }
+  out->max_corridor_violation_m = -std::numeric_limits<double>::infinity();
+  prob->Penalties(nullptr, &out->max_corridor_violation_m, &out->max_speed_mps);
+  out->trajectory = prob->minco.trajectory(start.t_s);
+  if (code < 0 && code != NLOPT_ROUNDOFF_LIMITED) {
+    if (final_cost < initial_cost) {
+      out->status = TrajOptStatus::kSuccess;
+      out->message = "nlopt stopped early (code " + std::to_string(code) + ")";
+    } else {
+      out->status = TrajOptStatus::kNoProgress;
+      out->message = "nlopt failed without progress (code " + std::to_string(code) + ")";
+    }
+    return;
+  }
+  out->status = TrajOptStatus::kSuccess;
+}
+
+template <int S>
+TrajOptResult Optimize(const State& start, const State& goal, const Corridor& corridor,
+                       const std::vector<double>& durations_s, const std::vector<Vec3>& initial_waypoints,
+                       const TrajOptOptions& options) {
+  TrajOptResult out;
+  Problem<S> prob;
+  SetUpProblem(start, goal, corridor, durations_s, options, &prob);
+  std::vector<double> x;
+  if (!InitialWaypointWeights(corridor, initial_waypoints, &prob, &x, &out)) return out;
   const double initial_cost = prob.Evaluate(x.data(), nullptr);
   if (prob.failed) {
     out.status = TrajOptStatus::kInfeasibleStart;
@@ -291,61 +376,8 @@ TrajOptResult Optimize(const State& start, const State& goal, const Corridor& co
     return out;
   }
   double cost = initial_cost;
-  int code = NLOPT_SUCCESS;
-  // NLopt's L-BFGS occasionally gives up on its very first line search (NLOPT_FAILURE); then it
-  // is restarted from the vertex centroids, a deterministic and well-scaled second start.
-  for (int attempt = 0; attempt < 2 && !x.empty(); ++attempt) {
-    if (attempt == 1) {
-      for (std::size_t i = 0; i < prob.vertices.size(); ++i) {
-        const int k = static_cast<int>(prob.vertices[i].cols());
-        for (int m = 0; m < k; ++m) x[prob.offsets[i] + m] = std::sqrt(1.0 / k);
-      }
-    }
-    nlopt_opt nl = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(x.size()));
-    prob.nl = nl;
-    prob.best_history.clear();
-    prob.best_x.clear();
-    prob.stalled = false;
-    nlopt_set_min_objective(nl, &NloptCallback<S>, &prob);
-    nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, options.lbfgs_memory)));
-    nlopt_set_ftol_rel(nl, options.relative_tolerance);
-    nlopt_set_maxeval(nl, std::max(1, options.max_evaluations));
-    code = nlopt_optimize(nl, x.data(), &cost);
-    nlopt_destroy(nl);
-    prob.nl = nullptr;
-    if (prob.stalled && code == NLOPT_FORCED_STOP && prob.best_x.size() == x.size()) {
-      // Stopped by the stall test: continue from the best point evaluated (maybe a line-search
-      // trial), which is by construction no worse than the last iterate.
-      x = prob.best_x;
-      cost = prob.best_history.back();
-      code = NLOPT_FTOL_REACHED;
-    }
-    if (prob.failed) break;
-    if (code >= 0 || code == NLOPT_ROUNDOFF_LIMITED || cost < initial_cost) break;
-  }
-  // Re-evaluate at the returned point so the coefficients match x.
-  const double final_cost = prob.Evaluate(x.data(), nullptr);
-  out.evaluations = prob.evaluations;
-  out.cost = final_cost;
-  if (prob.failed || !std::isfinite(final_cost)) {
-    out.status = TrajOptStatus::kNumericalFailure;
-    out.message = "non-finite cost during optimisation (nlopt code " + std::to_string(code) + ")";
-    return out;
-  }
-  out.max_corridor_violation_m = -std::numeric_limits<double>::infinity();
-  prob.Penalties(nullptr, &out.max_corridor_violation_m, &out.max_speed_mps);
-  out.trajectory = prob.minco.trajectory(start.t_s);
-  if (code < 0 && code != NLOPT_ROUNDOFF_LIMITED) {
-    if (final_cost < initial_cost) {
-      out.status = TrajOptStatus::kSuccess;
-      out.message = "nlopt stopped early (code " + std::to_string(code) + ")";
-    } else {
-      out.status = TrajOptStatus::kNoProgress;
-      out.message = "nlopt failed without progress (code " + std::to_string(code) + ")";
-    }
-    return out;
-  }
-  out.status = TrajOptStatus::kSuccess;
+  const int code = RunLbfgs(options, initial_cost, &prob, &x, &cost);
+  FinishResult(start, initial_cost, code, x, &prob, &out);
   return out;
 }
 
