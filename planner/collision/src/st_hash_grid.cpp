@@ -146,20 +146,15 @@ int StHashGrid::num_built_bins() const {
   return c;
 }
 
-void StHashGrid::build_bin(int k) const {
-  Bin& b = bins_[static_cast<std::size_t>(k)];
-  const std::size_t n = num_points_;
-  if (n == 0) return;
-  const double* motion = motion_.data();
-  const double sub_inv = 4.0 * inv_cell_;  // Morton sub-cells of c / 4 inside a cell
-  std::vector<double> prop(3 * n);
-  std::vector<std::int32_t> cell(3 * n);
-  std::vector<std::uint8_t> morton(n);
-  std::vector<std::uint32_t> slot(n), point_start, scratch(n);
-  std::vector<std::uint32_t>& order = b.order;
-  order.resize(n);
-  b.chunks.reserve(n / 4 + 16);
-  const double dt = b.dt_s;
+namespace {
+
+// Positions p + v dt of the n points of motion (6 doubles each) into prop, their cells into cell
+// and their 6-bit Morton code of the c / 4 sub-cells inside the cell into morton; lo and hi
+// receive the inclusive cell extent per axis.
+inline void PropagatePoints(const double* motion, std::size_t n, double dt, double inv_cell,
+                            double* prop, std::int32_t* cell, std::uint8_t* morton,
+                            std::int32_t* lo_out, std::int32_t* hi_out) {
+  const double sub_inv = 4.0 * inv_cell;  // Morton sub-cells of c / 4 inside a cell
   std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX};
   std::int32_t hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
   for (std::size_t i = 0; i < n; ++i) {
@@ -167,7 +162,7 @@ void StHashGrid::build_bin(int k) const {
     for (int a = 0; a < 3; ++a) {
       const double x = motion[6 * i + a] + motion[6 * i + 3 + a] * dt;
       prop[3 * i + a] = x;
-      const std::int32_t c = CellOf(x, inv_cell_);
+      const std::int32_t c = CellOf(x, inv_cell);
       cell[3 * i + a] = c;
       lo[a] = std::min(lo[a], c);
       hi[a] = std::max(hi[a], c);
@@ -176,6 +171,79 @@ void StHashGrid::build_bin(int k) const {
     }
     morton[i] = m;
   }
+  for (int a = 0; a < 3; ++a) {
+    lo_out[a] = lo[a];
+    hi_out[a] = hi[a];
+  }
+}
+
+// Dense bins: a stable counting sort of the points by their index in the lo/ext cell table:
+// order[] = point indices sorted by cell, point_start[] = per-cell offsets into order.
+void SortByDenseCell(const std::vector<std::int32_t>& cell, std::size_t n, const std::int32_t* lo,
+                     const std::int64_t* ext, std::vector<std::uint32_t>* slot,
+                     std::vector<std::uint32_t>* point_start, std::vector<std::uint32_t>* order) {
+  const std::int64_t cells = ext[0] * ext[1] * ext[2];
+  point_start->assign(static_cast<std::size_t>(cells) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t idx = ((std::int64_t{cell[3 * i]} - lo[0]) * ext[1] +
+                              (cell[3 * i + 1] - lo[1])) * ext[2] + (cell[3 * i + 2] - lo[2]);
+    (*slot)[i] = static_cast<std::uint32_t>(idx);
+    ++(*point_start)[static_cast<std::size_t>(idx) + 1];
+  }
+  std::partial_sum(point_start->begin(), point_start->end(), point_start->begin());
+  std::vector<std::uint32_t> fill(point_start->begin(), point_start->end() - 1);
+  for (std::size_t i = 0; i < n; ++i) (*order)[fill[(*slot)[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+// Sparse bins: points sorted by (packed cell key, index); keys[] = the distinct cell keys,
+// point_start[] = per-key offsets into order.
+void SortBySparseKey(const std::vector<std::int32_t>& cell, std::size_t n,
+                     std::vector<std::int64_t>* keys, std::vector<std::uint32_t>* point_start,
+                     std::vector<std::uint32_t>* order) {
+  std::vector<std::pair<std::int64_t, std::uint32_t>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    keyed[i] = {PackKey(cell[3 * i], cell[3 * i + 1], cell[3 * i + 2]), static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  keys->clear();
+  point_start->clear();
+  for (std::size_t j = 0; j < n; ++j) {
+    if (j == 0 || keyed[j].first != keyed[j - 1].first) {
+      keys->push_back(keyed[j].first);
+      point_start->push_back(static_cast<std::uint32_t>(j));
+    }
+    (*order)[j] = keyed[j].second;
+  }
+  point_start->push_back(static_cast<std::uint32_t>(n));
+}
+
+// Order one cell's points order[a0, a1) by (Morton code, index): a cell's points arrive in
+// ascending index order (the dense path is a stable counting sort, the sparse path sorts
+// (key, index) pairs), so a stable counting sort on the 6-bit code gives exactly that order.
+void MortonSortCell(const std::uint8_t* morton, std::uint32_t a0, std::uint32_t a1,
+                    std::uint32_t* scratch, std::uint32_t* order) {
+  std::uint32_t count[65] = {};
+  for (std::uint32_t j = a0; j < a1; ++j) ++count[morton[order[j]] + 1];
+  for (int m = 0; m < 64; ++m) count[m + 1] += count[m];
+  for (std::uint32_t j = a0; j < a1; ++j) scratch[count[morton[order[j]]]++] = order[j];
+  std::copy(scratch, scratch + (a1 - a0), order + a0);
+}
+
+}  // namespace
+
+void StHashGrid::build_bin(int k) const {
+  Bin& b = bins_[static_cast<std::size_t>(k)];
+  const std::size_t n = num_points_;
+  if (n == 0) return;
+  std::vector<double> prop(3 * n);
+  std::vector<std::int32_t> cell(3 * n);
+  std::vector<std::uint8_t> morton(n);
+  std::vector<std::uint32_t> slot(n), point_start, scratch(n);
+  std::vector<std::uint32_t>& order = b.order;
+  order.resize(n);
+  b.chunks.reserve(n / 4 + 16);
+  std::int32_t lo[3], hi[3];
+  PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
   std::int64_t ext[3];
   for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
   const std::int64_t cells = ext[0] * ext[1] * ext[2];
@@ -186,32 +254,9 @@ void StHashGrid::build_bin(int k) const {
       b.lo[a] = lo[a];
       b.n[a] = static_cast<std::int32_t>(ext[a]);
     }
-    point_start.assign(static_cast<std::size_t>(cells) + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int64_t idx = ((std::int64_t{cell[3 * i]} - lo[0]) * ext[1] +
-                                (cell[3 * i + 1] - lo[1])) * ext[2] + (cell[3 * i + 2] - lo[2]);
-      slot[i] = static_cast<std::uint32_t>(idx);
-      ++point_start[static_cast<std::size_t>(idx) + 1];
-    }
-    std::partial_sum(point_start.begin(), point_start.end(), point_start.begin());
-    std::vector<std::uint32_t> fill(point_start.begin(), point_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) order[fill[slot[i]]++] = static_cast<std::uint32_t>(i);
+    SortByDenseCell(cell, n, lo, ext, &slot, &point_start, &order);
   } else {
-    std::vector<std::pair<std::int64_t, std::uint32_t>> keyed(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      keyed[i] = {PackKey(cell[3 * i], cell[3 * i + 1], cell[3 * i + 2]), static_cast<std::uint32_t>(i)};
-    }
-    std::sort(keyed.begin(), keyed.end());
-    b.keys.clear();
-    point_start.clear();
-    for (std::size_t j = 0; j < n; ++j) {
-      if (j == 0 || keyed[j].first != keyed[j - 1].first) {
-        b.keys.push_back(keyed[j].first);
-        point_start.push_back(static_cast<std::uint32_t>(j));
-      }
-      order[j] = keyed[j].second;
-    }
-    point_start.push_back(static_cast<std::uint32_t>(n));
+    SortBySparseKey(cell, n, &b.keys, &point_start, &order);
   }
   // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box. The box
   //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
@@ -229,16 +274,7 @@ void StHashGrid::build_bin(int k) const {
       box.lo[a] = kInfF;
       box.hi[a] = -kInfF;
     }
-    if (a1 - a0 > 1) {
-      // Order by (Morton code, index): a cell's points arrive in ascending index order (step 1 is
-      // a stable counting sort, the sparse path sorts (key, index) pairs), so a stable counting sort
-      // on the 6-bit code gives exactly that order.
-      std::uint32_t count[65] = {};
-      for (std::uint32_t j = a0; j < a1; ++j) ++count[morton[order[j]] + 1];
-      for (int m = 0; m < 64; ++m) count[m + 1] += count[m];
-      for (std::uint32_t j = a0; j < a1; ++j) scratch[count[morton[order[j]]]++] = order[j];
-      std::copy(scratch.begin(), scratch.begin() + (a1 - a0), order.begin() + a0);
-    }
+    if (a1 - a0 > 1) MortonSortCell(morton.data(), a0, a1, scratch.data(), order.data());
     for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
       Chunk ch;
       ch.begin = c0;
@@ -299,6 +335,85 @@ struct CellVisit {
   std::uint32_t k0, k1;
 };
 
+// Adds the non-empty cells [c0, c1) whose box is closer than sqrt(best2) to visits, kept sorted
+// by (lb2, insertion order): deterministic. Box is the grid's cell box type.
+template <class Box>
+inline void AddCellVisits(std::uint32_t c0, std::uint32_t c1, const std::uint32_t* cell_start,
+                          const Box* boxes, const double* qv, double best2, CellVisit* visits,
+                          int* num_visits) {
+  for (std::uint32_t cell = c0; cell < c1; ++cell) {
+    const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
+    if (k0 == k1) continue;
+    const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
+    if (lb2 >= best2) continue;
+    int j = (*num_visits)++;
+    while (j > 0 && visits[j - 1].lb2 > lb2) {
+      visits[j] = visits[j - 1];
+      --j;
+    }
+    visits[j] = CellVisit{lb2, k0, k1};
+  }
+}
+
+// Column offsets in the order the 3 x 3 block is scanned (own column first).
+constexpr int kOrder[3] = {0, -1, 1};
+
+// Dense bins: the cells of the 3 x 3 x 3 block around cell (cx, cy, cz), clipped to the bin's
+// table once, into visits (columns whose x-y slab is beyond sqrt(best2) skipped); fx, fy are the
+// query's offsets inside its cell. BinT is the grid's bin type.
+template <class BinT>
+inline void AddDenseBlockVisits(const BinT& b, std::int32_t cx, std::int32_t cy, std::int32_t cz,
+                                double fx, double fy, double c, const double* qv, double best2,
+                                CellVisit* visits, int* num_visits) {
+  const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
+  const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
+  if (iz0 > iz1) return;
+  const std::uint32_t* cell_start = b.cell_start.data();
+  for (int ox : kOrder) {
+    const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
+    if (ix < 0 || ix >= b.n[0]) continue;
+    const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
+    for (int oy : kOrder) {
+      const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
+      if (iy < 0 || iy >= b.n[1]) continue;
+      const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
+      if (gx * gx + gy * gy >= best2) continue;
+      const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
+      AddCellVisits(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1),
+                    cell_start, b.cell_boxes.data(), qv, best2, visits, num_visits);
+    }
+  }
+}
+
+// Scans the visits nearest box first until a box lies beyond the best distance: chunk boxes prune
+// inside a cell; positions are recomputed from (p, v). Chunk is the grid's chunk type.
+template <class Chunk>
+inline void ScanVisits(const CellVisit* visits, int num_visits, const Chunk* chunks,
+                       const std::uint32_t* idx, const double* motion, double dt, const double* qv,
+                       double* best2_io, std::uint32_t* best_i_io) {
+  double best2 = *best2_io;
+  std::uint32_t best_i = *best_i_io;
+  for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
+    for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
+      const Chunk& ch = chunks[k];
+      if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
+      for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
+        const double* m = motion + 6 * static_cast<std::size_t>(idx[i]);
+        const double dx = (m[0] + m[3] * dt) - qv[0];
+        const double dy = (m[1] + m[4] * dt) - qv[1];
+        const double dz = (m[2] + m[5] * dt) - qv[2];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 < best2) {
+          best2 = d2;
+          best_i = idx[i];
+        }
+      }
+    }
+  }
+  *best2_io = best2;
+  *best_i_io = best_i;
+}
+
 }  // namespace
 
 void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0,
@@ -347,7 +462,6 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   // Offsets of the query inside its own cell along x and y (for the column lower bounds).
   const double fx = q.x() - cx * c;
   const double fy = q.y() - cy * c;
-  static constexpr int kOrder[3] = {0, -1, 1};
   const std::uint32_t* idx = b.order.data();
   const Chunk* chunks = b.chunks.data();
   const CellBox* boxes = b.cell_boxes.data();
@@ -357,40 +471,8 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   //    box beyond the best distance.
   CellVisit visits[27];
   int num_visits = 0;
-  auto consider = [&](std::uint32_t c0, std::uint32_t c1) {
-    for (std::uint32_t cell = c0; cell < c1; ++cell) {
-      const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
-      if (k0 == k1) continue;
-      const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
-      if (lb2 >= best2) continue;
-      // Insertion keeps visits sorted by (lb2, insertion order): deterministic.
-      int j = num_visits++;
-      while (j > 0 && visits[j - 1].lb2 > lb2) {
-        visits[j] = visits[j - 1];
-        --j;
-      }
-      visits[j] = CellVisit{lb2, k0, k1};
-    }
-  };
   if (b.dense) {
-    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once.
-    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
-    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
-    if (iz0 <= iz1) {
-      for (int ox : kOrder) {
-        const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
-        if (ix < 0 || ix >= b.n[0]) continue;
-        const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-        for (int oy : kOrder) {
-          const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
-          if (iy < 0 || iy >= b.n[1]) continue;
-          const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-          if (gx * gx + gy * gy >= best2) continue;
-          const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-          consider(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1));
-        }
-      }
-    }
+    AddDenseBlockVisits(b, cx, cy, cz, fx, fy, c, qv, best2, visits, &num_visits);
   } else {
     for (int ox : kOrder) {
       const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
@@ -399,30 +481,14 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
         if (gx * gx + gy * gy >= best2) continue;
         std::uint32_t c0 = 0, c1 = 0;
         column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
-        consider(c0, c1);
+        AddCellVisits(c0, c1, cell_start, boxes, qv, best2, visits, &num_visits);
       }
     }
   }
-  // 2. Scan: chunk boxes prune inside a cell; positions are recomputed from (p, v).
+  // 2. Scan the visits.
   const double dt = b.dt_s;
   const double* motion = motion_.data();
-  for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
-    for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
-      const Chunk& ch = chunks[k];
-      if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
-      for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
-        const double* m = motion + 6 * static_cast<std::size_t>(idx[i]);
-        const double dx = (m[0] + m[3] * dt) - qv[0];
-        const double dy = (m[1] + m[4] * dt) - qv[1];
-        const double dz = (m[2] + m[5] * dt) - qv[2];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 < best2) {
-          best2 = d2;
-          best_i = idx[i];
-        }
-      }
-    }
-  }
+  ScanVisits(visits, num_visits, chunks, idx, motion, dt, qv, &best2, &best_i);
   if (best_i != UINT32_MAX) {
     const double* m = motion + 6 * static_cast<std::size_t>(best_i);
     hit.point = Vec3(m[0] + m[3] * dt, m[1] + m[4] * dt, m[2] + m[5] * dt);
