@@ -86,6 +86,29 @@ int RatioTest(const Faces& f, const std::vector<double>& slack, const Vec3& d, s
 
 using Vec4 = Eigen::Vector4d;
 
+// Face i as the row (n_i, 1) of the ball problem's constraints n_i.x + r <= d_i.
+inline Vec4 BallRow(const Faces& f, int i) { return Vec4(f.nx[i], f.ny[i], f.nz[i], 1.0); }
+
+// Ratio test of the ball problem along dir from z over the constraints not kept active (those in
+// the working set except `leaving`, -1 for none); -1 when none limits the step (unbounded).
+int BallRatioTest(const Faces& f, const Vec4& z, const Vec4& dir, const std::vector<char>& in_work,
+                  int leaving, double* step) {
+  int enter = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < f.size(); ++i) {
+    if (in_work[i] && i != leaving) continue;
+    const double nd = BallRow(f, i).dot(dir);
+    if (nd <= 1e-12) continue;
+    const double s = std::max(0.0, f.d[i] - BallRow(f, i).dot(z)) / nd;
+    if (s < best) {
+      best = s;
+      enter = i;
+    }
+  }
+  *step = best;
+  return enter;
+}
+
 // max r s.t. n_i.x + r <= d_i (unit n_i): an active-set (primal simplex) method on z = (x, r).
 // z = (x0, min_i d_i - n_i.x0) is feasible for any x0, so there is no phase one. Bland's rule
 // (smallest index leaves, smallest index enters on ties) rules out cycling on the many degenerate
@@ -94,9 +117,8 @@ ChebyshevBall SolveBall(const Faces& f) {
   ChebyshevBall out;
   const int m = f.size();
   if (m == 0) return out;
-  auto row = [&](int i) { return Vec4(f.nx[i], f.ny[i], f.nz[i], 1.0); };
+  auto row = [&](int i) { return BallRow(f, i); };
   Vec4 z = Vec4::Zero();
-  std::vector<double> slack(m);
   int first = 0;
   for (int i = 1; i < m; ++i)
     if (f.d[i] < f.d[first]) first = i;
@@ -144,19 +166,8 @@ ChebyshevBall SolveBall(const Faces& f) {
       dir = -inv.col(leave);
     }
     dir.normalize();
-    // Ratio test over the constraints not kept active.
-    int enter = -1;
-    double best = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < m; ++i) {
-      if (in_work[i] && (leave < 0 || i != work[leave])) continue;
-      const double nd = row(i).dot(dir);
-      if (nd <= 1e-12) continue;
-      const double s = std::max(0.0, f.d[i] - row(i).dot(z)) / nd;
-      if (s < best) {
-        best = s;
-        enter = i;
-      }
-    }
+    double best = 0.0;
+    const int enter = BallRatioTest(f, z, dir, in_work, leave < 0 ? -1 : work[leave], &best);
     if (enter < 0) return out;  // unbounded radius
     z += best * dir;
     if (leave >= 0) {
@@ -228,28 +239,24 @@ ChebyshevBall LargestInscribedBall(const HPolytope& poly) {
   return SolveBall(ToFaces(WithoutDuplicateFaces(poly)));
 }
 
-std::vector<Vec3> EnumerateVertices(const HPolytope& poly_in, const VertexOptions& options) {
-  if (!poly_in.A.allFinite() || !poly_in.b.allFinite()) return {};
-  const Faces f = ToFaces(WithoutDuplicateFaces(poly_in));
+namespace {
+
+// slack[i] = d_i - n_i.x for every face of f.
+inline void SetSlack(const Faces& f, const Vec3& x, std::vector<double>* slack) {
   const int m = f.size();
-  if (m < 4) return {};
-  const ChebyshevBall ball = SolveBall(f);
-  if (!ball.bounded || ball.radius_m < -options.feasibility_tol_m) return {};
+  double* __restrict out = slack->data();
+  const double* __restrict nx = f.nx.data();
+  const double* __restrict ny = f.ny.data();
+  const double* __restrict nz = f.nz.data();
+  const double* __restrict dd = f.d.data();
+  for (int i = 0; i < m; ++i) out[i] = dd[i] - (nx[i] * x.x() + ny[i] * x.y() + nz[i] * x.z());
+}
 
-  const double active_tol = options.merge_tol_m;
-  std::vector<double> slack(m), scratch(m);
-  auto set_slack = [&](const Vec3& x) {
-    double* __restrict out = slack.data();
-    const double* __restrict nx = f.nx.data();
-    const double* __restrict ny = f.ny.data();
-    const double* __restrict nz = f.nz.data();
-    const double* __restrict dd = f.d.data();
-    for (int i = 0; i < m; ++i) out[i] = dd[i] - (nx[i] * x.x() + ny[i] * x.y() + nz[i] * x.z());
-  };
-
-  // Reach a first vertex: a ray to a face, a ray inside that face, a ray along the edge.
+// Reach a first vertex from *x (an interior point): a ray to a face, a ray inside that face, a ray
+// along the edge. False when a ray is unbounded.
+bool ReachFirstVertex(const Faces& f, Vec3* x, std::vector<double>* slack,
+                      std::vector<double>* scratch) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  Vec3 x = ball.center;
   Vec3 d(0.2672612419124244, 0.5345224838248488, 0.8017837257372732);
   int chosen[3] = {-1, -1, -1};
   for (int stage = 0; stage < 3; ++stage) {
@@ -260,27 +267,35 @@ std::vector<Vec3> EnumerateVertices(const HPolytope& poly_in, const VertexOption
     } else if (stage == 2) {
       d = f.n(chosen[0]).cross(f.n(chosen[1])).normalized();
     }
-    set_slack(x);
-    for (int k = 0; k < stage; ++k) slack[chosen[k]] = kInf;
+    SetSlack(f, *x, slack);
+    for (int k = 0; k < stage; ++k) (*slack)[chosen[k]] = kInf;
     double step = 0.0;
-    const int hit = RatioTest(f, slack, d, &scratch, &step);
-    if (hit < 0) return {};  // unbounded
-    x += step * d;
+    const int hit = RatioTest(f, *slack, d, scratch, &step);
+    if (hit < 0) return false;  // unbounded
+    *x += step * d;
     chosen[stage] = hit;
   }
+  return true;
+}
 
-  // Each pair of planes spans at most one edge (a line meets a convex set in one segment), so a pair
-  // walked from one end is never walked again from the other: every edge costs one ratio test.
+// Every vertex reachable from vertex x along edges into *verts (breadth first). Each pair of planes
+// spans at most one edge (a line meets a convex set in one segment), so a pair walked from one end
+// is never walked again from the other: every edge costs one ratio test. False when unbounded.
+bool WalkEdges(const Faces& f, const Vec3& x, const VertexOptions& options,
+               std::vector<double>* slack_io, std::vector<double>* scratch, std::vector<Vec3>* verts) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const int m = f.size();
+  const double active_tol = options.merge_tol_m;
+  std::vector<double>& slack = *slack_io;
   std::vector<char> walked(static_cast<std::size_t>(m) * m, 0);
-  std::vector<Vec3> verts;
   std::vector<Vec3> queue;
   std::vector<int> idx;
   idx.reserve(m);
-  AddUnique(&verts, x, options.merge_tol_m);
+  AddUnique(verts, x, options.merge_tol_m);
   queue.push_back(x);
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const Vec3 v = queue[head];
-    set_slack(v);
+    SetSlack(f, v, slack_io);
     idx.clear();
     for (int i = 0; i < m; ++i) {
       if (std::abs(slack[i]) <= active_tol) {
@@ -302,15 +317,32 @@ std::vector<Vec3> EnumerateVertices(const HPolytope& poly_in, const VertexOption
           for (int l : idx) feasible = feasible && f.n(l).dot(dir) <= 1e-9;
           if (!feasible) continue;
           double step = 0.0;
-          if (RatioTest(f, slack, dir, &scratch, &step) < 0) return {};  // unbounded
+          if (RatioTest(f, slack, dir, scratch, &step) < 0) return false;  // unbounded
           if (step <= options.merge_tol_m) continue;
           const Vec3 w = v + step * dir;
-          if (AddUnique(&verts, w, options.merge_tol_m)) queue.push_back(w);
+          if (AddUnique(verts, w, options.merge_tol_m)) queue.push_back(w);
         }
       }
     }
-    if (verts.size() > 100000) break;  // safety net, never reached on bounded input
+    if (verts->size() > 100000) break;  // safety net, never reached on bounded input
   }
+  return true;
+}
+
+}  // namespace
+
+std::vector<Vec3> EnumerateVertices(const HPolytope& poly_in, const VertexOptions& options) {
+  if (!poly_in.A.allFinite() || !poly_in.b.allFinite()) return {};
+  const Faces f = ToFaces(WithoutDuplicateFaces(poly_in));
+  const int m = f.size();
+  if (m < 4) return {};
+  const ChebyshevBall ball = SolveBall(f);
+  if (!ball.bounded || ball.radius_m < -options.feasibility_tol_m) return {};
+  std::vector<double> slack(m), scratch(m);
+  Vec3 x = ball.center;
+  if (!ReachFirstVertex(f, &x, &slack, &scratch)) return {};
+  std::vector<Vec3> verts;
+  if (!WalkEdges(f, x, options, &slack, &scratch, &verts)) return {};
   SortLex(&verts);
   return verts;
 }
