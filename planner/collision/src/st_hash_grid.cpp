@@ -355,33 +355,17 @@ inline void AddCellVisits(std::uint32_t c0, std::uint32_t c1, const std::uint32_
   }
 }
 
-// Column offsets in the order the 3 x 3 block is scanned (own column first).
-constexpr int kOrder[3] = {0, -1, 1};
-
-// Dense bins: the cells of the 3 x 3 x 3 block around cell (cx, cy, cz), clipped to the bin's
-// table once, into visits (columns whose x-y slab is beyond sqrt(best2) skipped); fx, fy are the
-// query's offsets inside its cell. BinT is the grid's bin type.
-template <class BinT>
-inline void AddDenseBlockVisits(const BinT& b, std::int32_t cx, std::int32_t cy, std::int32_t cz,
-                                double fx, double fy, double c, const double* qv, double best2,
-                                CellVisit* visits, int* num_visits) {
-  const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
-  const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
-  if (iz0 > iz1) return;
-  const std::uint32_t* cell_start = b.cell_start.data();
-  for (int ox : kOrder) {
-    const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
-    if (ix < 0 || ix >= b.n[0]) continue;
-    const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-    for (int oy : kOrder) {
-      const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
-      if (iy < 0 || iy >= b.n[1]) continue;
-      const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-      if (gx * gx + gy * gy >= best2) continue;
-      const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-      AddCellVisits(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1),
-                    cell_start, b.cell_boxes.data(), qv, best2, visits, num_visits);
-    }
+// The hit from the best point found (best_i, at squared distance best2), or "at least radius"
+// when none was closer (best_i == UINT32_MAX).
+inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, double best2,
+                       double radius, StGridHit* hit) {
+  if (best_i != UINT32_MAX) {
+    const double* m = motion + 6 * static_cast<std::size_t>(best_i);
+    hit->point = Vec3(m[0] + m[3] * dt, m[1] + m[4] * dt, m[2] + m[5] * dt);
+    hit->distance_m = std::sqrt(best2);
+    hit->exact = true;
+  } else {
+    hit->distance_m = radius;
   }
 }
 
@@ -462,6 +446,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   // Offsets of the query inside its own cell along x and y (for the column lower bounds).
   const double fx = q.x() - cx * c;
   const double fy = q.y() - cy * c;
+  static constexpr int kOrder[3] = {0, -1, 1};
   const std::uint32_t* idx = b.order.data();
   const Chunk* chunks = b.chunks.data();
   const CellBox* boxes = b.cell_boxes.data();
@@ -471,8 +456,28 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   //    box beyond the best distance.
   CellVisit visits[27];
   int num_visits = 0;
+  auto consider = [&](std::uint32_t c0, std::uint32_t c1) {
+    AddCellVisits(c0, c1, cell_start, boxes, qv, best2, visits, &num_visits);
+  };
   if (b.dense) {
-    AddDenseBlockVisits(b, cx, cy, cz, fx, fy, c, qv, best2, visits, &num_visits);
+    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once.
+    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
+    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
+    if (iz0 <= iz1) {
+      for (int ox : kOrder) {
+        const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
+        if (ix < 0 || ix >= b.n[0]) continue;
+        const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
+        for (int oy : kOrder) {
+          const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
+          if (iy < 0 || iy >= b.n[1]) continue;
+          const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
+          if (gx * gx + gy * gy >= best2) continue;
+          const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
+          consider(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1));
+        }
+      }
+    }
   } else {
     for (int ox : kOrder) {
       const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
@@ -481,22 +486,14 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
         if (gx * gx + gy * gy >= best2) continue;
         std::uint32_t c0 = 0, c1 = 0;
         column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
-        AddCellVisits(c0, c1, cell_start, boxes, qv, best2, visits, &num_visits);
+        consider(c0, c1);
       }
     }
   }
-  // 2. Scan the visits.
   const double dt = b.dt_s;
   const double* motion = motion_.data();
   ScanVisits(visits, num_visits, chunks, idx, motion, dt, qv, &best2, &best_i);
-  if (best_i != UINT32_MAX) {
-    const double* m = motion + 6 * static_cast<std::size_t>(best_i);
-    hit.point = Vec3(m[0] + m[3] * dt, m[1] + m[4] * dt, m[2] + m[5] * dt);
-    hit.distance_m = std::sqrt(best2);
-    hit.exact = true;
-  } else {
-    hit.distance_m = radius;
-  }
+  SetNearest(motion, dt, best_i, best2, radius, &hit);
   return hit;
 }
 
