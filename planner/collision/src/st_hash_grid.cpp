@@ -460,7 +460,8 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
     AddCellVisits(c0, c1, cell_start, boxes, qv, best2, visits, &num_visits);
   };
   if (b.dense) {
-    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once.
+    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once. Kept inline: as a helper it
+    // cost +1.2 % instructions per query (callgrind, BM_HashGridQuery/30 queries).
     const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
     const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
     if (iz0 <= iz1) {
