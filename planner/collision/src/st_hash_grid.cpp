@@ -25,6 +25,16 @@ namespace {
 // Cell coordinates are clamped to +-2^20 (2 000 km at c = 2 m) so they pack into 21 bits each.
 constexpr std::int64_t kCellLimit = (std::int64_t{1} << 20) - 2;
 
+// Squared distance from q to a point moving at constant velocity, dt after its observation
+// (m = px, py, pz, vx, vy, vz). The one expression both the full scan and the grid's scan use, so
+// that a cold bin's scan and the built bin give the same distances bit for bit.
+inline double PointDistance2(const double* m, double dt, const double* qv) {
+  const double dx = (m[0] + m[3] * dt) - qv[0];
+  const double dy = (m[1] + m[4] * dt) - qv[1];
+  const double dz = (m[2] + m[5] * dt) - qv[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
 // std::floor without a libm-style bit manipulation (x86-64 baseline has no roundsd): truncate,
 // then step down for negative non-integers. Bit-identical to std::floor for |x| < 2^52; anything
 // else (huge, inf, NaN) goes to std::floor.
@@ -120,10 +130,7 @@ StGridHit StHashGrid::scan_all(const Vec3& q, int k, double radius) const {
   const double* m = motion_.data();
   // The same expressions as the grid's scan in query(), so the same distances.
   for (std::size_t i = 0; i < num_points_; ++i, m += 6) {
-    const double dx = (m[0] + m[3] * dt) - qv[0];
-    const double dy = (m[1] + m[4] * dt) - qv[1];
-    const double dz = (m[2] + m[5] * dt) - qv[2];
-    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double d2 = PointDistance2(m, dt, qv);
     if (d2 < best2) {
       best2 = d2;
       best_i = i;
@@ -383,10 +390,7 @@ inline void ScanVisits(const CellVisit* visits, int num_visits, const Chunk* chu
       if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
       for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
         const double* m = motion + 6 * static_cast<std::size_t>(idx[i]);
-        const double dx = (m[0] + m[3] * dt) - qv[0];
-        const double dy = (m[1] + m[4] * dt) - qv[1];
-        const double dz = (m[2] + m[5] * dt) - qv[2];
-        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double d2 = PointDistance2(m, dt, qv);
         if (d2 < best2) {
           best2 = d2;
           best_i = idx[i];
