@@ -61,7 +61,9 @@ std::vector<double> Dijkstra(const RandomGrid& g, const Cell& start) {
   d[g.id(start)] = 0.0;
   open.push({0.0, g.id(start)});
   while (!open.empty()) {
-    const auto [dist, i] = open.top();
+    // Plain locals, not a structured binding: a lambda may not capture one before C++20.
+    const double dist = open.top().first;
+    const int i = open.top().second;
     open.pop();
     if (dist > d[i]) continue;
     const Cell c = {i % g.n, (i / g.n) % g.n, i / (g.n * g.n)};
