@@ -73,8 +73,13 @@ struct Problem {
   // are fixed, so these are computed once) and the trapezoidal weight.
   std::vector<Eigen::Matrix<double, Minco<S>::kCoeffs, 4>> basis;
   std::vector<double> sample_weight;
-  // Faces of polys[i] as contiguous (a_x, a_y, a_z, b) rows.
-  std::vector<std::vector<Eigen::Vector4d>> faces;
+  // Faces of polys[i], structure of arrays (a_x, a_y, a_z, b), so that the violations of all faces
+  // at a sample are one loop the compiler vectorises; viol_work holds them (sized to the most faces).
+  struct FaceArrays {
+    std::vector<double> ax, ay, az, b;
+  };
+  std::vector<FaceArrays> faces;
+  mutable std::vector<double> viol_work;
   // Workspaces reused by every evaluation.
   Eigen::Matrix3Xd q_work;
   Eigen::MatrixX3d grad_c_work;
@@ -107,11 +112,18 @@ struct Problem {
       }
     }
     faces.assign(polys.size(), {});
+    std::size_t most_faces = 0;
     for (std::size_t i = 0; i < polys.size(); ++i) {
+      FaceArrays& fa = faces[i];
       for (int h = 0; h < polys[i].num_faces(); ++h) {
-        faces[i].push_back(Eigen::Vector4d(polys[i].A(h, 0), polys[i].A(h, 1), polys[i].A(h, 2), polys[i].b(h)));
+        fa.ax.push_back(polys[i].A(h, 0));
+        fa.ay.push_back(polys[i].A(h, 1));
+        fa.az.push_back(polys[i].A(h, 2));
+        fa.b.push_back(polys[i].b(h));
       }
+      most_faces = std::max(most_faces, fa.b.size());
     }
+    viol_work.assign(most_faces, 0.0);
     zero_t = Eigen::VectorXd::Zero(durations.size());
   }
 
@@ -126,6 +138,32 @@ struct Problem {
     }
   }
 
+  // Corridor term of one sample at (px, py, pz) with trapezoidal weight w: adds to *cost and to the
+  // position column of *g; returns whether a face is violated. The same expressions in the same face
+  // order as a single fused loop (bit-identical), with the dot products in a separate vectorisable loop.
+  bool CorridorPenalty(const FaceArrays& fc, double px, double py, double pz, double w, double mu,
+                       double* cost, Eigen::Matrix<double, 3, 4>* g, double* max_violation) const {
+    const std::size_t nf = fc.b.size();
+    double* viol = viol_work.data();
+    const double* ax = fc.ax.data();
+    const double* ay = fc.ay.data();
+    const double* az = fc.az.data();
+    const double* b = fc.b.data();
+    for (std::size_t h = 0; h < nf; ++h) viol[h] = ax[h] * px + ay[h] * py + az[h] * pz - b[h];
+    if (max_violation) {
+      for (std::size_t h = 0; h < nf; ++h) *max_violation = std::max(*max_violation, viol[h]);
+    }
+    bool active = false;
+    double df = 0.0;
+    for (std::size_t h = 0; h < nf; ++h) {
+      if (viol[h] <= 0.0) continue;
+      *cost += opt.weight_corridor * w * SmoothedL1(viol[h], mu, &df);
+      g->col(0) += opt.weight_corridor * w * df * Vec3(ax[h], ay[h], az[h]);
+      active = true;
+    }
+    return active;
+  }
+
   // Sampled penalties of the current coefficients; adds dK/dc into grad (if non-null).
   double Penalties(Eigen::MatrixX3d* grad, double* max_violation, double* max_speed) const {
     constexpr int kc = Minco<S>::kCoeffs;
@@ -138,7 +176,7 @@ struct Problem {
     double cost = 0.0;
     for (int i = 0; i < minco.pieces(); ++i) {
       const Eigen::Matrix<double, kc, 3> c = minco.coeffs().template block<kc, 3>(kc * i, 0);
-      const std::vector<Eigen::Vector4d>& fc = faces[static_cast<std::size_t>(i)];
+      const FaceArrays& fc = faces[static_cast<std::size_t>(i)];
       Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
       bool touched = false;
       for (int j = 0; j <= kappa; ++j) {
@@ -147,17 +185,8 @@ struct Problem {
         const double w = sample_weight[sample];
         const Eigen::Matrix<double, 3, 4> d = c.transpose() * bm;  // pos, vel, acc, jerk
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
-        bool active = false;
         double df = 0.0;
-        const double px = d(0, 0), py = d(1, 0), pz = d(2, 0);
-        for (const Eigen::Vector4d& f : fc) {
-          const double viol = f(0) * px + f(1) * py + f(2) * pz - f(3);
-          if (max_violation) *max_violation = std::max(*max_violation, viol);
-          if (viol <= 0.0) continue;
-          cost += opt.weight_corridor * w * SmoothedL1(viol, mu, &df);
-          g.col(0) += opt.weight_corridor * w * df * f.head<3>();
-          active = true;
-        }
+        bool active = CorridorPenalty(fc, d(0, 0), d(1, 0), d(2, 0), w, mu, &cost, &g, max_violation);
         const double v2 = d.col(1).squaredNorm();
         if (max_speed) *max_speed = std::max(*max_speed, std::sqrt(v2));
         if (v2 > vmax2) {

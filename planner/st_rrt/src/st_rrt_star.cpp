@@ -22,6 +22,8 @@
 #endif
 #include <nanoflann.hpp>
 
+#include "nearest_set.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -85,6 +87,8 @@ struct StRrtStar::Impl {
   mutable int best_link = -1;
   // Scratch buffers.
   std::vector<std::pair<std::uint32_t, double>> near;
+  struct ParentCandidate { double cost; int rank; int id; };
+  std::vector<ParentCandidate> parent_work;
 
   explicit Impl(const StRrtOptions& o) : opt(o) { cloud.nodes = &nodes; }
 
@@ -138,16 +142,39 @@ struct StRrtStar::Impl {
     tree->findNeighbors(rs, q, nanoflann::SearchParams());
     return rs.size() ? static_cast<int>(idx) : -1;
   }
-  // Nodes within the 4-D radius, nearest first, at most max_neighbours.
+  // Nodes within the 4-D radius, nearest first (ties by id), at most max_neighbours.
   void radius_search(const Vec3& p, double t, double radius) {
-    near.clear();
     const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
-    nanoflann::RadiusResultSet<double, std::uint32_t> rs(radius * radius, near);
+    st_rrt_detail::NearestSet rs(radius * radius, static_cast<std::size_t>(std::max(opt.max_neighbours, 0)), &near);
     tree->findNeighbors(rs, q, nanoflann::SearchParams());
-    std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) {
-      return a.second < b.second || (a.second == b.second && a.first < b.first);
-    });
-    if (static_cast<int>(near.size()) > opt.max_neighbours) near.resize(opt.max_neighbours);
+  }
+  // The surviving neighbour (keep[id] set) of `nd` with the cheapest admissible edge into it, or -1;
+  // sets *cost. Candidates are tried in (cost, nearness) order and the first admissible one wins:
+  // the same node as testing all of them in nearness order with a strict "cheaper" test, with fewer
+  // edge checks (an orphan used to check every neighbour cheaper than the best so far).
+  int cheapest_admissible_parent(const ClearanceMap& map, const std::vector<char>& keep, const StNode& nd,
+                                 double* cost) {
+    radius_search(nd.p, nd.t_s, connect_radius(nd.radius_m));
+    std::vector<ParentCandidate>& cands = parent_work;
+    cands.clear();
+    for (std::size_t r = 0; r < near.size(); ++r) {
+      const std::uint32_t idx = near[r].first;
+      if (!keep[idx]) continue;
+      const StNode& q = nodes[idx];
+      const double c = q.cost + edge_cost(q.p, q.t_s, nd.p, nd.t_s);
+      if (c < std::numeric_limits<double>::infinity()) cands.push_back({c, static_cast<int>(r), static_cast<int>(idx)});
+    }
+    std::sort(cands.begin(), cands.end(),
+              [](const ParentCandidate& a, const ParentCandidate& b) {
+                return a.cost < b.cost || (a.cost == b.cost && a.rank < b.rank);
+              });
+    for (const ParentCandidate& c : cands) {
+      if (edge_admissible(map, nodes[static_cast<std::size_t>(c.id)], nd)) {
+        *cost = c.cost;
+        return c.id;
+      }
+    }
+    return -1;
   }
   double connect_radius(double r_new) const {
     const double d = opt.overlap_factor * (r_new + opt.r_max_m) - opt.overlap_margin_m;
@@ -230,10 +257,34 @@ struct StRrtStar::Impl {
     const double x = rng.uniform(lo.x(), hi.x());
     return Vec3(x, y, z);
   }
+  // The spheroid's frame depends only on its foci (the problem's start and goal): computed once per
+  // pair of foci instead of once per draw (a draw is redrawn up to max_redraws times when it leaves
+  // the bounds, so this was about 12 000 rotations per Initial cycle). Same expressions, same bits.
+  struct SpheroidFrame {
+    Vec3 a = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    Vec3 b = a;
+    double d = 0.0;
+    Vec3 centre = Vec3::Zero();
+    Mat3 rot = Mat3::Identity();
+  };
+  mutable SpheroidFrame frame;
+  const SpheroidFrame& frame_of(const Vec3& a, const Vec3& b) const {
+    if (frame.a != a || frame.b != b) {
+      frame.a = a;
+      frame.b = b;
+      frame.d = (b - a).norm();
+      frame.centre = 0.5 * (a + b);
+      frame.rot = Mat3::Identity();
+      if (frame.d > 1e-12) {
+        frame.rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), (b - a) / frame.d).toRotationMatrix();
+      }
+    }
+    return frame;
+  }
   // Uniform point in the prolate spheroid with foci a, b and major axis length `major`
   // (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample).
-  static Vec3 in_spheroid(Rng& rng, const Vec3& a, const Vec3& b, double major) {
-    const double d = (b - a).norm();
+  Vec3 in_spheroid(Rng& rng, const Vec3& a, const Vec3& b, double major) const {
+    const SpheroidFrame& f = frame_of(a, b);
     const double nz = rng.normal();  // z, y, x: see in_box
     const double ny = rng.normal();
     const double nx = rng.normal();
@@ -242,11 +293,9 @@ struct StRrtStar::Impl {
     if (n < 1e-12) x = Vec3(1, 0, 0); else x /= n;
     x *= std::cbrt(rng.uniform());
     const double r1 = 0.5 * major;
-    const double r2 = 0.5 * std::sqrt(std::max(major * major - d * d, 0.0));
+    const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
     const Vec3 scaled(r1 * x.x(), r2 * x.y(), r2 * x.z());
-    Mat3 rot = Mat3::Identity();
-    if (d > 1e-12) rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), (b - a) / d).toRotationMatrix();
-    return 0.5 * (a + b) + rot * scaled;
+    return f.centre + f.rot * scaled;
   }
 
   void sample(Rng& rng, Vec3* p, double* t) const {
@@ -569,19 +618,8 @@ StRrtEvaluation StRrtStar::evaluate(const ClearanceMap& map, bool repair) {
     }
     if (!repair) continue;
     // Orphan: cheapest admissible surviving node earlier in time.
-    m.radius_search(nd.p, nd.t_s, m.connect_radius(nd.radius_m));
-    int best = -1;
     double best_c = std::numeric_limits<double>::infinity();
-    for (const auto& [idx, d2] : m.near) {
-      (void)d2;
-      if (!keep[idx]) continue;
-      const StNode& q = m.nodes[idx];
-      const double c = q.cost + m.edge_cost(q.p, q.t_s, nd.p, nd.t_s);
-      if (c < best_c && m.edge_admissible(map, q, nd)) {
-        best_c = c;
-        best = static_cast<int>(idx);
-      }
-    }
+    const int best = m.cheapest_admissible_parent(map, keep, nd, &best_c);
     if (best >= 0) {
       nd.parent = best;
       nd.cost = best_c;  // provisional; compact() recomputes from the root
