@@ -7,8 +7,10 @@
 // and a column whose x-y slab is farther than the radius is skipped. The remaining cells are
 // scanned nearest bounding box first, so the best distance drops early and the cell and chunk box
 // tests prune most of the 27 cells (measured: ~3.3k -> see git log instructions per query).
-// Positions are recomputed as p + v * dt rather than stored per bin: the per-bin doubles were 10 MB
-// at 30 obstacles (5.2k points x 81 bins), the indices are 1.7 MB and (p, v) 250 kB.
+// Positions are stored per built bin (SoA, sorted order) instead of 4-byte indices into (p, v):
+// an index cost a dependent load and a multiply per point, and the points of one chunk were spread
+// over up to 8 cache lines of (p, v); now they are 3 short runs. Bins are lazy, so a cycle pays the
+// 24 bytes per point only for the bins it queries (all 81 bins at 30 obstacles: about 14 MB).
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -17,6 +19,10 @@
 #include <limits>
 #include <numeric>
 #include <utility>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 namespace spot {
 
@@ -42,27 +48,6 @@ inline double FastFloor(double x) {
   if (!(std::abs(x) < 4503599627370496.0)) return std::floor(x);
   const double t = static_cast<double>(static_cast<std::int64_t>(x));
   return t > x ? t - 1.0 : t;
-}
-
-// std::nextafter(f, -inf) / (f, +inf) for floats by stepping the bit pattern (same result for every
-// finite f; inf and NaN go to std::nextafter).
-inline float NextDown(float f) {
-  if (!std::isfinite(f)) return std::nextafter(f, -std::numeric_limits<float>::infinity());
-  if (f == 0.0f) return -std::numeric_limits<float>::denorm_min();
-  std::uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  u = f > 0.0f ? u - 1 : u + 1;
-  std::memcpy(&f, &u, sizeof u);
-  return f;
-}
-inline float NextUp(float f) {
-  if (!std::isfinite(f)) return std::nextafter(f, std::numeric_limits<float>::infinity());
-  if (f == 0.0f) return std::numeric_limits<float>::denorm_min();
-  std::uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  u = f > 0.0f ? u + 1 : u - 1;
-  std::memcpy(&f, &u, sizeof u);
-  return f;
 }
 
 std::int32_t CellOf(double x, double inv_cell) {
@@ -94,6 +79,8 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
       std::max(1, static_cast<int>(std::lround(options_.horizon_s / options_.time_bin_s)) + 1);
   bins_.resize(static_cast<std::size_t>(num_bins));
   built_ = std::make_unique<std::once_flag[]>(static_cast<std::size_t>(num_bins));
+  ready_ = std::make_unique<std::atomic<bool>[]>(static_cast<std::size_t>(num_bins));
+  for (int k = 0; k < num_bins; ++k) ready_[static_cast<std::size_t>(k)].store(false, std::memory_order_relaxed);
   scans_ = std::make_unique<std::atomic<int>[]>(static_cast<std::size_t>(num_bins));
   for (int k = 0; k < num_bins; ++k) scans_[static_cast<std::size_t>(k)].store(0, std::memory_order_relaxed);
   for (int k = 0; k < num_bins; ++k) bins_[static_cast<std::size_t>(k)].dt_s = k * options_.time_bin_s;
@@ -109,8 +96,14 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
 }
 
 const StHashGrid::Bin& StHashGrid::bin(int k) const {
-  std::call_once(built_[static_cast<std::size_t>(k)], [this, k] { build_bin(k); });
-  return bins_[static_cast<std::size_t>(k)];
+  const std::size_t i = static_cast<std::size_t>(k);
+  if (!ready_[i].load(std::memory_order_acquire)) {
+    std::call_once(built_[i], [this, k, i] {
+      build_bin(k);
+      ready_[i].store(true, std::memory_order_release);
+    });
+  }
+  return bins_[i];
 }
 
 void StHashGrid::prepare_all_bins() const {
@@ -151,6 +144,17 @@ int StHashGrid::num_built_bins() const {
   int c = 0;
   for (const Bin& b : bins_) c += b.cell_start.empty() ? 0 : 1;
   return c;
+}
+
+std::size_t StHashGrid::built_bin_bytes() const {
+  std::size_t bytes = 0;
+  for (const Bin& b : bins_) {
+    bytes += b.pos.capacity() * sizeof(double) + b.chunks.capacity() * sizeof(Chunk) +
+             b.cell_boxes.capacity() * sizeof(CellBox) + b.cell_start.capacity() * sizeof(std::uint32_t) +
+             b.keys.capacity() * sizeof(std::int64_t) +
+             (b.near_start.capacity() + b.near_cells.capacity()) * sizeof(std::uint32_t);
+  }
+  return bytes;
 }
 
 namespace {
@@ -236,6 +240,41 @@ void MortonSortCell(const std::uint8_t* morton, std::uint32_t a0, std::uint32_t 
   std::copy(scratch, scratch + (a1 - a0), order + a0);
 }
 
+// The query's scan order of a 3 x 3 x 3 block: x offset, then y offset, in this order, z ascending.
+constexpr int kScanOrder[3] = {0, -1, 1};
+
+// Fills b->near_start / near_cells (see the Bin comment) from b->lo, b->n and b->cell_start.
+template <class BinT>
+void BuildNearLists(BinT* b) {
+  const std::int64_t n0 = b->n[0], n1 = b->n[1], n2 = b->n[2];
+  const std::int64_t g0 = n0 + 2, g1 = n1 + 2, g2 = n2 + 2;
+  b->near_start.assign(static_cast<std::size_t>(g0 * g1 * g2) + 1, 0);
+  b->near_cells.clear();
+  std::size_t g = 0;
+  for (std::int64_t x = -1; x <= n0; ++x) {
+    for (std::int64_t y = -1; y <= n1; ++y) {
+      for (std::int64_t z = -1; z <= n2; ++z, ++g) {
+        b->near_start[g] = static_cast<std::uint32_t>(b->near_cells.size());
+        for (int ox : kScanOrder) {
+          const std::int64_t ix = x + ox;
+          if (ix < 0 || ix >= n0) continue;
+          for (int oy : kScanOrder) {
+            const std::int64_t iy = y + oy;
+            if (iy < 0 || iy >= n1) continue;
+            for (std::int64_t iz = std::max<std::int64_t>(z - 1, 0); iz <= std::min(z + 1, n2 - 1); ++iz) {
+              const std::size_t cell = static_cast<std::size_t>((ix * n1 + iy) * n2 + iz);
+              if (b->cell_start[cell] != b->cell_start[cell + 1]) {
+                b->near_cells.push_back(static_cast<std::uint32_t>(cell));
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  b->near_start[g] = static_cast<std::uint32_t>(b->near_cells.size());
+}
+
 }  // namespace
 
 void StHashGrid::build_bin(int k) const {
@@ -245,16 +284,14 @@ void StHashGrid::build_bin(int k) const {
   std::vector<double> prop(3 * n);
   std::vector<std::int32_t> cell(3 * n);
   std::vector<std::uint8_t> morton(n);
-  std::vector<std::uint32_t> slot(n), point_start, scratch(n);
-  std::vector<std::uint32_t>& order = b.order;
-  order.resize(n);
+  std::vector<std::uint32_t> slot(n), point_start, scratch(n), order(n);
   b.chunks.reserve(n / 4 + 16);
   std::int32_t lo[3], hi[3];
   PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
   std::int64_t ext[3];
   for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
-  const std::int64_t cells = ext[0] * ext[1] * ext[2];
-  b.dense = cells <= options_.max_dense_cells_per_bin;
+  const std::int64_t grown_cells = (ext[0] + 2) * (ext[1] + 2) * (ext[2] + 2);
+  b.dense = grown_cells <= options_.max_dense_cells_per_bin;
   // 1. order[] = point indices sorted by cell; point_start[] = per-cell offsets into order.
   if (b.dense) {
     for (int a = 0; a < 3; ++a) {
@@ -265,21 +302,18 @@ void StHashGrid::build_bin(int k) const {
   } else {
     SortBySparseKey(cell, n, &b.keys, &point_start, &order);
   }
-  // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box. The box
-  //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
-  //    coordinate once equals the min/max of the rounded coordinates (rounding is monotone).
+  // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box.
   const std::size_t num_cells = point_start.size() - 1;
   b.cell_start.assign(num_cells + 1, 0);
   b.cell_boxes.resize(num_cells);
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  constexpr float kInfF = std::numeric_limits<float>::infinity();
   for (std::size_t c = 0; c < num_cells; ++c) {
     const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
     b.cell_start[c] = static_cast<std::uint32_t>(b.chunks.size());
     CellBox box;
     for (int a = 0; a < 3; ++a) {
-      box.lo[a] = kInfF;
-      box.hi[a] = -kInfF;
+      box.lo[a] = kInf;
+      box.hi[a] = -kInf;
     }
     if (a1 - a0 > 1) MortonSortCell(morton.data(), a0, a1, scratch.data(), order.data());
     for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
@@ -295,8 +329,8 @@ void StHashGrid::build_bin(int k) const {
         }
       }
       for (int a = 0; a < 3; ++a) {
-        ch.lo[a] = mn[a] == kInf ? kInfF : NextDown(static_cast<float>(mn[a]));
-        ch.hi[a] = mx[a] == -kInf ? -kInfF : NextUp(static_cast<float>(mx[a]));
+        ch.lo[a] = mn[a];
+        ch.hi[a] = mx[a];
         box.lo[a] = std::min(box.lo[a], ch.lo[a]);
         box.hi[a] = std::max(box.hi[a], ch.hi[a]);
       }
@@ -305,6 +339,12 @@ void StHashGrid::build_bin(int k) const {
     b.cell_boxes[c] = box;
   }
   b.cell_start[num_cells] = static_cast<std::uint32_t>(b.chunks.size());
+  if (b.dense) BuildNearLists(&b);
+  // 3. The positions in that order (copies of prop: the closed form's doubles, bit for bit).
+  b.pos.resize(3 * n);
+  for (std::size_t j = 0; j < n; ++j) {
+    for (std::size_t a = 0; a < 3; ++a) b.pos[a * n + j] = prop[3 * static_cast<std::size_t>(order[j]) + a];
+  }
 }
 
 int StHashGrid::nearest_bin(double t_s) const {
@@ -312,7 +352,7 @@ int StHashGrid::nearest_bin(double t_s) const {
   const double x = (t_s - t_start_s_) / options_.time_bin_s;
   if (!(x > 0.0)) return 0;  // also NaN
   if (x >= last) return std::max(last, 0);
-  return std::min(last, static_cast<int>(std::floor(x + 0.5)));
+  return std::min(last, static_cast<int>(FastFloor(x + 0.5)));
 }
 
 int StHashGrid::num_sparse_bins() const {
@@ -324,16 +364,27 @@ int StHashGrid::num_sparse_bins() const {
 
 namespace {
 
-// Squared distance from q to a float box (0 inside; +inf for an empty box).
-inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
+// Squared distance from q to a box (0 inside; +inf for an empty box). A lower bound of the
+// squared distance of every point inside, as computed by ChunkNearest: rounding is monotone, so
+// lo <= p gives fl(lo - q) <= fl(p - q), and so on through the squares and the sum. Pruning with it
+// therefore never skips a point that would have won. x and y go through one SSE2 register pair
+// (the baseline of x86-64; the scalar form compiled to branches and was ~40 instructions).
+inline double BoxDistance2(const double* lo, const double* hi, const double* q) {
+#ifdef __SSE2__
+  const __m128d qxy = _mm_loadu_pd(q);
+  const __m128d gxy = _mm_max_pd(
+      _mm_max_pd(_mm_sub_pd(_mm_loadu_pd(lo), qxy), _mm_sub_pd(qxy, _mm_loadu_pd(hi))), _mm_setzero_pd());
+  const __m128d sxy = _mm_mul_pd(gxy, gxy);
+  const double gz = std::max(std::max(lo[2] - q[2], q[2] - hi[2]), 0.0);
+  return (_mm_cvtsd_f64(sxy) + _mm_cvtsd_f64(_mm_unpackhi_pd(sxy, sxy))) + gz * gz;
+#else
   double lb2 = 0.0;
   for (int a = 0; a < 3; ++a) {
-    const double below = static_cast<double>(lo[a]) - q[a];
-    const double above = q[a] - static_cast<double>(hi[a]);
-    const double g = std::max(std::max(below, above), 0.0);
+    const double g = std::max(std::max(lo[a] - q[a], q[a] - hi[a]), 0.0);
     lb2 += g * g;
   }
   return lb2;
+#endif
 }
 
 // A cell to scan: its box lower bound and its chunk range.
@@ -342,33 +393,29 @@ struct CellVisit {
   std::uint32_t k0, k1;
 };
 
-// Adds the non-empty cells [c0, c1) whose box is closer than sqrt(best2) to visits, kept sorted
-// by (lb2, insertion order): deterministic. Box is the grid's cell box type.
+// Adds the cell to visits if it is non-empty and its box is closer than sqrt(best2); visits stay
+// sorted by (lb2, insertion order): deterministic. Box is the grid's cell box type.
 template <class Box>
-inline void AddCellVisits(std::uint32_t c0, std::uint32_t c1, const std::uint32_t* cell_start,
-                          const Box* boxes, const double* qv, double best2, CellVisit* visits,
-                          int* num_visits) {
-  for (std::uint32_t cell = c0; cell < c1; ++cell) {
-    const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
-    if (k0 == k1) continue;
-    const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
-    if (lb2 >= best2) continue;
-    int j = (*num_visits)++;
-    while (j > 0 && visits[j - 1].lb2 > lb2) {
-      visits[j] = visits[j - 1];
-      --j;
-    }
-    visits[j] = CellVisit{lb2, k0, k1};
+inline void AddCellVisit(std::uint32_t cell, const std::uint32_t* cell_start, const Box* boxes,
+                         const double* qv, double best2, CellVisit* visits, int* num_visits) {
+  const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
+  if (k0 == k1) return;
+  const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
+  if (lb2 >= best2) return;
+  int j = (*num_visits)++;
+  while (j > 0 && visits[j - 1].lb2 > lb2) {
+    visits[j] = visits[j - 1];
+    --j;
   }
+  visits[j] = CellVisit{lb2, k0, k1};
 }
 
-// The hit from the best point found (best_i, at squared distance best2), or "at least radius"
-// when none was closer (best_i == UINT32_MAX).
-inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, double best2,
-                       double radius, StGridHit* hit) {
-  if (best_i != UINT32_MAX) {
-    const double* m = motion + 6 * static_cast<std::size_t>(best_i);
-    hit->point = Vec3(m[0] + m[3] * dt, m[1] + m[4] * dt, m[2] + m[5] * dt);
+// The hit from the best point found (slot best_j of the bin's positions, at squared distance
+// best2), or "at least radius" when none was closer (best_j == UINT32_MAX).
+inline void SetNearest(const double* px, const double* py, const double* pz, std::uint32_t best_j,
+                       double best2, double radius, StGridHit* hit) {
+  if (best_j != UINT32_MAX) {
+    hit->point = Vec3(px[best_j], py[best_j], pz[best_j]);
     hit->distance_m = std::sqrt(best2);
     hit->exact = true;
   } else {
@@ -376,50 +423,64 @@ inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, do
   }
 }
 
+// The nearest of the points [j0, j1) (at most 8) if it is closer than best2: returns its squared
+// distance and sets *best_j; otherwise returns best2. Same result as the sequential
+// "if (d2 < best2) take it" loop: the distances are computed first (a loop the compiler
+// vectorises), then two independent minimum chains that, like that loop, skip NaN; the slot is the
+// first one holding the minimum, which is the one the sequential loop keeps.
+inline double ChunkNearest(const double* px, const double* py, const double* pz, std::uint32_t j0,
+                           std::uint32_t j1, const double* qv, double best2, std::uint32_t* best_j) {
+  double d[8];
+  const std::uint32_t cnt = j1 - j0;
+  const double* x = px + j0;
+  const double* y = py + j0;
+  const double* z = pz + j0;
+  for (std::uint32_t j = 0; j < cnt; ++j) {
+    const double dx = x[j] - qv[0];
+    const double dy = y[j] - qv[1];
+    const double dz = z[j] - qv[2];
+    d[j] = dx * dx + dy * dy + dz * dz;
+  }
+  double m0 = best2, m1 = best2;
+  std::uint32_t j = 0;
+  for (; j + 1 < cnt; j += 2) {
+    m0 = d[j] < m0 ? d[j] : m0;
+    m1 = d[j + 1] < m1 ? d[j + 1] : m1;
+  }
+  if (j < cnt) m0 = d[j] < m0 ? d[j] : m0;
+  const double m = m1 < m0 ? m1 : m0;
+  if (m < best2) {
+    std::uint32_t first = 0;
+    while (d[first] != m) ++first;
+    *best_j = j0 + first;
+  }
+  return m;
+}
+
 // Scans the visits nearest box first until a box lies beyond the best distance: chunk boxes prune
-// inside a cell; positions are recomputed from (p, v). Chunk is the grid's chunk type.
+// inside a cell. Chunk is the grid's chunk type.
 template <class Chunk>
 inline void ScanVisits(const CellVisit* visits, int num_visits, const Chunk* chunks,
-                       const std::uint32_t* idx, const double* motion, double dt, const double* qv,
-                       double* best2_io, std::uint32_t* best_i_io) {
+                       const double* px, const double* py, const double* pz, const double* qv,
+                       double* best2_io, std::uint32_t* best_j_io) {
   double best2 = *best2_io;
-  std::uint32_t best_i = *best_i_io;
+  std::uint32_t best_j = *best_j_io;
   for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
     for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
       const Chunk& ch = chunks[k];
       if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
-      for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
-        const double* m = motion + 6 * static_cast<std::size_t>(idx[i]);
-        const double d2 = PointDistance2(m, dt, qv);
-        if (d2 < best2) {
-          best2 = d2;
-          best_i = idx[i];
-        }
-      }
+      best2 = ChunkNearest(px, py, pz, ch.begin, ch.end, qv, best2, &best_j);
     }
   }
   *best2_io = best2;
-  *best_i_io = best_i;
+  *best_j_io = best_j;
 }
 
 }  // namespace
 
 void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0,
                               std::int32_t z1, std::uint32_t* begin, std::uint32_t* end) const {
-  // Cell-index range (not chunk range) [begin, end) of column (x, y), z in [z0, z1].
-  *begin = *end = 0;
-  if (b.dense) {
-    const std::int64_t ix = std::int64_t{x} - b.lo[0];
-    const std::int64_t iy = std::int64_t{y} - b.lo[1];
-    if (ix < 0 || ix >= b.n[0] || iy < 0 || iy >= b.n[1]) return;
-    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{z0} - b.lo[2], 0);
-    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{z1} - b.lo[2], b.n[2] - 1);
-    if (iz0 > iz1) return;
-    const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-    *begin = static_cast<std::uint32_t>(base + iz0);
-    *end = static_cast<std::uint32_t>(base + iz1 + 1);
-    return;
-  }
+  // Cell-index range (not chunk range) [begin, end) of column (x, y), z in [z0, z1] (sparse bins).
   const auto first = std::lower_bound(b.keys.begin(), b.keys.end(), PackKey(x, y, z0));
   const auto last = std::upper_bound(first, b.keys.end(), PackKey(x, y, z1));
   *begin = static_cast<std::uint32_t>(first - b.keys.begin());
@@ -447,11 +508,6 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   double best2 = radius * radius;
   std::uint32_t best_i = UINT32_MAX;
   const double qv[3] = {q.x(), q.y(), q.z()};
-  // Offsets of the query inside its own cell along x and y (for the column lower bounds).
-  const double fx = q.x() - cx * c;
-  const double fy = q.y() - cy * c;
-  static constexpr int kOrder[3] = {0, -1, 1};
-  const std::uint32_t* idx = b.order.data();
   const Chunk* chunks = b.chunks.data();
   const CellBox* boxes = b.cell_boxes.data();
   const std::uint32_t* cell_start = b.cell_start.data();
@@ -460,45 +516,34 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   //    box beyond the best distance.
   CellVisit visits[27];
   int num_visits = 0;
-  auto consider = [&](std::uint32_t c0, std::uint32_t c1) {
-    AddCellVisits(c0, c1, cell_start, boxes, qv, best2, visits, &num_visits);
-  };
   if (b.dense) {
-    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once. Kept inline: as a helper it
-    // cost +1.2 % instructions per query (callgrind, BM_HashGridQuery/30 queries).
-    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
-    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
-    if (iz0 <= iz1) {
-      for (int ox : kOrder) {
-        const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
-        if (ix < 0 || ix >= b.n[0]) continue;
-        const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-        for (int oy : kOrder) {
-          const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
-          if (iy < 0 || iy >= b.n[1]) continue;
-          const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-          if (gx * gx + gy * gy >= best2) continue;
-          const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-          consider(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1));
-        }
+    // The query cell in the grown table; outside it no table cell is within one cell.
+    const std::int64_t gx = std::int64_t{cx} - b.lo[0] + 1;
+    const std::int64_t gy = std::int64_t{cy} - b.lo[1] + 1;
+    const std::int64_t gz = std::int64_t{cz} - b.lo[2] + 1;
+    const std::int64_t g0 = b.n[0] + 2, g1 = b.n[1] + 2, g2 = b.n[2] + 2;
+    if (gx >= 0 && gx < g0 && gy >= 0 && gy < g1 && gz >= 0 && gz < g2) {
+      const std::size_t g = static_cast<std::size_t>((gx * g1 + gy) * g2 + gz);
+      const std::uint32_t* near = b.near_cells.data();
+      for (std::uint32_t j = b.near_start[g]; j < b.near_start[g + 1]; ++j) {
+        AddCellVisit(near[j], cell_start, boxes, qv, best2, visits, &num_visits);
       }
     }
   } else {
-    for (int ox : kOrder) {
-      const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-      for (int oy : kOrder) {
-        const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-        if (gx * gx + gy * gy >= best2) continue;
+    for (int ox : kScanOrder) {
+      for (int oy : kScanOrder) {
         std::uint32_t c0 = 0, c1 = 0;
         column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
-        consider(c0, c1);
+        for (std::uint32_t cell = c0; cell < c1; ++cell) {
+          AddCellVisit(cell, cell_start, boxes, qv, best2, visits, &num_visits);
+        }
       }
     }
   }
-  const double dt = b.dt_s;
-  const double* motion = motion_.data();
-  ScanVisits(visits, num_visits, chunks, idx, motion, dt, qv, &best2, &best_i);
-  SetNearest(motion, dt, best_i, best2, radius, &hit);
+  const std::size_t n = num_points_;
+  const double* px = b.pos.data();
+  ScanVisits(visits, num_visits, chunks, px, px + n, px + 2 * n, qv, &best2, &best_i);
+  SetNearest(px, px + n, px + 2 * n, best_i, best2, radius, &hit);
   return hit;
 }
 

@@ -26,9 +26,12 @@
 // first, stopping at the first cell box farther than the best distance so far. A dense
 // cell-offset table over the bin's bounding box of cells makes a lookup one array read (a sorted key
 // array with binary search is the fallback for bins whose box would exceed
-// max_dense_cells_per_bin). Positions are not stored per bin: a bin holds 4-byte indices and the
-// position p + v * (k * time_bin_s) is recomputed from the one shared (p, v) array, which keeps the
-// grid a few MB (it fits the caches) and the distances bit-identical to that closed form.
+// max_dense_cells_per_bin). Each built bin stores its propagated positions p + v * (k * time_bin_s)
+// in that sorted order as three coordinate arrays (x, y, z), computed by the very expression of the
+// closed form, so distances stay bit-identical to it; a chunk's points are then three short
+// contiguous runs (no index into the shared (p, v) array, no multiply per point), which is what
+// makes the point loop cheap. A built bin costs about 24 bytes per point plus 32 per chunk and 28
+// per table cell (about 170 kB for the 5 151 points of the 30-cylinder benchmark).
 //
 // Bins are built lazily: build() stores (p, v) and the bin count; bin k is sorted on its first
 // query (std::call_once, so concurrent const queries stay safe). A cycle that queries a few bins
@@ -55,7 +58,8 @@ struct StHashGridOptions {
   double time_bin_s = 0.1;
   // Prediction horizon from t_start [s] (bins cover [t_start, t_start + horizon_s]).
   double horizon_s = 8.0;
-  // Largest dense cell table per bin (cells); larger bins use the sparse sorted-key fallback.
+  // Largest dense cell table per bin (cells of the bin's box of cells grown by one cell on each
+  // side); larger bins use the sparse sorted-key fallback.
   std::int64_t max_dense_cells_per_bin = 1 << 16;
   // The first this many queries of a bin scan every point (same distances, see the file comment)
   // instead of building the bin; the next query builds it. Building costs about 300 instructions
@@ -118,19 +122,23 @@ class StHashGrid {
   void prepare_all_bins() const;
   // Number of bins built so far (lazy build; for tests and benchmarks).
   int num_built_bins() const;
+  // Bytes held by the built bins' arrays (for benchmarks: memory per built bin).
+  std::size_t built_bin_bytes() const;
 
  private:
   // Up to 8 consecutive points of one cell with their bounding box.
+  // Boxes are doubles, exact min / max of the points: a lower bound by monotone rounding, and no
+  // float conversions in the box test (they were a third of its instructions).
   struct Chunk {
-    float lo[3];
-    float hi[3];
+    double lo[3];
+    double hi[3];
     std::uint32_t begin;  // index within the bin's order
     std::uint32_t end;
   };
   // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf).
   struct CellBox {
-    float lo[3];
-    float hi[3];
+    double lo[3];
+    double hi[3];
   };
   // One time bin: points sorted by cell plus a cell lookup structure.
   struct Bin {
@@ -141,10 +149,16 @@ class StHashGrid {
     bool dense = true;
     // Sparse mode: sorted unique packed cell keys, with cell_start (size keys + 1).
     std::vector<std::int64_t> keys;
+    // Dense mode: for every cell of the table grown by one cell on each side ((n0+2)*(n1+2)*(n2+2)
+    // cells from lo - 1), the non-empty table cells of its 3 x 3 x 3 block in the query's scan
+    // order (CSR: near_start has one offset per grown cell + 1 into near_cells). A query reads its
+    // candidate cells from one list instead of clipping 9 columns and testing 27 cells for emptiness.
+    std::vector<std::uint32_t> near_start;
+    std::vector<std::uint32_t> near_cells;
     // Offsets into this bin's chunks, per cell (dense: n0*n1*n2 + 1; sparse: keys + 1).
     std::vector<std::uint32_t> cell_start;
-    // Point indices into motion_, sorted by cell.
-    std::vector<std::uint32_t> order;
+    // Propagated positions sorted by cell: x of every point, then y, then z (3 * num_points).
+    std::vector<double> pos;
     // Chunks of the cells, cell after cell.
     std::vector<Chunk> chunks;
     // One box per cell (per entry of cell_start but the last).
@@ -156,7 +170,8 @@ class StHashGrid {
   const Bin& bin(int k) const;
   // Sort the points into bin k (called once per bin).
   void build_bin(int k) const;
-  // Range [begin, end) of cell indices (into cell_start) of column (x, y), z in [z0, z1] of bin b.
+  // Range [begin, end) of cell indices (into cell_start) of column (x, y), z in [z0, z1] of sparse
+  // bin b.
   void column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0, std::int32_t z1,
                     std::uint32_t* begin, std::uint32_t* end) const;
 
@@ -169,6 +184,8 @@ class StHashGrid {
   mutable std::vector<Bin> bins_;
   // One flag per bin.
   std::unique_ptr<std::once_flag[]> built_;
+  // Set (release) once bin k is built: a query's fast path is one acquire load, not call_once.
+  std::unique_ptr<std::atomic<bool>[]> ready_;
   // Queries answered by a full scan so far, per bin (see scan_queries_before_build).
   std::unique_ptr<std::atomic<int>[]> scans_;
   // Distance query over every point (a cold bin).
