@@ -7,10 +7,9 @@
 // and a column whose x-y slab is farther than the radius is skipped. The remaining cells are
 // scanned nearest bounding box first, so the best distance drops early and the cell and chunk box
 // tests prune most of the 27 cells (measured: ~3.3k -> see git log instructions per query).
-// Positions are stored per built bin (SoA, sorted order) instead of 4-byte indices into (p, v):
-// an index cost a dependent load and a multiply per point, and the points of one chunk were spread
-// over up to 8 cache lines of (p, v); now they are 3 short runs. Bins are lazy, so a cycle pays the
-// 24 bytes per point only for the bins it queries (all 81 bins at 30 obstacles: about 14 MB).
+// Positions are recomputed as p + v * dt rather than stored per bin: the per-bin doubles were 14 MB
+// at 30 obstacles (5.2k points x 81 bins, with double boxes), the indices are 1.7 MB and (p, v)
+// 250 kB; random queries over all bins were 1.4x slower with the doubles despite fewer instructions.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -48,6 +47,27 @@ inline double FastFloor(double x) {
   if (!(std::abs(x) < 4503599627370496.0)) return std::floor(x);
   const double t = static_cast<double>(static_cast<std::int64_t>(x));
   return t > x ? t - 1.0 : t;
+}
+
+// std::nextafter(f, -inf) / (f, +inf) for floats by stepping the bit pattern (same result for every
+// finite f; inf and NaN go to std::nextafter).
+inline float NextDown(float f) {
+  if (!std::isfinite(f)) return std::nextafter(f, -std::numeric_limits<float>::infinity());
+  if (f == 0.0f) return -std::numeric_limits<float>::denorm_min();
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  u = f > 0.0f ? u - 1 : u + 1;
+  std::memcpy(&f, &u, sizeof u);
+  return f;
+}
+inline float NextUp(float f) {
+  if (!std::isfinite(f)) return std::nextafter(f, std::numeric_limits<float>::infinity());
+  if (f == 0.0f) return std::numeric_limits<float>::denorm_min();
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  u = f > 0.0f ? u + 1 : u - 1;
+  std::memcpy(&f, &u, sizeof u);
+  return f;
 }
 
 std::int32_t CellOf(double x, double inv_cell) {
@@ -149,7 +169,7 @@ int StHashGrid::num_built_bins() const {
 std::size_t StHashGrid::built_bin_bytes() const {
   std::size_t bytes = 0;
   for (const Bin& b : bins_) {
-    bytes += b.pos.capacity() * sizeof(double) + b.chunks.capacity() * sizeof(Chunk) +
+    bytes += b.chunks.capacity() * sizeof(Chunk) +
              b.cell_boxes.capacity() * sizeof(CellBox) + b.cell_start.capacity() * sizeof(std::uint32_t) +
              b.keys.capacity() * sizeof(std::int64_t) +
              (b.near_start.capacity() + b.near_cells.capacity()) * sizeof(std::uint32_t);
@@ -284,7 +304,8 @@ void StHashGrid::build_bin(int k) const {
   std::vector<double> prop(3 * n);
   std::vector<std::int32_t> cell(3 * n);
   std::vector<std::uint8_t> morton(n);
-  std::vector<std::uint32_t> slot(n), point_start, scratch(n), order(n);
+  std::vector<std::uint32_t> slot(n), point_start, scratch(n);
+  std::vector<std::uint32_t> order(n);
   b.chunks.reserve(n / 4 + 16);
   std::int32_t lo[3], hi[3];
   PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
@@ -302,26 +323,30 @@ void StHashGrid::build_bin(int k) const {
   } else {
     SortBySparseKey(cell, n, &b.keys, &point_start, &order);
   }
-  // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box.
+  // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box. The box
+  //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
+  //    coordinate once equals the min/max of the rounded coordinates (rounding is monotone).
   const std::size_t num_cells = point_start.size() - 1;
   b.cell_start.assign(num_cells + 1, 0);
   b.cell_boxes.resize(num_cells);
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
   for (std::size_t c = 0; c < num_cells; ++c) {
     const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
     b.cell_start[c] = static_cast<std::uint32_t>(b.chunks.size());
     CellBox box;
     for (int a = 0; a < 3; ++a) {
-      box.lo[a] = kInf;
-      box.hi[a] = -kInf;
+      box.lo[a] = kInfF;
+      box.hi[a] = -kInfF;
     }
     if (a1 - a0 > 1) MortonSortCell(morton.data(), a0, a1, scratch.data(), order.data());
     for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
-      Chunk ch;
-      ch.begin = c0;
-      ch.end = std::min<std::uint32_t>(c0 + 8, a1);
+      Chunk ch{};
+      const std::uint32_t c1 = std::min<std::uint32_t>(c0 + 8, a1);
+      ch.count = c1 - c0;
+      std::copy(order.begin() + c0, order.begin() + c1, ch.idx);
       double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
-      for (std::uint32_t j = ch.begin; j < ch.end; ++j) {
+      for (std::uint32_t j = c0; j < c1; ++j) {
         const double* p = prop.data() + 3 * static_cast<std::size_t>(order[j]);
         for (int a = 0; a < 3; ++a) {
           mn[a] = std::min(mn[a], p[a]);
@@ -329,22 +354,19 @@ void StHashGrid::build_bin(int k) const {
         }
       }
       for (int a = 0; a < 3; ++a) {
-        ch.lo[a] = mn[a];
-        ch.hi[a] = mx[a];
+        ch.lo[a] = mn[a] == kInf ? kInfF : NextDown(static_cast<float>(mn[a]));
+        ch.hi[a] = mx[a] == -kInf ? -kInfF : NextUp(static_cast<float>(mx[a]));
         box.lo[a] = std::min(box.lo[a], ch.lo[a]);
         box.hi[a] = std::max(box.hi[a], ch.hi[a]);
       }
       b.chunks.push_back(ch);
     }
+    box.k0 = b.cell_start[c];
+    box.k1 = static_cast<std::uint32_t>(b.chunks.size());
     b.cell_boxes[c] = box;
   }
   b.cell_start[num_cells] = static_cast<std::uint32_t>(b.chunks.size());
   if (b.dense) BuildNearLists(&b);
-  // 3. The positions in that order (copies of prop: the closed form's doubles, bit for bit).
-  b.pos.resize(3 * n);
-  for (std::size_t j = 0; j < n; ++j) {
-    for (std::size_t a = 0; a < 3; ++a) b.pos[a * n + j] = prop[3 * static_cast<std::size_t>(order[j]) + a];
-  }
 }
 
 int StHashGrid::nearest_bin(double t_s) const {
@@ -364,23 +386,26 @@ int StHashGrid::num_sparse_bins() const {
 
 namespace {
 
-// Squared distance from q to a box (0 inside; +inf for an empty box). A lower bound of the
-// squared distance of every point inside, as computed by ChunkNearest: rounding is monotone, so
-// lo <= p gives fl(lo - q) <= fl(p - q), and so on through the squares and the sum. Pruning with it
-// therefore never skips a point that would have won. x and y go through one SSE2 register pair
-// (the baseline of x86-64; the scalar form compiled to branches and was ~40 instructions).
-inline double BoxDistance2(const double* lo, const double* hi, const double* q) {
+// Squared distance from q to a float box (0 inside; +inf for an empty box). A lower bound of the
+// squared distance of every point inside as PointDistance2 computes it: rounding is monotone, so
+// lo <= p gives fl(lo - q) <= fl(p - q), and so on through the squares and the sum; pruning with it
+// never skips a point that would have won. x and y go through one SSE2 register pair (the x86-64
+// baseline); the scalar loop compiled to branches and float conversions, ~40 instructions.
+inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
 #ifdef __SSE2__
   const __m128d qxy = _mm_loadu_pd(q);
-  const __m128d gxy = _mm_max_pd(
-      _mm_max_pd(_mm_sub_pd(_mm_loadu_pd(lo), qxy), _mm_sub_pd(qxy, _mm_loadu_pd(hi))), _mm_setzero_pd());
+  const __m128d lxy = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(lo))));
+  const __m128d hxy = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(hi))));
+  const __m128d gxy = _mm_max_pd(_mm_max_pd(_mm_sub_pd(lxy, qxy), _mm_sub_pd(qxy, hxy)), _mm_setzero_pd());
   const __m128d sxy = _mm_mul_pd(gxy, gxy);
-  const double gz = std::max(std::max(lo[2] - q[2], q[2] - hi[2]), 0.0);
+  const double gz = std::max(std::max(static_cast<double>(lo[2]) - q[2], q[2] - static_cast<double>(hi[2])), 0.0);
   return (_mm_cvtsd_f64(sxy) + _mm_cvtsd_f64(_mm_unpackhi_pd(sxy, sxy))) + gz * gz;
 #else
   double lb2 = 0.0;
   for (int a = 0; a < 3; ++a) {
-    const double g = std::max(std::max(lo[a] - q[a], q[a] - hi[a]), 0.0);
+    const double below = static_cast<double>(lo[a]) - q[a];
+    const double above = q[a] - static_cast<double>(hi[a]);
+    const double g = std::max(std::max(below, above), 0.0);
     lb2 += g * g;
   }
   return lb2;
@@ -396,11 +421,11 @@ struct CellVisit {
 // Adds the cell to visits if it is non-empty and its box is closer than sqrt(best2); visits stay
 // sorted by (lb2, insertion order): deterministic. Box is the grid's cell box type.
 template <class Box>
-inline void AddCellVisit(std::uint32_t cell, const std::uint32_t* cell_start, const Box* boxes,
-                         const double* qv, double best2, CellVisit* visits, int* num_visits) {
-  const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
+inline void AddCellVisit(const Box& box, const double* qv, double best2, CellVisit* visits,
+                         int* num_visits) {
+  const std::uint32_t k0 = box.k0, k1 = box.k1;
   if (k0 == k1) return;
-  const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
+  const double lb2 = BoxDistance2(box.lo, box.hi, qv);
   if (lb2 >= best2) return;
   int j = (*num_visits)++;
   while (j > 0 && visits[j - 1].lb2 > lb2) {
@@ -410,12 +435,13 @@ inline void AddCellVisit(std::uint32_t cell, const std::uint32_t* cell_start, co
   visits[j] = CellVisit{lb2, k0, k1};
 }
 
-// The hit from the best point found (slot best_j of the bin's positions, at squared distance
-// best2), or "at least radius" when none was closer (best_j == UINT32_MAX).
-inline void SetNearest(const double* px, const double* py, const double* pz, std::uint32_t best_j,
-                       double best2, double radius, StGridHit* hit) {
-  if (best_j != UINT32_MAX) {
-    hit->point = Vec3(px[best_j], py[best_j], pz[best_j]);
+// The hit from the best point found (best_i, at squared distance best2), or "at least radius"
+// when none was closer (best_i == UINT32_MAX).
+inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, double best2,
+                       double radius, StGridHit* hit) {
+  if (best_i != UINT32_MAX) {
+    const double* m = motion + 6 * static_cast<std::size_t>(best_i);
+    hit->point = Vec3(m[0] + m[3] * dt, m[1] + m[4] * dt, m[2] + m[5] * dt);
     hit->distance_m = std::sqrt(best2);
     hit->exact = true;
   } else {
@@ -423,23 +449,16 @@ inline void SetNearest(const double* px, const double* py, const double* pz, std
   }
 }
 
-// The nearest of the points [j0, j1) (at most 8) if it is closer than best2: returns its squared
-// distance and sets *best_j; otherwise returns best2. Same result as the sequential
-// "if (d2 < best2) take it" loop: the distances are computed first (a loop the compiler
-// vectorises), then two independent minimum chains that, like that loop, skip NaN; the slot is the
-// first one holding the minimum, which is the one the sequential loop keeps.
-inline double ChunkNearest(const double* px, const double* py, const double* pz, std::uint32_t j0,
-                           std::uint32_t j1, const double* qv, double best2, std::uint32_t* best_j) {
+// The nearest of the points idx[0, cnt) (cnt <= 8) if it is closer than best2: returns its
+// squared distance and sets *best_i to its index; otherwise returns best2. Same result as the
+// sequential "if (d2 < best2) take it" loop: the distances first, then two independent minimum
+// chains that, like that loop, skip NaN; the point is the first one holding the minimum, which is
+// the one the sequential loop keeps.
+inline double ChunkNearest(const std::uint32_t* idx, std::uint32_t cnt, const double* motion,
+                           double dt, const double* qv, double best2, std::uint32_t* best_i) {
   double d[8];
-  const std::uint32_t cnt = j1 - j0;
-  const double* x = px + j0;
-  const double* y = py + j0;
-  const double* z = pz + j0;
   for (std::uint32_t j = 0; j < cnt; ++j) {
-    const double dx = x[j] - qv[0];
-    const double dy = y[j] - qv[1];
-    const double dz = z[j] - qv[2];
-    d[j] = dx * dx + dy * dy + dz * dz;
+    d[j] = PointDistance2(motion + 6 * static_cast<std::size_t>(idx[j]), dt, qv);
   }
   double m0 = best2, m1 = best2;
   std::uint32_t j = 0;
@@ -452,7 +471,7 @@ inline double ChunkNearest(const double* px, const double* py, const double* pz,
   if (m < best2) {
     std::uint32_t first = 0;
     while (d[first] != m) ++first;
-    *best_j = j0 + first;
+    *best_i = idx[first];
   }
   return m;
 }
@@ -461,15 +480,15 @@ inline double ChunkNearest(const double* px, const double* py, const double* pz,
 // inside a cell. Chunk is the grid's chunk type.
 template <class Chunk>
 inline void ScanVisits(const CellVisit* visits, int num_visits, const Chunk* chunks,
-                       const double* px, const double* py, const double* pz, const double* qv,
-                       double* best2_io, std::uint32_t* best_j_io) {
+                       const double* motion, double dt, const double* qv, double* best2_io,
+                       std::uint32_t* best_j_io) {
   double best2 = *best2_io;
   std::uint32_t best_j = *best_j_io;
   for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
     for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
       const Chunk& ch = chunks[k];
       if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
-      best2 = ChunkNearest(px, py, pz, ch.begin, ch.end, qv, best2, &best_j);
+      best2 = ChunkNearest(ch.idx, ch.count, motion, dt, qv, best2, &best_j);
     }
   }
   *best2_io = best2;
@@ -510,7 +529,6 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   const double qv[3] = {q.x(), q.y(), q.z()};
   const Chunk* chunks = b.chunks.data();
   const CellBox* boxes = b.cell_boxes.data();
-  const std::uint32_t* cell_start = b.cell_start.data();
   // 1. The (at most 27) non-empty cells whose box is closer than the radius, nearest first: the
   //    first cells scanned usually hold the nearest point, and the scan stops at the first cell
   //    box beyond the best distance.
@@ -526,7 +544,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
       const std::size_t g = static_cast<std::size_t>((gx * g1 + gy) * g2 + gz);
       const std::uint32_t* near = b.near_cells.data();
       for (std::uint32_t j = b.near_start[g]; j < b.near_start[g + 1]; ++j) {
-        AddCellVisit(near[j], cell_start, boxes, qv, best2, visits, &num_visits);
+        AddCellVisit(boxes[near[j]], qv, best2, visits, &num_visits);
       }
     }
   } else {
@@ -535,15 +553,15 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
         std::uint32_t c0 = 0, c1 = 0;
         column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
         for (std::uint32_t cell = c0; cell < c1; ++cell) {
-          AddCellVisit(cell, cell_start, boxes, qv, best2, visits, &num_visits);
+          AddCellVisit(boxes[cell], qv, best2, visits, &num_visits);
         }
       }
     }
   }
-  const std::size_t n = num_points_;
-  const double* px = b.pos.data();
-  ScanVisits(visits, num_visits, chunks, px, px + n, px + 2 * n, qv, &best2, &best_i);
-  SetNearest(px, px + n, px + 2 * n, best_i, best2, radius, &hit);
+  const double dt = b.dt_s;
+  const double* motion = motion_.data();
+  ScanVisits(visits, num_visits, chunks, motion, dt, qv, &best2, &best_i);
+  SetNearest(motion, dt, best_i, best2, radius, &hit);
   return hit;
 }
 

@@ -26,12 +26,13 @@
 // first, stopping at the first cell box farther than the best distance so far. A dense
 // cell-offset table over the bin's bounding box of cells makes a lookup one array read (a sorted key
 // array with binary search is the fallback for bins whose box would exceed
-// max_dense_cells_per_bin). Each built bin stores its propagated positions p + v * (k * time_bin_s)
-// in that sorted order as three coordinate arrays (x, y, z), computed by the very expression of the
-// closed form, so distances stay bit-identical to it; a chunk's points are then three short
-// contiguous runs (no index into the shared (p, v) array, no multiply per point), which is what
-// makes the point loop cheap. A built bin costs about 24 bytes per point plus 32 per chunk and 28
-// per table cell (about 170 kB for the 5 151 points of the 30-cylinder benchmark).
+// max_dense_cells_per_bin). Dense bins also keep, per cell of that table grown by one cell, the list
+// of non-empty cells of its 3 x 3 x 3 block, so a query reads its candidate cells from one list.
+// Positions are not stored per bin: a bin holds 4-byte indices and the position
+// p + v * (k * time_bin_s) is recomputed from the one shared (p, v) array, which keeps the grid a
+// few MB (it fits the caches; per-bin SoA doubles were tried: 1.9x fewer instructions per query but
+// 1.4x slower on random queries, 14 MB of bins missing the L3) and the distances bit-identical to
+// that closed form.
 //
 // Bins are built lazily: build() stores (p, v) and the bin count; bin k is sorted on its first
 // query (std::call_once, so concurrent const queries stay safe). A cycle that queries a few bins
@@ -126,19 +127,21 @@ class StHashGrid {
   std::size_t built_bin_bytes() const;
 
  private:
-  // Up to 8 consecutive points of one cell with their bounding box.
-  // Boxes are doubles, exact min / max of the points: a lower bound by monotone rounding, and no
-  // float conversions in the box test (they were a third of its instructions).
-  struct Chunk {
-    double lo[3];
-    double hi[3];
-    std::uint32_t begin;  // index within the bin's order
-    std::uint32_t end;
+  // Up to 8 consecutive points of one cell: their bounding box and their indices into motion_,
+  // one cache line (a query's chunk visit is one line plus the points' (p, v), not three arrays).
+  struct alignas(64) Chunk {
+    float lo[3];
+    float hi[3];
+    std::uint32_t count;
+    std::uint32_t idx[8];
   };
-  // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf).
+  // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf) and its chunks
+  // [k0, k1), read together by a query.
   struct CellBox {
-    double lo[3];
-    double hi[3];
+    float lo[3];
+    float hi[3];
+    std::uint32_t k0;
+    std::uint32_t k1;
   };
   // One time bin: points sorted by cell plus a cell lookup structure.
   struct Bin {
@@ -157,8 +160,6 @@ class StHashGrid {
     std::vector<std::uint32_t> near_cells;
     // Offsets into this bin's chunks, per cell (dense: n0*n1*n2 + 1; sparse: keys + 1).
     std::vector<std::uint32_t> cell_start;
-    // Propagated positions sorted by cell: x of every point, then y, then z (3 * num_points).
-    std::vector<double> pos;
     // Chunks of the cells, cell after cell.
     std::vector<Chunk> chunks;
     // One box per cell (per entry of cell_start but the last).
