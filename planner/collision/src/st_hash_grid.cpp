@@ -33,11 +33,22 @@ constexpr std::int64_t kCellLimit = (std::int64_t{1} << 20) - 2;
 // Squared distance from q to a point moving at constant velocity, dt after its observation
 // (m = px, py, pz, vx, vy, vz). The one expression both the full scan and the grid's scan use, so
 // that a cold bin's scan and the built bin give the same distances bit for bit.
+// With SSE2 x and y share one register: the same IEEE operations in the same order (each lane
+// rounds alone, then (dx^2 + dy^2) + dz^2), so the same bits as the scalar form, in 14 instead of
+// 22 instructions.
 inline double PointDistance2(const double* m, double dt, const double* qv) {
+#ifdef __SSE2__
+  const __m128d dxy = _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(m), _mm_mul_pd(_mm_loadu_pd(m + 3), _mm_set1_pd(dt))),
+                                 _mm_loadu_pd(qv));
+  const __m128d sxy = _mm_mul_pd(dxy, dxy);
+  const double dz = (m[2] + m[5] * dt) - qv[2];
+  return (_mm_cvtsd_f64(sxy) + _mm_cvtsd_f64(_mm_unpackhi_pd(sxy, sxy))) + dz * dz;
+#else
   const double dx = (m[0] + m[3] * dt) - qv[0];
   const double dy = (m[1] + m[4] * dt) - qv[1];
   const double dz = (m[2] + m[5] * dt) - qv[2];
   return dx * dx + dy * dy + dz * dz;
+#endif
 }
 
 // std::floor without a libm-style bit manipulation (x86-64 baseline has no roundsd): truncate,
@@ -260,40 +271,43 @@ void MortonSortCell(const std::uint8_t* morton, std::uint32_t a0, std::uint32_t 
   std::copy(scratch, scratch + (a1 - a0), order + a0);
 }
 
-// The query's scan order of a 3 x 3 x 3 block: x offset, then y offset, in this order, z ascending.
-constexpr int kScanOrder[3] = {0, -1, 1};
-
-// Fills b->near_start / near_cells (see the Bin comment) from b->lo, b->n and b->cell_start.
+// Fills b->near_start / near_cells (see the Bin comment) from b->lo, b->n and b->cell_start:
+// every non-empty cell is entered into the lists of the 27 grown cells around it (a counting pass,
+// then a filling pass), so the cost follows the occupied cells, not the table (most of a bin's
+// table is empty space: filling every grown cell's list by looking at its 27 cells cost 40 % of
+// the bin build). Each list is in table order, (x, y, z) lexicographic.
 template <class BinT>
 void BuildNearLists(BinT* b) {
   const std::int64_t n0 = b->n[0], n1 = b->n[1], n2 = b->n[2];
-  const std::int64_t g0 = n0 + 2, g1 = n1 + 2, g2 = n2 + 2;
-  b->near_start.assign(static_cast<std::size_t>(g0 * g1 * g2) + 1, 0);
-  b->near_cells.clear();
-  std::size_t g = 0;
-  for (std::int64_t x = -1; x <= n0; ++x) {
-    for (std::int64_t y = -1; y <= n1; ++y) {
-      for (std::int64_t z = -1; z <= n2; ++z, ++g) {
-        b->near_start[g] = static_cast<std::uint32_t>(b->near_cells.size());
-        for (int ox : kScanOrder) {
-          const std::int64_t ix = x + ox;
-          if (ix < 0 || ix >= n0) continue;
-          for (int oy : kScanOrder) {
-            const std::int64_t iy = y + oy;
-            if (iy < 0 || iy >= n1) continue;
-            for (std::int64_t iz = std::max<std::int64_t>(z - 1, 0); iz <= std::min(z + 1, n2 - 1); ++iz) {
-              const std::size_t cell = static_cast<std::size_t>((ix * n1 + iy) * n2 + iz);
-              if (b->cell_start[cell] != b->cell_start[cell + 1]) {
-                b->near_cells.push_back(static_cast<std::uint32_t>(cell));
-              }
-            }
-          }
-        }
+  const std::int64_t g1 = n1 + 2, g2 = n2 + 2;
+  const std::size_t grown = static_cast<std::size_t>((n0 + 2) * g1 * g2);
+  std::vector<std::uint32_t> occupied;
+  for (std::size_t cell = 0; cell + 1 < b->cell_start.size(); ++cell) {
+    if (b->cell_start[cell] != b->cell_start[cell + 1]) occupied.push_back(static_cast<std::uint32_t>(cell));
+  }
+  b->near_start.assign(grown + 1, 0);
+  // Grown index of the table cell's own position is centre + offsets; the 27 neighbours are the
+  // 3 x 3 x 3 block of grown cells at (ix, iy, iz) .. (ix + 2, iy + 2, iz + 2).
+  auto for_block = [&](std::uint32_t cell, auto&& f) {
+    const std::int64_t iz = cell % n2, iy = (cell / n2) % n1, ix = cell / (n2 * n1);
+    for (std::int64_t x = ix; x <= ix + 2; ++x) {
+      for (std::int64_t y = iy; y <= iy + 2; ++y) {
+        const std::int64_t base = (x * g1 + y) * g2 + iz;
+        for (std::int64_t z = 0; z < 3; ++z) f(static_cast<std::size_t>(base + z));
       }
     }
+  };
+  for (const std::uint32_t cell : occupied) for_block(cell, [&](std::size_t g) { ++b->near_start[g + 1]; });
+  std::partial_sum(b->near_start.begin(), b->near_start.end(), b->near_start.begin());
+  b->near_cells.resize(b->near_start[grown]);
+  std::vector<std::uint32_t> fill(b->near_start.begin(), b->near_start.end() - 1);
+  for (const std::uint32_t cell : occupied) {
+    for_block(cell, [&](std::size_t g) { b->near_cells[fill[g]++] = cell; });
   }
-  b->near_start[g] = static_cast<std::uint32_t>(b->near_cells.size());
 }
+
+// The query's scan order of a sparse bin's 3 x 3 columns (x offset, then y offset).
+constexpr int kScanOrder[3] = {0, -1, 1};
 
 }  // namespace
 
@@ -558,6 +572,9 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
       }
     }
   }
+  // The visits' first chunks are independent loads: start them all before the scan's dependent
+  // chain (box, then points) needs them.
+  for (int v = 0; v < num_visits; ++v) __builtin_prefetch(chunks + visits[v].k0);
   const double dt = b.dt_s;
   const double* motion = motion_.data();
   ScanVisits(visits, num_visits, chunks, motion, dt, qv, &best2, &best_i);
