@@ -59,13 +59,16 @@ BENCHMARK(BM_HashGridBuild)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
 void BM_HashGridBuildAllBins(benchmark::State& state) {
   std::vector<Vec3> pts, vel;
   CylinderCloud(static_cast<int>(state.range(0)), 1, &pts, &vel);
+  double bytes_per_bin = 0.0;
   for (auto _ : state) {
     StHashGrid grid;
     grid.build(pts, vel, 0.0);
     grid.prepare_all_bins();
     benchmark::DoNotOptimize(grid.num_bins());
+    bytes_per_bin = static_cast<double>(grid.built_bin_bytes()) / grid.num_bins();
   }
   state.counters["points"] = static_cast<double>(pts.size());
+  state.counters["bytes_per_bin"] = bytes_per_bin;  // memory of one built bin (mean over the bins)
 }
 BENCHMARK(BM_HashGridBuildAllBins)->Arg(10)->Arg(30)->Unit(benchmark::kMillisecond);
 

@@ -320,7 +320,6 @@ void StHashGrid::build_bin(int k) const {
   std::vector<std::uint8_t> morton(n);
   std::vector<std::uint32_t> slot(n), point_start, scratch(n);
   std::vector<std::uint32_t> order(n);
-  b.chunks.reserve(n / 4 + 16);
   std::int32_t lo[3], hi[3];
   PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
   std::int64_t ext[3];
@@ -341,6 +340,9 @@ void StHashGrid::build_bin(int k) const {
   //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
   //    coordinate once equals the min/max of the rounded coordinates (rounding is monotone).
   const std::size_t num_cells = point_start.size() - 1;
+  std::size_t num_chunks = 0;  // exactly, so that a 64-byte chunk array holds no slack
+  for (std::size_t c = 0; c < num_cells; ++c) num_chunks += (point_start[c + 1] - point_start[c] + 7) / 8;
+  b.chunks.reserve(num_chunks);
   b.cell_start.assign(num_cells + 1, 0);
   b.cell_boxes.resize(num_cells);
   constexpr double kInf = std::numeric_limits<double>::infinity();
