@@ -1,15 +1,16 @@
 // Spatio-temporal hash grid (SPOT paper, Algorithms 1 and 2). See the header for the contract.
 //
 // Why this layout: Alg. 2 is called for every tree node and every edge sample, so a query must be a
-// handful of array reads. Per bin the points are counting-sorted by cell in (x, y, z) order; the
-// three z cells of a column are then one contiguous range, so the 27-cell scan is 9 range scans.
-// The search radius starts at the cell size (anything farther is reported as "at least c" anyway),
-// and a column whose x-y slab is farther than the radius is skipped. The remaining cells are
-// scanned nearest bounding box first, so the best distance drops early and the cell and chunk box
-// tests prune most of the 27 cells (measured: ~3.3k -> see git log instructions per query).
-// Positions are recomputed as p + v * dt rather than stored per bin: the per-bin doubles were 14 MB
-// at 30 obstacles (5.2k points x 81 bins, with double boxes), the indices are 1.7 MB and (p, v)
-// 250 kB; random queries over all bins were 1.4x slower with the doubles despite fewer instructions.
+// handful of array reads. Per bin the points are counting-sorted by cell in (x, y, z) order. A
+// dense bin keeps, for every cell around it, the list of its non-empty neighbour cells, so a query
+// reads its candidates from one list (clipping 9 columns and testing 27 cells for emptiness was a
+// third of a query's instructions). The search radius starts at the cell size (anything farther is
+// reported as "at least c" anyway); the cells are scanned nearest bounding box first, so the best
+// distance drops early and the cell and chunk box tests (SSE2, x and y in one register) prune most
+// of them. A chunk (8 points) is one cache line: box and point indices.
+// Positions are recomputed as p + v * dt rather than stored per bin: per-bin SoA doubles (tried:
+// 1 490 instead of 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and
+// random queries over all bins got slower (945 against 683 ns CPU, loaded machine), not faster.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>

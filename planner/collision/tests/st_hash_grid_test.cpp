@@ -151,6 +151,44 @@ TEST(StHashGrid, ColdBinScansEqualTheBuiltGridAndTheOracle) {
   EXPECT_EQ(cold.num_built_bins(), 1);
 }
 
+// With a cap the search radius is min(c, cap): exact below it, that value otherwise, in dense and
+// sparse bins, at negative coordinates and for times outside the horizon.
+TEST(StHashGrid, CappedQueriesAreExactBelowTheCapAndSaturateAtIt) {
+  Rng rng(23);
+  for (const std::int64_t max_dense : {StHashGridOptions{}.max_dense_cells_per_bin, std::int64_t{0}}) {
+    StHashGridOptions opt;
+    opt.max_dense_cells_per_bin = max_dense;
+    std::vector<Vec3> pts, vel;
+    test::MovingClusters(rng, 15, 25, Vec3(-9, -9, -3), Vec3(4, 4, 3), 1.0, &pts, &vel);
+    const double t0 = rng.uniform(-3.0, 3.0);
+    StHashGrid grid;
+    grid.build(pts, vel, t0, opt);
+    int exact = 0, capped = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const std::size_t j = rng.uniform_int(pts.size());
+      const Vec3 q = pts[j] + vel[j] * rng.uniform(0, 8) +
+                     Vec3{rng.normal(0, 0.7), rng.normal(0, 0.7), rng.normal(0, 0.7)};
+      const double t = t0 + rng.uniform(-2.0, 11.0);
+      const double cap = rng.uniform(0.05, 2.5);
+      const double radius = std::min(opt.cell_size_m, cap);
+      const double oracle = OracleDistance(pts, vel, t0, opt, q, t);
+      const StGridHit hit = grid.query(q, t, cap);
+      if (oracle < radius - 1e-12) {
+        ++exact;
+        ASSERT_TRUE(hit.exact);
+        ASSERT_NEAR(hit.distance_m, oracle, 1e-12);
+      } else if (oracle > radius + 1e-12) {
+        ++capped;
+        ASSERT_FALSE(hit.exact);
+        ASSERT_EQ(hit.distance_m, radius);
+      }
+      ASSERT_EQ(grid.distance_capped(q, t, cap), std::min(hit.distance_m, cap));
+    }
+    EXPECT_GT(exact, 300);
+    EXPECT_GT(capped, 300);
+  }
+}
+
 TEST(StHashGrid, NearestBinRoundsAndClampsToTheHorizon) {
   StHashGrid grid;
   grid.build({Vec3(0, 0, 0)}, {Vec3(1, 0, 0)}, 10.0);

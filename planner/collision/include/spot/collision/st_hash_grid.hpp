@@ -19,20 +19,18 @@
 // With a cap (query(q, t, cap_m)) the search radius is min(c, cap): exact below it, that value
 // otherwise; threshold tests (is D < 0.5 m?) are then much cheaper than a full query.
 //
-// Storage is flat: per bin, the point indices are sorted by cell (x, y, z lexicographic), so the
-// three z cells of one (x, y) column are contiguous; inside a cell they are in Morton order of c/4
-// sub-cells and grouped in chunks of 8 with a bounding box, so that far chunks are skipped; every
-// cell carries the bounding box of its points too, and a query visits its 27 cells nearest box
-// first, stopping at the first cell box farther than the best distance so far. A dense
-// cell-offset table over the bin's bounding box of cells makes a lookup one array read (a sorted key
-// array with binary search is the fallback for bins whose box would exceed
-// max_dense_cells_per_bin). Dense bins also keep, per cell of that table grown by one cell, the list
-// of non-empty cells of its 3 x 3 x 3 block, so a query reads its candidate cells from one list.
-// Positions are not stored per bin: a bin holds 4-byte indices and the position
-// p + v * (k * time_bin_s) is recomputed from the one shared (p, v) array, which keeps the grid a
-// few MB (it fits the caches; per-bin SoA doubles were tried: 1.9x fewer instructions per query but
-// 1.4x slower on random queries, 14 MB of bins missing the L3) and the distances bit-identical to
-// that closed form.
+// Storage is flat: per bin, the point indices are sorted by cell (x, y, z lexicographic); inside a
+// cell they are in Morton order of c/4 sub-cells and grouped in chunks of 8 with a bounding box
+// (one 64-byte record: box and indices), so that far chunks are skipped; every cell carries the
+// bounding box of its points and its chunk range too, and a query visits its (at most 27) non-empty
+// neighbour cells nearest box first, stopping at the first cell box farther than the best distance
+// so far. A dense cell table over the bin's bounding box of cells grown by one cell lists, per
+// cell, its non-empty neighbour cells, so finding the candidates is one array read (a sorted key
+// array with binary search is the fallback for bins whose grown box would exceed
+// max_dense_cells_per_bin). Positions are not stored per bin: the position p + v * (k * time_bin_s)
+// is recomputed from the one shared (p, v) array, which keeps the grid a few MB (about 70 kB per
+// built bin at 5 151 points; it fits the caches) and the distances bit-identical to that closed
+// form.
 //
 // Bins are built lazily: build() stores (p, v) and the bin count; bin k is sorted on its first
 // query (std::call_once, so concurrent const queries stay safe). A cycle that queries a few bins
@@ -153,9 +151,9 @@ class StHashGrid {
     // Sparse mode: sorted unique packed cell keys, with cell_start (size keys + 1).
     std::vector<std::int64_t> keys;
     // Dense mode: for every cell of the table grown by one cell on each side ((n0+2)*(n1+2)*(n2+2)
-    // cells from lo - 1), the non-empty table cells of its 3 x 3 x 3 block in the query's scan
-    // order (CSR: near_start has one offset per grown cell + 1 into near_cells). A query reads its
-    // candidate cells from one list instead of clipping 9 columns and testing 27 cells for emptiness.
+    // cells from lo - 1), the non-empty table cells of its 3 x 3 x 3 block in table order (CSR:
+    // near_start has one offset per grown cell + 1 into near_cells). A query reads its candidate
+    // cells from one list instead of clipping 9 columns and testing 27 cells for emptiness.
     std::vector<std::uint32_t> near_start;
     std::vector<std::uint32_t> near_cells;
     // Offsets into this bin's chunks, per cell (dense: n0*n1*n2 + 1; sparse: keys + 1).
