@@ -1,14 +1,16 @@
 // Spatio-temporal hash grid (SPOT paper, Algorithms 1 and 2). See the header for the contract.
 //
 // Why this layout: Alg. 2 is called for every tree node and every edge sample, so a query must be a
-// handful of array reads. Per bin the points are counting-sorted by cell in (x, y, z) order; the
-// three z cells of a column are then one contiguous range, so the 27-cell scan is 9 range scans.
-// The search radius starts at the cell size (anything farther is reported as "at least c" anyway),
-// and a column whose x-y slab is farther than the radius is skipped. The remaining cells are
-// scanned nearest bounding box first, so the best distance drops early and the cell and chunk box
-// tests prune most of the 27 cells (measured: ~3.3k -> see git log instructions per query).
-// Positions are recomputed as p + v * dt rather than stored per bin: the per-bin doubles were 10 MB
-// at 30 obstacles (5.2k points x 81 bins), the indices are 1.7 MB and (p, v) 250 kB.
+// handful of array reads. Per bin the points are counting-sorted by cell in (x, y, z) order. A
+// dense bin keeps, for every cell around it, the list of its non-empty neighbour cells, so a query
+// reads its candidates from one list (clipping 9 columns and testing 27 cells for emptiness was a
+// third of a query's instructions). The search radius starts at the cell size (anything farther is
+// reported as "at least c" anyway); the cells are scanned nearest bounding box first, so the best
+// distance drops early and the cell and chunk box tests (SSE2, x and y in one register) prune most
+// of them. A chunk (8 points) is one cache line: box and point indices.
+// Positions are recomputed as p + v * dt rather than stored per bin: per-bin SoA doubles (tried:
+// 1 490 instead of 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and
+// random queries over all bins got slower (945 against 683 ns CPU, loaded machine), not faster.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -17,6 +19,10 @@
 #include <limits>
 #include <numeric>
 #include <utility>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 namespace spot {
 
@@ -28,11 +34,22 @@ constexpr std::int64_t kCellLimit = (std::int64_t{1} << 20) - 2;
 // Squared distance from q to a point moving at constant velocity, dt after its observation
 // (m = px, py, pz, vx, vy, vz). The one expression both the full scan and the grid's scan use, so
 // that a cold bin's scan and the built bin give the same distances bit for bit.
+// With SSE2 x and y share one register: the same IEEE operations in the same order (each lane
+// rounds alone, then (dx^2 + dy^2) + dz^2), so the same bits as the scalar form, in 14 instead of
+// 22 instructions.
 inline double PointDistance2(const double* m, double dt, const double* qv) {
+#ifdef __SSE2__
+  const __m128d dxy = _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(m), _mm_mul_pd(_mm_loadu_pd(m + 3), _mm_set1_pd(dt))),
+                                 _mm_loadu_pd(qv));
+  const __m128d sxy = _mm_mul_pd(dxy, dxy);
+  const double dz = (m[2] + m[5] * dt) - qv[2];
+  return (_mm_cvtsd_f64(sxy) + _mm_cvtsd_f64(_mm_unpackhi_pd(sxy, sxy))) + dz * dz;
+#else
   const double dx = (m[0] + m[3] * dt) - qv[0];
   const double dy = (m[1] + m[4] * dt) - qv[1];
   const double dz = (m[2] + m[5] * dt) - qv[2];
   return dx * dx + dy * dy + dz * dz;
+#endif
 }
 
 // std::floor without a libm-style bit manipulation (x86-64 baseline has no roundsd): truncate,
@@ -94,6 +111,8 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
       std::max(1, static_cast<int>(std::lround(options_.horizon_s / options_.time_bin_s)) + 1);
   bins_.resize(static_cast<std::size_t>(num_bins));
   built_ = std::make_unique<std::once_flag[]>(static_cast<std::size_t>(num_bins));
+  ready_ = std::make_unique<std::atomic<bool>[]>(static_cast<std::size_t>(num_bins));
+  for (int k = 0; k < num_bins; ++k) ready_[static_cast<std::size_t>(k)].store(false, std::memory_order_relaxed);
   scans_ = std::make_unique<std::atomic<int>[]>(static_cast<std::size_t>(num_bins));
   for (int k = 0; k < num_bins; ++k) scans_[static_cast<std::size_t>(k)].store(0, std::memory_order_relaxed);
   for (int k = 0; k < num_bins; ++k) bins_[static_cast<std::size_t>(k)].dt_s = k * options_.time_bin_s;
@@ -109,8 +128,14 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
 }
 
 const StHashGrid::Bin& StHashGrid::bin(int k) const {
-  std::call_once(built_[static_cast<std::size_t>(k)], [this, k] { build_bin(k); });
-  return bins_[static_cast<std::size_t>(k)];
+  const std::size_t i = static_cast<std::size_t>(k);
+  if (!ready_[i].load(std::memory_order_acquire)) {
+    std::call_once(built_[i], [this, k, i] {
+      build_bin(k);
+      ready_[i].store(true, std::memory_order_release);
+    });
+  }
+  return bins_[i];
 }
 
 void StHashGrid::prepare_all_bins() const {
@@ -151,6 +176,17 @@ int StHashGrid::num_built_bins() const {
   int c = 0;
   for (const Bin& b : bins_) c += b.cell_start.empty() ? 0 : 1;
   return c;
+}
+
+std::size_t StHashGrid::built_bin_bytes() const {
+  std::size_t bytes = 0;
+  for (const Bin& b : bins_) {
+    bytes += b.chunks.capacity() * sizeof(Chunk) +
+             b.cell_boxes.capacity() * sizeof(CellBox) + b.cell_start.capacity() * sizeof(std::uint32_t) +
+             b.keys.capacity() * sizeof(std::int64_t) +
+             (b.near_start.capacity() + b.near_cells.capacity()) * sizeof(std::uint32_t);
+  }
+  return bytes;
 }
 
 namespace {
@@ -236,6 +272,44 @@ void MortonSortCell(const std::uint8_t* morton, std::uint32_t a0, std::uint32_t 
   std::copy(scratch, scratch + (a1 - a0), order + a0);
 }
 
+// Fills b->near_start / near_cells (see the Bin comment) from b->lo, b->n and b->cell_start:
+// every non-empty cell is entered into the lists of the 27 grown cells around it (a counting pass,
+// then a filling pass), so the cost follows the occupied cells, not the table (most of a bin's
+// table is empty space: filling every grown cell's list by looking at its 27 cells cost 40 % of
+// the bin build). Each list is in table order, (x, y, z) lexicographic.
+template <class BinT>
+void BuildNearLists(BinT* b) {
+  const std::int64_t n0 = b->n[0], n1 = b->n[1], n2 = b->n[2];
+  const std::int64_t g1 = n1 + 2, g2 = n2 + 2;
+  const std::size_t grown = static_cast<std::size_t>((n0 + 2) * g1 * g2);
+  std::vector<std::uint32_t> occupied;
+  for (std::size_t cell = 0; cell + 1 < b->cell_start.size(); ++cell) {
+    if (b->cell_start[cell] != b->cell_start[cell + 1]) occupied.push_back(static_cast<std::uint32_t>(cell));
+  }
+  b->near_start.assign(grown + 1, 0);
+  // Grown index of the table cell's own position is centre + offsets; the 27 neighbours are the
+  // 3 x 3 x 3 block of grown cells at (ix, iy, iz) .. (ix + 2, iy + 2, iz + 2).
+  auto for_block = [&](std::uint32_t cell, auto&& f) {
+    const std::int64_t iz = cell % n2, iy = (cell / n2) % n1, ix = cell / (n2 * n1);
+    for (std::int64_t x = ix; x <= ix + 2; ++x) {
+      for (std::int64_t y = iy; y <= iy + 2; ++y) {
+        const std::int64_t base = (x * g1 + y) * g2 + iz;
+        for (std::int64_t z = 0; z < 3; ++z) f(static_cast<std::size_t>(base + z));
+      }
+    }
+  };
+  for (const std::uint32_t cell : occupied) for_block(cell, [&](std::size_t g) { ++b->near_start[g + 1]; });
+  std::partial_sum(b->near_start.begin(), b->near_start.end(), b->near_start.begin());
+  b->near_cells.resize(b->near_start[grown]);
+  std::vector<std::uint32_t> fill(b->near_start.begin(), b->near_start.end() - 1);
+  for (const std::uint32_t cell : occupied) {
+    for_block(cell, [&](std::size_t g) { b->near_cells[fill[g]++] = cell; });
+  }
+}
+
+// The query's scan order of a sparse bin's 3 x 3 columns (x offset, then y offset).
+constexpr int kScanOrder[3] = {0, -1, 1};
+
 }  // namespace
 
 void StHashGrid::build_bin(int k) const {
@@ -246,15 +320,13 @@ void StHashGrid::build_bin(int k) const {
   std::vector<std::int32_t> cell(3 * n);
   std::vector<std::uint8_t> morton(n);
   std::vector<std::uint32_t> slot(n), point_start, scratch(n);
-  std::vector<std::uint32_t>& order = b.order;
-  order.resize(n);
-  b.chunks.reserve(n / 4 + 16);
+  std::vector<std::uint32_t> order(n);
   std::int32_t lo[3], hi[3];
   PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
   std::int64_t ext[3];
   for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
-  const std::int64_t cells = ext[0] * ext[1] * ext[2];
-  b.dense = cells <= options_.max_dense_cells_per_bin;
+  const std::int64_t grown_cells = (ext[0] + 2) * (ext[1] + 2) * (ext[2] + 2);
+  b.dense = grown_cells <= options_.max_dense_cells_per_bin;
   // 1. order[] = point indices sorted by cell; point_start[] = per-cell offsets into order.
   if (b.dense) {
     for (int a = 0; a < 3; ++a) {
@@ -269,6 +341,9 @@ void StHashGrid::build_bin(int k) const {
   //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
   //    coordinate once equals the min/max of the rounded coordinates (rounding is monotone).
   const std::size_t num_cells = point_start.size() - 1;
+  std::size_t num_chunks = 0;  // exactly, so that a 64-byte chunk array holds no slack
+  for (std::size_t c = 0; c < num_cells; ++c) num_chunks += (point_start[c + 1] - point_start[c] + 7) / 8;
+  b.chunks.reserve(num_chunks);
   b.cell_start.assign(num_cells + 1, 0);
   b.cell_boxes.resize(num_cells);
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -283,11 +358,12 @@ void StHashGrid::build_bin(int k) const {
     }
     if (a1 - a0 > 1) MortonSortCell(morton.data(), a0, a1, scratch.data(), order.data());
     for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
-      Chunk ch;
-      ch.begin = c0;
-      ch.end = std::min<std::uint32_t>(c0 + 8, a1);
+      Chunk ch{};
+      const std::uint32_t c1 = std::min<std::uint32_t>(c0 + 8, a1);
+      ch.count = c1 - c0;
+      std::copy(order.begin() + c0, order.begin() + c1, ch.idx);
       double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
-      for (std::uint32_t j = ch.begin; j < ch.end; ++j) {
+      for (std::uint32_t j = c0; j < c1; ++j) {
         const double* p = prop.data() + 3 * static_cast<std::size_t>(order[j]);
         for (int a = 0; a < 3; ++a) {
           mn[a] = std::min(mn[a], p[a]);
@@ -302,9 +378,12 @@ void StHashGrid::build_bin(int k) const {
       }
       b.chunks.push_back(ch);
     }
+    box.k0 = b.cell_start[c];
+    box.k1 = static_cast<std::uint32_t>(b.chunks.size());
     b.cell_boxes[c] = box;
   }
   b.cell_start[num_cells] = static_cast<std::uint32_t>(b.chunks.size());
+  if (b.dense) BuildNearLists(&b);
 }
 
 int StHashGrid::nearest_bin(double t_s) const {
@@ -312,7 +391,7 @@ int StHashGrid::nearest_bin(double t_s) const {
   const double x = (t_s - t_start_s_) / options_.time_bin_s;
   if (!(x > 0.0)) return 0;  // also NaN
   if (x >= last) return std::max(last, 0);
-  return std::min(last, static_cast<int>(std::floor(x + 0.5)));
+  return std::min(last, static_cast<int>(FastFloor(x + 0.5)));
 }
 
 int StHashGrid::num_sparse_bins() const {
@@ -324,8 +403,21 @@ int StHashGrid::num_sparse_bins() const {
 
 namespace {
 
-// Squared distance from q to a float box (0 inside; +inf for an empty box).
+// Squared distance from q to a float box (0 inside; +inf for an empty box). A lower bound of the
+// squared distance of every point inside as PointDistance2 computes it: rounding is monotone, so
+// lo <= p gives fl(lo - q) <= fl(p - q), and so on through the squares and the sum; pruning with it
+// never skips a point that would have won. x and y go through one SSE2 register pair (the x86-64
+// baseline); the scalar loop compiled to branches and float conversions, ~40 instructions.
 inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
+#ifdef __SSE2__
+  const __m128d qxy = _mm_loadu_pd(q);
+  const __m128d lxy = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(lo))));
+  const __m128d hxy = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(hi))));
+  const __m128d gxy = _mm_max_pd(_mm_max_pd(_mm_sub_pd(lxy, qxy), _mm_sub_pd(qxy, hxy)), _mm_setzero_pd());
+  const __m128d sxy = _mm_mul_pd(gxy, gxy);
+  const double gz = std::max(std::max(static_cast<double>(lo[2]) - q[2], q[2] - static_cast<double>(hi[2])), 0.0);
+  return (_mm_cvtsd_f64(sxy) + _mm_cvtsd_f64(_mm_unpackhi_pd(sxy, sxy))) + gz * gz;
+#else
   double lb2 = 0.0;
   for (int a = 0; a < 3; ++a) {
     const double below = static_cast<double>(lo[a]) - q[a];
@@ -334,6 +426,7 @@ inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
     lb2 += g * g;
   }
   return lb2;
+#endif
 }
 
 // A cell to scan: its box lower bound and its chunk range.
@@ -342,24 +435,21 @@ struct CellVisit {
   std::uint32_t k0, k1;
 };
 
-// Adds the non-empty cells [c0, c1) whose box is closer than sqrt(best2) to visits, kept sorted
-// by (lb2, insertion order): deterministic. Box is the grid's cell box type.
+// Adds the cell to visits if it is non-empty and its box is closer than sqrt(best2); visits stay
+// sorted by (lb2, insertion order): deterministic. Box is the grid's cell box type.
 template <class Box>
-inline void AddCellVisits(std::uint32_t c0, std::uint32_t c1, const std::uint32_t* cell_start,
-                          const Box* boxes, const double* qv, double best2, CellVisit* visits,
-                          int* num_visits) {
-  for (std::uint32_t cell = c0; cell < c1; ++cell) {
-    const std::uint32_t k0 = cell_start[cell], k1 = cell_start[cell + 1];
-    if (k0 == k1) continue;
-    const double lb2 = BoxDistance2(boxes[cell].lo, boxes[cell].hi, qv);
-    if (lb2 >= best2) continue;
-    int j = (*num_visits)++;
-    while (j > 0 && visits[j - 1].lb2 > lb2) {
-      visits[j] = visits[j - 1];
-      --j;
-    }
-    visits[j] = CellVisit{lb2, k0, k1};
+inline void AddCellVisit(const Box& box, const double* qv, double best2, CellVisit* visits,
+                         int* num_visits) {
+  const std::uint32_t k0 = box.k0, k1 = box.k1;
+  if (k0 == k1) return;
+  const double lb2 = BoxDistance2(box.lo, box.hi, qv);
+  if (lb2 >= best2) return;
+  int j = (*num_visits)++;
+  while (j > 0 && visits[j - 1].lb2 > lb2) {
+    visits[j] = visits[j - 1];
+    --j;
   }
+  visits[j] = CellVisit{lb2, k0, k1};
 }
 
 // The hit from the best point found (best_i, at squared distance best2), or "at least radius"
@@ -376,50 +466,57 @@ inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, do
   }
 }
 
+// The nearest of the points idx[0, cnt) (cnt <= 8) if it is closer than best2: returns its
+// squared distance and sets *best_i to its index; otherwise returns best2. Same result as the
+// sequential "if (d2 < best2) take it" loop: the distances first, then two independent minimum
+// chains that, like that loop, skip NaN; the point is the first one holding the minimum, which is
+// the one the sequential loop keeps.
+inline double ChunkNearest(const std::uint32_t* idx, std::uint32_t cnt, const double* motion,
+                           double dt, const double* qv, double best2, std::uint32_t* best_i) {
+  double d[8];
+  for (std::uint32_t j = 0; j < cnt; ++j) {
+    d[j] = PointDistance2(motion + 6 * static_cast<std::size_t>(idx[j]), dt, qv);
+  }
+  double m0 = best2, m1 = best2;
+  std::uint32_t j = 0;
+  for (; j + 1 < cnt; j += 2) {
+    m0 = d[j] < m0 ? d[j] : m0;
+    m1 = d[j + 1] < m1 ? d[j + 1] : m1;
+  }
+  if (j < cnt) m0 = d[j] < m0 ? d[j] : m0;
+  const double m = m1 < m0 ? m1 : m0;
+  if (m < best2) {
+    std::uint32_t first = 0;
+    while (d[first] != m) ++first;
+    *best_i = idx[first];
+  }
+  return m;
+}
+
 // Scans the visits nearest box first until a box lies beyond the best distance: chunk boxes prune
-// inside a cell; positions are recomputed from (p, v). Chunk is the grid's chunk type.
+// inside a cell. Chunk is the grid's chunk type.
 template <class Chunk>
 inline void ScanVisits(const CellVisit* visits, int num_visits, const Chunk* chunks,
-                       const std::uint32_t* idx, const double* motion, double dt, const double* qv,
-                       double* best2_io, std::uint32_t* best_i_io) {
+                       const double* motion, double dt, const double* qv, double* best2_io,
+                       std::uint32_t* best_j_io) {
   double best2 = *best2_io;
-  std::uint32_t best_i = *best_i_io;
+  std::uint32_t best_j = *best_j_io;
   for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
     for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
       const Chunk& ch = chunks[k];
       if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
-      for (std::uint32_t i = ch.begin; i < ch.end; ++i) {
-        const double* m = motion + 6 * static_cast<std::size_t>(idx[i]);
-        const double d2 = PointDistance2(m, dt, qv);
-        if (d2 < best2) {
-          best2 = d2;
-          best_i = idx[i];
-        }
-      }
+      best2 = ChunkNearest(ch.idx, ch.count, motion, dt, qv, best2, &best_j);
     }
   }
   *best2_io = best2;
-  *best_i_io = best_i;
+  *best_j_io = best_j;
 }
 
 }  // namespace
 
 void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0,
                               std::int32_t z1, std::uint32_t* begin, std::uint32_t* end) const {
-  // Cell-index range (not chunk range) [begin, end) of column (x, y), z in [z0, z1].
-  *begin = *end = 0;
-  if (b.dense) {
-    const std::int64_t ix = std::int64_t{x} - b.lo[0];
-    const std::int64_t iy = std::int64_t{y} - b.lo[1];
-    if (ix < 0 || ix >= b.n[0] || iy < 0 || iy >= b.n[1]) return;
-    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{z0} - b.lo[2], 0);
-    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{z1} - b.lo[2], b.n[2] - 1);
-    if (iz0 > iz1) return;
-    const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-    *begin = static_cast<std::uint32_t>(base + iz0);
-    *end = static_cast<std::uint32_t>(base + iz1 + 1);
-    return;
-  }
+  // Cell-index range (not chunk range) [begin, end) of column (x, y), z in [z0, z1] (sparse bins).
   const auto first = std::lower_bound(b.keys.begin(), b.keys.end(), PackKey(x, y, z0));
   const auto last = std::upper_bound(first, b.keys.end(), PackKey(x, y, z1));
   *begin = static_cast<std::uint32_t>(first - b.keys.begin());
@@ -447,57 +544,43 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   double best2 = radius * radius;
   std::uint32_t best_i = UINT32_MAX;
   const double qv[3] = {q.x(), q.y(), q.z()};
-  // Offsets of the query inside its own cell along x and y (for the column lower bounds).
-  const double fx = q.x() - cx * c;
-  const double fy = q.y() - cy * c;
-  static constexpr int kOrder[3] = {0, -1, 1};
-  const std::uint32_t* idx = b.order.data();
   const Chunk* chunks = b.chunks.data();
   const CellBox* boxes = b.cell_boxes.data();
-  const std::uint32_t* cell_start = b.cell_start.data();
   // 1. The (at most 27) non-empty cells whose box is closer than the radius, nearest first: the
   //    first cells scanned usually hold the nearest point, and the scan stops at the first cell
   //    box beyond the best distance.
   CellVisit visits[27];
   int num_visits = 0;
-  auto consider = [&](std::uint32_t c0, std::uint32_t c1) {
-    AddCellVisits(c0, c1, cell_start, boxes, qv, best2, visits, &num_visits);
-  };
   if (b.dense) {
-    // Dense bins: clip the 3 x 3 x 3 block to the bin's table once. Kept inline: as a helper it
-    // cost +1.2 % instructions per query (callgrind, BM_HashGridQuery/30 queries).
-    const std::int64_t iz0 = std::max<std::int64_t>(std::int64_t{cz} - 1 - b.lo[2], 0);
-    const std::int64_t iz1 = std::min<std::int64_t>(std::int64_t{cz} + 1 - b.lo[2], b.n[2] - 1);
-    if (iz0 <= iz1) {
-      for (int ox : kOrder) {
-        const std::int64_t ix = std::int64_t{cx} + ox - b.lo[0];
-        if (ix < 0 || ix >= b.n[0]) continue;
-        const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-        for (int oy : kOrder) {
-          const std::int64_t iy = std::int64_t{cy} + oy - b.lo[1];
-          if (iy < 0 || iy >= b.n[1]) continue;
-          const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-          if (gx * gx + gy * gy >= best2) continue;
-          const std::int64_t base = (ix * b.n[1] + iy) * b.n[2];
-          consider(static_cast<std::uint32_t>(base + iz0), static_cast<std::uint32_t>(base + iz1 + 1));
-        }
+    // The query cell in the grown table; outside it no table cell is within one cell.
+    const std::int64_t gx = std::int64_t{cx} - b.lo[0] + 1;
+    const std::int64_t gy = std::int64_t{cy} - b.lo[1] + 1;
+    const std::int64_t gz = std::int64_t{cz} - b.lo[2] + 1;
+    const std::int64_t g0 = b.n[0] + 2, g1 = b.n[1] + 2, g2 = b.n[2] + 2;
+    if (gx >= 0 && gx < g0 && gy >= 0 && gy < g1 && gz >= 0 && gz < g2) {
+      const std::size_t g = static_cast<std::size_t>((gx * g1 + gy) * g2 + gz);
+      const std::uint32_t* near = b.near_cells.data();
+      for (std::uint32_t j = b.near_start[g]; j < b.near_start[g + 1]; ++j) {
+        AddCellVisit(boxes[near[j]], qv, best2, visits, &num_visits);
       }
     }
   } else {
-    for (int ox : kOrder) {
-      const double gx = ox < 0 ? fx : (ox > 0 ? c - fx : 0.0);
-      for (int oy : kOrder) {
-        const double gy = oy < 0 ? fy : (oy > 0 ? c - fy : 0.0);
-        if (gx * gx + gy * gy >= best2) continue;
+    for (int ox : kScanOrder) {
+      for (int oy : kScanOrder) {
         std::uint32_t c0 = 0, c1 = 0;
         column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
-        consider(c0, c1);
+        for (std::uint32_t cell = c0; cell < c1; ++cell) {
+          AddCellVisit(boxes[cell], qv, best2, visits, &num_visits);
+        }
       }
     }
   }
+  // The visits' first chunks are independent loads: start them all before the scan's dependent
+  // chain (box, then points) needs them.
+  for (int v = 0; v < num_visits; ++v) __builtin_prefetch(chunks + visits[v].k0);
   const double dt = b.dt_s;
   const double* motion = motion_.data();
-  ScanVisits(visits, num_visits, chunks, idx, motion, dt, qv, &best2, &best_i);
+  ScanVisits(visits, num_visits, chunks, motion, dt, qv, &best2, &best_i);
   SetNearest(motion, dt, best_i, best2, radius, &hit);
   return hit;
 }
