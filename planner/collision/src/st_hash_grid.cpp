@@ -125,6 +125,35 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
       motion_[6 * i + 3 + a] = velocities[i][a];
     }
   }
+  build_scan_blocks();
+}
+
+void StHashGrid::build_scan_blocks() {
+  scan_blocks_.clear();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  for (std::size_t b0 = 0; b0 < num_points_; b0 += kScanBlock) {
+    ScanBlock blk;
+    blk.begin = static_cast<std::uint32_t>(b0);
+    blk.end = static_cast<std::uint32_t>(std::min(b0 + kScanBlock, num_points_));
+    blk.finite = true;
+    blk.magnitude = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      blk.p_lo[a] = blk.v_lo[a] = kInf;
+      blk.p_hi[a] = blk.v_hi[a] = -kInf;
+    }
+    for (std::uint32_t i = blk.begin; i < blk.end; ++i) {
+      const double* m = motion_.data() + 6 * static_cast<std::size_t>(i);
+      for (int a = 0; a < 3; ++a) {
+        blk.finite = blk.finite && std::isfinite(m[a]) && std::isfinite(m[3 + a]);
+        blk.p_lo[a] = std::min(blk.p_lo[a], m[a]);
+        blk.p_hi[a] = std::max(blk.p_hi[a], m[a]);
+        blk.v_lo[a] = std::min(blk.v_lo[a], m[3 + a]);
+        blk.v_hi[a] = std::max(blk.v_hi[a], m[3 + a]);
+        blk.magnitude = std::max({blk.magnitude, std::abs(m[a]), std::abs(m[3 + a])});
+      }
+    }
+    scan_blocks_.push_back(blk);
+  }
 }
 
 const StHashGrid::Bin& StHashGrid::bin(int k) const {
@@ -145,6 +174,27 @@ void StHashGrid::prepare_all_bins() const {
   }
 }
 
+namespace {
+
+// Lower bound of the distance squared from q to any point of `blk` at time offset dt, as the
+// computed distances see it: the swept box [p_lo + dt v_lo, p_hi + dt v_hi] (both ends of the
+// velocity range, so any sign of dt) grown by a margin far above the rounding of p + v dt and of
+// the distance (1e-6 m plus 1e-12 of the magnitudes; rounding is about 1e-16 of them).
+inline double BlockDistance2(const double* q, double dt, const double* p_lo, const double* p_hi,
+                             const double* v_lo, const double* v_hi, double magnitude) {
+  const double margin = 1e-6 + 1e-12 * magnitude * (1.0 + std::abs(dt));
+  double lb2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = p_lo[a] + std::min(v_lo[a] * dt, v_hi[a] * dt) - margin;
+    const double hi = p_hi[a] + std::max(v_lo[a] * dt, v_hi[a] * dt) + margin;
+    const double d = std::max({lo - q[a], q[a] - hi, 0.0});
+    lb2 += d * d;
+  }
+  return lb2;
+}
+
+}  // namespace
+
 StGridHit StHashGrid::scan_all(const Vec3& q, int k, double radius) const {
   StGridHit hit;
   hit.bin = k;
@@ -152,13 +202,20 @@ StGridHit StHashGrid::scan_all(const Vec3& q, int k, double radius) const {
   const double qv[3] = {q.x(), q.y(), q.z()};
   double best2 = radius * radius;
   std::size_t best_i = num_points_;
-  const double* m = motion_.data();
-  // The same expressions as the grid's scan in query(), so the same distances.
-  for (std::size_t i = 0; i < num_points_; ++i, m += 6) {
-    const double d2 = PointDistance2(m, dt, qv);
-    if (d2 < best2) {
-      best2 = d2;
-      best_i = i;
+  // The same expressions as the grid's scan in query(), so the same distances. A skipped block
+  // holds no point with a computed distance below the best so far, so the first point (in index
+  // order) with the smallest distance is the one a scan of every point keeps.
+  for (const ScanBlock& blk : scan_blocks_) {
+    if (blk.finite && !(BlockDistance2(qv, dt, blk.p_lo, blk.p_hi, blk.v_lo, blk.v_hi, blk.magnitude) < best2)) {
+      continue;
+    }
+    const double* m = motion_.data() + 6 * static_cast<std::size_t>(blk.begin);
+    for (std::size_t i = blk.begin; i < blk.end; ++i, m += 6) {
+      const double d2 = PointDistance2(m, dt, qv);
+      if (d2 < best2) {
+        best2 = d2;
+        best_i = i;
+      }
     }
   }
   if (best_i != num_points_) {
@@ -307,6 +364,23 @@ void BuildNearLists(BinT* b) {
   }
 }
 
+// Per-thread scratch of build_bin; reserve() only grows the buffers.
+struct BuildScratch {
+  std::vector<double> prop;
+  std::vector<std::int32_t> cell;
+  std::vector<std::uint8_t> morton;
+  std::vector<std::uint32_t> slot, point_start, scratch, order;
+  void reserve(std::size_t n) {
+    if (order.size() >= n) return;
+    prop.resize(3 * n);
+    cell.resize(3 * n);
+    morton.resize(n);
+    slot.resize(n);
+    scratch.resize(n);
+    order.resize(n);
+  }
+};
+
 // The query's scan order of a sparse bin's 3 x 3 columns (x offset, then y offset).
 constexpr int kScanOrder[3] = {0, -1, 1};
 
@@ -316,11 +390,17 @@ void StHashGrid::build_bin(int k) const {
   Bin& b = bins_[static_cast<std::size_t>(k)];
   const std::size_t n = num_points_;
   if (n == 0) return;
-  std::vector<double> prop(3 * n);
-  std::vector<std::int32_t> cell(3 * n);
-  std::vector<std::uint8_t> morton(n);
-  std::vector<std::uint32_t> slot(n), point_start, scratch(n);
-  std::vector<std::uint32_t> order(n);
+  // Scratch of this thread, reused by every bin build: zero-filling fresh vectors was a fifth of
+  // a build (every element below is written before it is read).
+  thread_local BuildScratch work;
+  work.reserve(n);
+  std::vector<double>& prop = work.prop;
+  std::vector<std::int32_t>& cell = work.cell;
+  std::vector<std::uint8_t>& morton = work.morton;
+  std::vector<std::uint32_t>& slot = work.slot;
+  std::vector<std::uint32_t>& point_start = work.point_start;
+  std::vector<std::uint32_t>& scratch = work.scratch;
+  std::vector<std::uint32_t>& order = work.order;
   std::int32_t lo[3], hi[3];
   PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
   std::int64_t ext[3];

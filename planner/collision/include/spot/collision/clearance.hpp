@@ -29,11 +29,11 @@ struct ClearanceOptions {
   double r_max_m = 1.5;
   // Static index implementation.
   StaticIndexBackend static_backend = StaticIndexBackend::kNanoflann;
-  // Spatio-temporal hash grid parameters; a bin's first 8 queries scan every point instead of
+  // Spatio-temporal hash grid parameters; a bin's first 32 queries scan the points instead of
   // building it (same distances; see StHashGridOptions::scan_queries_before_build).
   StHashGridOptions grid = [] {
     StHashGridOptions g;
-    g.scan_queries_before_build = 8;
+    g.scan_queries_before_build = 32;
     return g;
   }();
 };

@@ -61,9 +61,12 @@ struct StHashGridOptions {
   // side); larger bins use the sparse sorted-key fallback.
   std::int64_t max_dense_cells_per_bin = 1 << 16;
   // The first this many queries of a bin scan every point (same distances, see the file comment)
-  // instead of building the bin; the next query builds it. Building costs about 300 instructions
-  // per point and a scan about 12, so a bin queried a few times (the safety monitor's samples over
-  // the horizon) is never sorted; 0 builds on the first query (ClearanceMap uses 8). [count]
+  // instead of building the bin; the next query builds it. In a 30-obstacle SPOT trial (about
+  // 2 200 moving points) a build costs about 270 000 instructions and a scan about 5 300 (it skips
+  // the runs of 16 input points whose swept box is farther than the best distance so far; 26 000
+  // without). A bin queried a few times (the safety monitor's samples over the horizon) is never
+  // sorted; 0 builds on the first query. ClearanceMap uses 32: that trial's planning measured 4.42 /
+  // 4.37 / 4.36 / 4.51 G instructions at 16 / 32 / 48 / 96 (5.47 G at 8 without the runs). [count]
   int scan_queries_before_build = 0;
 };
 
@@ -187,10 +190,24 @@ class StHashGrid {
   std::unique_ptr<std::atomic<bool>[]> ready_;
   // Queries answered by a full scan so far, per bin (see scan_queries_before_build).
   std::unique_ptr<std::atomic<int>[]> scans_;
-  // Distance query over every point (a cold bin).
+  // Distance query over every point (a cold bin), skipping the scan blocks whose swept box is
+  // farther than the best distance so far.
   StGridHit scan_all(const Vec3& q, int k, double radius) const;
   // Observed positions and velocities, (px, py, pz, vx, vy, vz) per point.
   std::vector<double> motion_;
+  // Consecutive runs of kScanBlock input points (a tracked obstacle's points arrive together, so a
+  // run is compact) with the bounding boxes of their positions and of their velocities: at any
+  // dt the run's positions lie in [p_lo + dt v, p_hi + dt v] per axis, a lower bound of its
+  // distance to a query. `finite` is false when a value in the run is not finite (always scanned).
+  struct ScanBlock {
+    double p_lo[3], p_hi[3], v_lo[3], v_hi[3];
+    double magnitude;  // largest |p| and |v| in the run, for the rounding margin
+    std::uint32_t begin, end;
+    bool finite;
+  };
+  static constexpr std::size_t kScanBlock = 16;
+  std::vector<ScanBlock> scan_blocks_;
+  void build_scan_blocks();
 };
 
 }  // namespace spot
