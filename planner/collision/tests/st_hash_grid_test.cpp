@@ -151,6 +151,39 @@ TEST(StHashGrid, ColdBinScansEqualTheBuiltGridAndTheOracle) {
   EXPECT_EQ(cold.num_built_bins(), 1);
 }
 
+// A cold scan skips runs of input points by their swept boxes; a run holding a non-finite position
+// or velocity has no box and is always scanned, and its finite points still count. Against the
+// oracle over the finite points, with the non-finite ones placed inside runs of near points.
+TEST(StHashGrid, ColdScanWithNonFinitePointsEqualsTheOracleOfTheFiniteOnes) {
+  Rng rng(29);
+  std::vector<Vec3> pts, vel;
+  test::MovingClusters(rng, 6, 25, Vec3(-5, -5, -2), Vec3(5, 5, 2), 1.0, &pts, &vel);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  pts[3] = Vec3(nan, 0, 0);    // run 0
+  vel[40] = Vec3(0, inf, 0);   // run 2
+  pts[77] = Vec3(0, 0, -inf);  // run 4
+  std::vector<Vec3> finite_p, finite_v;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (pts[i].allFinite() && vel[i].allFinite()) {
+      finite_p.push_back(pts[i]);
+      finite_v.push_back(vel[i]);
+    }
+  }
+  StHashGridOptions opt;
+  opt.scan_queries_before_build = 1 << 30;  // never build: every query is a cold scan
+  StHashGrid grid;
+  grid.build(pts, vel, 0.5, opt);
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 q(rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(-3, 3));
+    const double t = rng.uniform(0.0, 9.0);
+    const double d = OracleDistance(finite_p, finite_v, 0.5, opt, q, t);
+    const StGridHit hit = grid.query(q, t);
+    ASSERT_NEAR(hit.distance_m, std::min(d, opt.cell_size_m), 1e-12) << i;
+  }
+  EXPECT_EQ(grid.num_built_bins(), 0);
+}
+
 // With a cap the search radius is min(c, cap): exact below it, that value otherwise, in dense and
 // sparse bins, at negative coordinates and for times outside the horizon.
 TEST(StHashGrid, CappedQueriesAreExactBelowTheCapAndSaturateAtIt) {
