@@ -30,6 +30,8 @@ namespace {
 
 // Cell coordinates are clamped to +-2^20 (2 000 km at c = 2 m) so they pack into 21 bits each.
 constexpr std::int64_t kCellLimit = (std::int64_t{1} << 20) - 2;
+// |x / (c / 4)| below this: the cell cannot reach the clamp (PropagatePoints' one-floor path).
+constexpr double kFastSubCellLimit = 4.0 * static_cast<double>(kCellLimit - 1);
 
 // Squared distance from q to a point moving at constant velocity, dt after its observation
 // (m = px, py, pz, vx, vy, vz). The one expression both the full scan and the grid's scan use, so
@@ -262,11 +264,24 @@ inline void PropagatePoints(const double* motion, std::size_t n, double dt, doub
     for (int a = 0; a < 3; ++a) {
       const double x = motion[6 * i + a] + motion[6 * i + 3 + a] * dt;
       prop[3 * i + a] = x;
-      const std::int32_t c = CellOf(x, inv_cell);
+      // One floor for the cell and its sub-cell: x * sub_inv is exactly 4 (x * inv_cell) (a power
+      // of two scaling), so floor(x * sub_inv) >> 2 == floor(x * inv_cell) == CellOf(x) and the
+      // low two bits are the sub-cell, wherever CellOf does not clamp (everything but 2 000 km out).
+      const double y4 = x * sub_inv;
+      std::int32_t c;
+      int sub;
+      if (std::abs(y4) < kFastSubCellLimit) {
+        std::int64_t f = static_cast<std::int64_t>(y4);
+        f -= static_cast<double>(f) > y4 ? 1 : 0;
+        c = static_cast<std::int32_t>(f >> 2);  // arithmetic shift: floor division by 4
+        sub = static_cast<int>(f & 3);
+      } else {
+        c = CellOf(x, inv_cell);
+        sub = std::clamp(static_cast<int>(std::clamp(FastFloor(y4), -4.0 * kCellLimit, 4.0 * kCellLimit)) - 4 * c, 0, 3);
+      }
       cell[3 * i + a] = c;
       lo[a] = std::min(lo[a], c);
       hi[a] = std::max(hi[a], c);
-      const int sub = std::clamp(static_cast<int>(FastFloor(x * sub_inv)) - 4 * c, 0, 3);
       m = static_cast<std::uint8_t>(m | ((sub & 1) << a) | ((sub >> 1) << (a + 3)));
     }
     morton[i] = m;
