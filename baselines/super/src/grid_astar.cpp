@@ -4,19 +4,62 @@
 // length, so the heuristic never overestimates and is consistent; the first time the goal is
 // popped its cost is optimal (tested against Dijkstra over the whole grid). Blocked cells are
 // asked once, when first reached (the core's admit).
+// Why a dense index: a hash-map insertion per reached cell (an allocation each, found or not) was
+// most of a search. With a radius or a passable box the reached cells lie in a known box, so
+// their nodes are looked up in an array over it (cells outside it, if a caller's box is too small,
+// go to a hash map: the box only sizes the array, it never changes the search).
 #include "spot/super/grid_astar.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <unordered_map>
 
 #include "spot/core/astar.hpp"
 
 namespace spot::super {
 namespace {
 
+constexpr std::int64_t kPackOffset = 1 << 20;
+
 std::int64_t Pack(const Index3& c) {
-  constexpr std::int64_t kOff = 1 << 20;
-  return ((c[0] + kOff) << 42) | ((c[1] + kOff) << 21) | (c[2] + kOff);
+  return ((c[0] + kPackOffset) << 42) | ((c[1] + kPackOffset) << 21) | (c[2] + kPackOffset);
 }
+
+Index3 Unpack(std::uint64_t key) {
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
+  return {static_cast<int>(static_cast<std::int64_t>(key >> 42) - kPackOffset),
+          static_cast<int>(static_cast<std::int64_t>((key >> 21) & kMask) - kPackOffset),
+          static_cast<int>(static_cast<std::int64_t>(key & kMask) - kPackOffset)};
+}
+
+// The core's state index as an array of node ids over the box [lo, hi] of cells (inclusive), a
+// hash map for the cells outside it.
+class DenseCellIndex {
+ public:
+  DenseCellIndex(const Index3& lo, const Index3& hi) : lo_(lo) {
+    for (int k = 0; k < 3; ++k) size_[k] = std::max(0, hi[k] - lo[k] + 1);
+    ids_.assign(static_cast<std::size_t>(size_[0]) * size_[1] * size_[2], -1);
+  }
+  std::pair<int, bool> emplace(std::uint64_t key, int id) {
+    const Index3 c = Unpack(key);
+    const int x = c[0] - lo_[0], y = c[1] - lo_[1], z = c[2] - lo_[2];
+    if (x < 0 || y < 0 || z < 0 || x >= size_[0] || y >= size_[1] || z >= size_[2]) {
+      auto [it, inserted] = outside_.emplace(key, id);
+      return {it->second, inserted};
+    }
+    int& slot = ids_[(static_cast<std::size_t>(z) * size_[1] + y) * size_[0] + x];
+    if (slot >= 0) return {slot, false};
+    slot = id;
+    return {id, true};
+  }
+
+ private:
+  Index3 lo_;
+  Index3 size_ = {0, 0, 0};
+  std::vector<int> ids_;
+  std::unordered_map<std::uint64_t, int> outside_;
+};
 
 double Dist(const Index3& a, const Index3& b) {
   const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
@@ -40,6 +83,8 @@ struct Grid {
   bool admit(const Index3& c) const { return !blocked(c); }
   template <typename Emit>
   void expand(const Index3& c, double g, Emit&& emit) const {
+    // Step lengths sqrt(1), sqrt(2), sqrt(3) (the same correctly rounded values as computed per step).
+    static const double kStep[4] = {0.0, 1.0, std::sqrt(2.0), std::sqrt(3.0)};
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -49,10 +94,33 @@ struct Grid {
               (std::abs(m[0] - start[0]) > max_radius_cells || std::abs(m[1] - start[1]) > max_radius_cells ||
                std::abs(m[2] - start[2]) > max_radius_cells))
             continue;
-          emit(m, g + std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz)));
+          emit(m, g + kStep[dx * dx + dy * dy + dz * dz]);
         }
   }
 };
+
+// The core search with a dense index when the reachable cells are bounded (a radius or a box).
+AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOptions& core,
+                            const GridAStarOptions& options) {
+  const int r = options.max_radius_cells;
+  if (r <= 0 && !options.passable_box) return AStarSearch(start, grid, core);
+  // Reached cells are passable cells or their blocked neighbours: one cell around the box.
+  Index3 lo, hi;
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = r > 0 ? start[k] - r : std::numeric_limits<int>::min();
+    hi[k] = r > 0 ? start[k] + r : std::numeric_limits<int>::max();
+    if (options.passable_box) {
+      lo[k] = std::max(lo[k], std::min(start[k], options.passable_box->first[k]) - 1);
+      hi[k] = std::min(hi[k], std::max(start[k], options.passable_box->second[k]) + 1);
+    }
+  }
+  double volume = 1.0;
+  for (int k = 0; k < 3; ++k) volume *= std::max(0.0, static_cast<double>(hi[k]) - lo[k] + 1.0);
+  // An unbounded or huge box (an array of more than 2^23 ids, 32 MB) stays with the hash map.
+  if (volume > double(1 << 23)) return AStarSearch(start, grid, core);
+  DenseCellIndex index(lo, hi);
+  return AStarSearch(start, grid, core, index);
+}
 
 }  // namespace
 
@@ -78,7 +146,7 @@ GridSearchResult GridAStar(const Index3& start, const Index3& goal,
   AStarCoreOptions core;
   core.max_expansions = options.max_expansions;
   core.reserve_states = 4096;
-  const AStarOutcome<Index3> search = AStarSearch(start, grid, core);
+  const AStarOutcome<Index3> search = Search(start, grid, core, options);
   result.expansions = search.expansions;
   int end = search.terminal;
   if (end < 0) {

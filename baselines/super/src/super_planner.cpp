@@ -306,6 +306,13 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
   GridAStarOptions ao;
   ao.max_expansions = o.astar_max_expansions;
   ao.max_radius_cells = static_cast<int>(std::ceil((o.planning_horizon_m + 2.0) / res));
+  // Passable cells are in the map with their centres in the bounds.
+  Index3 box_lo = map.index_of(bounds.lo), box_hi = map.index_of(bounds.hi);
+  for (int k = 0; k < 3; ++k) {
+    box_lo[k] = std::max(box_lo[k], 0);
+    box_hi[k] = std::min(box_hi[k], map.dims()[k] - 1);
+  }
+  ao.passable_box = std::make_pair(box_lo, box_hi);
   const Index3 s_cell = map.index_of(start.p);
   const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao);
   if (work) *work += search.expansions;

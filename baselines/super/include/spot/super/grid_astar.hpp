@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -31,6 +33,9 @@ struct GridAStarOptions {
   bool allow_partial = true;
   // Search only cells within this Chebyshev distance of the start cell [cells] (0: unlimited).
   int max_radius_cells = 0;
+  // Optional box of cells (inclusive corners) outside which `blocked` holds: sizes the search's
+  // array of reached cells (any box gives the same result; a cell outside it is only slower).
+  std::optional<std::pair<Index3, Index3>> passable_box;
 };
 
 // Result of GridAStar.

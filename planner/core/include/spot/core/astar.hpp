@@ -29,6 +29,10 @@
 //   void expand(const State& s, double g, Emit&& emit)              // emit(next, g_next) per move
 // (expand computes the successor's cost g_next from g itself, so each search keeps its own order
 // of floating-point additions.)
+//
+// The state index maps a key to its node; the default is a hash map (HashStateIndex). A search
+// over a bounded grid passes a dense one (SUPER's DenseCellIndex): the index only looks nodes up,
+// so which one is used changes nothing but the speed.
 #pragma once
 
 #include <algorithm>
@@ -81,10 +85,25 @@ struct AStarCoreOptions {
   std::size_t reserve_states = 4096;
 };
 
-// Best-first search from `start` over `graph` (see the file comment).
-template <typename Graph>
+// The default state index: a hash map from keys to node ids.
+class HashStateIndex {
+ public:
+  explicit HashStateIndex(std::size_t reserve_states) { map_.reserve(reserve_states); }
+  // The node of `key` and false, or (first reach) `id`, now stored for key, and true.
+  std::pair<int, bool> emplace(std::uint64_t key, int id) {
+    auto [it, inserted] = map_.emplace(key, id);
+    return {it->second, inserted};
+  }
+
+ private:
+  std::unordered_map<std::uint64_t, int> map_;
+};
+
+// Best-first search from `start` over `graph` (see the file comment), states indexed by `index`
+// (an object with HashStateIndex's emplace, empty when the search starts).
+template <typename Graph, typename StateIndex>
 AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& start, Graph& graph,
-                                                const AStarCoreOptions& options) {
+                                                const AStarCoreOptions& options, StateIndex& index) {
   using State = typename Graph::State;
   struct Entry {
     double f, h;
@@ -99,8 +118,6 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
   };
   AStarOutcome<State> out;
   std::vector<AStarNode<State>>& nodes = out.nodes;
-  std::unordered_map<std::uint64_t, int> index;
-  index.reserve(options.reserve_states);
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   std::int64_t seq = 0;
   nodes.push_back({start, 0.0, -1, false});
@@ -132,9 +149,9 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
     ++out.expansions;
     const int from = e.node;
     graph.expand(s, g, [&](const State& next, double ng) {
-      auto [it, inserted] = index.emplace(graph.key(next), static_cast<int>(nodes.size()));
-      const int id = it->second;
-      if (inserted) {
+      const std::pair<int, bool> slot = index.emplace(graph.key(next), static_cast<int>(nodes.size()));
+      const int id = slot.first;
+      if (slot.second) {
         if (!graph.admit(next)) {
           nodes.push_back({next, 0.0, -1, true});  // remembered as closed: never expanded
           return;
@@ -151,6 +168,14 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
     });
   }
   return out;
+}
+
+// The search with the default hash-map index (options.reserve_states buckets).
+template <typename Graph>
+AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& start, Graph& graph,
+                                                const AStarCoreOptions& options) {
+  HashStateIndex index(options.reserve_states);
+  return AStarSearch(start, graph, options, index);
 }
 
 }  // namespace spot
