@@ -25,12 +25,14 @@ constexpr int kBeamGapCells = 4;
 
 double Logit(double p) { return std::log(p / (1.0 - p)); }
 
-// 3-D DDA over the cells of segment a-b (Amanatides and Woo). visit(cell) -> false stops.
+// 3-D DDA over the cells of segment a-b (Amanatides and Woo). visit(x, y, z) -> false stops.
+// The walk state is held in scalars (not arrays indexed by the axis) so that it stays in registers:
+// this loop runs for every cell of every ray of a scan.
 template <typename Visit>
 void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visit&& visit) {
   const Vec3 ga = (a - grid_origin) / res;
   const Vec3 gb = (b - grid_origin) / res;
-  Index3 cell, last;
+  int cell[3], last[3];
   for (int k = 0; k < 3; ++k) {
     cell[k] = static_cast<int>(std::floor(ga[k]));
     last[k] = static_cast<int>(std::floor(gb[k]));
@@ -56,22 +58,47 @@ void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visi
   // The walk crosses exactly |last - cell| boundaries per axis; the count bounds the loop even when
   // rounding makes t_max disagree with floor() at the far end.
   int remaining = std::abs(last[0] - cell[0]) + std::abs(last[1] - cell[1]) + std::abs(last[2] - cell[2]);
-  if (!visit(cell)) return;
+  int cx = cell[0], cy = cell[1], cz = cell[2];
+  const int lx = last[0], ly = last[1], lz = last[2];
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  if (!visit(cx, cy, cz)) return;
   while (remaining-- > 0) {
+    // The axis with the smallest t_max (the lowest axis on ties).
     int k = 0;
-    if (t_max[1] < t_max[k]) k = 1;
-    if (t_max[2] < t_max[k]) k = 2;
-    // Never step an axis that has already reached its last cell (rounding at the far end).
-    if (cell[k] == last[k]) {
+    double tk = tx;
+    if (ty < tk) {
+      k = 1;
+      tk = ty;
+    }
+    if (tz < tk) k = 2;
+    // Never step an axis that has already reached its last cell (rounding at the far end): take
+    // the smallest t_max among the others (the lowest axis on ties).
+    if ((k == 0 && cx == lx) || (k == 1 && cy == ly) || (k == 2 && cz == lz)) {
       int alt = -1;
-      for (int j = 0; j < 3; ++j)
-        if (cell[j] != last[j] && (alt < 0 || t_max[j] < t_max[alt])) alt = j;
+      double ta = 0.0;
+      if (cx != lx) {
+        alt = 0;
+        ta = tx;
+      }
+      if (cy != ly && (alt < 0 || ty < ta)) {
+        alt = 1;
+        ta = ty;
+      }
+      if (cz != lz && (alt < 0 || tz < ta)) alt = 2;
       if (alt < 0) return;
       k = alt;
     }
-    cell[k] += step[k];
-    t_max[k] += t_delta[k];
-    if (!visit(cell)) return;
+    if (k == 0) {
+      cx += step[0];
+      tx += t_delta[0];
+    } else if (k == 1) {
+      cy += step[1];
+      ty += t_delta[1];
+    } else {
+      cz += step[2];
+      tz += t_delta[2];
+    }
+    if (!visit(cx, cy, cz)) return;
   }
 }
 
@@ -88,7 +115,7 @@ const char* to_string(CellState s) {
 
 void TraverseSegment(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double resolution_m,
                      const std::function<bool(const Index3&)>& visit) {
-  Dda(a, b, grid_origin, resolution_m, visit);
+  Dda(a, b, grid_origin, resolution_m, [&](int x, int y, int z) { return visit(Index3{x, y, z}); });
 }
 
 OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& options) : options_(options) {
@@ -119,21 +146,9 @@ OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& option
     for (int y = -r; y <= r; ++y)
       for (int x = -r; x <= r; ++x)
         if (x * x + y * y + z * z <= r2) kernel_.push_back({x, y, z});
-}
-
-Index3 OccupancyMap::index_of(const Vec3& p) const {
-  const double inv = 1.0 / options_.resolution_m;
-  return {static_cast<int>(std::floor((p.x() - origin_.x()) * inv)),
-          static_cast<int>(std::floor((p.y() - origin_.y()) * inv)),
-          static_cast<int>(std::floor((p.z() - origin_.z()) * inv))};
-}
-
-Vec3 OccupancyMap::center_of(const Index3& c) const {
-  return origin_ + options_.resolution_m * Vec3(c[0] + 0.5, c[1] + 0.5, c[2] + 0.5);
-}
-
-bool OccupancyMap::in_map(const Index3& c) const {
-  return c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < dims_[0] && c[1] < dims_[1] && c[2] < dims_[2];
+  kernel_reach_ = r;
+  for (const Index3& o : kernel_)
+    kernel_flat_.push_back((static_cast<std::int64_t>(o[2]) * dims_[1] + o[1]) * dims_[0] + o[0]);
 }
 
 CellState OccupancyMap::state(const Index3& c) const {
@@ -145,9 +160,14 @@ CellState OccupancyMap::state(const Index3& c) const {
 
 double OccupancyMap::log_odds(const Index3& c) const { return in_map(c) ? log_odds_[flat(c)] : 0.0; }
 
-bool OccupancyMap::inflated(const Index3& c) const { return in_map(c) && inflated_[flat(c)] > 0; }
-
 void OccupancyMap::inflate(const Index3& c, int delta) {
+  const int r = kernel_reach_;
+  if (c[0] >= r && c[1] >= r && c[2] >= r && c[0] + r < dims_[0] && c[1] + r < dims_[1] && c[2] + r < dims_[2]) {
+    // The whole kernel lies in the map: no bounds test per offset.
+    std::uint16_t* const base = inflated_.data() + flat(c);
+    for (std::int64_t o : kernel_flat_) base[o] = static_cast<std::uint16_t>(static_cast<int>(base[o]) + delta);
+    return;
+  }
   for (const Index3& o : kernel_) {
     const Index3 n = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
     if (!in_map(n)) continue;
@@ -179,10 +199,36 @@ void OccupancyMap::touch(std::int64_t i, bool hit) {
 
 void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
   const Index3 end = index_of(b);
-  Dda(a, b, origin_, options_.resolution_m, [&](const Index3& c) {
-    if (mark_hit && c == end) return false;
-    if (!in_map(c)) return true;
-    touch(flat(c), false);
+  // touch(i, false) inlined with the arrays and extents in locals: this is the innermost loop of a
+  // scan (every cell of every ray), and the member call with its reloads was most of its cost.
+  const std::uint32_t stamp = scan_id_ << 1;
+  const unsigned nx = static_cast<unsigned>(dims_[0]), ny = static_cast<unsigned>(dims_[1]),
+                 nz = static_cast<unsigned>(dims_[2]);
+  std::uint32_t* const mark = mark_.data();
+  std::uint16_t* const hits = scan_hits_.data();
+  std::uint16_t* const misses = scan_misses_.data();
+  // The walk is monotone per axis (the steps of Dda): once a cell is off the map on an axis the
+  // walk moves away from or along, no later cell is in the map, and the rest of the ray (often
+  // metres below or above the map's height range) changes nothing.
+  const double res = options_.resolution_m;
+  const Vec3 dir = (b - origin_) / res - (a - origin_) / res;
+  const int sx = dir.x() > 0.0 ? 1 : dir.x() < 0.0 ? -1 : 0, sy = dir.y() > 0.0 ? 1 : dir.y() < 0.0 ? -1 : 0,
+            sz = dir.z() > 0.0 ? 1 : dir.z() < 0.0 ? -1 : 0;
+  Dda(a, b, origin_, res, [&](int x, int y, int z) {
+    if (mark_hit && x == end[0] && y == end[1] && z == end[2]) return false;
+    if (static_cast<unsigned>(x) >= nx || static_cast<unsigned>(y) >= ny || static_cast<unsigned>(z) >= nz) {
+      const bool gone = (x < 0 && sx <= 0) || (x >= dims_[0] && sx >= 0) || (y < 0 && sy <= 0) ||
+                        (y >= dims_[1] && sy >= 0) || (z < 0 && sz <= 0) || (z >= dims_[2] && sz >= 0);
+      return !gone;
+    }
+    const std::int64_t i = (static_cast<std::int64_t>(z) * ny + y) * nx + x;
+    if ((mark[i] | 1u) != (stamp | 1u)) {
+      mark[i] = stamp;
+      hits[i] = 0;
+      misses[i] = 0;
+      touched_.push_back(i);
+    }
+    if (misses[i] < std::numeric_limits<std::uint16_t>::max()) ++misses[i];
     return true;
   });
 }

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -81,16 +82,25 @@ class OccupancyMap {
   // Log-odds of a cell (0 when outside or unknown).
   double log_odds(const Index3& c) const;
   // True when an occupied cell lies within the inflation radius (outside the map: false).
-  bool inflated(const Index3& c) const;
+  bool inflated(const Index3& c) const { return in_map(c) && inflated_[flat(c)] > 0; }
   // True when the cell is neither occupied-inflated nor outside the map.
   bool traversable(const Index3& c) const { return in_map(c) && !inflated(c); }
 
   // Cell containing p (may be outside the map).
-  Index3 index_of(const Vec3& p) const;
+  Index3 index_of(const Vec3& p) const {
+    const double inv = 1.0 / options_.resolution_m;
+    return {static_cast<int>(std::floor((p.x() - origin_.x()) * inv)),
+            static_cast<int>(std::floor((p.y() - origin_.y()) * inv)),
+            static_cast<int>(std::floor((p.z() - origin_.z()) * inv))};
+  }
   // Centre of a cell [m].
-  Vec3 center_of(const Index3& c) const;
+  Vec3 center_of(const Index3& c) const {
+    return origin_ + options_.resolution_m * Vec3(c[0] + 0.5, c[1] + 0.5, c[2] + 0.5);
+  }
   // True when the cell lies inside the map.
-  bool in_map(const Index3& c) const;
+  bool in_map(const Index3& c) const {
+    return c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < dims_[0] && c[1] < dims_[1] && c[2] < dims_[2];
+  }
   // Cells per axis.
   const Index3& dims() const { return dims_; }
   // Lower corner of the map [m].
@@ -140,8 +150,11 @@ class OccupancyMap {
   // Cells touched by the current scan.
   std::vector<std::int64_t> touched_;
   std::uint32_t scan_id_ = 0;
-  // Offsets of the inflation kernel.
+  // Offsets of the inflation kernel, its reach per axis [cells] and its offsets as flat indices
+  // (valid for a cell whose whole kernel box lies in the map).
   std::vector<Index3> kernel_;
+  int kernel_reach_ = 0;
+  std::vector<std::int64_t> kernel_flat_;
 };
 
 // Every cell a segment a-b passes through, in order from a's cell to b's cell, by 3-D DDA
