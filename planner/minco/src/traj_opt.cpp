@@ -73,8 +73,17 @@ struct Problem {
   // are fixed, so these are computed once) and the trapezoidal weight.
   std::vector<Eigen::Matrix<double, Minco<S>::kCoeffs, 4>> basis;
   std::vector<double> sample_weight;
-  // Faces of polys[i] as contiguous (a_x, a_y, a_z, b) rows.
+  // Faces of polys[i] as contiguous (a_x, a_y, a_z, b) rows, and 1 + max |b| over them (the
+  // scale of the rounding error of a face value).
   std::vector<std::vector<Eigen::Vector4d>> faces;
+  std::vector<double> face_scale;
+  // Per quadrature sample: a point p where every face of the sample's polytope was inactive, and
+  // its slack (the smallest -(a.p - b); <= 0: no point). See FacesSurelyInactive.
+  struct InactiveBall {
+    Vec3 p = Vec3::Zero();
+    double slack = 0.0;
+  };
+  mutable std::vector<InactiveBall> inactive;
   // Workspaces reused by every evaluation.
   Eigen::Matrix3Xd q_work;
   Eigen::MatrixX3d grad_c_work;
@@ -107,11 +116,14 @@ struct Problem {
       }
     }
     faces.assign(polys.size(), {});
+    face_scale.assign(polys.size(), 1.0);
     for (std::size_t i = 0; i < polys.size(); ++i) {
       for (int h = 0; h < polys[i].num_faces(); ++h) {
         faces[i].push_back(Eigen::Vector4d(polys[i].A(h, 0), polys[i].A(h, 1), polys[i].A(h, 2), polys[i].b(h)));
+        face_scale[i] = std::max(face_scale[i], 1.0 + std::abs(polys[i].b(h)));
       }
     }
+    inactive.assign(sample_weight.size(), InactiveBall{});
     zero_t = Eigen::VectorXd::Zero(durations.size());
   }
 
@@ -126,6 +138,43 @@ struct Problem {
     }
   }
 
+  // True when every face of piece i's polytope is certainly inactive (a.p - b <= 0 as computed) at
+  // p: p lies within the recorded slack of a point where all faces were inactive, less a margin far
+  // above the rounding error of a face value (unit normals: a face value changes by at most the
+  // distance moved). Most samples deep inside their polytope skip their face loop this way.
+  bool FacesSurelyInactive(int i, std::size_t sample, const Vec3& p) const {
+    const InactiveBall& ball = inactive[sample];
+    if (!(ball.slack > 0.0)) return false;
+    const double margin = 1e-9 * (face_scale[static_cast<std::size_t>(i)] + ball.slack + p.cwiseAbs().sum());
+    const double r = ball.slack - margin;
+    return r > 0.0 && (p - ball.p).squaredNorm() < r * r;
+  }
+
+  // The corridor terms of one sample at p, added into *cost and g's position column face by face;
+  // *max_violation (if non-null) takes the largest face value. Records the sample's inactive ball
+  // (or clears it). True when a face is active.
+  bool FaceTerms(int i, std::size_t sample, const Vec3& p, double w, double* cost, Eigen::Matrix<double, 3, 4>* g,
+                 double* max_violation) const {
+    const double px = p.x(), py = p.y(), pz = p.z();
+    const double mu = opt.smoothing;
+    double df = 0.0;
+    bool active = false;
+    double slack = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector4d& f : faces[static_cast<std::size_t>(i)]) {
+      const double viol = f(0) * px + f(1) * py + f(2) * pz - f(3);
+      if (max_violation) *max_violation = std::max(*max_violation, viol);
+      slack = std::min(slack, -viol);
+      if (viol <= 0.0) continue;
+      *cost += opt.weight_corridor * w * SmoothedL1(viol, mu, &df);
+      g->col(0) += opt.weight_corridor * w * df * f.head<3>();
+      active = true;
+    }
+    InactiveBall& ball = inactive[sample];
+    ball.p = p;
+    ball.slack = !active && std::isfinite(slack) ? slack : 0.0;
+    return active;
+  }
+
   // Sampled penalties of the current coefficients; adds dK/dc into grad (if non-null).
   double Penalties(Eigen::MatrixX3d* grad, double* max_violation, double* max_speed) const {
     constexpr int kc = Minco<S>::kCoeffs;
@@ -138,8 +187,7 @@ struct Problem {
     double cost = 0.0;
     for (int i = 0; i < minco.pieces(); ++i) {
       const Eigen::Matrix<double, kc, 3> c = minco.coeffs().template block<kc, 3>(kc * i, 0);
-      const std::vector<Eigen::Vector4d>& fc = faces[static_cast<std::size_t>(i)];
-      Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
+            Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
       bool touched = false;
       for (int j = 0; j <= kappa; ++j) {
         const std::size_t sample = static_cast<std::size_t>(i) * static_cast<std::size_t>(kappa + 1) + j;
@@ -149,15 +197,8 @@ struct Problem {
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
         bool active = false;
         double df = 0.0;
-        const double px = d(0, 0), py = d(1, 0), pz = d(2, 0);
-        for (const Eigen::Vector4d& f : fc) {
-          const double viol = f(0) * px + f(1) * py + f(2) * pz - f(3);
-          if (max_violation) *max_violation = std::max(*max_violation, viol);
-          if (viol <= 0.0) continue;
-          cost += opt.weight_corridor * w * SmoothedL1(viol, mu, &df);
-          g.col(0) += opt.weight_corridor * w * df * f.head<3>();
-          active = true;
-        }
+        const Vec3 p = d.col(0);
+        if (max_violation || !FacesSurelyInactive(i, sample, p)) active = FaceTerms(i, sample, p, w, &cost, &g, max_violation);
         const double v2 = d.col(1).squaredNorm();
         if (max_speed) *max_speed = std::max(*max_speed, std::sqrt(v2));
         if (v2 > vmax2) {
