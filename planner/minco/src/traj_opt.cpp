@@ -35,12 +35,17 @@ double SmoothedL1(double x, double mu, double* df) {
 Eigen::VectorXd ConvexWeights(const Eigen::Matrix3Xd& v, const Vec3& q) {
   const int k = static_cast<int>(v.cols());
   Eigen::VectorXd w = Eigen::VectorXd::Constant(k, 1.0 / k);
+  // V w once per iteration and the gradient in one buffer: the same products as evaluated inside
+  // the expressions (Eigen evaluates a product operand into a temporary first), without an
+  // allocation and a second product per iteration.
+  Eigen::VectorXd grad(k);
   for (int it = 0; it < 200; ++it) {
-    const Vec3 res = v * w - q;
-    const Eigen::VectorXd grad = v.transpose() * res;
+    const Vec3 vw = v * w;
+    const Vec3 res = vw - q;
+    grad.noalias() = v.transpose() * res;
     int best = 0;
     grad.minCoeff(&best);
-    const Vec3 d = v.col(best) - v * w;
+    const Vec3 d = v.col(best) - vw;
     const double dd = d.squaredNorm();
     if (dd < 1e-24) break;
     const double step = std::clamp(-res.dot(d) / dd, 0.0, 1.0);
