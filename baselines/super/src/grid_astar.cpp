@@ -34,30 +34,41 @@ Index3 Unpack(std::uint64_t key) {
 }
 
 // The core's state index as an array of node ids over the box [lo, hi] of cells (inclusive), a
-// hash map for the cells outside it.
+// hash map for the cells outside it. The array is `storage` (grown as needed; -1 everywhere
+// outside a search, so only the reached slots are reset afterwards, not the whole box).
 class DenseCellIndex {
  public:
-  DenseCellIndex(const Index3& lo, const Index3& hi) : lo_(lo) {
+  DenseCellIndex(const Index3& lo, const Index3& hi, std::vector<int>* storage) : lo_(lo), ids_(*storage) {
     for (int k = 0; k < 3; ++k) size_[k] = std::max(0, hi[k] - lo[k] + 1);
-    ids_.assign(static_cast<std::size_t>(size_[0]) * size_[1] * size_[2], -1);
+    const std::size_t n = static_cast<std::size_t>(size_[0]) * size_[1] * size_[2];
+    if (ids_.size() < n) ids_.assign(n, -1);
   }
   std::pair<int, bool> emplace(std::uint64_t key, int id) {
-    const Index3 c = Unpack(key);
-    const int x = c[0] - lo_[0], y = c[1] - lo_[1], z = c[2] - lo_[2];
-    if (x < 0 || y < 0 || z < 0 || x >= size_[0] || y >= size_[1] || z >= size_[2]) {
+    int* slot = find(Unpack(key));
+    if (!slot) {
       auto [it, inserted] = outside_.emplace(key, id);
       return {it->second, inserted};
     }
-    int& slot = ids_[(static_cast<std::size_t>(z) * size_[1] + y) * size_[0] + x];
-    if (slot >= 0) return {slot, false};
-    slot = id;
+    if (*slot >= 0) return {*slot, false};
+    *slot = id;
     return {id, true};
+  }
+  // Back to all -1: the slots of the reached states.
+  void reset(const std::vector<AStarNode<Index3>>& nodes) {
+    for (const AStarNode<Index3>& n : nodes)
+      if (int* slot = find(n.state)) *slot = -1;
   }
 
  private:
+  int* find(const Index3& c) {
+    const int x = c[0] - lo_[0], y = c[1] - lo_[1], z = c[2] - lo_[2];
+    if (x < 0 || y < 0 || z < 0 || x >= size_[0] || y >= size_[1] || z >= size_[2]) return nullptr;
+    return &ids_[(static_cast<std::size_t>(z) * size_[1] + y) * size_[0] + x];
+  }
+
   Index3 lo_;
   Index3 size_ = {0, 0, 0};
-  std::vector<int> ids_;
+  std::vector<int>& ids_;
   std::unordered_map<std::uint64_t, int> outside_;
 };
 
@@ -101,7 +112,7 @@ struct Grid {
 
 // The core search with a dense index when the reachable cells are bounded (a radius or a box).
 AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOptions& core,
-                            const GridAStarOptions& options) {
+                            const GridAStarOptions& options, GridAStarWorkspace* workspace) {
   const int r = options.max_radius_cells;
   if (r <= 0 && !options.passable_box) return AStarSearch(start, grid, core);
   // Reached cells are passable cells or their blocked neighbours: one cell around the box.
@@ -118,8 +129,11 @@ AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOpti
   for (int k = 0; k < 3; ++k) volume *= std::max(0.0, static_cast<double>(hi[k]) - lo[k] + 1.0);
   // An unbounded or huge box (an array of more than 2^23 ids, 32 MB) stays with the hash map.
   if (volume > double(1 << 23)) return AStarSearch(start, grid, core);
-  DenseCellIndex index(lo, hi);
-  return AStarSearch(start, grid, core, index);
+  std::vector<int> own;
+  DenseCellIndex index(lo, hi, workspace ? &workspace->ids : &own);
+  AStarOutcome<Index3> out = AStarSearch(start, grid, core, index);
+  if (workspace) index.reset(out.nodes);
+  return out;
 }
 
 }  // namespace
@@ -136,7 +150,7 @@ const char* to_string(GridSearchStatus s) {
 
 GridSearchResult GridAStar(const Index3& start, const Index3& goal,
                            const std::function<bool(const Index3&)>& blocked,
-                           const GridAStarOptions& options) {
+                           const GridAStarOptions& options, GridAStarWorkspace* workspace) {
   GridSearchResult result;
   if (blocked(start)) {
     result.status = GridSearchStatus::kStartBlocked;
@@ -146,7 +160,7 @@ GridSearchResult GridAStar(const Index3& start, const Index3& goal,
   AStarCoreOptions core;
   core.max_expansions = options.max_expansions;
   core.reserve_states = 4096;
-  const AStarOutcome<Index3> search = Search(start, grid, core, options);
+  const AStarOutcome<Index3> search = Search(start, grid, core, options, workspace);
   result.expansions = search.expansions;
   int end = search.terminal;
   if (end < 0) {

@@ -294,7 +294,8 @@ FlyabilityRules SuperRules(const SuperOptions& o) {
 // line-of-sight shortcuts (consecutive cells stay passable along each segment), then segments of
 // at most segment_max_length_m.
 bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
-                const Aabb& bounds, std::vector<Vec3>* path, std::string* reason, std::int64_t* work) {
+                const Aabb& bounds, GridAStarWorkspace* workspace, std::vector<Vec3>* path, std::string* reason,
+                std::int64_t* work) {
   const double res = map.resolution();
   const Passability pass{map, bounds};
   auto blocked = [&](const Index3& c) { return pass.blocked(c); };
@@ -314,7 +315,7 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
   }
   ao.passable_box = std::make_pair(box_lo, box_hi);
   const Index3 s_cell = map.index_of(start.p);
-  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao);
+  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao, workspace);
   if (work) *work += search.expansions;
   if (search.status == GridSearchStatus::kStartBlocked) {
     *reason = "start cell is inside the inflated map";
@@ -531,7 +532,7 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   const OccupancyMap& map = *map_;
   const CorridorOptions co = SuperCorridorOptions(options_, bounds);
   SuperPlan plan;
-  if (!SearchPath(map, options_, start, goal, bounds, &plan.path, &reason, work)) return fail();
+  if (!SearchPath(map, options_, start, goal, bounds, &astar_workspace_, &plan.path, &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
   if (!ExploratoryTrajectory(options_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
     return fail();

@@ -49,10 +49,17 @@ struct GridSearchResult {
   int expansions = 0;
 };
 
+// Memory that a series of GridAStar calls may share (their array of reached cells, a few MB that
+// would otherwise be allocated and faulted in per call). One caller at a time.
+struct GridAStarWorkspace {
+  std::vector<int> ids;
+};
+
 // Shortest 26-connected path from `start` to `goal` through cells where blocked(c) is false.
 // Ties are broken deterministically (lower f, then lower h, then lower insertion order).
+// `workspace` (optional) only saves allocations: the result is the same with or without it.
 GridSearchResult GridAStar(const Index3& start, const Index3& goal,
                            const std::function<bool(const Index3&)>& blocked,
-                           const GridAStarOptions& options = {});
+                           const GridAStarOptions& options = {}, GridAStarWorkspace* workspace = nullptr);
 
 }  // namespace spot::super

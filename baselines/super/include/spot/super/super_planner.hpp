@@ -146,6 +146,8 @@ class SuperPlanner : public Planner {
   std::optional<SuperPlan> last_plan_;
   double last_stamp_s_ = -1e300;
   PlannerMode mode_ = PlannerMode::kIdle;
+  // A*'s reusable memory (a cache: plan_once stays logically const).
+  mutable GridAStarWorkspace astar_workspace_;
 };
 
 // Backup trajectory from `branch` (a state at branch.t_s) to rest inside `polytope`: two MINCO
