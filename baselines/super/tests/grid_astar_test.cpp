@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <utility>
 #include <vector>
 
 #include "spot/core/rng.hpp"
@@ -96,6 +97,33 @@ TEST(GridAStar, PartialPathEndsAtTheReachableCellClosestToTheGoal) {
   const GridSearchResult r = GridAStar({0, 2, 1}, {11, 2, 1}, [&](const Index3& c) { return g.is_blocked(c); });
   ASSERT_EQ(r.status, GridSearchStatus::kPartial);
   EXPECT_EQ(r.cells.back(), (Index3{5, 2, 1}));
+}
+
+TEST(GridAStar, DenseIndexAndWorkspaceGiveTheHashIndexResult) {
+  // The passable box sizes the reached-cell array only (a box too small sends cells to the hash
+  // map); a shared workspace is left clean for the next search. Same cells, cost and expansions.
+  Rng rng(7);
+  GridAStarWorkspace workspace;
+  for (int trial = 0; trial < 20; ++trial) {
+    Grid g{20, 16, 6, {}};
+    g.blocked.assign(g.nx * g.ny * g.nz, 0);
+    for (auto& b : g.blocked) b = rng.uniform() < 0.25;
+    const Index3 s = {1, static_cast<int>(rng.uniform_int(16)), 2};
+    const Index3 t = {18, static_cast<int>(rng.uniform_int(16)), static_cast<int>(rng.uniform_int(6))};
+    g.blocked[(s[2] * g.ny + s[1]) * g.nx + s[0]] = 0;
+    auto blocked = [&](const Index3& c) { return g.is_blocked(c); };
+    const GridSearchResult plain = GridAStar(s, t, blocked);
+    GridAStarOptions boxed;
+    boxed.passable_box = std::make_pair(Index3{0, 0, 0}, trial % 2 ? Index3{19, 15, 5} : Index3{9, 15, 3});
+    for (GridAStarWorkspace* ws : {static_cast<GridAStarWorkspace*>(nullptr), &workspace}) {
+      const GridSearchResult r = GridAStar(s, t, blocked, boxed, ws);
+      EXPECT_EQ(r.status, plain.status);
+      EXPECT_EQ(r.cells, plain.cells);
+      EXPECT_EQ(r.cost, plain.cost);
+      EXPECT_EQ(r.expansions, plain.expansions);
+    }
+  }
+  EXPECT_TRUE(std::all_of(workspace.ids.begin(), workspace.ids.end(), [](int id) { return id == -1; }));
 }
 
 }  // namespace
