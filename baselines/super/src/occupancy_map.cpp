@@ -291,13 +291,32 @@ void OccupancyMap::clear_sphere(const Vec3& center, double radius_m) {
 std::vector<Vec3> OccupancyMap::occupied_centers(const Aabb& box) const {
   std::vector<Vec3> out;
   const Index3 lo = index_of(box.lo), hi = index_of(box.hi);
+  const int x0 = std::max(0, lo[0]), x1 = std::min(dims_[0] - 1, hi[0]);
   for (int z = std::max(0, lo[2]); z <= std::min(dims_[2] - 1, hi[2]); ++z)
-    for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y)
-      for (int x = std::max(0, lo[0]); x <= std::min(dims_[0] - 1, hi[0]); ++x) {
-        const auto i = flat({x, y, z});
+    for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y) {
+      // One row of the box: contiguous cells.
+      const std::int64_t row = flat({0, y, z});
+      for (int x = x0; x <= x1; ++x) {
+        const auto i = row + x;
         if (seen_[i] && log_odds_[i] >= l_occ_) out.push_back(center_of({x, y, z}));
       }
+    }
   return out;
+}
+
+bool OccupancyMap::known_free(std::int64_t i) const { return seen_[i] && log_odds_[i] < l_occ_; }
+
+bool OccupancyMap::between_free_beams(int x, int y, int z) const {
+  // Gaps between lidar beams: an unknown cell with known-free cells within kBeamGapCells above
+  // and below lies between two beams that both passed freely; it is not a frontier (3.16 degree
+  // beam spacing leaves 0.33 m gaps at 6 m).
+  const std::int64_t layer = static_cast<std::int64_t>(dims_[0]) * dims_[1];
+  const std::int64_t i = flat({x, y, z});
+  bool below = false, above = false;
+  for (int dz = 1; dz <= kBeamGapCells && !below; ++dz) below = z - dz >= 0 && known_free(i - dz * layer);
+  if (!below) return false;
+  for (int dz = 1; dz <= kBeamGapCells && !above; ++dz) above = z + dz < dims_[2] && known_free(i + dz * layer);
+  return above;
 }
 
 std::vector<Vec3> OccupancyMap::occupied_and_unknown_boundary_centers(const Aabb& box) const {
@@ -313,20 +332,7 @@ std::vector<Vec3> OccupancyMap::occupied_and_unknown_boundary_centers(const Aabb
           if (log_odds_[i] >= l_occ_) out.push_back(center_of(c));
           continue;
         }
-        // Gaps between lidar beams: an unknown cell with known-free cells within kBeamGapCells
-        // above and below lies between two beams that both passed freely; it is not a frontier
-        // (3.16 degree beam spacing leaves 0.33 m gaps at 6 m).
-        auto free_at = [&](int zz) {
-          if (zz < 0 || zz >= dims_[2]) return false;
-          const auto j = flat({x, y, zz});
-          return seen_[j] && log_odds_[j] < l_occ_;
-        };
-        bool below = false, above = false;
-        for (int dz = 1; dz <= kBeamGapCells; ++dz) {
-          below = below || free_at(z - dz);
-          above = above || free_at(z + dz);
-        }
-        if (below && above) continue;
+        if (between_free_beams(x, y, z)) continue;
         bool boundary = false;
         for (const auto& o : kN) {
           const Index3 n = {x + o[0], y + o[1], z + o[2]};

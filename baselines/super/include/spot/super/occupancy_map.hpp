@@ -135,6 +135,10 @@ class OccupancyMap {
   void touch(std::int64_t i, bool hit);
   // Apply one update to a cell (tracks occupied transitions).
   void update(std::int64_t i, const Index3& c, double delta);
+  // True when an in-map cell is seen and not occupied.
+  bool known_free(std::int64_t i) const;
+  // True when an in-map cell has known-free cells within a beam gap both below and above it.
+  bool between_free_beams(int x, int y, int z) const;
 
   OccupancyMapOptions options_;
   Vec3 origin_ = Vec3::Zero();
