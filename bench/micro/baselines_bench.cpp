@@ -7,7 +7,9 @@
 //      --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "spot/scenario/scenario.hpp"
@@ -71,9 +73,18 @@ void BM_SuperGridAStar(benchmark::State& state) {
   super::GridAStarOptions ao;
   ao.max_expansions = so.astar_max_expansions;
   ao.max_radius_cells = static_cast<int>(std::ceil((so.planning_horizon_m + 2.0) / so.resolution_m));
+  // The passable box and a workspace kept across calls, as the planner passes them.
+  super::Index3 box_lo = map.index_of(req.bounds.lo), box_hi = map.index_of(req.bounds.hi);
+  for (int k = 0; k < 3; ++k) {
+    box_lo[k] = std::max(box_lo[k], 0);
+    box_hi[k] = std::min(box_hi[k], map.dims()[k] - 1);
+  }
+  ao.passable_box = std::make_pair(box_lo, box_hi);
+  super::GridAStarWorkspace workspace;
   int expansions = 0;
   for (auto _ : state) {
-    const super::GridSearchResult r = super::GridAStar(map.index_of(req.start.p), map.index_of(local_goal), blocked, ao);
+    const super::GridSearchResult r =
+        super::GridAStar(map.index_of(req.start.p), map.index_of(local_goal), blocked, ao, &workspace);
     expansions = r.expansions;
     benchmark::DoNotOptimize(r.cells.data());
   }

@@ -6,8 +6,9 @@
 // asked once, when first reached (the core's admit).
 // Why a dense index: a hash-map insertion per reached cell (an allocation each, found or not) was
 // most of a search. With a radius or a passable box the reached cells lie in a known box, so
-// their nodes are looked up in an array over it (cells outside it, if a caller's box is too small,
-// go to a hash map: the box only sizes the array, it never changes the search).
+// with a caller's workspace their nodes are looked up in an array over it (cells outside it, if
+// the box is too small, go to a hash map: the box only sizes the array, it never changes the
+// search).
 #include "spot/super/grid_astar.hpp"
 
 #include <algorithm>
@@ -113,8 +114,10 @@ struct Grid {
 // The core search with a dense index when the reachable cells are bounded (a radius or a box).
 AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOptions& core,
                             const GridAStarOptions& options, GridAStarWorkspace* workspace) {
+  // Without a workspace the array would be allocated and cleared per call (a few MB for a search
+  // that may expand a handful of cells): the hash map then.
   const int r = options.max_radius_cells;
-  if (r <= 0 && !options.passable_box) return AStarSearch(start, grid, core);
+  if (!workspace || (r <= 0 && !options.passable_box)) return AStarSearch(start, grid, core);
   // Reached cells are passable cells or their blocked neighbours: one cell around the box.
   Index3 lo, hi;
   for (int k = 0; k < 3; ++k) {
@@ -129,10 +132,9 @@ AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOpti
   for (int k = 0; k < 3; ++k) volume *= std::max(0.0, static_cast<double>(hi[k]) - lo[k] + 1.0);
   // An unbounded or huge box (an array of more than 2^23 ids, 32 MB) stays with the hash map.
   if (volume > double(1 << 23)) return AStarSearch(start, grid, core);
-  std::vector<int> own;
-  DenseCellIndex index(lo, hi, workspace ? &workspace->ids : &own);
+  DenseCellIndex index(lo, hi, &workspace->ids);
   AStarOutcome<Index3> out = AStarSearch(start, grid, core, index);
-  if (workspace) index.reset(out.nodes);
+  index.reset(out.nodes);
   return out;
 }
 

@@ -33,8 +33,9 @@ struct GridAStarOptions {
   bool allow_partial = true;
   // Search only cells within this Chebyshev distance of the start cell [cells] (0: unlimited).
   int max_radius_cells = 0;
-  // Optional box of cells (inclusive corners) outside which `blocked` holds: sizes the search's
-  // array of reached cells (any box gives the same result; a cell outside it is only slower).
+  // Optional box of cells (inclusive corners) outside which `blocked` holds: sizes the array of
+  // reached cells of a search with a workspace (any box gives the same result; a cell outside it
+  // is only slower).
   std::optional<std::pair<Index3, Index3>> passable_box;
 };
 
@@ -57,7 +58,8 @@ struct GridAStarWorkspace {
 
 // Shortest 26-connected path from `start` to `goal` through cells where blocked(c) is false.
 // Ties are broken deterministically (lower f, then lower h, then lower insertion order).
-// `workspace` (optional) only saves allocations: the result is the same with or without it.
+// `workspace` (optional) only saves time: with it and a radius or passable box, reached cells are
+// indexed in an array instead of a hash map; the result is the same with or without it.
 GridSearchResult GridAStar(const Index3& start, const Index3& goal,
                            const std::function<bool(const Index3&)>& blocked,
                            const GridAStarOptions& options = {}, GridAStarWorkspace* workspace = nullptr);
