@@ -294,7 +294,8 @@ FlyabilityRules SuperRules(const SuperOptions& o) {
 // line-of-sight shortcuts (consecutive cells stay passable along each segment), then segments of
 // at most segment_max_length_m.
 bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
-                const Aabb& bounds, std::vector<Vec3>* path, std::string* reason, std::int64_t* work) {
+                const Aabb& bounds, GridAStarWorkspace* workspace, std::vector<Vec3>* path, std::string* reason,
+                std::int64_t* work) {
   const double res = map.resolution();
   const Passability pass{map, bounds};
   auto blocked = [&](const Index3& c) { return pass.blocked(c); };
@@ -306,8 +307,15 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
   GridAStarOptions ao;
   ao.max_expansions = o.astar_max_expansions;
   ao.max_radius_cells = static_cast<int>(std::ceil((o.planning_horizon_m + 2.0) / res));
+  // Passable cells are in the map with their centres in the bounds.
+  Index3 box_lo = map.index_of(bounds.lo), box_hi = map.index_of(bounds.hi);
+  for (int k = 0; k < 3; ++k) {
+    box_lo[k] = std::max(box_lo[k], 0);
+    box_hi[k] = std::min(box_hi[k], map.dims()[k] - 1);
+  }
+  ao.passable_box = std::make_pair(box_lo, box_hi);
   const Index3 s_cell = map.index_of(start.p);
-  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao);
+  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao, workspace);
   if (work) *work += search.expansions;
   if (search.status == GridSearchStatus::kStartBlocked) {
     *reason = "start cell is inside the inflated map";
@@ -524,7 +532,7 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   const OccupancyMap& map = *map_;
   const CorridorOptions co = SuperCorridorOptions(options_, bounds);
   SuperPlan plan;
-  if (!SearchPath(map, options_, start, goal, bounds, &plan.path, &reason, work)) return fail();
+  if (!SearchPath(map, options_, start, goal, bounds, &astar_workspace_, &plan.path, &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
   if (!ExploratoryTrajectory(options_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
     return fail();

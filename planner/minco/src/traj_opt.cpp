@@ -35,12 +35,17 @@ double SmoothedL1(double x, double mu, double* df) {
 Eigen::VectorXd ConvexWeights(const Eigen::Matrix3Xd& v, const Vec3& q) {
   const int k = static_cast<int>(v.cols());
   Eigen::VectorXd w = Eigen::VectorXd::Constant(k, 1.0 / k);
+  // V w once per iteration and the gradient in one buffer: the same products as evaluated inside
+  // the expressions (Eigen evaluates a product operand into a temporary first), without an
+  // allocation and a second product per iteration.
+  Eigen::VectorXd grad(k);
   for (int it = 0; it < 200; ++it) {
-    const Vec3 res = v * w - q;
-    const Eigen::VectorXd grad = v.transpose() * res;
+    const Vec3 vw = v * w;
+    const Vec3 res = vw - q;
+    grad.noalias() = v.transpose() * res;
     int best = 0;
     grad.minCoeff(&best);
-    const Vec3 d = v.col(best) - v * w;
+    const Vec3 d = v.col(best) - vw;
     const double dd = d.squaredNorm();
     if (dd < 1e-24) break;
     const double step = std::clamp(-res.dot(d) / dd, 0.0, 1.0);
@@ -73,13 +78,17 @@ struct Problem {
   // are fixed, so these are computed once) and the trapezoidal weight.
   std::vector<Eigen::Matrix<double, Minco<S>::kCoeffs, 4>> basis;
   std::vector<double> sample_weight;
-  // Faces of polys[i], structure of arrays (a_x, a_y, a_z, b), so that the violations of all faces
-  // at a sample are one loop the compiler vectorises; viol_work holds them (sized to the most faces).
-  struct FaceArrays {
-    std::vector<double> ax, ay, az, b;
+  // Faces of polys[i] as contiguous (a_x, a_y, a_z, b) rows, and 1 + max |b| over them (the
+  // scale of the rounding error of a face value).
+  std::vector<std::vector<Eigen::Vector4d>> faces;
+  std::vector<double> face_scale;
+  // Per quadrature sample: a point p where every face of the sample's polytope was inactive, and
+  // its slack (the smallest -(a.p - b); <= 0: no point). See FacesSurelyInactive.
+  struct InactiveBall {
+    Vec3 p = Vec3::Zero();
+    double slack = 0.0;
   };
-  std::vector<FaceArrays> faces;
-  mutable std::vector<double> viol_work;
+  mutable std::vector<InactiveBall> inactive;
   // Workspaces reused by every evaluation.
   Eigen::Matrix3Xd q_work;
   Eigen::MatrixX3d grad_c_work;
@@ -112,18 +121,14 @@ struct Problem {
       }
     }
     faces.assign(polys.size(), {});
-    std::size_t most_faces = 0;
+    face_scale.assign(polys.size(), 1.0);
     for (std::size_t i = 0; i < polys.size(); ++i) {
-      FaceArrays& fa = faces[i];
       for (int h = 0; h < polys[i].num_faces(); ++h) {
-        fa.ax.push_back(polys[i].A(h, 0));
-        fa.ay.push_back(polys[i].A(h, 1));
-        fa.az.push_back(polys[i].A(h, 2));
-        fa.b.push_back(polys[i].b(h));
+        faces[i].push_back(Eigen::Vector4d(polys[i].A(h, 0), polys[i].A(h, 1), polys[i].A(h, 2), polys[i].b(h)));
+        face_scale[i] = std::max(face_scale[i], 1.0 + std::abs(polys[i].b(h)));
       }
-      most_faces = std::max(most_faces, fa.b.size());
     }
-    viol_work.assign(most_faces, 0.0);
+    inactive.assign(sample_weight.size(), InactiveBall{});
     zero_t = Eigen::VectorXd::Zero(durations.size());
   }
 
@@ -138,29 +143,40 @@ struct Problem {
     }
   }
 
-  // Corridor term of one sample at (px, py, pz) with trapezoidal weight w: adds to *cost and to the
-  // position column of *g; returns whether a face is violated. The same expressions in the same face
-  // order as a single fused loop (bit-identical), with the dot products in a separate vectorisable loop.
-  bool CorridorPenalty(const FaceArrays& fc, double px, double py, double pz, double w, double mu,
-                       double* cost, Eigen::Matrix<double, 3, 4>* g, double* max_violation) const {
-    const std::size_t nf = fc.b.size();
-    double* viol = viol_work.data();
-    const double* ax = fc.ax.data();
-    const double* ay = fc.ay.data();
-    const double* az = fc.az.data();
-    const double* b = fc.b.data();
-    for (std::size_t h = 0; h < nf; ++h) viol[h] = ax[h] * px + ay[h] * py + az[h] * pz - b[h];
-    if (max_violation) {
-      for (std::size_t h = 0; h < nf; ++h) *max_violation = std::max(*max_violation, viol[h]);
-    }
-    bool active = false;
+  // True when every face of piece i's polytope is certainly inactive (a.p - b <= 0 as computed) at
+  // p: p lies within the recorded slack of a point where all faces were inactive, less a margin far
+  // above the rounding error of a face value (unit normals: a face value changes by at most the
+  // distance moved). Most samples deep inside their polytope skip their face loop this way.
+  bool FacesSurelyInactive(int i, std::size_t sample, const Vec3& p) const {
+    const InactiveBall& ball = inactive[sample];
+    if (!(ball.slack > 0.0)) return false;
+    const double margin = 1e-9 * (face_scale[static_cast<std::size_t>(i)] + ball.slack + p.cwiseAbs().sum());
+    const double r = ball.slack - margin;
+    return r > 0.0 && (p - ball.p).squaredNorm() < r * r;
+  }
+
+  // The corridor terms of one sample at p, added into *cost and g's position column face by face;
+  // *max_violation (if non-null) takes the largest face value. Records the sample's inactive ball
+  // (or clears it). True when a face is active.
+  bool FaceTerms(int i, std::size_t sample, const Vec3& p, double w, double* cost, Eigen::Matrix<double, 3, 4>* g,
+                 double* max_violation) const {
+    const double px = p.x(), py = p.y(), pz = p.z();
+    const double mu = opt.smoothing;
     double df = 0.0;
-    for (std::size_t h = 0; h < nf; ++h) {
-      if (viol[h] <= 0.0) continue;
-      *cost += opt.weight_corridor * w * SmoothedL1(viol[h], mu, &df);
-      g->col(0) += opt.weight_corridor * w * df * Vec3(ax[h], ay[h], az[h]);
+    bool active = false;
+    double slack = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector4d& f : faces[static_cast<std::size_t>(i)]) {
+      const double viol = f(0) * px + f(1) * py + f(2) * pz - f(3);
+      if (max_violation) *max_violation = std::max(*max_violation, viol);
+      slack = std::min(slack, -viol);
+      if (viol <= 0.0) continue;
+      *cost += opt.weight_corridor * w * SmoothedL1(viol, mu, &df);
+      g->col(0) += opt.weight_corridor * w * df * f.head<3>();
       active = true;
     }
+    InactiveBall& ball = inactive[sample];
+    ball.p = p;
+    ball.slack = !active && std::isfinite(slack) ? slack : 0.0;
     return active;
   }
 
@@ -176,8 +192,7 @@ struct Problem {
     double cost = 0.0;
     for (int i = 0; i < minco.pieces(); ++i) {
       const Eigen::Matrix<double, kc, 3> c = minco.coeffs().template block<kc, 3>(kc * i, 0);
-      const FaceArrays& fc = faces[static_cast<std::size_t>(i)];
-      Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
+            Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
       bool touched = false;
       for (int j = 0; j <= kappa; ++j) {
         const std::size_t sample = static_cast<std::size_t>(i) * static_cast<std::size_t>(kappa + 1) + j;
@@ -185,8 +200,10 @@ struct Problem {
         const double w = sample_weight[sample];
         const Eigen::Matrix<double, 3, 4> d = c.transpose() * bm;  // pos, vel, acc, jerk
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
+        bool active = false;
         double df = 0.0;
-        bool active = CorridorPenalty(fc, d(0, 0), d(1, 0), d(2, 0), w, mu, &cost, &g, max_violation);
+        const Vec3 p = d.col(0);
+        if (max_violation || !FacesSurelyInactive(i, sample, p)) active = FaceTerms(i, sample, p, w, &cost, &g, max_violation);
         const double v2 = d.col(1).squaredNorm();
         if (max_speed) *max_speed = std::max(*max_speed, std::sqrt(v2));
         if (v2 > vmax2) {
