@@ -7,7 +7,8 @@ if(NOT rc EQUAL 0 OR rev STREQUAL "")
   set(rev "unknown")
   set(dirty "false")
 else()
-  execute_process(COMMAND git -C "${SRC}" status --porcelain --untracked-files=no
+  # results/ holds what the binaries write (reference runs being regenerated), not their sources.
+  execute_process(COMMAND git -C "${SRC}" status --porcelain --untracked-files=no -- . ":(exclude)results"
                   OUTPUT_VARIABLE changes OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(changes STREQUAL "")
     set(dirty "false")
