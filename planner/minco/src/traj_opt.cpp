@@ -192,7 +192,7 @@ struct Problem {
     double cost = 0.0;
     for (int i = 0; i < minco.pieces(); ++i) {
       const Eigen::Matrix<double, kc, 3> c = minco.coeffs().template block<kc, 3>(kc * i, 0);
-            Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
+      Eigen::Matrix<double, kc, 3> grad_piece = Eigen::Matrix<double, kc, 3>::Zero();
       bool touched = false;
       for (int j = 0; j <= kappa; ++j) {
         const std::size_t sample = static_cast<std::size_t>(i) * static_cast<std::size_t>(kappa + 1) + j;

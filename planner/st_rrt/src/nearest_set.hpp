@@ -8,10 +8,8 @@
 #pragma once
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <utility>
 #include <vector>
 
@@ -26,13 +24,10 @@ class NearestSet {
   using DistanceType = double;
   using IndexType = std::uint32_t;
   using Item = std::pair<std::uint32_t, double>;
-  NearestSet(double r2, std::size_t cap, std::vector<Item>* out)
-      : r2_(r2), cap_(cap), out_(out), worst_(cap == 0 ? -1.0 : r2) {  // cap 0: prune everything
-    out_->clear();
-  }
+  NearestSet(double r2, std::size_t cap, std::vector<Item>* out) : r2_(r2), cap_(cap), out_(out) { init(); }
   void init() {
     out_->clear();
-    worst_ = cap_ == 0 ? -1.0 : r2_;
+    worst_ = cap_ == 0 ? -1.0 : r2_;  // cap 0: prune everything
   }
   std::size_t size() const { return out_->size(); }
   bool full() const { return true; }
@@ -63,7 +58,7 @@ class NearestSet {
   double r2_;
   std::size_t cap_;
   std::vector<Item>* out_;
-  double worst_;
+  double worst_ = -1.0;
 };
 
 }  // namespace st_rrt_detail

@@ -87,8 +87,6 @@ struct StRrtStar::Impl {
   mutable int best_link = -1;
   // Scratch buffers.
   std::vector<std::pair<std::uint32_t, double>> near;
-  struct ParentCandidate { double cost; int rank; int id; };
-  std::vector<ParentCandidate> parent_work;
 
   explicit Impl(const StRrtOptions& o) : opt(o) { cloud.nodes = &nodes; }
 
@@ -147,34 +145,6 @@ struct StRrtStar::Impl {
     const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
     st_rrt_detail::NearestSet rs(radius * radius, static_cast<std::size_t>(std::max(opt.max_neighbours, 0)), &near);
     tree->findNeighbors(rs, q, nanoflann::SearchParams());
-  }
-  // The surviving neighbour (keep[id] set) of `nd` with the cheapest admissible edge into it, or -1;
-  // sets *cost. Candidates are tried in (cost, nearness) order and the first admissible one wins:
-  // the same node as testing all of them in nearness order with a strict "cheaper" test, with fewer
-  // edge checks (an orphan used to check every neighbour cheaper than the best so far).
-  int cheapest_admissible_parent(const ClearanceMap& map, const std::vector<char>& keep, const StNode& nd,
-                                 double* cost) {
-    radius_search(nd.p, nd.t_s, connect_radius(nd.radius_m));
-    std::vector<ParentCandidate>& cands = parent_work;
-    cands.clear();
-    for (std::size_t r = 0; r < near.size(); ++r) {
-      const std::uint32_t idx = near[r].first;
-      if (!keep[idx]) continue;
-      const StNode& q = nodes[idx];
-      const double c = q.cost + edge_cost(q.p, q.t_s, nd.p, nd.t_s);
-      if (c < std::numeric_limits<double>::infinity()) cands.push_back({c, static_cast<int>(r), static_cast<int>(idx)});
-    }
-    std::sort(cands.begin(), cands.end(),
-              [](const ParentCandidate& a, const ParentCandidate& b) {
-                return a.cost < b.cost || (a.cost == b.cost && a.rank < b.rank);
-              });
-    for (const ParentCandidate& c : cands) {
-      if (edge_admissible(map, nodes[static_cast<std::size_t>(c.id)], nd)) {
-        *cost = c.cost;
-        return c.id;
-      }
-    }
-    return -1;
   }
   double connect_radius(double r_new) const {
     const double d = opt.overlap_factor * (r_new + opt.r_max_m) - opt.overlap_margin_m;
@@ -618,8 +588,19 @@ StRrtEvaluation StRrtStar::evaluate(const ClearanceMap& map, bool repair) {
     }
     if (!repair) continue;
     // Orphan: cheapest admissible surviving node earlier in time.
+    m.radius_search(nd.p, nd.t_s, m.connect_radius(nd.radius_m));
+    int best = -1;
     double best_c = std::numeric_limits<double>::infinity();
-    const int best = m.cheapest_admissible_parent(map, keep, nd, &best_c);
+    for (const auto& [idx, d2] : m.near) {
+      (void)d2;
+      if (!keep[idx]) continue;
+      const StNode& q = m.nodes[idx];
+      const double c = q.cost + m.edge_cost(q.p, q.t_s, nd.p, nd.t_s);
+      if (c < best_c && m.edge_admissible(map, q, nd)) {
+        best_c = c;
+        best = static_cast<int>(idx);
+      }
+    }
     if (best >= 0) {
       nd.parent = best;
       nd.cost = best_c;  // provisional; compact() recomputes from the root
