@@ -1,4 +1,4 @@
-# The paper's benchmark (reference section 2): Table I and Table II.
+# The paper's benchmark (docs/scenario.md): Table I and Table II.
 # 16 x 16 m arena, vertical cylinders (height 5 m, diameter U(0.4, 1.0) m) moving at U(0, 0.5) m/s
 # with a uniform heading, reflecting at the arena boundary. Start and goal 16 m apart, at rest.
 name: paper

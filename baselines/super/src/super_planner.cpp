@@ -1,6 +1,6 @@
 // The SUPER baseline: map, search, two corridors, exploratory and backup trajectories.
 //
-// Reasons behind the choices (reference section 6.1 fixes the numbers, not these):
+// Reasons behind the choices (docs/baselines.md "SUPER" fixes the numbers, not these):
 // * Inflation is the robot radius plus half a cell diagonal, so that a segment whose cells are all
 //   passable keeps the robot radius from every occupied cell centre, which is what CIRI requires of
 //   its seed (otherwise it reports kSeedInCollision on paths A* accepted).

@@ -25,7 +25,7 @@ const std::vector<std::string>& PaperOrder() {
   return kOrder;
 }
 
-// Reference section 1, Table II (SPOT means): length, replans, backups, time.
+// docs/paper-benchmark.md, Table II (SPOT means): length, replans, backups, time.
 struct PaperAblation {
   double length_m, replans, backups, time_s;
 };

@@ -16,7 +16,7 @@ Vec3 CauchyForce(const Vec3& p_uav, const Vec3& v_uav, const TrackedObstacle& ob
                  const CauchyFieldOptions& options) {
   const double r = ObstacleRadiusFromBox(obstacle, options);
   const double a = 2.0 * r + options.axis_margin_m;  // across the relative velocity
-  const double b = a;                                 // along it (reference: a = b)
+  const double b = a;                                 // along it (docs/algorithms.md "Cauchy": a = b)
   if (!(a > 0.0)) return Vec3::Zero();
   const Vec2 d(p_uav.x() - obstacle.center.x(), p_uav.y() - obstacle.center.y());
   const Vec2 v_rel(obstacle.velocity.x() - v_uav.x(), obstacle.velocity.y() - v_uav.y());

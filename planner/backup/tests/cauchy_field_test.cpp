@@ -1,4 +1,4 @@
-// Cauchy potential field (reference.md Sec. 7): direction, symmetry, closed form, fallback.
+// Cauchy potential field (docs/algorithms.md "Cauchy"): direction, symmetry, closed form, fallback.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,7 +31,7 @@ TEST(CauchyField, SingleObstacleEscapePointsAwayFromIt) {
     const Vec3 p{rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(1, 2)};
     const Vec3 vo{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0};
     const Vec3 vu{rng.uniform(-1, 1), rng.uniform(-1, 1), 0};
-    CauchyFieldOptions reference;  // the unweighted field of reference.md Sec. 7
+    CauchyFieldOptions reference;  // the unweighted field of docs/algorithms.md "Cauchy"
     reference.approach_weighting = false;
     const Vec3 dir =
         EscapeDirection(p, vu, {Box(c, rng.uniform(0.2, 0.5), vo)}, Vec3(100, 0, 0), reference);

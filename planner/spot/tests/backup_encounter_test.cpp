@@ -122,7 +122,7 @@ TEST(BackupEncounter, BackupHandsBackToInitialWithinOneCycleOfASafeGoalPath) {
   // Head-on threat and a blocked goal until t_clear, two cycles after Backup was entered: then the
   // blocker is gone and the threat has left the sensing range, so a goal path is safe. The FSM
   // must be back in Incremental (via Initial) at the first cycle at or after t_clear, while the
-  // vehicle is still far from its backup goal (the reference's rule, "within 1 m of the backup
+  // vehicle is still far from its backup goal (SPOT's code's rule, "within 1 m of the backup
   // goal", would keep it in Backup).
   SpotPlanner planner;
   planner.reset(9);

@@ -62,7 +62,7 @@ TEST(SafetyMonitor, ShortStubTrajectoryStillLooksThreeSecondsAhead) {
   EXPECT_EQ(r.verdict, SafetyVerdict::kUrgent);
   EXPECT_GT(r.t_violation_s, 1.9);
   EXPECT_LT(r.t_violation_s, 2.7);
-  SafetyMonitorOptions old_horizon;  // the reference's 1 s look-ahead, no hover check
+  SafetyMonitorOptions old_horizon;  // SPOT's 1 s look-ahead, no hover check
   old_horizon.min_horizon_s = 1.0;
   old_horizon.rest_hold_s = 0.0;
   EXPECT_EQ(CheckTrajectory(stub, 0.0, map, old_horizon).verdict, SafetyVerdict::kSafe);

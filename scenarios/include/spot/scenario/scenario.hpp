@@ -1,5 +1,5 @@
 // Plain data of a scenario and its campaign, as read from a YAML file (scenarios/*.yaml).
-// Every field has the default of the paper scenario (../docs: reference section 2 and 3) and its
+// Every field has the default of the paper scenario (../docs: docs/scenario.md and 3) and its
 // unit in its name or comment. The YAML parser and validator (scenario_io.hpp) fill these; nothing
 // outside scenarios/ ever sees a YAML node.
 #pragma once

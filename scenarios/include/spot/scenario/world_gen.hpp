@@ -1,5 +1,5 @@
 // Seeded world generation for a scenario cell, and the one definition of a trial's seed.
-// Spawn rules (reference section 2): diameters ~ U(diameter_m); centres uniform in the arena's x-y
+// Spawn rules (docs/scenario.md): diameters ~ U(diameter_m); centres uniform in the arena's x-y
 // box; each cylinder's surface at least clear_of_start_goal_m horizontally from start and goal;
 // no two cylinders closer than min_gap_m surface to surface (0: just not overlapping);
 // velocities per the velocity model. Rejection sampling, max_spawn_attempts per cylinder.

@@ -1,5 +1,5 @@
-// Trajectory-tracking controller in the manner of gym-pybullet-drones' DSLPIDControl (reference
-// section 3): a position PID producing a desired thrust vector, here with the reference
+// Trajectory-tracking controller in the manner of gym-pybullet-drones' DSLPIDControl
+// (docs/vehicle.md): a position PID producing a desired thrust vector, here with the reference
 // acceleration fed forward (m a_ref), an attitude PID on SO(3) in PWM units, the CF2X X mixer, the
 // PWM clip [20000, 65535] and rpm = 0.2685 PWM + 4070.3. Run at 48 Hz; the result is held between
 // calls. Tracking is imperfect by construction, as in the paper's simulations.

@@ -1,5 +1,5 @@
-// Quadrotor rigid-body and motor model: the Crazyflie CF2X of gym-pybullet-drones (reference
-// section 3), with the thrust-to-weight ratio and collision cylinder of SPOT's runs ("MANTIS").
+// Quadrotor rigid-body and motor model: the Crazyflie CF2X of gym-pybullet-drones
+// (docs/vehicle.md), with the thrust-to-weight ratio and collision cylinder of SPOT's runs ("MANTIS").
 //
 // Model (immutable): QuadrotorParams. State (mutable): RigidBodyState. One step: StepQuadrotor.
 // Forces: rotor i pushes kf w_i^2 along body z at its arm position; yaw torque

@@ -1,5 +1,5 @@
 // Ground-truth range sensors by Bullet ray tests: a 360-degree lidar and a forward depth camera
-// (reference section 3; paper Sec. IV-A uses a 360-degree ground-truth cloud within 6 m).
+// (docs/vehicle.md; paper Sec. IV-A uses a 360-degree ground-truth cloud within 6 m).
 //
 // Both sensors are gravity-levelled (they keep the horizon level whatever the body tilt; the lidar
 // scans in world azimuth, the camera looks along a yaw angle with zero pitch), so each column of

@@ -1,5 +1,5 @@
 // Ground-truth obstacle tracker and the segmentation it feeds (paper Sec. III-A: every point
-// inside a tracked box inherits the box's velocity, the rest are static; reference section 3:
+// inside a tracked box inherits the box's velocity, the rest are static; docs/vehicle.md:
 // boxes of side 2 r + 0.5 m around each obstacle within 6 m).
 #pragma once
 

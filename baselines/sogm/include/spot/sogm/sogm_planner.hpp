@@ -1,4 +1,4 @@
-// The wu2024ICRA baseline, our best identification (reference.md section 6.2): Wu, Chen, Shi,
+// The wu2024ICRA baseline, our best identification (docs/baselines.md "wu2024ICRA"): Wu, Chen, Shi,
 // Alonso-Mora, "Decentralized multi-agent trajectory planning in dynamic environments with
 // spatiotemporal occupancy grid maps", ICRA 2024. Method `sogm`, top speed 1 m/s.
 //
@@ -27,7 +27,7 @@
 
 namespace spot::sogm {
 
-// Options of the SOGM planner (defaults: reference section 6.2 where it gives numbers).
+// Options of the SOGM planner (defaults: docs/baselines.md "wu2024ICRA" where it gives numbers).
 struct SogmOptions {
   // Method name reported by name().
   std::string name = "sogm";

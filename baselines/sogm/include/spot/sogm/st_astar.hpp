@@ -1,5 +1,5 @@
-// Kinodynamic space-time A* on a lattice (the front end of the wu2024ICRA baseline, reference
-// section 6.2: "a risk-aware kinodynamic A* searches space-time, horizon 5 s").
+// Kinodynamic space-time A* on a lattice (the front end of the wu2024ICRA baseline,
+// docs/baselines.md "wu2024ICRA": "a risk-aware kinodynamic A* searches space-time, horizon 5 s").
 //
 // A state is (voxel, time step n, velocity d): d is the displacement in voxels per step of dt. A
 // motion primitive moves from (c, n, d) to (c + d', n + 1, d') with

@@ -1,6 +1,6 @@
 // Spatio-temporal occupancy grid predicted from tracked obstacles, for the wu2024ICRA baseline
 // (Wu, Chen, Shi, Alonso-Mora, "Decentralized multi-agent trajectory planning in dynamic
-// environments with spatiotemporal occupancy grid maps", ICRA 2024; reference.md section 6.2).
+// environments with spatiotemporal occupancy grid maps", ICRA 2024; docs/baselines.md "wu2024ICRA").
 //
 // Layers k = 0..K-1 at t_k = t0 + k dt (K = round(horizon / dt) + 1). Each tracked box is modelled
 // as the vertical cylinder inscribed in its footprint (radius min(size_x, size_y) / 2, the box's z

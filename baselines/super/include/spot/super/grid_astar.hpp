@@ -1,6 +1,6 @@
 // A* on a 3-D grid, 26-connected, Euclidean step costs and the Euclidean heuristic (admissible and
-// consistent for this connectivity), as SUPER's front end searches its occupancy map (reference
-// section 6.1). Unknown cells are passable (the exploratory path may enter unknown space); a cell is
+// consistent for this connectivity), as SUPER's front end searches its occupancy map
+// (docs/baselines.md "SUPER"). Unknown cells are passable (the exploratory path may enter unknown space); a cell is
 // blocked when the caller's predicate says so (SUPER: inflated-occupied or outside the volume).
 #pragma once
 

@@ -1,6 +1,6 @@
 // Probabilistic occupancy grid with ray-cast clearing, as the SUPER baseline uses it (Ren et al.,
 // "Safety-assured high-speed navigation for MAVs", Science Robotics 2025, whose ROG-Map fuses every
-// scan into a log-odds grid; reference.md section 6.1).
+// scan into a log-odds grid; docs/baselines.md "SUPER").
 //
 // Model (decided here, documented in the .cpp): every cell holds a log-odds value and a "seen" flag.
 // Per scan each cell receives at most one update, as in ROG-Map: +n * l_hit when n returns end in

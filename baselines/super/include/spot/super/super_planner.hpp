@@ -1,5 +1,5 @@
 // The SUPER baseline (Ren et al., "Safety-assured high-speed navigation for MAVs", Science Robotics
-// 2025), reference.md section 6.1; methods `super-5` and `super-1` are this planner with different
+// 2025), docs/baselines.md "SUPER"; methods `super-5` and `super-1` are this planner with different
 // options. A static-world planner: every sensed point, moving or not, is an obstacle where it was
 // seen (no motion compensation).
 //
@@ -45,7 +45,7 @@ struct NoReturnModel {
   double elevation_half_deg = 30.0;
 };
 
-// Options of the SUPER planner. Defaults: reference section 6.1 (super-5).
+// Options of the SUPER planner. Defaults: docs/baselines.md "SUPER" (super-5).
 struct SuperOptions {
   // Method name reported by name().
   std::string name = "super-5";
@@ -91,7 +91,7 @@ struct SuperOptions {
 };
 
 // Default options of `super-5` (5 m/s) and `super-1` (1 m/s; acceleration and jerk as super-5,
-// the reference fixes only the top speed).
+// docs/baselines.md fixes only the top speed).
 SuperOptions Super5Options();
 SuperOptions Super1Options();
 

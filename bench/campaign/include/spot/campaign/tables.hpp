@@ -1,7 +1,7 @@
 // The paper's tables from trials.csv rows: Table I (success rate per method and obstacle count,
 // with Wilson 95 % intervals and n) plus the failure breakdown, and Table II (length, replans,
 // backups, time over the successful trials, mean and median). Markdown also shows the paper's
-// numbers (reference section 1) beside ours.
+// numbers (docs/paper-benchmark.md) beside ours.
 #pragma once
 
 #include <map>

@@ -1,4 +1,4 @@
-// SPOT's backup mode (paper Sec. III-E; reference.md Sec. 4 "Backup" and Sec. 7).
+// SPOT's backup mode (paper Sec. III-E; docs/spot.md "Backup", docs/algorithms.md "Cauchy").
 //
 // 1. C_static: one CIRI polytope around the vehicle from the STATIC points only (zero velocity),
 //    inside a +-box_half_m box clipped to the planning bounds. It guarantees no static collision.
@@ -12,7 +12,7 @@
 //      approaching obstacle's whole 2 s sweep does not fill the escape's first polytope;
 //    - escape lines over line_headings headings starting at the escape direction: each
 //      accelerates to vmax within the acceleration cap and comes to rest inside C_static
-//      (EscapeLineTrajectory; the reference's fallback is a rest-to-rest move at 0.5 vmax);
+//      (EscapeLineTrajectory; SPOT's fallback (docs/spot.md "Backup") is a rest-to-rest move at 0.5 vmax);
 //    - braking to rest.
 //    Every candidate is within the caps (dynamic_limits.hpp, 1.05 x vmax and a_max).
 // 5. Selection: each candidate is sampled every conflict_dt_s over a window of
@@ -52,7 +52,7 @@ StRrtOptions DefaultBackupTreeOptions();
 // windows (0.4 s windows over the first 1.2 s).
 PathTrajectoryOptions DefaultBackupPathOptions();
 
-// Parameters of the backup planner (defaults: reference.md at vmax = 1 m/s).
+// Parameters of the backup planner (defaults: docs/spot.md, at vmax = 1 m/s).
 struct BackupOptions {
   // Vehicle caps: top speed vmax [m/s] and acceleration [m/s^2].
   double max_speed_mps = 1.0;
@@ -71,7 +71,7 @@ struct BackupOptions {
   double clearance_cap_m = 2.0;
   // Deceleration of the braking candidate [m/s^2].
   double brake_decel_mps2 = 1.0;
-  // Half side of the box around the vehicle C_static is built in [m] (reference: 3).
+  // Half side of the box around the vehicle C_static is built in [m] (SPOT's code: 3).
   double box_half_m = 3.0;
   // The backup goal stays this far inside C_static along the ray [m].
   double goal_margin_m = 0.3;
@@ -81,11 +81,11 @@ struct BackupOptions {
   double fallback_robot_radius_m = 0.3;
   // Escape direction field.
   CauchyFieldOptions field;
-  // Backup tree: ST-RRT* stopping at its first solution; tree speed 0.6 vmax (reference: "MINCO at
+  // Backup tree: ST-RRT* stopping at its first solution; tree speed 0.6 vmax (SPOT's code: "MINCO at
   // 0.6 vmax"; durations come from the node times), goal clearance relaxed to 0.5 m (the goal is
   // a refuge next to moving obstacles; the dynamic edge check still applies).
   StRrtOptions tree = DefaultBackupTreeOptions();
-  // Sample budget of the backup tree [samples] (reference: 1.5 s wall clock in SPOT's code).
+  // Sample budget of the backup tree [samples] (SPOT's code: 1.5 s wall clock in SPOT's code).
   std::int64_t max_samples = 1500;
   // Path -> corridor -> MINCO (speed limit vmax; the tree's speed sets the pace).
   PathTrajectoryOptions trajectory = DefaultBackupPathOptions();

@@ -1,5 +1,5 @@
 // Cauchy artificial potential field (CAPF; Srivastava et al., ICUAS 2023), the escape direction of
-// SPOT's backup mode (SPOT paper Sec. III-E, reference.md Sec. 7).
+// SPOT's backup mode (SPOT paper Sec. III-E, docs/algorithms.md "Cauchy").
 //
 // For every tracked obstacle, with the offset d = p_uav - c_obstacle expressed in the horizontal
 // frame aligned with the azimuth psi of the relative velocity v_obstacle - v_uav (X along it, Y
@@ -11,7 +11,7 @@
 // escape direction is the normalised sum; when the sum (nearly) vanishes, the goal direction.
 // The field is horizontal (the obstacles are vertical cylinders): z of the force is zero.
 //
-// Velocity weighting (our addition, issue 10; the reference field only rotates its frame to the
+// Velocity weighting (our addition, issue 10; the published field only rotates its frame to the
 // relative-velocity azimuth, which with a = b changes nothing): each obstacle's force is scaled by
 //   w = 1                                    when |v_rel| <= still_speed_mps (no relative motion),
 //   w = 0                                    when d . v_rel <= 0 (receding: it cannot hit us),
@@ -25,7 +25,7 @@
 
 namespace spot {
 
-// Parameters of the Cauchy field (defaults: reference.md Sec. 7).
+// Parameters of the Cauchy field (defaults: docs/algorithms.md "Cauchy").
 struct CauchyFieldOptions {
   // Gain k [dimensionless force units].
   double gain = 5.0;
@@ -35,7 +35,7 @@ struct CauchyFieldOptions {
   double axis_margin_m = 0.5;
   // A summed force below this norm counts as zero (goal direction is used) [force units].
   double zero_force_tolerance = 1e-9;
-  // Velocity weighting (see above); false gives the reference's unweighted sum.
+  // Velocity weighting (see above); false gives the published unweighted sum (docs/algorithms.md "Cauchy").
   bool approach_weighting = true;
   double ttc_tau_s = 1.0;         // [s]
   double ttc_min_s = 0.25;        // [s] (caps w at 1 + tau / t_min)

@@ -16,7 +16,7 @@
 
 namespace spot {
 
-// Options of PathToTrajectory (defaults: reference.md Sec. 4 at vmax = 1 m/s).
+// Options of PathToTrajectory (defaults: docs/spot.md, at vmax = 1 m/s).
 struct PathTrajectoryOptions {
   // Corridor: seeds until 6 m of path, dynamic points every 0.2 s, windows of at most 2 s,
   // CIRI with robot radius 0.5 m, 4 iterations, box margin 1 m.

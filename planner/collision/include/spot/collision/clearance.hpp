@@ -19,7 +19,7 @@
 
 namespace spot {
 
-// Parameters of a ClearanceMap (defaults: reference.md Sec. 4 at vmax = 1 m/s).
+// Parameters of a ClearanceMap (defaults: docs/spot.md, at vmax = 1 m/s).
 struct ClearanceOptions {
   // Report +infinity for queries farther than sensing_range_m + r_max_m from the sensor origin.
   bool free_beyond_range = true;

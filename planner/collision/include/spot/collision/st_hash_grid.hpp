@@ -49,7 +49,7 @@
 
 namespace spot {
 
-// Parameters of the hash grid (defaults: reference.md Sec. 4).
+// Parameters of the hash grid (defaults: docs/spot.md).
 struct StHashGridOptions {
   // Spatial cell size c [m].
   double cell_size_m = 2.0;

@@ -35,7 +35,7 @@ enum class CorridorStatus {
 // Name of a status.
 const char* to_string(CorridorStatus s);
 
-// Options of BuildPolytope / BuildCorridor. Defaults are SPOT's (reference §4); SUPER uses
+// Options of BuildPolytope / BuildCorridor. Defaults are SPOT's (docs/spot.md); SUPER uses
 // iterations = 2 and its own robot radius.
 struct CorridorOptions {
   // Obstacle points are inflated by this radius [m].

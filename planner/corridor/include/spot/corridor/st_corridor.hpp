@@ -1,5 +1,5 @@
 // The spatio-temporal safe flight corridor of a spatio-temporal path (SPOT paper Sec. III-C,
-// reference §4 "Corridor").
+// docs/spot.md "Spatio-temporal corridor").
 //
 // Seeds are the path nodes until `max_length_m` of path. For each segment [n_i, n_j] the obstacle
 // set is O_ij = O^s (static points) u O^d_ij, the dynamic points propagated with their velocities

@@ -1,5 +1,5 @@
 // MINCO: minimum-control-effort piecewise polynomials (Wang et al., "Geometrically Constrained
-// Trajectory Optimization for Multicopters", T-RO 2022), reference §8, SPOT paper eq. (5).
+// Trajectory Optimization for Multicopters", T-RO 2022), docs/algorithms.md "MINCO", SPOT paper eq. (5).
 //
 // For order s (s = 3: minimum jerk, quintic pieces; s = 4: minimum snap, septic pieces), N pieces
 // with durations T, N-1 interior waypoints q and boundary states (derivatives 0..s-1 at both ends),

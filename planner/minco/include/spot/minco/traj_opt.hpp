@@ -1,4 +1,4 @@
-// Trajectory optimisation inside a corridor (SPOT paper Sec. III-D, eq. (5); reference §4
+// Trajectory optimisation inside a corridor (SPOT paper Sec. III-D, eq. (5); docs/spot.md
 // "Trajectory" and §8; GCOPTER-style).
 //
 // Durations are fixed (SPOT: from the ST-RRT* node times); only the N-1 interior waypoints are
@@ -32,7 +32,7 @@ enum class TrajOptStatus {
 // Name of a status.
 const char* to_string(TrajOptStatus s);
 
-// Options of OptimizeInCorridor. Defaults are SPOT's (reference §4).
+// Options of OptimizeInCorridor. Defaults are SPOT's (docs/spot.md).
 struct TrajOptOptions {
   // MINCO order: 3 = minimum jerk (SPOT), 4 = minimum snap (SUPER).
   int order = 3;
@@ -44,11 +44,11 @@ struct TrajOptOptions {
   double max_jerk_mps3 = 0.0;
   // Weight of the control effort [dimensionless].
   double weight_energy = 1.0;
-  // Weight of the speed/acceleration/jerk penalties (reference: 1e4).
+  // Weight of the speed/acceleration/jerk penalties (SPOT's code: 1e4, docs/spot.md).
   double weight_dynamics = 1e4;
-  // Weight of the corridor penalty (reference: 1e5).
+  // Weight of the corridor penalty (SPOT's code: 1e5).
   double weight_corridor = 1e5;
-  // Smoothing width mu of the smoothed L1 penalty (reference: 0.6) [penalty units].
+  // Smoothing width mu of the smoothed L1 penalty (SPOT's code: 0.6) [penalty units].
   double smoothing = 0.6;
   // Quadrature intervals per piece (16 -> 17 trapezoidal samples).
   int quadrature_per_piece = 16;

@@ -1,9 +1,9 @@
-// SPOT's safety monitor (reference.md Sec. 4 "FSM"; SPOT paper Sec. III-A: "evaluating the safety
+// SPOT's safety monitor (docs/spot.md "State machine"; SPOT paper Sec. III-A: "evaluating the safety
 // of the trajectory currently being executed"), as free functions.
 //
 // Trajectory check: sample the trajectory every sample_dt_s over [t_now, t_now + horizon] with
 // horizon = max(min_horizon_s, horizon_fraction T) (T its duration; min_horizon_s = 3 s, our
-// deviation from the reference's 1 s, issue 10: a short trajectory still gets 3 s of look-ahead).
+// deviation from SPOT's 1 s, issue 10: a short trajectory still gets 3 s of look-ahead).
 // When the trajectory ends (at rest) before t_now + horizon, the samples continue at its end
 // position until t_end + rest_hold_s: hovering there must be safe too. At each sample the predicted
 // distance to the dynamic points (constant velocity, the spatio-temporal hash grid) below
@@ -21,7 +21,7 @@
 
 namespace spot {
 
-// Parameters of the safety monitor (defaults: reference.md Sec. 4).
+// Parameters of the safety monitor (defaults: docs/spot.md).
 struct SafetyMonitorOptions {
   // Sampling step along the trajectory [s].
   double sample_dt_s = 0.1;

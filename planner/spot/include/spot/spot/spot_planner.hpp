@@ -1,6 +1,6 @@
 // SPOT: Spatio-Temporal Obstacle-free Trajectory planning (ICRA 2026), the planner in the loop.
 // Paper Sec. III-A (pipeline and FSM), III-B..D (ST-RRT*, ST corridor, MINCO), III-E (backup);
-// reference.md Sec. 4 and 7.
+// docs/spot.md and docs/algorithms.md.
 //
 // State machine (one plan() call per planning period):
 //   Idle -> Initial.
@@ -47,7 +47,7 @@
 
 namespace spot {
 
-// Every parameter of SPOT (defaults: reference.md Sec. 4 at vmax = 1 m/s).
+// Every parameter of SPOT (defaults: docs/spot.md, at vmax = 1 m/s).
 struct SpotOptions {
   // Method name reported by name() (spot or spot-nobackup).
   std::string_view name = "spot";

@@ -1,4 +1,4 @@
-// Spatio-temporal RRT* (SPOT paper, Sec. III-B; reference.md Sec. 4), after the free-sphere RRT* of
+// Spatio-temporal RRT* (SPOT paper, Sec. III-B; docs/spot.md), after the free-sphere RRT* of
 // Gao et al. 2019 ("Flying on point clouds") with arrival times.
 //
 // Nodes are (x, y, z, t) with absolute time t [s]. An edge n_i -> n_j is ADMISSIBLE when
@@ -41,7 +41,7 @@
 
 namespace spot {
 
-// Every parameter of ST-RRT* (defaults: reference.md Sec. 4 at vmax = 1 m/s).
+// Every parameter of ST-RRT* (defaults: docs/spot.md, at vmax = 1 m/s).
 struct StRrtOptions {
   // Tree speed v_tree = 0.75 vmax [m/s].
   double tree_speed_mps = 0.75;
