@@ -12,6 +12,7 @@ add_subdirectory(trace)      # spot::trace: JSON and trace-file reading (rendere
 add_subdirectory(campaign)   # spot::campaign: runner, CSV, merge, tables
 add_subdirectory(report)     # spot::report: `spotsim report` (HTML page, failure gallery, clips)
 add_subdirectory(cluster)    # spot::cluster: spotsim submit/status (Slurm arrays, local, GNU parallel)
+add_subdirectory(process)    # spot::process: planners as programs speaking the process protocol
 add_subdirectory(cli)        # spotsim
 add_subdirectory(fuzz)       # fuzzed entry points, libFuzzer drivers, corpus replay
 if(SPOT_BUILD_BENCHMARKS)

@@ -1,0 +1,15 @@
+# spot::process: planners in any language, as programs speaking the process protocol over their
+# standard input and output (docs/process-protocol.md). JSON through nlohmann-json (Debian).
+find_package(nlohmann_json 3 REQUIRED)
+spot_add_library(spot_process ALIAS spot::process
+  SOURCES src/child_process.cpp src/protocol.cpp src/process_planner.cpp
+  DEPS spot::core
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+spot_add_test(spot_process_tests
+  SOURCES tests/process_planner_test.cpp
+  DEPS spot::process nlohmann_json::nlohmann_json)
+if(TARGET spot_process_tests)
+  target_compile_definitions(spot_process_tests PRIVATE
+    SPOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SPOT_HOSTILE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/hostile")
+endif()
