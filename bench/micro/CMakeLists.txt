@@ -5,7 +5,10 @@ if(SPOT_MICRO_SOURCES)
   add_executable(spot_micro ${SPOT_MICRO_SOURCES})
   target_link_libraries(spot_micro PRIVATE benchmark::benchmark benchmark::benchmark_main)
   # spot::loop brings the planner, the baselines, the simulator and the scenarios.
-  target_link_libraries(spot_micro PRIVATE spot::loop spot::campaign spot::trace)
+  target_link_libraries(spot_micro PRIVATE spot::loop spot::campaign spot::trace spot::process)
+  # process_bench.cpp: the trivial planner at the other end of the round trip.
+  add_dependencies(spot_micro spot_echo_planner)
+  target_compile_definitions(spot_micro PRIVATE SPOT_ECHO_PLANNER="$<TARGET_FILE:spot_echo_planner>")
   if(SPOT_BUILD_RENDER)
     target_link_libraries(spot_micro PRIVATE spot::render)
   endif()

@@ -13,3 +13,7 @@ if(TARGET spot_process_tests)
   target_compile_definitions(spot_process_tests PRIVATE
     SPOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SPOT_HOSTILE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/hostile")
 endif()
+
+# The trivial C++ planner of the round-trip benchmark.
+add_executable(spot_echo_planner echo_planner.cpp)
+spot_warnings(spot_echo_planner)

@@ -10,7 +10,7 @@ not a competitor of SPOT. Python standard library only.
 
 Options (scenario file `options:`): cruise_fraction (of the speed cap, default 0.8),
 accel_fraction (of the acceleration cap, default 0.5), horizon_s (default 3.0),
-margin_m (default 0.4).
+margin_m (default 0.4), wants_cloud (default false).
 """
 import math
 import os
@@ -51,7 +51,10 @@ class WaitOrGo:
         lo, hi = ctx["bounds"]["lo"], ctx["bounds"]["hi"]
         self.lo, self.hi = list(lo), list(hi)  # the arena: leaving it by more than the radius fails
         self.mode = None
-        return {"name": "wait-or-go", "wants_cloud": False}
+        # wants_cloud: decode the cloud every cycle (the example does not use it; the option
+        # exists to measure what a planner that does pays, bench/micro/process_bench.cpp).
+        self.wants_cloud = bool(opt.get("wants_cloud", False))
+        return {"name": "wait-or-go", "wants_cloud": self.wants_cloud}
 
     def rollout(self, start, target_velocity):
         """Points every STEP_S from the start state, velocity steered toward target_velocity(p)
@@ -91,6 +94,10 @@ class WaitOrGo:
 
     def plan(self, msg):
         start, goal, t0 = msg["start"], msg["goal"], msg["t"]
+        if self.wants_cloud and "cloud" in msg:
+            cloud = msg["cloud"]
+            sp.decode_vectors(cloud["p"], cloud["n"])
+            sp.decode_vectors(cloud["v"], cloud["n"])
         obstacles = msg["obstacles"]
         to_goal = sub(goal, msg["measured"]["p"])
         if norm(to_goal) < 0.3 and norm(msg["measured"]["v"]) < 0.2:
