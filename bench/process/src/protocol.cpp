@@ -227,14 +227,19 @@ std::string EncodePlan(const PlanRequest& r, bool with_cloud) {
                {"start", StateJson(r.start, true)},
                {"goal", Vec(r.goal)},
                {"obstacles", std::move(obstacles)}};
-  if (with_cloud) {
-    plan["cloud"] = {{"t", r.cloud.stamp_s},
-                     {"n", r.cloud.size()},
-                     {"encoding", "f32le-base64"},
-                     {"p", EncodeF32Base64(r.cloud.points)},
-                     {"v", EncodeF32Base64(r.cloud.velocities)}};
-  }
-  return plan.dump();
+  std::string text = plan.dump();
+  if (!with_cloud) return text;
+  // The cloud is spliced in as text: base64 needs no escaping, and a 3 000-point cloud would
+  // otherwise be copied into the JSON value and scanned character by character on output.
+  text.pop_back();  // the closing brace
+  text += ",\"cloud\":{\"t\":";
+  text += json(r.cloud.stamp_s).dump();
+  text += ",\"n\":" + std::to_string(r.cloud.size()) + ",\"encoding\":\"f32le-base64\",\"p\":\"";
+  text += EncodeF32Base64(r.cloud.points);
+  text += "\",\"v\":\"";
+  text += EncodeF32Base64(r.cloud.velocities);
+  text += "\"}}";
+  return text;
 }
 
 bool DecodePlanReply(const std::string& line, const PlanRequest& request, PlanResult* result, std::string* error) {
