@@ -22,6 +22,7 @@
 #include "spot/campaign/merge.hpp"
 #include "spot/campaign/meta.hpp"
 #include "spot/campaign/tables.hpp"
+#include "spot/compare/compare_command.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/cluster/cluster_command.hpp"
 #include "spot/scenario/fields.hpp"
@@ -545,6 +546,13 @@ std::vector<Command> AddClusterCommands(CLI::App& app, const CliHooks& hooks, co
   return {{submit, [rc] { return *rc; }}, {status, [rc] { return *rc; }}};
 }
 
+// spotsim compare (bench/compare): it runs inside the parse and leaves its exit code.
+Command AddCompare(CLI::App& app) {
+  auto rc = std::make_shared<int>(kExitOk);
+  CLI::App* compare = compare::AddCompareCommand(app, rc.get());
+  return {compare, [rc] { return *rc; }};
+}
+
 // The message for a failed parse; a mistyped subcommand gets "did you mean".
 std::string ParseErrorMessage(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
   std::string msg = e.what();
@@ -584,7 +592,8 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
                                    AddMethodsCommand(app, hooks),
                                    AddValidateCommand(app, hooks),
                                    AddRender(app),
-                                   AddReportCommand(app)};
+                                   AddReportCommand(app),
+                                   AddCompare(app)};
   for (Command& c : AddClusterCommands(app, hooks, all_args)) commands.push_back(std::move(c));
 
   try {

@@ -1,0 +1,16 @@
+// CLI11 glue of `spotsim compare` (the work is in compare.hpp), so that spotsim.cpp needs one line:
+//   spotsim compare DIR [DIR...] [--methods A,B,...] [--reference A] [--as CAMPAIGN:method=label,...]
+//                   [--format md|csv|json]
+// Output on stdout; bad input (unpaired campaigns, unknown method) exit 2 with the reason on stderr.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace spot::compare {
+
+// When chosen, app.parse() runs it and stores its exit code in *exit_code.
+CLI::App* AddCompareCommand(CLI::App& app, int* exit_code);
+
+}  // namespace spot::compare
