@@ -185,23 +185,48 @@ std::string DefaultReference(const std::vector<Arm>& arms) {
   return arms.empty() ? "" : arms.front().label;
 }
 
+// Every (reference, other) pair of arms, in order; Holm over all of them.
 std::vector<Comparison> CompareAll(const std::vector<CampaignData>& campaigns, const std::vector<Arm>& arms,
-                                   const std::string& reference, const std::vector<std::string>& selected,
+                                   const std::vector<std::pair<std::size_t, std::size_t>>& pairs,
                                    std::string* seed_error) {
   std::vector<const std::vector<TrialRecord>*> sets;
   for (const CampaignData& c : campaigns) sets.push_back(&c.rows);
   const std::vector<std::string> cells = CellOrder(sets);
-  const auto ref = std::find_if(arms.begin(), arms.end(), [&](const Arm& a) { return a.label == reference; });
-  const ArmRows ref_rows = RowsOf(campaigns[ref->campaign].rows, ref->method);
   std::vector<Comparison> all;
-  for (const Arm& other : arms) {
-    if (other.label == reference) continue;
-    if (!selected.empty() && std::find(selected.begin(), selected.end(), other.label) == selected.end()) continue;
-    const ArmRows other_rows = RowsOf(campaigns[other.campaign].rows, other.method);
-    for (Comparison& c : CompareArms(*ref, ref_rows, other, other_rows, cells, seed_error)) all.push_back(std::move(c));
+  for (const auto& [x, y] : pairs) {
+    const ArmRows rx = RowsOf(campaigns[arms[x].campaign].rows, arms[x].method);
+    const ArmRows ry = RowsOf(campaigns[arms[y].campaign].rows, arms[y].method);
+    for (Comparison& c : CompareArms(arms[x], rx, arms[y], ry, cells, seed_error)) all.push_back(std::move(c));
   }
   AdjustAll(&all);
   return all;
+}
+
+// The reference against every other arm (of `selected`, when not empty).
+std::vector<std::pair<std::size_t, std::size_t>> AgainstReference(const std::vector<Arm>& arms, const std::string& reference,
+                                                                   const std::vector<std::string>& selected) {
+  std::size_t ref = 0;
+  for (std::size_t i = 0; i < arms.size(); ++i)
+    if (arms[i].label == reference) ref = i;
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    if (i == ref) continue;
+    if (!selected.empty() && std::find(selected.begin(), selected.end(), arms[i].label) == selected.end()) continue;
+    pairs.push_back({ref, i});
+  }
+  return pairs;
+}
+
+// Across campaigns without --methods or --reference: each method of the first campaign against
+// the same method of every later campaign that has it (one method, two builds or settings).
+std::vector<std::pair<std::size_t, std::size_t>> SameMethodAcross(const std::vector<Arm>& arms) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    if (arms[i].campaign != 0) continue;
+    for (std::size_t k = 0; k < arms.size(); ++k)
+      if (arms[k].campaign != 0 && arms[k].method == arms[i].method) pairs.push_back({i, k});
+  }
+  return pairs;
 }
 
 // Methods of a campaign's rows in the paper's order.
@@ -436,7 +461,9 @@ CompareResult CompareMethods(const std::vector<TrialRecord>& rows, const std::st
   r.campaigns.push_back(std::move(c));
   for (const std::string& m : MethodsOf(rows)) r.arms.push_back({m, 0, m});
   const bool known = std::any_of(r.arms.begin(), r.arms.end(), [&](const Arm& a) { return a.label == reference; });
-  if (!r.arms.empty()) r.comparisons = CompareAll(r.campaigns, r.arms, known ? reference : DefaultReference(r.arms), {}, nullptr);
+  if (!r.arms.empty())
+    r.comparisons = CompareAll(r.campaigns, r.arms, AgainstReference(r.arms, known ? reference : DefaultReference(r.arms), {}),
+                               nullptr);
   r.campaigns.front().rows.clear();
   return r;
 }
@@ -515,8 +542,12 @@ int Compare(const CompareRequest& rq, CompareResult* out, std::string* error) {
     *error = "--reference: no method '" + reference + "' (methods: " + label_list() + ")";
     return 2;
   }
+  const bool same_method = r.campaigns.size() > 1 && rq.methods.empty() && rq.reference.empty() &&
+                           !SameMethodAcross(r.arms).empty();
   std::string seed_error;
-  r.comparisons = CompareAll(r.campaigns, r.arms, reference, rq.methods, &seed_error);
+  r.comparisons = CompareAll(r.campaigns, r.arms,
+                             same_method ? SameMethodAcross(r.arms) : AgainstReference(r.arms, reference, rq.methods),
+                             &seed_error);
   if (!seed_error.empty()) {
     *error = seed_error;
     return 2;

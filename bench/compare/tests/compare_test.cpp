@@ -158,6 +158,20 @@ TEST_F(Compare, WholeCampaignAndItsMergedShardsGiveTheSameComparison) {
   ASSERT_EQ(x.status, 0) << x.err;
   ASSERT_EQ(y.status, 0) << y.err;
   EXPECT_EQ(x.out, y.out);
+  // Across the two (the same worlds): each method against itself, no pair differs in anything.
+  const CommandResult across = Pairs({"compare", whole, merged, "--format", "json"});
+  ASSERT_EQ(across.status, 0) << across.err;
+  const json same = json::parse(across.out);
+  ASSERT_EQ(same["comparisons"].size(), 4u);  // base and alt at 5 and 10 obstacles
+  for (const json& c : same["comparisons"]) {
+    EXPECT_EQ(c["a"].get<std::string>().substr(c["a"].get<std::string>().find(':')),
+              c["b"].get<std::string>().substr(c["b"].get<std::string>().find(':')));
+    EXPECT_EQ(c["n"], 12);
+    EXPECT_EQ(c["a_only"], 0);
+    EXPECT_EQ(c["b_only"], 0);
+    EXPECT_EQ(c["p_mcnemar"], 1.0);
+    EXPECT_EQ(c["metrics"]["path_length_m"]["n_nonzero"], 0);
+  }
   // Not a vacuous equality: the counts equal a direct count over the rows, with discordant pairs.
   std::vector<bench::TrialRecord> rows;
   std::string e;

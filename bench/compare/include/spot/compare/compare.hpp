@@ -88,7 +88,9 @@ struct CompareRequest {
 
 // Read the folders and compare. The reference is --reference, else the first of --methods, else
 // `spot` of the first campaign, else the first method of the first campaign in the paper's order;
-// it is compared with every other selected arm. Across campaigns, every folder needs a meta.json
+// it is compared with every other selected arm. Across campaigns without --methods and --reference,
+// each method of the first campaign is compared with the same method of every later one instead
+// (one method, two builds or settings), when they share one. Across campaigns, every folder needs a meta.json
 // and their worlds (scenario and seed, campaign::DecisiveConfig::world) must be the same; paired
 // rows must carry the same seed. Returns 0, or 2 (bad input: *error says what) or 1 (internal).
 int Compare(const CompareRequest& request, CompareResult* out, std::string* error);
