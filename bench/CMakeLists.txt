@@ -11,6 +11,7 @@ add_subdirectory(loop)       # spot::loop: closed-loop trial, method registry, t
 add_subdirectory(trace)      # spot::trace: JSON and trace-file reading (renderer, analysis)
 add_subdirectory(campaign)   # spot::campaign: runner, CSV, merge, tables
 add_subdirectory(compare)    # spot::compare: `spotsim compare` (paired tests of methods and campaigns)
+add_subdirectory(results_db) # spot::results_db: `spotsim export --sqlite`
 add_subdirectory(report)     # spot::report: `spotsim report` (HTML page, failure gallery, clips)
 add_subdirectory(cluster)    # spot::cluster: spotsim submit/status (Slurm arrays, local, GNU parallel)
 add_subdirectory(cli)        # spotsim

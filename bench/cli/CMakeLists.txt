@@ -5,7 +5,7 @@ find_package(CLI11 REQUIRED)
 spot_add_library(spot_cli ALIAS spot::cli
   SOURCES src/spotsim.cpp render_command.cpp
   DEPS spot::campaign
-  PRIVATE_DEPS CLI11::CLI11 spot::cluster spot::compare)
+  PRIVATE_DEPS CLI11::CLI11 spot::cluster spot::compare spot::results_db)
 if(SPOT_BUILD_RENDER)  # `spotsim render` (render_command.cpp; refuses when built without it)
   target_link_libraries(spot_cli PRIVATE spot_trace_render)
   target_compile_definitions(spot_cli PRIVATE SPOT_HAVE_RENDER=1)

@@ -23,6 +23,7 @@
 #include "spot/campaign/meta.hpp"
 #include "spot/campaign/tables.hpp"
 #include "spot/compare/compare_command.hpp"
+#include "spot/results_db/export_command.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/cluster/cluster_command.hpp"
 #include "spot/scenario/fields.hpp"
@@ -553,6 +554,16 @@ Command AddCompare(CLI::App& app) {
   return {compare, [rc] { return *rc; }};
 }
 
+// spotsim export (bench/results_db), with every method's declared options for resolved_options.
+Command AddExport(CLI::App& app, const CliHooks& hooks) {
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> defaults;
+  for (const MethodInfo& m : hooks.methods)
+    for (const MethodOptionInfo& o : m.options) defaults[m.name].push_back({o.name, o.default_value});
+  auto rc = std::make_shared<int>(kExitOk);
+  CLI::App* exp = results_db::AddExportCommand(app, std::move(defaults), rc.get());
+  return {exp, [rc] { return *rc; }};
+}
+
 // The message for a failed parse; a mistyped subcommand gets "did you mean".
 std::string ParseErrorMessage(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
   std::string msg = e.what();
@@ -593,7 +604,8 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
                                    AddValidateCommand(app, hooks),
                                    AddRender(app),
                                    AddReportCommand(app),
-                                   AddCompare(app)};
+                                   AddCompare(app),
+                                   AddExport(app, hooks)};
   for (Command& c : AddClusterCommands(app, hooks, all_args)) commands.push_back(std::move(c));
 
   try {
