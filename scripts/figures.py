@@ -10,7 +10,11 @@ import shutil
 import subprocess
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+except ModuleNotFoundError:
+    sys.exit(f"figures: needs matplotlib for {sys.executable} (Python {sys.version.split()[0]}); "
+             "Debian: apt install python3-matplotlib (scripts/setup), then run it with /usr/bin/python3")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -152,8 +156,10 @@ def main(argv):
     intervals = success_intervals(d)
     if cells != [""]:
         sensitivity(rows, cells, intervals, out)
-        # The per-count figures below show the first cell (the default of a one-factor study).
+        # The per-count figures below show the first cell (the default of a one-factor study),
+        # and say so in their titles.
         rows = [r for r in rows if r.get("cell", "") == cells[0]]
+    shown = f", cell {cells[0]}" if cells != [""] else ""
     methods = order(r["method"] for r in rows)
     counts = sorted({int(r["obstacles"]) for r in rows})
     cell = {}
@@ -180,7 +186,7 @@ def main(argv):
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 105)
     ax.legend(fontsize=7, ncol=2)
-    ax.set_title("Success rate (Wilson 95 % interval)")
+    ax.set_title("Success rate (Wilson 95 % interval)" + shown)
     save(fig, out, "success_rate")
 
     # Path length of successful trials.
@@ -192,7 +198,7 @@ def main(argv):
             data.append(v if v else [float("nan")])
             labels.append(LABELS.get(m, m))
         ax.boxplot(data, labels=labels)
-        ax.set_title(f"{c} obstacles")
+        ax.set_title(f"{c} obstacles{shown}")
         ax.tick_params(axis="x", rotation=60, labelsize=7)
     axes[0][0].set_ylabel("path length (m), successful trials")
     save(fig, out, "path_length")
@@ -207,7 +213,7 @@ def main(argv):
             t = sorted(float(r["flight_time_s"]) for r in rs if r["outcome"] == "success")
             ys = [(i + 1) / len(rs) for i in range(len(t))]
             ax.step([0.0] + t, [0.0] + ys, where="post", label=LABELS.get(m, m))
-        ax.set_title(f"{c} obstacles")
+        ax.set_title(f"{c} obstacles{shown}")
         ax.set_xlabel("time to goal (s)")
     axes[0][0].set_ylabel("fraction of trials at the goal")
     axes[0][-1].legend(fontsize=7)

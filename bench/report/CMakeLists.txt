@@ -5,7 +5,7 @@ if(SPOT_BUILD_RENDER)
   spot_add_library(spot_report ALIAS spot::report
     SOURCES src/report.cpp
     DEPS spot::campaign spot::trace_render
-    PRIVATE_DEPS nlohmann_json::nlohmann_json)
+    PRIVATE_DEPS nlohmann_json::nlohmann_json spot::compare)
 endif()
 
 if(SPOT_BUILD_RENDER AND SPOT_BUILD_TESTS)
@@ -16,6 +16,7 @@ if(SPOT_BUILD_RENDER AND SPOT_BUILD_TESTS)
   target_compile_definitions(spot_report_tests PRIVATE
     SPOTSIM="$<TARGET_FILE:spotsim>"
     SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    SPOTSIM_FAKE="$<TARGET_FILE:spotsim_fake>")
-  add_dependencies(spot_report_tests spotsim_fake)
+    SPOTSIM_FAKE="$<TARGET_FILE:spotsim_fake>"
+    SPOTSIM_PAIRS="$<TARGET_FILE:spotsim_pairs>")
+  add_dependencies(spot_report_tests spotsim_fake spotsim_pairs)
 endif()

@@ -476,9 +476,10 @@ struct ReportFlags {
   int max_clips = -1;
 };
 
-int Report(const ReportFlags& f) {
+int Report(const ReportFlags& f, const CliHooks& hooks) {
 #ifdef SPOT_HAVE_REPORT
   report::ReportRequest rq;
+  rq.method_caps = hooks.method_caps;
   rq.dir = f.dir;
   rq.out_dir = f.out;
   rq.max_clips = f.max_clips;
@@ -490,13 +491,14 @@ int Report(const ReportFlags& f) {
   return report::WriteReport(rq, std::cerr, std::cerr);
 #else
   (void)f;
+  (void)hooks;
   std::cerr << "spotsim: internal error: this spotsim was built without the report (needs the renderer)\n";
   return kExitInternal;
 #endif
 }
 
 // spotsim report (bench/report).
-Command AddReportCommand(CLI::App& app) {
+Command AddReportCommand(CLI::App& app, const CliHooks& hooks) {
   auto f = std::make_shared<ReportFlags>();
   CLI::App* report = app.add_subcommand("report", "write a static HTML page of a campaign (tables, figures, failure gallery)");
   report->add_option("dir", f->dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
@@ -505,7 +507,7 @@ Command AddReportCommand(CLI::App& app) {
                      "render clips for at most N failed trials (first failure of each method and obstacle count "
                      "first); the rest get the command that makes them (default: all)")
       ->check(CLI::NonNegativeNumber);
-  return {report, [f] { return Report(*f); }};
+  return {report, [f, &hooks] { return Report(*f, hooks); }};
 }
 
 // spotsim submit / status (bench/cluster), resolving the campaign flags exactly as `run` does:
@@ -603,7 +605,7 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
                                    AddMethodsCommand(app, hooks),
                                    AddValidateCommand(app, hooks),
                                    AddRender(app),
-                                   AddReportCommand(app),
+                                   AddReportCommand(app, hooks),
                                    AddCompare(app),
                                    AddExport(app, hooks)};
   for (Command& c : AddClusterCommands(app, hooks, all_args)) commands.push_back(std::move(c));

@@ -290,6 +290,31 @@ std::vector<std::string> ChromiumArgs(const std::string& profile) {
           "--user-data-dir=" + profile};
 }
 
+
+// A screenshot of the page in headless Chromium is not blank: many distinct colours, not one background.
+void ExpectScreenshotNotBlank(const std::string& chromium, const std::string& page, const std::string& shot,
+                              const std::string& profile) {
+  std::vector<std::string> args = ChromiumArgs(Tmp(profile));
+  args.push_back("--screenshot=" + shot);
+  args.push_back("--window-size=1200,1600");
+  args.push_back("file://" + fs::absolute(page).string());
+  const Result s = RunTool(chromium, args);
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  spot::render::Image im;
+  std::string e;
+  ASSERT_TRUE(spot::render::ReadPng(shot, &im, &e)) << e;
+  std::set<std::uint32_t> colours;
+  int non_white = 0;
+  for (int y = 0; y < im.height; y += 2)
+    for (int x = 0; x < im.width; x += 2) {
+      const std::uint8_t* p = im.at(x, y);
+      colours.insert((p[0] << 16) | (p[1] << 8) | p[2]);
+      non_white += (p[0] < 240 || p[1] < 240 || p[2] < 240);
+    }
+  EXPECT_GT(colours.size(), 50u);
+  EXPECT_GT(non_white, im.width * im.height / 4 / 50);
+}
+
 TEST_F(Campaign, ReportOpensInHeadlessChromiumWithEveryCellEntryAndImage) {
   const std::string chromium = Chromium();
   ASSERT_FALSE(chromium.empty()) << "chromium-headless-shell is not installed (scripts/setup installs it)";
@@ -362,27 +387,7 @@ TEST_F(Campaign, ReportOpensInHeadlessChromiumWithEveryCellEntryAndImage) {
   EXPECT_GE(images, 2);
   for (const std::string& href : Links(html, "href")) EXPECT_TRUE(fs::exists(out + "/" + href)) << href;
 
-  // A screenshot is not blank: many distinct colours, not one background.
-  const std::string shot = out + "/../shot.png";
-  args = ChromiumArgs(Tmp("profile2"));
-  args.push_back("--screenshot=" + shot);
-  args.push_back("--window-size=1200,1600");
-  args.push_back("file://" + fs::absolute(page).string());
-  const Result s = RunTool(chromium, args);
-  ASSERT_EQ(s.exit_code, 0) << s.err;
-  spot::render::Image im;
-  std::string e;
-  ASSERT_TRUE(spot::render::ReadPng(shot, &im, &e)) << e;
-  std::set<std::uint32_t> colours;
-  int non_white = 0;
-  for (int y = 0; y < im.height; y += 2)
-    for (int x = 0; x < im.width; x += 2) {
-      const std::uint8_t* p = im.at(x, y);
-      colours.insert((p[0] << 16) | (p[1] << 8) | p[2]);
-      non_white += (p[0] < 240 || p[1] < 240 || p[2] < 240);
-    }
-  EXPECT_GT(colours.size(), 50u);
-  EXPECT_GT(non_white, im.width * im.height / 4 / 50);
+  ExpectScreenshotNotBlank(chromium, page, out + "/../shot.png", "profile2");
 }
 
 // Kill the runner (SIGKILL) mid-campaign, resume: still exactly the failed trials' traces, no
@@ -420,9 +425,9 @@ TEST(TraceFailures, KillAndResumeKeepExactlyTheFailedTrialsTraces) {
   EXPECT_EQ(FilesIn(d + "/o/traces"), want);
 }
 
-// trials.csv is read by header name: the flown maxima columns (appended after `message`) show in
-// Table II as the max and median over the successful trials of each cell.
-TEST_F(Campaign, TableIIShowsTheFlownMaximaWhenTrialsCsvHasThem) {
+// trials.csv is read by header name; Table II shows the flown maxima as `spotsim table` does:
+// the largest over all trials of the cell with the method's cap in brackets, flagged above 1.15x.
+TEST_F(Campaign, TableIIShowsTheFlownMaximaWithCapsAndFlagsAsTable) {
   const std::string d = Tmp("maxima") + "/c";
   fs::create_directories(d);
   std::istringstream in(Slurp(*dir_ + "/trials.csv"));
@@ -441,23 +446,36 @@ TEST_F(Campaign, TableIIShowsTheFlownMaximaWhenTrialsCsvHasThem) {
   };
   out << strip(line) << appended << "\n";
   const auto rows = Rows(*dir_);
-  std::map<int, std::vector<double>> speeds;
+  std::map<int, std::pair<double, double>> maxima;  // obstacles -> (speed, accel) over all trials
   for (std::size_t i = 0; std::getline(in, line); ++i) {
-    const double v = 1.0 + 0.25 * static_cast<double>(i), a = 2.0 + static_cast<double>(i);
+    const double v = 0.5 + 0.25 * static_cast<double>(i), a = 1.0 + static_cast<double>(i);
     out << strip(line) << "," << v << "," << a << ",\n";
-    if (rows[i].outcome == spot::bench::Outcome::kSuccess) speeds[rows[i].obstacles].push_back(v);
+    auto& m = maxima[rows[i].obstacles];
+    m.first = std::max(m.first, v);
+    m.second = std::max(m.second, a);
   }
   out.close();
   const Result r = RunTool(kSpotsim, {"report", d, "--max-clips", "0"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = Slurp(d + "/report/index.html");
   EXPECT_NE(html.find("flown max speed"), std::string::npos);
-  ASSERT_FALSE(speeds.empty());
-  for (const auto& [obstacles, v] : speeds) {
-    char want[64];
-    std::snprintf(want, sizeof want, "<td>%.2f / %.2f</td>", *std::max_element(v.begin(), v.end()),
-                  spot::campaign::Median(v));
-    EXPECT_NE(html.find(want), std::string::npos) << obstacles << ": " << want;
+  ASSERT_EQ(maxima.size(), 2u);
+  const Result table = RunTool(kSpotsim, {"table", d});
+  ASSERT_EQ(table.exit_code, 0);
+  for (const auto& [obstacles, m] : maxima) {
+    // straight's caps: 1 m/s, 2 m/s^2 (bench/loop's registration, as `spotsim table` shows them).
+    char speed[64], accel[64];
+    std::snprintf(speed, sizeof speed, "%.2f [1]", m.first);
+    std::snprintf(accel, sizeof accel, "%.2f [2]", m.second);
+    EXPECT_NE(table.out.find(speed), std::string::npos) << table.out;
+    EXPECT_NE(html.find(std::string("<td>") + speed + "</td>"), std::string::npos) << obstacles << ": " << speed;
+    std::string flag;
+    if (m.first > 1.15 * 1.0) flag += "speed";
+    if (m.second > 1.15 * 2.0) flag += flag.empty() ? "accel" : "+accel";
+    ASSERT_FALSE(flag.empty());  // the accelerations reach 1 + 5 m/s^2 at least
+    EXPECT_NE(html.find(std::string("<td>") + accel + " <strong class=\"flag\">ABOVE 1.15x CAP (" + flag + ")"),
+              std::string::npos)
+        << obstacles << ": " << accel << " " << flag;
   }
 }
 
@@ -498,6 +516,196 @@ TEST(Report, FailedTrialsWithoutTracesCarryARetraceCommandThatReproducesThem) {
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(spot::campaign::DeterministicRow(again[0]), spot::campaign::DeterministicRow(failed));
   EXPECT_TRUE(fs::exists(spot::campaign::TracePath(d + "/retrace", "straight", 30, failed.trial)));
+}
+
+// `spotsim table DIR --format csv` as (cell, method, obstacles, table/metric) -> (value, n).
+std::map<std::tuple<std::string, std::string, int, std::string>, std::pair<double, int>> TableCsv(const std::string& dir) {
+  const Result t = RunTool(kSpotsim, {"table", dir, "--format", "csv"});
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  spot::report::CsvTable csv;
+  std::string e;
+  EXPECT_TRUE(spot::report::ParseCsv(t.out, &csv, &e)) << e;
+  std::map<std::tuple<std::string, std::string, int, std::string>, std::pair<double, int>> m;
+  for (const auto& r : csv.rows)
+    m[{r[6], r[1], std::stoi(r[2]), r[0] + "/" + r[3]}] = {std::stod(r[4]), std::stoi(r[5])};
+  return m;
+}
+
+std::string F1(const char* fmt, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+// The <td> texts of a table row starting at `at`.
+std::vector<std::string> RowCells(const std::string& html, std::size_t at) {
+  const std::size_t end = html.find("</tr>", at);
+  std::vector<std::string> cells;
+  const std::regex td("<td[^>]*>(.*?)</td>");
+  const std::string row = html.substr(at, end - at);
+  for (auto it = std::sregex_iterator(row.begin(), row.end(), td); it != std::sregex_iterator(); ++it)
+    cells.push_back((*it)[1]);
+  return cells;
+}
+
+// A sweep of two cells with other outcomes (a time limit too short to arrive in one), names with
+// a space (cartesian cells): every cell's Table I, breakdown and Table II on the page equal
+// `spotsim table`'s numbers for that cell; every id is unique; the page opens in Chromium with
+// the gallery's cell headings, and a screenshot is not blank.
+TEST(Report, SweepReportHasEveryCellsOwnTablesUniqueIdsAndCellHeadings) {
+  const std::string d = Tmp("sweep");
+  std::ofstream(d + "/s.yaml") << Slurp(kSource + "/scenarios/smoke.yaml")
+                               << "  sweep:\n    time_limit_s: [8, 40]\n    goal_tolerance_m: [1.0]\n";
+  Result r = RunTool(kSpotsim, {"run", "--scenario", d + "/s.yaml", "--obstacles", "0,10", "--trials", "3", "--jobs", "2",
+                                "--progress", "never", "--out", d + "/c"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunTool(kSpotsim, {"report", d + "/c", "--max-clips", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = Slurp(d + "/c/report/index.html");
+  const auto table = TableCsv(d + "/c");
+  std::set<std::string> cells;
+  for (const auto& [k, v] : table) cells.insert(std::get<0>(k));
+  ASSERT_EQ(cells.size(), 2u);
+  // The two cells differ (else a page showing one cell twice would pass).
+  std::set<double> rates;
+  for (const auto& [k, v] : table)
+    if (std::get<3>(k) == "I/success_pct") rates.insert(v.first);
+  EXPECT_GT(rates.size(), 1u);
+  int t1 = 0, fb = 0, t2 = 0;
+  for (const auto& [k, v] : table) {
+    const auto& [cell, method, obstacles, metric] = k;
+    const std::string attrs = "data-cell=\"" + cell + "\" data-method=\"" + method + "\" data-obstacles=\"" +
+                              std::to_string(obstacles) + "\">";
+    if (metric == "I/success_pct") {
+      const auto lo = table.at({cell, method, obstacles, "I/wilson_lo_pct"}).first;
+      const auto hi = table.at({cell, method, obstacles, "I/wilson_hi_pct"}).first;
+      const std::string want = "<td class=\"t1\" " + attrs + F1("%.1f", v.first) + " [" + F1("%.1f", lo) + ", " +
+                               F1("%.1f", hi) + "] n=" + std::to_string(v.second) + "</td>";
+      EXPECT_NE(html.find(want), std::string::npos) << want;
+      ++t1;
+      // The breakdown row: every outcome column, equal to the table's, adding up to n.
+      const std::size_t at = html.find("<tr class=\"fb\" " + attrs);
+      ASSERT_NE(at, std::string::npos) << attrs;
+      const std::vector<std::string> row = RowCells(html, at);
+      ASSERT_EQ(row.size(), 10u);  // method, obstacles, n, success, 6 outcomes
+      int sum = std::stoi(row[3]);
+      const char* outcomes[] = {"collision_dynamic", "collision_static", "collision_ground", "timeout", "out_of_bounds", "error"};
+      for (int i = 0; i < 6; ++i) {
+        EXPECT_EQ(std::stoi(row[4 + i]), std::lround(table.at({cell, method, obstacles, std::string("failures/") + outcomes[i]}).first))
+            << cell << " " << outcomes[i];
+        sum += std::stoi(row[4 + i]);
+      }
+      EXPECT_EQ(sum, v.second);
+      EXPECT_EQ(std::stoi(row[2]), v.second);
+      ++fb;
+      // Table II: a row for every cell, successes or not.
+      const std::size_t at2 = html.find("<tr class=\"t2\" " + attrs);
+      ASSERT_NE(at2, std::string::npos) << attrs;
+      const std::vector<std::string> row2 = RowCells(html, at2);
+      const auto len = table.find({cell, method, obstacles, "II/length_m_mean"});
+      if (len == table.end()) {
+        EXPECT_EQ(row2[2], "0");
+        EXPECT_EQ(row2[3], "-");
+      } else {
+        EXPECT_EQ(row2[2], std::to_string(len->second.second));
+        EXPECT_EQ(row2[3], F1("%.2f", len->second.first) + " / " +
+                               F1("%.2f", table.at({cell, method, obstacles, "II/length_m_median"}).first));
+      }
+      ++t2;
+    }
+  }
+  EXPECT_EQ(t1, 4);  // 2 cells x 2 counts
+  EXPECT_EQ(fb, 4);
+  EXPECT_EQ(t2, 4);
+  // Every outcome column in each cell's breakdown header; the cell named in its headings.
+  std::size_t n_oob = 0;
+  for (std::size_t at = html.find("<th>out of bounds</th>"); at != std::string::npos; at = html.find("<th>out of bounds</th>", at + 1)) ++n_oob;
+  EXPECT_EQ(n_oob, 2u);
+  for (const std::string& c : cells) {
+    EXPECT_NE(html.find(">Cell " + c + "</h2>"), std::string::npos) << c;
+    EXPECT_NE(html.find("Table I: success rate (%) (cell " + c + ")"), std::string::npos) << c;
+    EXPECT_NE(html.find("Failure breakdown (cell " + c + ")"), std::string::npos) << c;
+  }
+  // Ids unique.
+  std::map<std::string, int> ids;
+  for (const std::string& id : Links(html, "id")) ++ids[id];
+  for (const auto& [id, n] : ids) EXPECT_EQ(n, 1) << id;
+  EXPECT_GT(ids.size(), 10u);
+  // Every failure in the gallery, under its cell's heading, named with its cell.
+  int failures = 0;
+  for (const auto& row : Rows(d + "/c")) failures += row.outcome != spot::bench::Outcome::kSuccess;
+  std::size_t entries = 0;
+  for (std::size_t at = html.find("class=\"fail\""); at != std::string::npos; at = html.find("class=\"fail\"", at + 1)) ++entries;
+  EXPECT_EQ(entries, static_cast<std::size_t>(failures));
+  ASSERT_GT(failures, 0);
+
+  // In Chromium: the DOM has the gallery's cell headings; a screenshot is not blank.
+  const std::string chromium = Chromium();
+  ASSERT_FALSE(chromium.empty()) << "chromium-headless-shell is not installed (scripts/setup installs it)";
+  std::vector<std::string> args = ChromiumArgs(Tmp("profile3"));
+  args.push_back("--dump-dom");
+  args.push_back("file://" + fs::absolute(d + "/c/report/index.html").string());
+  const Result dom = RunTool(chromium, args);
+  ASSERT_EQ(dom.exit_code, 0) << dom.err;
+  std::set<std::string> gallery_cells;
+  const std::regex heading("<h3 class=\"gallery-cell\" id=\"[^\"]+\">Cell ([^<]+)</h3>");
+  for (auto it = std::sregex_iterator(dom.out.begin(), dom.out.end(), heading); it != std::sregex_iterator(); ++it)
+    gallery_cells.insert((*it)[1]);
+  std::set<std::string> failing_cells;
+  for (const auto& row : Rows(d + "/c"))
+    if (row.outcome != spot::bench::Outcome::kSuccess) failing_cells.insert(row.cell);
+  EXPECT_EQ(gallery_cells, failing_cells);
+  ExpectScreenshotNotBlank(chromium, d + "/c/report/index.html", d + "/shot.png", "profile4");
+}
+
+// The comparison section: one row per (method pair, count) as `spotsim compare` has them, and
+// every discordant trial linked to the gallery entry of each side that failed it.
+TEST(Report, ComparisonSectionLinksEveryDiscordantTrialToItsGalleryEntry) {
+  const std::string d = Tmp("pairs");
+  Result r = RunTool(SPOTSIM_PAIRS, {"run", "--scenario", kSource + "/scenarios/smoke.yaml", "--method", "base,alt",
+                                     "--obstacles", "5,10", "--trials", "12", "--progress", "never", "--out", d + "/c"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunTool(SPOTSIM_PAIRS, {"report", d + "/c", "--max-clips", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = Slurp(d + "/c/report/index.html");
+  const Result c = RunTool(SPOTSIM_PAIRS, {"compare", d + "/c", "--format", "json"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const nlohmann::json j = nlohmann::json::parse(c.out);
+  std::size_t rows = 0;
+  for (std::size_t at = html.find("<tr class=\"cmp\""); at != std::string::npos; at = html.find("<tr class=\"cmp\"", at + 1)) ++rows;
+  EXPECT_EQ(rows, j["comparisons"].size());
+  std::size_t failing_sides = 0;
+  for (const auto& k : j["comparisons"])
+    for (const auto& t : k["discordant"]) failing_sides += (t["a"] != "success") + (t["b"] != "success");
+  ASSERT_GT(failing_sides, 0u);
+  std::set<std::string> ids;
+  for (const std::string& id : Links(html, "id")) ids.insert(id);
+  std::size_t links = 0;
+  const std::regex disc("<a class=\"disc\" href=\"#([^\"]+)\">");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), disc); it != std::sregex_iterator(); ++it) {
+    EXPECT_TRUE(ids.count((*it)[1])) << (*it)[1];
+    ++links;
+  }
+  EXPECT_EQ(links, failing_sides);
+}
+
+// A figures script that fails is reported (on the log and on the page), not swallowed.
+TEST_F(Campaign, AFailingFiguresScriptIsAVisibleWarning) {
+  const std::string d = Tmp("figfail");
+  fs::create_directories(d + "/c");
+  fs::copy_file(*dir_ + "/trials.csv", d + "/c/trials.csv");
+  std::ofstream(d + "/fail.py") << "import sys\nsys.exit('figures: needs matplotlib (test)')\n";
+  spot::report::ReportRequest rq;
+  rq.dir = d + "/c";
+  rq.max_clips = 0;
+  rq.figures_script = d + "/fail.py";
+  std::ostringstream log, err;
+  ASSERT_EQ(spot::report::WriteReport(rq, log, err), 0) << err.str();
+  EXPECT_NE(log.str().find("warning"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("needs matplotlib (test)"), std::string::npos) << log.str();
+  const std::string html = Slurp(d + "/c/report/index.html");
+  EXPECT_NE(html.find("<strong>Warning:</strong>"), std::string::npos);
+  EXPECT_NE(html.find("needs matplotlib (test)"), std::string::npos);
 }
 
 }  // namespace

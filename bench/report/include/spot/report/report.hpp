@@ -1,15 +1,21 @@
 // `spotsim report DIR`: a self-contained static page of a campaign (DIR/report/index.html with its
-// images beside it; no server, no JavaScript, no network): Table I with Wilson intervals, the
-// failure breakdown, Table II with the flown speed and acceleration maxima (when trials.csv has
-// them), the figures of scripts/figures.py, and a gallery of every failed trial with GIF clips of
-// its last seconds (top and chase), its trials.csv row, a link to its trace, and for the trials
-// without a clip the exact command that makes one (or, without a trace, that retraces the trial).
-// The numbers come from spot::campaign's table code (RenderTables, csv format), not recomputed.
+// images beside it; no server, no JavaScript, no network): per sweep cell (named in every heading
+// and id), Table I with Wilson intervals, the failure breakdown (every outcome), Table II as
+// `spotsim table` has it (flown maxima with caps and flags); the paired comparison of
+// spot::compare (each discordant trial linked to its gallery entry); the figures of
+// scripts/figures.py; and a gallery of every failed trial, per cell, with GIF clips of its last
+// seconds (top and chase), its outcome and message in the heading, its trials.csv row folded
+// below, a link to its trace, and for the trials without a clip the exact command that makes one
+// (or, without a trace, that retraces the trial). The numbers come from spot::campaign's table
+// code (RenderTables, csv format), not recomputed.
 #pragma once
 
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include "spot/core/dynamic_limits.hpp"
 
 namespace spot::report {
 
@@ -29,8 +35,14 @@ struct ReportRequest {
   int clip_height_px = 240;
   // The spotsim shown in commands.
   std::string spotsim = "build/bin/spotsim";
-  // Run scripts/figures.py (from this source tree) when DIR/figures/ has no PNG; "" = never.
+  // Run scripts/figures.py (from this source tree) when DIR/figures/ has no PNG; "" = never. A
+  // failure of the script is a warning on log and on the page, not an error.
   std::string figures_script;
+  // Declared caps by method (Table II shows them and flags flown maxima above 1.15x, as `table`).
+  std::map<std::string, DynamicLimits> method_caps;
+  // The method the comparison section compares every other with (spot::compare; absent: the
+  // first in the paper's order).
+  std::string compare_reference = "spot";
 };
 
 // One CSV file read by header: the column names and each row's cells.
