@@ -3,6 +3,7 @@
 // parent can kill gives that. The parent is single-threaded (fork is then safe), holds no planner
 // state, and is the only writer of trials.csv.
 #include "spot/campaign/runner.hpp"
+#include "spot/campaign/interrupt_hint.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
@@ -577,6 +578,7 @@ class TrialSink {
   bool Record(const TrialRecord& r, std::string* error) {
     FinalizeTrace(options_, r);
     if (!out_.Append(FormatTrialRow(r), error)) return false;
+    InterruptHintTrialDone();
     ++summary_.ran;
     if (r.outcome == Outcome::kSuccess) ++summary_.success;
     if (r.outcome == Outcome::kError) ++summary_.errors;
@@ -710,6 +712,7 @@ bool ExecuteCampaign(const PreparedCampaign& p, const TrialFunction& trial_fn, R
   if (!WriteFileAtomic(o.out_dir + "/meta.json", MetaJson(p, start_utc, "", nullptr), error)) return false;
   TrialSink sink(p, &s);
   if (!sink.Open(p, error)) return false;
+  const InterruptHint hint(s.planned + s.skipped, s.skipped, ResumeCommand(o.argv));
   if (!(o.isolate ? RunIsolated(p, trial_fn, &sink, error) : RunInProcess(p, trial_fn, &sink, error))) return false;
   if (!sink.Close(error)) return false;
   if (o.trace) SweepTraces(o.out_dir + "/traces", &s);
