@@ -25,6 +25,9 @@ void ResourceLines(const JobLayout& l, int cpus, std::ostringstream& s) {
   if (!l.partition.empty()) s << "#SBATCH --partition=" << l.partition << "\n";
   if (!l.time.empty()) s << "#SBATCH --time=" << l.time << "\n";
   if (!l.mem.empty()) s << "#SBATCH --mem=" << l.mem << "\n";
+  if (!l.account.empty()) s << "#SBATCH --account=" << l.account << "\n";
+  if (!l.qos.empty()) s << "#SBATCH --qos=" << l.qos << "\n";
+  for (const std::string& a : l.sbatch_args) s << "#SBATCH " << a << "\n";
 }
 
 std::string Logs(const JobLayout& l) { return l.out_dir + "/slurm/logs"; }
@@ -54,8 +57,11 @@ std::string ArrayScript(const JobLayout& l) {
   if (!l.obstacles.empty()) s << " --obstacles " << ShellQuote(l.obstacles);
   if (!l.trials.empty()) s << " --trials " << ShellQuote(l.trials);
   if (!l.seed.empty()) s << " --seed " << ShellQuote(l.seed);
+  if (!l.trace.empty()) s << " --trace " << ShellQuote(l.trace);
+  if (!l.watchdog_s.empty()) s << " --watchdog-s " << ShellQuote(l.watchdog_s);
+  if (l.no_isolate) s << " --no-isolate";
   s << " \\\n  --shard \"$I/" << l.shards << "\" --out " << ShellQuote(l.out_dir + "/parts") << "/\"$I\""
-    << " --resume --jobs \"$JOBS\" --progress never\n";
+    << " --resume --jobs \"$JOBS\" --progress always\n";
   return s.str();
 }
 
@@ -71,11 +77,22 @@ std::string MergeScript(const JobLayout& l) {
   ResourceLines(l, 1, s);
   s << "set -euo pipefail\n" << ShellQuote(l.spotsim) << " merge";
   for (int i = 0; i < l.shards; ++i) s << " " << ShellQuote(PartDir(l, i));
-  s << " --out " << ShellQuote(l.out_dir) << "\n"
-    << ShellQuote(l.spotsim) << " table " << ShellQuote(l.out_dir) << " > "
-    << ShellQuote(l.out_dir + "/tables.md.tmp") << "\n"
-    << "mv " << ShellQuote(l.out_dir + "/tables.md.tmp") << " " << ShellQuote(l.out_dir + "/tables.md") << "\n"
-    << "cat " << ShellQuote(l.out_dir + "/tables.md") << "\n";
+  s << " --out " << ShellQuote(l.out_dir) << "\n";
+  // The parts' traces (distinct trials, so distinct names; a sweep's cell folders kept).
+  s << "for i in $(seq 0 " << (l.shards - 1) << "); do\n"
+    << "  t=" << ShellQuote(l.out_dir + "/parts") << "/$i/traces\n"
+    << "  if [ -d \"$t\" ]; then mkdir -p " << ShellQuote(l.out_dir + "/traces") << " && cp -R \"$t\"/. "
+    << ShellQuote(l.out_dir + "/traces") << "/; fi\n"
+    << "done\n";
+  for (const char* f : {"md", "latex", "csv"}) {
+    const std::string ext = std::string(f) == "latex" ? "tex" : f;
+    const std::string out = l.out_dir + "/table." + ext;
+    s << ShellQuote(l.spotsim) << " table " << ShellQuote(l.out_dir) << " --format " << f << " > "
+      << ShellQuote(out + ".tmp") << " && mv " << ShellQuote(out + ".tmp") << " " << ShellQuote(out) << "\n";
+  }
+  s << "cat " << ShellQuote(l.out_dir + "/table.md") << "\n"
+    << ShellQuote(l.spotsim) << " report " << ShellQuote(l.out_dir) << " --max-clips 15 ||"
+    << " echo \"spotsim submit: warning: the report failed (exit $?); the merge and tables stand\" >&2\n";
   return s.str();
 }
 

@@ -13,6 +13,7 @@
 #include <cerrno>
 #include <chrono>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -98,7 +99,8 @@ std::string SubmitJsonPath(const std::string& dir) { return dir + "/slurm/submit
 
 json FlagsJson(const CampaignFlags& c) {
   return json{{"scenario_file", c.scenario_file}, {"method", c.methods}, {"obstacles", c.obstacles},
-              {"trials", c.trials}, {"seed", c.seed}};
+              {"trials", c.trials}, {"seed", c.seed}, {"trace", c.trace}, {"watchdog_s", c.watchdog_s},
+              {"no_isolate", c.no_isolate}};
 }
 
 CampaignFlags FlagsFromJson(const json& j) {
@@ -108,7 +110,51 @@ CampaignFlags FlagsFromJson(const json& j) {
   c.obstacles = j.value("obstacles", "");
   c.trials = j.value("trials", "");
   c.seed = j.value("seed", "");
+  c.trace = j.value("trace", "");
+  c.watchdog_s = j.value("watchdog_s", "");
+  c.no_isolate = j.value("no_isolate", "");
   return c;
+}
+
+// A recorded string value ("" for null or absent).
+std::string RecordedText(const json& j, const char* key) {
+  return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+}
+
+// --resume: every flag left empty taken from DIR/slurm/submit.json (the campaign flags and shard
+// count from the campaign's record, the scheduler and resources from its latest submission), then
+// the defaults (slurm, 1 CPU). A missing or unreadable submit.json leaves the flags as they are
+// (CheckCampaignFolder says what is wrong).
+void FillFromSubmitJson(SubmitFlags* f) {
+  json doc;
+  std::string e;
+  const std::string path = f->out + "/slurm/submit.json";
+  if (f->resume && !f->out.empty() && Exists(path) && ReadJson(path, &doc, &e)) {
+    const CampaignFlags was = FlagsFromJson(doc.value("campaign_flags", json::object()));
+    CampaignFlags& c = f->campaign;
+    const std::vector<std::pair<std::string*, const std::string*>> campaign_flags = {
+        {&c.scenario_file, &was.scenario_file}, {&c.methods, &was.methods}, {&c.obstacles, &was.obstacles},
+        {&c.trials, &was.trials},               {&c.seed, &was.seed},       {&c.trace, &was.trace},
+        {&c.watchdog_s, &was.watchdog_s},       {&c.no_isolate, &was.no_isolate}};
+    for (const auto& [now, then] : campaign_flags)
+      if (now->empty()) *now = *then;
+    if (f->shards.empty() && doc.contains("shards") && doc["shards"].is_number_integer())
+      f->shards = std::to_string(doc["shards"].get<int>());
+    const json subs = doc.value("submissions", json::array());
+    const json last = !subs.empty() ? subs.back() : doc.value("dry_run", json::object());
+    if (f->scheduler.empty()) f->scheduler = RecordedText(last, "scheduler");
+    if (f->cpus_per_task.empty() && last.contains("cpus_per_task") && last["cpus_per_task"].is_number_integer())
+      f->cpus_per_task = std::to_string(last["cpus_per_task"].get<int>());
+    const std::vector<std::pair<std::string*, const char*>> resources = {
+        {&f->partition, "partition"}, {&f->time, "time"}, {&f->mem, "mem"}, {&f->account, "account"}, {&f->qos, "qos"}};
+    for (const auto& [now, key] : resources)
+      if (now->empty()) *now = RecordedText(last, key);
+    if (f->sbatch_args.empty() && last.contains("sbatch_args") && last["sbatch_args"].is_array())
+      for (const json& a : last["sbatch_args"])
+        if (a.is_string()) f->sbatch_args.push_back(a.get<std::string>());
+  }
+  if (f->scheduler.empty()) f->scheduler = "slurm";
+  if (f->cpus_per_task.empty()) f->cpus_per_task = "1";
 }
 
 // "0-3" style list of shard indices for sbatch --array.
@@ -369,6 +415,24 @@ void ParseSchedulerFlags(const SubmitFlags& f, SubmitPlan* p, std::vector<std::s
   if (slurm_only("--time", f.time) && !(e = ParseWallTime(f.time, &p->seconds)).empty()) errors->push_back(e);
   if (slurm_only("--mem", f.mem) && !(e = ParseMemory(f.mem, &p->megabytes)).empty()) errors->push_back(e);
   if (f.out.empty()) errors->push_back("spotsim: error: --out: an output folder is required");
+  if (f.campaign.scenario_file.empty())
+    errors->push_back("spotsim: error: --scenario is required (or --resume --out DIR, which reads it from DIR/slurm/submit.json)");
+  if (slurm_only("--account", f.account) && f.account.find_first_of(" \n") != std::string::npos)
+    errors->push_back("spotsim: error: --account '" + f.account + "': no spaces");
+  if (slurm_only("--qos", f.qos) && f.qos.find_first_of(" \n") != std::string::npos)
+    errors->push_back("spotsim: error: --qos '" + f.qos + "': no spaces");
+  for (const std::string& a : f.sbatch_args)
+    if (slurm_only("--sbatch-arg", a) && (a.size() < 2 || a[0] != '-' || a.find('\n') != std::string::npos))
+      errors->push_back("spotsim: error: --sbatch-arg '" + a + "': expected one sbatch option, e.g. --sbatch-arg=--constraint=avx2");
+  const std::string& tr = f.campaign.trace;
+  if (!tr.empty() && tr != "all" && tr != "failures")
+    errors->push_back("spotsim: error: --trace '" + tr + "': expected all or failures");
+  if (!f.campaign.watchdog_s.empty()) {
+    char* end = nullptr;
+    const double w = std::strtod(f.campaign.watchdog_s.c_str(), &end);
+    if (*end != '\0' || !(w >= 0) || !std::isfinite(w))
+      errors->push_back("spotsim: error: --watchdog-s '" + f.campaign.watchdog_s + "': expected seconds >= 0");
+  }
   if (sched == "slurm" && !f.dry_run && !InPath("sbatch")) {
     errors->push_back("spotsim: error: sbatch not found in PATH (no Slurm client here): use --dry-run to only write "
                       "the scripts, or --scheduler local");
@@ -405,6 +469,12 @@ int ResolveSubmit(const SubmitFlags& f, const ResolveCampaignFn& resolve, Submit
   l.obstacles = f.campaign.obstacles;
   l.trials = f.campaign.trials;
   l.seed = f.campaign.seed;
+  l.trace = f.campaign.trace;
+  l.watchdog_s = f.campaign.watchdog_s;
+  l.no_isolate = !f.campaign.no_isolate.empty();
+  l.account = f.account;
+  l.qos = f.qos;
+  l.sbatch_args = f.sbatch_args;
   l.out_dir = Absolute(f.out);
   l.name = p->spec.name;
   l.partition = f.partition;
@@ -604,6 +674,9 @@ json SubmissionRecord(const SubmitFlags& f, const SubmitPlan& p) {
           {"time_s", f.time.empty() ? json(nullptr) : json(p.seconds)},
           {"mem", f.mem.empty() ? json(nullptr) : json(f.mem)},
           {"mem_mb", f.mem.empty() ? json(nullptr) : json(p.megabytes)},
+          {"account", f.account.empty() ? json(nullptr) : json(f.account)},
+          {"qos", f.qos.empty() ? json(nullptr) : json(f.qos)},
+          {"sbatch_args", f.sbatch_args},
           {"concurrent", sched == "slurm" ? json(nullptr) : json(p.l.concurrent)},
           {"git_revision", campaign::GitRevision()},
           {"host", campaign::HostName()}};
@@ -712,7 +785,9 @@ int SubmitToSlurm(const SubmitFlags& f, const SubmitPlan& p, json* sub, const Su
 
 }  // namespace
 
-int Submit(const SubmitFlags& f, const ResolveCampaignFn& resolve) {
+int Submit(const SubmitFlags& typed, const ResolveCampaignFn& resolve) {
+  SubmitFlags f = typed;
+  FillFromSubmitJson(&f);
   SubmitPlan p;
   if (const int rc = ResolveSubmit(f, resolve, &p); rc != kGoOn) return rc;
   if (const int rc = CheckCampaignFolder(f, &p); rc != kGoOn) return rc;
@@ -892,6 +967,12 @@ int Status(const StatusFlags& f, const ResolveCampaignFn& resolve) {
   std::fflush(stdout);
   if (timed_out) {
     std::cerr << "spotsim: error: --wait: jobs still active after " << f.timeout_s << " s\n";
+    return kInternal;
+  }
+  if (f.wait && (incomplete > 0 || !merged)) {
+    std::cerr << "spotsim: error: the campaign ended incomplete: " << incomplete << " of " << shards
+              << " shards short of trials" << (merged ? "" : ", " + dir + "/trials.csv not merged")
+              << "; `spotsim submit --out " << dir << " --resume` completes it\n";
     return kInternal;
   }
   return kOk;

@@ -99,5 +99,34 @@ TEST(JobScripts, ArrayScriptRunsShardIWithResumeAndAbsolutePaths) {
   EXPECT_EQ(m.find("parts/8"), std::string::npos);
 }
 
+// run's campaign flags and the further scheduler options reach every task and job script.
+TEST(JobScripts, RunFlagsAndSchedulerOptionsReachTheScripts) {
+  JobLayout l;
+  l.spotsim = "/b/spotsim";
+  l.scenario_file = "/s.yaml";
+  l.out_dir = "/c";
+  l.name = "paper";
+  l.shards = 2;
+  l.trace = "failures";
+  l.watchdog_s = "90";
+  l.account = "proj7";
+  l.qos = "long";
+  l.sbatch_args = {"--constraint=avx2", "--comment=spot bench"};
+  const std::string a = ArrayScript(l), m = MergeScript(l);
+  for (const std::string& s : {a, m})
+    for (const char* want : {"#SBATCH --account=proj7\n", "#SBATCH --qos=long\n", "#SBATCH --constraint=avx2\n",
+                             "#SBATCH --comment=spot bench\n"})
+      EXPECT_NE(s.find(want), std::string::npos) << want << "\n" << s;
+  for (const char* want : {" --trace 'failures'", " --watchdog-s '90'", "--progress always"})
+    EXPECT_NE(a.find(want), std::string::npos) << want << "\n" << a;
+  EXPECT_EQ(a.find("--no-isolate"), std::string::npos);
+  // The merge job: traces of the parts, the tables under scripts/run's names, the report.
+  for (const char* want : {"'/c/parts'/$i/traces", "cp -R \"$t\"/. '/c/traces'/", "--format md > '/c/table.md.tmp'",
+                           "--format latex > '/c/table.tex.tmp'", "--format csv > '/c/table.csv.tmp'",
+                           "'/b/spotsim' report '/c' --max-clips 15"})
+    EXPECT_NE(m.find(want), std::string::npos) << want << "\n" << m;
+  EXPECT_EQ(m.find("tables.md"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace spot::cluster

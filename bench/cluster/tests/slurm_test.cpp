@@ -4,6 +4,8 @@
 // slurmctld, and slurmd runs the array tasks and the merge job.
 #include <cstdlib>
 #include <chrono>
+#include <filesystem>
+#include <set>
 #include <thread>
 
 #include "test_support.hpp"
@@ -123,7 +125,8 @@ TEST_F(Slurm, CancelledTaskShowsIncompleteAndResumeCompletesItExactly) {
   ASSERT_EQ(RunCommand({"scancel", task}).status, 0);
   ASSERT_EQ(RunCommand({"scontrol", "update", "partitionname=" + partition, "state=UP"}).status, 0);
   r = WaitStatus(dir);
-  ASSERT_EQ(r.status, 0) << r.err << r.out;
+  EXPECT_EQ(r.status, 1) << "the campaign ended incomplete: --wait fails\n" << r.err << r.out;
+  EXPECT_NE(r.err.find("ended incomplete"), std::string::npos) << r.err;
   ASSERT_NE(StatusLine(r.out, 1).find("0/1"), std::string::npos)
       << "task " << task << " finished before scancel reached it; rerun\n" << r.out;
   EXPECT_NE(StatusLine(r.out, 1).find("CANCELLED"), std::string::npos) << r.out;
@@ -131,8 +134,8 @@ TEST_F(Slurm, CancelledTaskShowsIncompleteAndResumeCompletesItExactly) {
   EXPECT_NE(r.out.find("1 of 4 shards incomplete"), std::string::npos) << r.out;
   EXPECT_FALSE(Exists(dir + "/trials.csv")) << "merged although a task was cancelled";
 
-  std::vector<std::string> resume = args;
-  resume.push_back("--resume");
+  // Everything but the folder comes from DIR/slurm/submit.json.
+  const std::vector<std::string> resume = {"--out", dir, "--resume"};
   r = Submit(resume);
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string again = JobId(r, "array");
@@ -145,6 +148,41 @@ TEST_F(Slurm, CancelledTaskShowsIncompleteAndResumeCompletesItExactly) {
   r = Submit(resume);
   EXPECT_EQ(r.status, 0);
   EXPECT_NE(r.out.find("nothing to resubmit"), std::string::npos) << r.out;
+}
+
+// `submit --trace failures`: the merged campaign has exactly the failed trials' traces, the
+// tables under scripts/run's names and the report; the task logs hold progress lines; a generic
+// sbatch option reaches the jobs.
+TEST_F(Slurm, TraceFailuresCampaignEndsWithTheFailedTracesTablesAndReport) {
+  const std::string dir = scratch_ + "/c";
+  const CommandResult r = Submit({"--scenario", kPaper, "--method", "straight", "--obstacles", "0,30", "--trials", "3",
+                                  "--shards", "3", "--out", dir, "--trace", "failures", "--sbatch-arg=--comment=spot-bench"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string array = JobId(r, "array"), merge = JobId(r, "merge");
+  EXPECT_NE(RunCommand({"scontrol", "show", "job", merge}).out.find("Comment=spot-bench"), std::string::npos);
+  const CommandResult s = WaitStatus(dir);
+  ASSERT_EQ(s.status, 0) << s.err << s.out;
+  std::set<std::string> failed, traces;
+  std::vector<bench::TrialRecord> rows;
+  std::string e;
+  ASSERT_TRUE(campaign::ReadTrialsCsv(dir + "/trials.csv", &rows, &e)) << e;
+  ASSERT_EQ(rows.size(), 6u);
+  for (const bench::TrialRecord& row : rows)
+    if (row.outcome != bench::Outcome::kSuccess)
+      failed.insert(row.method + "-" + std::to_string(row.obstacles) + "-" + std::to_string(row.trial) + ".jsonl");
+  ASSERT_FALSE(failed.empty()) << "straight should fail at 30 obstacles";
+  for (const auto& de : std::filesystem::directory_iterator(dir + "/traces")) traces.insert(de.path().filename().string());
+  EXPECT_EQ(traces, failed);
+  for (const char* f : {"/table.md", "/table.tex", "/table.csv", "/report/index.html"})
+    EXPECT_TRUE(Exists(dir + f)) << f;
+  const std::string page = ReadText(dir + "/report/index.html");
+  for (const std::string& t : failed)
+    EXPECT_NE(page.find(t.substr(0, t.size() - 6) + ".jsonl"), std::string::npos) << "the report links the trace " << t;
+  // A progress line per 5 % in each task's log.
+  for (int i = 0; i < 3; ++i) {
+    const std::string log = ReadText(dir + "/slurm/logs/array-" + array + "_" + std::to_string(i) + ".err");
+    EXPECT_NE(log.find("spotsim: 2/2 trials"), std::string::npos) << log;
+  }
 }
 
 TEST_F(Slurm, DryRunScriptsPassSbatchTestOnlyAndSubmitNothing) {
@@ -165,7 +203,7 @@ TEST_F(Slurm, DryRunScriptsPassSbatchTestOnlyAndSubmitNothing) {
   const CommandResult real = Submit({"--scenario", kSmoke, "--shards", "3", "--out", dir});
   ASSERT_EQ(real.status, 0) << real.err;
   EXPECT_EQ(WaitStatus(dir).status, 0);
-  EXPECT_TRUE(Exists(dir + "/tables.md"));
+  EXPECT_TRUE(Exists(dir + "/table.md"));
 }
 
 TEST_F(Slurm, ResourcesTheClusterCannotGiveExitTwoAndWriteNothing) {

@@ -103,7 +103,7 @@ TEST_F(SubmitLocal, LocalShardsMergeToTheSingleProcessRunAndResumeRedoesOnlyTheD
   r = Spotsim({"submit", "--scenario", kSmoke, "--shards", "4", "--out", dir, "--scheduler", "local", "--resume"});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("stale merge"), std::string::npos) << r.err;
-  for (const char* f : {"/trials.csv", "/meta.json", "/tables.md"}) ::unlink((dir + f).c_str());
+  for (const char* f : {"/trials.csv", "/meta.json", "/table.md"}) ::unlink((dir + f).c_str());
   r = Spotsim({"submit", "--scenario", kSmoke, "--shards", "4", "--out", dir, "--scheduler", "local", "--resume", "--seed", "8"});
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--seed '8' (submitted: '')"), std::string::npos) << r.err;

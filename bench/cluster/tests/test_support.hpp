@@ -77,10 +77,10 @@ inline std::vector<std::string> ReferenceRun(const std::string& scenario, const 
 inline void ExpectMergedEquals(const std::string& dir, const std::vector<std::string>& reference) {
   ASSERT_TRUE(Exists(dir + "/trials.csv")) << dir << ": not merged";
   EXPECT_EQ(DeterministicRows(dir + "/trials.csv"), reference);
-  ASSERT_TRUE(Exists(dir + "/tables.md")) << "table did not run";
+  ASSERT_TRUE(Exists(dir + "/table.md")) << "table did not run";
   const CommandResult t = Spotsim({"table", dir});
   EXPECT_EQ(t.status, 0);
-  EXPECT_EQ(ReadText(dir + "/tables.md"), t.out);
+  EXPECT_EQ(ReadText(dir + "/table.md"), t.out);
   EXPECT_NE(t.out.find("|"), std::string::npos);
 }
 

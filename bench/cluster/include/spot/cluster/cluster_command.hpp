@@ -12,8 +12,11 @@ namespace spot::cluster {
 
 // Register `submit` on app:
 //   spotsim submit --scenario F --shards N --out DIR [--method M,... --obstacles N,... --trials T
-//                  --seed S] [--scheduler slurm|local|parallel] [--partition P] [--time HH:MM:SS]
-//                  [--cpus-per-task C] [--mem M] [--concurrent K] [--dry-run] [--resume]
+//                  --seed S --trace [all|failures] --watchdog-s S --no-isolate]
+//                  [--scheduler slurm|local|parallel] [--partition P] [--time HH:MM:SS]
+//                  [--cpus-per-task C] [--mem M] [--account A] [--qos Q] [--sbatch-arg OPT]...
+//                  [--concurrent K] [--dry-run] [--resume]
+//   spotsim submit --out DIR --resume   (everything else from DIR/slurm/submit.json)
 // When chosen, app.parse() runs it and stores its exit code in *exit_code. `argv` is recorded.
 CLI::App* AddSubmitCommand(CLI::App& app, ResolveCampaignFn resolve, std::vector<std::string> argv, int* exit_code);
 

@@ -14,6 +14,9 @@ struct JobLayout {
   std::string scenario_file;  // absolute path of the scenario YAML
   // The campaign overrides as given to `submit` (empty: not given), passed on to `run`.
   std::string methods, obstacles, trials, seed;
+  std::string trace;       // "", "all" or "failures"
+  std::string watchdog_s;  // "" or seconds
+  bool no_isolate = false;
   std::string out_dir;  // absolute DIR
   std::string name;     // scenario name (job names)
   int shards = 1;
@@ -21,6 +24,8 @@ struct JobLayout {
   std::string partition;     // empty: the cluster's default
   std::string time;          // empty: the partition's default
   std::string mem;           // empty: the cluster's default
+  std::string account, qos;  // empty: the user's default
+  std::vector<std::string> sbatch_args;  // further #SBATCH lines, as given
   int concurrent = 1;        // shards at once under GNU parallel
 };
 
@@ -31,11 +36,14 @@ std::string ShellQuote(const std::string& word);
 std::string PartDir(const JobLayout& l, int shard);
 
 // array.sbatch: `#SBATCH --array=0-(N-1)`; the shard is $SLURM_ARRAY_TASK_ID, or $1 when the script
-// is run by bash (local and GNU parallel schedulers); --jobs is $SLURM_CPUS_PER_TASK (else C).
+// is run by bash (local and GNU parallel schedulers); --jobs is $SLURM_CPUS_PER_TASK (else C);
+// progress lines (`--progress always`, one every 5 %) go to the task's log.
 std::string ArrayScript(const JobLayout& l);
 
-// merge.sbatch: `spotsim merge DIR/parts/0 ... --out DIR`, then `spotsim table DIR` into
-// DIR/tables.md (and the log).
+// merge.sbatch: `spotsim merge DIR/parts/0 ... --out DIR`, the parts' traces into DIR/traces/,
+// then as scripts/run: `spotsim table DIR` into DIR/table.md, table.tex and table.csv (table.md also
+// into the log) and `spotsim report DIR --max-clips 15` (a failed report is a warning in the log,
+// not a failed merge).
 std::string MergeScript(const JobLayout& l);
 
 // jobs.parallel: one line per shard in `shards` (bash array.sbatch I, logs in DIR/slurm/logs/).

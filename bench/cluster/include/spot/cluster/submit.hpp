@@ -24,19 +24,25 @@
 
 namespace spot::cluster {
 
-// The campaign flags shared with `spotsim run`, as typed ("" when not given).
+// The campaign flags shared with `spotsim run`, as typed ("" when not given). trace: "", "all" or
+// "failures" (run's --trace); no_isolate: "" or "1". Every array task runs `run` with them.
 struct CampaignFlags {
   std::string scenario_file, methods, obstacles, trials, seed;
+  std::string trace, watchdog_s, no_isolate;
 };
 
 // Loads the scenario and applies the flags exactly as `spotsim run` does; prints every error
 // (`FILE:LINE:COL: error: ...` / `spotsim: error: ...`) on stderr and returns false on bad input.
 using ResolveCampaignFn = std::function<bool(const CampaignFlags&, scenario::ScenarioSpec*)>;
 
-// `spotsim submit` flags, as typed.
+// `spotsim submit` flags, as typed. With --resume, every flag left empty (the campaign flags,
+// --shards, the scheduler and its resources) is taken from DIR/slurm/submit.json: the campaign's
+// record and its latest submission; then scheduler "" is slurm and cpus_per_task "" is 1.
 struct SubmitFlags {
   CampaignFlags campaign;
   std::string shards, out, partition, time, cpus_per_task = "1", mem, scheduler = "slurm", concurrent;
+  std::string account, qos;               // Slurm --account, --qos
+  std::vector<std::string> sbatch_args;   // further sbatch options, one #SBATCH line each
   bool dry_run = false, resume = false;
   std::vector<std::string> argv;
 };
@@ -53,7 +59,8 @@ struct StatusFlags {
 };
 
 // Print per shard: trials done / expected and the scheduler's state; then the merge. 0 printed,
-// 2 when DIR holds no submitted campaign, 1 when --wait timed out.
+// 2 when DIR holds no submitted campaign, 1 when --wait timed out or, with --wait, when the jobs
+// ended and the campaign is incomplete (a shard short of trials, or no merged trials.csv).
 int Status(const StatusFlags& flags, const ResolveCampaignFn& resolve);
 
 // Progress of one shard's part.
