@@ -22,6 +22,8 @@
 #include "spot/campaign/merge.hpp"
 #include "spot/campaign/meta.hpp"
 #include "spot/campaign/tables.hpp"
+#include "spot/compare/compare_command.hpp"
+#include "spot/results_db/export_command.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/cluster/cluster_command.hpp"
 #include "spot/scenario/fields.hpp"
@@ -474,9 +476,10 @@ struct ReportFlags {
   int max_clips = -1;
 };
 
-int Report(const ReportFlags& f) {
+int Report(const ReportFlags& f, const CliHooks& hooks) {
 #ifdef SPOT_HAVE_REPORT
   report::ReportRequest rq;
+  rq.method_caps = hooks.method_caps;
   rq.dir = f.dir;
   rq.out_dir = f.out;
   rq.max_clips = f.max_clips;
@@ -488,13 +491,14 @@ int Report(const ReportFlags& f) {
   return report::WriteReport(rq, std::cerr, std::cerr);
 #else
   (void)f;
+  (void)hooks;
   std::cerr << "spotsim: internal error: this spotsim was built without the report (needs the renderer)\n";
   return kExitInternal;
 #endif
 }
 
 // spotsim report (bench/report).
-Command AddReportCommand(CLI::App& app) {
+Command AddReportCommand(CLI::App& app, const CliHooks& hooks) {
   auto f = std::make_shared<ReportFlags>();
   CLI::App* report = app.add_subcommand("report", "write a static HTML page of a campaign (tables, figures, failure gallery)");
   report->add_option("dir", f->dir, "result folder (with trials.csv)")->required()->check(CLI::ExistingDirectory);
@@ -503,7 +507,7 @@ Command AddReportCommand(CLI::App& app) {
                      "render clips for at most N failed trials (first failure of each method and obstacle count "
                      "first); the rest get the command that makes them (default: all)")
       ->check(CLI::NonNegativeNumber);
-  return {report, [f] { return Report(*f); }};
+  return {report, [f, &hooks] { return Report(*f, hooks); }};
 }
 
 // spotsim submit / status (bench/cluster), resolving the campaign flags exactly as `run` does:
@@ -545,6 +549,23 @@ std::vector<Command> AddClusterCommands(CLI::App& app, const CliHooks& hooks, co
   return {{submit, [rc] { return *rc; }}, {status, [rc] { return *rc; }}};
 }
 
+// spotsim compare (bench/compare): it runs inside the parse and leaves its exit code.
+Command AddCompare(CLI::App& app) {
+  auto rc = std::make_shared<int>(kExitOk);
+  CLI::App* compare = compare::AddCompareCommand(app, rc.get());
+  return {compare, [rc] { return *rc; }};
+}
+
+// spotsim export (bench/results_db), with every method's declared options for resolved_options.
+Command AddExport(CLI::App& app, const CliHooks& hooks) {
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> defaults;
+  for (const MethodInfo& m : hooks.methods)
+    for (const MethodOptionInfo& o : m.options) defaults[m.name].push_back({o.name, o.default_value});
+  auto rc = std::make_shared<int>(kExitOk);
+  CLI::App* exp = results_db::AddExportCommand(app, std::move(defaults), rc.get());
+  return {exp, [rc] { return *rc; }};
+}
+
 // The message for a failed parse; a mistyped subcommand gets "did you mean".
 std::string ParseErrorMessage(CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
   std::string msg = e.what();
@@ -584,7 +605,9 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
                                    AddMethodsCommand(app, hooks),
                                    AddValidateCommand(app, hooks),
                                    AddRender(app),
-                                   AddReportCommand(app)};
+                                   AddReportCommand(app, hooks),
+                                   AddCompare(app),
+                                   AddExport(app, hooks)};
   for (Command& c : AddClusterCommands(app, hooks, all_args)) commands.push_back(std::move(c));
 
   try {
