@@ -33,7 +33,7 @@ if(SPOT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  # Every design document a source cites (docs/NAME.md) is in the repository (docs/README.md).
+  # Every design document a source cites (under docs/) is in the repository (docs/README.md).
   add_test(NAME spot_docs_citations
            COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/SpotDocsCitations.cmake)

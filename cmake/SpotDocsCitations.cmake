@@ -1,5 +1,5 @@
 # ctest spot_docs_citations: every design document a source cites is in the repository.
-# Fails when a source, scenario, script or Markdown file outside results/ cites a `docs/NAME.md`
+# Fails when a source, scenario, script or Markdown file outside results/ cites a design document under docs/
 # that does not exist, or cites a design document by a name that is not a file here ("reference
 # section N", "reference.md", "reference §N": the briefs those names came from are not shipped).
 # Usage: cmake -DSOURCE_DIR=<repo> -P SpotDocsCitations.cmake
