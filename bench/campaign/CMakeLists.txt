@@ -8,6 +8,7 @@ spot_add_library(spot_campaign ALIAS spot::campaign
     src/runner.cpp
     src/meta.cpp
     src/merge.cpp
+    src/output_lock.cpp
     src/tables.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
   DEPS spot::bench spot::scenario

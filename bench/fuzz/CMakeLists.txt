@@ -8,7 +8,7 @@ spot_add_library(spot_fuzz_entries ALIAS spot::fuzz_entries
 target_include_directories(spot_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(SPOT_BUILD_FUZZERS)
-  foreach(target scenario trace trials_csv spotsim_args)
+  foreach(target scenario trace trials_csv spotsim_args sweep yaml_aliases)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE spot::fuzz_entries)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -42,6 +42,8 @@ void Replay(const std::string& target, void (*entry)(const std::uint8_t*, std::s
 }
 
 TEST(FuzzCorpus, ScenarioLoaderSurvivesEveryCorpusInput) { Replay("scenario", spot::fuzz::ScenarioText); }
+TEST(FuzzCorpus, SweepExpansionSurvivesEveryCorpusInput) { Replay("sweep", spot::fuzz::SweepText); }
+TEST(FuzzCorpus, YamlAliasesSurviveEveryCorpusInput) { Replay("yaml_aliases", spot::fuzz::YamlAliasText); }
 TEST(FuzzCorpus, TraceReaderSurvivesEveryCorpusInput) { Replay("trace", spot::fuzz::TraceText); }
 TEST(FuzzCorpus, TrialsCsvReaderSurvivesEveryCorpusInput) { Replay("trials_csv", spot::fuzz::TrialsCsvText); }
 // Last: it moves the process into an empty temporary folder.

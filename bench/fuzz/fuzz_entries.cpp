@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -21,6 +22,47 @@ void ScenarioText(const std::uint8_t* data, std::size_t size) {
     const std::string line = scenario::FormatDiagnostic(d);
     if (line.rfind("fuzz.yaml:", 0) != 0 && line.find("error") == std::string::npos) std::abort();
   }
+}
+
+namespace {
+
+// Every diagnostic of a scenario load is `fuzz.yaml:LINE:COL: error: ...` with LINE, COL >= 1.
+void CheckDiagnostics(const scenario::LoadResult& r) {
+  for (const scenario::Diagnostic& d : r.errors)
+    if (d.mark.file != "fuzz.yaml" || d.mark.line < 1 || d.mark.column < 1) std::abort();
+}
+
+}  // namespace
+
+void SweepText(const std::uint8_t* data, std::size_t size) {
+  std::string body(reinterpret_cast<const char*>(data), size);
+  std::string text =
+      "name: fuzz\narena: {lo: [0, -8, 0], hi: [16, 8, 6]}\nstart: [0, 0, 1.5]\ngoal: [16, 0, 1.5]\n"
+      "obstacles: {counts: [0]}\ncampaign:\n  methods: [straight]\n  trials: 1\n  sweep:\n";
+  std::string line;
+  for (char c : body + "\n") {
+    if (c == '\n') {
+      text += "    " + line + "\n";
+      line.clear();
+    } else {
+      line += c;
+    }
+  }
+  const scenario::LoadResult r = scenario::ParseScenarioText(text, "fuzz.yaml");
+  CheckDiagnostics(r);
+  if (!r.ok()) return;
+  const std::vector<scenario::SweepCell>& cells = r.spec.campaign.cells;
+  if (static_cast<long long>(cells.size()) > scenario::kMaxSweepCells) std::abort();
+  std::vector<std::string> names;
+  for (const scenario::SweepCell& c : cells) names.push_back(c.name);
+  std::sort(names.begin(), names.end());
+  if (std::adjacent_find(names.begin(), names.end()) != names.end()) std::abort();  // a key twice
+}
+
+void YamlAliasText(const std::uint8_t* data, std::size_t size) {
+  const std::string text = "_defs: [&n 1, &l [*n, *n, *n], &m {a: *l, b: *l}]\n" +
+                           std::string(reinterpret_cast<const char*>(data), size);
+  CheckDiagnostics(scenario::ParseScenarioText(text, "fuzz.yaml"));
 }
 
 void TraceText(const std::uint8_t* data, std::size_t size) {

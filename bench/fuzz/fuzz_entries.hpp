@@ -11,6 +11,14 @@ namespace spot::fuzz {
 
 // Scenario loader: YAML text in, the spec or FILE:LINE:COL diagnostics out.
 void ScenarioText(const std::uint8_t* data, std::size_t size);
+// Sweep expansion: the input is the body of campaign.sweep (YAML, indented under it) of a small
+// fixed scenario. Checked: a loaded file has as many cells as the product of its lists, at most
+// kMaxSweepCells, each name once; a refused one has only FILE:LINE:COL errors.
+void SweepText(const std::uint8_t* data, std::size_t size);
+// YAML documents with anchors and aliases: the input follows a fixed prelude that defines a few
+// anchors (so that mutations reuse them). Checked: FILE:LINE:COL errors only; the reader's work
+// is bounded by the expansion budget (libFuzzer's -timeout and -rss_limit_mb catch the rest).
+void YamlAliasText(const std::uint8_t* data, std::size_t size);
 // Trace reader: JSONL text in (ParseTrace, then frames at a few times).
 void TraceText(const std::uint8_t* data, std::size_t size);
 // trials.csv reader (the resume path): each line through ParseTrialRow, the whole text through

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iomanip>
 #include <functional>
 #include <limits>
 #include <map>
@@ -231,10 +232,11 @@ class Reader {
     s << v;
     return s.str();
   }
-  static std::string RangeMessage(double v, double lo, double hi) {
+  // The bound as it is: "> 0" / ">= 0" without an upper end, "(0, 1e+09]" / "[0, 1e+09]" with one.
+  static std::string RangeMessage(double v, double lo, double hi, bool open_lo = false) {
     std::string m = "value " + Fmt(v) + " out of range: must be ";
-    if (hi == std::numeric_limits<int>::max() || std::isinf(hi)) return m + ">= " + Fmt(lo);
-    return m + "in [" + Fmt(lo) + ", " + Fmt(hi) + "]";
+    if (hi == std::numeric_limits<int>::max() || std::isinf(hi)) return m + (open_lo ? "> " : ">= ") + Fmt(lo);
+    return m + "in " + (open_lo ? "(" : "[") + Fmt(lo) + ", " + Fmt(hi) + "]";
   }
 
   // A double within [lo, hi] (strictly above lo when open_lo).
@@ -246,11 +248,7 @@ class Reader {
     double v = 0;
     if (!Number(n, p, &v)) return;
     if (v < lo || v > hi || (open_lo && v == lo)) {
-      if (open_lo && std::isinf(hi)) {
-        Error(n, p, "value " + Fmt(v) + " out of range: must be > " + Fmt(lo));
-      } else {
-        Error(n, p, RangeMessage(v, lo, hi));
-      }
+      Error(n, p, RangeMessage(v, lo, hi, open_lo));
       return;
     }
     *out = v;
@@ -709,9 +707,36 @@ class Reader {
         ok = false;
         continue;
       }
+      // A value listed twice would make two cells of one name: two rows of one key.
+      std::map<std::string, int> first_line;
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const YAML::Node x = v[i];
+        const std::string text = CompactText(x);
+        const auto [at, inserted] = first_line.emplace(text, MarkOf(x).line);
+        if (!inserted) {
+          Error(x, kp + "[" + std::to_string(i) + "]",
+                "value " + text + " is listed twice (first at line " + std::to_string(at->second) + ")");
+          ok = false;
+        }
+      }
       axes->push_back({k.Scalar(), v});
     }
+    // The product is refused before it is expanded.
+    long double cells = 1;
+    for (const SweepAxis& a : *axes) cells *= static_cast<long double>(a.second.size());
+    if (ok && cells > static_cast<long double>(kMaxSweepCells)) {
+      Error(sweep_, p, "the sweep has " + ReadableCount(cells) + " cells (the product of its list lengths); at most " +
+                           std::to_string(kMaxSweepCells) + " are allowed (results/SCHEMA.md \"Limits\")");
+      ok = false;
+    }
     return ok;
+  }
+
+  static std::string ReadableCount(long double n) {
+    std::ostringstream s;
+    if (n < 1e15L) s << static_cast<long long>(n);
+    else s << std::setprecision(3) << static_cast<double>(n);
+    return s.str();
   }
 
   // Every combination of the axes' values, named "key=value key=value"; the last key varies fastest.
@@ -745,6 +770,11 @@ class Reader {
     if (!cells_.IsSequence() || cells_.size() == 0) {
       Error(cells_, p, "expected a non-empty list of cells {name: ..., set: {field: value, ...}}, got " +
                            KindName(cells_) + (cells_.IsSequence() ? " (empty)" : ""));
+      return {};
+    }
+    if (static_cast<long long>(cells_.size()) > kMaxSweepCells) {
+      Error(cells_, p, "campaign.cells lists " + std::to_string(cells_.size()) + " cells; at most " +
+                           std::to_string(kMaxSweepCells) + " are allowed (results/SCHEMA.md \"Limits\")");
       return {};
     }
     std::vector<PendingCell> out;
@@ -821,21 +851,91 @@ void SetPath(YAML::Node root, const std::string& key, const YAML::Node& value) {
   cur[parts.back()] = value;
 }
 
+// The nodes of a document (aliases counted at every use).
+long long CountNodes(const YAML::Node& n) {
+  long long count = 1;
+  if (n.IsMap())
+    for (auto it = n.begin(); it != n.end(); ++it) count += CountNodes(it->first) + CountNodes(it->second);
+  else if (n.IsSequence())
+    for (auto it = n.begin(); it != n.end(); ++it) count += CountNodes(*it);
+  return count;
+}
+
+// Walks the document as the reader will, aliases expanded, and stops at the first node beyond
+// the budget (kYamlNodeSlack + the file's bytes) or deeper than kYamlMaxDepth: what the reader
+// then does is bounded by the file's size. False with the diagnostic at that node.
+class ExpansionBudget {
+ public:
+  ExpansionBudget(const std::string& file, long long budget) : file_(file), left_(budget), budget_(budget) {}
+  bool Walk(const YAML::Node& n, int depth, std::vector<Diagnostic>* errors) {
+    if (--left_ < 0 || depth > kYamlMaxDepth) {
+      const YAML::Mark m = n.Mark();
+      errors->push_back(Diagnostic{
+          SourceMark{file_, std::max(m.line, 0) + 1, std::max(m.column, 0) + 1}, "",
+          left_ < 0 ? "the document expands (through aliases) to more than " + std::to_string(budget_) +
+                          " nodes, more than a file of its size can hold (results/SCHEMA.md \"Limits\")"
+                    : "nested more than " + std::to_string(kYamlMaxDepth) + " levels deep"});
+      return false;
+    }
+    if (n.IsMap()) {
+      for (auto it = n.begin(); it != n.end(); ++it)
+        if (!Walk(it->first, depth + 1, errors) || !Walk(it->second, depth + 1, errors)) return false;
+    } else if (n.IsSequence()) {
+      for (auto it = n.begin(); it != n.end(); ++it)
+        if (!Walk(*it, depth + 1, errors)) return false;
+    }
+    return true;
+  }
+
+ private:
+  std::string file_;
+  long long left_, budget_;
+};
+
+bool CheckExpansion(const YAML::Node& root, const std::string& file, std::size_t bytes, std::vector<Diagnostic>* errors) {
+  ExpansionBudget budget(file, kYamlNodeSlack + static_cast<long long>(bytes));
+  return budget.Walk(root, 0, errors);
+}
+
 // Every cell's scenario: the document parsed again with the cell's values set; an error that the
 // file alone does not have belongs to the cell (the message names it) and carries the mark of
 // the value that caused it.
-void BuildCells(const std::string& text, const std::string& file_name, Reader* base, LoadResult* r) {
+void BuildCells(const YAML::Node& doc, const std::string& file_name, Reader* base, LoadResult* r) {
   const std::vector<Reader::PendingCell> defs = base->ReadCellDefinitions();
   if (defs.empty() || !r->errors.empty()) return;
+  // One cell's document is the file without campaign.sweep / campaign.cells (a cell does not
+  // read them) with the cell's values set: its size does not grow with the number of cells, so
+  // building every cell is linear in their number (a copy of the whole file per cell was not).
+  YAML::Node skeleton = YAML::Clone(doc);
+  if (skeleton["campaign"] && skeleton["campaign"].IsMap()) {
+    skeleton["campaign"].remove("sweep");
+    skeleton["campaign"].remove("cells");
+  }
+  const long long nodes = CountNodes(skeleton);
+  if (nodes * static_cast<long long>(defs.size()) > kMaxSweepWork) {
+    const YAML::Node at = base->has_sweep_ ? base->sweep_ : base->cells_;
+    const YAML::Mark m = at.Mark();
+    r->errors.push_back(Diagnostic{SourceMark{file_name, m.line + 1, m.column + 1},
+                                   base->has_sweep_ ? "campaign.sweep" : "campaign.cells",
+                                   std::to_string(defs.size()) + " cells of a " + std::to_string(nodes) +
+                                       "-node scenario are more than the reader builds (cells x nodes at most " +
+                                       std::to_string(kMaxSweepWork) + ", results/SCHEMA.md \"Limits\")"});
+    return;
+  }
   std::set<std::string> known;
   std::vector<SweepCell> cells;
+  const YAML::Node& sweep = base->sweep_;
+  const YAML::Node& cell_list = base->cells_;
   for (const Reader::PendingCell& def : defs) {
-    YAML::Node root = YAML::Load(text);
+    YAML::Node root = YAML::Clone(skeleton);
     for (const Reader::PendingSetting& st : def.settings) {
       YAML::Node value;
-      if (st.from_sweep) value.reset(root["campaign"]["sweep"][st.key][st.index]);
-      else value.reset(root["campaign"]["cells"][st.index]["set"][st.key]);
-      SetPath(root, st.key, value);
+      if (st.from_sweep) value.reset(sweep[st.key][st.index]);
+      else value.reset(cell_list[st.index]["set"][st.key]);
+      // A copy of the value: assigning the file's own node would merge the file's node memory
+      // into this cell's (yaml-cpp shares it from then on), so that it would grow with every
+      // cell, quadratic in their number. Copies carry no marks: see below.
+      SetPath(root, st.key, YAML::Clone(value));
     }
     std::vector<Diagnostic> cell_errors;
     Reader reader(file_name, &cell_errors);
@@ -845,6 +945,13 @@ void BuildCells(const std::string& text, const std::string& file_name, Reader* b
     spec->campaign.methods.clear();
     reader.Parse(root, spec.get());
     for (Diagnostic d : cell_errors) {
+      // The file alone is valid (checked above), so a cell's error is caused by its values: it
+      // gets the mark of the setting it names (the first setting when it names none).
+      const Reader::PendingSetting* cause = &def.settings.front();
+      for (const Reader::PendingSetting& st : def.settings)
+        if (d.key_path == st.key || d.key_path.rfind(st.key + ".", 0) == 0 || d.key_path.rfind(st.key + "[", 0) == 0)
+          cause = &st;
+      d.mark = cause->mark;
       d.message += " (in sweep cell '" + def.name + "')";
       if (known.insert(FormatDiagnostic(d)).second) r->errors.push_back(d);
     }
@@ -875,8 +982,9 @@ LoadResult ParseScenarioText(const std::string& text, const std::string& file_na
   }
   Reader reader(file_name, &r.errors);
   try {
+    if (!CheckExpansion(root, file_name, text.size(), &r.errors)) return r;
     reader.Parse(root, &r.spec);
-    BuildCells(text, file_name, &reader, &r);
+    BuildCells(root, file_name, &reader, &r);
   } catch (const YAML::Exception& e) {
     // Defensive: the walker checks kinds before access, so this should not happen.
     r.errors.push_back(Diagnostic{SourceMark{file_name, e.mark.line + 1, e.mark.column + 1}, "", e.msg});

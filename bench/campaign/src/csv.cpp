@@ -4,6 +4,7 @@
 #include "spot/campaign/meta.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <tuple>
 
@@ -132,7 +134,47 @@ bool ParseCollisionWith(const std::string& s, CollisionWith* out) {
   return false;
 }
 
+namespace {
+
+// Every value read back is checked by its column: the message names the column and what it
+// should hold. Non-finite numbers are refused (a table would average them silently), except
+// min_clearance_m = inf, the honest value of a flight that never had an obstacle.
+class RowFields {
+ public:
+  explicit RowFields(const std::vector<std::string>& f) : f_(f) {}
+  bool Int(std::size_t i, int* out) { return Check(i, ToInt(f_[i], out), "an integer"); }
+  bool U64(std::size_t i, std::uint64_t* out) { return Check(i, ToU64(f_[i], out), "an unsigned 64-bit integer"); }
+  bool Real(std::size_t i, double* out, bool allow_plus_inf = false) {
+    if (!Check(i, ToDouble(f_[i], out), "a number")) return false;
+    const bool ok = std::isfinite(*out) || (allow_plus_inf && std::isinf(*out) && *out > 0);
+    return Check(i, ok, allow_plus_inf ? "a finite number or inf" : "a finite number");
+  }
+  bool Outcome(std::size_t i, bench::Outcome* out) {
+    return Check(i, ParseOutcome(f_[i], out), "success, collision, timeout, error or out_of_bounds");
+  }
+  bool Collision(std::size_t i, bench::CollisionWith* out) {
+    return Check(i, ParseCollisionWith(f_[i], out), "none, dynamic, static or ground");
+  }
+  const std::string& error() const { return error_; }
+
+ private:
+  bool Check(std::size_t i, bool ok, const char* what) {
+    if (!ok && error_.empty())
+      error_ = "column " + TrialCsvColumns()[i] + ": '" + f_[i] + "' is not " + what;
+    return ok;
+  }
+  const std::vector<std::string>& f_;
+  std::string error_;
+};
+
+}  // namespace
+
 bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error) {
+  if (!line.empty() && line.back() == '\r') {
+    *error = "the line ends in CR LF (a Windows line end); trials.csv lines end in LF alone "
+             "(convert the file, e.g. sed -i 's/\\r$//' trials.csv)";
+    return false;
+  }
   std::vector<std::string> f;
   if (!SplitCsv(line, &f)) {
     *error = "bad CSV quoting";
@@ -147,23 +189,20 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
   TrialRecord r;
   r.scenario = f[0];
   r.method = f[1];
-  bool ok = ToInt(f[2], &r.obstacles) && ToInt(f[3], &r.trial) && ToU64(f[4], &r.seed) &&
-            ParseOutcome(f[5], &r.outcome) && ParseCollisionWith(f[6], &r.collision_with) &&
-            ToDouble(f[7], &r.path_length_m) && ToDouble(f[8], &r.flight_time_s) &&
-            ToInt(f[9], &r.replans) && ToInt(f[10], &r.backups) && ToDouble(f[11], &r.min_clearance_m) &&
-            ToInt(f[12], &r.plan_calls) && ToDouble(f[13], &r.plan_ms_median) &&
-            ToDouble(f[14], &r.plan_ms_max) && ToDouble(f[15], &r.wall_s);
-  if (!ok) {
-    *error = "a column has a value of the wrong type";
-    return false;
-  }
+  RowFields v(f);
+  bool ok = v.Int(2, &r.obstacles) && v.Int(3, &r.trial) && v.U64(4, &r.seed) && v.Outcome(5, &r.outcome) &&
+            v.Collision(6, &r.collision_with) && v.Real(7, &r.path_length_m) && v.Real(8, &r.flight_time_s) &&
+            v.Int(9, &r.replans) && v.Int(10, &r.backups) && v.Real(11, &r.min_clearance_m, true) &&
+            v.Int(12, &r.plan_calls) && v.Real(13, &r.plan_ms_median) && v.Real(14, &r.plan_ms_max) &&
+            v.Real(15, &r.wall_s);
   r.message = f[16];
-  if (f.size() > kFirstSchemaColumns) {
-    if (!ToDouble(f[17], &r.max_speed_mps) || !ToDouble(f[18], &r.max_accel_mps2)) {
-      *error = "a column has a value of the wrong type";
-      return false;
-    }
+  if (ok && f.size() > kFirstSchemaColumns) {
+    ok = v.Real(17, &r.max_speed_mps) && v.Real(18, &r.max_accel_mps2);
     r.cell = f[19];
+  }
+  if (!ok) {
+    *error = v.error();
+    return false;
   }
   *out = std::move(r);
   return true;
@@ -179,6 +218,11 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, std:
 
 bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diagnostic* error,
                    long* torn_tail_bytes) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    *error = Diagnostic{SourceMark{path, 0, 0}, "", S_ISDIR(st.st_mode) ? "is a folder, not a file" : "is not a regular file"};
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     *error = Diagnostic{SourceMark{path, 0, 0}, "", "cannot open"};
@@ -191,6 +235,7 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diag
   complete = complete == std::string::npos ? 0 : complete + 1;
   if (torn_tail_bytes) *torn_tail_bytes = static_cast<long>(text.size() - complete);
   rows->clear();
+  std::map<std::string, int> line_of_key;
   std::size_t pos = 0;
   int line_no = 0;
   while (pos < complete) {
@@ -203,6 +248,11 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diag
       std::string first;
       for (std::size_t i = 0; i < kFirstSchemaColumns; ++i) first += (i ? "," : "") + TrialCsvColumns()[i];
       const std::string current = TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1);
+      if (!line.empty() && line.back() == '\r') {
+        *error = Diagnostic{SourceMark{path, 1, 1}, "", "the file has CR LF (Windows) line ends; trials.csv lines end in LF alone "
+                                                      "(convert it, e.g. sed -i 's/\\r$//' trials.csv)"};
+        return false;
+      }
       if (line != first && line.rfind(current, 0) != 0) {
         *error = Diagnostic{SourceMark{path, 1, 1}, "", "not a trials.csv header (expected the columns of results/SCHEMA.md)"};
         return false;
@@ -214,6 +264,15 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diag
     std::string e;
     if (!ParseTrialRow(line, &r, &e)) {
       *error = Diagnostic{SourceMark{path, line_no, 1}, "", e};
+      return false;
+    }
+    // The key is unique in every reader: a row appended twice would count twice in a table
+    // and make a resume skip a trial it never ran.
+    const auto [at, inserted] = line_of_key.emplace(TrialKeyString(r.method, r.obstacles, r.trial, r.cell), line_no);
+    if (!inserted) {
+      *error = Diagnostic{SourceMark{path, line_no, 1}, "",
+                          "trial " + at->first + " is also at line " + std::to_string(at->second) +
+                              " (a duplicate key: (cell, method, obstacles, trial) must be unique)"};
       return false;
     }
     rows->push_back(std::move(r));

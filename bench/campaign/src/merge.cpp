@@ -10,6 +10,7 @@
 
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/meta.hpp"
+#include "spot/campaign/output_lock.hpp"
 
 namespace spot::campaign {
 
@@ -75,8 +76,11 @@ int ReadSourceMetas(const std::vector<std::string>& inputs, SourceMetas* out, st
       if (!diff.empty()) {
         std::string keys;
         for (const std::string& k : diff) keys += (keys.empty() ? "" : ", ") + k;
-        return BadInput(error, dir + " is another campaign than " + inputs.front() + " (config_hash " + ConfigHash(c) +
-                                   " vs " + ConfigHash(out->config) + "; differs in " + keys + ")");
+        // The hash covers the scenario and seed only: when only method options differ it is the
+        // same on both sides, and printing it twice would read as "equal".
+        const std::string h1 = ConfigHash(c), h0 = ConfigHash(out->config);
+        return BadInput(error, dir + " is another campaign than " + inputs.front() + " (" +
+                                   (h1 != h0 ? "config_hash " + h1 + " vs " + h0 + "; " : "") + "differs in " + keys + ")");
       }
     }
     for (const auto& [name, opts] : c.methods) out->config.methods.emplace(name, opts);
@@ -139,6 +143,9 @@ json MergedMeta(const std::vector<std::string>& inputs, const SourceMetas& src, 
 
 }  // namespace
 
+static int MergeInto(const std::vector<std::string>& inputs, const std::string& out_dir, int* rows_written,
+                     std::string* error);
+
 // 116 lines, left whole on purpose for now: its error messages are being moved to the shared
 // Diagnostic type (issue 14, item 4); split it into read-metas / read-rows / write stages then.
 int MergeResults(const std::vector<std::string>& inputs, const std::string& out_dir, int* rows_written,
@@ -151,10 +158,24 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
     *error = "spotsim: error: merge: --out is required";
     return 2;
   }
+  OutputLock lock;
+  std::string lock_error;
+  if (lock.Acquire(out_dir, &lock_error) != OutputLock::Status::kHeld) return BadInput(error, "--out: " + lock_error);
   if (Exists(out_dir + "/trials.csv")) {
+    lock.Release(true);
     *error = "spotsim: error: " + out_dir + "/trials.csv exists; merge into a new folder";
     return 2;
   }
+  if (const int rc = MergeInto(inputs, out_dir, rows_written, error)) {
+    lock.Release(true);  // a refused merge leaves no folder behind
+    return rc;
+  }
+  return 0;
+}
+
+// Read, check and write, with the lock held and no trials.csv in out_dir.
+static int MergeInto(const std::vector<std::string>& inputs, const std::string& out_dir, int* rows_written,
+              std::string* error) {
   SourceMetas src;
   if (const int rc = ReadSourceMetas(inputs, &src, error)) return rc;
   std::vector<bench::TrialRecord> all;
@@ -165,11 +186,13 @@ int MergeResults(const std::vector<std::string>& inputs, const std::string& out_
     *error = "spotsim: error: merge: cannot create " + out_dir + ": " + e;
     return 1;
   }
-  if (!WriteTrialsCsvAtomic(out_dir + "/trials.csv", all, error)) return 1;
+  // trials.csv is the commit point: meta.json first, so that a kill leaves either no
+  // trials.csv (the merge can simply be run again) or both files whole.
   const json j = MergedMeta(inputs, src, all.size());
   if (!WriteFileAtomic(out_dir + "/meta.json", j.dump(2, ' ', false, json::error_handler_t::replace) + "\n", error)) {
     return 1;
   }
+  if (!WriteTrialsCsvAtomic(out_dir + "/trials.csv", all, error)) return 1;
   if (rows_written) *rows_written = static_cast<int>(all.size());
   return 0;
 }

@@ -1,4 +1,5 @@
 #include "spot/campaign/meta.hpp"
+#include "spot/campaign/output_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -252,27 +253,40 @@ bool MakeDirs(const std::string& path, std::string* error) {
 }
 
 bool WriteFileAtomic(const std::string& path, const std::string& text, std::string* error) {
-  const std::string tmp = path + ".tmp";
+  // A name of this process alone (two writers never share a temporary), removed on any failure
+  // so that nothing torn is left; every write, the sync and the close are checked (a full disk
+  // or a file-size limit shows up at any of them: EFBIG, ENOSPC, EDQUOT).
+  const std::string tmp = UniqueTempPath(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     *error = tmp + ": " + std::strerror(errno);
     return false;
   }
+  auto fail = [&](const std::string& what) {
+    *error = path + ": " + what + ": " + std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return false;
+  };
   std::size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      *error = tmp + ": " + std::strerror(errno);
-      ::close(fd);
-      return false;
+      if (n == 0) errno = EIO;
+      return fail("write failed");
     }
     done += static_cast<std::size_t>(n);
   }
-  ::fsync(fd);
-  ::close(fd);
+  if (::fsync(fd) != 0) return fail("sync failed");
+  if (::close(fd) != 0) {
+    *error = path + ": close failed: " + std::strerror(errno);
+    ::unlink(tmp.c_str());
+    return false;
+  }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     *error = path + ": " + std::strerror(errno);
+    ::unlink(tmp.c_str());
     return false;
   }
   return true;

@@ -31,10 +31,13 @@
 #include "spot/campaign/meta.hpp"
 #include "spot/scenario/world_gen.hpp"
 
+#include <nlohmann/json.hpp>
+
 namespace spot::campaign {
 
 using bench::Outcome;
 using bench::TrialRecord;
+using nlohmann::json;
 
 bool ParseShard(const std::string& text, Shard* out, std::string* error) {
   const std::size_t slash = text.find('/');
@@ -91,8 +94,13 @@ std::vector<PlannedTrial> PlanCampaign(const scenario::ScenarioSpec& spec) {
 scenario::ScenarioSpec TrialScenario(const scenario::ScenarioSpec& spec, const PlannedTrial& planned) {
   if (!planned.cell_spec) return spec;
   scenario::ScenarioSpec s = *planned.cell_spec;
-  s.campaign = spec.campaign;
+  // The campaign without its cells: copying them for every trial made planning quadratic in
+  // the number of cells.
   s.campaign.cells.clear();
+  s.campaign.methods = spec.campaign.methods;
+  s.campaign.trials = spec.campaign.trials;
+  s.campaign.seed = spec.campaign.seed;
+  s.campaign.mark = spec.campaign.mark;
   s.obstacles.counts = spec.obstacles.counts;
   return s;
 }
@@ -139,13 +147,30 @@ scenario::SourceMark SectionMark(const scenario::SourceMark& m) {
   return scenario::SourceMark{m.file, std::max(m.line, 1), std::max(m.column, 1)};
 }
 
+// Every input of scenario::TryGenerateWorld but the count and the seed, as exact text.
+std::string WorldInputsKey(const scenario::ScenarioSpec& s) {
+  std::ostringstream k;
+  k << std::hexfloat;
+  for (const Vec3* v : {&s.arena.lo, &s.arena.hi, &s.start, &s.goal}) k << v->x() << ',' << v->y() << ',' << v->z() << ';';
+  const scenario::ObstacleSpec& o = s.obstacles;
+  k << o.diameter_m.lo << ',' << o.diameter_m.hi << ';' << o.height_m << ';' << static_cast<int>(o.velocity_model) << ';'
+    << o.speed_mps.lo << ',' << o.speed_mps.hi << ';' << o.axis_velocity_mps.lo << ',' << o.axis_velocity_mps.hi << ';'
+    << o.clear_of_start_goal_m << ';' << o.min_gap_m << ';' << o.max_spawn_attempts;
+  return k.str();
+}
+
 }  // namespace
 
 bool CheckWorlds(const scenario::ScenarioSpec& spec, const std::vector<PlannedTrial>& trials,
                  std::vector<std::string>* errors) {
+  // A world depends on the arena, start, goal and obstacle settings of its scenario, the count
+  // and the seed only: cells that sweep other fields share their worlds, checked once.
   std::set<std::tuple<std::string, int, int>> checked;
+  std::map<const scenario::ScenarioSpec*, std::string> world_key;
   for (const PlannedTrial& t : trials) {
-    if (!checked.insert({t.cell, t.obstacles, t.trial}).second) continue;
+    auto [k, fresh] = world_key.emplace(t.cell_spec, std::string());
+    if (fresh) k->second = WorldInputsKey(t.cell_spec ? *t.cell_spec : spec);
+    if (!checked.insert({k->second, t.obstacles, t.trial}).second) continue;
     WorldDef w;
     std::string e;
     if (!scenario::TryGenerateWorld(TrialScenario(spec, t), t.obstacles, t.seed, &w, &e)) {
@@ -167,7 +192,15 @@ bool CheckResumeConfig(const scenario::ScenarioSpec& spec, const RunOptions& opt
                        std::vector<std::string>* errors) {
   const std::string path = options.out_dir + "/meta.json";
   std::ifstream in(path, std::ios::binary);
-  if (!in) return true;  // a folder without meta.json (killed before it was written): nothing to compare
+  if (!in) {
+    // trials.csv is only created after meta.json: a folder with rows but no meta.json lost the
+    // record of the configuration its rows were made with, and rows of another one would mix in.
+    if (options.force_config) return true;
+    errors->push_back("spotsim: error: --resume: " + path + " is missing or unreadable, so nothing says which "
+                      "configuration the rows of " + options.out_dir + "/trials.csv were made with; pass "
+                      "--force-config to resume anyway");
+    return false;
+  }
   std::ostringstream ss;
   ss << in.rdbuf();
   *previous_meta = ss.str();
@@ -227,8 +260,6 @@ bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& optio
       errors->push_back(e);
       return false;
     }
-    std::map<std::string, std::uint64_t> expected;
-    for (const PlannedTrial& t : p.all) expected[TrialKeyString(t.method.name, t.obstacles, t.trial, t.cell)] = t.seed;
     for (const TrialRecord& r : p.existing) {
       const std::string key = TrialKeyString(r.method, r.obstacles, r.trial, r.cell);
       if (r.scenario != spec.name) {
@@ -236,15 +267,27 @@ bool PrepareCampaign(const scenario::ScenarioSpec& spec, const RunOptions& optio
                           "', not '" + spec.name + "': cannot resume it with this scenario");
         return false;
       }
-      auto it = expected.find(key);
-      if (it != expected.end() && it->second != r.seed) {
+      // Every row, of this run's methods or not, must carry the seed this campaign gives its
+      // (obstacles, trial): a row of another seed or scenario is foreign.
+      const std::uint64_t expected = scenario::TrialSeed(spec.campaign.seed, spec.name, r.obstacles, r.trial);
+      if (expected != r.seed) {
         errors->push_back("spotsim: error: " + csv + ": trial " + key + " has seed " + std::to_string(r.seed) +
-                          " but this campaign gives " + std::to_string(it->second) +
-                          " (another --seed?): cannot resume");
+                          " but this campaign gives " + std::to_string(expected) +
+                          " (a row of another campaign, e.g. another --seed): cannot resume");
         return false;
       }
       done.insert(key);
     }
+    // Rows of trials whose trace could not be written whole are run again.
+    std::vector<TrialRecord> kept;
+    for (TrialRecord& r : p.existing) {
+      if (r.outcome == Outcome::kError && r.message.rfind(kTraceIncompleteMessage, 0) == 0)
+        done.erase(TrialKeyString(r.method, r.obstacles, r.trial, r.cell));
+      else
+        kept.push_back(std::move(r));
+    }
+    p.rewrite_existing = kept.size() != p.existing.size();
+    p.existing = std::move(kept);
   }
   for (PlannedTrial& t : mine) {
     if (done.count(TrialKeyString(t.method.name, t.obstacles, t.trial, t.cell)) == 0) p.todo.push_back(std::move(t));
@@ -386,7 +429,10 @@ class RowAppender {
       return false;
     }
     struct stat st;
-    ::fstat(fd_, &st);
+    if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+      *error = path + ": not a regular file";
+      return false;
+    }
     if (drop_tail_bytes > 0 && st.st_size >= drop_tail_bytes) {
       if (::ftruncate(fd_, st.st_size - drop_tail_bytes) != 0) {
         *error = path + ": cannot drop the torn last line: " + std::strerror(errno);
@@ -403,7 +449,11 @@ class RowAppender {
       const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) {
-        *error = std::string("trials.csv: write failed: ") + std::strerror(errno);
+        // A full disk or a file-size limit (EFBIG: SIGXFSZ is ignored) mid-row: cut the part
+        // written so that the file still ends in a whole row.
+        *error = std::string("trials.csv: write failed: ") + std::strerror(n == 0 ? EIO : errno);
+        struct stat st;
+        if (done > 0 && ::fstat(fd_, &st) == 0) (void)!::ftruncate(fd_, st.st_size - static_cast<off_t>(done));
         return false;
       }
       done += static_cast<std::size_t>(n);
@@ -465,7 +515,10 @@ std::string DescribeStatus(int status) {
 }
 
 // Turn a finished child into its record.
-TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_watchdog, double watchdog_s) {
+// *from_child: the record is the child's own (it ran to its end), not one made here.
+TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_watchdog, double watchdog_s,
+                 bool* from_child) {
+  *from_child = false;
   int status = 0;
   while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
   }
@@ -473,14 +526,17 @@ TrialRecord Reap(const scenario::ScenarioSpec& spec, Child& c, bool killed_by_wa
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
   if (killed_by_watchdog) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "watchdog: no result after %.0f s of wall time; trial process killed", watchdog_s);
+    std::snprintf(buf, sizeof buf, "watchdog: no result after %.6g s of wall time; trial process killed", watchdog_s);
     return ErrorRecord(spec, *c.trial, buf, wall);
   }
   const bool clean_exit = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   if (!c.buffer.empty() && c.buffer.back() == '\n' && clean_exit) {
     TrialRecord r;
     std::string e;
-    if (ParseTrialRow(c.buffer.substr(0, c.buffer.size() - 1), &r, &e)) return r;
+    if (ParseTrialRow(c.buffer.substr(0, c.buffer.size() - 1), &r, &e)) {
+      *from_child = true;
+      return r;
+    }
     return ErrorRecord(spec, *c.trial, "malformed record from the trial process: " + e, wall);
   }
   return ErrorRecord(spec, *c.trial, DescribeStatus(status), wall);
@@ -491,15 +547,40 @@ std::string PartialTracePath(const RunOptions& o, const PlannedTrial& t) {
   return TracePath(o.out_dir, t.method.name, t.obstacles, t.trial, t.cell) + ".part";
 }
 
+// True when the trace at `path` ends in its whole `outcome` line (the last one every trace
+// writes): a trace cut short by a full disk or a file-size limit does not.
+bool TraceComplete(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return false;
+  const std::streamoff size = in.tellg();
+  const std::streamoff tail = std::min<std::streamoff>(size, 1 << 20);
+  std::string text(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  if (!in.read(&text[0], tail) || text.empty() || text.back() != '\n') return false;
+  text.pop_back();
+  const std::size_t nl = text.rfind('\n');
+  const json last = json::parse(nl == std::string::npos ? text : text.substr(nl + 1), nullptr, false);
+  return last.is_object() && last.value("type", "") == "outcome";
+}
+
 // A trial's row is about to be recorded: give its trace the final name, or drop it when only
 // failures are kept and the trial succeeded. Runs before the row is appended (resume safety).
-void FinalizeTrace(const RunOptions& o, const TrialRecord& r) {
+// A trial that ended with a record but whose trace is incomplete becomes an error row with
+// kTraceIncompleteMessage (the partial trace deleted), which --resume runs again.
+void FinalizeTrace(const RunOptions& o, TrialRecord* r, bool clean_exit) {
   if (!o.trace) return;
-  const std::string final_path = TracePath(o.out_dir, r.method, r.obstacles, r.trial, r.cell);
+  const std::string final_path = TracePath(o.out_dir, r->method, r->obstacles, r->trial, r->cell);
   const std::string part = final_path + ".part";
-  if (o.trace_failures_only && r.outcome == Outcome::kSuccess) {
+  if (o.trace_failures_only && r->outcome == Outcome::kSuccess) {
     ::unlink(part.c_str());
     ::unlink(final_path.c_str());  // a stale one from an earlier, killed run
+  } else if (clean_exit && !TraceComplete(part)) {
+    ::unlink(part.c_str());
+    ::unlink(final_path.c_str());
+    const std::string was = std::string(bench::to_string(r->outcome)) + (r->message.empty() ? "" : ": " + r->message);
+    r->outcome = Outcome::kError;
+    r->collision_with = bench::CollisionWith::kNone;
+    r->message = std::string(kTraceIncompleteMessage) + " (the trial itself ended " + was + ")";
   } else if (FileExists(part)) {
     ::rename(part.c_str(), final_path.c_str());
   }
@@ -571,11 +652,15 @@ class TrialSink {
         progress_(p.options.progress, summary->planned, summary->skipped) {}
 
   bool Open(const PreparedCampaign& p, std::string* error) {
-    return out_.Open(options_.out_dir + "/trials.csv", p.torn_tail_bytes, error);
+    const std::string path = options_.out_dir + "/trials.csv";
+    // Rows to be run again leave the file first, so that it never holds a key twice.
+    if (p.rewrite_existing) return WriteTrialsCsvAtomic(path, p.existing, error) && out_.Open(path, 0, error);
+    return out_.Open(path, p.torn_tail_bytes, error);
   }
 
-  bool Record(const TrialRecord& r, std::string* error) {
-    FinalizeTrace(options_, r);
+  // from_child: the trial ran to its end (its trace must then be complete).
+  bool Record(TrialRecord r, bool from_child, std::string* error) {
+    FinalizeTrace(options_, &r, from_child);
     if (!out_.Append(FormatTrialRow(r), error)) return false;
     ++summary_.ran;
     if (r.outcome == Outcome::kSuccess) ++summary_.success;
@@ -604,7 +689,7 @@ class TrialSink {
 bool RunInProcess(const PreparedCampaign& p, const TrialFunction& trial_fn, TrialSink* sink, std::string* error) {
   for (const PlannedTrial& t : p.todo) {
     const std::string trace = p.options.trace ? PartialTracePath(p.options, t) : "";
-    if (!sink->Record(RunOneTrial(*p.spec, t, trial_fn, trace, p.watchdog_s), error)) return false;
+    if (!sink->Record(RunOneTrial(*p.spec, t, trial_fn, trace, p.watchdog_s), true, error)) return false;
   }
   return true;
 }
@@ -687,8 +772,11 @@ bool RunIsolated(const PreparedCampaign& p, const TrialFunction& trial_fn, Trial
       if (!SpawnChild(p, p.todo[next], trial_fn, parent, &running, error)) return false;
     if (!PollChildren(p, &running, &finished, &watchdog, error)) return false;
     // Reap in index order, then erase from the back so indices stay valid.
-    for (std::size_t i : finished)
-      if (!sink->Record(Reap(*p.spec, running[i], watchdog[i], p.watchdog_s), error)) return false;
+    for (std::size_t i : finished) {
+      bool from_child = false;
+      TrialRecord r = Reap(*p.spec, running[i], watchdog[i], p.watchdog_s, &from_child);
+      if (!sink->Record(std::move(r), from_child, error)) return false;
+    }
     for (auto it = finished.rbegin(); it != finished.rend(); ++it)
       running.erase(running.begin() + static_cast<std::ptrdiff_t>(*it));
   }

@@ -49,6 +49,8 @@ spot::bench::TrialRecord FakeTrial(const spot::bench::TrialConfig& c) {
   if (!c.trace_path.empty()) {
     std::ofstream t(c.trace_path);
     t << "{\"type\": \"header\", \"method\": \"" << m << "\", \"seed\": " << s << "}\n";
+    // The last line of every trace (the runner checks that a trace ends in it).
+    t << "{\"type\": \"outcome\", \"outcome\": \"" << spot::bench::to_string(r.outcome) << "\"}\n";
   }
   return r;
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <functional>
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/merge.hpp"
 #include "spot/campaign/meta.hpp"
+#include "spot/campaign/output_lock.hpp"
 #include "spot/campaign/tables.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/cluster/cluster_command.hpp"
@@ -158,7 +160,13 @@ bool ResolveCampaign(const CampaignFlagValues& f, const CliHooks& hooks, scenari
   const bool file_ok = LoadAndCheck(f.scenario_file, hooks, &spec);
   if (f.method_opt && f.method_opt->count() > 0) {
     std::vector<scenario::MethodSpec> chosen;
-    for (const std::string& name : f.methods) {
+    for (std::size_t i = 0; i < f.methods.size(); ++i) {
+      const std::string& name = f.methods[i];
+      if (!name.empty() && std::find(f.methods.begin(), f.methods.begin() + static_cast<std::ptrdiff_t>(i), name) !=
+                               f.methods.begin() + static_cast<std::ptrdiff_t>(i)) {
+        errors->push_back(FlagDiagnostic("--method", "method '" + name + "' is listed twice"));
+        continue;
+      }
       scenario::MethodSpec m;
       m.name = name;
       for (const scenario::MethodSpec& fm : spec.campaign.methods) {
@@ -234,10 +242,17 @@ int Run(const RunFlags& f, const CliHooks& hooks, const std::vector<std::string>
   Print(errors);
   if (!file_ok || !errors.empty()) return kExitBadInput;
   if (hooks.parse_only) return kExitOk;
+  // One writer per folder, from before its state is read until the last byte is written.
+  campaign::OutputLock lock;
+  if (lock.Acquire(o.out_dir, &e) != campaign::OutputLock::Status::kHeld) {
+    Print(FlagDiagnostic("--out", e));
+    return kExitBadInput;
+  }
   campaign::PreparedCampaign prepared;
   std::vector<std::string> prepare_errors;
   if (!campaign::PrepareCampaign(spec, o, &prepared, &prepare_errors)) {
     PrintLines(prepare_errors);
+    lock.Release(true);  // refused: a folder made for the lock is removed again
     return kExitBadInput;
   }
   if (!hooks.run_trial) {
@@ -478,14 +493,55 @@ int Report(const ReportFlags& f) {
 #ifdef SPOT_HAVE_REPORT
   report::ReportRequest rq;
   rq.dir = f.dir;
-  rq.out_dir = f.out;
   rq.max_clips = f.max_clips;
   rq.figures_script = std::string(SPOT_SOURCE_DIR) + "/scripts/figures.py";
   if (f.max_clips < -1) {
     Print(FlagDiagnostic("--max-clips", "must be >= 0"));
     return kExitBadInput;
   }
-  return report::WriteReport(rq, std::cerr, std::cerr);
+  // The rows pass the shared reader's checks first (unique keys, finite numbers, LF line ends),
+  // as in every other reader.
+  {
+    std::vector<bench::TrialRecord> rows;
+    Diagnostic d;
+    if (!campaign::ReadTrialsCsv(f.dir + "/trials.csv", &rows, &d)) {
+      Print(d);
+      return kExitBadInput;
+    }
+  }
+  // The report folder is replaced whole (campaign::FolderReplacement), under its lock.
+  const std::string out = f.out.empty() ? f.dir + "/report" : f.out;
+  std::ifstream result_files[] = {std::ifstream(out + "/trials.csv"), std::ifstream(out + "/meta.json")};
+  if (result_files[0] || result_files[1]) {
+    Print(FlagDiagnostic("--out", out + " holds a campaign (trials.csv or meta.json); the report replaces its folder "
+                                        "whole, so give it a folder of its own"));
+    return kExitBadInput;
+  }
+  campaign::OutputLock lock;
+  std::string e;
+  if (lock.Acquire(out, &e) != campaign::OutputLock::Status::kHeld) {
+    Print(FlagDiagnostic("--out", e));
+    return kExitBadInput;
+  }
+  campaign::FolderReplacement replacement;
+  if (!replacement.Begin(out, &e)) {
+    std::cerr << "spotsim: internal error: " << e << "\n";
+    return kExitInternal;
+  }
+  rq.out_dir = replacement.temp_dir();
+  const std::string replacement_name = rq.out_dir;
+  std::ostringstream log;
+  const int rc = report::WriteReport(rq, log, std::cerr);
+  if (rc != kExitOk) return rc;  // the old report stays
+  if (!replacement.Commit(&e)) {
+    std::cerr << "spotsim: internal error: " << e << "\n";
+    return kExitInternal;
+  }
+  std::string text = log.str();  // name the folder, not its temporary
+  for (std::size_t at; (at = text.find(replacement_name)) != std::string::npos;)
+    text.replace(at, replacement_name.size(), out);
+  std::cerr << text;
+  return kExitOk;
 #else
   (void)f;
   std::cerr << "spotsim: internal error: this spotsim was built without the report (needs the renderer)\n";
@@ -570,6 +626,10 @@ std::string VersionText() {
 }  // namespace
 
 int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
+  // A file-size limit (ulimit -f) must be an error, not a silent death: with SIGXFSZ ignored a
+  // write beyond it fails with EFBIG, which every writer checks (exit 1 with a message). Trial
+  // processes inherit it.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"spotsim: batch benchmark of UAV planners among moving obstacles (SPOT, ICRA 2026)", "spotsim"};
   app.require_subcommand(1);
   app.set_version_flag("--version", VersionText());

@@ -28,6 +28,18 @@ struct LoadResult {
   bool ok() const { return errors.empty(); }
 };
 
+// Bounds on what a scenario file may make the reader do (results/SCHEMA.md "Limits"), so that a
+// small file can never take long or much memory: beyond them the file is refused with an error
+// at the node where the bound was crossed, before anything is expanded.
+// - YAML nodes visited with aliases expanded: at most the file's bytes + kYamlNodeSlack, and
+//   nested at most kYamlMaxDepth deep (a "billion laughs" of nested aliases is refused).
+// - Sweep cells (the product of campaign.sweep's list lengths, or campaign.cells' length): at
+//   most kMaxSweepCells, and cells x the nodes of one cell's scenario at most kMaxSweepWork.
+inline constexpr long long kYamlNodeSlack = 10000;
+inline constexpr int kYamlMaxDepth = 64;
+inline constexpr long long kMaxSweepCells = 10000;
+inline constexpr long long kMaxSweepWork = 2000000;
+
 // Read and validate a scenario file. A missing/unreadable file is one diagnostic at line 0.
 LoadResult LoadScenarioFile(const std::string& path);
 

@@ -107,6 +107,9 @@ struct PreparedCampaign {
   std::vector<PlannedTrial> todo;
   // Rows already present (resume), kept as they are.
   std::vector<bench::TrialRecord> existing;
+  // Resume: some rows of the file are run again (kTraceIncompleteMessage), so the file is
+  // rewritten with `existing` alone before the first row is appended.
+  bool rewrite_existing = false;
   // Bytes of a torn last line to drop on resume (0: none).
   long torn_tail_bytes = 0;
   // The watchdog actually used [s] (0: none).
@@ -147,6 +150,10 @@ bool ExecuteCampaign(const PreparedCampaign& prepared, const TrialFunction& tria
 bench::TrialRecord RunOneTrial(const scenario::ScenarioSpec& spec, const PlannedTrial& planned,
                                const TrialFunction& trial_fn, const std::string& trace_path,
                                double wall_limit_s);
+
+// The message (prefix) of the error row of a trial that ran to its end but whose trace could not
+// be written completely (a full disk, a file-size limit): --resume runs such trials again.
+inline constexpr const char* kTraceIncompleteMessage = "trace incomplete: the trace file could not be written whole";
 
 // The trace file path of a trial inside DIR (DIR/traces/<method>-<obstacles>-<trial>.jsonl; in a
 // sweep DIR/traces/<cell>/..., the cell name with every character but letters, digits and . - _ =

@@ -1,0 +1,1 @@
+planning.latency_s: [0.05, 0.05]

@@ -1,0 +1,7 @@
+name: aliases
+obstacles: {counts: [0]}
+campaign:
+  methods:
+    - {name: straight}
+    - &m {name: spot, options: {}}
+  trials: 1

@@ -1,0 +1,10 @@
+// libFuzzer driver: spot::fuzz::SweepText (fuzz_entries.hpp).
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_entries.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  spot::fuzz::SweepText(data, size);
+  return 0;
+}
