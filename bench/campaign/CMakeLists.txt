@@ -31,7 +31,7 @@ if(SPOT_BUILD_TESTS)
   spot_warnings(spotsim_fake)
 
   spot_add_test(spot_campaign_tests
-    SOURCES tests/campaign_test.cpp tests/cli_test.cpp
+    SOURCES tests/campaign_test.cpp tests/cli_test.cpp tests/robust_test.cpp
     DEPS spot::campaign)
   # The real binary (bench/cli) for the input checks, the fake one for the runner's properties.
   add_dependencies(spot_campaign_tests spotsim_fake spotsim)
