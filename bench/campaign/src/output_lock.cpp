@@ -116,7 +116,7 @@ bool CheckOutputFolder(const std::string& dir, std::string* error) {
   return true;
 }
 
-OutputLock::Status OutputLock::Acquire(const std::string& dir, std::string* error) {
+OutputLock::Status OutputLock::Acquire(const std::string& dir, std::string* error, const char* lock_name) {
   Release();
   if (!CheckOutputFolder(dir, error)) return Status::kError;
   // mkdir -p, remembering what was made.
@@ -136,7 +136,7 @@ OutputLock::Status OutputLock::Acquire(const std::string& dir, std::string* erro
       return Status::kError;
     }
   }
-  path_ = dir + "/" + kOutputLockName;
+  path_ = dir + "/" + lock_name;
   for (int attempt = 0; attempt < 16; ++attempt) {
     const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) {

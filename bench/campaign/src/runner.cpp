@@ -618,6 +618,10 @@ void SweepTraces(const std::string& dir, RunSummary* s) {
   // Die with the runner: a killed campaign must not leave trials running.
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (::getppid() != parent) ::_exit(3);
+  // Drop the parent's descriptors, the output folder's lock among them: a trial process that
+  // outlives a killed runner for a moment must not keep the folder locked (nor trials.csv open).
+  for (int fd = 3; fd < 1024; ++fd)
+    if (fd != write_fd) ::close(fd);
   const std::string trace = p.options.trace ? PartialTracePath(p.options, t) : "";
   const TrialRecord r = RunOneTrial(*p.spec, t, fn, trace, p.watchdog_s);
   const std::string row = FormatTrialRow(r);

@@ -24,6 +24,7 @@
 #include <sstream>
 #include <thread>
 
+#include "spot/campaign/output_lock.hpp"
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/meta.hpp"
 #include "spot/campaign/runner.hpp"
@@ -64,13 +65,9 @@ bool MakeDirs(const std::string& path, std::string* error) {
 // submits (say two `--resume --scheduler local`) never run the same shard at once. The folder
 // must exist. -1 when another process holds it (or it cannot be opened).
 int LockCampaign(const std::string& slurm_dir) {
-  const int fd = ::open((slurm_dir + "/submit.lock").c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) return -1;
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;  // released when the process ends
+  static campaign::OutputLock lock;  // the shared one-writer lock (bench/campaign), held until exit
+  std::string e;
+  return lock.Acquire(slurm_dir, &e, "submit.lock") == campaign::OutputLock::Status::kHeld ? 0 : -1;
 }
 
 bool WriteScript(const std::string& path, const std::string& text, std::string* error) {

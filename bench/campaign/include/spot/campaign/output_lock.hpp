@@ -31,7 +31,8 @@ class OutputLock {
   // `*.tmp.<pid>.<n>` files in the folder) are removed. kBusy: another process holds it, *error
   // names its pid (exit 2). kError: the folder or the lock file cannot be made (*error; exit 2,
   // CheckOutputFolder's cases).
-  Status Acquire(const std::string& dir, std::string* error);
+  // `lock_name`: another file name (submit keeps DIR/slurm/submit.lock).
+  Status Acquire(const std::string& dir, std::string* error, const char* lock_name = kOutputLockName);
 
   // Unlock and delete the lock file; when `remove_created` the folders Acquire created are
   // removed again if they are empty (a run refused after the lock leaves nothing behind).
