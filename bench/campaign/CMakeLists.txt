@@ -9,6 +9,7 @@ spot_add_library(spot_campaign ALIAS spot::campaign
     src/interrupt_hint.cpp
     src/meta.cpp
     src/merge.cpp
+    src/output_lock.cpp
     src/tables.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
   DEPS spot::bench spot::scenario
@@ -31,7 +32,7 @@ if(SPOT_BUILD_TESTS)
   spot_warnings(spotsim_fake)
 
   spot_add_test(spot_campaign_tests
-    SOURCES tests/campaign_test.cpp tests/cli_test.cpp tests/interrupt_test.cpp
+    SOURCES tests/campaign_test.cpp tests/cli_test.cpp tests/interrupt_test.cpp tests/robust_test.cpp
     DEPS spot::campaign)
   # The real binary (bench/cli) for the input checks, the fake one for the runner's properties.
   add_dependencies(spot_campaign_tests spotsim_fake spotsim)
