@@ -8,10 +8,12 @@ spot_add_library(spot_collision ALIAS spot::collision
     src/static_index_pcl.cpp
     src/st_hash_grid.cpp
     src/clearance.cpp
+    src/safety_criterion.cpp
   DEPS spot::core
   PRIVATE_DEPS nanoflann::nanoflann ${PCL_LIBRARIES})
 # PCL headers are included by src/static_index_pcl.cpp only (the imported targets bring them).
 
 spot_add_test(spot_collision_tests
   SOURCES tests/static_index_test.cpp tests/st_hash_grid_test.cpp tests/clearance_test.cpp
+    tests/safety_criterion_test.cpp
   DEPS spot::collision)

@@ -3,6 +3,8 @@
 // speed and acceleration caps here, from its resolved options (the comparison's hard limits):
 // spot / spot-nobackup 1 m/s, 2 m/s^2 (SpotOptions); sogm 1 m/s, 2.5 m/s^2 (SogmOptions);
 // super-5 5 m/s, 5 m/s^2; super-1 1 m/s, 5 m/s^2; straight 1 m/s, 2 m/s^2.
+#include <algorithm>
+
 #include "spot/loop/method_registry.hpp"
 #include "spot/straight/straight_planner.hpp"
 #include "spot/sogm/sogm_planner.hpp"
@@ -45,6 +47,7 @@ MethodEntry SpotMethod(const char* name, bool enable_backup) {
                     [](const SpotOptions& o, const scenario::ScenarioSpec& sc) {
                       SpotOptions opt = o;
                       opt.tree.robot_radius_m = sc.vehicle.collision_radius_m;
+                      opt.goal_region_m = std::min(opt.goal_region_m, 0.7 * sc.goal_tolerance_m);
                       return std::make_unique<SpotPlanner>(opt);
                     },
                     [](const SpotOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });

@@ -114,23 +114,23 @@ Vec3 BackupGoal(const HPolytope& poly, const Vec3& p, const Vec3& dir,
   return p + std::max(0.0, s - options.goal_margin_m) * dir;
 }
 
+Vec3 EscapeHeading(const HPolytope& poly, const Vec3& p, const Vec3& dir, const BackupOptions& options) {
+  const double need = options.min_escape_m + options.goal_margin_m;
+  const int headings = std::max(1, options.line_headings);
+  for (int k = 0; k < headings; ++k) {
+    const int j = (k + 1) / 2;
+    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * 2.0 * kPi / headings;
+    const Vec3 d = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * dir;
+    if (RayExitDistance(poly, p, d) >= need) return d;
+  }
+  return dir;
+}
+
 void ScoreEscape(EscapeCandidate& c, const State& start, const Vec3& escape_dir, const Vec3& goal,
                  const ClearanceMap& map, const BackupOptions& options) {
-  const double window = std::max(3.0, options.conflict_window_s);
-  const double dt = std::max(1e-3, options.conflict_dt_s);
-  const int n = static_cast<int>(std::ceil(window / dt));
-  c.first_conflict_s = std::numeric_limits<double>::infinity();
-  c.clearance_m = std::numeric_limits<double>::infinity();
-  for (int k = 0; k <= n; ++k) {
-    const double t = start.t_s + std::min(window, k * dt);
-    // After its end a trajectory holds its end position (the vehicle hovers there).
-    const double d = map.dynamic_distance(c.trajectory.position(t), t);
-    c.clearance_m = std::min(c.clearance_m, d);
-    if (d < options.conflict_distance_m) {
-      c.first_conflict_s = t - start.t_s;
-      break;
-    }
-  }
+  const ConflictScan scan = ScanConflicts(c.trajectory, start.t_s, map, options.safety);
+  c.first_conflict_s = scan.safe() ? std::numeric_limits<double>::infinity() : scan.t_conflict_s - start.t_s;
+  c.clearance_m = scan.min_distance_m;
   const Vec3 end = c.trajectory.position(c.trajectory.t_end());
   Vec3 dp = end - start.p;
   dp.z() = 0.0;
@@ -216,6 +216,7 @@ void AddEscapeLineCandidates(const State& start, const Vec3& escape_dir, const H
 // Braking to rest inside the bounds, when it keeps within the caps.
 void AddBrakingCandidate(const PlanRequest& request, const BackupOptions& options, const DynamicLimits& limits,
                          std::vector<EscapeCandidate>* candidates) {
+  if (request.start.v.norm() <= options.moving_mps) return;  // braking in place is no backup
   EscapeCandidate c;
   c.status = BackupStatus::kBraking;
   c.trajectory = BrakingTrajectory(request.start, request.bounds, limits, options.brake_decel_mps2);
@@ -281,11 +282,14 @@ BackupResult PlanBackup(const PlanRequest& request, const ClearanceMap& map, Rng
   std::string notes = have_poly ? "" : "C_static failed (" + std::string(to_string(poly.status)) + "); ";
 
   // 2. Escape direction (CAPF over the tracked boxes), 3. backup goal on the ray.
-  r.escape_direction = EscapeDirection(start.p, start.v, request.obstacles, request.goal, options.field);
+  // A backup always moves: an escape that would leave C_static at once turns to the nearest
+  // heading that does not.
+  r.escape_direction = EscapeHeading(
+      region, start.p, EscapeDirection(start.p, start.v, request.obstacles, request.goal, options.field), options);
   r.backup_goal = BackupGoal(region, start.p, r.escape_direction, options);
 
   // 4. Candidates, every one within the caps and inside C_static (or the box): the tree's
-  //    trajectory, escape lines (the escape direction first), braking.
+  //    trajectory, escape lines (the escape direction first), braking when moving.
   const DynamicLimits limits{options.max_speed_mps, options.max_accel_mps2};
   std::vector<EscapeCandidate> candidates;
   if ((r.backup_goal - start.p).norm() > 1e-3)

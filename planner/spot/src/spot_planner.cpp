@@ -45,6 +45,8 @@ SpotPlanner::SpotPlanner(const SpotOptions& options)
   options_.backup.trajectory.optimizer = SpotSolverSettings(options_.backup.trajectory.optimizer);
   options_.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
   options_.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
+  // One safety criterion: the backup's candidates are judged by the monitor's.
+  options_.backup.safety = options_.monitor.criterion;
   options_.backup.max_speed_mps = options_.max_speed_mps;
   options_.backup.max_accel_mps2 = options_.max_accel_mps2;
   options_.backup.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
@@ -77,7 +79,13 @@ PlanResult SpotPlanner::plan(const PlanRequest& request) {
     copt.sensing_range_m = request.sensing_range_m;
     Cycle c{request, ClearanceMap::FromCloud(DownsampleCloud(request.cloud, options_.map_voxel_m),
                                              request.measured.p, copt)};
-    const bool at_goal = (request.measured.p - request.goal).norm() < options_.goal_reached_m;
+    // At the goal, or at the goal region's edge while its centre is occupied (where a path to a
+    // free point of the region ends).
+    const double to_goal = (request.measured.p - request.goal).norm();
+    const bool at_goal = to_goal < options_.goal_reached_m ||
+                         (to_goal < options_.goal_region_m + 0.05 &&
+                          c.map.clearance_capped(request.goal, request.t_now_s, options_.tree.goal_min_clearance_m) <
+                              options_.tree.goal_min_clearance_m);
     if (mode_ == PlannerMode::kGoalReached || at_goal) {
       if (mode_ != PlannerMode::kGoalReached) enter(PlannerMode::kGoalReached, out);
       out.status = PlanStatus::kKeepTrajectory;
@@ -161,6 +169,7 @@ bool SpotPlanner::try_goal_plan(Cycle& c, PlanResult& out, int samples, std::str
   problem.start = req.start.p;
   problem.t_start_s = req.start.t_s;
   problem.goal = req.goal;
+  problem.goal_radius_m = options_.goal_region_m;
   problem.bounds = req.bounds;
   const StRrtResult tr = tree_.plan(problem, c.map, rng_, samples);
   out.work += tr.samples;
@@ -309,7 +318,10 @@ void SpotPlanner::backup_cycle(Cycle& c, PlanResult& out) {
 void SpotPlanner::run_backup(Cycle& c, PlanResult& out) {
   const PlanRequest& req = c.req;
   if (backup_goal_attempt(c, out)) return;
-  const bool reached = (req.measured.p - backup_goal_).norm() < options_.backup_reached_m;
+  // Reached: at the backup goal at low speed (not merely passing within 1 m of it at cruise speed,
+  // which braked escapes in mid-flight), or the backup trajectory has ended.
+  const bool reached = (req.measured.p - backup_goal_).norm() < options_.backup_reached_m &&
+                       req.measured.v.norm() < options_.backup_reached_speed_mps;
   const SafetyReport rep = req.active.empty()
                                ? SafetyReport{}
                                : CheckTrajectory(req.active, req.t_now_s, c.map, options_.monitor);
@@ -321,11 +333,10 @@ void SpotPlanner::run_backup(Cycle& c, PlanResult& out) {
     return;
   }
   if (reached || req.t_now_s >= backup_end_s_) {
-    // The refuge is reached and still safe, but no goal path yet (the attempt above failed): wait
-    // there like Initial would (Hover retries Initial every cycle and re-enters Backup when the
-    // hover becomes unsafe).
-    enter(PlannerMode::kInitial, out);
-    initial_failures_ = 1;  // this cycle's goal attempt was the failed Initial
+    // The refuge is reached and still safe, but no goal path yet (the attempt above was the
+    // Initial that failed): hover there (Hover retries Initial every cycle and re-enters Backup
+    // when the hover becomes unsafe).
+    initial_failures_ = 1;
     enter(PlannerMode::kHover, out);
     brake(c, out, "backup goal reached, no goal path yet");
     return;
@@ -333,15 +344,24 @@ void SpotPlanner::run_backup(Cycle& c, PlanResult& out) {
   out.status = PlanStatus::kKeepTrajectory;
 }
 
+bool SpotPlanner::goal_occupied(const Cycle& c) const {
+  const double need = options_.tree.goal_min_clearance_m;
+  for (const Vec3& q : GoalRegionPoints(c.req.goal, c.req.measured.p, options_.goal_region_m))
+    if (c.map.clearance_capped(q, c.req.t_now_s, need) >= need) return false;
+  return true;
+}
+
 void SpotPlanner::run_hover(Cycle& c, PlanResult& out) {
   if (options_.enable_backup) {
-    const bool unsafe = HoverIsUnsafe(c.req.measured.p, c.req.cloud, options_.monitor);
-    if (unsafe || initial_failures_ >= options_.initial_failures_before_backup) {
+    const bool unsafe = HoverIsUnsafe(c.req.measured.p, c.req.t_now_s, c.map, options_.monitor);
+    const bool no_path = initial_failures_ >= options_.initial_failures_before_backup;
+    if (unsafe || (no_path && !goal_occupied(c))) {
       out.message = unsafe ? "hover unsafe" : "no path within the budget";
       enter(PlannerMode::kBackup, out);
       backup_cycle(c, out);
       return;
     }
+    if (no_path) out.message = "goal region occupied: holding at a safe standoff";
   }
   run_initial(c, out, true);
 }

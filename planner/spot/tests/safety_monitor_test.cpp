@@ -1,4 +1,4 @@
-// Safety monitor: verdicts against closed-form crossings; hover closest approach against sampling.
+// Safety monitor: verdicts against closed-form crossings; the hover check is the monitor's criterion.
 #include <gtest/gtest.h>
 
 #include "spot/core/rng.hpp"
@@ -63,8 +63,8 @@ TEST(SafetyMonitor, ShortStubTrajectoryStillLooksThreeSecondsAhead) {
   EXPECT_GT(r.t_violation_s, 1.9);
   EXPECT_LT(r.t_violation_s, 2.7);
   SafetyMonitorOptions old_horizon;  // the reference's 1 s look-ahead, no hover check
-  old_horizon.min_horizon_s = 1.0;
-  old_horizon.rest_hold_s = 0.0;
+  old_horizon.criterion.min_horizon_s = 1.0;
+  old_horizon.criterion.rest_hold_s = 0.0;
   EXPECT_EQ(CheckTrajectory(stub, 0.0, map, old_horizon).verdict, SafetyVerdict::kSafe);
 }
 
@@ -84,37 +84,35 @@ TEST(SafetyMonitor, HoverAtTheEndIsCheckedBeyondTheLookAhead) {
   EXPECT_GT(with_hold.t_violation_s, 5.4);
   EXPECT_LT(with_hold.t_violation_s, 6.6);
   SafetyMonitorOptions no_hold;
-  no_hold.rest_hold_s = 0.0;
+  no_hold.criterion.rest_hold_s = 0.0;
   EXPECT_EQ(CheckTrajectory(traj, 2.0, map, no_hold).verdict, SafetyVerdict::kSafe);
 }
 
-TEST(SafetyMonitor, HoverClosestApproachMatchesDenseSampling) {
+TEST(SafetyMonitor, HoverIsTheMonitorsVerdictOnTheRestAtThatPoint) {
+  // One criterion: holding at p is unsafe exactly when the monitor rejects a trajectory that
+  // rests at p (random scenes around the point).
   Rng rng(3);
-  for (int k = 0; k < 50; ++k) {
-    PointCloud cloud;
-    for (int i = 0; i < 20; ++i) {
-      const Vec3 p{rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(0.5, 2.5)};
-      const Vec3 v{rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0};
-      cloud.push_back(p, v);
+  int unsafe = 0;
+  for (int k = 0; k < 200; ++k) {
+    std::vector<Vec3> pts, vel;
+    for (int i = 0; i < 6; ++i) {
+      pts.emplace_back(rng.uniform(-3, 3), rng.uniform(-3, 3), 1.5);
+      vel.emplace_back(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0);
     }
-    cloud.push_back(Vec3(0.5, 0.5, 1.5), Vec3::Zero());  // static: ignored
+    const ClearanceMap map({}, pts, vel, 0.0, Vec3(0, 0, 1.5));
     const Vec3 p(0, 0, 1.5);
-    SafetyMonitorOptions o;
-    double brute = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i + 1 < cloud.size(); ++i) {
-      if ((cloud.points[i] - p).norm() > o.hover_radius_m) continue;
-      for (double t = 0; t <= o.hover_horizon_s; t += 1e-3)
-        brute = std::min(brute, (cloud.points[i] + t * cloud.velocities[i] - p).norm());
-    }
-    const double d = HoverClosestApproach(p, cloud, o);
-    if (std::isinf(brute)) {
-      EXPECT_TRUE(std::isinf(d));
-    } else {
-      EXPECT_LE(d, brute + 1e-12);
-      EXPECT_NEAR(d, brute, 1e-3);
-    }
-    EXPECT_EQ(HoverIsUnsafe(p, cloud, o), d < 1.0);
+    // At rest at p over [-1, 0]: from t = 0 on it holds p (window max(3, 0.5), 0 + 3 s of rest).
+    State before, at;
+    before.p = at.p = p;
+    before.t_s = -1.0;
+    const PiecewisePolynomial hold = PiecewisePolynomial::QuinticBetween(before, at);
+    const bool monitor_rejects = CheckTrajectory(hold, 0.0, map).verdict != SafetyVerdict::kSafe;
+    EXPECT_EQ(HoverIsUnsafe(p, 0.0, map), monitor_rejects) << k;
+    unsafe += monitor_rejects ? 1 : 0;
   }
+  // Both outcomes occur (the scenes are not all trivially safe or unsafe).
+  EXPECT_GT(unsafe, 10);
+  EXPECT_LT(unsafe, 190);
 }
 
 }  // namespace

@@ -24,6 +24,8 @@
 
 #include "nearest_set.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -68,6 +70,7 @@ struct GoalLink {
   int node = -1;
   double edge_cost = 0.0;
   double t_goal_s = 0.0;
+  Vec3 p = Vec3::Zero();  // the goal node's position (a point of the goal region)
 };
 
 }  // namespace
@@ -188,13 +191,23 @@ struct StRrtStar::Impl {
   // Try to connect node id to the goal; records a goal link when admissible.
   void try_goal(const ClearanceMap& map, int id) {
     const StNode& n = nodes[static_cast<std::size_t>(id)];
-    const double dg = (prob.goal - n.p).norm();
-    if (!(dg < n.radius_m)) return;
-    const double t_goal = n.t_s + std::max(dg / opt.tree_speed_mps, 1e-6);
-    if (map.clearance_capped(prob.goal, t_goal, opt.goal_min_clearance_m) < opt.goal_min_clearance_m) return;
-    if (!edge_clear(map, n.p, n.t_s, prob.goal, t_goal)) return;
-    goal_links.push_back({id, edge_cost(n.p, n.t_s, prob.goal, t_goal), t_goal});
-    best_dirty = true;
+    if (!((prob.goal - n.p).norm() < n.radius_m + std::max(0.0, prob.goal_radius_m))) return;
+    const std::vector<Vec3> targets = prob.goal_radius_m > 0.0
+                                          ? GoalRegionPoints(prob.goal, n.p, prob.goal_radius_m)
+                                          : std::vector<Vec3>{prob.goal};
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      const Vec3& g = targets[k];
+      const double dg = (g - n.p).norm();
+      const double t_goal = n.t_s + std::max(dg / opt.tree_speed_mps, 1e-6);
+      const bool clear = map.clearance_capped(g, t_goal, opt.goal_min_clearance_m) >= opt.goal_min_clearance_m;
+      // The region's circle serves only when the centre itself is occupied at that time.
+      if (k == 0 && clear && !(dg < n.radius_m)) return;
+      if (!(dg < n.radius_m) || !clear) continue;
+      if (!edge_clear(map, n.p, n.t_s, g, t_goal)) continue;
+      goal_links.push_back({id, edge_cost(n.p, n.t_s, g, t_goal), t_goal, g});
+      best_dirty = true;
+      return;  // the first admissible point of the region (the centre when it is free)
+    }
   }
 
   int best_link_index() const {
@@ -410,7 +423,7 @@ struct StRrtStar::Impl {
     for (StNode& n : out) n.parent = n.parent >= 0 ? remap[static_cast<std::size_t>(n.parent)] : -1;
     std::vector<GoalLink> links;
     for (const GoalLink& g : goal_links) {
-      if (keep[static_cast<std::size_t>(g.node)]) links.push_back({remap[static_cast<std::size_t>(g.node)], g.edge_cost, g.t_goal_s});
+      if (keep[static_cast<std::size_t>(g.node)]) links.push_back({remap[static_cast<std::size_t>(g.node)], g.edge_cost, g.t_goal_s, g.p});
     }
     nodes = std::move(out);
     goal_links = std::move(links);
@@ -613,9 +626,9 @@ StRrtEvaluation StRrtStar::evaluate(const ClearanceMap& map, bool repair) {
   for (std::size_t k = 0; k < m.goal_links.size(); ++k) {
     const GoalLink& g = m.goal_links[k];
     const StNode& nd = m.nodes[static_cast<std::size_t>(g.node)];
-    link_ok[k] = keep[static_cast<std::size_t>(g.node)] && (m.prob.goal - nd.p).norm() < nd.radius_m &&
-                 map.clearance_capped(m.prob.goal, g.t_goal_s, m.opt.goal_min_clearance_m) >= m.opt.goal_min_clearance_m &&
-                 m.edge_clear(map, nd.p, nd.t_s, m.prob.goal, g.t_goal_s);
+    link_ok[k] = keep[static_cast<std::size_t>(g.node)] && (g.p - nd.p).norm() < nd.radius_m &&
+                 map.clearance_capped(g.p, g.t_goal_s, m.opt.goal_min_clearance_m) >= m.opt.goal_min_clearance_m &&
+                 m.edge_clear(map, nd.p, nd.t_s, g.p, g.t_goal_s);
   }
   ev.best_path_valid = old_link >= 0 && link_ok[static_cast<std::size_t>(old_link)];
   for (int id : old_ids) ev.best_path_valid = ev.best_path_valid && keep[static_cast<std::size_t>(id)] && same_parent[static_cast<std::size_t>(id)];
@@ -637,6 +650,21 @@ void StRrtStar::set_goal(const Vec3& goal, const ClearanceMap& map) {
   m.goal_links.clear();
   m.best_dirty = true;
   for (int i = 0; i < static_cast<int>(m.nodes.size()); ++i) m.try_goal(map, i);
+}
+
+std::vector<Vec3> GoalRegionPoints(const Vec3& goal, const Vec3& from, double radius_m) {
+  std::vector<Vec3> out{goal};
+  if (!(radius_m > 0.0)) return out;
+  Vec3 u = from - goal;
+  u.z() = 0.0;
+  u = u.norm() > 1e-9 ? Vec3(u / u.norm()) : Vec3::UnitX();
+  constexpr double kStep = 3.14159265358979323846 / 4.0;
+  for (int k = 0; k < 8; ++k) {
+    const int j = (k + 1) / 2;
+    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * kStep;
+    out.push_back(goal + radius_m * (Eigen::AngleAxisd(ang, Vec3::UnitZ()) * u));
+  }
+  return out;
 }
 
 bool StRrtStar::has_solution() const { return impl_->best_link_index() >= 0; }
@@ -661,7 +689,8 @@ std::vector<PathNode> StRrtStar::best_path() const {
     const StNode& n = impl_->nodes[static_cast<std::size_t>(id)];
     path.push_back({n.p, n.t_s});
   }
-  path.push_back({impl_->prob.goal, impl_->goal_links[static_cast<std::size_t>(b)].t_goal_s});
+  const GoalLink& g = impl_->goal_links[static_cast<std::size_t>(b)];
+  path.push_back({g.p, g.t_goal_s});
   return path;
 }
 

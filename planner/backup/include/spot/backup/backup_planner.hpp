@@ -4,7 +4,9 @@
 //    inside a +-box_half_m box clipped to the planning bounds. It guarantees no static collision.
 // 2. Escape direction from the Cauchy potential field over the tracked boxes (cauchy_field.hpp).
 // 3. Backup goal: where the ray from the vehicle along the escape direction leaves C_static,
-//    minus goal_margin_m.
+//    minus goal_margin_m. A backup always moves the vehicle: when that ray leaves C_static within
+//    min_escape_m (the vehicle sits at a face of C_static, e.g. the arena's), the escape turns to
+//    the nearest of line_headings headings (0, +1, -1, +2, ... steps) whose ray reaches min_escape_m.
 // 4. Candidates (deviations from the paper, issue 10, each below):
 //    - the ST-RRT* path to the backup goal (first solution) against the full clearance map, its
 //      corridor and MINCO with durations from a tree at 0.6 vmax; near the root the corridor uses
@@ -13,13 +15,13 @@
 //    - escape lines over line_headings headings starting at the escape direction: each
 //      accelerates to vmax within the acceleration cap and comes to rest inside C_static
 //      (EscapeLineTrajectory; the reference's fallback is a rest-to-rest move at 0.5 vmax);
-//    - braking to rest.
+//    - braking to rest, only when the vehicle is moving (faster than moving_mps): braking in
+//      place is no backup (the state machine hovers instead).
 //    Every candidate is within the caps (dynamic_limits.hpp, 1.05 x vmax and a_max).
-// 5. Selection: each candidate is sampled every conflict_dt_s over a window of
-//    max(3 s, conflict_window_s) from its start (holding its end position after it ends, i.e.
-//    hovering there) against the predicted dynamic points (constant velocity, the clearance map's
-//    spatio-temporal hash grid); its first conflict is the first sample closer than
-//    conflict_distance_m. A conflict-free candidate always beats one with a conflict; among
+// 5. Selection: each candidate's first conflict is that of the one safety criterion
+//    (spot/collision/safety_criterion.hpp: the safety monitor's samples, window, rest at the end
+//    and 0.5 m, against the clearance map's predicted dynamic points), so a conflict-free backup is
+//    one the monitor accepts. A conflict-free candidate always beats one with a conflict; among
 //    conflicting ones the later conflict wins; among free ones (or equal conflict times) the higher
 //      score = weight_escape (p_end - p0) . e  +  weight_goal (|p0 - g| - |p_end - g|)
 //              + weight_clearance min(clearance over the window, clearance_cap_m)
@@ -36,6 +38,7 @@
 #include "spot/backup/cauchy_field.hpp"
 #include "spot/backup/trajectory_tools.hpp"
 #include "spot/collision/clearance.hpp"
+#include "spot/collision/safety_criterion.hpp"
 #include "spot/core/planner.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/corridor/ciri.hpp"
@@ -60,17 +63,19 @@ struct BackupOptions {
   // Escape lines (accelerate to vmax, then rest) and how many headings are tried [count].
   EscapeLineOptions line;
   int line_headings = 16;
-  // Candidate scoring: conflict window (at least 3 s is used) [s], sampling step [s], conflict
-  // distance to a predicted dynamic point [m], score weights [-] and clearance cap [m].
-  double conflict_window_s = 4.0;
-  double conflict_dt_s = 0.1;
-  double conflict_distance_m = 0.5;
+  // Candidate conflicts: the one safety criterion (SPOT sets it to its monitor's).
+  SafetyCriterion safety;
+  // Candidate scoring: score weights [-] and clearance cap [m].
   double weight_escape = 1.0;
   double weight_goal = 0.5;
   double weight_clearance = 1.0;
   double clearance_cap_m = 2.0;
   // Deceleration of the braking candidate [m/s^2].
   double brake_decel_mps2 = 1.0;
+  // The braking candidate is offered only above this speed [m/s].
+  double moving_mps = 0.1;
+  // The escape ray must reach at least this far inside C_static before goal_margin_m [m].
+  double min_escape_m = 0.5;
   // Half side of the box around the vehicle C_static is built in [m] (reference: 3).
   double box_half_m = 3.0;
   // The backup goal stays this far inside C_static along the ray [m].
@@ -162,6 +167,11 @@ PolytopeResult BuildStaticPolytope(const Vec3& p, const std::vector<Vec3>& stati
 // (capped at box_half_m when unbounded).
 Vec3 BackupGoal(const HPolytope& poly, const Vec3& p, const Vec3& dir,
                 const BackupOptions& options = {});
+
+// The escape heading: dir when its ray reaches min_escape_m + goal_margin_m inside poly, else the
+// nearest of line_headings horizontal rotations of dir (0, +1, -1, +2, -2, ... steps) that does;
+// dir itself when none does.
+Vec3 EscapeHeading(const HPolytope& poly, const Vec3& p, const Vec3& dir, const BackupOptions& options = {});
 
 // The whole backup plan from request.start (the vehicle's committed state) among request.cloud
 // and request.obstacles, with `map` the clearance map of request.cloud. Never throws.

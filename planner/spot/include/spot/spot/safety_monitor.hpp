@@ -1,46 +1,33 @@
 // SPOT's safety monitor (reference.md Sec. 4 "FSM"; SPOT paper Sec. III-A: "evaluating the safety
-// of the trajectory currently being executed"), as free functions.
+// of the trajectory currently being executed"), as free functions over the one safety criterion
+// (spot/collision/safety_criterion.hpp), which the hover check, the backup candidates and the
+// escape scoring share.
 //
-// Trajectory check: sample the trajectory every sample_dt_s over [t_now, t_now + horizon] with
-// horizon = max(min_horizon_s, horizon_fraction T) (T its duration; min_horizon_s = 3 s, our
-// deviation from the reference's 1 s, issue 10: a short trajectory still gets 3 s of look-ahead).
-// When the trajectory ends (at rest) before t_now + horizon, the samples continue at its end
-// position until t_end + rest_hold_s: hovering there must be safe too. At each sample the predicted
-// distance to the dynamic points (constant velocity, the spatio-temporal hash grid) below
-// min_dynamic_distance_m is a violation: within urgent_within_s of t_now it is URGENT (stop and go
-// Backup), later it is a LATER violation (go Initial).
-// Hover check: a dynamic point within hover_radius_m whose closest approach to the hovering vehicle
-// (t >= 0, constant velocity, within hover_horizon_s) is below hover_min_approach_m.
+// Trajectory check: ScanConflicts of the trajectory from t_now (samples every 0.1 s over
+// max(3 s, 0.5 T), and the rest at its end for 3 s; min_horizon_s = 3 s is our deviation from the
+// reference's 1 s, issue 10). A first conflict within urgent_within_s of t_now is URGENT (stop and
+// go Backup), a later one is LATER (go Initial).
+// Hover check: ScanHold at the vehicle's position: the same clearance (0.5 m), the same obstacle
+// representation (the clearance map's predicted dynamic points) and the same window as the rest
+// at a trajectory's end. (The reference's hover test, a closest approach below 1.0 m within 8 s
+// on the raw cloud, disagreed with the monitor and the backup scoring: a hover unsafe by it was
+// safe by them, and the state machine alternated between Hover and a braking Backup in place.)
 #pragma once
 
 #include <limits>
 
 #include "spot/collision/clearance.hpp"
+#include "spot/collision/safety_criterion.hpp"
 #include "spot/core/piecewise_polynomial.hpp"
-#include "spot/core/point_cloud.hpp"
 
 namespace spot {
 
 // Parameters of the safety monitor (defaults: reference.md Sec. 4).
 struct SafetyMonitorOptions {
-  // Sampling step along the trajectory [s].
-  double sample_dt_s = 0.1;
-  // Look-ahead as a fraction of the trajectory's duration [-].
-  double horizon_fraction = 0.5;
-  // Shortest look-ahead [s] (a nearly finished trajectory still gets its hold checked).
-  double min_horizon_s = 3.0;
-  // A trajectory ending inside the look-ahead is checked hovering at its end this long [s].
-  double rest_hold_s = 3.0;
-  // Predicted distance to a dynamic point below this is a violation [m].
-  double min_dynamic_distance_m = 0.5;
+  // The one criterion (0.1 s samples, 0.5 m, max(3 s, 0.5 T), 3 s of rest).
+  SafetyCriterion criterion;
   // A violation sooner than this after t_now is urgent [s].
   double urgent_within_s = 3.0;
-  // Hover: dynamic points within this radius are considered [m].
-  double hover_radius_m = 3.5;
-  // Hover: a closest approach below this is unsafe [m].
-  double hover_min_approach_m = 1.0;
-  // Hover: closest approach is looked for over [0, hover_horizon_s] [s].
-  double hover_horizon_s = 8.0;
 };
 
 // What the trajectory check found.
@@ -57,7 +44,7 @@ struct SafetyReport {
   SafetyVerdict verdict = SafetyVerdict::kSafe;
   // Time of the first violation [s] (NaN when safe).
   double t_violation_s = std::numeric_limits<double>::quiet_NaN();
-  // Smallest predicted dynamic distance over the samples [m].
+  // Smallest predicted dynamic distance over the samples up to the first violation [m].
   double min_distance_m = std::numeric_limits<double>::infinity();
 };
 
@@ -65,12 +52,7 @@ struct SafetyReport {
 SafetyReport CheckTrajectory(const PiecewisePolynomial& trajectory, double t_now_s,
                              const ClearanceMap& map, const SafetyMonitorOptions& options = {});
 
-// Smallest closest-approach distance of a dynamic point of `cloud` within hover_radius_m of p to
-// p, over t in [0, hover_horizon_s] from the cloud's stamp [m] (+infinity when none).
-double HoverClosestApproach(const Vec3& p, const PointCloud& cloud,
-                            const SafetyMonitorOptions& options = {});
-
-// True when HoverClosestApproach < hover_min_approach_m.
-bool HoverIsUnsafe(const Vec3& p, const PointCloud& cloud, const SafetyMonitorOptions& options = {});
+// True when holding at rest at p from t_now_s violates the criterion.
+bool HoverIsUnsafe(const Vec3& p, double t_now_s, const ClearanceMap& map, const SafetyMonitorOptions& options = {});
 
 }  // namespace spot

@@ -21,12 +21,22 @@
 //     monitor, switches to Initial -> Incremental at once (paper Fig. 1 d; deviation from the
 //     reference's "within 1 m of the backup goal -> Initial", which waited for a refuge that moved
 //     with every replan). Otherwise any monitor violation on the backup trajectory plans a new
-//     backup; within backup_reached_m of the backup goal, or when the backup has ended, and still
-//     safe -> Initial (which, having just failed, hovers).
-//   Hover (while awaiting a path): retries Initial silently (a retry is not a new replan).
+//     backup; when the backup is REACHED (the vehicle within backup_reached_m of the backup goal
+//     and slower than backup_reached_speed_mps, or the backup trajectory has ended) and still
+//     safe -> Hover (this cycle's goal attempt was the Initial that failed; entering Initial again
+//     would only re-run it).
+//   Hover (while awaiting a path): retries Initial every cycle (a retry is not a new replan).
+//     With the backup enabled it enters Backup when holding here is unsafe by the one safety
+//     criterion (safety_criterion.hpp: the monitor's, not a stricter one: a hover the monitor
+//     would accept is kept), or after initial_failures_before_backup failures unless the goal
+//     region itself is occupied (every GoalRegionPoints point closer than the tree's goal
+//     clearance to an obstacle now): then SPOT holds where it is, a safe standoff, until the goal
+//     frees, instead of cycling through backups that cannot help.
 //   GoalReached: within goal_reached_m of the goal; keeps the trajectory.
-// PlanResult::mode_switches lists every mode entered in the call (replans = entries into Initial
-// after the first, backups = entries into Backup).
+// ST-RRT* may end its path at any point of the goal region (goal_region_m around the goal, inside
+// the scenario's success ball), not only at the goal itself.
+// PlanResult::mode_switches lists every mode entered in the call (the trace keeps them; the loop
+// counts flights, not entries: results/SCHEMA.md "replans", "backups").
 //
 // Budgets are counts (deterministic): samples for the trees, evaluations for the optimiser.
 // Faithfulness: the backup is enabled and only static points build C_static and the static
@@ -85,8 +95,13 @@ struct SpotOptions {
   SafetyMonitorOptions monitor;
   // Backup planner (C_static +-3 m, CAPF k = 5, tree at 0.6 vmax, straight at 0.5 vmax).
   BackupOptions backup;
-  // Backup -> Initial within this distance of the backup goal [m].
+  // The backup is reached within this distance of the backup goal [m] ...
   double backup_reached_m = 1.0;
+  // ... at a speed below this [m/s] (or when the backup trajectory has ended).
+  double backup_reached_speed_mps = 0.2;
+  // ST-RRT* may end at any free point within this distance of the goal [m] (the method factory
+  // caps it at 0.7 x the scenario's goal tolerance; 0: the goal itself).
+  double goal_region_m = 0.7;
   // Sample budget of the goal-directed attempt made in every backup cycle [samples].
   int backup_goal_samples = 1000;
   // Consecutive Initial failures (while hovering) that trigger Backup [count].
@@ -133,6 +148,9 @@ class SpotPlanner final : public Planner {
   void run_incremental(Cycle& c, PlanResult& out);
   void run_backup(Cycle& c, PlanResult& out);
   void run_hover(Cycle& c, PlanResult& out);
+  // True when every point of the goal region is closer than the tree's goal clearance to an
+  // obstacle now (no goal path can end there).
+  bool goal_occupied(const Cycle& c) const;
   // Plan a backup trajectory (the caller has entered Backup).
   void plan_backup(Cycle& c, PlanResult& out);
   // Enter a mode (recorded in out.mode_switches).

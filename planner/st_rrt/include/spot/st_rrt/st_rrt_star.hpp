@@ -15,7 +15,11 @@
 // A node is accepted only when clearance(p, t) >= r_min_m; its radius is
 // min(clearance - robot_radius_m, r_max_m). The goal is reached from a node whose sphere contains the
 // goal (or that admits an edge to it): the goal node gets t = t_n + |g - p_n| / v_tree, must itself
-// have clearance >= goal_min_clearance_m, and its edge must be clear.
+// have clearance >= goal_min_clearance_m, and its edge must be clear. With a goal region
+// (StRrtProblem::goal_radius_m > 0) and the goal itself closer than goal_min_clearance_m to an
+// obstacle at the goal node's time, the goal node may be any free point of GoalRegionPoints (on
+// the region's horizontal circle, nearest to the node first): a goal whose centre is occupied (an
+// obstacle parked on it) stays reachable through a free point of the success ball.
 //
 // Sampling: goal_bias goal samples, local_fraction in a box +-local_box_half_m around the root, the
 // rest uniform in the bounds; t ~ U(t_root, t_root + time_span_factor d / v_tree) with d = |goal - root|.
@@ -106,9 +110,17 @@ struct StRrtProblem {
   double t_start_s = 0.0;
   // Goal position [m].
   Vec3 goal = Vec3::Zero();
+  // Goal region radius [m]: the path may end at any of GoalRegionPoints(goal, ., goal_radius_m)
+  // (0: at the goal itself).
+  double goal_radius_m = 0.0;
   // Sampling volume [m].
   Aabb bounds;
 };
+
+// The candidate end points of a goal region: the goal, then (radius_m > 0) eight points on the
+// horizontal circle of radius_m around it, starting toward `from` and alternating sides at 45 deg
+// steps (toward +x when `from` is above or at the goal).
+std::vector<Vec3> GoalRegionPoints(const Vec3& goal, const Vec3& from, double radius_m);
 
 // One tree node.
 struct StNode {
