@@ -8,6 +8,7 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/builtin_methods.cpp
     src/json_writer.cpp
     src/trace_writer.cpp
+    src/failure_cause.cpp
   DEPS spot::bench spot::core spot::world spot::sim spot::scenario spot::straight spot::spot spot::super
        spot::sogm)
 

@@ -19,6 +19,7 @@
 namespace spot::campaign {
 
 using bench::CollisionWith;
+using bench::FailureCause;
 using bench::Outcome;
 using bench::TrialRecord;
 
@@ -83,14 +84,28 @@ const std::vector<std::string>& TrialCsvColumns() {
   static const std::vector<std::string> kColumns = {
       "scenario", "method", "obstacles", "trial", "seed", "outcome", "collision_with",
       "path_length_m", "flight_time_s", "replans", "backups", "min_clearance_m", "plan_calls",
-      "plan_ms_median", "plan_ms_max", "wall_s", "message", "max_speed_mps", "max_accel_mps2", "cell"};
+      "plan_ms_median", "plan_ms_max", "wall_s", "message", "max_speed_mps", "max_accel_mps2", "cell",
+      "failure_cause", "max_tracking_error_m", "rms_tracking_error_m"};
   return kColumns;
 }
 
 namespace {
-// Columns of the first schema (before the flown maxima and the sweep cell were appended): files
-// written then are still read, the later columns taking their defaults.
+// Columns of the first schema (before the flown maxima and the sweep cell were appended) and of
+// the second (before the failure cause and the tracking errors): files written then are still
+// read, the later columns taking their defaults (the cause then follows from the outcome).
 constexpr std::size_t kFirstSchemaColumns = 17;
+constexpr std::size_t kSecondSchemaColumns = 20;
+
+bool ParseFailureCause(const std::string& s, FailureCause* out) {
+  for (FailureCause c : {FailureCause::kNone, FailureCause::kPlanner, FailureCause::kTracking, FailureCause::kPrediction,
+                         FailureCause::kPerception, FailureCause::kDeadlock, FailureCause::kBounds, FailureCause::kError}) {
+    if (s == bench::to_string(c)) {
+      *out = c;
+      return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 std::string TrialCsvHeader() {
@@ -98,6 +113,17 @@ std::string TrialCsvHeader() {
   for (const std::string& c : TrialCsvColumns()) h += (h.empty() ? "" : ",") + c;
   return h + "\n";
 }
+
+namespace {
+// The cause written for a row: the record's, or the one its outcome implies (rows made outside the
+// loop, e.g. a runner's error row); a collision read from a file without the column stays empty
+// (unattributed: only the loop can attribute a collision).
+const char* FailureCauseOf(const TrialRecord& r) {
+  if (r.outcome == Outcome::kSuccess) return "";
+  if (r.failure_cause != FailureCause::kNone) return bench::to_string(r.failure_cause);
+  return r.outcome == Outcome::kCollision ? "" : bench::to_string(bench::CauseOfOutcome(r.outcome));
+}
+}  // namespace
 
 std::string FormatTrialRow(const TrialRecord& r) {
   std::ostringstream s;
@@ -107,7 +133,8 @@ std::string FormatTrialRow(const TrialRecord& r) {
     << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','
     << Fixed(r.plan_ms_median, 3) << ',' << Fixed(r.plan_ms_max, 3) << ',' << Fixed(r.wall_s, 3)
     << ',' << Quote(r.message) << ',' << Fixed(r.max_speed_mps, 6) << ',' << Fixed(r.max_accel_mps2, 6) << ','
-    << Quote(r.cell) << '\n';
+    << Quote(r.cell) << ',' << FailureCauseOf(r) << ',' << Fixed(r.max_tracking_error_m, 6) << ','
+    << Fixed(r.rms_tracking_error_m, 6) << '\n';
   return s.str();
 }
 
@@ -138,8 +165,8 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
     *error = "bad CSV quoting";
     return false;
   }
-  // A row of the first schema (17 columns) or of the current one.
-  if (f.size() != kFirstSchemaColumns && f.size() < TrialCsvColumns().size()) {
+  // A row of the first schema (17 columns), of the second (20) or of the current one.
+  if (f.size() != kFirstSchemaColumns && f.size() != kSecondSchemaColumns && f.size() < TrialCsvColumns().size()) {
     *error = "expected " + std::to_string(TrialCsvColumns().size()) + " columns, got " +
              std::to_string(f.size());
     return false;
@@ -164,6 +191,15 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
       return false;
     }
     r.cell = f[19];
+  }
+  if (f.size() > kSecondSchemaColumns) {
+    if (!ParseFailureCause(f[20], &r.failure_cause) || !ToDouble(f[21], &r.max_tracking_error_m) ||
+        !ToDouble(f[22], &r.rms_tracking_error_m)) {
+      *error = "a column has a value of the wrong type";
+      return false;
+    }
+  } else if (r.outcome != Outcome::kCollision) {
+    r.failure_cause = bench::CauseOfOutcome(r.outcome);  // a collision's cause is unknown here
   }
   *out = std::move(r);
   return true;

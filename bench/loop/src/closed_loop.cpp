@@ -15,6 +15,7 @@
 #include "spot/bench/median.hpp"
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/core/rng.hpp"
+#include "spot/loop/failure_cause.hpp"
 #include "spot/loop/loop_observer.hpp"
 #include "spot/loop/method_registry.hpp"
 #include "spot/loop/trace_writer.hpp"
@@ -248,6 +249,13 @@ class HooksObserver : public LoopObserver {
   const LoopHooks& hooks_;
 };
 
+// What a handed-over trajectory is, for the counters.
+enum class FlightKind { kOther, kInitialPlan, kBackup };
+// A trajectory that ends within this of its takeover is no flight (a braking stop from rest) [s].
+constexpr double kMinFlight_s = 1e-6;
+// ... or that moves the reference by less than this [m] (and starts slower than this [m/s]).
+constexpr double kMinMove_m = 0.01;
+
 // One trial's closed loop once the planner exists: per physics step k, the stages sense (at the
 // sensor's rate), plan (at the planner's period, unless a trajectory is pending), hand over,
 // control (at control_hz), step (physics and measurements) and judge (the outcome rules).
@@ -304,6 +312,7 @@ class ClosedLoop {
   void finish(Outcome o, CollisionWith with, const std::string& msg) {
     rec_.outcome = o;
     rec_.collision_with = with;
+    if (rec_.failure_cause == bench::FailureCause::kNone) rec_.failure_cause = bench::CauseOfOutcome(o);
     if (!msg.empty()) rec_.message = rec_.message.empty() ? msg : msg + "; " + rec_.message;
     done_ = true;
   }
@@ -375,21 +384,72 @@ class ClosedLoop {
   void plan(long k, double t) {
     GuardedPlan g = CallPlanner(planner_, make_request(t));
     ++rec_.plan_calls;
+    // The last plan's inputs, for the failure cause.
+    plan_t_s_ = t;
+    plan_boxes_ = boxes_;
+    plan_cloud_ = cloud_;
+    have_plan_inputs_ = true;
     plan_ms_.push_back(g.wall_ms);
+    const PlannerMode mode_before = mode_;
     for (PlannerMode m : g.result.mode_switches) {
-      if (m == PlannerMode::kInitial) ++initial_entries_;
-      if (m == PlannerMode::kBackup) ++rec_.backups;
       observers_.notify([&](LoopObserver& o) { o.on_mode(t, mode_, m); });
       mode_ = m;
     }
     if (!g.result.mode_switches.empty() || g.result.mode != mode_) mode_ = g.result.mode;
+    const FlightKind kind = KindOf(g.result, mode_before);
     observers_.notify([&](LoopObserver& o) { o.on_plan(t, g.result); });
     if (g.failed) {
       finish(Outcome::kError, CollisionWith::kNone, g.message);
       return;
     }
     next_plan_step_ = k + plan_every_;
-    if (g.result.status == PlanStatus::kNewTrajectory) accept(k, t, std::move(g.result.trajectory), g.wall_ms);
+    if (g.result.status == PlanStatus::kNewTrajectory) {
+      accept(k, t, std::move(g.result.trajectory), g.wall_ms);
+      pending_kind_ = kind;
+    } else if (g.result.mode == PlannerMode::kBackup) {
+      // Entering Backup while keeping the trajectory (SUPER: past the branch point the committed
+      // trajectory's tail is the backup): a backup flight when that tail still moves the vehicle.
+      if (!in_backup_flight_ && !active_.empty() && t < active_.t_end() - kMinFlight_s &&
+          (active_.position(active_.t_end()) - active_.position(t)).norm() > kMinMove_m)
+        start_backup_flight();
+    } else {
+      in_backup_flight_ = false;
+    }
+  }
+
+  // What a handed-over trajectory is, from the call that produced it (results/SCHEMA.md "replans",
+  // "backups"): a backup when the call ended in Backup mode; an Initial plan when it ended flying
+  // toward the goal (Initial or Incremental) after entering Initial or coming from a mode that
+  // awaited a path (Idle, Initial, Hover, Backup); anything else (braking, an Incremental rebuild).
+  static FlightKind KindOf(const PlanResult& r, PlannerMode before) {
+    if (r.status != PlanStatus::kNewTrajectory) return FlightKind::kOther;
+    if (r.mode == PlannerMode::kBackup) return FlightKind::kBackup;
+    if (r.mode != PlannerMode::kIncremental && r.mode != PlannerMode::kInitial) return FlightKind::kOther;
+    const bool entered_initial =
+        std::find(r.mode_switches.begin(), r.mode_switches.end(), PlannerMode::kInitial) != r.mode_switches.end();
+    const bool awaited = before == PlannerMode::kIdle || before == PlannerMode::kInitial ||
+                         before == PlannerMode::kHover || before == PlannerMode::kBackup;
+    return entered_initial || awaited ? FlightKind::kInitialPlan : FlightKind::kOther;
+  }
+
+  void start_backup_flight() {
+    ++rec_.backups;
+    in_backup_flight_ = true;
+  }
+
+  // Counters at the moment a trajectory takes over: a backup flight begins when a backup
+  // trajectory that still moves is flown outside a backup flight (Backup -> Backup replans
+  // continue the same flight); an Initial plan flown counts (the first is the plan, not a replan).
+  void count_flight(double t) {
+    const bool moves = active_.t_end() > t + kMinFlight_s &&
+                       ((active_.position(active_.t_end()) - active_.position(t)).norm() > kMinMove_m ||
+                        active_.velocity(t).norm() > kMinMove_m);
+    if (pending_kind_ == FlightKind::kBackup) {
+      if (moves && !in_backup_flight_) start_backup_flight();
+      return;
+    }
+    in_backup_flight_ = false;
+    if (pending_kind_ == FlightKind::kInitialPlan) ++initial_plans_flown_;
   }
 
   void accept(long k, double t, PiecewisePolynomial trajectory, double plan_wall_ms) {
@@ -416,6 +476,7 @@ class ClosedLoop {
       active_ = std::move(pending_);
       pending_ = PiecewisePolynomial();
       have_pending_ = false;
+      count_flight(t);
     }
   }
 
@@ -441,6 +502,12 @@ class ClosedLoop {
     }
     ref.yaw_rad = ref_yaw_;
     ref_p_ = ref.p;
+    if (!active_.empty()) {
+      const double err = (world_.vehicle().p - ref.p).norm();
+      rec_.max_tracking_error_m = std::max(rec_.max_tracking_error_m, err);
+      tracking_sq_sum_ += err * err;
+      ++tracking_samples_;
+    }
     rpm_ = controller_.compute(world_.vehicle(), ref, control_dt_);
     observers_.notify([&](LoopObserver& o) { o.on_control(world_.vehicle(), ref_p_); });
     if (config_.wall_limit_s > 0.0 && wall_s() > config_.wall_limit_s)
@@ -463,6 +530,26 @@ class ClosedLoop {
     if (world_.contacts().empty()) peaks_.add(s.v, &rec_);
   }
 
+  // The cause of a collision from the reference flown now and the last plan's inputs.
+  Attribution attribute(const sim::Contact& c) const {
+    CollisionEvidence e;
+    e.ground = c.kind == sim::ContactKind::kGround;
+    e.obstacle = e.ground ? -1 : c.obstacle;
+    e.t_s = world_.time_s();
+    e.have_reference = !active_.empty();
+    if (e.have_reference) e.reference_p = active_.position(e.t_s);
+    e.world = &model_.world;
+    e.vehicle_radius_m = model_.vehicle.collision_radius_m;
+    e.vehicle_height_m = model_.vehicle.collision_height_m;
+    e.ground_z_m = model_.ground_contact_z_m;
+    if (have_plan_inputs_) {
+      e.t_plan_s = plan_t_s_;
+      e.boxes = &plan_boxes_;
+      e.cloud = &plan_cloud_;
+    }
+    return AttributeCollision(e);
+  }
+
   // Stage "judge": collision, out of bounds, success, timeout (in this order).
   void judge(long k) {
     const sim::RigidBodyState& s = world_.vehicle();
@@ -476,7 +563,9 @@ class ClosedLoop {
         }
       std::string msg = first.kind == sim::ContactKind::kGround ? std::string("hit the ground")
                                                                 : "hit obstacle " + std::to_string(first.obstacle);
-      finish(Outcome::kCollision, ToCollisionWith(first.kind), msg);
+      const Attribution cause = attribute(first);
+      rec_.failure_cause = cause.cause;
+      finish(Outcome::kCollision, ToCollisionWith(first.kind), msg + "; " + cause.evidence);
       return;
     }
     if (s.p.x() < spec_.arena.lo.x() - arena_margin_ || s.p.x() > spec_.arena.hi.x() + arena_margin_ ||
@@ -505,7 +594,8 @@ class ClosedLoop {
       rec_.message = rec_.message.empty() ? std::string(buf) : rec_.message + "; " + buf;
     }
     rec_.flight_time_s = world_.time_s();
-    rec_.replans = std::max(0, initial_entries_ - 1);
+    rec_.replans = std::max(0, initial_plans_flown_ - 1);
+    rec_.rms_tracking_error_m = tracking_samples_ > 0 ? std::sqrt(tracking_sq_sum_ / tracking_samples_) : 0.0;
     rec_.plan_ms_median = bench::Median(plan_ms_);
     rec_.plan_ms_max = plan_ms_.empty() ? 0.0 : *std::max_element(plan_ms_.begin(), plan_ms_.end());
     rec_.wall_s = wall_s();
@@ -543,7 +633,15 @@ class ClosedLoop {
   bool have_pending_ = false;
   long next_plan_step_ = 0;
   PlannerMode mode_ = PlannerMode::kIdle;
-  int initial_entries_ = 0;
+  FlightKind pending_kind_ = FlightKind::kOther;
+  bool in_backup_flight_ = false;
+  int initial_plans_flown_ = 0;
+  double tracking_sq_sum_ = 0.0;
+  long tracking_samples_ = 0;
+  double plan_t_s_ = 0.0;
+  TrackedObstacles plan_boxes_;
+  PointCloud plan_cloud_;
+  bool have_plan_inputs_ = false;
   std::vector<double> plan_ms_;
   TrajectoryPeaks worst_handover_;
   sim::Rpm4 rpm_;

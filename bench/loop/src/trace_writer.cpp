@@ -135,6 +135,9 @@ void TraceWriter::outcome(const bench::TrialRecord& r) {
   j.field("outcome", bench::to_string(r.outcome)).field("collision_with", bench::to_string(r.collision_with));
   j.field("path_length_m", r.path_length_m).field("flight_time_s", r.flight_time_s);
   j.field("replans", r.replans).field("backups", r.backups).field("min_clearance_m", r.min_clearance_m);
+  j.field("failure_cause", r.outcome == bench::Outcome::kSuccess ? "" : bench::to_string(r.failure_cause))
+      .field("max_tracking_error_m", r.max_tracking_error_m)
+      .field("rms_tracking_error_m", r.rms_tracking_error_m);
   j.field("plan_calls", r.plan_calls).field("plan_ms_median", r.plan_ms_median).field("plan_ms_max", r.plan_ms_max);
   j.field("wall_s", r.wall_s).field("message", r.message).end_object();
   line_ = j.str();

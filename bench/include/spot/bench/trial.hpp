@@ -44,6 +44,37 @@ inline const char* to_string(CollisionWith c) {
   return "none";
 }
 
+// Why a trial failed (results/SCHEMA.md "failure_cause"; kNone on success), attributed by the loop
+// from what it flew (spot/loop/failure_cause.hpp).
+enum class FailureCause { kNone, kPlanner, kTracking, kPrediction, kPerception, kDeadlock, kBounds, kError };
+
+inline const char* to_string(FailureCause c) {
+  switch (c) {
+    case FailureCause::kNone: return "";
+    case FailureCause::kPlanner: return "planner";
+    case FailureCause::kTracking: return "tracking";
+    case FailureCause::kPrediction: return "prediction";
+    case FailureCause::kPerception: return "perception";
+    case FailureCause::kDeadlock: return "deadlock";
+    case FailureCause::kBounds: return "bounds";
+    case FailureCause::kError: return "error";
+  }
+  return "error";
+}
+
+// The cause an outcome implies without further evidence: timeout -> deadlock, out_of_bounds ->
+// bounds, error -> error, collision -> planner (the loop refines a collision's cause), success -> none.
+inline FailureCause CauseOfOutcome(Outcome o) {
+  switch (o) {
+    case Outcome::kSuccess: return FailureCause::kNone;
+    case Outcome::kCollision: return FailureCause::kPlanner;
+    case Outcome::kTimeout: return FailureCause::kDeadlock;
+    case Outcome::kError: return FailureCause::kError;
+    case Outcome::kOutOfBounds: return FailureCause::kBounds;
+  }
+  return FailureCause::kError;
+}
+
 struct TrialConfig {
   // The scenario (not owned; outlives the trial).
   const scenario::ScenarioSpec* scenario = nullptr;
@@ -92,6 +123,12 @@ struct TrialRecord {
   double max_accel_mps2 = 0.0;
   // Sweep cell (empty without a sweep).
   std::string cell;
+  // Why the trial failed (kNone on success; the evidence is in message).
+  FailureCause failure_cause = FailureCause::kNone;
+  // Distance of the body from the reference at every control update while a reference is flown:
+  // maximum and root mean square [m].
+  double max_tracking_error_m = 0.0;
+  double rms_tracking_error_m = 0.0;
   // Handed-over trajectories above kHandOverTolerance x the method's caps (not a CSV column: the
   // message names the count when it is not zero).
   int limit_violations = 0;
