@@ -48,6 +48,11 @@ std::string F(const char* fmt, double v) {
 struct Cell {
   int n = 0, success = 0, dynamic = 0, stat = 0, ground = 0, other_collision = 0, timeout = 0, error = 0,
       out_of_bounds = 0;
+  // Failures by cause (results/SCHEMA.md "failure_cause"); a collision read from a file written
+  // before the column existed is unattributed.
+  std::map<bench::FailureCause, int> causes;
+  int unattributed = 0;
+  int failures() const { return n - success; }
   std::vector<double> length, replans, backups, time;
   // Flown maxima over every trial of the cell.
   double max_speed = 0.0, max_accel = 0.0;
@@ -64,14 +69,23 @@ struct Grid {
   std::map<std::string, DynamicLimits> caps;
 };
 
-// "" or a flag when a flown maximum exceeds kFlownCapFlag x the method's cap.
-std::string CapFlag(const Grid& g, const std::string& m, const Cell& k) {
-  const auto it = g.caps.find(m);
-  if (it == g.caps.end()) return "";
-  std::string f;
-  if (k.max_speed > kFlownCapFlag * it->second.max_speed_mps) f += "speed";
-  if (k.max_accel > kFlownCapFlag * it->second.max_accel_mps2) f += f.empty() ? "accel" : "+accel";
-  return f.empty() ? "" : " ABOVE 1.15x CAP (" + f + ")";
+// The failures' causes in the order of the breakdown's columns.
+constexpr bench::FailureCause kCauses[] = {bench::FailureCause::kPlanner,    bench::FailureCause::kTracking,
+                                           bench::FailureCause::kPrediction, bench::FailureCause::kPerception,
+                                           bench::FailureCause::kDeadlock,   bench::FailureCause::kBounds,
+                                           bench::FailureCause::kError};
+
+int CauseCount(const Cell& k, bench::FailureCause c) {
+  const auto it = k.causes.find(c);
+  return it == k.causes.end() ? 0 : it->second;
+}
+
+// Share of the cell's failures whose cause is tracking, "-" without failures (replaces the flag
+// of flown maxima above 1.15x the cap, which marked every cell: the peaks are the inner loop's
+// ripple, not what makes trials fail).
+std::string TrackingShare(const Cell& k) {
+  if (k.failures() == 0) return "-";
+  return F("%.0f %%", 100.0 * CauseCount(k, bench::FailureCause::kTracking) / k.failures());
 }
 
 Grid Tabulate(const std::vector<TrialRecord>& rows, const std::map<std::string, DynamicLimits>& caps) {
@@ -87,6 +101,10 @@ Grid Tabulate(const std::vector<TrialRecord>& rows, const std::map<std::string, 
     ++c.n;
     c.max_speed = std::max(c.max_speed, r.max_speed_mps);
     c.max_accel = std::max(c.max_accel, r.max_accel_mps2);
+    if (r.outcome != Outcome::kSuccess) {
+      if (r.failure_cause == bench::FailureCause::kNone) ++c.unattributed;
+      else ++c.causes[r.failure_cause];
+    }
     switch (r.outcome) {
       case Outcome::kSuccess:
         ++c.success;
@@ -155,27 +173,32 @@ void Markdown(const Grid& g, std::ostringstream& o) {
     }
     o << "\n";
   }
-  o << "\n## Failure breakdown (trials per outcome)\n\n"
-       "| Method | Obstacles | n | success | collision dynamic | collision static | collision ground | "
-       "timeout | out of bounds | error |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  o << "\n## Failure breakdown (trials per cause)\n\n"
+       "Causes as the loop attributes them (results/SCHEMA.md \"failure_cause\"): planner (the reference "
+       "itself came within the vehicle radius of the obstacle), tracking (the reference was clear, the body "
+       "was not), prediction (clear of the tracked motion, not of the true one), perception (the obstacle "
+       "was not tracked at the last plan), deadlock (timeout), bounds (out of bounds), error; "
+       "\"unattributed\": collisions of a file written before the cause was recorded.\n\n"
+       "| Method | Obstacles | n | success | planner | tracking | prediction | perception | deadlock | "
+       "bounds | error | unattributed |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : g.methods) {
     for (int c : g.counts) {
       auto it = g.cells.find({m, c});
       if (it == g.cells.end()) continue;
       const Cell& k = it->second;
-      o << "| " << MethodLabel(m) << " | " << c << " | " << k.n << " | " << k.success << " | " << k.dynamic
-        << " | " << k.stat << " | " << k.ground + k.other_collision << " | " << k.timeout << " | "
-        << k.out_of_bounds << " | " << k.error << " |\n";
+      o << "| " << MethodLabel(m) << " | " << c << " | " << k.n << " | " << k.success << " |";
+      for (bench::FailureCause cause : kCauses) o << " " << CauseCount(k, cause) << " |";
+      o << " " << k.unattributed << " |\n";
     }
   }
   o << "\n## Table II: ablation over successful trials (mean / median)\n\n"
-       "\"Replans\" counts switches into Initial mode after the first, \"Backup\" switches into Backup "
-       "mode; n = successful trials. Paper (SPOT only) means in the last column. \"Flown max\": the "
-       "largest speed and acceleration the loop measured over all trials of the cell (cap in brackets; "
-       "flagged above 1.15x the cap).\n\n"
+       "\"Replans\" counts Initial plans handed over and flown after the first, \"Backup\" backup "
+       "flights (results/SCHEMA.md); n = successful trials. Paper (SPOT only) means in the last column. \"Flown max\": the "
+       "largest speed and acceleration the loop measured over all trials of the cell (cap in brackets); "
+       "\"Tracking failures\": the share of the cell's failures whose cause is tracking.\n\n"
        "| Method | Obstacles | n | Length (m) | Replans | Backup | Time (s) | Flown max speed (m/s) | "
-       "Flown max accel (m/s^2) | paper: length, replans, backup, time |\n"
-       "|---|---|---|---|---|---|---|---|---|---|\n";
+       "Flown max accel (m/s^2) | Tracking failures | paper: length, replans, backup, time |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : g.methods) {
     for (int c : g.counts) {
       auto it = g.cells.find({m, c});
@@ -192,7 +215,8 @@ void Markdown(const Grid& g, std::ostringstream& o) {
       o << "| " << MethodLabel(m) << " | " << c << " | " << k.success << " | " << mm(k.length, "%.2f") << " | "
         << mm(k.replans, "%.1f") << " | " << mm(k.backups, "%.1f") << " | " << mm(k.time, "%.2f") << " | "
         << capped(k.max_speed, cap == g.caps.end() ? 0.0 : cap->second.max_speed_mps) << " | "
-        << capped(k.max_accel, cap == g.caps.end() ? 0.0 : cap->second.max_accel_mps2) << CapFlag(g, m, k) << " | ";
+        << capped(k.max_accel, cap == g.caps.end() ? 0.0 : cap->second.max_accel_mps2) << " | " << TrackingShare(k)
+        << " | ";
       PaperAblation p;
       if (g.paper_scenario && PaperAblationFor(m, c, &p)) {
         o << F("%.2f", p.length_m) << ", " << F("%.0f", p.replans) << ", " << F("%.0f", p.backups) << ", "
@@ -247,8 +271,7 @@ void Latex(const Grid& g, std::ostringstream& o) {
       };
       o << LatexLabel(m) << " & " << c << " & " << k.success << " & " << mm(k.length, "%.2f") << " & "
         << mm(k.replans, "%.1f") << " & " << mm(k.backups, "%.1f") << " & " << mm(k.time, "%.2f") << " & "
-        << F("%.2f", k.max_speed) << " & " << F("%.2f", k.max_accel) << (CapFlag(g, m, k).empty() ? "" : "$^\\dagger$")
-        << " \\\\\n";
+        << F("%.2f", k.max_speed) << " & " << F("%.2f", k.max_accel) << " \\\\\n";
     }
   }
   o << "\\bottomrule\n\\end{tabular}%\n}\n\\end{table}\n";
@@ -277,14 +300,19 @@ void Csv(const Grid& g, const std::string& cell_name, bool header, std::ostrings
       row("failures", "timeout", k.timeout, k.n);
       row("failures", "out_of_bounds", k.out_of_bounds, k.n);
       row("failures", "error", k.error, k.n);
+      for (bench::FailureCause cause : kCauses)
+        row("failures", (std::string("cause_") + bench::to_string(cause)).c_str(), CauseCount(k, cause), k.n);
+      row("failures", "cause_unattributed", k.unattributed, k.n);
       row("flown", "max_speed_mps", k.max_speed, k.n);
       row("flown", "max_accel_mps2", k.max_accel, k.n);
       const auto cap = g.caps.find(m);
       if (cap != g.caps.end()) {
         row("flown", "cap_speed_mps", cap->second.max_speed_mps, k.n);
         row("flown", "cap_accel_mps2", cap->second.max_accel_mps2, k.n);
-        row("flown", "above_flag", CapFlag(g, m, k).empty() ? 0 : 1, k.n);
       }
+      if (k.failures() > 0)
+        row("failures", "tracking_share", static_cast<double>(CauseCount(k, bench::FailureCause::kTracking)) / k.failures(),
+            k.failures());
       if (k.success > 0) {
         row("II", "length_m_mean", Mean(k.length), k.success);
         row("II", "length_m_median", Median(k.length), k.success);

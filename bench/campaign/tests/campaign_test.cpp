@@ -106,7 +106,7 @@ TEST(Csv, HeaderHasTheSchemaColumnsInOrder) {
   EXPECT_EQ(TrialCsvHeader(),
             "scenario,method,obstacles,trial,seed,outcome,collision_with,path_length_m,flight_time_s,replans,"
             "backups,min_clearance_m,plan_calls,plan_ms_median,plan_ms_max,wall_s,message,max_speed_mps,"
-            "max_accel_mps2,cell\n");
+            "max_accel_mps2,cell,failure_cause,max_tracking_error_m,rms_tracking_error_m\n");
 }
 
 TEST(Csv, NewColumnsRoundTripAndFirstSchemaFilesStillRead) {
@@ -140,6 +140,38 @@ TEST(Csv, NewColumnsRoundTripAndFirstSchemaFilesStillRead) {
   EXPECT_TRUE(rows[0].cell.empty());
   // A row of neither width is malformed.
   EXPECT_FALSE(ParseTrialRow("paper,spot,10,0,42,success,none,16.5,20.1,1,0,0.4,100,1.0,2.0,3.0,\"\",1.0", &back, &e));
+}
+
+TEST(Csv, FailureCauseAndTrackingErrorsRoundTripAndSecondSchemaRowsStillRead) {
+  TrialRecord r = Sample();
+  r.outcome = Outcome::kCollision;
+  r.failure_cause = bench::FailureCause::kPrediction;
+  r.max_tracking_error_m = 0.071234;
+  r.rms_tracking_error_m = 0.021;
+  TrialRecord back;
+  std::string e;
+  std::string row = FormatTrialRow(r);
+  row.pop_back();
+  ASSERT_TRUE(ParseTrialRow(row, &back, &e)) << e;
+  EXPECT_EQ(back.failure_cause, bench::FailureCause::kPrediction);
+  EXPECT_DOUBLE_EQ(back.max_tracking_error_m, 0.071234);
+  EXPECT_DOUBLE_EQ(back.rms_tracking_error_m, 0.021);
+  // The same row without the three new columns (a file of the second schema, 20 columns): a
+  // timeout's cause follows from its outcome, a collision's stays unattributed.
+  const std::string second = row.substr(0, row.rfind(',', row.rfind(',', row.rfind(',') - 1) - 1));
+  ASSERT_TRUE(ParseTrialRow(second, &back, &e)) << e;
+  EXPECT_EQ(back.failure_cause, bench::FailureCause::kNone);
+  EXPECT_EQ(back.max_tracking_error_m, 0.0);
+  r.outcome = Outcome::kTimeout;
+  r.failure_cause = bench::FailureCause::kNone;
+  row = FormatTrialRow(r);
+  row.pop_back();
+  EXPECT_NE(row.find(",deadlock,"), std::string::npos) << row;  // the row states its implied cause
+  ASSERT_TRUE(ParseTrialRow(row.substr(0, row.rfind(',', row.rfind(',', row.rfind(',') - 1) - 1)), &back, &e)) << e;
+  EXPECT_EQ(back.failure_cause, bench::FailureCause::kDeadlock);
+  // An unknown cause is malformed.
+  const std::string bad = row.substr(0, row.find(",deadlock,")) + ",bogus," + row.substr(row.find(",deadlock,") + 10);
+  EXPECT_FALSE(ParseTrialRow(bad, &back, &e));
 }
 
 TEST(Csv, TornLastLineIsSkippedAndReported) {

@@ -29,13 +29,10 @@ std::string MethodLabel(const std::string& method);
 // The paper's Table I success rate [%] for a method and count; negative when it has none.
 double PaperSuccessPercent(const std::string& method, int obstacles);
 
-// A flown maximum above this factor of the method's cap is flagged in the tables.
-inline constexpr double kFlownCapFlag = 1.15;
-
 // Render both tables (and the failure breakdown) in the given format. Rows may be in any order.
 // Rows of a sweep are grouped by their cell (one set of tables per cell, in the cells' order).
-// `caps` (method -> declared caps; optional) flags cells whose flown maximum speed or
-// acceleration exceeds kFlownCapFlag x the cap.
+// `caps` (method -> declared caps; optional) are shown beside the flown maxima. The failure
+// breakdown groups failures by cause; Table II gives the share of failures caused by tracking.
 std::string RenderTables(const std::vector<bench::TrialRecord>& rows, TableFormat format,
                          const std::map<std::string, DynamicLimits>& caps = {});
 
