@@ -13,7 +13,7 @@ spot_add_library(spot_loop ALIAS spot::loop
        spot::sogm)
 
 spot_add_test(spot_loop_tests
-  SOURCES tests/loop_test.cpp tests/registry_test.cpp tests/rules_test.cpp
+  SOURCES tests/loop_test.cpp tests/registry_test.cpp tests/rules_test.cpp tests/outcome_test.cpp
   DEPS spot::loop)
 if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_loop_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

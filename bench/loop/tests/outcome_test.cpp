@@ -1,0 +1,243 @@
+// Failure causes and flight counters through the real loop (issue 23): one scripted world per
+// cause, each asserting the cause the loop attributes; a backup that does not move is not counted,
+// a flown one is, once per backup flight.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "test_worlds.hpp"
+#include "spot/loop/closed_loop.hpp"
+#include "spot/loop/method_registry.hpp"
+
+namespace spot::loop {
+namespace {
+
+using bench::FailureCause;
+using bench::Outcome;
+
+// A planner whose every call is a script: f(request, call index) -> result.
+class Scripted final : public Planner {
+ public:
+  using Script = std::function<PlanResult(const PlanRequest&, int)>;
+  Scripted(Script f, double period_s) : f_(std::move(f)), period_s_(period_s) {}
+  std::string_view name() const override { return "scripted"; }
+  double period_s() const override { return period_s_; }
+  double max_speed_mps() const override { return 6.0; }
+  void reset(std::uint64_t) override { call_ = 0; }
+  PlanResult plan(const PlanRequest& req) override { return f_(req, call_++); }
+
+ private:
+  Script f_;
+  double period_s_;
+  int call_ = 0;
+};
+
+// Rest at p over [t, t + 1] (the reference holds p from t on).
+PiecewisePolynomial Hold(const Vec3& p, double t) {
+  State a, b;
+  a.p = b.p = p;
+  a.t_s = t;
+  b.t_s = t + 1.0;
+  return PiecewisePolynomial::QuinticBetween(a, b);
+}
+
+// Rest to rest from a to b over [t, t + T].
+PiecewisePolynomial Line(const Vec3& a, const Vec3& b, double t, double T) {
+  State s, e;
+  s.p = a;
+  s.t_s = t;
+  e.p = b;
+  e.t_s = t + T;
+  return PiecewisePolynomial::QuinticBetween(s, e);
+}
+
+PlanResult NewTrajectory(PiecewisePolynomial traj, PlannerMode mode, std::vector<PlannerMode> switches = {}) {
+  PlanResult r;
+  r.status = PlanStatus::kNewTrajectory;
+  r.trajectory = std::move(traj);
+  r.mode = mode;
+  r.mode_switches = std::move(switches);
+  return r;
+}
+
+PlanResult Keep(PlannerMode mode) {
+  PlanResult r;
+  r.status = PlanStatus::kKeepTrajectory;
+  r.mode = mode;
+  return r;
+}
+
+bench::TrialRecord Fly(const scenario::ScenarioSpec& spec, const WorldDef& world, Scripted::Script script,
+                       double period_s = 0.2) {
+  MethodRegistry m;
+  m.add({"scripted", {}, [script, period_s](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
+           return std::unique_ptr<Planner>(new Scripted(script, period_s));
+         }, {}});
+  bench::TrialConfig c;
+  c.scenario = &spec;
+  c.method.name = "scripted";
+  c.world = world;
+  c.seed = 7;
+  c.methods = &m;
+  return bench::RunTrial(c);
+}
+
+CylinderDef Cylinder(Vec2 c, double r, Vec2 v = Vec2::Zero()) {
+  CylinderDef d;
+  d.center_xy = c;
+  d.radius_m = r;
+  d.velocity_xy = v;
+  return d;
+}
+
+TEST(FailureCause, ReferenceThroughAStaticPillarIsPlanner) {
+  scenario::ScenarioSpec spec;
+  WorldDef w = test::EmptyPaperWorld();
+  w.cylinders.push_back(Cylinder(Vec2(8, 0), 0.4));
+  const bench::TrialRecord r = Fly(spec, w, [&](const PlanRequest& q, int k) {
+    return k == 0 ? NewTrajectory(Line(q.start.p, w.goal, q.start.t_s, 30.0), PlannerMode::kIncremental, {PlannerMode::kInitial})
+                  : Keep(PlannerMode::kIncremental);
+  });
+  ASSERT_EQ(r.outcome, Outcome::kCollision) << r.message;
+  EXPECT_EQ(r.failure_cause, FailureCause::kPlanner) << r.message;
+  EXPECT_NE(r.message.find("cause planner"), std::string::npos) << r.message;
+  // The body followed the slow line closely: the tracking errors are small and measured.
+  EXPECT_GT(r.max_tracking_error_m, 0.0);
+  EXPECT_LT(r.max_tracking_error_m, 0.1);
+  EXPECT_LE(r.rms_tracking_error_m, r.max_tracking_error_m);
+}
+
+TEST(FailureCause, ClearReferenceButASluggishBodyIsTracking) {
+  // The reference rushes toward a pillar and, at x = 5.5, stops dead 0.4 m before its surface
+  // (clear by 0.1 m beyond the vehicle radius); a vehicle with little thrust margin cannot stop in
+  // time and touches the pillar.
+  scenario::ScenarioSpec spec;
+  spec.vehicle.thrust_to_weight = 1.3;
+  WorldDef w = test::EmptyPaperWorld();
+  w.cylinders.push_back(Cylinder(Vec2(8, 0), 0.4));
+  const Vec3 stop(8.0 - 0.4 - 0.4, 0, 1.5);
+  bool stopped = false;
+  const bench::TrialRecord r = Fly(spec, w, [&](const PlanRequest& q, int k) {
+    if (k == 0) return NewTrajectory(Line(q.start.p, Vec3(14, 0, 1.5), q.start.t_s, 6.0), PlannerMode::kIncremental);
+    if (!stopped && q.measured.p.x() > 5.5) {
+      stopped = true;
+      return NewTrajectory(Hold(stop, q.t_now_s), PlannerMode::kIncremental);
+    }
+    return Keep(PlannerMode::kIncremental);
+  });
+  ASSERT_TRUE(stopped);
+  ASSERT_EQ(r.outcome, Outcome::kCollision) << r.message;
+  EXPECT_EQ(r.failure_cause, FailureCause::kTracking) << r.message;
+  // The body overshot the reference by more than the 0.1 m of clearance it had.
+  EXPECT_GT(r.max_tracking_error_m, 0.1);
+}
+
+TEST(FailureCause, ObstacleReflectedAtTheWallIntoAReferenceClearOfItsPredictionIsPrediction) {
+  // One plan at t = 0 (period 100 s): hover at P. The obstacle heads diagonally for the wall
+  // y = 8, reflects there and comes back onto P; its straight-line prediction (as tracked at
+  // t = 0) would have passed 0.9 m from P.
+  scenario::ScenarioSpec spec;
+  WorldDef w = test::EmptyPaperWorld();
+  w.start = Vec3(8.5, 7.3, 1.5);
+  w.cylinders.push_back(Cylinder(Vec2(6, 6), 0.4, Vec2(0.5, 0.5)));
+  const bench::TrialRecord r = Fly(
+      spec, w, [&](const PlanRequest& q, int) { return NewTrajectory(Hold(w.start, q.start.t_s), PlannerMode::kIncremental); },
+      100.0);
+  ASSERT_EQ(r.outcome, Outcome::kCollision) << r.message;
+  EXPECT_GT(r.flight_time_s, 4.0);  // after the reflection at t = 4 s
+  EXPECT_EQ(r.failure_cause, FailureCause::kPrediction) << r.message;
+}
+
+TEST(FailureCause, ObstacleTheTrackerNeverReportedIsPerception) {
+  // The same hover with an obstacle coming straight at it, which the tracker never reports (every
+  // report drops it, as if it stayed hidden until impact): the reference was not clear of it, but
+  // the planner was never told.
+  scenario::ScenarioSpec spec;
+  spec.tracker.dropout_probability = 1.0;
+  WorldDef w = test::EmptyPaperWorld();
+  w.start = Vec3(8, 0, 1.5);
+  w.cylinders.push_back(Cylinder(Vec2(5, 0), 0.4, Vec2(0.5, 0)));
+  const bench::TrialRecord r = Fly(
+      spec, w, [&](const PlanRequest& q, int) { return NewTrajectory(Hold(w.start, q.start.t_s), PlannerMode::kIncremental); },
+      100.0);
+  ASSERT_EQ(r.outcome, Outcome::kCollision) << r.message;
+  EXPECT_EQ(r.failure_cause, FailureCause::kPerception) << r.message;
+  // Tracked, the same collision is the planner's (its prediction was exact).
+  spec.tracker.dropout_probability = 0.0;
+  const bench::TrialRecord tracked = Fly(
+      spec, w, [&](const PlanRequest& q, int) { return NewTrajectory(Hold(w.start, q.start.t_s), PlannerMode::kIncremental); },
+      100.0);
+  ASSERT_EQ(tracked.outcome, Outcome::kCollision) << tracked.message;
+  EXPECT_EQ(tracked.failure_cause, FailureCause::kPlanner) << tracked.message;
+}
+
+TEST(FailureCause, GoalWalledInIsDeadlockForSpot) {
+  // Eight pillars in a ring of 1.3 m around the goal leave gaps of 0.12 m: SPOT finds no path,
+  // holds (the goal region is occupied) and times out.
+  scenario::ScenarioSpec spec;
+  spec.time_limit_s = 15.0;
+  WorldDef w = test::EmptyPaperWorld();
+  w.goal = Vec3(10, 0, 1.5);
+  for (int k = 0; k < 8; ++k) {
+    const double a = k * 3.14159265358979323846 / 4.0;
+    w.cylinders.push_back(Cylinder(Vec2(10 + 1.3 * std::cos(a), 1.3 * std::sin(a)), 0.45));
+  }
+  bench::TrialConfig c;
+  c.scenario = &spec;
+  c.method.name = "spot";
+  c.world = w;
+  c.seed = 7;
+  const bench::TrialRecord r = bench::RunTrial(c);
+  ASSERT_EQ(r.outcome, Outcome::kTimeout) << r.message;
+  EXPECT_EQ(r.failure_cause, FailureCause::kDeadlock);
+}
+
+TEST(FlightCounters, ABackupThatDoesNotMoveIsNotCountedAFlownOneIsOncePerFlight) {
+  scenario::ScenarioSpec spec;
+  spec.time_limit_s = 12.0;
+  const WorldDef w = test::EmptyPaperWorld();
+  // Calls: 0 plan; 5 a backup that holds in place (no flight); 10, 11 two backups that move (one
+  // flight: Backup -> Backup replans continue it); 20 back to the goal (an Initial plan: 1 replan);
+  // 30 a backup entered and left within the call (its trajectory is the Initial plan's).
+  const bench::TrialRecord r = Fly(spec, w, [&](const PlanRequest& q, int k) {
+    const Vec3 p = q.start.p;
+    switch (k) {
+      case 0: return NewTrajectory(Line(p, p + Vec3(2, 0, 0), q.start.t_s, 8.0), PlannerMode::kIncremental, {PlannerMode::kInitial, PlannerMode::kIncremental});
+      case 5: return NewTrajectory(Hold(p, q.start.t_s), PlannerMode::kBackup, {PlannerMode::kBackup});
+      case 10: return NewTrajectory(Line(p, p + Vec3(0, 1, 0), q.start.t_s, 3.0), PlannerMode::kBackup, {PlannerMode::kBackup});
+      case 11: return NewTrajectory(Line(p, p + Vec3(0, 1.5, 0), q.start.t_s, 3.0), PlannerMode::kBackup, {PlannerMode::kBackup});
+      case 20: return NewTrajectory(Line(p, p + Vec3(2, 0, 0), q.start.t_s, 4.0), PlannerMode::kIncremental, {PlannerMode::kInitial, PlannerMode::kIncremental});
+      case 30:
+        return NewTrajectory(Line(p, p + Vec3(2, 0, 0), q.start.t_s, 4.0), PlannerMode::kIncremental,
+                             {PlannerMode::kBackup, PlannerMode::kInitial, PlannerMode::kIncremental});
+      default: return Keep(k < 5 ? PlannerMode::kIncremental : k < 10 ? PlannerMode::kBackup : k < 20 ? PlannerMode::kBackup : PlannerMode::kIncremental);
+    }
+  });
+  ASSERT_EQ(r.outcome, Outcome::kTimeout) << r.message;
+  EXPECT_EQ(r.backups, 1);
+  // Initial plans flown: calls 0, 20 and 30; replans = 2 (the first is the plan).
+  EXPECT_EQ(r.replans, 2);
+}
+
+TEST(FlightCounters, HoverBrakeIsNotABackupAndTwoSeparateBackupFlightsCountTwice) {
+  scenario::ScenarioSpec spec;
+  spec.time_limit_s = 10.0;
+  const WorldDef w = test::EmptyPaperWorld();
+  const bench::TrialRecord r = Fly(spec, w, [&](const PlanRequest& q, int k) {
+    const Vec3 p = q.start.p;
+    if (k == 0) return NewTrajectory(Line(p, p + Vec3(1, 0, 0), q.start.t_s, 4.0), PlannerMode::kIncremental, {PlannerMode::kInitial, PlannerMode::kIncremental});
+    if (k == 5 || k == 25) return NewTrajectory(Line(p, p + Vec3(0, 1, 0), q.start.t_s, 2.0), PlannerMode::kBackup, {PlannerMode::kBackup});
+    if (k == 15) return NewTrajectory(Hold(p, q.start.t_s), PlannerMode::kHover, {PlannerMode::kHover});
+    return Keep(k < 5 ? PlannerMode::kIncremental : k < 15 ? PlannerMode::kBackup : k < 25 ? PlannerMode::kHover : PlannerMode::kBackup);
+  });
+  EXPECT_EQ(r.backups, 2) << r.message;
+  EXPECT_EQ(r.replans, 0);
+}
+
+}  // namespace
+}  // namespace spot::loop
