@@ -191,3 +191,70 @@ TEST(SpotPlanner, SameSeedGivesTheSameFlight) {
 
 }  // namespace
 }  // namespace spot
+
+namespace spot {
+namespace {
+
+// The situation of results/paper, 30 obstacles, trial 10 (issue 23): the goal lies on the arena's
+// face x = 16, and a slow obstacle is parked beside it (surface 0.3 m from the goal, leaving at
+// 0.06 m/s). Before, the state machine alternated Hover ("hover unsafe") and a braking Backup in
+// place every 0.2 s for 20 s. Now: no more than 4 mode switches in any 2 s while the vehicle
+// moves less than 0.5 m, and an arrival within the success ball.
+// Flies the situation with `options`; returns the arrival time (negative: none within 60 s) and
+// checks the livelock bound over every 2 s window.
+double FlyParkedGoal(const SpotOptions& options, int* n_switches) {
+  const Vec3 start(12.0, -1.85, 1.5);
+  const std::vector<MovingCylinder> world = {{Vec2(15.7, 0.5), 0.3, Vec2(0, 0.06)}};
+  SpotPlanner planner(options);
+  planner.reset(10);
+  PiecewisePolynomial active;
+  struct Switch {
+    double t;
+    Vec3 p;
+  };
+  std::vector<Switch> switches;
+  double t_arrive = -1.0;
+  for (double t = 0.0; t < 60.0; t += planner.period_s()) {
+    PlanRequest req = MakeRequest(t, active, start, world, kGoal);
+    req.bounds = Aabb{Vec3(0, -8, 0.8), Vec3(16, 8, 3.0)};  // the arena: the goal is on its face
+    const PlanResult r = planner.plan(req);
+    EXPECT_NE(r.status, PlanStatus::kError) << r.message;
+    for (std::size_t k = 0; k < r.mode_switches.size(); ++k) switches.push_back({t, req.measured.p});
+    Apply(r, &active);
+    if ((req.measured.p - kGoal).norm() <= 1.0) {
+      t_arrive = t;
+      break;
+    }
+  }
+  for (std::size_t i = 0; i < switches.size(); ++i) {
+    std::size_t j = i;
+    double moved = 0.0;
+    while (j + 1 < switches.size() && switches[j + 1].t < switches[i].t + 2.0) {
+      ++j;
+      moved = std::max(moved, (switches[j].p - switches[i].p).norm());
+    }
+    if (j - i + 1 > 4) {
+      EXPECT_GE(moved, 0.5) << (j - i + 1) << " switches from t=" << switches[i].t;
+    }
+  }
+  *n_switches = static_cast<int>(switches.size());
+  return t_arrive;
+}
+
+TEST(SpotPlanner, GoalOnTheArenaFaceWithAParkedObstacleNeitherLivelocksNorFailsToArrive) {
+  int n = 0;
+  // A free point of the success ball is reachable at once.
+  const double t_region = FlyParkedGoal(SpotOptions{}, &n);
+  EXPECT_GT(t_region, 0.0) << "no arrival within 60 s; " << n << " mode switches";
+  std::printf("parked obstacle, goal region: arrival at %.1f s, %d mode switches\n", t_region, n);
+  // Only the goal itself (occupied until the obstacle has moved on, about 12 s): SPOT holds at a
+  // standoff without cycling and arrives once the obstacle leaves.
+  SpotOptions centre_only;
+  centre_only.goal_region_m = 0.0;
+  const double t_centre = FlyParkedGoal(centre_only, &n);
+  EXPECT_GT(t_centre, 0.0) << "no arrival within 60 s; " << n << " mode switches";
+  std::printf("parked obstacle, goal centre only: arrival at %.1f s, %d mode switches\n", t_centre, n);
+}
+
+}  // namespace
+}  // namespace spot
