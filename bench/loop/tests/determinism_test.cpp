@@ -148,7 +148,16 @@ TEST(Determinism, StraightTrialRecordsMatchRecordedHashes) {
     c.seed = scenario::TrialSeed(1, spec.name, rc.obstacles, rc.trial);
     c.world = scenario::GenerateWorld(spec, rc.obstacles, c.seed);
     c.methods = &registry;
-    const TrialRecord r = RunTrial(c);
+    TrialRecord r = RunTrial(c);
+    // The failure cause's evidence (issue 23) was appended to the message after these hashes were
+    // recorded; without it the record must be the recorded one (the flight did not change).
+    if (r.outcome != Outcome::kSuccess) {
+      EXPECT_NE(r.failure_cause, FailureCause::kNone);
+      const std::size_t at = r.message.find("; cause ");
+      ASSERT_NE(at, std::string::npos) << r.message;
+      const std::size_t end = r.message.find("; ", at + 2);
+      r.message.erase(at, end == std::string::npos ? std::string::npos : end - at);
+    }
     EXPECT_EQ(Hex(RecordHash(r)), rc.hash)
         << "straight " << rc.obstacles << "/" << rc.trial << ": outcome " << to_string(r.outcome) << ", "
         << r.path_length_m << " m, " << r.flight_time_s << " s, message '" << r.message << "'";
