@@ -235,11 +235,12 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diag
     pos = nl + 1;
     ++line_no;
     if (line_no == 1) {
-      // The current header (possibly followed by later columns), or the first schema's.
-      std::string first;
+      // The current header (possibly followed by later columns), or the first or second schema's.
+      std::string first, second;
       for (std::size_t i = 0; i < kFirstSchemaColumns; ++i) first += (i ? "," : "") + TrialCsvColumns()[i];
+      for (std::size_t i = 0; i < kSecondSchemaColumns; ++i) second += (i ? "," : "") + TrialCsvColumns()[i];
       const std::string current = TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1);
-      if (line != first && line.rfind(current, 0) != 0) {
+      if (line != first && line != second && line.rfind(current, 0) != 0) {
         *error = Diagnostic{SourceMark{path, 1, 1}, "", "not a trials.csv header (expected the columns of results/SCHEMA.md)"};
         return false;
       }

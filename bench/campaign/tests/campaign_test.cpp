@@ -169,6 +169,20 @@ TEST(Csv, FailureCauseAndTrackingErrorsRoundTripAndSecondSchemaRowsStillRead) {
   EXPECT_NE(row.find(",deadlock,"), std::string::npos) << row;  // the row states its implied cause
   ASSERT_TRUE(ParseTrialRow(row.substr(0, row.rfind(',', row.rfind(',', row.rfind(',') - 1) - 1)), &back, &e)) << e;
   EXPECT_EQ(back.failure_cause, bench::FailureCause::kDeadlock);
+  // A whole file of the second schema (the committed result folders) reads.
+  const std::string path = ::testing::TempDir() + "/second_schema_trials.csv";
+  {
+    std::string header = TrialCsvHeader();
+    header = header.substr(0, header.find(",failure_cause")) + "\n";
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs((header + second + "\n").c_str(), f);
+    std::fclose(f);
+  }
+  std::vector<TrialRecord> rows;
+  ASSERT_TRUE(ReadTrialsCsv(path, &rows, &e)) << e;
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].outcome, Outcome::kCollision);
+  EXPECT_EQ(rows[0].failure_cause, bench::FailureCause::kNone);
   // An unknown cause is malformed.
   const std::string bad = row.substr(0, row.find(",deadlock,")) + ",bogus," + row.substr(row.find(",deadlock,") + 10);
   EXPECT_FALSE(ParseTrialRow(bad, &back, &e));

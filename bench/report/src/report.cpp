@@ -174,7 +174,7 @@ struct LoadedTrials {
 std::string CanonicalTrialLine(const std::vector<std::string>& row, const std::vector<int>& idx) {
   const std::vector<std::string>& cols = campaign::TrialCsvColumns();
   std::string line;
-  for (std::size_t k = 0; k < cols.size(); ++k) {
+  for (std::size_t k = 0; k < idx.size(); ++k) {
     std::string cell = row[static_cast<std::size_t>(idx[k])];
     if (cols[k] == "message") {
       std::string q = "\"";
@@ -202,10 +202,16 @@ int LoadTrials(const std::string& dir, LoadedTrials* out, std::ostream& err) {
     return 2;
   }
   std::vector<int> idx;
-  for (const std::string& c : campaign::TrialCsvColumns()) {
-    idx.push_back(out->csv.column(c));
-    if (idx.back() < 0) {
-      err << "spotsim: error: " << csv_path << ": no column '" << c << "'\n";
+  for (const std::string& c : campaign::TrialCsvColumns()) idx.push_back(out->csv.column(c));
+  // Columns appended by a later schema (failure_cause, max_tracking_error_m, rms_tracking_error_m)
+  // may be missing altogether: files written before them are read with their defaults.
+  constexpr std::size_t kSecondSchemaColumns = 20;
+  if (idx.size() > kSecondSchemaColumns &&
+      std::all_of(idx.begin() + kSecondSchemaColumns, idx.end(), [](int i) { return i < 0; }))
+    idx.resize(kSecondSchemaColumns);
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    if (idx[k] < 0) {
+      err << "spotsim: error: " << csv_path << ": no column '" << campaign::TrialCsvColumns()[k] << "'\n";
       return 2;
     }
   }

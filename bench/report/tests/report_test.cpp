@@ -429,14 +429,15 @@ TEST_F(Campaign, TableIIShowsTheFlownMaximaWhenTrialsCsvHasThem) {
   std::ofstream out(d + "/trials.csv");
   std::string line;
   std::getline(in, line);
-  // This build's trials.csv already ends with the three appended columns: replace their values.
+  // This build's trials.csv already has the appended columns (from max_speed_mps on): drop them
+  // and write the first three again with chosen values.
   const std::string appended = ",max_speed_mps,max_accel_mps2,cell";
-  const bool has_appended = line.size() > appended.size() &&
-                            line.compare(line.size() - appended.size(), appended.size(), appended) == 0;
+  const std::size_t from = line.find(",max_speed_mps,");
+  const int trailing = from == std::string::npos
+                           ? 0
+                           : static_cast<int>(std::count(line.begin() + static_cast<long>(from), line.end(), ','));
   auto strip = [&](std::string s) {
-    if (has_appended) {
-      for (int k = 0; k < 3; ++k) s.erase(s.rfind(','));  // cell is empty, the maxima are plain numbers
-    }
+    for (int k = 0; k < trailing; ++k) s.erase(s.rfind(','));  // the appended fields hold no commas
     return s;
   };
   out << strip(line) << appended << "\n";

@@ -200,7 +200,10 @@ struct StRrtStar::Impl {
       const double dg = (g - n.p).norm();
       const double t_goal = n.t_s + std::max(dg / opt.tree_speed_mps, 1e-6);
       const bool clear = map.clearance_capped(g, t_goal, opt.goal_min_clearance_m) >= opt.goal_min_clearance_m;
-      // The region's circle serves only when the centre itself is occupied at that time.
+      // The region's circle serves only when the centre itself is occupied at that time, and by a
+      // moving obstacle: a goal covered by a static one stays unreachable (a point of the circle
+      // behind it may merely be unseen, and "unseen" reads as free in a mapless planner).
+      if (k == 0 && !clear && map.static_distance(g) < opt.goal_min_clearance_m) return;
       if (k == 0 && clear && !(dg < n.radius_m)) return;
       if (!(dg < n.radius_m) || !clear) continue;
       if (!edge_clear(map, n.p, n.t_s, g, t_goal)) continue;

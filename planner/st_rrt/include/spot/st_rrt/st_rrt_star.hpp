@@ -16,8 +16,10 @@
 // min(clearance - robot_radius_m, r_max_m). The goal is reached from a node whose sphere contains the
 // goal (or that admits an edge to it): the goal node gets t = t_n + |g - p_n| / v_tree, must itself
 // have clearance >= goal_min_clearance_m, and its edge must be clear. With a goal region
-// (StRrtProblem::goal_radius_m > 0) and the goal itself closer than goal_min_clearance_m to an
-// obstacle at the goal node's time, the goal node may be any free point of GoalRegionPoints (on
+// (StRrtProblem::goal_radius_m > 0) and the goal itself closer than goal_min_clearance_m to a
+// MOVING obstacle at the goal node's time (its static clearance is enough: a goal covered by a
+// static obstacle stays unreachable, since points behind it are merely unseen), the goal node may
+// be any free point of GoalRegionPoints (on
 // the region's horizontal circle, nearest to the node first): a goal whose centre is occupied (an
 // obstacle parked on it) stays reachable through a free point of the success ball.
 //
