@@ -6,7 +6,8 @@
 // collision (contact of the collision cylinder, or z < ground_z_m), timeout, error (planner threw,
 // returned kError or a non-finite trajectory, the simulation diverged, or the wall-clock
 // watchdog fired), out_of_bounds (left the arena's x-y box by more than the collision radius).
-// The rules, the same for every method: planners get the arena as bounds; each handed-over
+// Every failure gets its cause (failure_cause.hpp) and every trial its tracking errors; the
+// counters count flights (results/SCHEMA.md "Counters"). The rules, the same for every method: planners get the arena as bounds; each handed-over
 // trajectory is checked against kHandOverTolerance x the method's declared caps (count in
 // TrialRecord::limit_violations and the message); the flown maxima are measured (max_speed_mps:
 // |v| at every physics step; max_accel_mps2: |v(t) - v(t - 0.1 s)| / 0.1 s). Everything but the wall-clock fields is deterministic for a seed with the
