@@ -6,5 +6,5 @@ spot_add_library(spot_spot ALIAS spot::spot
 
 spot_add_test(spot_spot_tests
   SOURCES tests/safety_monitor_test.cpp tests/spot_planner_test.cpp tests/backup_encounter_test.cpp
-          tests/corridor_bounds_test.cpp
+          tests/corridor_bounds_test.cpp tests/cloud_filter_test.cpp
   DEPS spot::spot)
