@@ -8,11 +8,12 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/builtin_methods.cpp
     src/json_writer.cpp
     src/trace_writer.cpp
+    src/failure_cause.cpp
   DEPS spot::bench spot::core spot::world spot::sim spot::scenario spot::straight spot::spot spot::super
        spot::sogm)
 
 spot_add_test(spot_loop_tests
-  SOURCES tests/loop_test.cpp tests/registry_test.cpp tests/rules_test.cpp
+  SOURCES tests/loop_test.cpp tests/registry_test.cpp tests/rules_test.cpp tests/outcome_test.cpp
   DEPS spot::loop)
 if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_loop_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -21,6 +21,7 @@
 namespace spot::campaign {
 
 using bench::CollisionWith;
+using bench::FailureCause;
 using bench::Outcome;
 using bench::TrialRecord;
 
@@ -85,14 +86,28 @@ const std::vector<std::string>& TrialCsvColumns() {
   static const std::vector<std::string> kColumns = {
       "scenario", "method", "obstacles", "trial", "seed", "outcome", "collision_with",
       "path_length_m", "flight_time_s", "replans", "backups", "min_clearance_m", "plan_calls",
-      "plan_ms_median", "plan_ms_max", "wall_s", "message", "max_speed_mps", "max_accel_mps2", "cell"};
+      "plan_ms_median", "plan_ms_max", "wall_s", "message", "max_speed_mps", "max_accel_mps2", "cell",
+      "failure_cause", "max_tracking_error_m", "rms_tracking_error_m"};
   return kColumns;
 }
 
 namespace {
-// Columns of the first schema (before the flown maxima and the sweep cell were appended): files
-// written then are still read, the later columns taking their defaults.
+// Columns of the first schema (before the flown maxima and the sweep cell were appended) and of
+// the second (before the failure cause and the tracking errors): files written then are still
+// read, the later columns taking their defaults (the cause then follows from the outcome).
 constexpr std::size_t kFirstSchemaColumns = 17;
+constexpr std::size_t kSecondSchemaColumns = 20;
+
+bool ParseFailureCause(const std::string& s, FailureCause* out) {
+  for (FailureCause c : {FailureCause::kNone, FailureCause::kPlanner, FailureCause::kTracking, FailureCause::kPrediction,
+                         FailureCause::kPerception, FailureCause::kDeadlock, FailureCause::kBounds, FailureCause::kError}) {
+    if (s == bench::to_string(c)) {
+      *out = c;
+      return true;
+    }
+  }
+  return false;
+}
 }  // namespace
 
 std::string TrialCsvHeader() {
@@ -100,6 +115,17 @@ std::string TrialCsvHeader() {
   for (const std::string& c : TrialCsvColumns()) h += (h.empty() ? "" : ",") + c;
   return h + "\n";
 }
+
+namespace {
+// The cause written for a row: the record's, or the one its outcome implies (rows made outside the
+// loop, e.g. a runner's error row); a collision read from a file without the column stays empty
+// (unattributed: only the loop can attribute a collision).
+const char* FailureCauseOf(const TrialRecord& r) {
+  if (r.outcome == Outcome::kSuccess) return "";
+  if (r.failure_cause != FailureCause::kNone) return bench::to_string(r.failure_cause);
+  return r.outcome == Outcome::kCollision ? "" : bench::to_string(bench::CauseOfOutcome(r.outcome));
+}
+}  // namespace
 
 std::string FormatTrialRow(const TrialRecord& r) {
   std::ostringstream s;
@@ -109,7 +135,8 @@ std::string FormatTrialRow(const TrialRecord& r) {
     << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','
     << Fixed(r.plan_ms_median, 3) << ',' << Fixed(r.plan_ms_max, 3) << ',' << Fixed(r.wall_s, 3)
     << ',' << Quote(r.message) << ',' << Fixed(r.max_speed_mps, 6) << ',' << Fixed(r.max_accel_mps2, 6) << ','
-    << Quote(r.cell) << '\n';
+    << Quote(r.cell) << ',' << FailureCauseOf(r) << ',' << Fixed(r.max_tracking_error_m, 6) << ','
+    << Fixed(r.rms_tracking_error_m, 6) << '\n';
   return s.str();
 }
 
@@ -155,6 +182,10 @@ class RowFields {
   bool Collision(std::size_t i, bench::CollisionWith* out) {
     return Check(i, ParseCollisionWith(f_[i], out), "none, dynamic, static or ground");
   }
+  bool Cause(std::size_t i, bench::FailureCause* out) {
+    return Check(i, ParseFailureCause(f_[i], out),
+                 "empty, planner, tracking, prediction, perception, deadlock, bounds or error");
+  }
   const std::string& error() const { return error_; }
 
  private:
@@ -180,8 +211,8 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
     *error = "bad CSV quoting";
     return false;
   }
-  // A row of the first schema (17 columns) or of the current one.
-  if (f.size() != kFirstSchemaColumns && f.size() < TrialCsvColumns().size()) {
+  // A row of the first schema (17 columns), of the second (20) or of the current one.
+  if (f.size() != kFirstSchemaColumns && f.size() != kSecondSchemaColumns && f.size() < TrialCsvColumns().size()) {
     *error = "expected " + std::to_string(TrialCsvColumns().size()) + " columns, got " +
              std::to_string(f.size());
     return false;
@@ -199,6 +230,11 @@ bool ParseTrialRow(const std::string& line, TrialRecord* out, std::string* error
   if (ok && f.size() > kFirstSchemaColumns) {
     ok = v.Real(17, &r.max_speed_mps) && v.Real(18, &r.max_accel_mps2);
     r.cell = f[19];
+  }
+  if (ok && f.size() > kSecondSchemaColumns) {
+    ok = v.Cause(20, &r.failure_cause) && v.Real(21, &r.max_tracking_error_m) && v.Real(22, &r.rms_tracking_error_m);
+  } else if (ok && r.outcome != Outcome::kCollision) {
+    r.failure_cause = bench::CauseOfOutcome(r.outcome);  // a collision's cause is unknown here
   }
   if (!ok) {
     *error = v.error();
@@ -244,16 +280,17 @@ bool ReadTrialsCsv(const std::string& path, std::vector<TrialRecord>* rows, Diag
     pos = nl + 1;
     ++line_no;
     if (line_no == 1) {
-      // The current header (possibly followed by later columns), or the first schema's.
-      std::string first;
+      // The current header (possibly followed by later columns), or the first or second schema's.
+      std::string first, second;
       for (std::size_t i = 0; i < kFirstSchemaColumns; ++i) first += (i ? "," : "") + TrialCsvColumns()[i];
+      for (std::size_t i = 0; i < kSecondSchemaColumns; ++i) second += (i ? "," : "") + TrialCsvColumns()[i];
       const std::string current = TrialCsvHeader().substr(0, TrialCsvHeader().size() - 1);
       if (!line.empty() && line.back() == '\r') {
         *error = Diagnostic{SourceMark{path, 1, 1}, "", "the file has CR LF (Windows) line ends; trials.csv lines end in LF alone "
                                                       "(convert it, e.g. sed -i 's/\\r$//' trials.csv)"};
         return false;
       }
-      if (line != first && line.rfind(current, 0) != 0) {
+      if (line != first && line != second && line.rfind(current, 0) != 0) {
         *error = Diagnostic{SourceMark{path, 1, 1}, "", "not a trials.csv header (expected the columns of results/SCHEMA.md)"};
         return false;
       }
