@@ -116,16 +116,11 @@ std::string TrialCsvHeader() {
   return h + "\n";
 }
 
-namespace {
-// The cause written for a row: the record's, or the one its outcome implies (rows made outside the
-// loop, e.g. a runner's error row); a collision read from a file without the column stays empty
-// (unattributed: only the loop can attribute a collision).
-const char* FailureCauseOf(const TrialRecord& r) {
+std::string FailureCauseText(const TrialRecord& r) {
   if (r.outcome == Outcome::kSuccess) return "";
   if (r.failure_cause != FailureCause::kNone) return bench::to_string(r.failure_cause);
   return r.outcome == Outcome::kCollision ? "" : bench::to_string(bench::CauseOfOutcome(r.outcome));
 }
-}  // namespace
 
 std::string FormatTrialRow(const TrialRecord& r) {
   std::ostringstream s;
@@ -135,7 +130,7 @@ std::string FormatTrialRow(const TrialRecord& r) {
     << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','
     << Fixed(r.plan_ms_median, 3) << ',' << Fixed(r.plan_ms_max, 3) << ',' << Fixed(r.wall_s, 3)
     << ',' << Quote(r.message) << ',' << Fixed(r.max_speed_mps, 6) << ',' << Fixed(r.max_accel_mps2, 6) << ','
-    << Quote(r.cell) << ',' << FailureCauseOf(r) << ',' << Fixed(r.max_tracking_error_m, 6) << ','
+    << Quote(r.cell) << ',' << FailureCauseText(r) << ',' << Fixed(r.max_tracking_error_m, 6) << ','
     << Fixed(r.rms_tracking_error_m, 6) << '\n';
   return s.str();
 }

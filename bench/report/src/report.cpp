@@ -531,12 +531,23 @@ const std::vector<std::pair<const char*, const char*>>& BreakdownColumns() {
   return kColumns;
 }
 
-// The failure breakdown of one cell: every outcome per method and obstacle count (a row adds up to n).
+// The failure causes of the breakdown (csv metric, heading): the failures again, by cause.
+const std::vector<std::pair<const char*, const char*>>& CauseColumns() {
+  static const std::vector<std::pair<const char*, const char*>> kColumns = {
+      {"cause_planner", "planner"},   {"cause_tracking", "tracking"}, {"cause_prediction", "prediction"},
+      {"cause_perception", "perception"}, {"cause_deadlock", "deadlock"}, {"cause_bounds", "bounds"},
+      {"cause_error", "error"},       {"cause_unattributed", "unattributed"}};
+  return kColumns;
+}
+
+// The failure breakdown of one cell: every outcome per method and obstacle count (a row adds up to
+// n), then the same failures by cause (they add up to n minus the successes).
 void PageBreakdown(const TableNumbers& t, const std::string& cell, std::ostream& h) {
   const std::string sfx = IdSuffix(t.cell_ids, cell);
   h << "<h2 id=\"breakdown" << Html(sfx) << "\">Failure breakdown" << Html(CellTitle(cell)) << "</h2>\n<table id=\"failures"
     << Html(sfx) << "\"><tr><th class=\"l\">method</th><th>obstacles</th><th>n</th><th>success</th>";
   for (const auto& [metric, heading] : BreakdownColumns()) h << "<th>" << heading << "</th>";
+  for (const auto& [metric, heading] : CauseColumns()) h << "<th class=\"cause\">cause: " << heading << "</th>";
   h << "</tr>\n";
   for (const std::string& m : t.methods)
     for (int c : t.counts) {
@@ -545,6 +556,8 @@ void PageBreakdown(const TableNumbers& t, const std::string& cell, std::ostream&
       h << "<tr class=\"fb\"" << DataAttrs(cell, m, c) << "><td class=\"l\">" << Html(campaign::MethodLabel(m))
         << "</td><td>" << c << "</td><td>" << s.n << "</td><td>" << std::lround(s.value * s.n / 100.0) << "</td>";
       for (const auto& [metric, heading] : BreakdownColumns())
+        h << "<td>" << (t.get("failures", cell, m, c, metric, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
+      for (const auto& [metric, heading] : CauseColumns())
         h << "<td>" << (t.get("failures", cell, m, c, metric, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
       h << "</tr>\n";
     }
@@ -555,15 +568,18 @@ void PageBreakdown(const TableNumbers& t, const std::string& cell, std::ostream&
 std::string Capped(double v, bool has_cap, double cap) { return Fmt("%.2f", v) + (has_cap ? " [" + Fmt("%.2g", cap) + "]" : ""); }
 
 // Table II of one cell, as `spotsim table`: every method and count (n = successes, "-" without
-// one), mean / median, the flown maxima over all trials with the method's cap and the flag.
+// one), mean / median, the flown maxima over all trials with the method's cap, and the share of
+// the cell's failures whose cause is tracking.
 void PageTableII(const TableNumbers& t, const std::string& cell, std::ostream& h) {
   const std::string sfx = IdSuffix(t.cell_ids, cell);
   h << "<h2 id=\"table2" << Html(sfx) << "\">Table II: successful trials (mean / median)" << Html(CellTitle(cell))
     << "</h2>\n<p>Flown max: the largest speed and acceleration the loop measured over all trials of the cell "
-       "(cap in brackets; flagged above "
-    << Fmt("%.2f", campaign::kFlownCapFlag) << "x the cap).</p>\n<table id=\"table-ii" << Html(sfx)
+       "(cap in brackets). Tracking failures: the share of the cell's failures whose cause is tracking.</p>\n"
+       "<table id=\"table-ii"
+    << Html(sfx)
     << "\"><tr><th class=\"l\">method</th><th>obstacles</th><th>n</th><th>length (m)</th><th>replans</th>"
-       "<th>backups</th><th>time (s)</th><th>flown max speed (m/s)</th><th>flown max accel. (m/s&sup2;)</th></tr>\n";
+       "<th>backups</th><th>time (s)</th><th>flown max speed (m/s)</th><th>flown max accel. (m/s&sup2;)</th>"
+       "<th>tracking failures</th></tr>\n";
   for (const std::string& m : t.methods)
     for (int c : t.counts) {
       Val s, a, b;
@@ -584,12 +600,11 @@ void PageTableII(const TableNumbers& t, const std::string& cell, std::ostream& h
       t.get("flown", cell, m, c, "max_accel_mps2", &accel);
       const bool has_cap = t.get("flown", cell, m, c, "cap_speed_mps", &cap_speed) &&
                            t.get("flown", cell, m, c, "cap_accel_mps2", &cap_accel);
-      std::string flag;
-      if (has_cap && speed.value > campaign::kFlownCapFlag * cap_speed.value) flag += "speed";
-      if (has_cap && accel.value > campaign::kFlownCapFlag * cap_accel.value) flag += flag.empty() ? "accel" : "+accel";
+      Val share;
+      const bool any_failure = t.get("failures", cell, m, c, "tracking_share", &share);
       h << "<td>" << Capped(speed.value, has_cap, cap_speed.value) << "</td><td>"
-        << Capped(accel.value, has_cap, cap_accel.value)
-        << (flag.empty() ? "" : " <strong class=\"flag\">ABOVE " + Fmt("%g", campaign::kFlownCapFlag) + "x CAP (" + flag + ")</strong>")
+        << Capped(accel.value, has_cap, cap_accel.value) << "</td><td>"
+        << (any_failure ? Fmt("%.0f %%", 100.0 * share.value) : std::string("-"))
         << "</td></tr>\n";
     }
   h << "</table>\n";
@@ -659,6 +674,19 @@ void PageFigures(const ReportData& d, std::ostream& h) {
   }
 }
 
+// A failed trial's cause as the gallery groups it (results/SCHEMA.md "Failure causes").
+std::string CauseOf(const bench::TrialRecord& r) {
+  const std::string c = campaign::FailureCauseText(r);
+  return c.empty() ? "unattributed" : c;
+}
+
+// The causes in the order the gallery lists them.
+const std::vector<std::string>& GalleryCauses() {
+  static const std::vector<std::string> kCauses = {"planner",  "tracking", "prediction", "perception",
+                                                   "deadlock", "bounds",   "error",      "unattributed"};
+  return kCauses;
+}
+
 // The trace link and, for a failure without clips, the commands that make them; without a
 // trace, the command that retraces the trial.
 void PageFailureTrace(const ReportData& d, const Failure& f, const std::string& stem, std::ostream& h) {
@@ -694,6 +722,7 @@ void PageFailure(const ReportData& d, const Failure& f, std::ostream& h) {
     << Html(CellTitle(f.rec.cell)) << ": " << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("outcome"))]);
   if (f.rec.outcome == bench::Outcome::kCollision)
     h << " (" << Html(csv.rows[f.row][static_cast<std::size_t>(csv.column("collision_with"))]) << ")";
+  h << ", cause " << Html(CauseOf(f.rec));
   if (!f.rec.message.empty()) h << " <span class=\"msg\">&mdash; " << Html(f.rec.message) << "</span>";
   h << "</h4>\n";
   if (f.clip) {
@@ -710,20 +739,32 @@ void PageFailure(const ReportData& d, const Failure& f, std::ostream& h) {
   h << "</div>\n";
 }
 
-// The gallery of failed trials, per cell, with the legend of the clips.
+// The gallery of failed trials, per cell and cause, with the legend of the clips.
 void PageGallery(const ReportData& d, std::ostream& h) {
   h << "<h2 id=\"gallery\">Failed trials</h2>\n<p class=\"legend\">Clips: the last " << Fmt("%g", d.req.clip_last_s)
     << " s at " << Fmt("%g", d.req.clip_fps) << " fps. The bar at the bottom is the whole trial, coloured by the "
        "planner mode:<span style=\"background:#3366cc\"></span>Initial<span style=\"background:#33a64d\"></span>"
        "Incremental<span style=\"background:#f28c0d\"></span>Backup<span style=\"background:#404040\"></span>hover "
        "(grey after now, black cursor at now, red: the collision instant). The red ring marks the contact point.</p>\n";
-  std::string current = "\x01";  // no cell yet
-  for (const Failure& f : d.fails) {
-    if (f.rec.cell != current && !f.rec.cell.empty())
-      h << "<h3 class=\"gallery-cell\" id=\"gallery" << Html(IdSuffix(d.tables.cell_ids, f.rec.cell)) << "\">Cell "
-        << Html(f.rec.cell) << "</h3>\n";
-    current = f.rec.cell;
-    PageFailure(d, f, h);
+  // Per cell (in the order of the rows), the failures grouped by their cause (issue 23).
+  std::vector<std::string> cells;
+  for (const Failure& f : d.fails)
+    if (std::find(cells.begin(), cells.end(), f.rec.cell) == cells.end()) cells.push_back(f.rec.cell);
+  for (const std::string& cell : cells) {
+    if (!cell.empty())
+      h << "<h3 class=\"gallery-cell\" id=\"gallery" << Html(IdSuffix(d.tables.cell_ids, cell)) << "\">Cell "
+        << Html(cell) << "</h3>\n";
+    for (const std::string& cause : GalleryCauses()) {
+      bool heading = false;
+      for (const Failure& f : d.fails) {
+        if (f.rec.cell != cell || CauseOf(f.rec) != cause) continue;
+        if (!heading)
+          h << "<h4 class=\"gallery-cause\" id=\"cause" << Html(IdSuffix(d.tables.cell_ids, cell)) << "-" << Html(cause)
+            << "\">Cause: " << Html(cause) << "</h4>\n";
+        heading = true;
+        PageFailure(d, f, h);
+      }
+    }
   }
   if (d.fails.empty()) h << "<p>Every trial succeeded.</p>\n";
 }

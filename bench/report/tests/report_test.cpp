@@ -427,7 +427,7 @@ TEST(TraceFailures, KillAndResumeKeepExactlyTheFailedTrialsTraces) {
 
 // trials.csv is read by header name; Table II shows the flown maxima as `spotsim table` does:
 // the largest over all trials of the cell with the method's cap in brackets, flagged above 1.15x.
-TEST_F(Campaign, TableIIShowsTheFlownMaximaWithCapsAndFlagsAsTable) {
+TEST_F(Campaign, TableIIShowsTheFlownMaximaWithCapsAndTrackingShareAsTable) {
   const std::string d = Tmp("maxima") + "/c";
   fs::create_directories(d);
   std::istringstream in(Slurp(*dir_ + "/trials.csv"));
@@ -470,14 +470,11 @@ TEST_F(Campaign, TableIIShowsTheFlownMaximaWithCapsAndFlagsAsTable) {
     std::snprintf(accel, sizeof accel, "%.2f [2]", m.second);
     EXPECT_NE(table.out.find(speed), std::string::npos) << table.out;
     EXPECT_NE(html.find(std::string("<td>") + speed + "</td>"), std::string::npos) << obstacles << ": " << speed;
-    std::string flag;
-    if (m.first > 1.15 * 1.0) flag += "speed";
-    if (m.second > 1.15 * 2.0) flag += flag.empty() ? "accel" : "+accel";
-    ASSERT_FALSE(flag.empty());  // the accelerations reach 1 + 5 m/s^2 at least
-    EXPECT_NE(html.find(std::string("<td>") + accel + " <strong class=\"flag\">ABOVE 1.15x CAP (" + flag + ")"),
-              std::string::npos)
-        << obstacles << ": " << accel << " " << flag;
+    // The 1.15x flag is gone (issue 23): the cell shows the share of failures caused by tracking.
+    EXPECT_NE(html.find(std::string("<td>") + accel + "</td>"), std::string::npos) << obstacles << ": " << accel;
+    EXPECT_EQ(html.find("ABOVE 1.15x CAP"), std::string::npos);
   }
+  EXPECT_NE(html.find("<th>tracking failures</th>"), std::string::npos);
 }
 
 TEST(Report, RetraceCommandSelectsExactlyTheTrial) {
@@ -588,7 +585,7 @@ TEST(Report, SweepReportHasEveryCellsOwnTablesUniqueIdsAndCellHeadings) {
       const std::size_t at = html.find("<tr class=\"fb\" " + attrs);
       ASSERT_NE(at, std::string::npos) << attrs;
       const std::vector<std::string> row = RowCells(html, at);
-      ASSERT_EQ(row.size(), 10u);  // method, obstacles, n, success, 6 outcomes
+      ASSERT_EQ(row.size(), 18u);  // method, obstacles, n, success, 6 outcomes, 8 causes
       int sum = std::stoi(row[3]);
       const char* outcomes[] = {"collision_dynamic", "collision_static", "collision_ground", "timeout", "out_of_bounds", "error"};
       for (int i = 0; i < 6; ++i) {
@@ -598,6 +595,16 @@ TEST(Report, SweepReportHasEveryCellsOwnTablesUniqueIdsAndCellHeadings) {
       }
       EXPECT_EQ(sum, v.second);
       EXPECT_EQ(std::stoi(row[2]), v.second);
+      // The same failures by cause, equal to the table's, adding up to the failures.
+      const char* causes[] = {"planner", "tracking", "prediction", "perception", "deadlock", "bounds", "error", "unattributed"};
+      int failures = 0;
+      for (int i = 0; i < 8; ++i) {
+        EXPECT_EQ(std::stoi(row[10 + i]),
+                  std::lround(table.at({cell, method, obstacles, std::string("failures/cause_") + causes[i]}).first))
+            << cell << " " << causes[i];
+        failures += std::stoi(row[10 + i]);
+      }
+      EXPECT_EQ(failures, v.second - std::stoi(row[3]));
       ++fb;
       // Table II: a row for every cell, successes or not.
       const std::size_t at2 = html.find("<tr class=\"t2\" " + attrs);

@@ -70,6 +70,9 @@ CREATE TABLE IF NOT EXISTS trials (
   max_speed_mps REAL NOT NULL,
   max_accel_mps2 REAL NOT NULL,
   cell TEXT NOT NULL,
+  failure_cause TEXT NOT NULL,     -- empty on success
+  max_tracking_error_m REAL NOT NULL,
+  rms_tracking_error_m REAL NOT NULL,
   PRIMARY KEY (campaign_id, cell, method, obstacles, trial));
 CREATE VIEW IF NOT EXISTS cells AS
   SELECT campaign_id, cell, method, obstacles, COUNT(*) AS n,
@@ -182,7 +185,7 @@ bool ReadFolder(const std::string& dir, Folder* f, std::string* error) {
 
 constexpr const char* kInsertTrial =
     "INSERT OR IGNORE INTO trials VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, "
-    "?17, ?18, ?19, ?20, ?21)";
+    "?17, ?18, ?19, ?20, ?21, ?22, ?23, ?24)";
 
 void BindTrial(Statement* s, std::int64_t campaign_id, const bench::TrialRecord& r) {
   s->bind(1, campaign_id);
@@ -206,6 +209,9 @@ void BindTrial(Statement* s, std::int64_t campaign_id, const bench::TrialRecord&
   s->bind(19, r.max_speed_mps);
   s->bind(20, r.max_accel_mps2);
   s->bind(21, r.cell);
+  s->bind(22, campaign::FailureCauseText(r));
+  s->bind(23, r.max_tracking_error_m);
+  s->bind(24, r.rms_tracking_error_m);
 }
 
 // Add one folder; counts into *summary.

@@ -102,7 +102,7 @@ TEST_F(Export, EveryTrialsCsvRowEqualsItsDatabaseRow) {
     // The database row as a trials.csv line (its text fields quoted as the CSV quotes them).
     std::string line;
     for (std::size_t c = 1; c < rows[i].size(); ++c) {
-      const bool quoted = columns[c] == "message" || columns[c] == "cell";
+      const bool quoted = columns[c] == "message" || columns[c] == "cell";  // as FormatTrialRow quotes them
       line += (c > 1 ? "," : "") + (quoted ? "\"" + rows[i][c] + "\"" : rows[i][c]);
     }
     bench::TrialRecord back;

@@ -21,6 +21,10 @@ std::string TrialCsvHeader();
 // plan_ms_* and wall_s with 3 decimals. The message is always quoted, newlines become spaces, so
 // that a row is exactly one line.
 std::string FormatTrialRow(const bench::TrialRecord& r);
+// The `failure_cause` text written for a row: empty on success; the record's cause, or the one its
+// outcome implies (rows made outside the loop, e.g. a runner's error row); empty for a collision
+// read from a file without the column (only the loop can attribute a collision).
+std::string FailureCauseText(const bench::TrialRecord& r);
 
 // Parse one row (without its newline). False with *error when malformed.
 bool ParseTrialRow(const std::string& line, bench::TrialRecord* out, std::string* error);

@@ -13,7 +13,7 @@
 namespace spot::results_db {
 
 // The schema version in schema_info ('version').
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;  // 2: failure_cause, max/rms_tracking_error_m
 
 // The CREATE statements of the schema (idempotent: IF NOT EXISTS).
 const std::string& SchemaSql();

@@ -18,8 +18,8 @@
 //     refined (refine_samples). No solution at the commit target -> Initial.
 //   Backup: backup_planner.hpp. Every backup cycle (and on entering Backup) first tries a
 //     goal-directed plan (the Initial pipeline, backup_goal_samples) and, when it passes the
-//     monitor, switches to Initial -> Incremental at once (paper Fig. 1 d; deviation from the
-//     code's "within 1 m of the backup goal -> Initial", which waited for a refuge that moved
+//     monitor, switches to Initial -> Incremental at once (paper Fig. 1 d; deviation from
+//     SPOT's code's "within 1 m of the backup goal -> Initial", which waited for a refuge that moved
 //     with every replan). Otherwise any monitor violation on the backup trajectory plans a new
 //     backup; when the backup is REACHED (the vehicle within backup_reached_m of the backup goal
 //     and slower than backup_reached_speed_mps, or the backup trajectory has ended) and still
