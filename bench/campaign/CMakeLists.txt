@@ -31,7 +31,7 @@ if(SPOT_BUILD_TESTS)
 
   spot_add_test(spot_campaign_tests
     SOURCES tests/campaign_test.cpp tests/cli_test.cpp
-    DEPS spot::campaign)
+    DEPS spot::campaign spot::cli_registry)
   # The real binary (bench/cli) for the input checks, the fake one for the runner's properties.
   add_dependencies(spot_campaign_tests spotsim_fake spotsim)
   target_compile_definitions(spot_campaign_tests PRIVATE

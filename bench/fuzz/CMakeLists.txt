@@ -4,7 +4,7 @@
 #  - with SPOT_BUILD_TESTS=ON the replay of every committed corpus file (regression test).
 spot_add_library(spot_fuzz_entries ALIAS spot::fuzz_entries
   SOURCES fuzz_entries.cpp
-  DEPS spot::cli spot::campaign spot::scenario spot::trace)
+  DEPS spot::cli spot::cli_registry spot::campaign spot::scenario spot::trace)
 target_include_directories(spot_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(SPOT_BUILD_FUZZERS)

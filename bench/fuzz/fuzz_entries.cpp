@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "spot/campaign/csv.hpp"
+#include "spot/cli/registry_hooks.hpp"
 #include "spot/cli/spotsim.hpp"
 #include "spot/scenario/scenario_io.hpp"
 #include "spot/trace/trace_reader.hpp"
@@ -92,7 +93,8 @@ void SpotsimArgs(const std::uint8_t* data, std::size_t size) {
   argv.push_back(nullptr);
   cli::CliHooks hooks;
   hooks.parse_only = true;
-  hooks.method_names = {"spot", "spot-nobackup", "sogm", "super-1", "super-5", "straight"};
+  static const loop::MethodRegistry registry = loop::BuiltinMethods();
+  cli::UseRegistry(registry, &hooks);
   const int rc = cli::SpotsimMain(static_cast<int>(args.size()), argv.data(), hooks);
   if (rc != cli::kExitOk && rc != cli::kExitBadInput) std::abort();  // parsing never fails internally
 }

@@ -16,7 +16,8 @@ namespace {
 spot::scenario::ScenarioSpec PaperLike() {
   spot::scenario::ScenarioSpec s;  // defaults are the paper scenario
   s.name = "bench";
-  s.campaign.methods = {{"noop", {}, {}}};
+  s.campaign.methods.resize(1);
+  s.campaign.methods[0].name = "noop";
   return s;
 }
 

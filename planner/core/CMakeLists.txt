@@ -4,6 +4,7 @@ spot_add_library(spot_core ALIAS spot::core
     src/piecewise_polynomial.cpp
     src/hpolytope.cpp
     src/planner.cpp
+    src/method_descriptor.cpp
     src/rng.cpp
     src/dynamic_limits.cpp
     src/polytope_vertices.cpp

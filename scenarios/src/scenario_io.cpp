@@ -64,10 +64,6 @@ const char* to_string(SensorKind k) { return k == SensorKind::kLidar ? "lidar" :
 
 const char* to_string(LatencyModel m) { return m == LatencyModel::kFixed ? "fixed" : "measured"; }
 
-std::vector<std::string> PaperMethodNames() {
-  return {"spot", "spot-nobackup", "sogm", "super-5", "super-1"};
-}
-
 namespace {
 
 // The keys each section accepts: the field table (fields.hpp), one table for the walker and for
@@ -407,7 +403,8 @@ class Reader {
       ParseCampaign(n, &spec->campaign);
     }
     if (spec->campaign.methods.empty() && !root["campaign"]) {
-      for (const std::string& m : PaperMethodNames()) spec->campaign.methods.push_back(MethodSpec{m, {}, MarkOf(root)});
+      spec->campaign.methods_default = true;
+      spec->campaign.methods_mark = MarkOf(root);
     }
   }
 
@@ -556,7 +553,8 @@ class Reader {
         }
       }
     } else {
-      for (const std::string& name : PaperMethodNames()) c->methods.push_back(MethodSpec{name, {}, MarkOf(n)});
+      c->methods_default = true;
+      c->methods_mark = MarkOf(n);
     }
     Int(n, "trials", p, &c->trials, 1, 1000000);
     if (const YAML::Node s = n["seed"]) {
@@ -586,10 +584,10 @@ class Reader {
     }
     if (n.IsScalar()) { ms->name = n.Scalar(); return !ms->name.empty(); }
     if (!n.IsMap()) {
-      Error(n, p, "expected a method name or {name: ..., options: {...}}, got " + KindName(n));
+      Error(n, p, "expected a method name or {name: ..., base: ..., label: ..., options: {...}}, got " + KindName(n));
       return false;
     }
-    if (!CheckMap(n, p, {"name", "options"})) return false;
+    if (!CheckMap(n, p, {"name", "base", "label", "options"})) return false;
     const YAML::Node name = n["name"];
     if (!name) {
       Error(n, p, "missing required key 'name'");
@@ -602,6 +600,27 @@ class Reader {
     ms->name = name.Scalar();
     ms->mark = MarkOf(name);
     bool ok = true;
+    // A variant: `base` names the registered method it runs (checked by the registry in bench/).
+    if (const YAML::Node b = n["base"]) {
+      if (!b.IsScalar() || b.Scalar().empty()) {
+        Error(b, p + ".base", "expected a registered method name, got " + KindName(b));
+        ok = false;
+      } else {
+        ms->base = b.Scalar();
+        ms->base_mark = MarkOf(b);
+      }
+    }
+    if (const YAML::Node l = n["label"]) {
+      if (!l.IsScalar() || l.Scalar().empty()) {
+        Error(l, p + ".label", "expected a non-empty label, got " + KindName(l));
+        ok = false;
+      } else if (!ms->base.empty()) {
+        ms->label = l.Scalar();
+      } else {
+        Error(l, p + ".label", "only a variant (with `base`) takes a label; the registered method has its own");
+        ok = false;
+      }
+    }
     if (const YAML::Node o = n["options"]) {
       if (!o.IsMap()) {
         Error(o, p + ".options", "expected a mapping of option names to values, got " + KindName(o));

@@ -45,7 +45,7 @@ TEST(ScenarioIo, PaperFileMatchesReferenceSection2) {
   EXPECT_EQ(s.campaign.trials, 50);
   EXPECT_EQ(s.campaign.seed, 1u);
   ASSERT_EQ(s.campaign.methods.size(), 5u);
-  const std::vector<std::string> names = PaperMethodNames();
+  const std::vector<std::string> names = {"spot", "spot-nobackup", "sogm", "super-5", "super-1"};
   for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(s.campaign.methods[i].name, names[i]);
   EXPECT_EQ(s.campaign.methods[0].mark.line, 47);  // `methods: [spot, ...]`
 }

@@ -54,6 +54,11 @@ SogmPlanner::SogmPlanner(SogmOptions options) : options_(std::move(options)) {
   options_.search.horizon_steps = static_cast<int>(std::lround(options_.occupancy.horizon_s / options_.occupancy.time_step_s));
 }
 
+void SogmPlanner::set_context(const PlannerContext& context) {
+  options_.robot_radius_m = context.vehicle_radius_m;
+  options_.occupancy.robot_radius_m = context.vehicle_radius_m;
+}
+
 void SogmPlanner::reset(std::uint64_t /*seed*/) {
   // Deterministic planner: nothing random.
   failures_ = 0;

@@ -209,6 +209,17 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
 SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {}
 SuperPlanner::~SuperPlanner() = default;
 
+void SuperPlanner::set_context(const PlannerContext& context) {
+  options_.robot_radius_m = context.vehicle_radius_m;
+  options_.sensor_mount_height_m = context.sensor_mount_height_m;
+  options_.sensor_range_m = context.sensing_range_m;
+  options_.no_return.enabled = context.sensor == PlannerContext::Sensor::kLidar;
+  options_.no_return.horizontal_rays = context.lidar_horizontal_rays;
+  options_.no_return.vertical_rays = context.lidar_vertical_rays;
+  options_.no_return.elevation_half_deg = context.lidar_elevation_half_deg;
+  map_.reset();  // the map's inflation and ray range follow the context
+}
+
 void SuperPlanner::reset(std::uint64_t /*seed*/) {
   // SUPER is deterministic: no random numbers.
   map_.reset();

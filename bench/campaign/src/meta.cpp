@@ -49,7 +49,13 @@ json ScenarioJson(const scenario::ScenarioSpec& s) {
 
 json CampaignJson(const scenario::ScenarioSpec& s) {
   json methods = json::array();
-  for (const scenario::MethodSpec& m : s.campaign.methods) methods.push_back({{"name", m.name}, {"options", Options(m)}});
+  for (const scenario::MethodSpec& m : s.campaign.methods) {
+    json e = {{"name", m.name}, {"options", Options(m)}};
+    if (!m.base.empty()) e["base"] = m.base;
+    if (!m.label.empty()) e["label"] = m.label;
+    if (!m.resolved.empty()) e["resolved_options"] = m.resolved;
+    methods.push_back(std::move(e));
+  }
   return {{"methods", methods}, {"trials", s.campaign.trials}, {"seed", s.campaign.seed}};
 }
 
@@ -79,9 +85,12 @@ DecisiveConfig FromJson(const json& scenario_j, const json& campaign_j) {
   if (campaign_j.contains("methods") && campaign_j["methods"].is_array()) {
     for (const json& m : campaign_j["methods"]) {
       if (!m.is_object() || !m.contains("name") || !m["name"].is_string()) continue;
-      json opts = m.contains("options") ? m["options"] : json::object();
-      std::string canon;
-      for (const auto& [k, v] : opts.items()) canon += k + "=" + Canonical(v) + ";";
+      const bool resolved = m.contains("resolved_options") && m["resolved_options"].is_object();
+      json opts = resolved ? m["resolved_options"] : m.contains("options") ? m["options"] : json::object();
+      std::map<std::string, std::string> canon;
+      for (const auto& [k, v] : opts.items()) canon[k] = v.is_string() && resolved ? v.get<std::string>() : Canonical(v);
+      if (resolved) canon["(resolved)"] = "1";
+      if (m.contains("base") && m["base"].is_string()) canon["(base)"] = m["base"].get<std::string>();
       c.methods[m["name"].get<std::string>()] = canon;
     }
   }
@@ -122,7 +131,20 @@ std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const D
   }
   for (const auto& [name, opts] : now.methods) {
     const auto it = before.methods.find(name);
-    if (it != before.methods.end() && it->second != opts) diff.push_back("campaign.methods." + name + ".options");
+    if (it == before.methods.end()) continue;
+    // A folder written before resolved options were recorded compares by its written options.
+    const bool a_resolved = it->second.count("(resolved)") > 0, b_resolved = opts.count("(resolved)") > 0;
+    if (a_resolved != b_resolved) continue;
+    std::set<std::string> option_keys;
+    for (const auto& kv : it->second) option_keys.insert(kv.first);
+    for (const auto& kv : opts) option_keys.insert(kv.first);
+    for (const std::string& k : option_keys) {
+      const auto a = it->second.find(k), b = opts.find(k);
+      const std::string av = a == it->second.end() ? "(unset)" : a->second;
+      const std::string bv = b == opts.end() ? "(unset)" : b->second;
+      if (av == bv) continue;
+      diff.push_back("campaign.methods." + name + (k == "(base)" ? ".base" : ".options." + k) + " (" + av + " vs " + bv + ")");
+    }
   }
   return diff;
 }

@@ -20,21 +20,25 @@ using bench::TrialRecord;
 
 namespace {
 
-const std::vector<std::string>& PaperOrder() {
-  static const std::vector<std::string> kOrder = {"spot", "spot-nobackup", "sogm", "super-5", "super-1"};
-  return kOrder;
+// The labels set by SetMethodLabels (process-wide: set once before anything runs).
+std::map<std::string, MethodLabelInfo>& Labels() {
+  static std::map<std::string, MethodLabelInfo> labels;
+  return labels;
 }
 
-// Reference section 1, Table II (SPOT means): length, replans, backups, time.
-struct PaperAblation {
-  double length_m, replans, backups, time_s;
-};
+const MethodLabelInfo* LabelsOf(const std::string& m) {
+  const auto it = Labels().find(m);
+  return it == Labels().end() ? nullptr : &it->second;
+}
+
+// The paper's Table II means of a method (its descriptor's paper_means).
+using PaperAblation = PaperMeans;
 bool PaperAblationFor(const std::string& method, int obstacles, PaperAblation* out) {
-  if (method != "spot") return false;
-  if (obstacles == 10) *out = {16.77, 3, 0, 19.13};
-  else if (obstacles == 20) *out = {23.73, 11, 2, 34.56};
-  else if (obstacles == 30) *out = {26.44, 23, 5, 50.9};
-  else return false;
+  const MethodLabelInfo* l = LabelsOf(method);
+  if (!l) return false;
+  const auto it = l->paper_means.find(obstacles);
+  if (it == l->paper_means.end()) return false;
+  *out = it->second;
   return true;
 }
 
@@ -121,12 +125,8 @@ std::string LatexEscape(const std::string& s) {
 }
 
 std::string LatexLabel(const std::string& m) {
-  if (m == "spot") return "SPOT";
-  if (m == "spot-nobackup") return "SPOT-w/o backup";
-  if (m == "sogm") return "\\cite{wu2024ICRA}";
-  if (m == "super-5") return "\\cite{ren2025super}-5m/s";
-  if (m == "super-1") return "\\cite{ren2025super}-1m/s";
-  return LatexEscape(m);
+  const MethodLabelInfo* l = LabelsOf(m);
+  return l && !l->latex_label.empty() ? l->latex_label : LatexEscape(l ? l->label : m);
 }
 
 void Markdown(const Grid& g, std::ostringstream& o) {
@@ -311,9 +311,8 @@ bool ParseTableFormat(const std::string& s, TableFormat* out) {
 
 std::vector<std::string> OrderMethods(std::vector<std::string> methods) {
   auto rank = [](const std::string& m) {
-    const auto& o = PaperOrder();
-    const auto it = std::find(o.begin(), o.end(), m);
-    return static_cast<int>(it - o.begin());
+    const MethodLabelInfo* l = LabelsOf(m);
+    return l && l->paper_row > 0 ? l->paper_row : 1 << 30;
   };
   std::sort(methods.begin(), methods.end(), [&](const std::string& a, const std::string& b) {
     const int ra = rank(a), rb = rank(b);
@@ -323,25 +322,26 @@ std::vector<std::string> OrderMethods(std::vector<std::string> methods) {
   return methods;
 }
 
+void SetMethodLabels(std::vector<MethodLabelInfo> methods) {
+  Labels().clear();
+  for (MethodLabelInfo& m : methods) AddMethodLabel(std::move(m));
+}
+
+void AddMethodLabel(MethodLabelInfo method) {
+  std::string key = method.name;
+  Labels()[key] = std::move(method);
+}
+
 std::string MethodLabel(const std::string& m) {
-  if (m == "spot") return "SPOT";
-  if (m == "spot-nobackup") return "SPOT w/o backup";
-  if (m == "sogm") return "wu2024ICRA (sogm)";
-  if (m == "super-5") return "SUPER 5 m/s";
-  if (m == "super-1") return "SUPER 1 m/s";
-  return m;
+  const MethodLabelInfo* l = LabelsOf(m);
+  return l && !l->label.empty() ? l->label : m;
 }
 
 double PaperSuccessPercent(const std::string& m, int obstacles) {
-  static const std::map<std::string, std::array<double, 3>> kTable = {
-      {"spot", {100.0, 92.0, 80.2}},   {"spot-nobackup", {94.2, 82.4, 52.2}}, {"sogm", {100.0, 71.3, 57.1}},
-      {"super-5", {100.0, 70.0, 62.2}}, {"super-1", {52.2, 42.8, 10.2}}};
-  const auto it = kTable.find(m);
-  if (it == kTable.end()) return -1.0;
-  if (obstacles == 10) return it->second[0];
-  if (obstacles == 20) return it->second[1];
-  if (obstacles == 30) return it->second[2];
-  return -1.0;
+  const MethodLabelInfo* l = LabelsOf(m);
+  if (!l) return -1.0;
+  const auto it = l->paper_success_percent.find(obstacles);
+  return it == l->paper_success_percent.end() ? -1.0 : it->second;
 }
 
 std::string RenderTables(const std::vector<TrialRecord>& rows, TableFormat format,

@@ -12,6 +12,7 @@
 #include "spot/bench/number_text.hpp"
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/meta.hpp"
+#include "spot/cli/registry_hooks.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/campaign/runner.hpp"
 #include "spot/campaign/stats.hpp"
@@ -223,7 +224,16 @@ TEST(RunOneTrial, ThrowAndNanBecomeErrorRecordsWithTheirMessage) {
   EXPECT_EQ(nan.path_length_m, 0.0);
 }
 
+// The tables' labels, paper rows and paper numbers as the program sets them: from the built-in
+// methods' descriptors.
+void UseBuiltinLabels() {
+  static const loop::MethodRegistry registry = loop::BuiltinMethods();
+  cli::CliHooks hooks;
+  cli::UseRegistry(registry, &hooks);
+}
+
 TEST(Tables, CellsShowRateIntervalAndNInThePaperOrder) {
+  UseBuiltinLabels();
   std::vector<TrialRecord> rows;
   auto add = [&](const std::string& m, int obstacles, int n_success, int n) {
     for (int i = 0; i < n; ++i) {
@@ -257,6 +267,7 @@ TEST(Tables, CellsShowRateIntervalAndNInThePaperOrder) {
 }
 
 TEST(Tables, PaperNumbersAppearOnlyBesideThePaperScenario) {
+  UseBuiltinLabels();
   std::vector<TrialRecord> rows;
   for (int i = 0; i < 4; ++i) {
     TrialRecord r;
@@ -279,6 +290,7 @@ TEST(Tables, PaperNumbersAppearOnlyBesideThePaperScenario) {
 }
 
 TEST(Tables, MethodOrderFollowsThePaper) {
+  UseBuiltinLabels();
   EXPECT_EQ(OrderMethods({"straight", "super-1", "sogm", "spot", "super-5", "spot-nobackup"}),
             (std::vector<std::string>{"spot", "spot-nobackup", "sogm", "super-5", "super-1", "straight"}));
 }

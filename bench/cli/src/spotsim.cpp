@@ -22,6 +22,7 @@
 #include "spot/campaign/merge.hpp"
 #include "spot/campaign/meta.hpp"
 #include "spot/campaign/tables.hpp"
+#include "spot/cli/methods_listing.hpp"
 #include "spot/cli/render_command.hpp"
 #include "spot/cluster/cluster_command.hpp"
 #include "spot/scenario/fields.hpp"
@@ -65,11 +66,25 @@ std::optional<Diagnostic> CheckMethod(const CliHooks& hooks, const scenario::Met
   return Diagnostic{m.mark, "", msg + " (known: " + Join(hooks.method_names, ", ") + ")"};
 }
 
+// Record every method's resolved options (meta.json `resolved_options`); specs must be valid.
+void ResolveMethods(const CliHooks& hooks, scenario::ScenarioSpec* spec) {
+  if (!hooks.resolve_method) return;
+  for (scenario::MethodSpec& m : spec->campaign.methods) m.resolved = hooks.resolve_method(m);
+}
+
 // Load a scenario file and check its methods; print every problem. True when valid.
 bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::ScenarioSpec* spec) {
   scenario::LoadResult r = scenario::LoadScenarioFile(file);
   bool ok = r.ok();
   Print(r.errors);
+  if (r.spec.campaign.methods_default) {
+    for (const std::string& name : hooks.default_methods) {
+      scenario::MethodSpec m;
+      m.name = name;
+      m.mark = r.spec.campaign.methods_mark;
+      r.spec.campaign.methods.push_back(std::move(m));
+    }
+  }
   for (std::size_t i = 0; i < r.spec.campaign.methods.size(); ++i) {
     const scenario::MethodSpec& m = r.spec.campaign.methods[i];
     if (std::optional<Diagnostic> d = CheckMethod(hooks, m)) {
@@ -82,6 +97,7 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
     }
   }
   *spec = std::move(r.spec);
+  if (ok) ResolveMethods(hooks, spec);
   return ok;
 }
 
@@ -117,6 +133,7 @@ CLI::Validator OneOf(const std::vector<std::string>& names) {
 struct CampaignFlagValues {
   std::string scenario_file;
   std::vector<std::string> methods;
+  std::vector<std::string> set_options;
   std::vector<int> obstacles;
   int trials = 0;
   std::uint64_t seed = 0;
@@ -130,6 +147,10 @@ void AddCampaignOptions(CLI::App* app, CampaignFlagValues* f, const std::vector<
                                       Join(method_names, ", "))
                       ->delimiter(',')
                       ->type_name("M[,M...]");
+  app->add_option("--set-option", f->set_options,
+                  "METHOD.OPTION=VALUE: set a method's option (repeatable; typed and checked like the file's "
+                  "options; METHOD is a method or variant of the campaign)")
+      ->type_name("M.OPT=VAL");
   f->obstacles_opt = app->add_option("--obstacles", f->obstacles, "obstacle counts, comma-separated (overrides the file)")
                          ->delimiter(',')
                          ->check(IntIn(0, 100000))
@@ -148,6 +169,43 @@ void AddCampaignOptions(CLI::App* app, CampaignFlagValues* f, const std::vector<
                         },
                         "an unsigned 64-bit integer", "uint64"))
                     ->type_name("UINT64");
+}
+
+// `--set-option METHOD.OPTION=VALUE`: the value typed as in a scenario file (true/false, a finite
+// number, else a string) and checked by the registry; problems appended to *errors.
+void ApplySetOption(const std::string& text, const CliHooks& hooks, scenario::ScenarioSpec* spec,
+                    std::vector<Diagnostic>* errors) {
+  const std::size_t dot = text.find('.'), eq = text.find('=');
+  if (dot == std::string::npos || eq == std::string::npos || dot == 0 || eq < dot + 2) {
+    errors->push_back(FlagDiagnostic("--set-option", "'" + text + "': expected METHOD.OPTION=VALUE"));
+    return;
+  }
+  const std::string method = text.substr(0, dot), option = text.substr(dot + 1, eq - dot - 1), value = text.substr(eq + 1);
+  scenario::MethodSpec* target = nullptr;
+  std::vector<std::string> names;
+  for (scenario::MethodSpec& m : spec->campaign.methods) {
+    names.push_back(m.name);
+    if (m.name == method) target = &m;
+  }
+  if (!target) {
+    errors->push_back(FlagDiagnostic("--set-option", "'" + text + "': method '" + method +
+                                                         "' is not in the campaign (its methods: " + Join(names, ", ") + ")"));
+    return;
+  }
+  scenario::OptionValue ov;
+  char* end = nullptr;
+  const double d = std::strtod(value.c_str(), &end);
+  if (value == "true" || value == "false") ov.value = (value == "true");
+  else if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(d)) ov.value = d;
+  else ov.value = value;
+  scenario::MethodSpec m = *target;
+  m.options[option] = ov;
+  if (std::optional<Diagnostic> diag = CheckMethod(hooks, m)) {
+    if (diag->mark.file.empty()) diag->key_path = "--set-option";
+    errors->push_back(*diag);
+    return;
+  }
+  *target = std::move(m);
 }
 
 // Apply the parsed campaign flags over the file's campaign; shared by `run` and `submit`. File
@@ -174,6 +232,8 @@ bool ResolveCampaign(const CampaignFlagValues& f, const CliHooks& hooks, scenari
     }
     spec.campaign.methods = chosen;
   }
+  for (const std::string& s : f.set_options) ApplySetOption(s, hooks, &spec, errors);
+  if (file_ok && errors->empty()) ResolveMethods(hooks, &spec);
   if (f.obstacles_opt && f.obstacles_opt->count() > 0) {
     std::vector<int> counts;
     for (int c : f.obstacles) {
@@ -298,40 +358,6 @@ int Validate(const std::vector<std::string>& files, const CliHooks& hooks) {
   return all_ok ? kExitOk : kExitBadInput;
 }
 
-// `spotsim methods`: every registered method, its declared caps and its options (from the option
-// tables of bench/loop/src/builtin_methods.cpp). md: the README's list.
-std::string MethodsListing(const CliHooks& hooks, bool md) {
-  std::ostringstream o;
-  std::vector<MethodInfo> list = hooks.methods;
-  if (list.empty())
-    for (const std::string& n : hooks.method_names) list.push_back(MethodInfo{n, false, {}, {}});
-  for (const MethodInfo& m : list) {
-    std::string caps;
-    if (m.has_caps) {
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "caps %g m/s, %g m/s^2", m.caps.max_speed_mps, m.caps.max_accel_mps2);
-      caps = buf;
-    }
-    if (md) {
-      o << "### `" << m.name << "`" << (caps.empty() ? "" : " (" + caps + ")") << "\n\n";
-      if (m.options.empty()) {
-        o << "No options.\n\n";
-        continue;
-      }
-      o << "| option | type | default | unit | meaning |\n|---|---|---|---|---|\n";
-      for (const MethodOptionInfo& op : m.options)
-        o << "| `" << op.name << "` | " << op.type << " | " << op.default_value << " | " << op.unit << " | " << op.doc << " |\n";
-      o << "\n";
-    } else {
-      o << m.name << (caps.empty() ? "" : "  (" + caps + ")") << "\n";
-      for (const MethodOptionInfo& op : m.options)
-        o << "  " << op.name << " (" << op.type << ", default " << op.default_value
-          << (op.unit == "-" ? "" : " " + op.unit) << "): " << op.doc << "\n";
-    }
-  }
-  return o.str();
-}
-
 // One subcommand: its CLI11 node and what it does once parsed (its values live in the handler).
 struct Command {
   CLI::App* app = nullptr;
@@ -445,12 +471,12 @@ Command AddSchemaCommand(CLI::App& app) {
 Command AddMethodsCommand(CLI::App& app, const CliHooks& hooks) {
   auto format = std::make_shared<std::string>("text");
   CLI::App* methods = app.add_subcommand("methods", "list every method with its options (type, default, unit, meaning)");
-  methods->add_option("--format", *format, "text or md (the README's list)")
-      ->check(OneOf({"text", "md"}))
-      ->type_name("text|md")
+  methods->add_option("--format", *format, "text, md (the README's list) or json (scripts/figures.py reads it)")
+      ->check(OneOf({"text", "md", "json"}))
+      ->type_name("text|md|json")
       ->capture_default_str();
   return {methods, [format, &hooks] {
-            std::cout << MethodsListing(hooks, *format == "md");
+            std::cout << MethodsListing(hooks.methods.empty() ? NamesOnly(hooks.method_names) : hooks.methods, *format);
             return kExitOk;
           }};
 }

@@ -580,7 +580,7 @@ TrialRecord RunTrialObserved(const TrialConfig& config, const std::vector<LoopOb
   const MethodRegistry builtin = config.methods ? MethodRegistry{} : BuiltinMethods();
   const MethodRegistry& registry = config.methods ? *config.methods : builtin;
   std::string error;
-  std::unique_ptr<Planner> planner = registry.create(config.method, *config.scenario, &error);
+  std::unique_ptr<Planner> planner = registry.create(config.method, &error);
   if (!planner) {
     rec.outcome = Outcome::kError;
     rec.message = error;
@@ -591,7 +591,8 @@ TrialRecord RunTrialObserved(const TrialConfig& config, const std::vector<LoopOb
   DynamicLimits caps;
   const bool have_caps = registry.caps(config.method, &caps);
 
-  planner->reset(DeriveSeed(config.seed, {HashString("planner")}));
+  planner->begin_trial(DeriveSeed(config.seed, {HashString("planner")}),
+                       PlannerContextOf(*config.scenario, PlanningBounds(*config.scenario), have_caps ? &caps : nullptr));
 
   const sim::WorldModel model = MakeWorldModel(*config.scenario, config.world);
   TraceObserver trace;

@@ -2,45 +2,32 @@
 
 #include "spot/scenario/scenario_io.hpp"
 
-#include <cmath>
-#include <cstdio>
+#include <algorithm>
 #include <exception>
 
 namespace spot::loop {
-
-const char* to_string(OptionType t) {
-  switch (t) {
-    case OptionType::kDouble: return "double";
-    case OptionType::kInt: return "int";
-    case OptionType::kBool: return "bool";
-    case OptionType::kString: return "string";
-  }
-  return "unknown";
-}
-
-std::string UnitOfName(const std::string& name) {
-  static const std::pair<const char*, const char*> kSuffixes[] = {
-      {"_mps3", "m/s^3"}, {"_mps2", "m/s^2"}, {"_mps", "m/s"}, {"_deg", "deg"}, {"_hz", "Hz"}, {"_m", "m"}, {"_s", "s"}};
-  for (const auto& [suffix, unit] : kSuffixes) {
-    const std::string s = suffix;
-    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return unit;
-  }
-  return "-";
-}
-
-std::string OptionText(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 std::string FormatError(const scenario::SourceMark& mark, const std::string& message) {
   return FormatDiagnostic(Diagnostic{mark, "", message});
 }
 
-void MethodRegistry::add(MethodEntry entry) {
-  std::string key = entry.name;
-  entries_[key] = std::move(entry);
+const std::map<std::string, std::string>& RenamedOptions() {
+  // SUPER's and SOGM's planning period had their own name before the descriptors (issue 20).
+  static const std::map<std::string, std::string> kRenamed = {{"replan_period_s", "period_s"}};
+  return kRenamed;
+}
+
+void MethodRegistry::add(MethodDescriptor descriptor) {
+  std::string key = descriptor.name;
+  entries_[key] = std::move(descriptor);
+}
+
+std::string MethodRegistry::add_new(MethodDescriptor descriptor) {
+  const std::string bad = CheckDescriptor(descriptor);
+  if (!bad.empty()) return bad;
+  if (contains(descriptor.name)) return "method '" + descriptor.name + "' is already registered (a built-in or another plugin)";
+  add(std::move(descriptor));
+  return "";
 }
 
 bool MethodRegistry::contains(std::string_view name) const { return entries_.find(name) != entries_.end(); }
@@ -51,65 +38,62 @@ std::vector<std::string> MethodRegistry::names() const {
   return out;
 }
 
-const MethodEntry* MethodRegistry::find(std::string_view name) const {
+const MethodDescriptor* MethodRegistry::find(std::string_view name) const {
   auto it = entries_.find(name);
   return it == entries_.end() ? nullptr : &it->second;
 }
 
-namespace {
-
-// Which variant alternative a value holds, as an option type (numbers are doubles until checked).
-bool Matches(const scenario::OptionValue& v, OptionType t) {
-  switch (t) {
-    case OptionType::kDouble: return std::holds_alternative<double>(v.value);
-    case OptionType::kInt: {
-      if (!std::holds_alternative<double>(v.value)) return false;
-      const double x = std::get<double>(v.value);
-      return std::isfinite(x) && std::floor(x) == x && std::abs(x) < 2e9;
-    }
-    case OptionType::kBool: return std::holds_alternative<bool>(v.value);
-    case OptionType::kString: return std::holds_alternative<std::string>(v.value);
-  }
-  return false;
+const MethodDescriptor* MethodRegistry::descriptor_of(const scenario::MethodSpec& spec) const {
+  return find(spec.base.empty() ? spec.name : spec.base);
 }
 
-const char* HeldType(const scenario::OptionValue& v) {
-  if (std::holds_alternative<double>(v.value)) return "number";
-  if (std::holds_alternative<bool>(v.value)) return "bool";
-  return "string";
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& v) {
+  std::string out;
+  for (const std::string& s : v) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// "unknown method 'x'; did you mean 'y'? (known: ...)".
+std::string UnknownMethod(const char* what, const std::string& name, const std::vector<std::string>& known) {
+  std::string msg = std::string("unknown ") + what + " '" + name + "'";
+  const std::string s = scenario::SuggestClosest(name, known);
+  if (!s.empty()) msg += "; did you mean '" + s + "'?";
+  return msg + " (known: " + JoinNames(known) + ")";
 }
 
 }  // namespace
 
 std::optional<Diagnostic> MethodRegistry::check(const scenario::MethodSpec& spec) const {
-  const MethodEntry* e = find(spec.name);
+  const bool variant = !spec.base.empty();
+  if (variant && contains(spec.name))
+    return Diagnostic{spec.mark, "", "variant name '" + spec.name + "' is a registered method; give the variant its own name"};
+  const MethodDescriptor* e = descriptor_of(spec);
   if (!e) {
-    std::string known;
-    for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-    std::string msg = "unknown method '" + spec.name + "'";
-    const std::string s = scenario::SuggestClosest(spec.name, names());
-    if (!s.empty()) msg += "; did you mean '" + s + "'?";
-    return Diagnostic{spec.mark, "", msg + " (known: " + known + ")"};
+    if (variant) return Diagnostic{spec.base_mark, "", UnknownMethod("base method", spec.base, names())};
+    return Diagnostic{spec.mark, "", UnknownMethod("method", spec.name, names())};
   }
   for (const auto& [name, value] : spec.options) {
     const OptionDecl* decl = nullptr;
     for (const OptionDecl& d : e->options)
       if (d.name == name) decl = &d;
     if (!decl) {
-      std::string known;
       std::vector<std::string> option_names;
-      for (const OptionDecl& d : e->options) {
-        known += (known.empty() ? "" : ", ") + d.name;
-        option_names.push_back(d.name);
+      for (const OptionDecl& d : e->options) option_names.push_back(d.name);
+      std::string msg = "unknown option '" + name + "' for method '" + e->name + "'";
+      const auto renamed = RenamedOptions().find(name);
+      if (renamed != RenamedOptions().end() &&
+          std::find(option_names.begin(), option_names.end(), renamed->second) != option_names.end()) {
+        return Diagnostic{value.mark, "", msg + ": it was renamed '" + renamed->second + "' (one name across methods)"};
       }
-      std::string msg = "unknown option '" + name + "' for method '" + spec.name + "'";
       const std::string s = scenario::SuggestClosest(name, option_names);
       if (!s.empty()) msg += "; did you mean '" + s + "'?";
-      return Diagnostic{value.mark, "", msg + (known.empty() ? std::string(" (it takes none)") : " (known: " + known + ")")};
+      return Diagnostic{value.mark, "",
+                        msg + (option_names.empty() ? std::string(" (it takes none)") : " (known: " + JoinNames(option_names) + ")")};
     }
-    if (!Matches(value, decl->type))
-      return Diagnostic{value.mark, "", "option '" + name + "' of method '" + spec.name + "' must be " +
-                                            to_string(decl->type) + ", got " + HeldType(value)};
+    const std::string bad = CheckOptionValue(*decl, value.value);
+    if (!bad.empty()) return Diagnostic{value.mark, "", "option '" + name + "' of method '" + spec.name + "' " + bad};
   }
   return std::nullopt;
 }
@@ -119,22 +103,29 @@ std::string MethodRegistry::validate(const scenario::MethodSpec& spec) const {
   return d ? FormatDiagnostic(*d) : std::string();
 }
 
+OptionValues MethodRegistry::resolve(const scenario::MethodSpec& spec) const {
+  const MethodDescriptor* e = descriptor_of(spec);
+  if (!e) return {};
+  OptionValues set;
+  for (const auto& [name, value] : spec.options) set[name] = value.value;
+  return ResolveOptions(*e, set);
+}
+
 bool MethodRegistry::caps(const scenario::MethodSpec& spec, DynamicLimits* out) const {
-  const MethodEntry* e = find(spec.name);
-  if (!e || !e->caps || !validate(spec).empty()) return false;
-  *out = e->caps(spec);
+  const MethodDescriptor* e = descriptor_of(spec);
+  if (!e || !e->caps || check(spec)) return false;
+  *out = e->caps(resolve(spec));
   return true;
 }
 
-std::unique_ptr<Planner> MethodRegistry::create(const scenario::MethodSpec& spec,
-                                                const scenario::ScenarioSpec& scenario, std::string* error) const {
+std::unique_ptr<Planner> MethodRegistry::create(const scenario::MethodSpec& spec, std::string* error) const {
   std::string msg = validate(spec);
   if (!msg.empty()) {
     if (error) *error = msg;
     return nullptr;
   }
   try {
-    std::unique_ptr<Planner> p = find(spec.name)->factory(spec, scenario);
+    std::unique_ptr<Planner> p = descriptor_of(spec)->factory(resolve(spec));
     if (!p && error) *error = FormatError(spec.mark, "method '" + spec.name + "' could not be built");
     return p;
   } catch (const std::exception& ex) {
@@ -143,6 +134,55 @@ std::unique_ptr<Planner> MethodRegistry::create(const scenario::MethodSpec& spec
     if (error) *error = FormatError(spec.mark, "method '" + spec.name + "': unknown exception");
   }
   return nullptr;
+}
+
+std::string MethodRegistry::label_of(const scenario::MethodSpec& spec) const {
+  if (!spec.label.empty()) return spec.label;
+  if (spec.base.empty()) {
+    if (const MethodDescriptor* e = find(spec.name)) return e->label;
+  }
+  return spec.name;
+}
+
+std::vector<std::string> MethodRegistry::paper_methods() const {
+  std::vector<const MethodDescriptor*> rows;
+  for (const auto& kv : entries_)
+    if (kv.second.paper_row > 0) rows.push_back(&kv.second);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const MethodDescriptor* a, const MethodDescriptor* b) { return a->paper_row < b->paper_row; });
+  std::vector<std::string> out;
+  for (const MethodDescriptor* d : rows) out.push_back(d->name);
+  return out;
+}
+
+MethodDescriptor PlainMethod(std::string name, std::function<std::unique_ptr<Planner>()> make) {
+  MethodDescriptor d;
+  d.name = std::move(name);
+  d.label = d.name;
+  d.latex_label = d.name;
+  d.factory = [make = std::move(make)](const OptionValues&) { return make(); };
+  return d;
+}
+
+PlannerContext PlannerContextOf(const scenario::ScenarioSpec& s, const Aabb& bounds, const DynamicLimits* caps) {
+  PlannerContext c;
+  c.vehicle_radius_m = s.vehicle.collision_radius_m;
+  c.vehicle_height_m = s.vehicle.collision_height_m;
+  c.sensor = s.sensor.kind == scenario::SensorKind::kLidar ? PlannerContext::Sensor::kLidar : PlannerContext::Sensor::kDepth;
+  c.sensor_mount_height_m = s.sensor.mount_height_m;
+  c.sensing_range_m = s.sensor.range_m;
+  c.lidar_horizontal_rays = s.sensor.lidar_horizontal_rays;
+  c.lidar_vertical_rays = s.sensor.lidar_vertical_rays;
+  c.lidar_elevation_half_deg = s.sensor.lidar_elevation_half_deg;
+  c.depth_fov_h_deg = s.sensor.depth_fov_h_deg;
+  c.depth_fov_v_deg = s.sensor.depth_fov_v_deg;
+  c.bounds = bounds;
+  c.has_caps = caps != nullptr;
+  if (caps) {
+    c.max_speed_mps = caps->max_speed_mps;
+    c.max_accel_mps2 = caps->max_accel_mps2;
+  }
+  return c;
 }
 
 }  // namespace spot::loop

@@ -121,7 +121,6 @@ class ThrowingPlanner final : public Planner {
  public:
   std::string_view name() const override { return "thrower"; }
   double period_s() const override { return 0.2; }
-  double max_speed_mps() const override { return 1.0; }
   void reset(std::uint64_t) override { calls_ = 0; }
   PlanResult plan(const PlanRequest&) override {
     if (++calls_ == 3) throw std::runtime_error("boom at call 3");
@@ -136,7 +135,6 @@ class NanPlanner final : public Planner {
  public:
   std::string_view name() const override { return "nan"; }
   double period_s() const override { return 0.2; }
-  double max_speed_mps() const override { return 1.0; }
   void reset(std::uint64_t) override {}
   PlanResult plan(const PlanRequest& req) override {
     PlanResult r;
@@ -151,12 +149,8 @@ class NanPlanner final : public Planner {
 
 MethodRegistry TestMethods() {
   MethodRegistry m = BuiltinMethods();
-  m.add({"thrower", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
-           return std::unique_ptr<Planner>(std::make_unique<ThrowingPlanner>());
-         }, /*caps: undeclared*/ {}});
-  m.add({"nan", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
-           return std::unique_ptr<Planner>(std::make_unique<NanPlanner>());
-         }, /*caps: undeclared*/ {}});
+  m.add(PlainMethod("thrower", [] { return std::unique_ptr<Planner>(std::make_unique<ThrowingPlanner>()); }));
+  m.add(PlainMethod("nan", [] { return std::unique_ptr<Planner>(std::make_unique<NanPlanner>()); }));
   return m;
 }
 

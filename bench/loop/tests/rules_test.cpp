@@ -25,13 +25,18 @@ using bench::Outcome;
 
 using test::EmptyPaperWorld;
 
+scenario::MethodSpec Named(const std::string& name) {
+  scenario::MethodSpec m;
+  m.name = name;
+  return m;
+}
+
 // Flies one quintic from the start to a fixed point (which may lie outside the arena), at rest.
 class ScriptedPlanner final : public Planner {
  public:
   explicit ScriptedPlanner(Vec3 target) : target_(target) {}
   std::string_view name() const override { return "scripted"; }
   double period_s() const override { return 0.2; }
-  double max_speed_mps() const override { return 1.0; }
   void reset(std::uint64_t) override { planned_ = false; }
   PlanResult plan(const PlanRequest& req) override {
     PlanResult r;
@@ -67,7 +72,7 @@ class RecordingPlanner final : public Planner {
   RecordingPlanner(std::unique_ptr<Planner> inner, Recorded* out) : inner_(std::move(inner)), out_(out) {}
   std::string_view name() const override { return inner_->name(); }
   double period_s() const override { return inner_->period_s(); }
-  double max_speed_mps() const override { return inner_->max_speed_mps(); }
+  void set_context(const PlannerContext& context) override { inner_->set_context(context); }
   void reset(std::uint64_t seed) override { inner_->reset(seed); }
   PlanResult plan(const PlanRequest& req) override {
     out_->bounds.push_back(req.bounds);
@@ -86,10 +91,10 @@ MethodRegistry RecordingRegistry(Recorded* rec) {
   MethodRegistry wrapped;
   const MethodRegistry builtin = BuiltinMethods();
   for (const std::string& name : builtin.names()) {
-    MethodEntry e = *builtin.find(name);
-    PlannerFactory inner = e.factory;
-    e.factory = [inner, rec](const scenario::MethodSpec& m, const scenario::ScenarioSpec& s) -> std::unique_ptr<Planner> {
-      return std::make_unique<RecordingPlanner>(inner(m, s), rec);
+    MethodDescriptor e = *builtin.find(name);
+    auto inner = e.factory;
+    e.factory = [inner, rec](const OptionValues& v) -> std::unique_ptr<Planner> {
+      return std::make_unique<RecordingPlanner>(inner(v), rec);
     };
     wrapped.add(std::move(e));
   }
@@ -110,9 +115,9 @@ bench::TrialConfig Config(const scenario::ScenarioSpec* spec, const WorldDef& w,
 TEST(Rules, ScriptedFlightOutOfTheArenaEndsOutOfBounds) {
   scenario::ScenarioSpec spec;
   MethodRegistry m;
-  m.add({"scripted", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
-           return std::unique_ptr<Planner>(new ScriptedPlanner(Vec3(0, -10, 1.5)));  // 2 m beyond y = -8
-         }, /*caps: undeclared*/ {}});
+  m.add(PlainMethod("scripted", [] {
+    return std::unique_ptr<Planner>(new ScriptedPlanner(Vec3(0, -10, 1.5)));  // 2 m beyond y = -8
+  }));
   const bench::TrialRecord r = bench::RunTrial(Config(&spec, EmptyPaperWorld(), "scripted", &m));
   ASSERT_EQ(r.outcome, Outcome::kOutOfBounds) << r.message;
   EXPECT_EQ(r.collision_with, CollisionWith::kNone);
@@ -122,9 +127,7 @@ TEST(Rules, ScriptedFlightOutOfTheArenaEndsOutOfBounds) {
   EXPECT_LT(r.path_length_m, 8.0 + spec.vehicle.collision_radius_m + 0.2);
   // The same flight to a point inside the arena's radius band is not out of bounds.
   MethodRegistry inside;
-  inside.add({"scripted", {}, [](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
-                return std::unique_ptr<Planner>(new ScriptedPlanner(Vec3(0, -8.2, 1.5)));
-              }, /*caps: undeclared*/ {}});
+  inside.add(PlainMethod("scripted", [] { return std::unique_ptr<Planner>(new ScriptedPlanner(Vec3(0, -8.2, 1.5))); }));
   spec.time_limit_s = 25.0;
   const bench::TrialRecord in = bench::RunTrial(Config(&spec, EmptyPaperWorld(), "scripted", &inside));
   EXPECT_EQ(in.outcome, Outcome::kTimeout) << in.message;
@@ -163,7 +166,7 @@ TEST(Rules, EveryMethodDeclaresCapsAndIsGivenTheArenaAsBounds) {
   const MethodRegistry builtin = BuiltinMethods();
   for (const std::string& name : builtin.names()) {
     DynamicLimits caps;
-    EXPECT_TRUE(builtin.caps(scenario::MethodSpec{name, {}, {}}, &caps)) << name;
+    EXPECT_TRUE(builtin.caps(Named(name), &caps)) << name;
     EXPECT_GT(caps.max_speed_mps, 0.0) << name;
     EXPECT_GT(caps.max_accel_mps2, 0.0) << name;
     Recorded rec;
@@ -182,13 +185,13 @@ TEST(Rules, EveryMethodDeclaresCapsAndIsGivenTheArenaAsBounds) {
   }
   // The declared caps of the comparison.
   DynamicLimits c;
-  ASSERT_TRUE(builtin.caps(scenario::MethodSpec{"spot", {}, {}}, &c));
+  ASSERT_TRUE(builtin.caps(Named("spot"), &c));
   EXPECT_EQ(c.max_speed_mps, 1.0);
   EXPECT_EQ(c.max_accel_mps2, 2.0);
-  ASSERT_TRUE(builtin.caps(scenario::MethodSpec{"super-5", {}, {}}, &c));
+  ASSERT_TRUE(builtin.caps(Named("super-5"), &c));
   EXPECT_EQ(c.max_speed_mps, 5.0);
   EXPECT_EQ(c.max_accel_mps2, 5.0);
-  ASSERT_TRUE(builtin.caps(scenario::MethodSpec{"super-1", {}, {}}, &c));
+  ASSERT_TRUE(builtin.caps(Named("super-1"), &c));
   EXPECT_EQ(c.max_speed_mps, 1.0);
   // An option changes the declared cap with the planner.
   scenario::MethodSpec fast{"sogm", {}, {}};
@@ -208,7 +211,7 @@ TEST(Rules, NoMethodHandsOverATrajectoryAboveItsCaps) {
   const MethodRegistry builtin = BuiltinMethods();
   for (const std::string& name : builtin.names()) {
     DynamicLimits caps;
-    ASSERT_TRUE(builtin.caps(scenario::MethodSpec{name, {}, {}}, &caps));
+    ASSERT_TRUE(builtin.caps(Named(name), &caps));
     for (int t = 0; t < 5; ++t) {
       const std::uint64_t seed = scenario::TrialSeed(1, spec.name, 30, t);
       Recorded rec;

@@ -131,11 +131,23 @@ struct OptionValue {
 };
 
 struct MethodSpec {
-  // Method name (spot, spot-nobackup, sogm, super-1, super-5, straight).
+  MethodSpec() = default;
+  // A method by name with its options as written and its mark (implicit: `{name, {}, mark}`).
+  MethodSpec(std::string name_, std::map<std::string, OptionValue> options_ = {}, SourceMark mark_ = {})
+      : name(std::move(name_)), options(std::move(options_)), mark(std::move(mark_)) {}
+  // Method name: a registered method, or a variant's own name (the `method` column).
   std::string name;
   // Options for the method's option struct, by field name.
   std::map<std::string, OptionValue> options;
   SourceMark mark;
+  // A variant: the registered method it runs (empty: `name` is the registered method).
+  std::string base;
+  SourceMark base_mark;
+  // A variant's display label (empty: the registered method's label, else the name).
+  std::string label;
+  // Filled by the command line from the method registry after validation: every option of the
+  // method with its resolved value as text (meta.json `resolved_options`; merge compares these).
+  std::map<std::string, std::string> resolved;
 };
 
 struct ScenarioSpec;
@@ -160,8 +172,11 @@ struct SweepCell {
 };
 
 struct CampaignSpec {
-  // Methods to run (defaults to the five of Table I).
+  // Methods to run. Empty with methods_default when the file names none: the command line then
+  // runs the registry's paper methods (the five of Table I), marked at methods_mark.
   std::vector<MethodSpec> methods;
+  bool methods_default = false;
+  SourceMark methods_mark;
   // Trials per (method, obstacle count) cell.
   int trials = 50;
   // Campaign seed.

@@ -5,8 +5,10 @@
 // Contract: validation never stops at the first problem. Every error is reported with the 1-based
 // line and column of the offending node, as `FILE:LINE:COL: error: <key path>: <message>`:
 // syntax errors, unknown keys (with a "did you mean" suggestion), duplicate keys, wrong types,
-// out-of-range values, inconsistent pairs (lo > hi, rates that do not divide). Method names are
-// NOT checked here (the method registry lives in bench/).
+// out-of-range values, inconsistent pairs (lo > hi, rates that do not divide). Method names and
+// options are NOT checked here (the method registry lives in bench/); a file without
+// `campaign.methods` leaves the list empty with `methods_default` set, and the command line fills
+// in the registry's paper methods.
 #pragma once
 
 #include <string>
@@ -45,8 +47,5 @@ std::string SuggestClosest(const std::string& key, const std::vector<std::string
 const char* to_string(VelocityModel m);
 const char* to_string(SensorKind k);
 const char* to_string(LatencyModel m);
-
-// The five methods of the paper's Table I, in its row order (default campaign).
-std::vector<std::string> PaperMethodNames();
 
 }  // namespace spot::scenario

@@ -38,7 +38,7 @@ struct SogmOptions {
   // kHandOverTolerance (1.05) x them is handed over (sogm_planner.cpp: stiffer penalties, then
   // durations stretched and checked against the occupancy prediction, else the replan fails).
   // Replanning period [s].
-  double replan_period_s = 0.5;
+  double period_s = 0.5;
   // Consecutive failed replans before the emergency hover.
   int max_failures = 3;
   // Vehicle radius [m].
@@ -76,8 +76,9 @@ class SogmPlanner : public Planner {
   explicit SogmPlanner(SogmOptions options = {});
 
   std::string_view name() const override { return options_.name; }
-  double period_s() const override { return options_.replan_period_s; }
-  double max_speed_mps() const override { return options_.max_speed_mps; }
+  double period_s() const override { return options_.period_s; }
+  // The vehicle radius (occupancy inflation and corridors).
+  void set_context(const PlannerContext& context) override;
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
 

@@ -30,7 +30,6 @@ class StraightLinePlanner final : public Planner {
   explicit StraightLinePlanner(const StraightOptions& options = StraightOptions{});
   std::string_view name() const override { return "straight"; }
   double period_s() const override { return options_.period_s; }
-  double max_speed_mps() const override { return options_.max_speed_mps; }
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
 

@@ -54,7 +54,7 @@ struct SuperOptions {
   double max_accel_mps2 = 5.0;
   double max_jerk_mps3 = 120.0;
   // Replanning period [s] (15 Hz).
-  double replan_period_s = 1.0 / 15.0;
+  double period_s = 1.0 / 15.0;
   // Robot radius for map inflation and corridors [m] (the vehicle's collision radius).
   double robot_radius_m = 0.3;
   // Occupancy cell edge [m].
@@ -121,8 +121,9 @@ class SuperPlanner : public Planner {
   ~SuperPlanner() override;
 
   std::string_view name() const override { return options_.name; }
-  double period_s() const override { return options_.replan_period_s; }
-  double max_speed_mps() const override { return options_.max_speed_mps; }
+  double period_s() const override { return options_.period_s; }
+  // The vehicle radius, the sensor's mount, range and lidar beam pattern (no-return handling).
+  void set_context(const PlannerContext& context) override;
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
 

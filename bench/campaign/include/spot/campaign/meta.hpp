@@ -32,13 +32,17 @@ std::string MetaJson(const PreparedCampaign& prepared, const std::string& start_
 // and the method list are not in it: more trials or another method extend the campaign.
 struct DecisiveConfig {
   std::map<std::string, std::string> world;    // scenario.* and campaign.seed
-  std::map<std::string, std::string> methods;  // method name -> its options as canonical JSON
+  // Method name -> option name -> canonical value: its resolved options (every declared option,
+  // meta.json `resolved_options`) when recorded, else the options as written; a variant also has
+  // the key "(base)". "(resolved)" marks resolved ones: two methods compare only like with like.
+  std::map<std::string, std::map<std::string, std::string>> methods;
 };
 DecisiveConfig DecisiveConfigOf(const scenario::ScenarioSpec& spec);
 // The same, read back from a meta.json written by `spotsim run` (its `scenario` and `campaign`).
 bool DecisiveConfigFromMeta(const std::string& meta_json_text, DecisiveConfig* out, std::string* error);
 // The keys in which two configurations differ: every world key that differs or is missing on one
-// side, and the options of every method present in both that differ. Empty: compatible.
+// side, and for every method present in both each option (or its base) that differs, as
+// `campaign.methods.NAME.options.KEY (A vs B)`. Empty: compatible.
 std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const DecisiveConfig& now);
 // FNV-1a hash (16 hex digits) of the world keys (scenario and seed): equal for every part of one
 // campaign (shards, resumed runs, added methods or counts).

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "spot/core/dynamic_limits.hpp"
+#include "spot/core/method_descriptor.hpp"
 
 #include "spot/bench/trial.hpp"
 
@@ -19,8 +20,21 @@ enum class TableFormat { kMarkdown, kLatex, kCsv };
 // "md" | "latex" | "csv". False when unknown.
 bool ParseTableFormat(const std::string& s, TableFormat* out);
 
-// Methods in the paper's row order (spot, spot-nobackup, sogm, super-5, super-1), then the others
-// (e.g. straight) alphabetically.
+// What the tables know of a method: its labels, its paper row and the paper's numbers, all from
+// its descriptor (spot/core/method_descriptor.hpp). A variant has its own label and no paper row.
+struct MethodLabelInfo {
+  std::string name, label, latex_label;
+  int paper_row = 0;
+  std::map<int, double> paper_success_percent;
+  std::map<int, PaperMeans> paper_means;
+};
+// The methods the tables, the report and `spotsim methods` label. The program sets them once from
+// its method registry (bench/cli/main.cpp) before anything runs; a method not set shows its name.
+void SetMethodLabels(std::vector<MethodLabelInfo> methods);
+// Add or replace one (a campaign's variant).
+void AddMethodLabel(MethodLabelInfo method);
+
+// Methods in the paper's row order (paper_row of SetMethodLabels), then the others alphabetically.
 std::vector<std::string> OrderMethods(std::vector<std::string> methods);
 
 // The row label of a method as in the paper ("SPOT", "SPOT w/o backup", "wu2024ICRA (sogm)", ...).

@@ -18,13 +18,18 @@ namespace spot::cli {
 // One option of a method (`spotsim methods`).
 struct MethodOptionInfo {
   std::string name, type, unit, default_value, doc;
+  // Closed range of a number (infinite: unbounded).
+  double min = -1e300, max = 1e300;
 };
-// A registered method, its declared caps (when it declares any) and its options.
+// A registered method, its declared caps (when it declares any), its options and its labels.
 struct MethodInfo {
   std::string name;
   bool has_caps = false;
   DynamicLimits caps;
   std::vector<MethodOptionInfo> options;
+  std::string label, latex_label;
+  // Row in the paper's Table I (0: none).
+  int paper_row = 0;
 };
 
 // What the front end needs from the rest of the program.
@@ -41,6 +46,11 @@ struct CliHooks {
   std::vector<MethodInfo> methods;
   // Declared caps by method name at the method's defaults (for `table`; may be empty).
   std::map<std::string, DynamicLimits> method_caps;
+  // The methods a file without `campaign.methods` runs (the registry's paper methods, in order).
+  std::vector<std::string> default_methods;
+  // Every option of a valid method spec with its resolved value as text (meta.json
+  // `resolved_options`); may be unset (then nothing is recorded).
+  std::function<std::map<std::string, std::string>(const scenario::MethodSpec&)> resolve_method;
   // Stop after checking the command line (for `run`: after its flags and the scenario file are
   // checked, before anything is planned or written); returns 0 when it is valid. For the fuzzer
   // (bench/fuzz) and tests: nothing runs, nothing is written, the process never exits.

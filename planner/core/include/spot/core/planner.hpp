@@ -37,6 +37,33 @@ enum class PlannerMode {
 };
 const char* to_string(PlannerMode m);
 
+// What a planner is told about its trial before it starts (Planner::begin_trial): the vehicle, the
+// sensor, the volume and the caps, the same for every method. The one channel from the scenario
+// to a planner besides PlanRequest; no scenario fact reaches a planner through its options.
+struct PlannerContext {
+  // Collision cylinder of the vehicle [m].
+  double vehicle_radius_m = 0.3;
+  double vehicle_height_m = 0.1;
+  // Sensor model: a 360 degree lidar (ray pattern below) or a depth camera.
+  enum class Sensor { kLidar, kDepth } sensor = Sensor::kLidar;
+  // Sensor mount above the body centre [m] and maximum range [m].
+  double sensor_mount_height_m = 0.4;
+  double sensing_range_m = 6.0;
+  // Lidar ray pattern: horizontal and vertical ray counts and the elevation half-span [deg].
+  int lidar_horizontal_rays = 360;
+  int lidar_vertical_rays = 20;
+  double lidar_elevation_half_deg = 30.0;
+  // Depth camera field of view [deg].
+  double depth_fov_h_deg = 87.0;
+  double depth_fov_v_deg = 58.0;
+  // Volume the planner may use [m] (also in every PlanRequest).
+  Aabb bounds;
+  // The method's declared caps (from its resolved options); has_caps false when it declares none.
+  bool has_caps = false;
+  double max_speed_mps = 1.0;
+  double max_accel_mps2 = 2.0;
+};
+
 // Everything a planner is given at one planning cycle. Units SI, world frame, absolute time.
 struct PlanRequest {
   // Current time [s].
@@ -95,9 +122,15 @@ class Planner {
   virtual std::string_view name() const = 0;
   // Planning period [s]: the closed loop calls plan() at this rate.
   virtual double period_s() const = 0;
-  // Top speed the planner is configured for [m/s].
-  virtual double max_speed_mps() const = 0;
-  // Forget all state and reseed (called once before a trial).
+  // Start a trial: take the context, then reset(seed). The loop calls this once before a trial.
+  void begin_trial(std::uint64_t seed, const PlannerContext& context) {
+    set_context(context);
+    reset(seed);
+  }
+  // Take the trial's scenario facts (vehicle, sensor, bounds, caps). The default keeps nothing (a
+  // planner that needs none, such as `straight`).
+  virtual void set_context(const PlannerContext& context) { (void)context; }
+  // Forget all state and reseed (called by begin_trial; tests call it directly).
   virtual void reset(std::uint64_t seed) = 0;
   // One planning cycle. Must not throw for ordinary failures (return kNoSolution); exceptions and
   // non-finite trajectories are turned into kError by the caller.

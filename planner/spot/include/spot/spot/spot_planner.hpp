@@ -105,7 +105,8 @@ class SpotPlanner final : public Planner {
   explicit SpotPlanner(const SpotOptions& options = SpotOptions{});
   std::string_view name() const override { return options_.name; }
   double period_s() const override { return options_.period_s; }
-  double max_speed_mps() const override { return options_.max_speed_mps; }
+  // The vehicle radius sets the tree's clearance (the tree is rebuilt by reset).
+  void set_context(const PlannerContext& context) override { options_.tree.robot_radius_m = context.vehicle_radius_m; }
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
 

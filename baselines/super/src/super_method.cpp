@@ -1,0 +1,42 @@
+#include "spot/super/super_method.hpp"
+
+#include "spot/super/super_planner.hpp"
+
+namespace spot::super {
+
+namespace {
+
+// One planner; the speed limit differs. The vehicle and the lidar come from the PlannerContext.
+MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
+  OptionTable<SuperOptions> table;
+  table.add("max_speed_mps", &SuperOptions::max_speed_mps, "top speed (a cap)", 0.01, 50.0)
+      .add("max_accel_mps2", &SuperOptions::max_accel_mps2, "acceleration limit (a cap)", 0.01, 100.0)
+      .add("max_jerk_mps3", &SuperOptions::max_jerk_mps3, "jerk limit", 0.01, 1e4)
+      .add("period_s", &SuperOptions::period_s, "replanning period (15 Hz)", 0.001, 10.0)
+      .add("planning_horizon_m", &SuperOptions::planning_horizon_m, "local goal distance", 0.1, 100.0)
+      .add("receding_distance_m", &SuperOptions::receding_distance_m, "backup branch within", 0.0, 100.0)
+      .add("corridor_bound_m", &SuperOptions::corridor_bound_m, "CIRI box margin", 0.0, 100.0)
+      .add("segment_max_length_m", &SuperOptions::segment_max_length_m, "corridor seed length", 0.01, 100.0)
+      .add("safe_corridor_length_m", &SuperOptions::safe_corridor_length_m, "known-free corridor length", 0.0, 100.0)
+      .add("ciri_iterations", &SuperOptions::ciri_iterations, "CIRI rounds", 1, 1000)
+      .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9);
+  SuperOptions d = defaults;
+  d.name = labels.name;
+  return DescribeMethod(
+      std::move(labels), std::move(table), d, [](const SuperOptions& o) { return std::make_unique<SuperPlanner>(o); },
+      [](const SuperOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
+}
+
+}  // namespace
+
+MethodDescriptor Super5Method() {
+  return Describe({"super-5", "SUPER 5 m/s", "\\cite{ren2025super}-5m/s", 4, {{10, 100.0}, {20, 70.0}, {30, 62.2}}},
+                  Super5Options());
+}
+
+MethodDescriptor Super1Method() {
+  return Describe({"super-1", "SUPER 1 m/s", "\\cite{ren2025super}-1m/s", 5, {{10, 52.2}, {20, 42.8}, {30, 10.2}}},
+                  Super1Options());
+}
+
+}  // namespace spot::super
