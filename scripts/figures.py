@@ -5,6 +5,7 @@ plots (successful trials) and the time-to-goal ECDF, as PNG and PDF in DIR/figur
 Usage: scripts/figures.py DIR        (reads DIR/trials.csv; any row order)
 """
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -15,17 +16,29 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-PAPER_ORDER = ["spot", "spot-nobackup", "sogm", "super-5", "super-1"]
-LABELS = {"spot": "SPOT", "spot-nobackup": "SPOT w/o backup", "sogm": "wu2024ICRA (sogm)",
-          "super-5": "SUPER 5 m/s", "super-1": "SUPER 1 m/s"}
-
-
 def find_spotsim():
     """$SPOTSIM, else this checkout's build/bin/spotsim, else `spotsim` on PATH."""
     if os.environ.get("SPOTSIM"):
         return os.environ["SPOTSIM"]
     here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build", "bin", "spotsim")
     return here if os.access(here, os.X_OK) else shutil.which("spotsim")
+
+
+def method_labels():
+    """(labels, paper order) from the method registry: `spotsim methods --format json` (each
+    method's descriptor). Without a spotsim: names as labels, alphabetical order."""
+    exe = find_spotsim()
+    if not exe:
+        return {}, []
+    out = subprocess.run([exe, "methods", "--format", "json"], capture_output=True, text=True, check=True).stdout
+    methods = json.loads(out)
+    labels = {m["name"]: m["label"] for m in methods}
+    paper = sorted((m for m in methods if m["paper_row"] > 0), key=lambda m: m["paper_row"])
+    return labels, [m["name"] for m in paper]
+
+
+LABELS = {}
+PAPER_ORDER = []
 
 
 def table_rows(d):
@@ -139,6 +152,9 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     d = argv[1]
+    labels, paper_order = method_labels()
+    LABELS.update(labels)
+    PAPER_ORDER.extend(paper_order)
     rows = load(os.path.join(d, "trials.csv"))
     if not rows:
         print(f"figures: {d}/trials.csv has no rows", file=sys.stderr)

@@ -11,7 +11,7 @@ MethodDescriptor StraightMethod() {
       .add("period_s", &StraightOptions::period_s, "planning period", 0.001, 10.0);
   // Its caps are its speed and acceleration options.
   return DescribeMethod(
-      MethodLabels{"straight", "straight line", "straight line", 0, {}}, std::move(table), StraightOptions{},
+      MethodLabels{"straight", "straight", "straight", 0, {}}, std::move(table), StraightOptions{},
       [](const StraightOptions& o) { return std::make_unique<StraightLinePlanner>(o); },
       [](const StraightOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
 }

@@ -644,3 +644,118 @@ TEST(SpotsimRun, ProgressAutoIsSilentOffATerminalAndAlwaysIsNot) {
   EXPECT_NE(a.err.find("6 trials run"), std::string::npos) << a.err;  // the closing summary
   EXPECT_EQ(n.err, "");
 }
+
+// ---- Variants and --set-option (issue 20) through the real binary ----
+namespace {
+
+// smoke.yaml's world with the given methods list (YAML text) and one trial at 5 obstacles.
+std::string VariantScenario(const std::string& dir, const std::string& methods) {
+  const std::string path = dir + "/v.yaml";
+  std::ofstream(path) << "name: smoke\n"
+                         "arena: {lo: [0, -8, 0], hi: [16, 8, 6]}\n"
+                         "start: [0, 0, 1.5]\n"
+                         "goal: [16, 0, 1.5]\n"
+                         "time_limit_s: 25\n"
+                         "obstacles: {counts: [5], diameter_m: [0.4, 1.0], speed_mps: [0.0, 0.5]}\n"
+                         "sensor: {kind: lidar, rate_hz: 5, lidar_horizontal_rays: 90, lidar_vertical_rays: 8}\n"
+                         "campaign:\n"
+                         "  methods: " + methods + "\n"
+                         "  trials: 1\n"
+                         "  seed: 7\n";
+  return path;
+}
+
+// The canonical rows of DIR with the method column renamed from `from` to `to`.
+std::string Renamed(const std::string& dir, const std::string& from, const std::string& to) {
+  std::vector<spot::bench::TrialRecord> rows;
+  std::string e;
+  EXPECT_TRUE(spot::campaign::ReadTrialsCsv(dir + "/trials.csv", &rows, &e)) << e;
+  for (auto& r : rows)
+    if (r.method == from) r.method = to;
+  spot::campaign::SortCanonical(&rows);
+  std::string s;
+  for (const auto& r : rows) s += spot::campaign::DeterministicRow(r);
+  return s;
+}
+
+}  // namespace
+
+TEST(SpotsimVariants, SpotAndAVariantInOneCampaignEqualTwoSeparateRuns) {
+  const std::string tmp = TempDir("variants");
+  const std::string both = VariantScenario(
+      tmp, "[spot, {name: spot-300, base: spot, label: \"SPOT (300 samples)\", options: {initial_samples: 300}}]");
+  const Result a = RunTool(kSpotsim, {"run", "--scenario", both, "--out", tmp + "/both", "--progress", "never"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const std::string one = VariantScenario(tmp + "", "[spot]");
+  const Result b = RunTool(kSpotsim, {"run", "--scenario", one, "--out", tmp + "/spot", "--progress", "never"});
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const Result c = RunTool(kSpotsim, {"run", "--scenario", one, "--set-option", "spot.initial_samples=300", "--out",
+                                      tmp + "/spot300", "--progress", "never"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  // The variant's rows are those of its base run with the same option, under its own name.
+  EXPECT_EQ(Renamed(tmp + "/both", "", ""), Renamed(tmp + "/spot", "", "") + Renamed(tmp + "/spot300", "spot", "spot-300"));
+  const std::string meta = ReadFile(tmp + "/both/meta.json");
+  EXPECT_NE(meta.find("\"base\": \"spot\""), std::string::npos) << meta;
+  EXPECT_NE(meta.find("\"initial_samples\": \"300\""), std::string::npos) << meta;
+  EXPECT_NE(meta.find("\"refine_samples\": \"150\""), std::string::npos) << meta;  // every resolved option
+  // Merge: parts whose variants agree are accepted; a part whose variant differs is refused with
+  // the differing key.
+  const std::string other = tmp + "/o";
+  ::mkdir(other.c_str(), 0755);
+  const std::string differ = VariantScenario(other, "[{name: spot-300, base: spot, options: {initial_samples: 400}}]");
+  const Result d = RunTool(kSpotsim, {"run", "--scenario", differ, "--obstacles", "6", "--out", tmp + "/differ", "--progress", "never"});
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  const Result refused = RunTool(kSpotsim, {"merge", tmp + "/both", tmp + "/differ", "--out", tmp + "/m1"});
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("campaign.methods.spot-300.options.initial_samples (300 vs 400)"), std::string::npos)
+      << refused.err;
+  EXPECT_FALSE(Exists(tmp + "/m1/trials.csv"));
+  const Result agree = RunTool(kSpotsim, {"run", "--scenario", both, "--obstacles", "6", "--out", tmp + "/agree", "--progress", "never"});
+  ASSERT_EQ(agree.exit_code, 0) << agree.err;
+  const Result merged = RunTool(kSpotsim, {"merge", tmp + "/both", tmp + "/agree", "--out", tmp + "/m2"});
+  EXPECT_EQ(merged.exit_code, 0) << merged.err;
+}
+
+TEST(SpotsimVariants, BadVariantsAndSetOptionsExitTwoAtTheirPlace) {
+  const std::string tmp = TempDir("badvariants");
+  struct Case {
+    std::string methods, at, want;  // the error is at the last occurrence of `at`
+  };
+  const std::vector<Case> cases = {
+      {"[spot, {name: spot-x, base: spto}]", "spto", "unknown base method 'spto'; did you mean 'spot'?"},
+      {"[{name: spot-x, base: spot, options: {initial_sample: 5}}]", "5", "unknown option 'initial_sample'"},
+      {"[{name: sogm, base: spot}]", "sogm", "campaign.methods[0]: variant name 'sogm' is a registered method"},
+      {"[{name: spot-x, base: spot, options: {commit_fraction: 2}}]", "2", "option 'commit_fraction' of method 'spot-x' value 2 is outside [0, 1]"},
+      {"[{name: super-x, base: super-5, options: {replan_period_s: 0.1}}]", "0.1", "it was renamed 'period_s'"},
+      {"[spot, spot]", "spot", "listed twice"},
+  };
+  for (const Case& c : cases) {
+    const std::string f = VariantScenario(tmp, c.methods);
+    const Result r = RunTool(kSpotsim, {"run", "--scenario", f, "--out", tmp + "/out", "--progress", "never"});
+    EXPECT_EQ(r.exit_code, 2) << c.methods;
+    // Line 9 is `  methods: [...]`: the list starts at column 12.
+    const std::string where = f + ":9:" + std::to_string(12 + c.methods.rfind(c.at)) + ": error: ";
+    EXPECT_NE(r.err.find(where), std::string::npos) << where << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.want), std::string::npos) << c.methods << "\n" << r.err;
+    EXPECT_FALSE(Exists(tmp + "/out")) << c.methods;
+  }
+  const std::string f = VariantScenario(tmp, "[spot]");
+  for (const std::vector<std::string>& flags :
+       {std::vector<std::string>{"--set-option", "spot.initial_samples=2.5"}, {"--set-option", "spot.initial_samples"},
+        {"--set-option", "sogm.period_s=1"}, {"--set-option", "spot.nope=1"}, {"--set-option", "spot.period_s=fast"}}) {
+    std::vector<std::string> args = {"run", "--scenario", f, "--out", tmp + "/out", "--progress", "never"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    const Result r = RunTool(kSpotsim, args);
+    EXPECT_EQ(r.exit_code, 2) << flags[1] << "\n" << r.err;
+    EXPECT_NE(r.err.find("error:"), std::string::npos) << flags[1] << "\n" << r.err;
+    EXPECT_FALSE(Exists(tmp + "/out")) << flags[1];
+  }
+  // --method accepts a variant name.
+  const std::string v = VariantScenario(tmp, "[spot, {name: spot-x, base: spot, options: {initial_samples: 5}}]");
+  const Result ok = RunTool(kSpotsim, {"validate", v});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  const Result only = RunTool(kSpotsim, {"run", "--scenario", v, "--method", "spot-x", "--out", tmp + "/only",
+                                         "--obstacles", "0", "--progress", "never"});
+  EXPECT_EQ(only.exit_code, 0) << only.err;
+  EXPECT_NE(ReadFile(tmp + "/only/trials.csv").find("smoke,spot-x,0,0,"), std::string::npos);
+}
