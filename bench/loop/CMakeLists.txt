@@ -43,3 +43,12 @@ spot_add_test(spot_trace_round_trip_tests
 if(SPOT_BUILD_TESTS)
   target_compile_definitions(spot_trace_round_trip_tests PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+
+# Adding a method touches its folder plus one registration line: no method name as a string
+# literal in bench/ or scripts/ outside the registry (names read from `spotsim methods --format json`).
+if(SPOT_BUILD_TESTS)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+  add_test(NAME spot_method_names_check
+           COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/method_names/check_method_names.py
+                   $<TARGET_FILE:spotsim> ${PROJECT_SOURCE_DIR})
+endif()
