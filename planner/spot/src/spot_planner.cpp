@@ -1,5 +1,6 @@
 #include "spot/spot/spot_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <string>
@@ -47,10 +48,16 @@ SpotPlanner::SpotPlanner(const SpotOptions& options)
   options_.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
   // One safety criterion: the backup's candidates are judged by the monitor's.
   options_.backup.safety = options_.monitor.criterion;
+  goal_region_m_ = options_.goal_region_m;
   options_.backup.max_speed_mps = options_.max_speed_mps;
   options_.backup.max_accel_mps2 = options_.max_accel_mps2;
   options_.backup.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
   options_.backup.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
+}
+
+void SpotPlanner::set_context(const PlannerContext& context) {
+  options_.tree.robot_radius_m = context.vehicle_radius_m;
+  goal_region_m_ = std::min(options_.goal_region_m, 0.7 * context.goal_tolerance_m);
 }
 
 void SpotPlanner::reset(std::uint64_t seed) {
@@ -83,7 +90,7 @@ PlanResult SpotPlanner::plan(const PlanRequest& request) {
     // free point of the region ends).
     const double to_goal = (request.measured.p - request.goal).norm();
     const bool at_goal = to_goal < options_.goal_reached_m ||
-                         (to_goal < options_.goal_region_m + 0.05 &&
+                         (to_goal < goal_region_m_ + 0.05 &&
                           c.map.clearance_capped(request.goal, request.t_now_s, options_.tree.goal_min_clearance_m) <
                               options_.tree.goal_min_clearance_m);
     if (mode_ == PlannerMode::kGoalReached || at_goal) {
@@ -169,7 +176,7 @@ bool SpotPlanner::try_goal_plan(Cycle& c, PlanResult& out, int samples, std::str
   problem.start = req.start.p;
   problem.t_start_s = req.start.t_s;
   problem.goal = req.goal;
-  problem.goal_radius_m = options_.goal_region_m;
+  problem.goal_radius_m = goal_region_m_;
   problem.bounds = req.bounds;
   const StRrtResult tr = tree_.plan(problem, c.map, rng_, samples);
   out.work += tr.samples;
@@ -346,7 +353,7 @@ void SpotPlanner::run_backup(Cycle& c, PlanResult& out) {
 
 bool SpotPlanner::goal_occupied(const Cycle& c) const {
   const double need = options_.tree.goal_min_clearance_m;
-  for (const Vec3& q : GoalRegionPoints(c.req.goal, c.req.measured.p, options_.goal_region_m))
+  for (const Vec3& q : GoalRegionPoints(c.req.goal, c.req.measured.p, goal_region_m_))
     if (c.map.clearance_capped(q, c.req.t_now_s, need) >= need) return false;
   return true;
 }

@@ -99,8 +99,8 @@ struct SpotOptions {
   double backup_reached_m = 1.0;
   // ... at a speed below this [m/s] (or when the backup trajectory has ended).
   double backup_reached_speed_mps = 0.2;
-  // ST-RRT* may end at any free point within this distance of the goal [m] (the method factory
-  // caps it at 0.7 x the scenario's goal tolerance; 0: the goal itself).
+  // ST-RRT* may end at any free point within this distance of the goal [m] (set_context caps it
+  // at 0.7 x the scenario's goal tolerance; 0: the goal itself).
   double goal_region_m = 0.7;
   // Sample budget of the goal-directed attempt made in every backup cycle [samples].
   int backup_goal_samples = 1000;
@@ -120,7 +120,9 @@ class SpotPlanner final : public Planner {
   explicit SpotPlanner(const SpotOptions& options = SpotOptions{});
   std::string_view name() const override { return options_.name; }
   double period_s() const override { return options_.period_s; }
-  double max_speed_mps() const override { return options_.max_speed_mps; }
+  // The vehicle radius sets the tree's clearance (the tree is rebuilt by reset).
+  // The vehicle radius, and the goal region capped at 0.7 x the scenario's success ball.
+  void set_context(const PlannerContext& context) override;
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
 
@@ -163,6 +165,8 @@ class SpotPlanner final : public Planner {
   SpotOptions options_;
   Rng rng_;
   StRrtStar tree_;
+  // The goal region in use: options_.goal_region_m, capped by set_context [m].
+  double goal_region_m_ = 0.0;
   PlannerMode mode_ = PlannerMode::kIdle;
   bool initial_entered_ = false;
   int initial_failures_ = 0;
