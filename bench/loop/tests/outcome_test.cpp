@@ -27,7 +27,6 @@ class Scripted final : public Planner {
   Scripted(Script f, double period_s) : f_(std::move(f)), period_s_(period_s) {}
   std::string_view name() const override { return "scripted"; }
   double period_s() const override { return period_s_; }
-  double max_speed_mps() const override { return 6.0; }
   void reset(std::uint64_t) override { call_ = 0; }
   PlanResult plan(const PlanRequest& req) override { return f_(req, call_++); }
 
@@ -75,9 +74,7 @@ PlanResult Keep(PlannerMode mode) {
 bench::TrialRecord Fly(const scenario::ScenarioSpec& spec, const WorldDef& world, Scripted::Script script,
                        double period_s = 0.2) {
   MethodRegistry m;
-  m.add({"scripted", {}, [script, period_s](const scenario::MethodSpec&, const scenario::ScenarioSpec&) {
-           return std::unique_ptr<Planner>(new Scripted(script, period_s));
-         }, {}});
+  m.add(PlainMethod("scripted", [script, period_s] { return std::unique_ptr<Planner>(new Scripted(script, period_s)); }));
   bench::TrialConfig c;
   c.scenario = &spec;
   c.method.name = "scripted";

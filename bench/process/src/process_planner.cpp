@@ -17,6 +17,20 @@ ProcessPlanner::ProcessPlanner(ProcessPlannerOptions options) : options_(std::mo
 
 ProcessPlanner::~ProcessPlanner() { Finish(); }
 
+void ProcessPlanner::set_context(const PlannerContext& c) {
+  ProcessContext& p = options_.context;
+  p.vehicle_radius_m = c.vehicle_radius_m;
+  p.vehicle_height_m = c.vehicle_height_m;
+  p.sensor_kind = c.sensor == PlannerContext::Sensor::kLidar ? "lidar" : "depth_camera";
+  p.sensing_range_m = c.sensing_range_m;
+  p.sensor_mount_height_m = c.sensor_mount_height_m;
+  p.bounds = c.bounds;
+  if (c.has_caps) {
+    p.speed_cap_mps = c.max_speed_mps;
+    p.accel_cap_mps2 = c.max_accel_mps2;
+  }
+}
+
 void ProcessPlanner::Finish() {
   if (child_.running()) {
     std::string ignored;

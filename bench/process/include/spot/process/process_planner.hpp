@@ -51,7 +51,8 @@ class ProcessPlanner : public Planner {
 
   std::string_view name() const override { return options_.name; }
   double period_s() const override { return options_.context.period_s; }
-  double max_speed_mps() const override { return options_.context.speed_cap_mps; }
+  // The trial's context becomes `hello.context` (vehicle, sensor, bounds, caps).
+  void set_context(const PlannerContext& context) override;
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
 
