@@ -521,6 +521,7 @@ int Report(const ReportFlags& f, const CliHooks& hooks) {
 #ifdef SPOT_HAVE_REPORT
   report::ReportRequest rq;
   rq.method_caps = hooks.method_caps;
+  if (!hooks.default_methods.empty()) rq.compare_reference = hooks.default_methods.front();
   rq.dir = f.dir;
   rq.max_clips = f.max_clips;
   rq.figures_script = std::string(SPOT_SOURCE_DIR) + "/scripts/figures.py";
@@ -632,9 +633,9 @@ std::vector<Command> AddClusterCommands(CLI::App& app, const CliHooks& hooks, co
 }
 
 // spotsim compare (bench/compare): it runs inside the parse and leaves its exit code.
-Command AddCompare(CLI::App& app) {
+Command AddCompare(CLI::App& app, const CliHooks& hooks) {
   auto rc = std::make_shared<int>(kExitOk);
-  CLI::App* compare = compare::AddCompareCommand(app, rc.get());
+  CLI::App* compare = compare::AddCompareCommand(app, rc.get(), hooks.default_methods);
   return {compare, [rc] { return *rc; }};
 }
 
@@ -692,7 +693,7 @@ int SpotsimMain(int argc, char** argv, const CliHooks& hooks) {
                                    AddValidateCommand(app, hooks),
                                    AddRender(app),
                                    AddReportCommand(app, hooks),
-                                   AddCompare(app),
+                                   AddCompare(app, hooks),
                                    AddExport(app, hooks)};
   for (Command& c : AddClusterCommands(app, hooks, all_args)) commands.push_back(std::move(c));
 

@@ -179,9 +179,10 @@ void AdjustAll(std::vector<Comparison>* rows) {
   }
 }
 
-std::string DefaultReference(const std::vector<Arm>& arms) {
-  for (const Arm& a : arms)
-    if (a.campaign == 0 && a.method == "spot") return a.label;
+std::string DefaultReference(const std::vector<Arm>& arms, const std::vector<std::string>& preferred) {
+  for (const std::string& m : preferred)
+    for (const Arm& a : arms)
+      if (a.campaign == 0 && a.method == m) return a.label;
   return arms.empty() ? "" : arms.front().label;
 }
 
@@ -462,7 +463,7 @@ CompareResult CompareMethods(const std::vector<TrialRecord>& rows, const std::st
   for (const std::string& m : MethodsOf(rows)) r.arms.push_back({m, 0, m});
   const bool known = std::any_of(r.arms.begin(), r.arms.end(), [&](const Arm& a) { return a.label == reference; });
   if (!r.arms.empty())
-    r.comparisons = CompareAll(r.campaigns, r.arms, AgainstReference(r.arms, known ? reference : DefaultReference(r.arms), {}),
+    r.comparisons = CompareAll(r.campaigns, r.arms, AgainstReference(r.arms, known ? reference : DefaultReference(r.arms, {}), {}),
                                nullptr);
   r.campaigns.front().rows.clear();
   return r;
@@ -537,7 +538,7 @@ int Compare(const CompareRequest& rq, CompareResult* out, std::string* error) {
       return 2;
     }
   std::string reference = rq.reference;
-  if (reference.empty()) reference = rq.methods.empty() ? DefaultReference(r.arms) : rq.methods.front();
+  if (reference.empty()) reference = rq.methods.empty() ? DefaultReference(r.arms, rq.preferred_references) : rq.methods.front();
   if (!known(reference)) {
     *error = "--reference: no method '" + reference + "' (methods: " + label_list() + ")";
     return 2;

@@ -4,17 +4,19 @@
 
 #include <iostream>
 #include <memory>
+#include <utility>
 
 #include "spot/compare/compare.hpp"
 
 namespace spot::compare {
 
-CLI::App* AddCompareCommand(CLI::App& app, int* exit_code) {
+CLI::App* AddCompareCommand(CLI::App& app, int* exit_code, std::vector<std::string> preferred_references) {
   struct Values {
     CompareRequest rq;
     std::string format = "md";
   };
   auto v = std::make_shared<Values>();
+  v->rq.preferred_references = std::move(preferred_references);
   CLI::App* cmd = app.add_subcommand(
       "compare", "paired comparison of methods on the same worlds (exact McNemar, signed-rank, Holm)");
   cmd->add_option("dirs", v->rq.dirs, "result folder(s): one (its methods) or several (the same worlds)")
@@ -24,7 +26,7 @@ CLI::App* AddCompareCommand(CLI::App& app, int* exit_code) {
       ->delimiter(',')
       ->type_name("A,B,...");
   cmd->add_option("--reference", v->rq.reference,
-                  "the method every other is compared with (default: the first of --methods, else spot)")
+                  "the method every other is compared with (default: the first of --methods, else the first paper method present)")
       ->type_name("LABEL");
   cmd->add_option("--as", v->rq.as, "label a campaign's method: CAMPAIGN:method=label,... (CAMPAIGN: folder name)")
       ->type_name("C:m=l,...");

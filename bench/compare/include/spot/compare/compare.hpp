@@ -83,6 +83,9 @@ struct CompareRequest {
   std::vector<std::string> dirs;     // one: methods of one campaign; several: across campaigns
   std::vector<std::string> methods;  // labels to compare (empty: all)
   std::string reference;             // label every other is compared with (empty: see Compare)
+  // Methods a default reference is chosen from, in order of preference (spotsim passes the
+  // registry's paper methods); the first arm whose method is listed, else the first arm.
+  std::vector<std::string> preferred_references;
   std::string as;                    // "CAMPAIGN:method=label,..." (CAMPAIGN: label or dir as given)
 };
 

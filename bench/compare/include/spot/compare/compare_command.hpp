@@ -4,13 +4,17 @@
 // Output on stdout; bad input (unpaired campaigns, unknown method) exit 2 with the reason on stderr.
 #pragma once
 
+#include <string>
+#include <vector>
+
 namespace CLI {
 class App;
 }
 
 namespace spot::compare {
 
-// When chosen, app.parse() runs it and stores its exit code in *exit_code.
-CLI::App* AddCompareCommand(CLI::App& app, int* exit_code);
+// When chosen, app.parse() runs it and stores its exit code in *exit_code. preferred_references:
+// the methods a default --reference is chosen from, in order (the registry's paper methods).
+CLI::App* AddCompareCommand(CLI::App& app, int* exit_code, std::vector<std::string> preferred_references = {});
 
 }  // namespace spot::compare

@@ -40,9 +40,9 @@ struct ReportRequest {
   std::string figures_script;
   // Declared caps by method (Table II shows them and flags flown maxima above 1.15x, as `table`).
   std::map<std::string, DynamicLimits> method_caps;
-  // The method the comparison section compares every other with (spot::compare; absent: the
-  // first in the paper's order).
-  std::string compare_reference = "spot";
+  // The method the comparison section compares every other with (spot::compare; spotsim sets the
+  // registry's first paper method; absent from the rows or empty: the first method).
+  std::string compare_reference;
 };
 
 // One CSV file read by header: the column names and each row's cells.
