@@ -1,15 +1,14 @@
 // Corridor trajectory optimisation in GCOPTER's style (Wang et al., T-RO 2022, Sec. VI) with the
 // SPOT paper's choices: fixed durations, waypoints as squared-normalised convex combinations of the
-// intersection vertices (paper eq. (5)), trapezoidal sampled penalties, NLopt's L-BFGS. The C API
-// of NLopt is used so no exception can escape into a trial.
+// intersection vertices (paper eq. (5)), trapezoidal sampled penalties, L-BFGS (NLopt by default;
+// lbfgs_backend.hpp holds the backends, none of which lets an exception escape into a trial).
 #include "spot/minco/traj_opt.hpp"
-
-#include <nlopt.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "lbfgs_backend.hpp"
 #include "spot/corridor/vertices.hpp"
 #include "spot/minco/minco.hpp"
 
@@ -68,12 +67,6 @@ struct Problem {
   TrajOptOptions opt;
   int evaluations = 0;
   bool failed = false;
-  // Stall stop (opt.stall_evaluations > 0): the running best cost after each evaluation of the
-  // current NLopt run, the best point, and whether the run was stopped for stalling.
-  nlopt_opt nl = nullptr;
-  std::vector<double> best_history;
-  std::vector<double> best_x;
-  bool stalled = false;
   // Per piece and quadrature sample j: the basis [t^p, d/dt, d2/dt2, d3/dt3] at tau_j (durations
   // are fixed, so these are computed once) and the trapezoidal weight.
   std::vector<Eigen::Matrix<double, Minco<S>::kCoeffs, 4>> basis;
@@ -272,28 +265,6 @@ struct Problem {
   }
 };
 
-template <int S>
-double NloptCallback(unsigned n, const double* x, double* grad, void* data) {
-  auto* prob = static_cast<Problem<S>*>(data);
-  const double f = prob->Evaluate(x, grad);
-  const int window = prob->opt.stall_evaluations;
-  if (window > 0 && std::isfinite(f)) {
-    std::vector<double>& h = prob->best_history;
-    if (h.empty() || f < h.back()) {
-      prob->best_x.assign(x, x + n);
-      h.push_back(f);
-    } else {
-      h.push_back(h.back());
-    }
-    const std::size_t w = static_cast<std::size_t>(window);
-    if (h.size() > w && h[h.size() - 1 - w] - h.back() <= prob->opt.stall_relative * std::abs(h.back())) {
-      prob->stalled = true;
-      nlopt_force_stop(prob->nl);
-    }
-  }
-  return f;
-}
-
 // Boundary conditions, normalised corridor and per-piece precomputation of the problem.
 template <int S>
 void SetUpProblem(const State& start, const State& goal, const Corridor& corridor,
@@ -337,14 +308,22 @@ bool InitialWaypointWeights(const Corridor& corridor, const std::vector<Vec3>& i
   return true;
 }
 
-// L-BFGS from *x (updated in place, *cost set); returns NLopt's code. NLopt's L-BFGS occasionally
-// gives up on its very first line search (NLOPT_FAILURE); then it is restarted from the vertex
-// centroids, a deterministic and well-scaled second start.
+// L-BFGS from *x (updated in place, *cost set) with the options' backend. A run that gives up
+// without progress (NLopt's L-BFGS occasionally fails its very first line search) is restarted
+// from the vertex centroids, a deterministic and well-scaled second start.
 template <int S>
-int RunLbfgs(const TrajOptOptions& options, double initial_cost, Problem<S>* prob,
-             std::vector<double>* xp, double* cost) {
+lbfgs::Outcome RunLbfgs(const TrajOptOptions& options, double initial_cost, Problem<S>* prob,
+                        std::vector<double>* xp, double* cost) {
   std::vector<double>& x = *xp;
-  int code = NLOPT_SUCCESS;
+  lbfgs::Settings settings;
+  settings.memory = options.lbfgs_memory;
+  settings.relative_tolerance = options.relative_tolerance;
+  settings.max_evaluations = options.max_evaluations;
+  settings.stall_evaluations = options.stall_evaluations;
+  settings.stall_relative = options.stall_relative;
+  const lbfgs::Objective objective = [prob](const double* xv, double* grad) { return prob->Evaluate(xv, grad); };
+  lbfgs::Outcome run;
+  run.stop = lbfgs::Stop::kConverged;
   for (int attempt = 0; attempt < 2 && !x.empty(); ++attempt) {
     if (attempt == 1) {
       for (std::size_t i = 0; i < prob->vertices.size(); ++i) {
@@ -352,54 +331,39 @@ int RunLbfgs(const TrajOptOptions& options, double initial_cost, Problem<S>* pro
         for (int m = 0; m < k; ++m) x[prob->offsets[i] + m] = std::sqrt(1.0 / k);
       }
     }
-    nlopt_opt nl = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(x.size()));
-    prob->nl = nl;
-    prob->best_history.clear();
-    prob->best_x.clear();
-    prob->stalled = false;
-    nlopt_set_min_objective(nl, &NloptCallback<S>, prob);
-    nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, options.lbfgs_memory)));
-    nlopt_set_ftol_rel(nl, options.relative_tolerance);
-    nlopt_set_maxeval(nl, std::max(1, options.max_evaluations));
-    code = nlopt_optimize(nl, x.data(), cost);
-    nlopt_destroy(nl);
-    prob->nl = nullptr;
-    if (prob->stalled && code == NLOPT_FORCED_STOP && prob->best_x.size() == x.size()) {
-      // Stopped by the stall test: continue from the best point evaluated (maybe a line-search
-      // trial), which is by construction no worse than the last iterate.
-      x = prob->best_x;
-      *cost = prob->best_history.back();
-      code = NLOPT_FTOL_REACHED;
-    }
+    run = lbfgs::Minimize(options.backend, settings, objective, &x);
+    *cost = run.cost;
     if (prob->failed) break;
-    if (code >= 0 || code == NLOPT_ROUNDOFF_LIMITED || *cost < initial_cost) break;
+    if (run.stop != lbfgs::Stop::kFailed || *cost < initial_cost) break;
   }
-  return code;
+  return run;
 }
 
 // The result at the returned point x: re-evaluated so the coefficients match x, then the status
 // from NLopt's code and the progress over the initial cost.
 template <int S>
-void FinishResult(const State& start, double initial_cost, int code, const std::vector<double>& x,
+void FinishResult(const State& start, double initial_cost, const lbfgs::Outcome& run, const std::vector<double>& x,
                   Problem<S>* prob, TrajOptResult* out) {
+  const std::string code = std::string(to_string(prob->opt.backend)) + " code " + std::to_string(run.code);
   const double final_cost = prob->Evaluate(x.data(), nullptr);
   out->evaluations = prob->evaluations;
   out->cost = final_cost;
   if (prob->failed || !std::isfinite(final_cost)) {
     out->status = TrajOptStatus::kNumericalFailure;
-    out->message = "non-finite cost during optimisation (nlopt code " + std::to_string(code) + ")";
+    out->message = "non-finite cost during optimisation (" + code + ")";
     return;
   }
   out->max_corridor_violation_m = -std::numeric_limits<double>::infinity();
   prob->Penalties(nullptr, &out->max_corridor_violation_m, &out->max_speed_mps);
   out->trajectory = prob->minco.trajectory(start.t_s);
-  if (code < 0 && code != NLOPT_ROUNDOFF_LIMITED) {
+  if (run.stop == lbfgs::Stop::kFailed) {
+    const std::string name = to_string(prob->opt.backend);
     if (final_cost < initial_cost) {
       out->status = TrajOptStatus::kSuccess;
-      out->message = "nlopt stopped early (code " + std::to_string(code) + ")";
+      out->message = name + " stopped early (code " + std::to_string(run.code) + ")";
     } else {
       out->status = TrajOptStatus::kNoProgress;
-      out->message = "nlopt failed without progress (code " + std::to_string(code) + ")";
+      out->message = name + " failed without progress (code " + std::to_string(run.code) + ")";
     }
     return;
   }
@@ -422,8 +386,8 @@ TrajOptResult Optimize(const State& start, const State& goal, const Corridor& co
     return out;
   }
   double cost = initial_cost;
-  const int code = RunLbfgs(options, initial_cost, &prob, &x, &cost);
-  FinishResult(start, initial_cost, code, x, &prob, &out);
+  const lbfgs::Outcome run = RunLbfgs(options, initial_cost, &prob, &x, &cost);
+  FinishResult(start, initial_cost, run, x, &prob, &out);
   return out;
 }
 
@@ -434,6 +398,15 @@ TrajOptOptions SpotSolverSettings(TrajOptOptions base) {
   base.stall_evaluations = 20;
   base.stall_relative = 1e-3;
   return base;
+}
+
+const char* to_string(LbfgsBackend b) {
+  switch (b) {
+    case LbfgsBackend::kNlopt: return "nlopt";
+    case LbfgsBackend::kLiblbfgs: return "liblbfgs";
+    case LbfgsBackend::kLbfgspp: return "lbfgspp";
+  }
+  return "unknown";
 }
 
 const char* to_string(TrajOptStatus s) {
@@ -462,10 +435,22 @@ TrajOptResult OptimizeInCorridor(const State& start, const State& goal, const Co
   if (!ok) {
     out.status = TrajOptStatus::kInvalidInput;
     out.message = "need N polytopes, N positive durations, N-1 waypoints, finite states, order 3 or 4";
-    return out;
+  } else if (options.order == 3) {
+    out = Optimize<3>(start, goal, corridor, durations_s, initial_waypoints, options);
+  } else {
+    out = Optimize<4>(start, goal, corridor, durations_s, initial_waypoints, options);
   }
-  if (options.order == 3) return Optimize<3>(start, goal, corridor, durations_s, initial_waypoints, options);
-  return Optimize<4>(start, goal, corridor, durations_s, initial_waypoints, options);
+  if (options.observer) {
+    TrajOptProblem problem{start, goal, corridor, durations_s, initial_waypoints, options};
+    problem.options.observer = nullptr;
+    options.observer(problem, out);
+  }
+  return out;
+}
+
+TrajOptResult OptimizeInCorridor(const TrajOptProblem& problem) {
+  return OptimizeInCorridor(problem.start, problem.goal, problem.corridor, problem.durations_s,
+                            problem.initial_waypoints, problem.options);
 }
 
 }  // namespace spot

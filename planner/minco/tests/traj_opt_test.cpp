@@ -2,6 +2,8 @@
 // speed stays under 1.05 vmax, boundary states are met, results are bit-for-bit repeatable.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "spot/core/rng.hpp"
 #include "spot/corridor/ciri.hpp"
 #include "spot/minco/traj_opt.hpp"
@@ -183,6 +185,130 @@ TEST(TrajOpt, DisjointPolytopesAndBadSizesAreReported) {
                                              p.durations, Interior(p.nodes));
   EXPECT_EQ(r.status, TrajOptStatus::kNoVertices);
   EXPECT_STREQ(to_string(r.status), "no_vertices");
+}
+
+constexpr LbfgsBackend kAllBackends[] = {LbfgsBackend::kNlopt, LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp};
+
+// Closed form: with a corridor far larger than the motion and caps far above it, only the jerk
+// energy is left and the interior waypoints are free, so the optimum over them is the single
+// rest-to-rest minimum-jerk quintic p0 + d (10 s^3 - 15 s^4 + 6 s^5), s = t / T, whose energy is
+// 720 |d|^2 / T^5 and which passes the breaks at its own positions (MINCO reproduces it exactly).
+// Every backend must reach it.
+TEST(TrajOptBackends, EveryBackendReachesTheMinimumJerkQuinticWhenNothingIsActive) {
+  const Vec3 p0(0, 0, 1.5), d(4.0, 1.0, 0.5);
+  const std::vector<double> durations{1.0, 1.5, 0.7, 1.3};
+  double total = 0.0;
+  for (double t : durations) total += t;
+  const Corridor corridor(durations.size(), HPolytope::FromAabb(Aabb{Vec3(-20, -20, -20), Vec3(20, 20, 20)}));
+  // Seeds off the quintic: evenly spaced on the straight line plus a sideways bump.
+  std::vector<Vec3> seeds;
+  for (std::size_t i = 1; i < durations.size(); ++i)
+    seeds.push_back(p0 + d * (static_cast<double>(i) / durations.size()) + Vec3(0, 0.8, -0.3));
+  const double exact = 720.0 * d.squaredNorm() / std::pow(total, 5);
+  for (LbfgsBackend b : kAllBackends) {
+    TrajOptOptions opt;
+    opt.max_speed_mps = 100.0;
+    opt.max_accel_mps2 = 100.0;
+    opt.relative_tolerance = 1e-12;
+    opt.max_evaluations = 3000;
+    opt.backend = b;
+    const TrajOptResult r = OptimizeInCorridor(AtRest(p0, 0.0), AtRest(p0 + d, 0.0), corridor, durations, seeds, opt);
+    ASSERT_EQ(r.status, TrajOptStatus::kSuccess) << to_string(b) << ": " << r.message;
+    EXPECT_NEAR(r.cost, exact, 1e-6 * exact) << to_string(b);
+    double t = 0.0;
+    for (std::size_t i = 0; i + 1 < durations.size(); ++i) {
+      t += durations[i];
+      const double s = t / total;
+      const Vec3 quintic = p0 + d * (10 * std::pow(s, 3) - 15 * std::pow(s, 4) + 6 * std::pow(s, 5));
+      EXPECT_LT((r.trajectory.position(t) - quintic).norm(), 2e-3) << to_string(b) << " waypoint " << i;
+    }
+  }
+}
+
+// Every backend keeps the corridor and the speed cap in the L-shaped corridor (as NLopt does), lands
+// within 2 % of NLopt's cost, and gives bit-identical results when run twice.
+TEST(TrajOptBackends, EveryBackendStaysInsideMatchesNloptAndRepeatsBitForBit) {
+  for (int order : {3, 4}) {
+    const Problem p = LShape(order == 3 ? 0.75 : 0.6);
+    TrajOptOptions opt;
+    opt.order = order;
+    if (order == 4) {
+      opt.max_jerk_mps3 = 120.0;
+      opt.smoothing = 1e-2;
+    }
+    auto run = [&](LbfgsBackend b) {
+      TrajOptOptions o = opt;
+      o.backend = b;
+      return OptimizeInCorridor(AtRest(p.nodes.front(), 0.0), AtRest(p.nodes.back(), 0.0), p.corridor, p.durations,
+                                Interior(p.nodes), o);
+    };
+    const TrajOptResult nlopt = run(LbfgsBackend::kNlopt);
+    ASSERT_EQ(nlopt.status, TrajOptStatus::kSuccess);
+    for (LbfgsBackend b : kAllBackends) {
+      const TrajOptResult a = run(b), again = run(b);
+      ASSERT_EQ(a.status, TrajOptStatus::kSuccess) << to_string(b) << ": " << a.message;
+      double viol = 0, speed = 0;
+      DenseCheck(a.trajectory, p.corridor, &viol, &speed);
+      EXPECT_LE(viol, 0.01) << to_string(b) << " order " << order;
+      EXPECT_LE(speed, 1.05 * opt.max_speed_mps) << to_string(b) << " order " << order;
+      EXPECT_LE(a.cost, 1.02 * nlopt.cost) << to_string(b) << " order " << order;
+      EXPECT_GE(a.cost, 0.98 * nlopt.cost) << to_string(b) << " order " << order;
+      EXPECT_EQ(a.evaluations, again.evaluations) << to_string(b);
+      EXPECT_EQ(a.cost, again.cost) << to_string(b);
+      ASSERT_EQ(a.trajectory.num_pieces(), again.trajectory.num_pieces());
+      for (int i = 0; i < a.trajectory.num_pieces(); ++i)
+        EXPECT_EQ(a.trajectory.coeffs()[i], again.trajectory.coeffs()[i]) << to_string(b);
+    }
+  }
+}
+
+// The evaluation cap is a hard count for every backend: a run (plus the initial and the final
+// evaluation, and at most one restart) never evaluates more, and a binding cap is used up.
+TEST(TrajOptBackends, EvaluationCapIsAHardCountForEveryBackend) {
+  const Problem p = LShape(0.75);
+  for (LbfgsBackend b : kAllBackends) {
+    for (int cap : {1, 7, 25}) {
+      TrajOptOptions opt;
+      opt.max_evaluations = cap;
+      opt.relative_tolerance = 1e-15;  // so the cap, not convergence, ends the run
+      opt.backend = b;
+      const TrajOptResult r = OptimizeInCorridor(AtRest(p.nodes.front(), 0.0), AtRest(p.nodes.back(), 0.0),
+                                                 p.corridor, p.durations, Interior(p.nodes), opt);
+      EXPECT_LE(r.evaluations, 2 * cap + 2) << to_string(b) << " cap " << cap;
+      EXPECT_GE(r.evaluations, cap + 2) << to_string(b) << " cap " << cap;
+    }
+  }
+}
+
+// The observer sees each call's exact input once, and replaying what it saw repeats the result.
+TEST(TrajOptBackends, ObserverSeesTheInputAndItsReplayRepeatsTheResult) {
+  const Problem p = LShape(0.75);
+  std::vector<TrajOptProblem> seen;
+  std::vector<double> seen_costs;
+  TrajOptOptions opt;
+  opt.observer = [&](const TrajOptProblem& prob, const TrajOptResult& res) {
+    seen.push_back(prob);
+    seen_costs.push_back(res.cost);
+  };
+  const TrajOptResult r = OptimizeInCorridor(AtRest(p.nodes.front(), 2.0), AtRest(p.nodes.back(), 0.0), p.corridor,
+                                             p.durations, Interior(p.nodes), opt);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen_costs[0], r.cost);
+  EXPECT_FALSE(seen[0].options.observer);
+  EXPECT_EQ(seen[0].start.t_s, 2.0);
+  EXPECT_EQ(seen[0].durations_s, p.durations);
+  ASSERT_EQ(seen[0].corridor.size(), p.corridor.size());
+  EXPECT_EQ(seen[0].corridor[1].b, p.corridor[1].b);
+  const TrajOptResult replay = OptimizeInCorridor(seen[0]);
+  EXPECT_EQ(replay.cost, r.cost);
+  EXPECT_EQ(replay.evaluations, r.evaluations);
+  EXPECT_EQ(seen.size(), 1u);  // the replayed options carry no observer
+}
+
+TEST(TrajOptBackends, BackendNames) {
+  EXPECT_STREQ(to_string(LbfgsBackend::kNlopt), "nlopt");
+  EXPECT_STREQ(to_string(LbfgsBackend::kLiblbfgs), "liblbfgs");
+  EXPECT_STREQ(to_string(LbfgsBackend::kLbfgspp), "lbfgspp");
 }
 
 }  // namespace

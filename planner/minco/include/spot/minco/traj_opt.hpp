@@ -8,9 +8,11 @@
 //       w_c * sum_faces L1mu(A_h p - b_h)  +  w_d * (L1mu(|v|^2 - vmax^2) + L1mu(|a|^2 - amax^2)
 //       [+ L1mu(|j|^2 - jmax^2)])  (times the sample's time weight),
 // where piece i is checked against its own polytope i and L1mu is the C1 smoothed L1 penalty.
-// Minimised by NLopt LD_LBFGS with a deterministic iteration cap.
+// Minimised by L-BFGS with a deterministic evaluation cap: NLopt LD_LBFGS (default), liblbfgs or
+// LBFGS++ (TrajOptOptions::backend; results/bench/optimizer.md compares them).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,6 +33,28 @@ enum class TrajOptStatus {
 };
 // Name of a status.
 const char* to_string(TrajOptStatus s);
+
+// The L-BFGS implementation that minimises the cost (all share the cost and gradient code).
+//   kNlopt    NLopt's LD_LBFGS (C API): ftol_rel = relative_tolerance, maxeval = max_evaluations,
+//             vector storage = lbfgs_memory; its own line search.
+//   kLiblbfgs liblbfgs 1.10 (the C library GCOPTER's lbfgs.hpp derives from): m = lbfgs_memory,
+//             past = 1 and delta = relative_tolerance (the same one-iteration relative decrease as
+//             ftol_rel), no gradient-norm test (epsilon 0, as GCOPTER's g_epsilon = 0), More-Thuente
+//             line search (liblbfgs' default; GCOPTER's lbfgs.hpp uses Lewis-Overton instead).
+//   kLbfgspp  LBFGS++ 0.1 (Eigen): m = lbfgs_memory, past = 1 and delta = relative_tolerance, no
+//             gradient-norm test, backtracking line search accepting on the strong Wolfe conditions.
+// For every backend max_evaluations is a hard count of cost evaluations and the stall stop below
+// is applied to the same sequence of evaluations; liblbfgs and LBFGS++ return the best point they
+// evaluated.
+enum class LbfgsBackend { kNlopt, kLiblbfgs, kLbfgspp };
+// Name of a backend: "nlopt", "liblbfgs", "lbfgspp".
+const char* to_string(LbfgsBackend b);
+
+struct TrajOptProblem;
+struct TrajOptResult;
+// Observer of OptimizeInCorridor: called once per call, after the optimisation, with the call's
+// complete input (options without the observer) and its result. It must not throw.
+using TrajOptObserver = std::function<void(const TrajOptProblem& problem, const TrajOptResult& result)>;
 
 // Options of OptimizeInCorridor. Defaults are SPOT's (docs/spot.md).
 struct TrajOptOptions {
@@ -65,6 +89,11 @@ struct TrajOptOptions {
   int stall_evaluations = 0;
   // Relative improvement below which a window of stall_evaluations counts as stalled [-].
   double stall_relative = 0.0;
+  // The L-BFGS implementation (see LbfgsBackend).
+  LbfgsBackend backend = LbfgsBackend::kNlopt;
+  // Optional observer of every call (tools that record problems); empty: none. Never changes the
+  // result.
+  TrajOptObserver observer;
 };
 
 // SPOT's solver settings on top of `base` (everything but the L-BFGS bookkeeping and the stopping
@@ -89,6 +118,16 @@ struct TrajOptResult {
   std::string message;
 };
 
+// One complete input of OptimizeInCorridor (what an observer sees, what a recorded problem holds).
+struct TrajOptProblem {
+  State start;
+  State goal;
+  Corridor corridor;
+  std::vector<double> durations_s;
+  std::vector<Vec3> initial_waypoints;
+  TrajOptOptions options;
+};
+
 // Optimise an N-piece trajectory from `start` to `goal` (p, v, a; j too when order = 4) with piece
 // i inside corridor[i] over durations_s[i]; `initial_waypoints` (N-1) seed the waypoints (each is
 // moved to the nearest convex combination of its intersection's vertices). N = corridor.size().
@@ -96,5 +135,7 @@ TrajOptResult OptimizeInCorridor(const State& start, const State& goal, const Co
                                  const std::vector<double>& durations_s,
                                  const std::vector<Vec3>& initial_waypoints,
                                  const TrajOptOptions& options = {});
+// The same for a problem held in one struct.
+TrajOptResult OptimizeInCorridor(const TrajOptProblem& problem);
 
 }  // namespace spot

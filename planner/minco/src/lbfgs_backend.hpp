@@ -1,0 +1,43 @@
+// Internal to spot::minco: one small interface over the three L-BFGS implementations
+// (LbfgsBackend). The cost and its gradient are one callback shared by all of them; this layer only
+// maps the settings, counts evaluations and applies the stall stop.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "spot/minco/traj_opt.hpp"
+
+namespace spot::lbfgs {
+
+// Cost at x (n values); its gradient written into grad (n values, never null here).
+using Objective = std::function<double(const double* x, double* grad)>;
+
+// What the backends are given (from TrajOptOptions).
+struct Settings {
+  int memory = 16;                   // correction pairs
+  double relative_tolerance = 1e-6;  // one-iteration relative decrease test
+  int max_evaluations = 400;         // hard cap on cost evaluations [count]
+  int stall_evaluations = 0;         // stall window [evaluations]; 0: off
+  double stall_relative = 0.0;       // relative improvement that counts as a stall [-]
+};
+
+// Why a run ended.
+enum class Stop {
+  kConverged,      // the relative-decrease test (or the backend's own convergence test)
+  kEvaluationCap,  // max_evaluations used
+  kStalled,        // the stall stop
+  kRoundoff,       // NLopt's roundoff-limited stop (treated as converged, as before)
+  kFailed,         // the backend gave up (line search failure, ...)
+};
+
+struct Outcome {
+  Stop stop = Stop::kFailed;
+  int code = 0;       // the backend's own return code (for messages)
+  double cost = 0.0;  // cost at the returned *x
+};
+
+// Minimise f from *x (updated in place to the returned point) with `backend`. Never throws.
+Outcome Minimize(LbfgsBackend backend, const Settings& settings, const Objective& f, std::vector<double>* x);
+
+}  // namespace spot::lbfgs
