@@ -385,6 +385,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std:
   topt.max_accel_mps2 = o.max_accel_mps2;
   topt.max_jerk_mps3 = o.max_jerk_mps3;
   topt.max_evaluations = o.traj_max_evaluations;
+  topt.observer = o.trajopt_observer;
   State tail;
   tail.p = path.back();
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);

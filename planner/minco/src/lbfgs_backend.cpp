@@ -149,7 +149,7 @@ Outcome MinimizeLiblbfgs(const Settings& s, const Objective& f, std::vector<doub
   p.past = 1;
   p.delta = s.relative_tolerance;
   p.max_iterations = 0;  // the evaluation cap is the gate's
-  p.linesearch = LBFGS_LINESEARCH_MORETHUENTE;
+  p.linesearch = LBFGS_LINESEARCH_BACKTRACKING_WOLFE;  // weak Wolfe, as GCOPTER (ftol, wolfe: defaults)
   // lbfgs_malloc: the library may be built with SSE, which needs its own aligned storage.
   lbfgsfloatval_t* xl = lbfgs_malloc(n);
   Outcome out;

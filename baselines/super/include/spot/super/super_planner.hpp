@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "spot/core/planner.hpp"
+#include "spot/minco/traj_opt.hpp"
 #include "spot/super/grid_astar.hpp"
 #include "spot/super/occupancy_map.hpp"
 
@@ -81,6 +82,8 @@ struct SuperOptions {
   int astar_max_expansions = 60000;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
+  // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
+  TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
   // (spot::CheckFlyable, dynamic_limits.hpp).
   double max_corridor_violation_m = 0.05;

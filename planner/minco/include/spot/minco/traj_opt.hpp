@@ -39,8 +39,11 @@ const char* to_string(TrajOptStatus s);
 //             vector storage = lbfgs_memory; its own line search.
 //   kLiblbfgs liblbfgs 1.10 (the C library GCOPTER's lbfgs.hpp derives from): m = lbfgs_memory,
 //             past = 1 and delta = relative_tolerance (the same one-iteration relative decrease as
-//             ftol_rel), no gradient-norm test (epsilon 0, as GCOPTER's g_epsilon = 0), More-Thuente
-//             line search (liblbfgs' default; GCOPTER's lbfgs.hpp uses Lewis-Overton instead).
+//             ftol_rel), no gradient-norm test (epsilon 0, as GCOPTER's g_epsilon = 0), backtracking
+//             line search on the regular (weak) Wolfe conditions, ftol 1e-4 and wolfe 0.9: the
+//             conditions and constants of GCOPTER's lbfgs.hpp (whose Lewis-Overton search also
+//             expands the step; liblbfgs' default More-Thuente search failed with rounding errors
+//             far from the optimum on recorded SUPER problems, results/bench/optimizer.md).
 //   kLbfgspp  LBFGS++ 0.1 (Eigen): m = lbfgs_memory, past = 1 and delta = relative_tolerance, no
 //             gradient-norm test, backtracking line search accepting on the strong Wolfe conditions.
 // For every backend max_evaluations is a hard count of cost evaluations and the stall stop below
