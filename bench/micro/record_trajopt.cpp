@@ -36,35 +36,27 @@ TrajOptObserver Recorder(std::vector<RecordedProblem>* sink, const std::string& 
   };
 }
 
-// The built-in registry with `spot` and `super-5` rebuilt to carry the observers. Their factories
-// set the same scenario-derived fields as bench/loop's builtin_methods.cpp (method defaults only:
-// the recorder ignores per-method options).
+// The built-in registry with `spot` and `super-5` rebuilt to carry the observers (method defaults
+// only: the recorder ignores per-method options; the scenario reaches the planners through their
+// PlannerContext, as in every trial).
 loop::MethodRegistry RecordingMethods(std::vector<RecordedProblem>* spot_sink,
                                       std::vector<RecordedProblem>* super_sink) {
   loop::MethodRegistry r = loop::BuiltinMethods();
-  loop::MethodEntry spot_entry = *r.find("spot");
-  spot_entry.factory = [spot_sink](const scenario::MethodSpec&, const scenario::ScenarioSpec& sc) {
+  MethodDescriptor spot_method = *r.find("spot");
+  spot_method.factory = [spot_sink](const OptionValues&) {
     SpotOptions opt;
-    opt.tree.robot_radius_m = sc.vehicle.collision_radius_m;
     opt.trajectory.optimizer.observer = Recorder(spot_sink, "spot");
     opt.backup.trajectory.optimizer.observer = Recorder(spot_sink, "spot");
     return std::unique_ptr<Planner>(std::make_unique<SpotPlanner>(opt));
   };
-  r.add(spot_entry);
-  loop::MethodEntry super_entry = *r.find("super-5");
-  super_entry.factory = [super_sink](const scenario::MethodSpec&, const scenario::ScenarioSpec& sc) {
+  r.add(spot_method);
+  MethodDescriptor super_method = *r.find("super-5");
+  super_method.factory = [super_sink](const OptionValues&) {
     super::SuperOptions opt = super::Super5Options();
-    opt.robot_radius_m = sc.vehicle.collision_radius_m;
-    opt.sensor_mount_height_m = sc.sensor.mount_height_m;
-    opt.sensor_range_m = sc.sensor.range_m;
-    opt.no_return.enabled = sc.sensor.kind == scenario::SensorKind::kLidar;
-    opt.no_return.horizontal_rays = sc.sensor.lidar_horizontal_rays;
-    opt.no_return.vertical_rays = sc.sensor.lidar_vertical_rays;
-    opt.no_return.elevation_half_deg = sc.sensor.lidar_elevation_half_deg;
     opt.trajopt_observer = Recorder(super_sink, "super-5");
     return std::unique_ptr<Planner>(std::make_unique<super::SuperPlanner>(opt));
   };
-  r.add(super_entry);
+  r.add(super_method);
   return r;
 }
 
