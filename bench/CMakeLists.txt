@@ -7,6 +7,7 @@ target_include_directories(spot_bench INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(spot_bench INTERFACE spot::core spot::world spot::scenario)
 add_library(spot::bench ALIAS spot_bench)
 
+add_subdirectory(process)    # spot::process: planners as programs speaking the process protocol
 add_subdirectory(loop)       # spot::loop: closed-loop trial, method registry, trace writer
 add_subdirectory(trace)      # spot::trace: JSON and trace-file reading (renderer, analysis)
 add_subdirectory(campaign)   # spot::campaign: runner, CSV, merge, tables
@@ -14,7 +15,6 @@ add_subdirectory(compare)    # spot::compare: `spotsim compare` (paired tests of
 add_subdirectory(results_db) # spot::results_db: `spotsim export --sqlite`
 add_subdirectory(report)     # spot::report: `spotsim report` (HTML page, failure gallery, clips)
 add_subdirectory(cluster)    # spot::cluster: spotsim submit/status (Slurm arrays, local, GNU parallel)
-add_subdirectory(process)    # spot::process: planners as programs speaking the process protocol
 add_subdirectory(cli)        # spotsim
 add_subdirectory(fuzz)       # fuzzed entry points, libFuzzer drivers, corpus replay
 if(SPOT_BUILD_BENCHMARKS)

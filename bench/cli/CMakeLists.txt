@@ -6,7 +6,7 @@ find_package(nlohmann_json 3 REQUIRED)
 spot_add_library(spot_cli ALIAS spot::cli
   SOURCES src/spotsim.cpp src/methods_listing.cpp render_command.cpp
   DEPS spot::campaign
-  PRIVATE_DEPS CLI11::CLI11 spot::cluster spot::compare spot::results_db nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS CLI11::CLI11 spot::cluster spot::compare spot::results_db spot::process nlohmann_json::nlohmann_json)
 if(SPOT_BUILD_RENDER)  # `spotsim render` (render_command.cpp; refuses when built without it)
   target_link_libraries(spot_cli PRIVATE spot_trace_render)
   target_compile_definitions(spot_cli PRIVATE SPOT_HAVE_RENDER=1)

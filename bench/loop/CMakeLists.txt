@@ -9,7 +9,7 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/json_writer.cpp
     src/trace_writer.cpp
     src/failure_cause.cpp
-  DEPS spot::bench spot::core spot::world spot::sim spot::scenario spot::straight spot::spot spot::super
+  DEPS spot::bench spot::core spot::world spot::sim spot::scenario spot::straight spot::spot spot::super spot::process
        spot::sogm)
 
 spot_add_test(spot_loop_tests

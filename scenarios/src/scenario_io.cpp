@@ -13,7 +13,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <functional>
@@ -66,6 +68,38 @@ const char* to_string(SensorKind k) { return k == SensorKind::kLidar ? "lidar" :
 const char* to_string(LatencyModel m) { return m == LatencyModel::kFixed ? "fixed" : "measured"; }
 
 namespace {
+
+// JSON text of a string (quotes, backslashes and control characters escaped).
+std::string JsonString(const std::string& v) {
+  std::string out = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// JSON text of a finite number (round trip).
+std::string JsonNumber(double d) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", d);
+  return buf;
+}
+
+// The absolute folder of a file (a process method's programs resolve there).
+std::string FolderOf(const std::string& file) {
+  std::error_code ec;
+  const std::filesystem::path dir = std::filesystem::absolute(std::filesystem::path(file), ec).parent_path();
+  return ec ? std::string(".") : dir.string();
+}
 
 // The keys each section accepts: the field table (fields.hpp), one table for the walker and for
 // sweep keys.
@@ -573,6 +607,130 @@ class Reader {
     }
   }
 
+  // A process-planner method (docs/process-protocol.md): {name, command: [...], caps: {speed_mps,
+  // accel_mps2}, label, options}. It becomes a variant of bench/process's `process` descriptor,
+  // which checks the command (an executable, relative to this file's folder) at its mark. The
+  // options period_s, timeout_s and max_line_bytes are the loop's; every other option is the
+  // planner's own, sent in `hello` as planner_options.
+  bool ParseProcessMethod(const YAML::Node& n, const std::string& p, MethodSpec* ms) {
+    const YAML::Node name = n["name"];
+    if (!name || !name.IsScalar() || name.Scalar().empty()) {
+      Error(name ? name : n, p + ".name", "a process method needs a name");
+      return false;
+    }
+    ms->name = name.Scalar();
+    ms->mark = MarkOf(name);
+    ms->base = "process";  // bench/process/include/spot/process/process_method.hpp kProcessMethodName
+    ms->base_mark = MarkOf(n["command"]);
+    bool ok = true;
+    if (n["base"]) {
+      Error(n["base"], p + ".base", "a process method (with `command`) has no base");
+      ok = false;
+    }
+    const YAML::Node c = n["command"];
+    std::string argv = "[";
+    if (!c.IsSequence() || c.size() == 0) {
+      Error(c, p + ".command", "expected a list of strings (the program and its arguments), got " + KindName(c));
+      ok = false;
+    } else {
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        if (!c[i].IsScalar() || c[i].Scalar().empty()) {
+          Error(c[i], p + ".command[" + std::to_string(i) + "]", "expected a non-empty string, got " + KindName(c[i]));
+          ok = false;
+          continue;
+        }
+        argv += (i ? "," : "") + JsonString(c[i].Scalar());
+      }
+    }
+    argv += "]";
+    OptionValue command;
+    command.value = argv;
+    command.mark = MarkOf(c);
+    ms->options["command"] = command;
+    OptionValue dir;
+    dir.value = FolderOf(file_);
+    dir.mark = MarkOf(c);
+    ms->options["working_dir"] = dir;
+    OptionValue method;
+    method.value = ms->name;
+    method.mark = ms->mark;
+    ms->options["method"] = method;
+    if (const YAML::Node l = n["label"]) {
+      if (!l.IsScalar() || l.Scalar().empty()) {
+        Error(l, p + ".label", "expected a non-empty label, got " + KindName(l));
+        ok = false;
+      } else {
+        ms->label = l.Scalar();
+      }
+    }
+    const YAML::Node caps = n["caps"];
+    if (!caps) {
+      Error(n, p, "a process method declares its caps: caps: {speed_mps: ..., accel_mps2: ...}");
+      ok = false;
+    } else if (!caps.IsMap() || !CheckMap(caps, p + ".caps", {"speed_mps", "accel_mps2"})) {
+      if (!caps.IsMap()) Error(caps, p + ".caps", "expected {speed_mps: ..., accel_mps2: ...}, got " + KindName(caps));
+      ok = false;
+    } else {
+      for (const char* k : {"speed_mps", "accel_mps2"}) {
+        const YAML::Node v = caps[k];
+        char* end = nullptr;
+        const double d = v && v.IsScalar() ? std::strtod(v.Scalar().c_str(), &end) : 0.0;
+        if (!v || !v.IsScalar() || end != v.Scalar().c_str() + v.Scalar().size() || !std::isfinite(d)) {
+          Error(v ? v : caps, p + ".caps." + k, "expected a number (the cap is hard, as for every method)");
+          ok = false;
+          continue;
+        }
+        OptionValue ov;
+        ov.value = d;
+        ov.mark = MarkOf(v);
+        ms->options[k] = ov;  // the range is checked by the descriptor
+      }
+    }
+    std::string planner_options = "{";
+    SourceMark options_mark = ms->mark;
+    if (const YAML::Node o = n["options"]) {
+      options_mark = MarkOf(o);
+      if (!o.IsMap()) {
+        Error(o, p + ".options", "expected a mapping of option names to values, got " + KindName(o));
+        return false;
+      }
+      bool first = true;
+      for (auto it = o.begin(); it != o.end(); ++it) {
+        const YAML::Node k = it->first;
+        const YAML::Node v = it->second;
+        const std::string kp = p + ".options." + (k.IsScalar() ? k.Scalar() : "?");
+        if (!k.IsScalar()) { Error(k, p + ".options", "keys must be plain names"); ok = false; continue; }
+        if (!v.IsScalar()) { Error(v, kp, "expected a number, true/false or a string, got " + KindName(v)); ok = false; continue; }
+        const std::string& key = k.Scalar();
+        const std::string& text = v.Scalar();
+        if (key == "period_s" || key == "timeout_s" || key == "max_line_bytes" || key == "stderr_log") {
+          OptionValue ov;  // the loop's own: typed and range-checked by the descriptor
+          ov.mark = MarkOf(v);
+          char* end = nullptr;
+          const double d = std::strtod(text.c_str(), &end);
+          if (key != "stderr_log" && !text.empty() && end == text.c_str() + text.size() && std::isfinite(d)) ov.value = d;
+          else ov.value = text;
+          ms->options[key] = ov;
+          continue;
+        }
+        char* end = nullptr;
+        const double d = std::strtod(text.c_str(), &end);
+        std::string value;
+        if (v.Tag() != "!" && (text == "true" || text == "false")) value = text;
+        else if (v.Tag() != "!" && !text.empty() && end == text.c_str() + text.size() && std::isfinite(d)) value = JsonNumber(d);
+        else value = JsonString(text);
+        planner_options += (first ? "" : ",") + JsonString(key) + ":" + value;
+        first = false;
+      }
+    }
+    planner_options += "}";
+    OptionValue po;
+    po.value = planner_options;
+    po.mark = options_mark;
+    ms->options["planner_options"] = po;
+    return ok;
+  }
+
   bool ParseMethod(const YAML::Node& n, const std::string& p, MethodSpec* ms) {
     ms->mark = MarkOf(n);
     if (n.IsScalar() && n.Tag() != "!" ) {
@@ -585,7 +743,8 @@ class Reader {
       Error(n, p, "expected a method name or {name: ..., base: ..., label: ..., options: {...}}, got " + KindName(n));
       return false;
     }
-    if (!CheckMap(n, p, {"name", "base", "label", "options"})) return false;
+    if (!CheckMap(n, p, {"name", "base", "label", "options", "command", "caps"})) return false;
+    if (n["command"]) return ParseProcessMethod(n, p, ms);
     const YAML::Node name = n["name"];
     if (!name) {
       Error(n, p, "missing required key 'name'");

@@ -2,7 +2,8 @@
 """Adding a method touches its own folder plus one registration line: no method name may be written
 as a string literal in bench/ or scripts/ outside the registry. The names come from the registry
 itself (`spotsim methods --format json`); allowed: tests/ and corpus/ folders (tests may name
-methods), bench/micro (microbenchmarks of the planners themselves). Prints every offending
+methods), bench/micro (microbenchmarks of the planners themselves), bench/process (the `process`
+method's own folder). Prints every offending
 FILE:LINE and exits 1 when there is one.
 
 usage: check_method_names.py SPOTSIM SOURCE_DIR"""
@@ -12,7 +13,8 @@ import re
 import subprocess
 import sys
 
-ALLOWED_PARTS = ("/tests/", "/corpus/", "/bench/micro/")
+# bench/process/ is the folder of the `process` method (the base of every process planner).
+ALLOWED_PARTS = ("/tests/", "/corpus/", "/bench/micro/", "/bench/process/")
 # Known exceptions, each with its reason (to be removed, not extended).
 ALLOWED_FILES = {
     # scripts/bench's profile summary reads SPOT's own plan_ms rows (a profile of that planner).

@@ -3,12 +3,14 @@
 #include "spot/cli/spotsim.hpp"
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <cstdint>
 #include <cstdio>
@@ -28,6 +30,7 @@
 #include "spot/compare/compare_command.hpp"
 #include "spot/results_db/export_command.hpp"
 #include "spot/cli/render_command.hpp"
+#include "spot/process/process_method.hpp"
 #include "spot/cluster/cluster_command.hpp"
 #include "spot/scenario/fields.hpp"
 #include "spot/scenario/scenario_io.hpp"
@@ -138,6 +141,7 @@ struct CampaignFlagValues {
   std::string scenario_file;
   std::vector<std::string> methods;
   std::vector<std::string> set_options;
+  std::vector<std::string> planner_cmds;
   std::vector<int> obstacles;
   int trials = 0;
   std::uint64_t seed = 0;
@@ -155,6 +159,10 @@ void AddCampaignOptions(CLI::App* app, CampaignFlagValues* f, const std::vector<
                   "METHOD.OPTION=VALUE: set a method's option (repeatable; typed and checked like the file's "
                   "options; METHOD is a method or variant of the campaign)")
       ->type_name("M.OPT=VAL");
+  app->add_option("--planner-cmd", f->planner_cmds,
+                  "NAME=CMD: a process planner (docs/process-protocol.md) named NAME, CMD split at spaces, run in "
+                  "the current folder, caps 1 m/s and 2 m/s^2 unless --set-option NAME.speed_mps=... (repeatable)")
+      ->type_name("NAME=CMD");
   f->obstacles_opt = app->add_option("--obstacles", f->obstacles, "obstacle counts, comma-separated (overrides the file)")
                          ->delimiter(',')
                          ->check(IntIn(0, 100000))
@@ -212,12 +220,48 @@ void ApplySetOption(const std::string& text, const CliHooks& hooks, scenario::Sc
   *target = std::move(m);
 }
 
+// `--planner-cmd NAME=CMD`: a process-planner method (a variant of the process descriptor) added to
+// the campaign's methods, so that --method and --set-option can name it; problems appended.
+void AddPlannerCommand(const std::string& text, const CliHooks& hooks, scenario::ScenarioSpec* spec,
+                       std::vector<Diagnostic>* errors) {
+  const std::size_t eq = text.find('=');
+  std::vector<std::string> argv;
+  if (eq != std::string::npos) {
+    std::istringstream words(text.substr(eq + 1));
+    for (std::string w; words >> w;) argv.push_back(w);
+  }
+  if (eq == std::string::npos || eq == 0 || argv.empty()) {
+    errors->push_back(FlagDiagnostic("--planner-cmd", "'" + text + "': expected NAME=COMMAND"));
+    return;
+  }
+  scenario::MethodSpec m;
+  m.name = text.substr(0, eq);
+  m.base = process::kProcessMethodName;
+  std::error_code ec;
+  const std::string cwd = std::filesystem::current_path(ec).string();
+  m.options["command"].value = nlohmann::json(argv).dump();
+  m.options["working_dir"].value = ec ? std::string(".") : cwd;
+  m.options["method"].value = m.name;
+  for (const scenario::MethodSpec& other : spec->campaign.methods)
+    if (other.name == m.name) {
+      errors->push_back(FlagDiagnostic("--planner-cmd", "'" + m.name + "' is already a method of the campaign"));
+      return;
+    }
+  if (std::optional<Diagnostic> d = CheckMethod(hooks, m)) {
+    if (d->mark.file.empty()) d->key_path = "--planner-cmd";
+    errors->push_back(*d);
+    return;
+  }
+  spec->campaign.methods.push_back(std::move(m));
+}
+
 // Apply the parsed campaign flags over the file's campaign; shared by `run` and `submit`. File
 // problems are printed, flag problems appended to *errors.
 bool ResolveCampaign(const CampaignFlagValues& f, const CliHooks& hooks, scenario::ScenarioSpec* spec_out,
                      std::vector<Diagnostic>* errors) {
   scenario::ScenarioSpec& spec = *spec_out;
   const bool file_ok = LoadAndCheck(f.scenario_file, hooks, &spec);
+  for (const std::string& c : f.planner_cmds) AddPlannerCommand(c, hooks, &spec, errors);
   if (f.method_opt && f.method_opt->count() > 0) {
     std::vector<scenario::MethodSpec> chosen;
     for (std::size_t i = 0; i < f.methods.size(); ++i) {

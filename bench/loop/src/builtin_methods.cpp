@@ -1,6 +1,7 @@
 // The one place where the built-in methods are registered: one line per method. Each method's
 // descriptor (name, labels, paper row, options, caps, factory) sits beside its planner.
 #include "spot/loop/method_registry.hpp"
+#include "spot/process/process_method.hpp"
 #include "spot/sogm/sogm_method.hpp"
 #include "spot/spot/spot_method.hpp"
 #include "spot/straight/straight_method.hpp"
@@ -16,6 +17,7 @@ MethodRegistry BuiltinMethods() {
   r.add(sogm::SogmMethod());
   r.add(SpotMethod());
   r.add(SpotNoBackupMethod());
+  r.add(process::ProcessMethod());  // the base of every process-planner method (docs/process-protocol.md)
   return r;
 }
 

@@ -95,6 +95,14 @@ std::optional<Diagnostic> MethodRegistry::check(const scenario::MethodSpec& spec
     const std::string bad = CheckOptionValue(*decl, value.value);
     if (!bad.empty()) return Diagnostic{value.mark, "", "option '" + name + "' of method '" + spec.name + "' " + bad};
   }
+  if (e->check) {
+    std::string option;
+    const std::string bad = e->check(resolve(spec), &option);
+    if (!bad.empty()) {
+      const auto it = spec.options.find(option);
+      return Diagnostic{it != spec.options.end() ? it->second.mark : spec.mark, "", "method '" + spec.name + "': " + bad};
+    }
+  }
   return std::nullopt;
 }
 

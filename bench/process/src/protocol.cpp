@@ -174,8 +174,7 @@ std::string EncodeHello(const std::string& method, std::uint64_t seed, const std
         {"sensor", {{"kind", c.sensor_kind}, {"range_m", c.sensing_range_m}, {"mount_height_m", c.sensor_mount_height_m}}},
         {"bounds", {{"lo", Vec(c.bounds.lo)}, {"hi", Vec(c.bounds.hi)}}},
         {"caps", {{"speed_mps", c.speed_cap_mps}, {"accel_mps2", c.accel_cap_mps2}}},
-        {"period_s", c.period_s},
-        {"latency_s", c.latency_s}}}};
+        {"period_s", c.period_s}}}};
   return hello.dump();
 }
 

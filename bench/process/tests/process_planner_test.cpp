@@ -110,7 +110,7 @@ class HostilePlanner : public ::testing::TestWithParam<HostileCase> {};
 
 TEST_P(HostilePlanner, IsAnErrorNamingTheProblemAndLeavesNoProcess) {
   ProcessPlannerOptions o = Options({"python3", kHostile, GetParam().mode});
-  o.timeout_s = 2.0;
+  o.timeout_s = 6.0;  // generous for a loaded machine; never_answers waits it out once
   o.max_line_bytes = std::size_t{1} << 20;
   ProcessPlanner planner(o);
   planner.reset(1);
@@ -134,7 +134,7 @@ INSTANTIATE_TEST_SUITE_P(
                       HostileCase{"huge_number", "invalid plan reply"},
                       HostileCase{"past_start", "(in the past)"},
                       HostileCase{"huge_line", "longer than 1048576 bytes"},
-                      HostileCase{"never_answers", "no plan reply within 2 s (timeout_s)"},
+                      HostileCase{"never_answers", "no plan reply within 6 s (timeout_s)"},
                       HostileCase{"close_stdout", "closed its output before its plan reply"},
                       HostileCase{"wrong_version", "protocol version mismatch: the planner speaks 2, spotsim speaks 1"}),
     [](const ::testing::TestParamInfo<HostileCase>& p) { return std::string(p.param.mode); });

@@ -26,9 +26,8 @@ struct ProcessContext {
   // The method's hard caps.
   double speed_cap_mps = 1.0;
   double accel_cap_mps2 = 2.0;
-  // Planning period and latency the loop applies [s].
+  // Planning period the loop calls the planner at [s] (each `plan` carries the latency).
   double period_s = 0.2;
-  double latency_s = 0.05;
 };
 
 // The `hello` request. options_json: the method's options as a JSON object text.

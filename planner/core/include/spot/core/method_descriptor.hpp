@@ -79,6 +79,10 @@ struct MethodDescriptor {
   // every handed-over trajectory against kHandOverTolerance x these). Empty: undeclared (test
   // planners only; then no hand-over check).
   std::function<DynamicLimits(const OptionValues&)> caps;
+  // Optional check of the resolved options beyond their declared types and ranges (e.g. a process
+  // planner's command must name an executable): empty when valid, else the problem, with *option
+  // set to the option it concerns (the registry reports it at that option's FILE:LINE:COL).
+  std::function<std::string(const OptionValues&, std::string* option)> check;
   // Builds a planner from resolved options (may throw on bad values). Scenario facts reach it
   // through Planner::begin_trial's PlannerContext, never through options.
   std::function<std::unique_ptr<Planner>(const OptionValues&)> factory;
