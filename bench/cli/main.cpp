@@ -5,9 +5,11 @@
 
 int main(int argc, char** argv) {
   spot::cli::CliHooks hooks;
-  // One registry for the whole process; forked trial processes inherit it.
-  const spot::loop::MethodRegistry registry = spot::loop::BuiltinMethods();
-  spot::cli::UseRegistry(registry, &hooks);
+  // One registry for the whole process (plugins add to it before anything runs); forked trial
+  // processes inherit it.
+  spot::loop::MethodRegistry registry = spot::loop::BuiltinMethods();
+  std::vector<spot::loop::PluginInfo> plugins;
+  spot::cli::UseRegistryWithPlugins(&registry, &plugins, &hooks);
   hooks.run_trial = [&registry](const spot::bench::TrialConfig& config) {
     spot::bench::TrialConfig c = config;
     c.methods = &registry;

@@ -9,6 +9,8 @@ spot_add_library(spot_loop ALIAS spot::loop
     src/json_writer.cpp
     src/trace_writer.cpp
     src/failure_cause.cpp
+    src/plugin_loader.cpp
+  PRIVATE_DEPS ${CMAKE_DL_LIBS}
   DEPS spot::bench spot::core spot::world spot::sim spot::scenario spot::straight spot::spot spot::super
        spot::sogm)
 

@@ -55,6 +55,7 @@ json CampaignJson(const scenario::ScenarioSpec& s) {
     if (!m.base.empty()) e["base"] = m.base;
     if (!m.label.empty()) e["label"] = m.label;
     if (!m.resolved.empty()) e["resolved_options"] = m.resolved;
+    if (!m.plugin_path.empty()) e["plugin"] = {{"path", m.plugin_path}, {"file_hash", m.plugin_hash}};
     methods.push_back(std::move(e));
   }
   return {{"methods", methods}, {"trials", s.campaign.trials}, {"seed", s.campaign.seed}};
@@ -92,6 +93,10 @@ DecisiveConfig FromJson(const json& scenario_j, const json& campaign_j) {
       for (const auto& [k, v] : opts.items()) canon[k] = v.is_string() && resolved ? v.get<std::string>() : Canonical(v);
       if (resolved) canon["(resolved)"] = "1";
       if (m.contains("base") && m["base"].is_string()) canon["(base)"] = m["base"].get<std::string>();
+      // A plugin method is bound to its plugin's file: a rebuilt plugin is another method.
+      if (m.contains("plugin") && m["plugin"].is_object() && m["plugin"].contains("file_hash") &&
+          m["plugin"]["file_hash"].is_string())
+        canon["(plugin)"] = m["plugin"]["file_hash"].get<std::string>();
       c.methods[m["name"].get<std::string>()] = canon;
     }
   }
@@ -144,7 +149,7 @@ std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const D
       const std::string av = a == it->second.end() ? "(unset)" : a->second;
       const std::string bv = b == opts.end() ? "(unset)" : b->second;
       if (av == bv) continue;
-      diff.push_back("campaign.methods." + name + (k == "(base)" ? ".base" : ".options." + k) + " (" + av + " vs " + bv + ")");
+      diff.push_back("campaign.methods." + name + (k == "(base)" ? ".base" : k == "(plugin)" ? ".plugin.file_hash" : ".options." + k) + " (" + av + " vs " + bv + ")");
     }
   }
   return diff;

@@ -39,4 +39,33 @@ void UseRegistry(const loop::MethodRegistry& registry, CliHooks* hooks) {
   campaign::SetMethodLabels(std::move(labels));
 }
 
+void UseRegistryWithPlugins(loop::MethodRegistry* registry, std::vector<loop::PluginInfo>* loaded, CliHooks* hooks) {
+  UseRegistry(*registry, hooks);
+  hooks->load_plugins = [registry, loaded, hooks](const std::vector<std::string>& paths, std::vector<std::string>* errors) {
+    bool ok = true;
+    for (const std::string& path : paths) {
+      loop::PluginInfo info;
+      std::string error;
+      if (!loop::HashFile(path, &info.file_hash, &error)) {  // also: is it there at all
+        errors->push_back(loop::LoadPlugin(path, registry, &info));
+        ok = false;
+        continue;
+      }
+      bool seen = false;
+      for (const loop::PluginInfo& p : *loaded) seen = seen || p.file_hash == info.file_hash;
+      if (seen) continue;  // the same file given twice (or by flag and file)
+      error = loop::LoadPlugin(path, registry, &info);
+      if (!error.empty()) {
+        errors->push_back(error);
+        ok = false;
+        continue;
+      }
+      for (const std::string& m : info.methods) hooks->method_plugins[m] = {info.path, info.file_hash};
+      loaded->push_back(std::move(info));
+    }
+    UseRegistry(*registry, hooks);  // leaves load_plugins (running now) and method_plugins alone
+    return ok;
+  };
+}
+
 }  // namespace spot::cli

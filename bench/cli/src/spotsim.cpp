@@ -17,6 +17,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include "spot/campaign/build_info.hpp"
 #include "spot/campaign/csv.hpp"
@@ -71,9 +72,28 @@ std::optional<Diagnostic> CheckMethod(const CliHooks& hooks, const scenario::Met
 }
 
 // Record every method's resolved options (meta.json `resolved_options`); specs must be valid.
+// A plugin method (or a variant of one) also records its plugin's path and file hash.
 void ResolveMethods(const CliHooks& hooks, scenario::ScenarioSpec* spec) {
-  if (!hooks.resolve_method) return;
-  for (scenario::MethodSpec& m : spec->campaign.methods) m.resolved = hooks.resolve_method(m);
+  for (scenario::MethodSpec& m : spec->campaign.methods) {
+    if (hooks.resolve_method) m.resolved = hooks.resolve_method(m);
+    const auto p = hooks.method_plugins.find(m.base.empty() ? m.name : m.base);
+    if (p != hooks.method_plugins.end()) std::tie(m.plugin_path, m.plugin_hash) = p->second;
+  }
+}
+
+// Load plugins through the hooks (`--plugin`, `campaign.plugins`); each refusal appended to
+// *errors under `key_path`. True when every one loaded.
+bool LoadPlugins(const CliHooks& hooks, const std::vector<std::string>& paths, const std::string& key_path,
+                 std::vector<Diagnostic>* errors) {
+  if (paths.empty()) return true;
+  if (!hooks.load_plugins) {
+    errors->push_back(FlagDiagnostic(key_path, "this binary cannot load plugins"));
+    return false;
+  }
+  std::vector<std::string> why;
+  const bool ok = hooks.load_plugins(paths, &why);
+  for (std::string& w : why) errors->push_back(FlagDiagnostic(key_path, std::move(w)));
+  return ok;
 }
 
 // Load a scenario file and check its methods; print every problem. True when valid.
@@ -138,6 +158,7 @@ struct CampaignFlagValues {
   std::string scenario_file;
   std::vector<std::string> methods;
   std::vector<std::string> set_options;
+  std::vector<std::string> plugins;
   std::vector<int> obstacles;
   int trials = 0;
   std::uint64_t seed = 0;
@@ -155,6 +176,9 @@ void AddCampaignOptions(CLI::App* app, CampaignFlagValues* f, const std::vector<
                   "METHOD.OPTION=VALUE: set a method's option (repeatable; typed and checked like the file's "
                   "options; METHOD is a method or variant of the campaign)")
       ->type_name("M.OPT=VAL");
+  app->add_option("--plugin", f->plugins,
+                  "PATH.so: load a planner plugin and add its methods (repeatable; README \"Add your own planner\")")
+      ->type_name("PATH");
   f->obstacles_opt = app->add_option("--obstacles", f->obstacles, "obstacle counts, comma-separated (overrides the file)")
                          ->delimiter(',')
                          ->check(IntIn(0, 100000))
@@ -217,6 +241,8 @@ void ApplySetOption(const std::string& text, const CliHooks& hooks, scenario::Sc
 bool ResolveCampaign(const CampaignFlagValues& f, const CliHooks& hooks, scenario::ScenarioSpec* spec_out,
                      std::vector<Diagnostic>* errors) {
   scenario::ScenarioSpec& spec = *spec_out;
+  // Plugins first: the file's methods may be theirs. A refused plugin stops here (exit 2).
+  if (!LoadPlugins(hooks, f.plugins, "--plugin", errors)) return false;
   const bool file_ok = LoadAndCheck(f.scenario_file, hooks, &spec);
   if (f.method_opt && f.method_opt->count() > 0) {
     std::vector<scenario::MethodSpec> chosen;
@@ -487,12 +513,19 @@ Command AddSchemaCommand(CLI::App& app) {
 
 Command AddMethodsCommand(CLI::App& app, const CliHooks& hooks) {
   auto format = std::make_shared<std::string>("text");
+  auto plugins = std::make_shared<std::vector<std::string>>();
   CLI::App* methods = app.add_subcommand("methods", "list every method with its options (type, default, unit, meaning)");
   methods->add_option("--format", *format, "text, md (the README's list) or json (scripts/figures.py reads it)")
       ->check(OneOf({"text", "md", "json"}))
       ->type_name("text|md|json")
       ->capture_default_str();
-  return {methods, [format, &hooks] {
+  methods->add_option("--plugin", *plugins, "PATH.so: list a plugin's methods too (repeatable)")->type_name("PATH");
+  return {methods, [format, plugins, &hooks] {
+            std::vector<Diagnostic> errors;
+            if (!LoadPlugins(hooks, *plugins, "--plugin", &errors)) {
+              Print(errors);
+              return kExitBadInput;
+            }
             std::cout << MethodsListing(hooks.methods.empty() ? NamesOnly(hooks.method_names) : hooks.methods, *format);
             return kExitOk;
           }};

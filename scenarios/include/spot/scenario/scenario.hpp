@@ -148,6 +148,9 @@ struct MethodSpec {
   // Filled by the command line from the method registry after validation: every option of the
   // method with its resolved value as text (meta.json `resolved_options`; merge compares these).
   std::map<std::string, std::string> resolved;
+  // Filled by the command line for a method from a plugin (or a variant of one): the plugin's path
+  // as given and its file hash (meta.json `plugin`; --resume and merge compare the hash).
+  std::string plugin_path, plugin_hash;
 };
 
 struct ScenarioSpec;

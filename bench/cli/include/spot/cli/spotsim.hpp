@@ -51,6 +51,13 @@ struct CliHooks {
   // Every option of a valid method spec with its resolved value as text (meta.json
   // `resolved_options`); may be unset (then nothing is recorded).
   std::function<std::map<std::string, std::string>(const scenario::MethodSpec&)> resolve_method;
+  // Loads planner plugins (`--plugin`, `campaign.plugins`) and refreshes every method hook above
+  // with their methods; appends one message per refused plugin to *errors (then nothing of it is
+  // registered). Paths already loaded are skipped. Unset: `--plugin` is refused.
+  std::function<bool(const std::vector<std::string>& paths, std::vector<std::string>* errors)> load_plugins;
+  // The plugin a registered method comes from: {path as given, file hash} (meta.json `plugin`);
+  // absent for built-ins.
+  std::map<std::string, std::pair<std::string, std::string>> method_plugins;
   // Stop after checking the command line (for `run`: after its flags and the scenario file are
   // checked, before anything is planned or written); returns 0 when it is valid. For the fuzzer
   // (bench/fuzz) and tests: nothing runs, nothing is written, the process never exits.
