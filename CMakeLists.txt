@@ -45,3 +45,6 @@ add_subdirectory(scenarios)
 add_subdirectory(sim)
 add_subdirectory(baselines)
 add_subdirectory(bench)
+if(SPOT_BUILD_TESTS)
+  add_subdirectory(tests/plugin)  # plugins: the installed example and defective ones
+endif()

@@ -99,7 +99,7 @@ std::string LoadPlugin(const std::string& path, MethodRegistry* registry, Plugin
   for (MethodDescriptor& d : collect.offered) {
     const std::string name = d.name;
     const std::string why = trial.add_new(std::move(d));
-    if (!why.empty()) return where + "method '" + name + "': " + why;
+    if (!why.empty()) return where + why;
     out.methods.push_back(name);
   }
   *registry = std::move(trial);
