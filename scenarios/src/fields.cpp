@@ -119,7 +119,7 @@ const std::vector<FieldInfo>& ScenarioFields() {
 
 std::vector<std::string> SectionKeys(const std::string& section) {
   std::vector<std::string> out;
-  if (section == "campaign") return {"methods", "trials", "seed", "sweep", "cells"};
+  if (section == "campaign") return {"methods", "trials", "seed", "sweep", "cells", "plugins"};
   for (const FieldInfo& f : ScenarioFields()) {
     if (section.empty() && !f.section.empty()) {
       if (std::find(out.begin(), out.end(), f.section) == out.end()) out.push_back(f.section);

@@ -523,6 +523,26 @@ class Reader {
     }
   }
 
+  // campaign.plugins: a list of paths (relative ones against the file's folder).
+  void ParsePlugins(const YAML::Node& n, const std::string& p, CampaignSpec* c) {
+    if (!n.IsSequence()) {
+      Error(n, p, "expected a list of plugin paths, got " + KindName(n));
+      return;
+    }
+    const std::size_t slash = file_.rfind('/');
+    const std::string dir = slash == std::string::npos ? "" : file_.substr(0, slash + 1);
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const YAML::Node e = n[i];
+      if (!e.IsScalar() || e.Tag() == "!" || e.Scalar().empty()) {
+        Error(e, p + "[" + std::to_string(i) + "]", "expected a plugin path (a non-empty string), got " + KindName(e));
+        continue;
+      }
+      const std::string& path = e.Scalar();
+      c->plugins.push_back(path.front() == '/' ? path : dir + path);
+      c->plugin_marks.push_back(MarkOf(e));
+    }
+  }
+
   void ParseCampaign(const YAML::Node& n, CampaignSpec* c) {
     const std::string p = "campaign";
     c->mark = MarkOf(n);
@@ -554,6 +574,7 @@ class Reader {
       c->methods_default = true;
       c->methods_mark = MarkOf(n);
     }
+    if (const YAML::Node pl = n["plugins"]) ParsePlugins(pl, p + ".plugins", c);
     Int(n, "trials", p, &c->trials, 1, 1000000);
     if (const YAML::Node s = n["seed"]) {
       bool ok = s.IsScalar() && s.Tag() != "!" && !s.Scalar().empty();

@@ -101,6 +101,17 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
   scenario::LoadResult r = scenario::LoadScenarioFile(file);
   bool ok = r.ok();
   Print(r.errors);
+  // The file's plugins before its methods are checked (they may name the plugins' methods).
+  const scenario::CampaignSpec& c = r.spec.campaign;
+  for (std::size_t i = 0; i < c.plugins.size() && i < c.plugin_marks.size(); ++i) {
+    std::vector<Diagnostic> errors;
+    if (!LoadPlugins(hooks, {c.plugins[i]}, "campaign.plugins[" + std::to_string(i) + "]", &errors)) {
+      for (Diagnostic& d : errors) d.mark = c.plugin_marks[i];
+      Print(errors);
+      ok = false;
+    }
+  }
+  if (!ok && !c.plugins.empty()) return false;  // its methods would only be unknown
   if (r.spec.campaign.methods_default) {
     for (const std::string& name : hooks.default_methods) {
       scenario::MethodSpec m;
@@ -640,6 +651,11 @@ bool ResolveClusterCampaign(const CliHooks& hooks, const cluster::CampaignFlags&
   add("--obstacles", c.obstacles);
   add("--trials", c.trials);
   add("--seed", c.seed);
+  for (std::size_t b = 0; b < c.plugins.size();) {
+    const std::size_t e = std::min(c.plugins.find(',', b), c.plugins.size());
+    add("--plugin", c.plugins.substr(b, e - b));
+    b = e + 1;
+  }
   std::reverse(args.begin(), args.end());  // CLI11 parses a vector from its back
   try {
     flags.parse(args);

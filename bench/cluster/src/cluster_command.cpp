@@ -40,6 +40,9 @@ CLI::App* AddSubmitCommand(CLI::App& app, ResolveCampaignFn resolve, std::vector
                            ->expected(0, 1)
                            ->type_name("[all|failures]");
   sub->add_option("--watchdog-s", f->campaign.watchdog_s, "as run's: per-trial wall-time limit [s]");
+  auto plugins = std::make_shared<std::vector<std::string>>();
+  sub->add_option("--plugin", *plugins, "as run's: load a planner plugin (repeatable; the path travels to every task)")
+      ->type_name("PATH");
   auto no_isolate = std::make_shared<bool>(false);
   sub->add_flag("--no-isolate", *no_isolate, "as run's: trials in the task's process (debugging)");
   CLI::Option* sched = sub->add_option("--scheduler", f->scheduler, "slurm (default) | local | parallel");
@@ -56,8 +59,9 @@ CLI::App* AddSubmitCommand(CLI::App& app, ResolveCampaignFn resolve, std::vector
   sub->add_flag("--dry-run", f->dry_run, "only write the scripts into DIR/slurm/");
   sub->add_flag("--resume", f->resume,
                 "resubmit only the shards whose part is missing or incomplete; flags not given come from DIR/slurm/submit.json");
-  sub->callback([f, resolve, exit_code, trace, sched, cpus, no_isolate] {
+  sub->callback([f, resolve, exit_code, trace, sched, cpus, no_isolate, plugins] {
     if (trace->count() > 0 && f->campaign.trace.empty()) f->campaign.trace = "all";
+    for (const std::string& p : *plugins) f->campaign.plugins += (f->campaign.plugins.empty() ? "" : ",") + p;
     if (*no_isolate) f->campaign.no_isolate = "1";
     if (f->resume) {  // not given: from submit.json
       if (sched->count() == 0) f->scheduler.clear();

@@ -60,6 +60,7 @@ std::string ArrayScript(const JobLayout& l) {
   if (!l.trace.empty()) s << " --trace " << ShellQuote(l.trace);
   if (!l.watchdog_s.empty()) s << " --watchdog-s " << ShellQuote(l.watchdog_s);
   if (l.no_isolate) s << " --no-isolate";
+  for (const std::string& p : l.plugins) s << " --plugin " << ShellQuote(p);
   s << " \\\n  --shard \"$I/" << l.shards << "\" --out " << ShellQuote(l.out_dir + "/parts") << "/\"$I\""
     << " --resume --jobs \"$JOBS\" --progress always\n";
   return s.str();

@@ -97,7 +97,7 @@ std::string SubmitJsonPath(const std::string& dir) { return dir + "/slurm/submit
 json FlagsJson(const CampaignFlags& c) {
   return json{{"scenario_file", c.scenario_file}, {"method", c.methods}, {"obstacles", c.obstacles},
               {"trials", c.trials}, {"seed", c.seed}, {"trace", c.trace}, {"watchdog_s", c.watchdog_s},
-              {"no_isolate", c.no_isolate}};
+              {"no_isolate", c.no_isolate}, {"plugins", c.plugins}};
 }
 
 CampaignFlags FlagsFromJson(const json& j) {
@@ -110,6 +110,7 @@ CampaignFlags FlagsFromJson(const json& j) {
   c.trace = j.value("trace", "");
   c.watchdog_s = j.value("watchdog_s", "");
   c.no_isolate = j.value("no_isolate", "");
+  c.plugins = j.value("plugins", "");
   return c;
 }
 
@@ -132,7 +133,8 @@ void FillFromSubmitJson(SubmitFlags* f) {
     const std::vector<std::pair<std::string*, const std::string*>> campaign_flags = {
         {&c.scenario_file, &was.scenario_file}, {&c.methods, &was.methods}, {&c.obstacles, &was.obstacles},
         {&c.trials, &was.trials},               {&c.seed, &was.seed},       {&c.trace, &was.trace},
-        {&c.watchdog_s, &was.watchdog_s},       {&c.no_isolate, &was.no_isolate}};
+        {&c.watchdog_s, &was.watchdog_s},       {&c.no_isolate, &was.no_isolate},
+        {&c.plugins, &was.plugins}};
     for (const auto& [now, then] : campaign_flags)
       if (now->empty()) *now = *then;
     if (f->shards.empty() && doc.contains("shards") && doc["shards"].is_number_integer())
@@ -479,6 +481,16 @@ int ResolveSubmit(const SubmitFlags& f, const ResolveCampaignFn& resolve, Submit
   l.mem = f.mem;
   p->recorded = f.campaign;
   p->recorded.scenario_file = l.scenario_file;
+  // Plugins by absolute path: the tasks run in DIR (#SBATCH --chdir), not where submit ran.
+  p->recorded.plugins.clear();
+  for (std::size_t b = 0; b < f.campaign.plugins.size();) {
+    std::size_t e = f.campaign.plugins.find(',', b);
+    if (e == std::string::npos) e = f.campaign.plugins.size();
+    const std::string path = f.campaign.plugins.substr(b, e - b);
+    l.plugins.push_back(::realpath(path.c_str(), resolved) ? resolved : Absolute(path));
+    p->recorded.plugins += (p->recorded.plugins.empty() ? "" : ",") + l.plugins.back();
+    b = e + 1;
+  }
   return kGoOn;
 }
 

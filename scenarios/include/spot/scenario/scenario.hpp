@@ -180,6 +180,10 @@ struct CampaignSpec {
   std::vector<MethodSpec> methods;
   bool methods_default = false;
   SourceMark methods_mark;
+  // Planner plugins (`campaign.plugins`), each resolved against the file's folder when relative,
+  // with its mark; the command line loads them before it checks the methods.
+  std::vector<std::string> plugins;
+  std::vector<SourceMark> plugin_marks;
   // Trials per (method, obstacle count) cell.
   int trials = 50;
   // Campaign seed.

@@ -17,6 +17,7 @@ struct JobLayout {
   std::string trace;       // "", "all" or "failures"
   std::string watchdog_s;  // "" or seconds
   bool no_isolate = false;
+  std::vector<std::string> plugins;  // absolute paths, each passed as --plugin
   std::string out_dir;  // absolute DIR
   std::string name;     // scenario name (job names)
   int shards = 1;

@@ -29,6 +29,8 @@ namespace spot::cluster {
 struct CampaignFlags {
   std::string scenario_file, methods, obstacles, trials, seed;
   std::string trace, watchdog_s, no_isolate;
+  // --plugin paths (repeatable) joined by ',' (absolute in submit.json and the task scripts).
+  std::string plugins;
 };
 
 // Loads the scenario and applies the flags exactly as `spotsim run` does; prints every error
