@@ -54,6 +54,20 @@ for what, path, needle in refused:
         if cmd[0] == "methods" and r.stdout:
             failures.append("%s: methods printed a listing: %s" % (what, r.stdout[:200]))
 
+# A refused plugin of campaign.plugins is reported at its place in the file (FILE:LINE:COL).
+bad_file = os.path.join(work, "bad-plugin.yaml")
+with open(smoke) as f:
+    text = f.read()
+with open(bad_file, "w") as f:
+    f.write(text.replace("  methods: [straight]", "  methods: [straight]\n  plugins: [absent.so]"))
+line = next(i for i, l in enumerate(open(bad_file).read().split("\n"), 1) if "plugins:" in l)
+col = open(bad_file).read().split("\n")[line - 1].index("absent.so") + 1
+out = os.path.join(work, "out-file")
+r = run(["run", "--scenario", bad_file, "--out", out, "--progress", "never"])
+want = "%s:%d:%d: error: campaign.plugins[0]: plugin %s: no such file" % (bad_file, line, col, os.path.join(work, "absent.so"))
+if r.returncode != 2 or want not in r.stderr or os.path.exists(out):
+    failures.append("campaign.plugins refusal: exit %d, want %r in %r" % (r.returncode, want, r.stderr))
+
 # Faulty planners: error rows, the campaign goes on. A short watchdog for the hang.
 out = os.path.join(work, "faulty")
 faulty = ["fault-throw", "fault-nan", "fault-segv", "fault-hang"]

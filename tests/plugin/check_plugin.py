@@ -25,6 +25,7 @@ ap = argparse.ArgumentParser()
 for a in ("cmake", "build-dir", "source-dir", "work-dir", "spotsim", "generator", "cxx", "build-type", "cxx-flags"):
     ap.add_argument("--" + a, default="")
 o = ap.parse_args()
+o.spotsim, o.work_dir = os.path.abspath(o.spotsim), os.path.abspath(o.work_dir)
 failures = []
 WALL = {"wall_s", "plan_ms_median", "plan_ms_max"}
 
@@ -144,6 +145,32 @@ merged = os.path.join(o.work_dir, "merged")
 r = sh([o.spotsim, "merge", os.path.join(o.work_dir, "with-plugin"), part_b, "--out", merged], ok=(2,))
 if "plugin.file_hash" not in r.stderr or os.path.exists(merged):
     failures.append("merge of parts with different plugin files: %s (exists: %s)" % (r.stderr, os.path.exists(merged)))
+
+# campaign.plugins: a path relative to the scenario file, run from another folder; its rows equal
+# those of the --plugin run.
+elsewhere = os.path.join(o.work_dir, "elsewhere")
+os.makedirs(os.path.join(elsewhere, "lib"))
+shutil.copy(plugin, os.path.join(elsewhere, "lib", "libstop_line.so"))
+text_file, n = re.subn(r"(?m)^  methods: \[.*\]$", "  methods: [straight, stop-line]\n  plugins: [lib/libstop_line.so]", paper)
+assert n == 1
+with open(os.path.join(elsewhere, "paper-file-plugin.yaml"), "w") as f:
+    f.write(text_file)
+file_out = os.path.join(o.work_dir, "file-plugin")
+sh([o.spotsim, "run", "--scenario", "paper-file-plugin.yaml", "--out", file_out] + common, cwd=elsewhere)
+want = sorted(str(strip(r)) for r in got if r["method"] in ("straight", "stop-line"))
+if sorted(str(strip(r)) for r in rows(file_out)) != want:
+    failures.append("campaign.plugins rows differ from the --plugin rows")
+
+# submit: the plugin path travels to every task (local scheduler, 2 shards); the merged rows equal
+# the single run's.
+sub = os.path.join(o.work_dir, "submitted")
+r = sh([o.spotsim, "submit", "--plugin", os.path.relpath(plugin, o.work_dir), "--scenario", scenario, "--shards", "2",
+        "--scheduler", "local", "--out", sub] + common[:4], cwd=o.work_dir)
+with open(os.path.join(sub, "slurm", "array.sbatch")) as f:
+    if "--plugin '%s'" % os.path.realpath(plugin) not in f.read():
+        failures.append("the task script lacks --plugin with the absolute path")
+if sorted(str(strip(r)) for r in rows(sub)) != sorted(str(strip(r)) for r in got):
+    failures.append("submitted rows differ from the single run's")
 
 for f in failures:
     print("FAIL:", f)
