@@ -9,6 +9,7 @@ foreach(p ${_spot_test_plugins})
   add_library(spot_test_plugin_${p} MODULE test_plugins.cpp)
   target_compile_definitions(spot_test_plugin_${p} PRIVATE SPOT_TEST_PLUGIN=${_spot_i})
   target_link_libraries(spot_test_plugin_${p} PRIVATE spot::core)
+  spot_warnings(spot_test_plugin_${p})
   set_target_properties(spot_test_plugin_${p} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
                         LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/test_plugins)
   math(EXPR _spot_i "${_spot_i} + 1")

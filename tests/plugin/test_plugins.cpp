@@ -49,7 +49,7 @@ class FaultyPlanner final : public spot::Planner {
   Fault fault_;
 };
 
-spot::MethodDescriptor Faulty(const char* name, Fault f) {
+[[maybe_unused]] spot::MethodDescriptor Faulty(const char* name, Fault f) {
   return spot::DescribeMethod(
       spot::MethodLabels{name, name, name, 0, {}}, spot::OptionTable<NoOptions>{}, NoOptions{},
       [f](const NoOptions&) { return std::make_unique<FaultyPlanner>(f); },
