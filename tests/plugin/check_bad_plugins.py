@@ -4,7 +4,8 @@
 Refused plugins (missing file, not a shared library, missing entry point, ABI version mismatch, a
 method name of a built-in, an invalid option table): exit 2, a message naming the defect, and no
 output folder. Faulty planners (throw, NaN, segfault, hang): one `error` row per trial and the
-campaign goes on (the built-in `straight` of the same run still flies).
+campaign goes on (the built-in `straight` of the same run still flies); one climbing out of the
+arena's x-y box is `out_of_bounds`.
 
 Usage: check_bad_plugins.py SPOTSIM PLUGIN_DIR SOURCE_DIR WORK_DIR
 """
@@ -91,6 +92,15 @@ else:
     for m, needle in (("fault-throw", "thrown on purpose"), ("fault-nan", "non-finite"), ("fault-segv", "signal"), ("fault-hang", "watchdog")):
         if needle not in msgs[m].lower():
             failures.append("%s: message lacks %r: %s" % (m, needle, msgs[m]))
+
+# The arena holds for a plugin too: flying out of its x-y box is out_of_bounds (no obstacles).
+out = os.path.join(work, "escape")
+r = run(["run", "--plugin", plugin("fault"), "--scenario", smoke, "--method", "fault-escape", "--obstacles", "0",
+         "--trials", "2", "--progress", "never", "--out", out])
+with open(os.path.join(out, "trials.csv")) if r.returncode == 0 else open(os.devnull) as f:
+    escape = [x["outcome"] for x in csv.DictReader(f)]
+if r.returncode != 0 or escape != ["out_of_bounds"] * 2:
+    failures.append("fault-escape: exit %d, expected 2 out_of_bounds rows, got %s" % (r.returncode, escape))
 
 for f in failures:
     print("FAIL:", f)

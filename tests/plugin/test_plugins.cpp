@@ -11,7 +11,7 @@
 namespace {
 
 // What the faulty planner does at its first plan() call.
-enum class Fault { kThrow, kNan, kSegv, kHang };
+enum class Fault { kThrow, kNan, kSegv, kHang, kEscape };
 
 struct NoOptions {};
 
@@ -20,9 +20,13 @@ class FaultyPlanner final : public spot::Planner {
   explicit FaultyPlanner(Fault f) : fault_(f) {}
   std::string_view name() const override { return "fault"; }
   double period_s() const override { return 0.1; }
-  void reset(std::uint64_t /*seed*/) override {}
+  void reset(std::uint64_t /*seed*/) override { escaped_ = false; }
   spot::PlanResult plan(const spot::PlanRequest& req) override {
     spot::PlanResult r;
+    if (escaped_) {
+      r.status = spot::PlanStatus::kKeepTrajectory;
+      return r;
+    }
     switch (fault_) {
       case Fault::kThrow:
         throw std::runtime_error("fault-throw: thrown on purpose");
@@ -37,6 +41,17 @@ class FaultyPlanner final : public spot::Planner {
       case Fault::kSegv:
         std::raise(SIGSEGV);
         return r;
+      case Fault::kEscape: {  // sideways, 30 m off the start: out of the arena's x-y box
+        spot::State a = req.start, b;
+        a.v.setZero();
+        a.a.setZero();
+        b.p = a.p + spot::Vec3(0.0, 30.0, 0.0);
+        b.t_s = a.t_s + 30.0;
+        r.trajectory = spot::PiecewisePolynomial::QuinticBetween(a, b);
+        r.status = spot::PlanStatus::kNewTrajectory;
+        escaped_ = true;
+        return r;
+      }
       case Fault::kHang:
         for (volatile bool forever = true; forever;) {
         }
@@ -47,6 +62,7 @@ class FaultyPlanner final : public spot::Planner {
 
  private:
   Fault fault_;
+  bool escaped_ = false;
 };
 
 [[maybe_unused]] spot::MethodDescriptor Faulty(const char* name, Fault f) {
@@ -64,6 +80,7 @@ SPOTBENCH_PLUGIN(r) {
   r->add(Faulty("fault-nan", Fault::kNan));
   r->add(Faulty("fault-segv", Fault::kSegv));
   r->add(Faulty("fault-hang", Fault::kHang));
+  r->add(Faulty("fault-escape", Fault::kEscape));
 }
 #elif SPOT_TEST_PLUGIN == 2  // no spotbench_register
 extern "C" SPOTBENCH_PLUGIN_EXPORT int spotbench_plugin_abi_version() { return spot::kPluginAbiVersion; }
