@@ -148,6 +148,9 @@ struct MethodSpec {
   // Filled by the command line from the method registry after validation: every option of the
   // method with its resolved value as text (meta.json `resolved_options`; merge compares these).
   std::map<std::string, std::string> resolved;
+  // Filled by the command line for a method from a plugin (or a variant of one): the plugin's path
+  // as given and its file hash (meta.json `plugin`; --resume and merge compare the hash).
+  std::string plugin_path, plugin_hash;
 };
 
 struct ScenarioSpec;
@@ -177,6 +180,10 @@ struct CampaignSpec {
   std::vector<MethodSpec> methods;
   bool methods_default = false;
   SourceMark methods_mark;
+  // Planner plugins (`campaign.plugins`), each resolved against the file's folder when relative,
+  // with its mark; the command line loads them before it checks the methods.
+  std::vector<std::string> plugins;
+  std::vector<SourceMark> plugin_marks;
   // Trials per (method, obstacle count) cell.
   int trials = 50;
   // Campaign seed.
