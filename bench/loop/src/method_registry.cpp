@@ -34,7 +34,8 @@ bool MethodRegistry::contains(std::string_view name) const { return entries_.fin
 
 std::vector<std::string> MethodRegistry::names() const {
   std::vector<std::string> out;
-  for (const auto& kv : entries_) out.push_back(kv.first);
+  for (const auto& kv : entries_)
+    if (!kv.second.base_only) out.push_back(kv.first);
   return out;
 }
 
@@ -74,6 +75,9 @@ std::optional<Diagnostic> MethodRegistry::check(const scenario::MethodSpec& spec
     if (variant) return Diagnostic{spec.base_mark, "", UnknownMethod("base method", spec.base, names())};
     return Diagnostic{spec.mark, "", UnknownMethod("method", spec.name, names())};
   }
+  if (!variant && e->base_only)
+    return Diagnostic{spec.mark, "", "'" + spec.name + "' is not a method by itself but the base of variants (" +
+                                         e->label + "s: {name, command, caps} in a scenario file, or --planner-cmd)"};
   for (const auto& [name, value] : spec.options) {
     const OptionDecl* decl = nullptr;
     for (const OptionDecl& d : e->options)

@@ -101,6 +101,7 @@ MethodDescriptor ProcessMethod() {
       },
       [](const O& o) { return DynamicLimits{o.speed_mps, o.accel_mps2}; });
   d.check = Check;
+  d.base_only = true;  // every process method is a named variant with its own command
   return d;
 }
 

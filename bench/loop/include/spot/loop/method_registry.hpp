@@ -38,7 +38,7 @@ class MethodRegistry {
   std::string add_new(MethodDescriptor descriptor);
   // True when the method is registered.
   bool contains(std::string_view name) const;
-  // Registered names, sorted.
+  // Registered method names, sorted (bases only for variants, MethodDescriptor::base_only, left out).
   std::vector<std::string> names() const;
   // The descriptor, or null.
   const MethodDescriptor* find(std::string_view name) const;

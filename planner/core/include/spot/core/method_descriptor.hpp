@@ -79,6 +79,10 @@ struct MethodDescriptor {
   // every handed-over trajectory against kHandOverTolerance x these). Empty: undeclared (test
   // planners only; then no hand-over check).
   std::function<DynamicLimits(const OptionValues&)> caps;
+  // A base for variants only, not a method by itself (the `process` descriptor of the process
+  // planners: each is a named variant with its command): MethodRegistry::names() leaves it out and
+  // a campaign may not list it by its own name.
+  bool base_only = false;
   // Optional check of the resolved options beyond their declared types and ranges (e.g. a process
   // planner's command must name an executable): empty when valid, else the problem, with *option
   // set to the option it concerns (the registry reports it at that option's FILE:LINE:COL).
