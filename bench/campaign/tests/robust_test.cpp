@@ -518,7 +518,10 @@ TEST(RobustProperty, RandomKillsOfRunResumeMergeAndReportNeverLoseOrDuplicateARo
       ASSERT_EQ(RunTool(kSpotsim, {"merge", out, "--out", merged}).exit_code, 0);
       EXPECT_EQ(Canonical(merged), reference);
     }
-    if (report) {
+    if (report && CountRows(Canonical(merged)) == 0) {
+      // A merge killed early may have completed with no rows: report refuses an empty campaign.
+      EXPECT_EQ(RunTool(kSpotsim, {"report", merged, "--max-clips", "0"}).exit_code, 2);
+    } else if (report) {
       const Result rep = RunTool(kSpotsim, {"report", merged, "--max-clips", "0"});
       EXPECT_EQ(rep.exit_code, 0) << rep.err;
       EXPECT_TRUE(Exists(merged + "/report/index.html"));
