@@ -77,7 +77,7 @@ MethodDescriptor ProcessMethod() {
       .add("period_s", &O::period_s, "planning period", 0.001, 10.0)
       .add("timeout_s", &O::timeout_s, "wall-clock guard per message (not a budget)", 0.01, 1e6)
       .add("max_line_bytes", &O::max_line_bytes, "longest reply line accepted [bytes]", 1024, 1e9)
-      .add("stderr_log", &O::stderr_log, "file the program's stderr is appended to (empty: discarded)")
+      .add("stderr_log", &O::stderr_log, "file the program's stderr is appended to; ending in /: a folder of per-trial logs METHOD-SEED.stderr (empty: discarded)")
       .add("planner_options", &O::planner_options, "the planner's own options (a JSON object, sent in hello)");
   MethodLabels labels;
   labels.name = kProcessMethodName;

@@ -1,5 +1,6 @@
 #include "spot/process/process_planner.hpp"
 
+#include <filesystem>
 #include <sstream>
 #include <utility>
 
@@ -98,6 +99,12 @@ void ProcessPlanner::reset(std::uint64_t seed) {
   child.argv = options_.command;
   child.working_dir = options_.working_dir;
   child.stderr_path = options_.stderr_path;
+  if (!child.stderr_path.empty() && child.stderr_path.back() == '/') {
+    // A folder: one log per trial, named by the method and the trial seed (unique per trial).
+    std::error_code ec;
+    std::filesystem::create_directories(child.stderr_path, ec);
+    child.stderr_path += options_.name + "-" + std::to_string(seed) + ".stderr";
+  }
   child.stderr_cap_bytes = options_.stderr_cap_bytes;
   std::string error;
   if (!child_.Start(child, &error)) {

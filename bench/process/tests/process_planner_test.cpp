@@ -155,6 +155,21 @@ TEST(ProcessPlanner, EndlessStderrIsCappedAndDoesNotBlockTheExchange) {
   EXPECT_EQ(std::filesystem::file_size(log), 100000u);
 }
 
+TEST(ProcessPlanner, AStderrFolderHoldsOneLogPerTrialNamedByTheSeed) {
+  const std::string dir = ::testing::TempDir() + "/stderr_logs_" + std::to_string(::getpid()) + "/";
+  ProcessPlannerOptions o = Options({"python3", kHostile, "endless_stderr"});
+  o.stderr_path = dir;
+  o.stderr_cap_bytes = 1000;
+  ProcessPlanner planner(o);
+  for (std::uint64_t seed : {11u, 12u}) {
+    planner.reset(seed);
+    ASSERT_EQ(planner.plan(Request(0.0)).status, PlanStatus::kKeepTrajectory);
+    planner.Finish();
+  }
+  EXPECT_EQ(std::filesystem::file_size(dir + "test-11.stderr"), 1000u);
+  EXPECT_EQ(std::filesystem::file_size(dir + "test-12.stderr"), 1000u);
+}
+
 TEST(ProcessPlanner, AChildForkedByThePlannerDoesNotOutliveIt) {
   const std::string transcript = ::testing::TempDir() + "/fork.jsonl";
   std::remove(transcript.c_str());

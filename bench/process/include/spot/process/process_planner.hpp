@@ -34,7 +34,8 @@ struct ProcessPlannerOptions {
   double timeout_s = 60.0;
   // Longest reply line accepted [bytes].
   std::size_t max_line_bytes = std::size_t{16} << 20;
-  // Standard error log (empty: discarded) and how much of it is kept [bytes].
+  // Standard error log (empty: discarded; a path ending in '/': a folder holding one log per trial,
+  // NAME-SEED.stderr) and how much of it is kept per trial [bytes].
   std::string stderr_path;
   std::size_t stderr_cap_bytes = std::size_t{1} << 20;
   // Every message exchanged is appended to this file, "> " + line for what spotsim sent and
