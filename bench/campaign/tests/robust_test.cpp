@@ -319,9 +319,9 @@ TEST(RobustParsing, SweepValidationIsLinearInTheCellsAndTheProductIsCappedBefore
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("(scenario 'tiny', " + std::to_string(firsts[i] * 100) + " trials)"), std::string::npos) << r.out;
     per_cell[i] = cpu / (firsts[i] * 100);
-    if (i == 1) {
-      EXPECT_LT(cpu, 1.0) << "validate of a " << ReadFile(sc).size() << "-byte file";
-    }
+    // No absolute time bound: a test asserts the property (linear in the cells), a benchmark
+    // measures the speed (0.53 s CPU for the 100 x 100 sweep, Release; several times that under
+    // the sanitizers).
   }
   EXPECT_LT(per_cell[1], 2.0 * per_cell[0] + 2e-5) << per_cell[0] << " vs " << per_cell[1] << " s per cell";
   // 100 x 100 x 100: refused before expansion, at the sweep's mark.
