@@ -78,7 +78,7 @@ std::uint64_t WorldHash(const WorldDef& w) {
 }
 
 // The trial record minus the wall-time columns (plan_ms_median, plan_ms_max, wall_s): the columns
-// of docs/architecture.md's contract, taken from the record itself so that columns appended to
+// of docs/modules.md's contract, taken from the record itself so that columns appended to
 // trials.csv later do not change the hash.
 std::uint64_t RecordHash(const TrialRecord& r) {
   Hasher h;

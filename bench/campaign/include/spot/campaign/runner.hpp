@@ -1,7 +1,7 @@
 // The campaign runner: every (method, obstacle count, trial) cell of a scenario's campaign, each
 // trial isolated in a forked child process, rows appended crash-safely to DIR/trials.csv.
 //
-// Contracts (README.md, results/SCHEMA.md, docs/architecture.md):
+// Contracts (README.md, results/SCHEMA.md, docs/modules.md):
 // - The trial list has a stable order: methods in campaign order, then counts, then trials. Shard
 //   I/N takes the trials whose index in that full list is I mod N.
 // - A trial's seed is scenario::TrialSeed(...): independent of method, jobs and shard.

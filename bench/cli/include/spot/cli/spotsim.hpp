@@ -1,4 +1,4 @@
-// The spotsim command line (README.md and results/SCHEMA.md, docs/architecture.md): run, merge, table, validate.
+// The spotsim command line (README.md and results/SCHEMA.md, docs/modules.md): run, merge, table, validate.
 // The trial function and the method check are injected, so that the same front end drives the
 // real closed loop (bench/cli/main.cpp) and the test double (bench/campaign/tests).
 #pragma once
