@@ -13,7 +13,7 @@ spot_warnings(spot_record_trajopt)
 # spot_optimizer_table: the side-by-side table of results/bench/optimizer.md (and, with --only, one
 # method x backend for callgrind).
 add_executable(spot_optimizer_table optimizer_table.cpp)
-target_link_libraries(spot_optimizer_table PRIVATE spot_trajopt_record)
+target_link_libraries(spot_optimizer_table PRIVATE spot_trajopt_record spot::bench)
 target_compile_definitions(spot_optimizer_table PRIVATE SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 spot_warnings(spot_optimizer_table)
 spot_add_test(spot_optimizer_tests

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "recorded_problems.hpp"
+#include "spot/bench/median.hpp"
 
 namespace {
 
@@ -34,12 +35,6 @@ bool ParseBackend(const std::string& s, LbfgsBackend* out) {
   return false;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 int Usage(const char* message) {
   std::fprintf(stderr,
@@ -131,7 +126,7 @@ int main(int argc, char** argv) {
       }
       std::printf("| %s | %s | %zu | %d | %.1f | %d | %.4f | %.4f | %d | %.4f | %d | %.4f | %.4f |\n", method.c_str(),
                   to_string(kBackends[b]), rows.size(), solved, eval_sum / static_cast<double>(rows.size()), eval_max,
-                  Median(ratios), ratio_max, above, viol_max, out_extra, speed_over, accel_over);
+                  bench::Median(ratios), ratio_max, above, viol_max, out_extra, speed_over, accel_over);
     }
   }
   return 0;

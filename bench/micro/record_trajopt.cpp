@@ -17,7 +17,6 @@
 
 #include "recorded_problems.hpp"
 #include "spot/bench/trial.hpp"
-#include "spot/core/rng.hpp"
 #include "spot/loop/method_registry.hpp"
 #include "spot/scenario/scenario_io.hpp"
 #include "spot/scenario/world_gen.hpp"
@@ -117,8 +116,7 @@ int main(int argc, char** argv) {
       c.method.name = method;
       c.obstacles = obstacles;
       c.trial = trial;
-      c.seed = DeriveSeed(spec.campaign.seed, {HashString(spec.name), static_cast<std::uint64_t>(obstacles),
-                                      static_cast<std::uint64_t>(trial)});
+      c.seed = scenario::TrialSeed(spec.campaign.seed, spec.name, obstacles, trial);
       c.methods = &methods;
       std::string error;
       if (!scenario::TryGenerateWorld(spec, obstacles, c.seed, &c.world, &error)) {

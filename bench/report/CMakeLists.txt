@@ -5,7 +5,7 @@ if(SPOT_BUILD_RENDER)
   spot_add_library(spot_report ALIAS spot::report
     SOURCES src/report.cpp
     DEPS spot::campaign spot::trace_render
-    PRIVATE_DEPS nlohmann_json::nlohmann_json spot::compare)
+    PRIVATE_DEPS nlohmann_json::nlohmann_json spot::compare spot::cluster)
 endif()
 
 if(SPOT_BUILD_RENDER AND SPOT_BUILD_TESTS)

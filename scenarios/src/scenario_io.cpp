@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -68,31 +67,6 @@ const char* to_string(SensorKind k) { return k == SensorKind::kLidar ? "lidar" :
 const char* to_string(LatencyModel m) { return m == LatencyModel::kFixed ? "fixed" : "measured"; }
 
 namespace {
-
-// JSON text of a string (quotes, backslashes and control characters escaped).
-std::string JsonString(const std::string& v) {
-  std::string out = "\"";
-  for (const char c : v) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-// JSON text of a finite number (round trip).
-std::string JsonNumber(double d) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", d);
-  return buf;
-}
 
 // The absolute folder of a file (a process method's programs resolve there).
 std::string FolderOf(const std::string& file) {
@@ -628,11 +602,37 @@ class Reader {
     }
   }
 
+  // A scalar as a method option value, typed as everywhere (TypeOptionScalar), with its mark.
+  OptionValue TypedOptionValue(const YAML::Node& v) const {
+    OptionValue ov = TypeOptionScalar(v.Scalar(), v.Tag() == "!");
+    ov.mark = MarkOf(v);
+    return ov;
+  }
+
+  // A method entry's `options:` mapping into ms->options (each value typed; duplicate keys refused).
+  bool ParseMethodOptions(const YAML::Node& o, const std::string& p, MethodSpec* ms) {
+    if (!o.IsMap()) {
+      Error(o, p + ".options", "expected a mapping of option names to values, got " + KindName(o));
+      return false;
+    }
+    bool ok = true;
+    std::set<std::string> seen;
+    for (auto it = o.begin(); it != o.end(); ++it) {
+      const YAML::Node k = it->first;  // copies: it-> returns a temporary proxy
+      const YAML::Node v = it->second;
+      const std::string kp = p + ".options." + (k.IsScalar() ? k.Scalar() : "?");
+      if (!k.IsScalar()) { Error(k, p + ".options", "keys must be plain names"); ok = false; continue; }
+      if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }
+      if (!v.IsScalar()) { Error(v, kp, "expected a number, true/false or a string, got " + KindName(v)); ok = false; continue; }
+      ms->options[k.Scalar()] = TypedOptionValue(v);
+    }
+    return ok;
+  }
+
   // A process-planner method (docs/process-protocol.md): {name, command: [...], caps: {speed_mps,
-  // accel_mps2}, label, options}. It becomes a variant of bench/process's `process` descriptor,
-  // which checks the command (an executable, relative to this file's folder) at its mark. The
-  // options period_s, timeout_s and max_line_bytes are the loop's; every other option is the
-  // planner's own, sent in `hello` as planner_options.
+  // accel_mps2}, label, options}. Read as written: the command, the folder it runs in (this file's),
+  // the caps and the options typed as any method's; bench/process makes it a method
+  // (process::MakeProcessVariant) and its descriptor checks the values.
   bool ParseProcessMethod(const YAML::Node& n, const std::string& p, MethodSpec* ms) {
     const YAML::Node name = n["name"];
     if (!name || !name.IsScalar() || name.Scalar().empty()) {
@@ -641,15 +641,14 @@ class Reader {
     }
     ms->name = name.Scalar();
     ms->mark = MarkOf(name);
-    ms->base = "process";  // bench/process/include/spot/process/process_method.hpp kProcessMethodName
-    ms->base_mark = MarkOf(n["command"]);
     bool ok = true;
     if (n["base"]) {
       Error(n["base"], p + ".base", "a process method (with `command`) has no base");
       ok = false;
     }
     const YAML::Node c = n["command"];
-    std::string argv = "[";
+    ms->command_mark = MarkOf(c);
+    ms->command_dir = FolderOf(file_);
     if (!c.IsSequence() || c.size() == 0) {
       Error(c, p + ".command", "expected a list of strings (the program and its arguments), got " + KindName(c));
       ok = false;
@@ -660,22 +659,9 @@ class Reader {
           ok = false;
           continue;
         }
-        argv += (i ? "," : "") + JsonString(c[i].Scalar());
+        ms->command.push_back(c[i].Scalar());
       }
     }
-    argv += "]";
-    OptionValue command;
-    command.value = argv;
-    command.mark = MarkOf(c);
-    ms->options["command"] = command;
-    OptionValue dir;
-    dir.value = FolderOf(file_);
-    dir.mark = MarkOf(c);
-    ms->options["working_dir"] = dir;
-    OptionValue method;
-    method.value = ms->name;
-    method.mark = ms->mark;
-    ms->options["method"] = method;
     if (const YAML::Node l = n["label"]) {
       if (!l.IsScalar() || l.Scalar().empty()) {
         Error(l, p + ".label", "expected a non-empty label, got " + KindName(l));
@@ -688,67 +674,24 @@ class Reader {
     if (!caps) {
       Error(n, p, "a process method declares its caps: caps: {speed_mps: ..., accel_mps2: ...}");
       ok = false;
-    } else if (!caps.IsMap() || !CheckMap(caps, p + ".caps", {"speed_mps", "accel_mps2"})) {
-      if (!caps.IsMap()) Error(caps, p + ".caps", "expected {speed_mps: ..., accel_mps2: ...}, got " + KindName(caps));
+    } else if (!caps.IsMap()) {
+      Error(caps, p + ".caps", "expected {speed_mps: ..., accel_mps2: ...}, got " + KindName(caps));
+      ok = false;
+    } else if (!CheckMap(caps, p + ".caps", {"speed_mps", "accel_mps2"})) {
       ok = false;
     } else {
       for (const char* k : {"speed_mps", "accel_mps2"}) {
         const YAML::Node v = caps[k];
-        char* end = nullptr;
-        const double d = v && v.IsScalar() ? std::strtod(v.Scalar().c_str(), &end) : 0.0;
-        if (!v || !v.IsScalar() || end != v.Scalar().c_str() + v.Scalar().size() || !std::isfinite(d)) {
+        OptionValue ov;
+        if (!v || !v.IsScalar() || !std::holds_alternative<double>((ov = TypedOptionValue(v)).value)) {
           Error(v ? v : caps, p + ".caps." + k, "expected a number (the cap is hard, as for every method)");
           ok = false;
           continue;
         }
-        OptionValue ov;
-        ov.value = d;
-        ov.mark = MarkOf(v);
-        ms->options[k] = ov;  // the range is checked by the descriptor
+        ms->caps[k] = ov;  // the range is checked by the descriptor
       }
     }
-    std::string planner_options = "{";
-    SourceMark options_mark = ms->mark;
-    if (const YAML::Node o = n["options"]) {
-      options_mark = MarkOf(o);
-      if (!o.IsMap()) {
-        Error(o, p + ".options", "expected a mapping of option names to values, got " + KindName(o));
-        return false;
-      }
-      bool first = true;
-      for (auto it = o.begin(); it != o.end(); ++it) {
-        const YAML::Node k = it->first;
-        const YAML::Node v = it->second;
-        const std::string kp = p + ".options." + (k.IsScalar() ? k.Scalar() : "?");
-        if (!k.IsScalar()) { Error(k, p + ".options", "keys must be plain names"); ok = false; continue; }
-        if (!v.IsScalar()) { Error(v, kp, "expected a number, true/false or a string, got " + KindName(v)); ok = false; continue; }
-        const std::string& key = k.Scalar();
-        const std::string& text = v.Scalar();
-        if (key == "period_s" || key == "timeout_s" || key == "max_line_bytes" || key == "stderr_log") {
-          OptionValue ov;  // the loop's own: typed and range-checked by the descriptor
-          ov.mark = MarkOf(v);
-          char* end = nullptr;
-          const double d = std::strtod(text.c_str(), &end);
-          if (key != "stderr_log" && !text.empty() && end == text.c_str() + text.size() && std::isfinite(d)) ov.value = d;
-          else ov.value = text;
-          ms->options[key] = ov;
-          continue;
-        }
-        char* end = nullptr;
-        const double d = std::strtod(text.c_str(), &end);
-        std::string value;
-        if (v.Tag() != "!" && (text == "true" || text == "false")) value = text;
-        else if (v.Tag() != "!" && !text.empty() && end == text.c_str() + text.size() && std::isfinite(d)) value = JsonNumber(d);
-        else value = JsonString(text);
-        planner_options += (first ? "" : ",") + JsonString(key) + ":" + value;
-        first = false;
-      }
-    }
-    planner_options += "}";
-    OptionValue po;
-    po.value = planner_options;
-    po.mark = options_mark;
-    ms->options["planner_options"] = po;
+    if (const YAML::Node o = n["options"]) ok = ParseMethodOptions(o, p, ms) && ok;
     return ok;
   }
 
@@ -799,31 +742,7 @@ class Reader {
         ok = false;
       }
     }
-    if (const YAML::Node o = n["options"]) {
-      if (!o.IsMap()) {
-        Error(o, p + ".options", "expected a mapping of option names to values, got " + KindName(o));
-        return false;
-      }
-      std::set<std::string> seen;
-      for (auto it = o.begin(); it != o.end(); ++it) {
-        const YAML::Node k = it->first;  // copies: it-> returns a temporary proxy
-        const YAML::Node v = it->second;
-        const std::string kp = p + ".options." + (k.IsScalar() ? k.Scalar() : "?");
-        if (!k.IsScalar()) { Error(k, p + ".options", "keys must be plain names"); ok = false; continue; }
-        if (!seen.insert(k.Scalar()).second) { Error(k, kp, "duplicate key"); ok = false; continue; }
-        if (!v.IsScalar()) { Error(v, kp, "expected a number, true/false or a string, got " + KindName(v)); ok = false; continue; }
-        OptionValue ov;
-        ov.mark = MarkOf(v);
-        const std::string& s = v.Scalar();
-        char* end = nullptr;
-        const double d = std::strtod(s.c_str(), &end);
-        if (v.Tag() == "!") ov.value = s;
-        else if (s == "true" || s == "false") ov.value = (s == "true");
-        else if (!s.empty() && end == s.c_str() + s.size() && std::isfinite(d)) ov.value = d;
-        else ov.value = s;
-        ms->options[k.Scalar()] = ov;
-      }
-    }
+    if (const YAML::Node o = n["options"]) ok = ParseMethodOptions(o, p, ms) && ok;
     return ok;
   }
 
@@ -1189,6 +1108,17 @@ LoadResult ParseScenarioText(const std::string& text, const std::string& file_na
     r.errors.push_back(Diagnostic{SourceMark{file_name, e.mark.line + 1, e.mark.column + 1}, "", e.msg});
   }
   return r;
+}
+
+OptionValue TypeOptionScalar(const std::string& text, bool quoted) {
+  OptionValue ov;
+  char* end = nullptr;
+  const double d = std::strtod(text.c_str(), &end);
+  if (quoted) ov.value = text;
+  else if (text == "true" || text == "false") ov.value = (text == "true");
+  else if (!text.empty() && end == text.c_str() + text.size() && std::isfinite(d)) ov.value = d;
+  else ov.value = text;
+  return ov;
 }
 
 LoadResult LoadScenarioFile(const std::string& path) {

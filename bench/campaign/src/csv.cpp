@@ -99,8 +99,11 @@ constexpr std::size_t kFirstSchemaColumns = 17;
 constexpr std::size_t kSecondSchemaColumns = 20;
 
 bool ParseFailureCause(const std::string& s, FailureCause* out) {
-  for (FailureCause c : {FailureCause::kNone, FailureCause::kPlanner, FailureCause::kTracking, FailureCause::kPrediction,
-                         FailureCause::kPerception, FailureCause::kDeadlock, FailureCause::kBounds, FailureCause::kError}) {
+  if (s.empty()) {
+    *out = FailureCause::kNone;
+    return true;
+  }
+  for (FailureCause c : bench::kFailureCauses) {
     if (s == bench::to_string(c)) {
       *out = c;
       return true;

@@ -15,7 +15,6 @@ namespace spot::campaign {
 namespace {
 
 std::atomic<int> g_done{0};
-int g_total = 0;
 char g_tail[8192];  // " of M trials done; continue with: <command>\n"
 std::size_t g_tail_len = 0;
 struct sigaction g_old_int, g_old_term;
@@ -78,7 +77,6 @@ std::string ResumeCommand(const std::vector<std::string>& argv) {
 }
 
 InterruptHint::InterruptHint(int total, int done, const std::string& command) {
-  g_total = total;
   g_pid = ::getpid();
   g_done.store(done);
   const std::string tail = " of " + std::to_string(total) + " trials done; continue with: " + command + "\n";

@@ -21,14 +21,6 @@ bool Exists(const std::string& p) {
   return ::stat(p.c_str(), &st) == 0;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "";
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 using nlohmann::json;
 
 // "spotsim: error: merge: " + what, into *error; returns 2 (bad input).
@@ -61,7 +53,8 @@ void AddNewMethods(const json& m, std::map<std::string, bool>* seen, json* metho
 int ReadSourceMetas(const std::vector<std::string>& inputs, SourceMetas* out, std::string* error) {
   std::map<std::string, bool> method_seen;
   for (const std::string& dir : inputs) {
-    const std::string text = ReadAll(dir + "/meta.json");
+    std::string text;
+    ReadFileText(dir + "/meta.json", &text);
     json m = json::parse(text, nullptr, false);
     DecisiveConfig c;
     std::string e;

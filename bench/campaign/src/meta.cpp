@@ -10,6 +10,7 @@
 #include <cstring>
 #include <ctime>
 #include <set>
+#include <fstream>
 #include <sstream>
 #include <variant>
 
@@ -277,6 +278,14 @@ bool MakeDirs(const std::string& path, std::string* error) {
     }
   }
   return true;
+}
+
+bool ReadFileText(const std::string& path, std::string* text) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  if (in) ss << in.rdbuf();
+  *text = ss.str();
+  return static_cast<bool>(in);
 }
 
 bool WriteFileAtomic(const std::string& path, const std::string& text, std::string* error) {

@@ -12,11 +12,11 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <cctype>
 #include <cerrno>
-#include <cstdio>
-#include <cstring>
 #include <cstdio>  // renameat2 (glibc >= 2.28)
+#include <cstring>
 
 namespace spot::campaign {
 
@@ -44,21 +44,10 @@ bool IsTemporaryName(const std::string& n) {
   return true;
 }
 
+// The file or the folder with everything in it (links are removed, not followed).
 void RemoveTree(const std::string& path) {
-  struct stat st;
-  if (::lstat(path.c_str(), &st) != 0) return;
-  if (S_ISDIR(st.st_mode)) {
-    if (DIR* d = ::opendir(path.c_str())) {
-      std::vector<std::string> names;
-      while (const dirent* e = ::readdir(d)) names.emplace_back(e->d_name);
-      ::closedir(d);
-      for (const std::string& n : names)
-        if (n != "." && n != "..") RemoveTree(path + "/" + n);
-    }
-    ::rmdir(path.c_str());
-  } else {
-    ::unlink(path.c_str());
-  }
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
 }
 
 std::string ReadPid(const std::string& path) {

@@ -74,10 +74,6 @@ struct Grid {
 };
 
 // The failures' causes in the order of the breakdown's columns.
-constexpr bench::FailureCause kCauses[] = {bench::FailureCause::kPlanner,    bench::FailureCause::kTracking,
-                                           bench::FailureCause::kPrediction, bench::FailureCause::kPerception,
-                                           bench::FailureCause::kDeadlock,   bench::FailureCause::kBounds,
-                                           bench::FailureCause::kError};
 
 int CauseCount(const Cell& k, bench::FailureCause c) {
   const auto it = k.causes.find(c);
@@ -187,7 +183,7 @@ void Markdown(const Grid& g, std::ostringstream& o) {
       if (it == g.cells.end()) continue;
       const Cell& k = it->second;
       o << "| " << MethodLabel(m) << " | " << c << " | " << k.n << " | " << k.success << " |";
-      for (bench::FailureCause cause : kCauses) o << " " << CauseCount(k, cause) << " |";
+      for (bench::FailureCause cause : bench::kFailureCauses) o << " " << CauseCount(k, cause) << " |";
       o << " " << k.unattributed << " |\n";
     }
   }
@@ -300,7 +296,7 @@ void Csv(const Grid& g, const std::string& cell_name, bool header, std::ostrings
       row("failures", "timeout", k.timeout, k.n);
       row("failures", "out_of_bounds", k.out_of_bounds, k.n);
       row("failures", "error", k.error, k.n);
-      for (bench::FailureCause cause : kCauses)
+      for (bench::FailureCause cause : bench::kFailureCauses)
         row("failures", (std::string("cause_") + bench::to_string(cause)).c_str(), CauseCount(k, cause), k.n);
       row("failures", "cause_unattributed", k.unattributed, k.n);
       row("flown", "max_speed_mps", k.max_speed, k.n);

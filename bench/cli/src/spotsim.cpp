@@ -3,7 +3,6 @@
 #include "spot/cli/spotsim.hpp"
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -115,6 +114,7 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
     }
   }
   if (!ok && !c.plugins.empty()) return false;  // its methods would only be unknown
+  for (scenario::MethodSpec& m : r.spec.campaign.methods) process::MakeProcessVariant(&m);
   if (r.spec.campaign.methods_default) {
     for (const std::string& name : hooks.default_methods) {
       scenario::MethodSpec m;
@@ -134,8 +134,7 @@ bool LoadAndCheck(const std::string& file, const CliHooks& hooks, scenario::Scen
       ok = false;
     }
   }
-  *spec = std::move(r.spec);
-  if (ok) ResolveMethods(hooks, spec);
+  *spec = std::move(r.spec);  // resolved options are filled by ResolveCampaign, after the flags
   return ok;
 }
 
@@ -239,14 +238,8 @@ void ApplySetOption(const std::string& text, const CliHooks& hooks, scenario::Sc
                                                          "' is not in the campaign (its methods: " + Join(names, ", ") + ")"));
     return;
   }
-  scenario::OptionValue ov;
-  char* end = nullptr;
-  const double d = std::strtod(value.c_str(), &end);
-  if (value == "true" || value == "false") ov.value = (value == "true");
-  else if (!value.empty() && end == value.c_str() + value.size() && std::isfinite(d)) ov.value = d;
-  else ov.value = value;
   scenario::MethodSpec m = *target;
-  m.options[option] = ov;
+  m.options[option] = scenario::TypeOptionScalar(value, false);
   if (std::optional<Diagnostic> diag = CheckMethod(hooks, m)) {
     if (diag->mark.file.empty()) diag->key_path = "--set-option";
     errors->push_back(*diag);
@@ -271,12 +264,11 @@ void AddPlannerCommand(const std::string& text, const CliHooks& hooks, scenario:
   }
   scenario::MethodSpec m;
   m.name = text.substr(0, eq);
-  m.base = process::kProcessMethodName;
+  m.command = argv;
   std::error_code ec;
-  const std::string cwd = std::filesystem::current_path(ec).string();
-  m.options["command"].value = nlohmann::json(argv).dump();
-  m.options["working_dir"].value = ec ? std::string(".") : cwd;
-  m.options["method"].value = m.name;
+  m.command_dir = std::filesystem::current_path(ec).string();
+  if (ec) m.command_dir = ".";
+  process::MakeProcessVariant(&m);
   for (const scenario::MethodSpec& other : spec->campaign.methods)
     if (other.name == m.name) {
       errors->push_back(FlagDiagnostic("--planner-cmd", "'" + m.name + "' is already a method of the campaign"));

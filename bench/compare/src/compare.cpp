@@ -14,6 +14,7 @@
 #include <tuple>
 
 #include "spot/bench/number_text.hpp"
+#include "spot/campaign/meta.hpp"
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/tables.hpp"
 
@@ -42,14 +43,6 @@ std::string BaseName(const std::string& dir) {
   while (d.size() > 1 && d.back() == '/') d.pop_back();
   const std::size_t slash = d.rfind('/');
   return slash == std::string::npos ? d : d.substr(slash + 1);
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return "";
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
 }
 
 std::vector<std::string> Split(const std::string& s, char sep) {
@@ -270,7 +263,8 @@ bool ReadCampaign(const std::string& dir, CampaignData* c, std::string* error) {
   c->label = BaseName(dir);
   long torn = 0;
   if (!campaign::ReadTrialsCsv(dir + "/trials.csv", &c->rows, error, &torn)) return false;
-  const std::string meta = ReadAll(dir + "/meta.json");
+  std::string meta;
+  campaign::ReadFileText(dir + "/meta.json", &meta);
   if (!meta.empty()) {
     std::string e;
     if (!campaign::DecisiveConfigFromMeta(meta, &c->config, &e)) {

@@ -382,12 +382,13 @@ class ClosedLoop {
   // Stage "plan": one guarded planning call; a new trajectory is checked against the caps and
   // becomes pending.
   void plan(long k, double t) {
-    GuardedPlan g = CallPlanner(planner_, make_request(t));
+    PlanRequest req = make_request(t);
+    GuardedPlan g = CallPlanner(planner_, req);
     ++rec_.plan_calls;
-    // The last plan's inputs, for the failure cause.
+    // The last plan's inputs, for the failure cause (the request's copies, moved: no second copy).
     plan_t_s_ = t;
-    plan_boxes_ = boxes_;
-    plan_cloud_ = cloud_;
+    plan_boxes_ = std::move(req.obstacles);
+    plan_cloud_ = std::move(req.cloud);
     have_plan_inputs_ = true;
     plan_ms_.push_back(g.wall_ms);
     const PlannerMode mode_before = mode_;

@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstring>
 #include <string>
+#include <string_view>
 
 namespace spot::process {
 
@@ -213,31 +214,33 @@ bool ChildProcess::WriteLine(const std::string& line, double timeout_s, std::str
     *error = "the planner's input is closed";
     return false;
   }
-  const std::string data = line + "\n";
   const auto deadline = Deadline(timeout_s);
-  std::size_t sent = 0;
-  while (sent < data.size()) {
-    const ssize_t n = ::send(in_fd_, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
-    if (n > 0) {
-      sent += static_cast<std::size_t>(n);
-      continue;
+  // The line, then its '\n' (no copy of a request that may carry a whole cloud).
+  for (const std::string_view data : {std::string_view(line), std::string_view("\n")}) {
+    std::size_t sent = 0;
+    while (sent < data.size()) {
+      const ssize_t n = ::send(in_fd_, data.data() + sent, data.size() - sent, MSG_NOSIGNAL);
+      if (n > 0) {
+        sent += static_cast<std::size_t>(n);
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
+        *error = std::string("the planner closed its input (") + std::strerror(errno) + ")";
+        return false;
+      }
+      pollfd fds[2] = {{in_fd_, POLLOUT, 0}, {err_fd_, POLLIN, 0}};
+      const int left = MillisLeft(deadline);
+      if (left == 0) {
+        *error = "the planner did not read its input within the timeout";
+        return false;
+      }
+      if (::poll(fds, err_fd_ >= 0 ? 2 : 1, left) < 0 && errno != EINTR) {
+        *error = std::string("poll: ") + std::strerror(errno);
+        return false;
+      }
+      if (err_fd_ >= 0 && (fds[1].revents & (POLLIN | POLLHUP)) != 0) DrainStderr();
     }
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
-      *error = std::string("the planner closed its input (") + std::strerror(errno) + ")";
-      return false;
-    }
-    pollfd fds[2] = {{in_fd_, POLLOUT, 0}, {err_fd_, POLLIN, 0}};
-    const int left = MillisLeft(deadline);
-    if (left == 0) {
-      *error = "the planner did not read its input within the timeout";
-      return false;
-    }
-    if (::poll(fds, err_fd_ >= 0 ? 2 : 1, left) < 0 && errno != EINTR) {
-      *error = std::string("poll: ") + std::strerror(errno);
-      return false;
-    }
-    if (err_fd_ >= 0 && (fds[1].revents & (POLLIN | POLLHUP)) != 0) DrainStderr();
   }
   return true;
 }

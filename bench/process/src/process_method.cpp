@@ -2,11 +2,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "spot/process/process_planner.hpp"
+#include "spot/scenario/scenario_io.hpp"
 
 namespace spot::process {
 
@@ -64,7 +66,52 @@ std::string Check(const OptionValues& v, std::string* option) {
   return "";
 }
 
+// The options the loop takes; every other option of a process method is the planner's own.
+bool IsLoopOption(const std::string& name) {
+  return name == "period_s" || name == "timeout_s" || name == "max_line_bytes" || name == "stderr_log";
+}
+
+json JsonOf(const scenario::OptionValue& v) {
+  if (const double* d = std::get_if<double>(&v.value)) return *d;
+  if (const bool* b = std::get_if<bool>(&v.value)) return *b;
+  return std::get<std::string>(v.value);
+}
+
 }  // namespace
+
+void MakeProcessVariant(scenario::MethodSpec* spec) {
+  if (spec->command.empty()) return;
+  spec->base = kProcessMethodName;
+  spec->base_mark = spec->command_mark;
+  json planner_options = json::object();
+  SourceMark planner_mark = spec->mark;
+  std::map<std::string, scenario::OptionValue> options;
+  for (const auto& [name, value] : spec->options) {
+    if (IsLoopOption(name)) {
+      // The loop's numbers may be written quoted; stderr_log is a path whatever it looks like.
+      scenario::OptionValue v = value;
+      const std::string* s = std::get_if<std::string>(&value.value);
+      if (name == "stderr_log" && !s) v.value = JsonOf(value).dump();
+      if (name != "stderr_log" && s) v.value = scenario::TypeOptionScalar(*s, false).value;
+      options[name] = v;
+    } else {
+      planner_options[name] = JsonOf(value);
+      planner_mark = value.mark;
+    }
+  }
+  auto text = [](std::string s, const SourceMark& mark) {
+    scenario::OptionValue v;
+    v.value = std::move(s);
+    v.mark = mark;
+    return v;
+  };
+  options["method"] = text(spec->name, spec->mark);
+  options["command"] = text(json(spec->command).dump(), spec->command_mark);
+  options["working_dir"] = text(spec->command_dir, spec->command_mark);
+  options["planner_options"] = text(planner_options.dump(), planner_mark);
+  for (const auto& [name, value] : spec->caps) options[name] = value;
+  spec->options = std::move(options);
+}
 
 MethodDescriptor ProcessMethod() {
   using O = ProcessMethodOptions;

@@ -1,18 +1,11 @@
 #include "spot/process/process_planner.hpp"
 
 #include <filesystem>
-#include <sstream>
 #include <utility>
 
-namespace spot::process {
+#include "spot/core/method_descriptor.hpp"
 
-namespace {
-std::string Seconds(double s) {
-  std::ostringstream out;
-  out << s;
-  return out.str();
-}
-}  // namespace
+namespace spot::process {
 
 ProcessPlanner::ProcessPlanner(ProcessPlannerOptions options) : options_(std::move(options)) {}
 
@@ -35,8 +28,9 @@ void ProcessPlanner::set_context(const PlannerContext& c) {
 void ProcessPlanner::Finish() {
   if (child_.running()) {
     std::string ignored;
-    Record('>', EncodeBye());
-    child_.WriteLine(EncodeBye(), 1.0, &ignored);
+    const std::string bye = EncodeBye();
+    Record('>', bye);
+    child_.WriteLine(bye, 1.0, &ignored);
     child_.Stop(options_.exit_grace_s);
   }
 }
@@ -78,7 +72,7 @@ bool ProcessPlanner::Receive(const char* what, std::string* line) {
       Record('<', *line);
       return true;
     case ReadStatus::kTimeout:
-      Fail(std::string("no ") + what + " reply within " + Seconds(options_.timeout_s) + " s (timeout_s)");
+      Fail(std::string("no ") + what + " reply within " + OptionText(OptionScalar(options_.timeout_s)) + " s (timeout_s)");
       return false;
     case ReadStatus::kClosed:
       Fail(std::string("the program closed its output before its ") + what + " reply");

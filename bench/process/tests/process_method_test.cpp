@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "spot/campaign/csv.hpp"
+
 namespace {
 
 const std::string kSource = SPOT_SOURCE_DIR;
@@ -39,31 +41,11 @@ std::string Dir(const std::string& name) {
   return d;
 }
 
-// trials.csv rows as column -> value maps.
-std::vector<std::map<std::string, std::string>> Rows(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-  auto split = [](const std::string& s) {
-    std::vector<std::string> f;
-    std::string cur;
-    bool q = false;
-    for (char c : s) {
-      if (c == '"') q = !q;
-      else if (c == ',' && !q) { f.push_back(cur); cur.clear(); }
-      else cur += c;
-    }
-    f.push_back(cur);
-    return f;
-  };
-  if (std::getline(in, line)) header = split(line);
-  while (std::getline(in, line)) {
-    const auto f = split(line);
-    std::map<std::string, std::string> m;
-    for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) m[header[i]] = f[i];
-    rows.push_back(m);
-  }
+// trials.csv through the project's reader.
+std::vector<spot::bench::TrialRecord> Rows(const std::string& path) {
+  std::vector<spot::bench::TrialRecord> rows;
+  std::string error;
+  EXPECT_TRUE(spot::campaign::ReadTrialsCsv(path, &rows, &error)) << error;
   return rows;
 }
 
@@ -82,18 +64,18 @@ TEST(ProcessMethod, PythonExampleFliesTheBuiltInMethodsWorldsUnderTheirRules) {
   ASSERT_EQ(r.status, 0) << r.out;
   const auto rows = Rows(d + "/o/trials.csv");
   ASSERT_EQ(rows.size(), 4u);
-  std::map<std::string, std::string> seed_of;
+  std::map<int, std::uint64_t> seed_of;
   int process_rows = 0;
   for (const auto& row : rows) {
-    if (row.at("method") == "straight") seed_of[row.at("trial")] = row.at("seed");
+    if (row.method == "straight") seed_of[row.trial] = row.seed;
   }
   for (const auto& row : rows) {
-    if (row.at("method") != "wait-or-go") continue;
+    if (row.method != "wait-or-go") continue;
     ++process_rows;
-    EXPECT_EQ(row.at("seed"), seed_of.at(row.at("trial")));  // the same worlds
-    EXPECT_NE(row.at("outcome"), "error") << row.at("message");
-    EXPECT_EQ(row.at("message").find("above"), std::string::npos) << row.at("message");  // within its caps
-    EXPECT_LE(std::stod(row.at("max_speed_mps")), 1.3);  // flown: the cap plus tracking ripple
+    EXPECT_EQ(row.seed, seed_of.at(row.trial));  // the same worlds
+    EXPECT_NE(row.outcome, spot::bench::Outcome::kError) << row.message;
+    EXPECT_EQ(row.message.find("above"), std::string::npos) << row.message;  // within its caps
+    EXPECT_LE(row.max_speed_mps, 1.3);  // flown: the cap plus tracking ripple
   }
   EXPECT_EQ(process_rows, 2);
   const ShellResult table = Shell(std::string(SPOTSIM) + " table " + d + "/o");
@@ -111,9 +93,9 @@ TEST(ProcessMethod, AHostilePlannerIsAnErrorRowAndLeavesNoProcessBehind) {
   const auto rows = Rows(d + "/o/trials.csv");
   ASSERT_EQ(rows.size(), 4u);  // the campaign went on
   for (const auto& row : rows) {
-    if (row.at("method") != "hostile") continue;
-    EXPECT_EQ(row.at("outcome"), "error");
-    EXPECT_NE(row.at("message").find("exited with status 4"), std::string::npos) << row.at("message");
+    if (row.method != "hostile") continue;
+    EXPECT_EQ(row.outcome, spot::bench::Outcome::kError);
+    EXPECT_NE(row.message.find("exited with status 4"), std::string::npos) << row.message;
   }
   EXPECT_NE(Shell("pgrep -f 'hostile[.]py exit_mid_trial'").status, 0) << "a hostile planner process survived";
 }

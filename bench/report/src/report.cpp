@@ -19,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "spot/campaign/csv.hpp"
+#include "spot/cluster/job_scripts.hpp"
+#include "spot/cluster/process.hpp"
 #include "spot/campaign/runner.hpp"
 #include "spot/campaign/stats.hpp"
 #include "spot/campaign/tables.hpp"
@@ -374,27 +376,17 @@ std::vector<std::string> ListPngs(const std::string& dir) {
   return v;
 }
 
-// Run a shell command; its exit status (-1 when it could not start) and its output (stdout and
-// stderr together).
-int RunCaptured(const std::string& cmd, std::string* output) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return -1;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) output->append(buf, n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
-
 // The PNGs of scripts/figures.py (run first when DIR/figures has none), copied beside the page;
 // their paths relative to out_dir. A failed script leaves *warning (also on log).
 std::vector<std::string> CopyFigures(const ReportRequest& req, const std::string& out_dir, std::ostream& log,
                                      std::string* warning) {
   std::vector<std::string> pngs = ListPngs(req.dir);
   if (pngs.empty() && !req.figures_script.empty() && fs::is_regular_file(req.figures_script)) {
-    const std::string cmd = "/usr/bin/python3 '" + req.figures_script + "' '" + req.dir + "'";
-    std::string output;
-    const int rc = RunCaptured(cmd, &output);
+    const std::vector<std::string> argv = {"/usr/bin/python3", req.figures_script, req.dir};
+    const cluster::CommandResult run = cluster::RunCommand(argv);  // argv, no shell
+    const std::string cmd = "/usr/bin/python3 " + cluster::ShellQuote(req.figures_script) + " " + cluster::ShellQuote(req.dir);
+    std::string output = run.out + run.err;
+    const int rc = run.status;
     if (rc == 0) {
       pngs = ListPngs(req.dir);
     } else {
@@ -531,13 +523,21 @@ const std::vector<std::pair<const char*, const char*>>& BreakdownColumns() {
   return kColumns;
 }
 
-// The failure causes of the breakdown (csv metric, heading): the failures again, by cause.
-const std::vector<std::pair<const char*, const char*>>& CauseColumns() {
-  static const std::vector<std::pair<const char*, const char*>> kColumns = {
-      {"cause_planner", "planner"},   {"cause_tracking", "tracking"}, {"cause_prediction", "prediction"},
-      {"cause_perception", "perception"}, {"cause_deadlock", "deadlock"}, {"cause_bounds", "bounds"},
-      {"cause_error", "error"},       {"cause_unattributed", "unattributed"}};
-  return kColumns;
+// A failed trial's cause as the gallery groups it (results/SCHEMA.md "Failure causes").
+std::string CauseOf(const bench::TrialRecord& r) {
+  const std::string c = campaign::FailureCauseText(r);
+  return c.empty() ? "unattributed" : c;
+}
+
+// The causes in the order the breakdown and the gallery list them, then "unattributed".
+const std::vector<std::string>& GalleryCauses() {
+  static const std::vector<std::string> kCauses = [] {
+    std::vector<std::string> c;
+    for (bench::FailureCause cause : bench::kFailureCauses) c.push_back(bench::to_string(cause));
+    c.push_back("unattributed");
+    return c;
+  }();
+  return kCauses;
 }
 
 // The failure breakdown of one cell: every outcome per method and obstacle count (a row adds up to
@@ -547,7 +547,7 @@ void PageBreakdown(const TableNumbers& t, const std::string& cell, std::ostream&
   h << "<h2 id=\"breakdown" << Html(sfx) << "\">Failure breakdown" << Html(CellTitle(cell)) << "</h2>\n<table id=\"failures"
     << Html(sfx) << "\"><tr><th class=\"l\">method</th><th>obstacles</th><th>n</th><th>success</th>";
   for (const auto& [metric, heading] : BreakdownColumns()) h << "<th>" << heading << "</th>";
-  for (const auto& [metric, heading] : CauseColumns()) h << "<th class=\"cause\">cause: " << heading << "</th>";
+  for (const std::string& cause : GalleryCauses()) h << "<th class=\"cause\">cause: " << Html(cause) << "</th>";
   h << "</tr>\n";
   for (const std::string& m : t.methods)
     for (int c : t.counts) {
@@ -557,8 +557,9 @@ void PageBreakdown(const TableNumbers& t, const std::string& cell, std::ostream&
         << "</td><td>" << c << "</td><td>" << s.n << "</td><td>" << std::lround(s.value * s.n / 100.0) << "</td>";
       for (const auto& [metric, heading] : BreakdownColumns())
         h << "<td>" << (t.get("failures", cell, m, c, metric, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
-      for (const auto& [metric, heading] : CauseColumns())
-        h << "<td>" << (t.get("failures", cell, m, c, metric, &v) ? std::to_string(std::lround(v.value)) : "-") << "</td>";
+      for (const std::string& cause : GalleryCauses())
+        h << "<td>" << (t.get("failures", cell, m, c, ("cause_" + cause).c_str(), &v) ? std::to_string(std::lround(v.value)) : "-")
+          << "</td>";
       h << "</tr>\n";
     }
   h << "</table>\n";
@@ -672,19 +673,6 @@ void PageFigures(const ReportData& d, std::ostream& h) {
     if (sweep) h << (all_cells ? ": every cell" : ": cell " + Html(d.tables.cells.front()));
     h << "</figcaption></figure>\n";
   }
-}
-
-// A failed trial's cause as the gallery groups it (results/SCHEMA.md "Failure causes").
-std::string CauseOf(const bench::TrialRecord& r) {
-  const std::string c = campaign::FailureCauseText(r);
-  return c.empty() ? "unattributed" : c;
-}
-
-// The causes in the order the gallery lists them.
-const std::vector<std::string>& GalleryCauses() {
-  static const std::vector<std::string> kCauses = {"planner",  "tracking", "prediction", "perception",
-                                                   "deadlock", "bounds",   "error",      "unattributed"};
-  return kCauses;
 }
 
 // The trace link and, for a failure without clips, the commands that make them; without a

@@ -88,14 +88,6 @@ CREATE VIEW IF NOT EXISTS cells AS
 
 namespace {
 
-std::string ReadAll(const std::string& path, bool* ok) {
-  std::ifstream f(path, std::ios::binary);
-  *ok = static_cast<bool>(f);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 bool Exists(const std::string& p) { return ::access(p.c_str(), F_OK) == 0; }
 
 bool CopyFile(const std::string& from, const std::string& to, std::string* error) {
@@ -168,7 +160,7 @@ bool ReadFolder(const std::string& dir, Folder* f, std::string* error) {
   long torn = 0;
   if (!campaign::ReadTrialsCsv(dir + "/trials.csv", &f->rows, error, &torn)) return false;
   bool ok = false;
-  f->meta_text = ReadAll(dir + "/meta.json", &ok);
+  ok = campaign::ReadFileText(dir + "/meta.json", &f->meta_text);
   if (!ok) {
     *error = dir + "/meta.json: missing (the campaign's identity and config come from it)";
     return false;

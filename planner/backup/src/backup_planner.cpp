@@ -1,4 +1,5 @@
 #include "spot/backup/backup_planner.hpp"
+#include "spot/core/headings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -118,9 +119,7 @@ Vec3 EscapeHeading(const HPolytope& poly, const Vec3& p, const Vec3& dir, const 
   const double need = options.min_escape_m + options.goal_margin_m;
   const int headings = std::max(1, options.line_headings);
   for (int k = 0; k < headings; ++k) {
-    const int j = (k + 1) / 2;
-    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * 2.0 * kPi / headings;
-    const Vec3 d = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * dir;
+    const Vec3 d = AlternatingHeading(dir, k, headings);
     if (RayExitDistance(poly, p, d) >= need) return d;
   }
   return dir;
@@ -191,9 +190,8 @@ void AddEscapeLineCandidates(const State& start, const Vec3& escape_dir, const H
                              std::vector<EscapeCandidate>* candidates) {
   const int headings = std::max(1, options.line_headings);
   for (int k = 0; k < headings; ++k) {
-    const int j = (k + 1) / 2;
-    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * 2.0 * kPi / headings;
-    const Vec3 dir = Eigen::AngleAxisd(ang, Vec3::UnitZ()) * escape_dir;
+    const double ang = AlternatingAngle(k, headings);
+    const Vec3 dir = AlternatingHeading(escape_dir, k, headings);
     double length = RayExitDistance(region, start.p, dir);
     if (!std::isfinite(length)) length = options.box_half_m;
     length = std::min(length, options.box_half_m) - options.goal_margin_m;

@@ -23,7 +23,7 @@ class Gate {
  public:
   // enforce_cap: refuse evaluations after settings.max_evaluations. track_always: keep the best
   // point even without a stall window (liblbfgs, LBFGS++ return it).
-  Gate(const Settings& settings, const Objective& f, int n, bool enforce_cap, bool track_always)
+  Gate(const TrajOptOptions& settings, const Objective& f, int n, bool enforce_cap, bool track_always)
       : settings_(settings), f_(f), n_(n), enforce_cap_(enforce_cap), track_always_(track_always) {}
 
   // The cost at x, or (enforce_cap) +inf with a zero gradient once a stop is requested (not an
@@ -67,7 +67,7 @@ class Gate {
   }
 
  private:
-  const Settings& settings_;
+  const TrajOptOptions& settings_;
   const Objective& f_;
   int n_;
   bool enforce_cap_;
@@ -99,13 +99,13 @@ double NloptCallback(unsigned /*n*/, const double* x, double* grad, void* data) 
   return f;
 }
 
-Outcome MinimizeNlopt(const Settings& s, const Objective& f, std::vector<double>* xp) {
+Outcome MinimizeNlopt(const TrajOptOptions& s, const Objective& f, std::vector<double>* xp) {
   std::vector<double>& x = *xp;
   Gate gate(s, f, static_cast<int>(x.size()), /*enforce_cap=*/false, /*track_always=*/false);
   nlopt_opt nl = nlopt_create(NLOPT_LD_LBFGS, static_cast<unsigned>(x.size()));
   NloptData data{&gate, nl};
   nlopt_set_min_objective(nl, &NloptCallback, &data);
-  nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, s.memory)));
+  nlopt_set_vector_storage(nl, static_cast<unsigned>(std::max(1, s.lbfgs_memory)));
   nlopt_set_ftol_rel(nl, s.relative_tolerance);
   nlopt_set_maxeval(nl, std::max(1, s.max_evaluations));
   Outcome out;
@@ -138,13 +138,13 @@ int LiblbfgsProgress(void* instance, const lbfgsfloatval_t* /*x*/, const lbfgsfl
   return static_cast<Gate*>(instance)->stop_requested() ? 1 : 0;
 }
 
-Outcome MinimizeLiblbfgs(const Settings& s, const Objective& f, std::vector<double>* xp) {
+Outcome MinimizeLiblbfgs(const TrajOptOptions& s, const Objective& f, std::vector<double>* xp) {
   std::vector<double>& x = *xp;
   const int n = static_cast<int>(x.size());
   Gate gate(s, f, n, /*enforce_cap=*/true, /*track_always=*/true);
   lbfgs_parameter_t p;
   lbfgs_parameter_init(&p);
-  p.m = std::max(1, s.memory);
+  p.m = std::max(1, s.lbfgs_memory);
   p.epsilon = 0.0;  // no gradient-norm test (GCOPTER: g_epsilon = 0)
   p.past = 1;
   p.delta = s.relative_tolerance;
@@ -181,12 +181,12 @@ struct LbfgsppFunctor {
   }
 };
 
-Outcome MinimizeLbfgspp(const Settings& s, const Objective& f, std::vector<double>* xp) {
+Outcome MinimizeLbfgspp(const TrajOptOptions& s, const Objective& f, std::vector<double>* xp) {
   std::vector<double>& x = *xp;
   const int n = static_cast<int>(x.size());
   Gate gate(s, f, n, /*enforce_cap=*/true, /*track_always=*/true);
   LBFGSpp::LBFGSParam<double> p;
-  p.m = std::max(1, s.memory);
+  p.m = std::max(1, s.lbfgs_memory);
   p.epsilon = 0.0;  // no gradient-norm test
   p.epsilon_rel = 0.0;
   p.past = 1;
@@ -217,7 +217,7 @@ Outcome MinimizeLbfgspp(const Settings& s, const Objective& f, std::vector<doubl
 
 }  // namespace
 
-Outcome Minimize(LbfgsBackend backend, const Settings& settings, const Objective& f, std::vector<double>* x) {
+Outcome Minimize(LbfgsBackend backend, const TrajOptOptions& settings, const Objective& f, std::vector<double>* x) {
   switch (backend) {
     case LbfgsBackend::kLiblbfgs: return MinimizeLiblbfgs(settings, f, x);
     case LbfgsBackend::kLbfgspp: return MinimizeLbfgspp(settings, f, x);

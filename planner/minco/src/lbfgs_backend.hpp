@@ -13,15 +13,6 @@ namespace spot::lbfgs {
 // Cost at x (n values); its gradient written into grad (n values, never null here).
 using Objective = std::function<double(const double* x, double* grad)>;
 
-// What the backends are given (from TrajOptOptions).
-struct Settings {
-  int memory = 16;                   // correction pairs
-  double relative_tolerance = 1e-6;  // one-iteration relative decrease test
-  int max_evaluations = 400;         // hard cap on cost evaluations [count]
-  int stall_evaluations = 0;         // stall window [evaluations]; 0: off
-  double stall_relative = 0.0;       // relative improvement that counts as a stall [-]
-};
-
 // Why a run ended.
 enum class Stop {
   kConverged,      // the relative-decrease test (or the backend's own convergence test)
@@ -38,6 +29,6 @@ struct Outcome {
 };
 
 // Minimise f from *x (updated in place to the returned point) with `backend`. Never throws.
-Outcome Minimize(LbfgsBackend backend, const Settings& settings, const Objective& f, std::vector<double>* x);
+Outcome Minimize(LbfgsBackend backend, const TrajOptOptions& settings, const Objective& f, std::vector<double>* x);
 
 }  // namespace spot::lbfgs

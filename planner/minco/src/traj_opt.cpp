@@ -315,12 +315,6 @@ template <int S>
 lbfgs::Outcome RunLbfgs(const TrajOptOptions& options, double initial_cost, Problem<S>* prob,
                         std::vector<double>* xp, double* cost) {
   std::vector<double>& x = *xp;
-  lbfgs::Settings settings;
-  settings.memory = options.lbfgs_memory;
-  settings.relative_tolerance = options.relative_tolerance;
-  settings.max_evaluations = options.max_evaluations;
-  settings.stall_evaluations = options.stall_evaluations;
-  settings.stall_relative = options.stall_relative;
   const lbfgs::Objective objective = [prob](const double* xv, double* grad) { return prob->Evaluate(xv, grad); };
   lbfgs::Outcome run;
   run.stop = lbfgs::Stop::kConverged;
@@ -331,7 +325,7 @@ lbfgs::Outcome RunLbfgs(const TrajOptOptions& options, double initial_cost, Prob
         for (int m = 0; m < k; ++m) x[prob->offsets[i] + m] = std::sqrt(1.0 / k);
       }
     }
-    run = lbfgs::Minimize(options.backend, settings, objective, &x);
+    run = lbfgs::Minimize(options.backend, options, objective, &x);
     *cost = run.cost;
     if (prob->failed) break;
     if (run.stop != lbfgs::Stop::kFailed || *cost < initial_cost) break;

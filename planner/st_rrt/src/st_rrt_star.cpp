@@ -15,6 +15,7 @@
 //   speed, so "near" means "reachable soon", and the radius for connectable neighbours follows from
 //   the sphere rule: |dp| < 0.95 (r_new + r_max) - 0.1 and dt <= dt_max.
 #include "spot/st_rrt/st_rrt_star.hpp"
+#include "spot/core/headings.hpp"
 
 // nanoflann 1.4 trips -Wmaybe-uninitialized on its own root_bbox copy; the member is set before use.
 #if defined(__GNUC__) && !defined(__clang__)  // GCC's warning; Clang has no such group
@@ -661,12 +662,7 @@ std::vector<Vec3> GoalRegionPoints(const Vec3& goal, const Vec3& from, double ra
   Vec3 u = from - goal;
   u.z() = 0.0;
   u = u.norm() > 1e-9 ? Vec3(u / u.norm()) : Vec3::UnitX();
-  constexpr double kStep = 3.14159265358979323846 / 4.0;
-  for (int k = 0; k < 8; ++k) {
-    const int j = (k + 1) / 2;
-    const double ang = (k % 2 == 1 ? 1.0 : -1.0) * j * kStep;
-    out.push_back(goal + radius_m * (Eigen::AngleAxisd(ang, Vec3::UnitZ()) * u));
-  }
+  for (int k = 0; k < 8; ++k) out.push_back(goal + radius_m * AlternatingHeading(u, k, 8));
   return out;
 }
 

@@ -62,6 +62,12 @@ inline const char* to_string(FailureCause c) {
   return "error";
 }
 
+// Every cause of a failure, in the order tables and the report list them (kNone excluded).
+inline constexpr FailureCause kFailureCauses[] = {FailureCause::kPlanner,    FailureCause::kTracking,
+                                                  FailureCause::kPrediction, FailureCause::kPerception,
+                                                  FailureCause::kDeadlock,   FailureCause::kBounds,
+                                                  FailureCause::kError};
+
 // The cause an outcome implies without further evidence: timeout -> deadlock, out_of_bounds ->
 // bounds, error -> error, collision -> planner (the loop refines a collision's cause), success -> none.
 inline FailureCause CauseOfOutcome(Outcome o) {

@@ -145,6 +145,13 @@ struct MethodSpec {
   SourceMark base_mark;
   // A variant's display label (empty: the registered method's label, else the name).
   std::string label;
+  // A process planner (docs/process-protocol.md): the program and its arguments (empty: not one),
+  // where it runs (the scenario file's folder) and its caps as written (speed_mps, accel_mps2).
+  // bench/process turns such an entry into a variant of its `process` descriptor.
+  std::vector<std::string> command;
+  SourceMark command_mark;
+  std::string command_dir;
+  std::map<std::string, OptionValue> caps;
   // Filled by the command line from the method registry after validation: every option of the
   // method with its resolved value as text (meta.json `resolved_options`; merge compares these).
   std::map<std::string, std::string> resolved;

@@ -42,6 +42,10 @@ inline constexpr int kYamlMaxDepth = 64;
 inline constexpr long long kMaxSweepCells = 10000;
 inline constexpr long long kMaxSweepWork = 2000000;
 
+// A method option value from its text, typed as a scenario file types it: a quoted scalar is a
+// string; true/false a bool; a finite number a double; anything else a string. (The mark is empty.)
+OptionValue TypeOptionScalar(const std::string& text, bool quoted);
+
 // Read and validate a scenario file. A missing/unreadable file is one diagnostic at line 0.
 LoadResult LoadScenarioFile(const std::string& path);
 

@@ -54,4 +54,7 @@ bool MakeDirs(const std::string& path, std::string* error);
 // Write text to path atomically (temporary file, fsync, rename).
 bool WriteFileAtomic(const std::string& path, const std::string& text, std::string* error);
 
+// The whole file as text; false (and *text empty) when it cannot be opened.
+bool ReadFileText(const std::string& path, std::string* text);
+
 }  // namespace spot::campaign

@@ -14,6 +14,7 @@
 #pragma once
 
 #include "spot/core/method_descriptor.hpp"
+#include "spot/scenario/scenario.hpp"
 
 namespace spot::process {
 
@@ -22,5 +23,13 @@ namespace spot::process {
 inline constexpr const char* kProcessMethodName = "process";
 
 MethodDescriptor ProcessMethod();
+
+// Turn a process-planner entry (spec->command set: a scenario file's {name, command, caps,
+// options} or --planner-cmd) into a variant of ProcessMethod(): base kProcessMethodName, options
+// `method`, `command` (a JSON list), `working_dir` (spec->command_dir), the caps as `speed_mps` and
+// `accel_mps2`, the loop's own options (period_s, timeout_s, max_line_bytes, stderr_log) as given
+// and every other option in `planner_options` (a JSON object). The registry then checks it like
+// any variant. A spec without a command is left as it is.
+void MakeProcessVariant(scenario::MethodSpec* spec);
 
 }  // namespace spot::process

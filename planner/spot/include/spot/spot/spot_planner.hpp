@@ -120,8 +120,7 @@ class SpotPlanner final : public Planner {
   explicit SpotPlanner(const SpotOptions& options = SpotOptions{});
   std::string_view name() const override { return options_.name; }
   double period_s() const override { return options_.period_s; }
-  // The vehicle radius sets the tree's clearance (the tree is rebuilt by reset).
-  // The vehicle radius, and the goal region capped at 0.7 x the scenario's success ball.
+  // The vehicle radius (the tree is rebuilt by reset), and the goal region capped at 0.7 x the scenario's success ball.
   void set_context(const PlannerContext& context) override;
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
