@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 spot_add_library(spot_compare ALIAS spot::compare
-  SOURCES src/paired_stats.cpp src/compare.cpp src/compare_command.cpp
+  SOURCES src/paired_stats.cpp src/compare.cpp src/equivalence.cpp src/compare_command.cpp
   DEPS spot::campaign
   PRIVATE_DEPS CLI11::CLI11 nlohmann_json::nlohmann_json)
 

@@ -6,7 +6,10 @@
 #include <memory>
 #include <utility>
 
+#include <nlohmann/json.hpp>
+
 #include "spot/compare/compare.hpp"
+#include "spot/compare/equivalence.hpp"
 
 namespace spot::compare {
 
@@ -14,6 +17,7 @@ CLI::App* AddCompareCommand(CLI::App& app, int* exit_code, std::vector<std::stri
   struct Values {
     CompareRequest rq;
     std::string format = "md";
+    bool equivalence = false;
   };
   auto v = std::make_shared<Values>();
   v->rq.preferred_references = std::move(preferred_references);
@@ -34,7 +38,15 @@ CLI::App* AddCompareCommand(CLI::App& app, int* exit_code, std::vector<std::stri
       ->check(CLI::IsMember({"md", "csv", "json"}))
       ->type_name("md|csv|json")
       ->capture_default_str();
+  cmd->add_flag("--equivalence", v->equivalence,
+               "also judge whether B keeps A's verdict (McNemar, length and time at 5 % after Holm, B inside "
+               "A's Wilson interval); md and json");
   cmd->callback([v, exit_code] {
+    if (v->equivalence && v->format == "csv") {
+      std::cerr << "spotsim: compare: error: --equivalence is written in md and json, not csv\n";
+      *exit_code = 2;
+      return;
+    }
     CompareFormat format = CompareFormat::kMarkdown;
     ParseCompareFormat(v->format, &format);
     CompareResult result;
@@ -44,7 +56,18 @@ CLI::App* AddCompareCommand(CLI::App& app, int* exit_code, std::vector<std::stri
       std::cerr << "spotsim: compare: error: " << error << "\n";
       return;
     }
-    std::cout << RenderCompare(result, format);
+    if (!v->equivalence) {
+      std::cout << RenderCompare(result, format);
+      return;
+    }
+    const Equivalence e = JudgeEquivalence(result);
+    if (format == CompareFormat::kMarkdown) {
+      std::cout << RenderCompare(result, format) << EquivalenceMarkdown(e);
+    } else {
+      nlohmann::json j = nlohmann::json::parse(RenderCompare(result, format));
+      j["equivalence"] = nlohmann::json::parse(EquivalenceJson(e));
+      std::cout << j.dump(2) << "\n";
+    }
   });
   return cmd;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -112,6 +113,56 @@ TEST_F(Compare, HandMadeCampaignsGiveTheirKnownDiscordantPairsAndTransitions) {
   EXPECT_NE(md.out.find("McNemar"), std::string::npos);
   EXPECT_NE(md.out.find("Holm"), std::string::npos);
   EXPECT_NE(md.out.find("Newcombe"), std::string::npos);
+}
+
+// --equivalence: a copy keeps every verdict; a shift of every length (7 of 7 pairs, signed-rank
+// p = 2/128) changes it by the length test; a fall from 7 to 2 successes changes it by A's Wilson
+// interval alone (McNemar b = 5, c = 0: p = 1/16, not below 5 %).
+TEST_F(Compare, EquivalenceKeepsACopyAndNamesWhatChangedAVerdict) {
+  const std::string a = dir_ + "/A", same = dir_ + "/same", longer = dir_ + "/longer", worse = dir_ + "/worse";
+  Run(a, {"--method", "base", "--obstacles", "5", "--trials", "10"});
+  for (const std::string& d : {same, longer, worse}) ASSERT_EQ(cluster::RunCommand({"cp", "-r", a, d}).status, 0);
+  using O = bench::Outcome;
+  const std::map<int, O> a_fail = {{1, O::kCollision}, {4, O::kTimeout}, {7, O::kTimeout}};
+  Rewrite(a, a_fail, {});
+  Rewrite(same, a_fail, {});
+  std::map<int, double> plus_one;
+  for (int t = 0; t < 10; ++t) plus_one[t] = 1.0;
+  Rewrite(longer, a_fail, plus_one);
+  std::map<int, O> worse_fail = a_fail;
+  for (int t : {0, 2, 3, 5, 6}) worse_fail[t] = O::kTimeout;  // successes left: 8, 9
+  Rewrite(worse, worse_fail, {});
+  const CommandResult r = Pairs({"compare", a, same, longer, worse, "--equivalence", "--format", "json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json e = json::parse(r.out)["equivalence"];
+  ASSERT_EQ(e["rows"].size(), 3u);
+  // Wilson 95 % of 7/10 from its closed form.
+  const double z = 1.959963984540054, n = 10.0, ph = 0.7;
+  const double centre = (ph + z * z / (2 * n)) / (1 + z * z / n);
+  const double half = z / (1 + z * z / n) * std::sqrt(ph * (1 - ph) / n + z * z / (4 * n * n));
+  std::map<std::string, json> by_b;
+  for (const json& row : e["rows"]) by_b[row["b"].get<std::string>()] = row;
+  for (const auto& [b, row] : by_b) {
+    EXPECT_NEAR(row["wilson_a"][0].get<double>(), centre - half, 1e-12) << b;
+    EXPECT_NEAR(row["wilson_a"][1].get<double>(), centre + half, 1e-12) << b;
+  }
+  const json& s = by_b.at("same:base");
+  EXPECT_TRUE(s["keeps"].get<bool>());
+  EXPECT_TRUE(s["b_inside"].get<bool>());
+  const json& l = by_b.at("longer:base");
+  EXPECT_FALSE(l["keeps"].get<bool>());
+  EXPECT_TRUE(l["b_inside"].get<bool>());
+  EXPECT_NEAR(l["p_length"].get<double>(), 2.0 / 128.0, 1e-12);
+  EXPECT_EQ(l["p_success"].get<double>(), 1.0);
+  const json& w = by_b.at("worse:base");
+  EXPECT_FALSE(w["keeps"].get<bool>());
+  EXPECT_FALSE(w["b_inside"].get<bool>());
+  EXPECT_NEAR(w["p_success"].get<double>(), 1.0 / 16.0, 1e-12);
+  EXPECT_EQ(e["kept"], 1);
+  const CommandResult md = Pairs({"compare", a, same, "--equivalence"});
+  ASSERT_EQ(md.status, 0) << md.err;
+  EXPECT_NE(md.out.find("1 of 1 rows keep their verdict: no verdict changed."), std::string::npos) << md.out;
+  EXPECT_EQ(Pairs({"compare", a, same, "--equivalence", "--format", "csv"}).status, 2);
 }
 
 TEST_F(Compare, RefusesCampaignsThatDidNotFlyTheSameWorlds) {
