@@ -29,6 +29,7 @@ ClearanceMap::ClearanceMap(std::vector<Vec3> static_points, const std::vector<Ve
   auto grid = std::make_shared<StHashGrid>();
   grid->build(dynamic_points, dynamic_velocities, t_start_s, options.grid);
   grid_ = std::move(grid);
+  if (!grid_->empty()) prediction_end_s_ = grid_->t_start_s() + grid_->options().horizon_s;
   if (options_.free_beyond_range) {
     const double r = options_.sensing_range_m + options_.r_max_m;
     free_range_sq_ = r * r;
@@ -60,7 +61,7 @@ double ClearanceMap::static_distance(const Vec3& p) const {
 }
 
 double ClearanceMap::dynamic_distance(const Vec3& p, double t_s) const {
-  if (beyond_range(p)) return std::numeric_limits<double>::infinity();
+  if (beyond_range(p) || beyond_horizon(t_s)) return std::numeric_limits<double>::infinity();
   return grid_->distance(p, t_s);
 }
 
@@ -71,7 +72,8 @@ ClearanceSample ClearanceMap::query(const Vec3& p, double t_s) const {
     return s;
   }
   s.static_m = static_->distance(p);
-  s.dynamic_m = grid_->distance(p, t_s);
+  s.beyond_horizon = beyond_horizon(t_s);
+  if (!s.beyond_horizon) s.dynamic_m = grid_->distance(p, t_s);
   s.clearance_m = std::min(s.static_m, s.dynamic_m);
   return s;
 }
@@ -79,13 +81,13 @@ ClearanceSample ClearanceMap::query(const Vec3& p, double t_s) const {
 double ClearanceMap::clearance(const Vec3& p, double t_s) const {
   if (beyond_range(p)) return std::numeric_limits<double>::infinity();
   // Dynamic first: it is the cheaper query and usually the binding one near moving obstacles.
-  const double d = grid_->distance(p, t_s);
+  const double d = beyond_horizon(t_s) ? std::numeric_limits<double>::infinity() : grid_->distance(p, t_s);
   return std::min(d, static_->distance(p));
 }
 
 double ClearanceMap::clearance_capped(const Vec3& p, double t_s, double cap_m) const {
   if (beyond_range(p)) return cap_m;
-  const double d = grid_->distance_capped(p, t_s, cap_m);
+  const double d = beyond_horizon(t_s) ? cap_m : grid_->distance_capped(p, t_s, cap_m);
   return static_->distance_within(p, d);
 }
 
@@ -117,7 +119,7 @@ double TermsCapped(const ClearanceMap& m, const Vec3& p, double t, ClearanceTerm
   if (m.beyond_range(p)) return cap_m;
   switch (terms) {
     case ClearanceTerms::kStaticOnly: return m.static_index().distance_within(p, cap_m);
-    case ClearanceTerms::kDynamicOnly: return m.grid().distance_capped(p, t, cap_m);
+    case ClearanceTerms::kDynamicOnly: return m.beyond_horizon(t) ? cap_m : m.grid().distance_capped(p, t, cap_m);
     case ClearanceTerms::kBoth: break;
   }
   return m.clearance_capped(p, t, cap_m);

@@ -20,10 +20,9 @@ ConflictScan Scan(PositionAt at, double t0_s, double t_w, const ClearanceMap& ma
   ConflictScan s;
   // Beyond the grid's horizon there is no prediction: stop the window there (the scan of the
   // remaining time is the next cycle's, from a fresher cloud).
-  const StHashGrid& grid = map.grid();
-  if (!grid.empty()) t_w = std::min(t_w, grid.t_start_s() + grid.options().horizon_s);
+  t_w = std::min(t_w, map.prediction_end_s());
   s.t_window_end_s = t_w;
-  if (grid.empty() || !(t_w >= t0_s)) return s;
+  if (map.grid().empty() || !(t_w >= t0_s)) return s;
   const double dt = std::max(criterion.sample_dt_s, 1e-3);
   const int n = static_cast<int>(std::ceil((t_w - t0_s) / dt - 1e-9));
   for (int k = 0; k <= n; ++k) {

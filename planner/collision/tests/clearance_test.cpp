@@ -19,10 +19,12 @@ World RandomWorld(Rng& rng) {
   return w;
 }
 
-// Brute-force clearance with the grid's time binning (t0 = 0, bins of 0.1 s, 8 s horizon).
+// Brute-force clearance with the grid's time binning (t0 = 0, bins of 0.1 s, 8 s horizon; before
+// t0 the first bin, after the horizon no dynamic term: the map's prediction ends there).
 double OracleClearance(const World& w, const Vec3& q, double t) {
   const int k = std::clamp(static_cast<int>(std::lround(t / 0.1)), 0, 80);
   double d = test::BruteDistance(w.stat, q);
+  if (t > 8.0) return d;
   for (std::size_t i = 0; i < w.dyn.size(); ++i) d = std::min(d, (w.dyn[i] + w.vel[i] * (0.1 * k) - q).norm());
   return d;
 }
@@ -46,6 +48,10 @@ TEST(ClearanceMap, ClearanceIsMinOfStaticAndDynamicWithinTheCellSize) {
     }
     const ClearanceSample s = map.query(q, t);
     ASSERT_EQ(s.clearance_m, c);
+    ASSERT_EQ(s.beyond_horizon, t > 8.0);
+    if (t > 8.0) {
+      ASSERT_TRUE(std::isinf(s.dynamic_m));
+    }
     ASSERT_NEAR(s.static_m, test::BruteDistance(w.stat, q), 1e-12);
   }
 }

@@ -34,6 +34,17 @@ PathTrajectoryOptions WithinBounds(PathTrajectoryOptions options, const Aabb& bo
 
 }  // namespace
 
+ClearanceMap SpotClearanceMap(const PointCloud& cloud, const Vec3& sensor_origin, double sensing_range_m,
+                              const SpotOptions& options) {
+  ClearanceOptions copt = options.clearance;
+  copt.sensing_range_m = sensing_range_m;
+  // The full cloud by default: within the 0.5 m monitor margin, a 0.1 m voxel's 0.17 m error was
+  // a third of the margin, and the full cloud costs little (the grid's bins are built lazily; 3 %
+  // more instructions in a 30-obstacle trial, 21 % with the dense depth camera of pedestrians).
+  if (!(options.map_voxel_m > 0.0)) return ClearanceMap::FromCloud(cloud, sensor_origin, copt);
+  return ClearanceMap::FromCloud(DownsampleCloud(cloud, options.map_voxel_m), sensor_origin, copt);
+}
+
 struct SpotPlanner::Cycle {
   const PlanRequest& req;
   ClearanceMap map;
@@ -82,10 +93,7 @@ void SpotPlanner::enter(PlannerMode m, PlanResult& out) {
 PlanResult SpotPlanner::plan(const PlanRequest& request) {
   PlanResult out;
   try {
-    ClearanceOptions copt = options_.clearance;
-    copt.sensing_range_m = request.sensing_range_m;
-    Cycle c{request, ClearanceMap::FromCloud(DownsampleCloud(request.cloud, options_.map_voxel_m),
-                                             request.measured.p, copt)};
+    Cycle c{request, SpotClearanceMap(request.cloud, request.measured.p, request.sensing_range_m, options_)};
     // At the goal, or at the goal region's edge while its centre is occupied (where a path to a
     // free point of the region ends).
     const double to_goal = (request.measured.p - request.goal).norm();

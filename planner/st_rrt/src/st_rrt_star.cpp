@@ -9,6 +9,14 @@
 //   r >= 0.7 m), but an obstacle can cross the segment between t_i and t_j. We therefore also
 //   sample the DYNAMIC clearance along the edge (threshold edge_min_dynamic_clearance_m = 0.5 m, the
 //   FSM's safety distance). This is an addition to the paper, noted in the report.
+// * The prediction horizon. Nodes are sampled up to 4 d / v_tree ahead (tens of seconds in the
+//   paper's arena) while the map predicts moving obstacles for 8 s only. Every clearance query goes
+//   through ClearanceMap, which answers with the static clearance alone after prediction_end_s()
+//   (no dynamic term), instead of the grid's last bin (obstacles frozen at their 8 s positions,
+//   SPOT's code): so a node, an edge sample or a goal link beyond the horizon is never judged by a
+//   frozen prediction. Such a part of the tree is provisional: evaluate() re-checks every node
+//   against each new map, whose horizon has moved on, and only the part within the sensing
+//   horizon becomes a trajectory, which the safety monitor checks within the prediction horizon.
 // * dt_max on every edge, dt_min only when steering: the corridor (Sec. III-C) assumes segments of
 //   at most 2 s; a rewire edge shorter than 0.5 s is harmless.
 // * Nearest neighbour in (x, y, z, v_tree t): one second counts as the distance flown in it at tree

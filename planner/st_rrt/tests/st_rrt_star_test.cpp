@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <set>
@@ -12,7 +14,8 @@ namespace {
 
 // A random world: static pillars (points on vertical lines) and moving blobs, with the brute-force
 // oracle of the clearance the planner must respect (dynamic points propagated to the grid's
-// nearest bin, 0.1 s bins from t0 over 8 s).
+// nearest bin, 0.1 s bins from t0 over 8 s; no dynamic term after t0 + 8 s, the prediction
+// horizon).
 struct World {
   std::vector<Vec3> stat, dyn, vel;
   double t0 = 0.0;
@@ -24,6 +27,7 @@ struct World {
     return ClearanceMap(stat, dyn, vel, t0, prob.start, o);
   }
   double dyn_distance(const Vec3& q, double t) const {
+    if (t > t0 + 8.0) return std::numeric_limits<double>::infinity();
     const int k = std::clamp(static_cast<int>(std::lround((t - t0) / 0.1)), 0, 80);
     double d = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < dyn.size(); ++i) d = std::min(d, (dyn[i] + vel[i] * (0.1 * k) - q).norm());
@@ -91,11 +95,13 @@ void ExpectPathSafe(const World& w, const StRrtStar& rrt) {
     ASSERT_LE((path[k].p - path[k - 1].p).norm(), 0.75 * (path[k].t_s - path[k - 1].t_s) + 1e-9);
     // Clearance >= r_min at the node's time (the root is the vehicle and exempt).
     ASSERT_GE(w.clearance(path[k].p, path[k].t_s), 1.0) << "node " << k;
-    // Against exact constant-velocity propagation to the node time: off by at most half a bin.
+    // Against exact constant-velocity propagation to the node time: off by at most half a bin
+    // (within the 8 s prediction horizon; beyond it the static clearance alone).
     double exact = std::numeric_limits<double>::infinity();
     for (const auto& p : w.stat) exact = std::min(exact, (p - path[k].p).norm());
-    const double dt = std::clamp(path[k].t_s - w.t0, 0.0, 8.0);
-    for (std::size_t i = 0; i < w.dyn.size(); ++i) exact = std::min(exact, (w.dyn[i] + w.vel[i] * dt - path[k].p).norm());
+    const double dt = std::max(path[k].t_s - w.t0, 0.0);
+    if (dt <= 8.0)
+      for (std::size_t i = 0; i < w.dyn.size(); ++i) exact = std::min(exact, (w.dyn[i] + w.vel[i] * dt - path[k].p).norm());
     ASSERT_GE(exact, 1.0 - 0.05 * max_speed - 1e-9);
   }
 }
@@ -127,6 +133,46 @@ TEST(StRrtStar, RandomWorldsEdgesAdmissiblePathsClearAndRefinementNeverIncreases
     if (rrt.has_solution()) ExpectPathSafe(w, rrt);
   }
   EXPECT_GT(solved, 120);
+}
+
+// The prediction horizon: an obstacle crosses the goal at t0 + 8 s, the last bin of the grid, and
+// has left it long before the tree can arrive (9 m at 0.75 m/s: 12 s). A tree that read the last bin
+// for later times would find the goal blocked for ever (the old behaviour: no solution). Invariant
+// on every node, against the brute-force oracle: its clearance is the static one plus, within the
+// horizon only, the dynamic one at its bin; nothing is judged by a frozen prediction.
+TEST(StRrtStar, NodesAndGoalLinksBeyondThePredictionHorizonAreNotJudgedByAFrozenBin) {
+  World w;
+  w.t0 = 0.0;
+  w.prob.start = Vec3(0, 0, 1.5);
+  w.prob.goal = Vec3(9, 0, 1.5);
+  w.prob.t_start_s = 0.0;
+  w.prob.bounds.lo = Vec3(-1, -4, 0.8);
+  w.prob.bounds.hi = Vec3(10, 4, 2.5);
+  for (double z = 0; z <= 3.0; z += 0.3) {
+    w.dyn.push_back(Vec3(9, -8, z));  // at (9, 0) at t = 8 s, at (9, 4) at t = 12 s
+    w.vel.push_back(Vec3(0, 1, 0));
+  }
+  const ClearanceMap map = w.map();
+  ASSERT_DOUBLE_EQ(map.prediction_end_s(), 8.0);
+  StRrtStar rrt;
+  Rng rng(3);
+  const StRrtResult r = rrt.plan(w.prob, map, rng, 1500);
+  ASSERT_EQ(r.status, StRrtStatus::kSolved);
+  EXPECT_GT(rrt.best_goal_time_s(), 8.0);
+  ExpectPathSafe(w, rrt);
+  const double cap = std::max({rrt.options().r_max_m + rrt.options().robot_radius_m, rrt.options().r_min_m,
+                               rrt.options().goal_min_clearance_m});
+  int beyond = 0;
+  for (const StNode& n : rrt.nodes()) {
+    if (n.parent < 0) continue;
+    beyond += n.t_s > 8.0;
+    EXPECT_NEAR(n.clearance_m, std::min(w.clearance(n.p, n.t_s), cap), 1e-9) << "node at t=" << n.t_s;
+  }
+  EXPECT_GT(beyond, 10);
+  // The map itself: no dynamic term after the horizon, the static one is still there.
+  EXPECT_TRUE(std::isinf(map.dynamic_distance(Vec3(9, 0, 1.5), 8.5)));
+  EXPECT_NEAR(map.dynamic_distance(Vec3(9, 0, 1.5), 8.0), 0.0, 1e-6);
+  EXPECT_TRUE(map.query(Vec3(9, 0, 1.5), 8.5).beyond_horizon);
 }
 
 TEST(StRrtStar, ObstacleFreeCostWithinFivePercentOfStraightLineAtTreeSpeed) {

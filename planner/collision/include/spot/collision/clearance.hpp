@@ -3,6 +3,14 @@
 // (hash grid at t)). Beyond sensing range + r_max from the sensor origin the map reports "free"
 // (+infinity), as SPOT does: unseen space is free (mapless design).
 //
+// Prediction horizon: the dynamic part is a prediction, and it ends at the grid's horizon
+// (prediction_end_s() = t_start + horizon_s, 8 s). A query at a later time has no dynamic term
+// (+infinity, or the cap): the map answers with the static clearance only, and says so
+// (beyond_horizon()). The grid itself would clamp such a query to its last bin, i.e. freeze every
+// obstacle at its 8 s position for ever, a check that can be wrong either way; SPOT's code does
+// that. A planner that looks beyond the horizon (ST-RRT*'s tree) must re-check those times once a
+// fresher map covers them (docs/spot.md "Collision queries").
+//
 // Also: clearance along an edge (p0, t0) -> (p1, t1) of a spatio-temporal tree, sampled at a spatial
 // and a temporal step (whichever gives more samples; both end points included).
 #pragma once
@@ -48,6 +56,8 @@ struct ClearanceSample {
   double dynamic_m = std::numeric_limits<double>::infinity();
   // True when the query lay beyond sensing range + r_max (reported free, nothing evaluated).
   bool beyond_range = false;
+  // True when the query time lay beyond the prediction horizon (dynamic_m not evaluated).
+  bool beyond_horizon = false;
 };
 
 // Which parts of the clearance an edge check evaluates.
@@ -85,10 +95,15 @@ class ClearanceMap {
   ClearanceSample query(const Vec3& p, double t_s) const;
   // Static part only [m] (honours free_beyond_range).
   double static_distance(const Vec3& p) const;
-  // Dynamic part only [m] (honours free_beyond_range).
+  // Dynamic part only [m] (honours free_beyond_range; +infinity beyond the prediction horizon).
   double dynamic_distance(const Vec3& p, double t_s) const;
   // True when p is beyond sensing range + r_max from the sensor origin and that option is on.
   bool beyond_range(const Vec3& p) const;
+  // End of the dynamic prediction: the grid's t_start + horizon_s [s] (+infinity without dynamic
+  // points: there is nothing to predict).
+  double prediction_end_s() const { return prediction_end_s_; }
+  // True when t_s lies after prediction_end_s(): the dynamic term is not evaluated there.
+  bool beyond_horizon(double t_s) const { return t_s > prediction_end_s_; }
 
   // Minimum of the selected clearance terms over the sampled edge (p0, t0) -> (p1, t1) [m].
   double edge_clearance(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
@@ -115,6 +130,7 @@ class ClearanceMap {
   Vec3 origin_ = Vec3::Zero();
   ClearanceOptions options_;
   double free_range_sq_ = std::numeric_limits<double>::infinity();
+  double prediction_end_s_ = std::numeric_limits<double>::infinity();
 };
 
 // Number of samples an edge check takes (>= 2): max(ceil(|dp| / step_m), ceil(dt / step_s)) + 1.

@@ -74,9 +74,11 @@ struct SpotOptions {
   StRrtOptions tree;
   // Clearance map (sensing range 6 m, r_max 1.5 m, hash grid 2 m / 0.1 s / 8 s).
   ClearanceOptions clearance;
-  // The clearance map is built from the cloud downsampled to this voxel [m] (0: full cloud; the
-  // corridor always uses the full cloud). Query error <= voxel sqrt(3); see cloud_filter.hpp.
-  double map_voxel_m = 0.1;
+  // The clearance map is built from the cloud downsampled to this voxel [m] (0, the default: the
+  // full cloud, exact distances; the corridor always uses the full cloud). With a voxel a query can
+  // read up to voxel sqrt(3) more clearance than there is (cloud_filter.hpp); 0.1 m cost up to
+  // 0.17 m of a 0.5 m margin, and the full cloud costs 3 % more instructions (docs/spot.md).
+  double map_voxel_m = 0.0;
   // Initial-mode sample budget [samples]. SPOT's code spends 0.4 s of wall clock; see the .cpp for
   // how the count was chosen.
   int initial_samples = 2000;
@@ -111,6 +113,13 @@ struct SpotOptions {
   // Deceleration of the braking (hover) trajectory [m/s^2].
   double brake_decel_mps2 = 1.0;
 };
+
+// The clearance map SPOT plans one cycle with: from `cloud` (downsampled only when
+// options.map_voxel_m > 0), the sensor at sensor_origin, unseen space free beyond
+// sensing_range_m + r_max. With the defaults its distances are the exact distances to the cloud's
+// points, up to the hash grid's time bin (clearance.hpp, st_hash_grid.hpp).
+ClearanceMap SpotClearanceMap(const PointCloud& cloud, const Vec3& sensor_origin, double sensing_range_m,
+                              const SpotOptions& options);
 
 // SPOT as a Planner (methods `spot` and, with enable_backup = false, `spot-nobackup`).
 class SpotPlanner final : public Planner {

@@ -12,6 +12,9 @@
 // whose edge is admissible for the existing node time, so a rewire never changes any time and every
 // edge of the tree stays admissible by construction (subtree costs are updated, times are not).
 //
+// Beyond the map's prediction horizon (ClearanceMap::prediction_end_s(), 8 s after the cloud) a
+// node, an edge sample and a goal link are checked against the static clearance only: there is no
+// prediction there, and they are re-checked by evaluate() against later maps (the .cpp says why).
 // A node is accepted only when clearance(p, t) >= r_min_m; its radius is
 // min(clearance - robot_radius_m, r_max_m). The goal is reached from a node whose sphere contains the
 // goal (or that admits an edge to it): the goal node gets t = t_n + |g - p_n| / v_tree, must itself
