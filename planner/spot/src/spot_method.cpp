@@ -14,7 +14,7 @@ MethodDescriptor Describe(MethodLabels labels, bool enable_backup) {
       .add("initial_samples", &SpotOptions::initial_samples, "ST-RRT* samples in Initial mode", 1, 1e7)
       .add("refine_samples", &SpotOptions::refine_samples, "ST-RRT* samples per Incremental cycle", 0, 1e7)
       .add("commit_fraction", &SpotOptions::commit_fraction, "commit target at this fraction of T", 0.0, 1.0)
-      .add("backup_reached_m", &SpotOptions::backup_reached_m, "the backup is reached within this distance of its goal (at low speed)", 0.0, 100.0)
+      .add("backup_reached_m", &SpotOptions::backup_reached_m, "Backup -> Hover within this distance of the backup goal and below 0.2 m/s (or when the backup trajectory ends)", 0.0, 100.0)
       .add("initial_failures_before_backup", &SpotOptions::initial_failures_before_backup,
            "failed Initial attempts before Backup", 0, 1e6);
   SpotOptions defaults;

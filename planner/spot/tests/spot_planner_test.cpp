@@ -256,5 +256,52 @@ TEST(SpotPlanner, GoalOnTheArenaFaceWithAParkedObstacleNeitherLivelocksNorFailsT
   std::printf("parked obstacle, goal centre only: arrival at %.1f s, %d mode switches\n", t_centre, n);
 }
 
+// Issue 23: a re-timed trajectory no longer passes its corridor at the times the obstacle sweeps
+// assumed, so it must be checked against the obstacle motion over its whole duration before it is
+// handed over. With the caps (0.5 m/s) below the tree's speed (0.75 m/s) nearly every trajectory
+// is re-timed. Invariant on every normal-mode hand-over, against brute force over the request's
+// cloud (constant velocity from the cloud's stamp, at the criterion's own 0.1 s samples): no
+// dynamic point within the criterion's 0.5 m (less the time bin's 0.05 s x speed) from the start
+// to the trajectory's end plus its 3 s of rest, or to the prediction horizon when that comes first.
+TEST(SpotPlanner, EveryReTimedHandOverIsClearOfTheObstacleMotionOverItsWholeDuration) {
+  SpotOptions o;
+  o.max_speed_mps = 0.5;
+  SpotPlanner planner(o);
+  planner.reset(7);
+  const std::vector<MovingCylinder> world = {
+      {Vec2(4, 4), 0.4, Vec2(0, -0.35)},  {Vec2(7, -5), 0.3, Vec2(0, 0.4)},  {Vec2(10, 5), 0.5, Vec2(-0.1, -0.3)},
+      {Vec2(12, -4), 0.4, Vec2(0, 0.25)}, {Vec2(6, 0.5), 0.3, Vec2(0.2, 0)}, {Vec2(14, 3), 0.3, Vec2(0, -0.2)}};
+  const double need = planner.options().monitor.criterion.min_distance_m - 0.05 * 0.45 - 1e-9;
+  int retimed = 0, checked = 0;
+  double longest_s = 0.0;
+  Flight f;
+  f.fly(planner, world, 90.0, [&](const PlanRequest& req, const PlanResult& r) {
+    const bool normal = r.mode == PlannerMode::kIncremental && r.status == PlanStatus::kNewTrajectory &&
+                        r.message.find("braking") == std::string::npos;
+    if (!normal) return r.mode == PlannerMode::kGoalReached;
+    ++checked;
+    if (r.message.find("re-timed") != std::string::npos) ++retimed;
+    const PiecewisePolynomial& traj = r.trajectory;
+    const double t0 = req.start.t_s;
+    const double t_w = std::min(traj.t_end() + 3.0, req.cloud.stamp_s + 8.0);
+    longest_s = std::max(longest_s, t_w - t0);
+    for (double t = t0; t <= t_w + 1e-9; t += 0.1) {
+      const Vec3 p = traj.position(std::min(t, traj.t_end()));
+      for (std::size_t i = 0; i < req.cloud.size(); ++i) {
+        if (!req.cloud.is_dynamic(i)) continue;
+        const Vec3 q = req.cloud.points[i] + (t - req.cloud.stamp_s) * req.cloud.velocities[i];
+        EXPECT_GE((p - q).norm(), need) << "hand-over at t=" << req.t_now_s << " sample t=" << t << ": "
+                                        << r.message;
+      }
+    }
+    return false;
+  });
+  std::printf("%d hand-overs checked, %d re-timed, longest window %.1f s, flight %.1f s\n", checked, retimed,
+              longest_s, f.t);
+  EXPECT_GE(retimed, 3);
+  // The windows reach past the monitor's old look-ahead, max(3 s, 0.5 T).
+  EXPECT_GT(longest_s, 5.0);
+}
+
 }  // namespace
 }  // namespace spot
