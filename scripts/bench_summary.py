@@ -1,11 +1,18 @@
 #!/usr/bin/env python3
 """Turn Google Benchmark JSON (with repetitions) into a Markdown table of medians.
 
-Usage: bench_summary.py [--trials trials.csv] [--campaign-wall-s S] micro.json [newer.json ...] > summary.md
+Usage: bench_summary.py [--trials trials.csv] [--campaign-wall-s S] [--gcopter-minco-ns NS]
+                        [--super-trial-baseline-s S] [--super-replay-baseline-ms MS]
+                        micro.json [newer.json ...] > summary.md
 A benchmark present in several files is taken from the last one that has it (a partial rerun with
---benchmark_filter updates just those rows). The first table holds the figures of issue 13 against
-their targets; --trials (a 30-obstacle paper campaign's trials.csv) adds the per-call planning
-time, --campaign-wall-s the wall time of the whole scenarios/paper.yaml with --jobs 2.
+--benchmark_filter updates just those rows). The first table holds the figures of issue 24 against
+their targets, then the replay benchmarks (the figures of record for planning cost), then issue 13's
+table. --trials (a paper campaign's trials.csv) adds the per-call planning time at 30 obstacles and
+SUPER's cost per trial; --campaign-wall-s the wall time of the whole scenarios/paper.yaml with
+--jobs 2; --gcopter-minco-ns GCOPTER's time for the same MINCO solve as BM_MincoSolve<3>/8 (new
+durations every call), measured side by side; --super-trial-baseline-s the baseline build's mean
+wall_s of a super-5 trial at 30 obstacles; --super-replay-baseline-ms the baseline build's
+BM_Replay/super_5 CPU time. A figure whose input is not given is marked "not measured".
 """
 import csv
 import json
@@ -56,6 +63,124 @@ def to_ns(value, unit):
     return value * {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[unit]
 
 
+def read_trials(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def per_method_plan_ms(rows, obstacles="30"):
+    """method -> (median of trial plan_ms_median, max of plan_ms_max, mean wall_s, trials) at `obstacles`."""
+    by = {}
+    for r in rows:
+        if r.get("obstacles") != obstacles or not r.get("plan_ms_median"):
+            continue
+        by.setdefault(r["method"], []).append(r)
+    out = {}
+    for m, rs in by.items():
+        out[m] = (statistics.median(float(r["plan_ms_median"]) for r in rs),
+                  max(float(r["plan_ms_max"]) for r in rs),
+                  statistics.mean(float(r["wall_s"]) for r in rs if r.get("wall_s")) if any(r.get("wall_s") for r in rs) else None,
+                  len(rs))
+    return out
+
+
+# The replay benchmarks: (run name, method).
+REPLAYS = [("BM_Replay/spot", "spot"), ("BM_Replay/sogm", "sogm"), ("BM_Replay/super_5", "super-5")]
+
+
+def met(ok):
+    return "yes" if ok else "no"
+
+
+def issue24_table(medians, counters, trials_rows, trials_path, args):
+    """The figures of issue 24 with their targets (rows of a Markdown table)."""
+    out = ["## Issue 24 figures\n",
+           "| figure | target | now | met |",
+           "|---|---|---|---|"]
+    rep = counters.get("BM_Replay/spot", {})
+    if "initial_median_ms" in rep:
+        v = rep["initial_median_ms"]
+        out.append(f"| SPOT Initial, CPU median per call (`BM_Replay/spot`, {rep.get('initial_calls', 0):.0f} calls of the recorded trial) "
+                   f"| at most 5.00 ms | {v:.2f} ms | {met(v <= 5.0)} |")
+    else:
+        out.append("| SPOT Initial, CPU median per call (`BM_Replay/spot`) | at most 5.00 ms | not run | |")
+    cyc = medians.get("BM_SpotInitialCycle")
+    out.append(f"| SPOT Initial, synthetic cycle (`BM_SpotInitialCycle`, component figure) | at most 5.00 ms | "
+               + (f"{fmt_time(cyc, 'ns')} | {met(cyc <= 5e6)} |" if cyc is not None else "not run | |"))
+    hq = medians.get("BM_HashGridQuery/30")
+    out.append("| hash-grid query (`BM_HashGridQuery/30`) | at most 150.0 ns | "
+               + (f"{fmt_time(hq, 'ns')} | {met(hq <= 150.0)} |" if hq is not None else "not run | |"))
+    fig = per_method_plan_ms(trials_rows).get("spot") if trials_rows else None
+    if fig:
+        out.append(f"| SPOT per-call max, 30-obstacle paper trials ({fig[3]} trials of {trials_path}) | at most 50 ms | "
+                   f"{fig[1]:.1f} ms | {met(fig[1] <= 50.0)} |")
+    else:
+        out.append("| SPOT per-call max, 30-obstacle paper trials | at most 50 ms | not measured (pass --trials) | |")
+    if "max_ms" in rep:
+        out.append(f"| SPOT per-call max, CPU, replayed trial (`BM_Replay/spot`) | at most 50 ms | {rep['max_ms']:.1f} ms | {met(rep['max_ms'] <= 50.0)} |")
+    minco = medians.get("BM_MincoSolve<3>/8")
+    if minco is not None and args["gcopter_minco_ns"] is not None:
+        ratio = minco / args["gcopter_minco_ns"]
+        out.append(f"| MINCO with new durations (`BM_MincoSolve<3>/8`) vs GCOPTER ({args['gcopter_minco_ns']:.1f} ns side by side) "
+                   f"| ratio at most 1.00 | {fmt_time(minco, 'ns')}, ratio {ratio:.2f} | {met(ratio <= 1.0)} |")
+    else:
+        now = fmt_time(minco, "ns") if minco is not None else "not run"
+        out.append(f"| MINCO with new durations (`BM_MincoSolve<3>/8`) vs GCOPTER | ratio at most 1.00 | {now}; ratio not measured (pass --gcopter-minco-ns) | |")
+    sup = per_method_plan_ms(trials_rows).get("super-5") if trials_rows else None
+    base = args["super_trial_baseline_s"]
+    if sup and sup[2] is not None and base is not None:
+        out.append(f"| super-5 mean wall_s per 30-obstacle trial ({sup[3]} trials) vs baseline {base:.3g} s | at most a third ({base / 3:.3g} s) "
+                   f"| {sup[2]:.3g} s ({sup[2] / base:.2f} x) | {met(sup[2] <= base / 3)} |")
+    else:
+        out.append("| super-5 mean wall_s per 30-obstacle trial vs baseline | at most a third | not measured (pass --trials and --super-trial-baseline-s) | |")
+    rs = medians.get("BM_Replay/super_5")
+    base = args["super_replay_baseline_ms"]
+    if rs is not None and base is not None:
+        out.append(f"| super-5 CPU per replayed trial (`BM_Replay/super_5`) vs baseline {base:.4g} ms | at most a third ({base / 3:.4g} ms) "
+                   f"| {rs / 1e6:.4g} ms ({rs / 1e6 / base:.2f} x) | {met(rs / 1e6 <= base / 3)} |")
+    else:
+        now = f"{rs / 1e6:.4g} ms" if rs is not None else "not run"
+        out.append(f"| super-5 CPU per replayed trial (`BM_Replay/super_5`) vs baseline | at most a third | {now}; not compared (pass --super-replay-baseline-ms) | |")
+    wall_s = args["campaign_wall_s"]
+    if wall_s is not None:
+        out.append(f"| scenarios/paper.yaml, 750 trials, --jobs 2, wall | at most 5 min | {wall_s / 60:.1f} min | {met(wall_s <= 300)} |")
+    else:
+        out.append("| scenarios/paper.yaml, 750 trials, --jobs 2, wall | at most 5 min | not measured (pass --campaign-wall-s) | |")
+    return out
+
+
+def replay_table(medians, counters, trials_rows):
+    out = ["\n## Replay benchmarks (figures of record)\n",
+           "Each replays a real 30-obstacle paper trial's recorded plan requests (bench/micro/data/replay/<method>.spotreq, "
+           "recorded by `spot_record_requests`) through a fresh planner of this build. Open loop: the requests "
+           "(states, clouds, boxes, active trajectory) are the recorded flight's, whatever the planner answers now. "
+           "Per call: thread CPU time of plan(), median over repetitions of each call, then median and max over calls; "
+           "per mode: the mode the planner was in when called.\n",
+           "| benchmark | CPU per trial | calls | per-call median | per-call max | initial (calls, median, max) | incremental | backup |",
+           "|---|---|---|---|---|---|---|---|"]
+
+    def mode_cell(c, m):
+        if f"{m}_calls" not in c:
+            return "-"
+        return f"{c[m + '_calls']:.0f}, {c[m + '_median_ms']:.2f} ms, {c[m + '_max_ms']:.2f} ms"
+
+    for name, _ in REPLAYS:
+        c = counters.get(name)
+        if c is None or name not in medians:
+            out.append(f"| `{name}` | not run | | | | | | |")
+            continue
+        out.append(f"| `{name}` | {fmt_time(medians[name], 'ns')} | {c.get('calls', 0):.0f} | {c.get('median_ms', 0):.2f} ms | "
+                   f"{c.get('max_ms', 0):.2f} ms | {mode_cell(c, 'initial')} | {mode_cell(c, 'incremental')} | {mode_cell(c, 'backup')} |")
+    if trials_rows:
+        out.append("\nThe same methods in the trials at 30 obstacles (wall time per call, from trials.csv):\n")
+        out.append("| method | trials | median of trial medians | max | mean wall_s per trial |")
+        out.append("|---|---|---|---|---|")
+        for m, f in sorted(per_method_plan_ms(trials_rows).items()):
+            wall = f"{f[2]:.3g} s" if f[2] is not None else "-"
+            out.append(f"| {m} | {f[3]} | {f[0]:.1f} ms | {f[1]:.1f} ms | {wall} |")
+    return out
+
+
 def plan_ms_figures(path):
     """Median of the per-trial plan_ms_median and max of plan_ms_max over SPOT rows at 30 obstacles."""
     med, mx = [], []
@@ -72,6 +197,7 @@ def plan_ms_figures(path):
 
 def main(argv):
     trials, wall_s, paths = None, None, []
+    args = {"gcopter_minco_ns": None, "super_trial_baseline_s": None, "super_replay_baseline_ms": None}
     i = 0
     while i < len(argv):
         if argv[i] == "--trials":
@@ -79,6 +205,9 @@ def main(argv):
             i += 2
         elif argv[i] == "--campaign-wall-s":
             wall_s = float(argv[i + 1])
+            i += 2
+        elif argv[i].startswith("--") and argv[i][2:].replace("-", "_") in args:
+            args[argv[i][2:].replace("-", "_")] = float(argv[i + 1])
             i += 2
         else:
             paths.append(argv[i])
@@ -107,11 +236,17 @@ def main(argv):
     if load_avg:
         print("Machine load when the run started (1/5/15 min): " + ", ".join(f"{x:.1f}" for x in load_avg) + ".\n")
     print("Regenerate with `scripts/bench` (medians of 5 repetitions). Names say what is measured: BM_StaticNearest/<nanoflann|pcl|brute>/<points>, BM_LidarScan/<bullet|analytic> (analytic: the closed-form backend the trials use), BM_DepthFrame/<backend>/<width>/<height>.\n")
-    medians = {}
+    medians, counters = {}, {}
     for b in benchmarks:
         if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
             continue
         medians[b.get("run_name", b["name"])] = to_ns(b["cpu_time"], b["time_unit"])
+        counters[b.get("run_name", b["name"])] = {k: v for k, v in b.items() if isinstance(v, (int, float))}
+    args["campaign_wall_s"] = wall_s
+    trials_rows = read_trials(trials) if trials else None
+    print("\n".join(issue24_table(medians, counters, trials_rows, trials, args)))
+    print("\n".join(replay_table(medians, counters, trials_rows)))
+    print()
     print("## Issue 13 figures (CPU medians)\n")
     print("| figure | before the issue | target | now | met |")
     print("|---|---|---|---|---|")

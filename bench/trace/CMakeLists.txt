@@ -6,6 +6,14 @@ spot_add_library(spot_trace ALIAS spot::trace
   DEPS spot::core spot::world spot::diagnostic
   PRIVATE_DEPS simdjson::simdjson)
 
+# spot::request_recording: a trial's plan requests in a compact file (deflated by zlib, Debian's
+# zlib1g-dev), for the replay benchmarks and their test (bench/micro).
+find_package(ZLIB REQUIRED)
+spot_add_library(spot_request_recording ALIAS spot::request_recording
+  SOURCES src/request_recording.cpp
+  DEPS spot::core
+  PRIVATE_DEPS ZLIB::ZLIB)
+
 spot_add_test(spot_trace_tests
   SOURCES tests/trace_reader_test.cpp
   DEPS spot::trace)

@@ -383,6 +383,7 @@ class ClosedLoop {
   // becomes pending.
   void plan(long k, double t) {
     PlanRequest req = make_request(t);
+    observers_.notify([&](LoopObserver& o) { o.on_request(req); });
     GuardedPlan g = CallPlanner(planner_, req);
     ++rec_.plan_calls;
     // The last plan's inputs, for the failure cause (the request's copies, moved: no second copy).
@@ -690,8 +691,10 @@ TrialRecord RunTrialObserved(const TrialConfig& config, const std::vector<LoopOb
   DynamicLimits caps;
   const bool have_caps = registry.caps(config.method, &caps);
 
-  planner->begin_trial(DeriveSeed(config.seed, {HashString("planner")}),
-                       PlannerContextOf(*config.scenario, PlanningBounds(*config.scenario), have_caps ? &caps : nullptr));
+  const std::uint64_t planner_seed = DeriveSeed(config.seed, {HashString("planner")});
+  const PlannerContext context =
+      PlannerContextOf(*config.scenario, PlanningBounds(*config.scenario), have_caps ? &caps : nullptr);
+  planner->begin_trial(planner_seed, context);
 
   const sim::WorldModel model = MakeWorldModel(*config.scenario, config.world);
   TraceObserver trace;
@@ -705,6 +708,7 @@ TrialRecord RunTrialObserved(const TrialConfig& config, const std::vector<LoopOb
   }
   list.insert(list.end(), observers.begin(), observers.end());
   const Observers notify(std::move(list));
+  notify.notify([&](LoopObserver& o) { o.on_begin(planner_seed, context); });
   ClosedLoop(config, model, planner.get(), have_caps ? &caps : nullptr, wall_start, notify, &rec).run();
   return rec;
 }

@@ -4,6 +4,8 @@
 // observers; a tool can add its own through RunTrialObserved (closed_loop.hpp).
 #pragma once
 
+#include <cstdint>
+
 #include "spot/bench/trial.hpp"
 #include "spot/core/piecewise_polynomial.hpp"
 #include "spot/core/planner.hpp"
@@ -16,10 +18,14 @@ namespace spot::loop {
 class LoopObserver {
  public:
   virtual ~LoopObserver() = default;
+  // Once, before the first stage: the seed and the context the planner's begin_trial was given.
+  virtual void on_begin(std::uint64_t /*planner_seed*/, const PlannerContext& /*context*/) {}
   // After a sensor update at sim time t: the segmented cloud and the tracked boxes.
   virtual void on_sense(double /*t_s*/, const PointCloud& /*cloud*/, const TrackedObstacles& /*boxes*/) {}
   // A mode switch reported by the planning call at t (in the order the planner reported them).
   virtual void on_mode(double /*t_s*/, PlannerMode /*from*/, PlannerMode /*to*/) {}
+  // Before every planning call: the request the planner is about to get.
+  virtual void on_request(const PlanRequest& /*request*/) {}
   // After every planning call at t (also a failed one, before the trial ends with kError).
   virtual void on_plan(double /*t_s*/, const PlanResult& /*result*/) {}
   // After every control update: the vehicle state and the reference position it now tracks.
