@@ -155,9 +155,9 @@ def replay_table(medians, counters, trials_rows):
            "recorded by `spot_record_requests`) through a fresh planner of this build. Open loop: the requests "
            "(states, clouds, boxes, active trajectory) are the recorded flight's, whatever the planner answers now. "
            "Per call: thread CPU time of plan(), median over repetitions of each call, then median and max over calls; "
-           "per mode: the mode the planner was in when called.\n",
-           "| benchmark | CPU per trial | calls | per-call median | per-call max | initial (calls, median, max) | incremental | backup |",
-           "|---|---|---|---|---|---|---|---|"]
+           "per mode: the mode the planner was in when called (SPOT's hover calls search from scratch, as Initial does).\n",
+           "| benchmark | CPU per trial | calls | per-call median | per-call max | initial (calls, median, max) | incremental | backup | hover |",
+           "|---|---|---|---|---|---|---|---|---|"]
 
     def mode_cell(c, m):
         if f"{m}_calls" not in c:
@@ -167,10 +167,10 @@ def replay_table(medians, counters, trials_rows):
     for name, _ in REPLAYS:
         c = counters.get(name)
         if c is None or name not in medians:
-            out.append(f"| `{name}` | not run | | | | | | |")
+            out.append(f"| `{name}` | not run | | | | | | | |")
             continue
         out.append(f"| `{name}` | {fmt_time(medians[name], 'ns')} | {c.get('calls', 0):.0f} | {c.get('median_ms', 0):.2f} ms | "
-                   f"{c.get('max_ms', 0):.2f} ms | {mode_cell(c, 'initial')} | {mode_cell(c, 'incremental')} | {mode_cell(c, 'backup')} |")
+                   f"{c.get('max_ms', 0):.2f} ms | {mode_cell(c, 'initial')} | {mode_cell(c, 'incremental')} | {mode_cell(c, 'backup')} | {mode_cell(c, 'hover')} |")
     if trials_rows:
         out.append("\nThe same methods in the trials at 30 obstacles (wall time per call, from trials.csv):\n")
         out.append("| method | trials | median of trial medians | max | mean wall_s per trial |")

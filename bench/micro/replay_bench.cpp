@@ -3,7 +3,8 @@
 // spot_record_requests) through a fresh planner of the current build, call by call. One iteration
 // is the whole sequence; the counters are per call (thread CPU time of plan()): the median and the
 // max over calls of each call's median over the iterations, overall and per mode the call ran in
-// (SPOT: initial, incremental, backup, as they occur). Open loop: the requests are the old flight's
+// (SPOT: initial, incremental, backup, as they occur, and hover, whose calls search from scratch
+// again). Open loop: the requests are the old flight's
 // (its states and clouds), whatever the planner answers now (request_replay.hpp).
 #include <benchmark/benchmark.h>
 
@@ -72,7 +73,7 @@ void BM_Replay(benchmark::State& state, const std::string& method) {
     by_mode[modes[k]].push_back(ms);
   }
   SetCallCounters(state, "", all);
-  for (PlannerMode m : {PlannerMode::kInitial, PlannerMode::kIncremental, PlannerMode::kBackup}) {
+  for (PlannerMode m : {PlannerMode::kInitial, PlannerMode::kIncremental, PlannerMode::kBackup, PlannerMode::kHover}) {
     auto it = by_mode.find(m);
     if (it != by_mode.end()) SetCallCounters(state, std::string(to_string(m)) + "_", it->second);
   }
