@@ -100,7 +100,7 @@ def issue24_table(medians, counters, trials_rows, trials_path, args):
     rep = counters.get("BM_Replay/spot", {})
     if "initial_median_ms" in rep:
         v = rep["initial_median_ms"]
-        out.append(f"| SPOT Initial, CPU median per call (`BM_Replay/spot`, {rep.get('initial_calls', 0):.0f} calls of the recorded trial) "
+        out.append(f"| SPOT Initial, CPU median per call (`BM_Replay/spot`; initial calls in the recording: {rep.get('initial_calls', 0):.0f}) "
                    f"| at most 5.00 ms | {v:.2f} ms | {met(v <= 5.0)} |")
     else:
         out.append("| SPOT Initial, CPU median per call (`BM_Replay/spot`) | at most 5.00 ms | not run | |")
