@@ -55,7 +55,12 @@ std::unique_ptr<Planner> FreshPlanner(const trace::RequestRecording& recording, 
 // dropped (only mode and time kept). A call that throws is recorded as a kError result.
 std::vector<ReplayedCall> Replay(const trace::RequestRecording& recording, Planner* planner, bool keep_results);
 
-// The checked-in recordings: bench/micro/data/replay/<method>.spotreq under source_dir.
+// The checked-in recordings: bench/micro/data/replay/<method>.spotreq under source_dir, each a real
+// 30-obstacle trial of scenarios/paper.yaml, made by
+//   spot_record_requests scenarios/paper.yaml spot    .../spot.spotreq              (trial 0, first 59 of 118 calls: 2 MB)
+//   spot_record_requests scenarios/paper.yaml sogm    .../sogm.spotreq              (trial 0, all 34 calls)
+//   spot_record_requests scenarios/paper.yaml super-5 .../super-5.spotreq --trial 1 (all 100 calls; trial 0
+//                                                                                    collides after 3.5 s)
 std::string ReplayRecordingPath(const std::string& source_dir, const std::string& method);
 // The methods with a checked-in recording (spot, sogm, super-5).
 const std::vector<std::string>& ReplayMethods();
