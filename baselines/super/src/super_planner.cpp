@@ -214,6 +214,7 @@ void SuperPlanner::set_context(const PlannerContext& context) {
   options_.sensor_mount_height_m = context.sensor_mount_height_m;
   options_.sensor_range_m = context.sensing_range_m;
   options_.no_return.enabled = context.sensor == PlannerContext::Sensor::kLidar;
+  options_.safe_corridor_in_sight = context.sensor == PlannerContext::Sensor::kDepth;
   options_.no_return.horizontal_rays = context.lidar_horizontal_rays;
   options_.no_return.vertical_rays = context.lidar_vertical_rays;
   options_.no_return.elevation_half_deg = context.lidar_elevation_half_deg;
@@ -423,8 +424,22 @@ bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std:
   return false;
 }
 
-// Step 4: the safe corridor, known-free space only, along the first safe_corridor_length_m of the
-// path; a segment that meets unknown space is cut to its clear prefix and ends the corridor.
+// True when the segment from `from` to `to` crosses no inflated cell other than from's own (the
+// line of sight SUPER's backup seed needs, docs/baselines.md "SUPER").
+bool InSight(const OccupancyMap& map, const Vec3& from, const Vec3& to) {
+  const Index3 from_cell = map.index_of(from);
+  bool clear = true;
+  TraverseSegment(from, to, map.origin(), map.resolution(), [&](const Index3& c) {
+    if (c != from_cell && map.inflated(c)) clear = false;
+    return clear;
+  });
+  return clear;
+}
+
+// Step 4: the safe corridor along the first safe_corridor_length_m of the path. By default from
+// known-free space only: a segment that meets unknown space is cut to its clear prefix and ends the
+// corridor. With safe_corridor_in_sight (the depth camera) from occupied cells only, cut where the
+// path leaves the line of sight of its start.
 Corridor SafeCorridor(const OccupancyMap& map, const SuperOptions& o, const CorridorOptions& co,
                       const std::vector<Vec3>& path) {
   const double r = o.robot_radius_m;
@@ -434,15 +449,19 @@ Corridor SafeCorridor(const OccupancyMap& map, const SuperOptions& o, const Corr
     const Vec3 a = path[k];
     Vec3 b = path[k + 1];
     const Aabb box = SeedBox(a, b, co);
-    const std::vector<Vec3> pts = map.occupied_and_unknown_boundary_centers(box);
+    const std::vector<Vec3> pts =
+        o.safe_corridor_in_sight ? map.occupied_centers(box) : map.occupied_and_unknown_boundary_centers(box);
+    auto unsafe = [&](const Vec3& q) {
+      return o.safe_corridor_in_sight ? !InSight(map, path.front(), q) : SegmentClearance(q, q, pts) < r + 1e-3;
+    };
     bool truncated = false;
-    if (SegmentClearance(a, b, pts) < r + 1e-3) {
+    if (o.safe_corridor_in_sight ? unsafe(b) : SegmentClearance(a, b, pts) < r + 1e-3) {
       const double len = (b - a).norm();
       const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.05)));
       int last_ok = -1;
       for (int s = 0; s <= steps; ++s) {
         const Vec3 q = a + (b - a) * (double(s) / steps);
-        if (SegmentClearance(q, q, pts) < r + 1e-3) break;
+        if (unsafe(q)) break;
         last_ok = s;
       }
       if (last_ok < 0) break;

@@ -11,7 +11,9 @@
 //      of at most `segment_max_length_m`, box +- `corridor_bound_m`, unknown space free;
 //      exploratory trajectory: MINCO minimum snap (s = 4, planner/minco) inside it, ending at rest;
 //   4. safe corridor: CIRI polytopes along the first `safe_corridor_length_m` of the path with
-//      unknown space treated as obstacle (known-free space only);
+//      unknown space treated as obstacle (known-free space only); with the depth camera
+//      (`safe_corridor_in_sight`) from occupied cells only, up to where the path leaves the line of
+//      sight of its start, as SUPER's code does for any sensor;
 //   5. backup trajectory: two MINCO pieces branching off the exploratory trajectory at the latest
 //      time t_b (within the first `receding_distance_m`) where the exploratory trajectory has stayed
 //      in the safe corridor, coming to rest inside the safe polytope that holds the branch point;
@@ -70,6 +72,10 @@ struct SuperOptions {
   double segment_max_length_m = 1.2;
   // Length of path covered by the safe (known-free) corridor [m].
   double safe_corridor_length_m = 5.0;
+  // Safe corridor from occupied cells only, cut where the path leaves the line of sight of its
+  // start (SUPER's code), instead of known-free space only. set_context turns it on for the depth
+  // camera, whose unseen space outside the field of view SUPER's line of sight counts as seen.
+  bool safe_corridor_in_sight = false;
   // CIRI rounds.
   int ciri_iterations = 2;
   // Lidar mount height above the body centre [m] (sensor origin of the scans).
@@ -125,7 +131,8 @@ class SuperPlanner : public Planner {
 
   std::string_view name() const override { return options_.name; }
   double period_s() const override { return options_.period_s; }
-  // The vehicle radius, the sensor's mount, range and lidar beam pattern (no-return handling).
+  // The vehicle radius, the sensor's mount, range and lidar beam pattern (no-return handling);
+  // a depth camera turns on safe_corridor_in_sight.
   void set_context(const PlannerContext& context) override;
   void reset(std::uint64_t seed) override;
   PlanResult plan(const PlanRequest& request) override;
