@@ -1,5 +1,7 @@
 // SUPER planner: the backup comes to rest inside its polytope, the committed trajectory stays in
-// known-free space and clear of every obstacle, on a scripted lidar scan of a few cylinders.
+// known-free space and clear of every obstacle, on a scripted lidar scan of a few cylinders; with a
+// scripted forward depth camera the vehicle leaves the start and every backup comes to rest in the
+// line of sight of its start.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -134,6 +136,146 @@ TEST(SuperPlanner, CommitsATrajectoryThatStaysClearAndStopsInKnownFreeSpace) {
     // The exploratory part makes progress toward the goal.
     EXPECT_GT(plan.exploratory.position(plan.exploratory.t_end()).x(), 3.0);
   }
+}
+
+// An ideal forward depth camera at `origin` looking along +x (87 x 58 deg, 80 x 48 rays, depth along
+// the axis at most 6 m) against the same cylinders and the ground; no point where a ray misses.
+PointCloud DepthScan(const Vec3& origin, const std::vector<Cyl>& cyls) {
+  PointCloud cloud;
+  const double th = std::tan(43.5 * kPi / 180.0), tv = std::tan(29.0 * kPi / 180.0);
+  for (int v = 0; v < 48; ++v)
+    for (int u = 0; u < 80; ++u) {
+      const Vec3 ray(1.0, th * (1.0 - 2.0 * (u + 0.5) / 80), tv * (1.0 - 2.0 * (v + 0.5) / 48));
+      const Vec3 d = ray.normalized();
+      double best = 6.0 / d.x();  // the depth limit along the axis
+      const double limit = best;
+      if (d.z() < 0) best = std::min(best, -origin.z() / d.z());
+      for (const Cyl& c : cyls) {
+        const double ox = origin.x() - c.x, oy = origin.y() - c.y;
+        const double a = d.x() * d.x() + d.y() * d.y(), b = 2 * (ox * d.x() + oy * d.y());
+        const double cc = ox * ox + oy * oy - c.r * c.r, disc = b * b - 4 * a * cc;
+        if (a < 1e-12 || disc < 0) continue;
+        const double t = (-b - std::sqrt(disc)) / (2 * a);
+        if (t > 0 && t < best && origin.z() + t * d.z() <= 5.0) best = t;
+      }
+      if (best < limit - 1e-9) cloud.push_back(origin + best * d);
+    }
+  return cloud;
+}
+
+PlannerContext DepthContext() {
+  PlannerContext ctx;
+  ctx.vehicle_radius_m = 0.3;
+  ctx.sensor = PlannerContext::Sensor::kDepth;
+  ctx.sensor_mount_height_m = 0.0;
+  ctx.sensing_range_m = 6.0;
+  ctx.bounds = Aabb{Vec3(-2, -10, 0.8), Vec3(18, 10, 3.0)};
+  return ctx;
+}
+
+// True when the segment a-b crosses no inflated cell of the map other than a's.
+bool InSightOnMap(const OccupancyMap& map, const Vec3& a, const Vec3& b) {
+  bool clear = true;
+  TraverseSegment(a, b, map.origin(), map.resolution(), [&](const Index3& c) {
+    if (c != map.index_of(a) && map.inflated(c)) clear = false;
+    return clear;
+  });
+  return clear;
+}
+
+// The start deadlock of the depth camera: the camera's cone has its apex at the body centre, so a
+// corridor of known-free cells only leaves no room for the robot radius at the start. SUPER's code
+// builds the backup's corridor from occupied cells within the line of sight: the backup of the
+// first plan from rest then comes to rest well away from the start, clear of the obstacles and in
+// sight of the start. The known-free reading (the lidar's) on the same scan stays within 0.2 m.
+TEST(SuperPlanner, DepthCameraBackupLeavesTheStartInTheLineOfSight) {
+  // A pillar in front hides the space behind it; the path bends around it.
+  const std::vector<Cyl> cyls = {{2.0, 0.0, 0.5}, {4.5, 2.0, 0.3}};
+  const PlannerContext ctx = DepthContext();
+  PlanRequest req;
+  req.measured.p = Vec3(0, 0, 1.5);
+  req.start = req.measured;
+  req.start.t_s = 0.05;
+  req.latency_s = 0.05;
+  req.goal = Vec3(16, 0, 1.5);
+  req.bounds = ctx.bounds;
+  req.cloud = DepthScan(req.measured.p, cyls);
+
+  SuperPlanner planner(Super5Options());
+  planner.set_context(ctx);
+  planner.reset(1);
+  ASSERT_TRUE(planner.options().safe_corridor_in_sight);
+  const PlanResult r = planner.plan(req);
+  ASSERT_EQ(r.status, PlanStatus::kNewTrajectory) << r.message;
+  const PiecewisePolynomial& traj = r.trajectory;
+  const Vec3 rest = traj.position(traj.t_end());
+  EXPECT_LT(traj.evaluate(traj.t_end() - 1e-9, 1).norm(), 1e-4);
+  EXPECT_GT((rest - req.start.p).norm(), 0.5);
+  EXPECT_TRUE(InSightOnMap(*planner.map(), req.start.p, rest));
+  for (double t = traj.t_begin(); t <= traj.t_end(); t += 0.01)
+    EXPECT_GE(DistanceToCylinders(traj.position(t), cyls), 0.3 - 0.1) << "t " << t;
+
+  // The known-free reading on the same cells (no lidar no-return clearing, the camera's mount).
+  SuperOptions o = Super5Options();
+  o.no_return.enabled = false;
+  o.sensor_mount_height_m = 0.0;
+  ASSERT_FALSE(o.safe_corridor_in_sight);
+  SuperPlanner known_free(o);
+  known_free.reset(1);
+  const PlanResult k = known_free.plan(req);
+  if (k.status == PlanStatus::kNewTrajectory) {
+    EXPECT_LT((k.trajectory.position(k.trajectory.t_end()) - req.start.p).norm(), 0.2);
+  }
+
+  // The lidar keeps the known-free reading.
+  PlannerContext lidar = ctx;
+  lidar.sensor = PlannerContext::Sensor::kLidar;
+  SuperPlanner with_lidar(Super5Options());
+  with_lidar.set_context(lidar);
+  EXPECT_FALSE(with_lidar.options().safe_corridor_in_sight);
+}
+
+// A scripted depth-camera flight (perfect tracking, a new frame every cycle from the reference):
+// the vehicle leaves the start and flies past the pillars clear of them, and every committed
+// trajectory comes to rest.
+TEST(SuperPlanner, DepthCameraFlightLeavesTheStart) {
+  const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {5.5, -1.0, 0.4}, {8.0, 0.8, 0.5}};
+  SuperPlanner planner(Super5Options());
+  const PlannerContext ctx = DepthContext();
+  planner.set_context(ctx);
+  planner.reset(1);
+  State s;
+  s.p = Vec3(0, 0, 1.5);
+  PiecewisePolynomial active;
+  auto flown = [&](double t) { return active.empty() ? s : active.state(std::min(t, active.t_end())); };
+  const double dt = planner.period_s();
+  double min_clearance = std::numeric_limits<double>::infinity();
+  constexpr int kCycles = 60;  // 4 s
+  for (int k = 0; k < kCycles; ++k) {
+    const double t = k * dt;
+    PlanRequest req;
+    req.t_now_s = t;
+    req.measured = flown(t);
+    req.measured.t_s = t;
+    req.start = flown(t + 0.05);
+    req.start.t_s = t + 0.05;
+    req.latency_s = 0.05;
+    req.goal = Vec3(16, 0, 1.5);
+    req.bounds = ctx.bounds;
+    req.cloud = DepthScan(req.measured.p, cyls);
+    req.cloud.stamp_s = t;
+    const PlanResult r = planner.plan(req);
+    if (r.status == PlanStatus::kNewTrajectory) {
+      // The new reference starts where the old one is at start.t_s, and ends at rest.
+      EXPECT_LT((r.trajectory.position(r.trajectory.t_begin()) - req.start.p).norm(), 1e-6) << "cycle " << k;
+      EXPECT_LT(r.trajectory.evaluate(r.trajectory.t_end() - 1e-9, 1).norm(), 1e-4) << "cycle " << k;
+      active = r.trajectory;
+    }
+    for (double u = t; u < t + dt; u += 0.005) min_clearance = std::min(min_clearance, DistanceToCylinders(flown(u).p, cyls));
+  }
+  // A start deadlock keeps the vehicle within centimetres of the start.
+  EXPECT_GT(flown(kCycles * dt).p.x(), 4.0);
+  EXPECT_GE(min_clearance, 0.3 - 0.1);
 }
 
 }  // namespace
