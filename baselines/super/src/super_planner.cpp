@@ -425,7 +425,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std:
 }
 
 // True when the segment from `from` to `to` crosses no inflated cell other than from's own (the
-// line of sight SUPER's backup seed needs, docs/baselines.md "SUPER").
+// line of sight of SUPER's backup seed, docs/baselines.md "SUPER's safe corridor and the sensor").
 bool InSight(const OccupancyMap& map, const Vec3& from, const Vec3& to) {
   const Index3 from_cell = map.index_of(from);
   bool clear = true;

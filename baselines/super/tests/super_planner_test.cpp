@@ -4,7 +4,9 @@
 // line of sight of its start.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "spot/super/super_planner.hpp"
@@ -173,14 +175,14 @@ PlannerContext DepthContext() {
   return ctx;
 }
 
-// True when the segment a-b crosses no inflated cell of the map other than a's.
+// True when no point of the segment a-b, sampled every 1 cm, lies in an inflated cell other than a's.
 bool InSightOnMap(const OccupancyMap& map, const Vec3& a, const Vec3& b) {
-  bool clear = true;
-  TraverseSegment(a, b, map.origin(), map.resolution(), [&](const Index3& c) {
-    if (c != map.index_of(a) && map.inflated(c)) clear = false;
-    return clear;
-  });
-  return clear;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
+  for (int i = 0; i <= n; ++i) {
+    const Index3 c = map.index_of(a + (b - a) * (double(i) / n));
+    if (c != map.index_of(a) && map.inflated(c)) return false;
+  }
+  return true;
 }
 
 // The start deadlock of the depth camera: the camera's cone has its apex at the body centre, so a
