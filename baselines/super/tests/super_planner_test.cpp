@@ -18,6 +18,22 @@ constexpr double kPi = 3.14159265358979323846;
 
 struct Cyl { double x, y, r; };
 
+// Distance along the unit ray origin + t d to the first cylinder (height 5 m) or ground hit, at
+// most `limit`.
+double FirstHit(const Vec3& origin, const Vec3& d, double limit, const std::vector<Cyl>& cyls) {
+  double best = limit;
+  if (d.z() < 0) best = std::min(best, -origin.z() / d.z());
+  for (const Cyl& c : cyls) {
+    const double ox = origin.x() - c.x, oy = origin.y() - c.y;
+    const double a = d.x() * d.x() + d.y() * d.y(), b = 2 * (ox * d.x() + oy * d.y());
+    const double cc = ox * ox + oy * oy - c.r * c.r, disc = b * b - 4 * a * cc;
+    if (a < 1e-12 || disc < 0) continue;
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    if (t > 0 && t < best && origin.z() + t * d.z() <= 5.0) best = t;
+  }
+  return best;
+}
+
 // An ideal lidar (the closed loop's pattern: 360 x 20 beams over +-30 deg, 6 m) against vertical
 // cylinders of height 5 m and the ground plane.
 PointCloud Scan(const Vec3& origin, const std::vector<Cyl>& cyls) {
@@ -26,16 +42,7 @@ PointCloud Scan(const Vec3& origin, const std::vector<Cyl>& cyls) {
     for (int h = 0; h < 360; ++h) {
       const double el = (-30.0 + v * 60.0 / 19.0) * kPi / 180.0, az = h * kPi / 180.0;
       const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      double best = 6.0;
-      if (d.z() < 0) best = std::min(best, -origin.z() / d.z());
-      for (const Cyl& c : cyls) {
-        const double ox = origin.x() - c.x, oy = origin.y() - c.y;
-        const double a = d.x() * d.x() + d.y() * d.y(), b = 2 * (ox * d.x() + oy * d.y());
-        const double cc = ox * ox + oy * oy - c.r * c.r, disc = b * b - 4 * a * cc;
-        if (a < 1e-12 || disc < 0) continue;
-        const double t = (-b - std::sqrt(disc)) / (2 * a);
-        if (t > 0 && t < best && origin.z() + t * d.z() <= 5.0) best = t;
-      }
+      const double best = FirstHit(origin, d, 6.0, cyls);
       if (best < 6.0) cloud.push_back(origin + best * d);
     }
   return cloud;
@@ -149,17 +156,8 @@ PointCloud DepthScan(const Vec3& origin, const std::vector<Cyl>& cyls) {
     for (int u = 0; u < 80; ++u) {
       const Vec3 ray(1.0, th * (1.0 - 2.0 * (u + 0.5) / 80), tv * (1.0 - 2.0 * (v + 0.5) / 48));
       const Vec3 d = ray.normalized();
-      double best = 6.0 / d.x();  // the depth limit along the axis
-      const double limit = best;
-      if (d.z() < 0) best = std::min(best, -origin.z() / d.z());
-      for (const Cyl& c : cyls) {
-        const double ox = origin.x() - c.x, oy = origin.y() - c.y;
-        const double a = d.x() * d.x() + d.y() * d.y(), b = 2 * (ox * d.x() + oy * d.y());
-        const double cc = ox * ox + oy * oy - c.r * c.r, disc = b * b - 4 * a * cc;
-        if (a < 1e-12 || disc < 0) continue;
-        const double t = (-b - std::sqrt(disc)) / (2 * a);
-        if (t > 0 && t < best && origin.z() + t * d.z() <= 5.0) best = t;
-      }
+      const double limit = 6.0 / d.x();  // the depth limit along the axis
+      const double best = FirstHit(origin, d, limit, cyls);
       if (best < limit - 1e-9) cloud.push_back(origin + best * d);
     }
   return cloud;
