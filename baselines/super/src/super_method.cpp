@@ -19,12 +19,20 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       .add("segment_max_length_m", &SuperOptions::segment_max_length_m, "corridor seed length", 0.01, 100.0)
       .add("safe_corridor_length_m", &SuperOptions::safe_corridor_length_m, "known-free corridor length", 0.0, 100.0)
       .add("ciri_iterations", &SuperOptions::ciri_iterations, "CIRI rounds", 1, 1000)
-      .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9);
+      .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9)
+      .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend: liblbfgs, lbfgspp or nlopt");
   SuperOptions d = defaults;
   d.name = labels.name;
-  return DescribeMethod(
+  MethodDescriptor out = DescribeMethod(
       std::move(labels), std::move(table), d, [](const SuperOptions& o) { return std::make_unique<SuperPlanner>(o); },
       [](const SuperOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
+  out.check = [](const OptionValues& v, std::string* option) -> std::string {
+    const auto it = v.find("optimizer");
+    if (it == v.end() || SuperOptimizer(std::get<std::string>(it->second))) return "";
+    *option = "optimizer";
+    return "unknown optimizer '" + std::get<std::string>(it->second) + "' (liblbfgs, lbfgspp or nlopt)";
+  };
+  return out;
 }
 
 }  // namespace

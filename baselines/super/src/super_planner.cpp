@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/corridor/ciri.hpp"
@@ -68,6 +69,12 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
 
 
 }  // namespace
+
+std::optional<LbfgsBackend> SuperOptimizer(const std::string& name) {
+  for (LbfgsBackend b : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp, LbfgsBackend::kNlopt})
+    if (name == to_string(b)) return b;
+  return std::nullopt;
+}
 
 SuperOptions Super5Options() { return SuperOptions{}; }
 
@@ -139,33 +146,47 @@ PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePol
 }
 
 namespace {
-// One backup attempt with the stop time stretched by time_scale (see BackupToRest).
-PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                  double max_accel_mps2, double max_jerk_mps3, double margin_m, double time_scale) {
-  if (!polytope.contains(branch.p, 1e-6)) return {};
-  const double speed = branch.v.norm();
-  double dist = 0.0;
-  double total_s = 0.4;
+// Where and when a backup attempt comes to rest: goal = branch.p + dist * dir at branch.t_s + total_s.
+struct BackupStop {
   Vec3 dir = Vec3::UnitX();
-  if (speed > 0.05) {
-    dir = branch.v / speed;
-    // Distance to the polytope boundary along the velocity.
-    double exit = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < polytope.num_faces(); ++i) {
-      const Vec3 a = polytope.A.row(i).transpose();
-      const double along = a.dot(dir);
-      if (along > 1e-12) exit = std::min(exit, (polytope.b[i] - a.dot(branch.p)) / along);
-    }
-    // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
-    // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
-    const double a_along = std::max(0.0, branch.a.dot(dir));
-    total_s = time_scale * std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
-    dist = 0.5 * speed * total_s + 0.1 * a_along * total_s * total_s;
-    if (dist > exit - margin_m) {
-      dist = std::max(0.0, exit - margin_m);
-      total_s = std::max(0.2, 2.0 * dist / speed);
-    }
+  double dist_m = 0.0;
+  double total_s = 0.4;
+};
+
+// The stop of one attempt with the stop time stretched by time_scale (see BackupToRest); `branch`
+// lies inside `polytope`.
+BackupStop StopOfAttempt(const State& branch, const HPolytope& polytope, double max_accel_mps2, double margin_m,
+                         double time_scale) {
+  BackupStop stop;
+  const double speed = branch.v.norm();
+  if (speed <= 0.05) return stop;
+  stop.dir = branch.v / speed;
+  // Distance to the polytope boundary along the velocity.
+  double exit = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < polytope.num_faces(); ++i) {
+    const Vec3 a = polytope.A.row(i).transpose();
+    const double along = a.dot(stop.dir);
+    if (along > 1e-12) exit = std::min(exit, (polytope.b[i] - a.dot(branch.p)) / along);
   }
+  // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
+  // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
+  const double a_along = std::max(0.0, branch.a.dot(stop.dir));
+  stop.total_s = time_scale * std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
+  stop.dist_m = 0.5 * speed * stop.total_s + 0.1 * a_along * stop.total_s * stop.total_s;
+  if (stop.dist_m > exit - margin_m) {
+    // The polytope's length decides the stop: the time scale no longer matters.
+    stop.dist_m = std::max(0.0, exit - margin_m);
+    stop.total_s = std::max(0.2, 2.0 * stop.dist_m / speed);
+  }
+  return stop;
+}
+
+// One backup attempt: the two-piece optimisation to `stop` and its flyability check.
+PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, const BackupStop& stop,
+                                  double max_speed_mps, double max_accel_mps2, double max_jerk_mps3,
+                                  LbfgsBackend backend) {
+  const double dist = stop.dist_m, total_s = stop.total_s;
+  const Vec3 dir = stop.dir;
   State goal;
   goal.p = branch.p + dist * dir;
   goal.t_s = branch.t_s + total_s;
@@ -175,6 +196,7 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   topt.max_accel_mps2 = max_accel_mps2;
   topt.max_jerk_mps3 = max_jerk_mps3;
   topt.max_evaluations = 150;
+  topt.backend = backend;
   const Corridor corridor = {polytope, polytope};
   const std::vector<double> durations = {0.5 * total_s, 0.5 * total_s};
   const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
@@ -196,17 +218,29 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
 }  // namespace
 
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                 double max_accel_mps2, double max_jerk_mps3, double margin_m) {
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m,
+                                 LbfgsBackend backend) {
+  if (!polytope.contains(branch.p, 1e-6)) return {};
   // A longer stop brakes more gently (until the polytope's length limits it): the shortest stop
-  // time whose result keeps the acceleration limit wins.
+  // time whose result keeps the acceleration limit wins. Where the polytope's length (or a speed
+  // near zero) fixes the stop, a longer scale gives the same problem as the attempt before, and the
+  // optimiser is deterministic: that attempt is not repeated (it failed the first time).
+  std::optional<BackupStop> previous;
   for (double scale : {1.0, 1.6, 2.5, 4.0}) {
-    PiecewisePolynomial b = BackupAttempt(branch, polytope, max_speed_mps, max_accel_mps2, max_jerk_mps3, margin_m, scale);
+    const BackupStop stop = StopOfAttempt(branch, polytope, max_accel_mps2, margin_m, scale);
+    if (previous && stop.dist_m == previous->dist_m && stop.total_s == previous->total_s) continue;
+    previous = stop;
+    PiecewisePolynomial b = BackupAttempt(branch, polytope, stop, max_speed_mps, max_accel_mps2, max_jerk_mps3, backend);
     if (!b.empty()) return b;
   }
   return {};
 }
 
-SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {}
+SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {
+  const std::optional<LbfgsBackend> backend = SuperOptimizer(options_.optimizer);
+  if (!backend) throw std::invalid_argument("SUPER: unknown optimizer '" + options_.optimizer + "'");
+  backend_ = *backend;
+}
 SuperPlanner::~SuperPlanner() = default;
 
 void SuperPlanner::set_context(const PlannerContext& context) {
@@ -387,7 +421,7 @@ bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, std
 // Step 3b: the exploratory trajectory, minimum snap ending at rest at the path's end. The limits
 // are soft in the optimiser and the durations fixed: a result that fails the flyability check is
 // retried with longer durations (kRetimeRounds).
-bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std::vector<Vec3>& path,
+bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const State& start, const std::vector<Vec3>& path,
                            const Corridor& corridor, PiecewisePolynomial* out, std::string* reason,
                            std::int64_t* work) {
   TrajOptOptions topt;
@@ -397,6 +431,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std:
   topt.max_jerk_mps3 = o.max_jerk_mps3;
   topt.max_evaluations = o.traj_max_evaluations;
   topt.observer = o.trajopt_observer;
+  topt.backend = backend;
   State tail;
   tail.p = path.back();
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);
@@ -489,7 +524,7 @@ std::vector<std::pair<double, int>> SafePrefix(const SuperPlan& plan, double t0,
 // Steps 5b and 6: the latest branch time whose backup comes to rest in known-free space, and the
 // committed exploratory[t0, t_b] + backup (or the whole exploratory trajectory when it is
 // known-safe and ends at rest).
-bool CommitWithBackup(const SuperOptions& o, double t0, SuperPlan* plan, std::string* reason, std::int64_t* work) {
+bool CommitWithBackup(const SuperOptions& o, LbfgsBackend backend, double t0, SuperPlan* plan, std::string* reason, std::int64_t* work) {
   const double t1 = plan->exploratory.t_end();
   const std::vector<std::pair<double, int>> inside = SafePrefix(*plan, t0, o.receding_distance_m);
   if (inside.empty()) {
@@ -515,7 +550,8 @@ bool CommitWithBackup(const SuperOptions& o, double t0, SuperPlan* plan, std::st
     const HPolytope& poly = plan->safe_corridor[inside[idx].second];
     State branch = plan->exploratory.state(tb);
     branch.t_s = tb;
-    PiecewisePolynomial backup = BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3);
+    PiecewisePolynomial backup =
+        BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3, 0.05, backend);
     if (work) *work += 1;
     if (backup.empty()) continue;
     PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan->exploratory, tb), backup);
@@ -546,14 +582,14 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   SuperPlan plan;
   if (!SearchPath(map, options_, start, goal, bounds, &astar_workspace_, &plan.path, &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
-  if (!ExploratoryTrajectory(options_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
+  if (!ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
     return fail();
   plan.safe_corridor = SafeCorridor(map, options_, co, plan.path);
   if (plan.safe_corridor.empty()) {
     reason = "no known-free polytope at the start";
     return fail();
   }
-  if (!CommitWithBackup(options_, start.t_s, &plan, &reason, work)) return fail();
+  if (!CommitWithBackup(options_, backend_, start.t_s, &plan, &reason, work)) return fail();
   return plan;
 }
 

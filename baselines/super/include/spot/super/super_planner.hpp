@@ -82,6 +82,10 @@ struct SuperOptions {
   int astar_max_expansions = 60000;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
+  // The L-BFGS implementation of the exploratory and backup optimisations: "liblbfgs" (default:
+  // the lineage of the L-BFGS in SUPER's own code, and it never gives up without progress on the
+  // recorded SUPER problems, results/bench/optimizer.md), "lbfgspp" or "nlopt".
+  std::string optimizer = "liblbfgs";
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
@@ -92,6 +96,9 @@ struct SuperOptions {
   // Extra margin the map grows beyond the request's planning volume [m].
   double map_margin_m = 1.0;
 };
+
+// The backend named by SuperOptions::optimizer (to_string(LbfgsBackend)); nullopt for another name.
+std::optional<LbfgsBackend> SuperOptimizer(const std::string& name);
 
 // Default options of `super-5` (5 m/s) and `super-1` (1 m/s; acceleration and jerk as super-5,
 // docs/baselines.md fixes only the top speed).
@@ -146,6 +153,7 @@ class SuperPlanner : public Planner {
 
  private:
   SuperOptions options_;
+  LbfgsBackend backend_ = LbfgsBackend::kLiblbfgs;
   std::unique_ptr<OccupancyMap> map_;
   std::optional<SuperPlan> last_plan_;
   double last_stamp_s_ = -1e300;
@@ -158,8 +166,10 @@ class SuperPlanner : public Planner {
 // minimum-snap pieces, braking along the current velocity with at most `max_accel_mps2`, the stop
 // point kept `margin_m` inside the polytope. Returns an empty trajectory when the result leaves the
 // polytope (checked on a dense sample) or the optimisation fails.
+// `backend` minimises it (SuperOptions::optimizer).
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                 double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05);
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05,
+                                 LbfgsBackend backend = LbfgsBackend::kLiblbfgs);
 
 // Durations of the pieces of a polyline flown from speed v0 to rest with a trapezoidal speed
 // profile (limits vmax, amax), one per segment [s].
