@@ -252,6 +252,7 @@ void SuperPlanner::set_context(const PlannerContext& context) {
   options_.no_return.vertical_rays = context.lidar_vertical_rays;
   options_.no_return.elevation_half_deg = context.lidar_elevation_half_deg;
   map_.reset();  // the map's inflation and ray range follow the context
+  beam_directions_.clear();
 }
 
 void SuperPlanner::reset(std::uint64_t /*seed*/) {
@@ -279,6 +280,15 @@ void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin,
     const int H = nr.horizontal_rays, V = nr.vertical_rays;
     const double half = nr.elevation_half_deg * kPi / 180.0;
     const double az_step = 2.0 * kPi / H, el_step = 2.0 * half / (V - 1);
+    if (beam_directions_.size() != static_cast<std::size_t>(H) * V) {
+      // The pattern's unit directions do not change between scans: computed once per context.
+      beam_directions_.clear();
+      for (int v = 0; v < V; ++v)
+        for (int h = 0; h < H; ++h) {
+          const double az = h * az_step, el = -half + v * el_step;
+          beam_directions_.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        }
+    }
     std::vector<char> returned(static_cast<std::size_t>(H) * V, 0);
     for (const Vec3& p : cloud.points) {
       const Vec3 d = p - sensor_origin;
@@ -289,13 +299,9 @@ void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin,
       const int v = static_cast<int>(std::lround((el + half) / el_step));
       if (v >= 0 && v < V) returned[static_cast<std::size_t>(v) * H + h] = 1;
     }
-    for (int v = 0; v < V; ++v)
-      for (int h = 0; h < H; ++h) {
-        if (returned[static_cast<std::size_t>(v) * H + h]) continue;
-        const double az = h * az_step, el = -half + v * el_step;
-        free_rays.push_back(sensor_origin + options_.sensor_range_m *
-                                                Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
-      }
+    free_rays.reserve(returned.size());
+    for (std::size_t b = 0; b < returned.size(); ++b)
+      if (!returned[b]) free_rays.push_back(sensor_origin + options_.sensor_range_m * beam_directions_[b]);
   }
   map_->integrate_scan(sensor_origin, cloud.points, free_rays);
 }

@@ -158,6 +158,8 @@ class SuperPlanner : public Planner {
   std::optional<SuperPlan> last_plan_;
   double last_stamp_s_ = -1e300;
   PlannerMode mode_ = PlannerMode::kIdle;
+  // Unit directions of the no-return beam pattern (v-major), filled on the first scan.
+  std::vector<Vec3> beam_directions_;
   // A*'s reusable memory (a cache: plan_once stays logically const).
   mutable GridAStarWorkspace astar_workspace_;
 };
