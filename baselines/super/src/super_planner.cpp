@@ -252,12 +252,14 @@ void SuperPlanner::set_context(const PlannerContext& context) {
   options_.no_return.vertical_rays = context.lidar_vertical_rays;
   options_.no_return.elevation_half_deg = context.lidar_elevation_half_deg;
   map_.reset();  // the map's inflation and ray range follow the context
+  ++map_version_;
   beam_directions_.clear();
 }
 
 void SuperPlanner::reset(std::uint64_t /*seed*/) {
   // SUPER is deterministic: no random numbers.
   map_.reset();
+  ++map_version_;
   last_plan_.reset();
   last_stamp_s_ = -1e300;
   mode_ = PlannerMode::kIdle;
@@ -304,6 +306,7 @@ void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin,
       if (!returned[b]) free_rays.push_back(sensor_origin + options_.sensor_range_m * beam_directions_[b]);
   }
   map_->integrate_scan(sensor_origin, cloud.points, free_rays);
+  ++map_version_;
 }
 
 namespace {
@@ -345,8 +348,8 @@ FlyabilityRules SuperRules(const SuperOptions& o) {
 // line-of-sight shortcuts (consecutive cells stay passable along each segment), then segments of
 // at most segment_max_length_m.
 bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
-                const Aabb& bounds, GridAStarWorkspace* workspace, std::vector<Vec3>* path, std::string* reason,
-                std::int64_t* work) {
+                const Aabb& bounds, std::uint64_t map_version, GridAStarWorkspace* workspace,
+                std::optional<GridSearchMemo>* memo, std::vector<Vec3>* path, std::string* reason, std::int64_t* work) {
   const double res = map.resolution();
   const Passability pass{map, bounds};
   auto blocked = [&](const Index3& c) { return pass.blocked(c); };
@@ -366,7 +369,13 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
   }
   ao.passable_box = std::make_pair(box_lo, box_hi);
   const Index3 s_cell = map.index_of(start.p);
-  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao, workspace);
+  const Index3 g_cell = map.index_of(local_goal);
+  // The search depends on the map, the two cells and the volume only (every option is fixed).
+  const bool repeat = *memo && (*memo)->map_version == map_version && (*memo)->start == s_cell &&
+                      (*memo)->goal == g_cell && (*memo)->bounds.lo == bounds.lo && (*memo)->bounds.hi == bounds.hi;
+  if (!repeat) *memo = GridSearchMemo{map_version, s_cell, g_cell, bounds, GridAStar(s_cell, g_cell, blocked, ao, workspace)};
+  const GridSearchResult& search = (*memo)->result;
+  // The work count is the search's whether it ran now or was repeated (it is an output column).
   if (work) *work += search.expansions;
   if (search.status == GridSearchStatus::kStartBlocked) {
     *reason = "start cell is inside the inflated map";
@@ -586,7 +595,8 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   const OccupancyMap& map = *map_;
   const CorridorOptions co = SuperCorridorOptions(options_, bounds);
   SuperPlan plan;
-  if (!SearchPath(map, options_, start, goal, bounds, &astar_workspace_, &plan.path, &reason, work)) return fail();
+  if (!SearchPath(map, options_, start, goal, bounds, map_version_, &astar_workspace_, &search_memo_, &plan.path,
+                  &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
   if (!ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
     return fail();
@@ -619,6 +629,7 @@ PlanResult SuperPlanner::plan(const PlanRequest& request) {
       self_r = std::max(self_r, options_.sensor_mount_height_m *
                                     std::tan(kPi / 2 - options_.no_return.elevation_half_deg * kPi / 180.0));
     map_->clear_sphere(request.measured.p - request.measured.v * age, self_r);
+    ++map_version_;
     last_stamp_s_ = request.cloud.stamp_s;
   }
   if ((request.measured.p - request.goal).norm() < options_.goal_reached_m && request.measured.v.norm() < 0.2) {

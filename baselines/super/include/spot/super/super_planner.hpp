@@ -124,6 +124,15 @@ struct SuperPlan {
   std::vector<Vec3> path;
 };
 
+// The last A* search of a planner and what its result depends on: the map (by a version the planner
+// bumps whenever it changes the map), the start and goal cells and the planning volume.
+struct GridSearchMemo {
+  std::uint64_t map_version = 0;
+  Index3 start{}, goal{};
+  Aabb bounds;
+  GridSearchResult result;
+};
+
 // The SUPER planner (one instance per trial).
 class SuperPlanner : public Planner {
  public:
@@ -160,8 +169,13 @@ class SuperPlanner : public Planner {
   PlannerMode mode_ = PlannerMode::kIdle;
   // Unit directions of the no-return beam pattern (v-major), filled on the first scan.
   std::vector<Vec3> beam_directions_;
-  // A*'s reusable memory (a cache: plan_once stays logically const).
+  // A*'s reusable memory and its last search (caches: plan_once stays logically const). Scans
+  // arrive at a lower rate than the 15 Hz replans, so between two scans a replan often searches
+  // the same map from the same start cell to the same goal cell: the memo repeats that result.
   mutable GridAStarWorkspace astar_workspace_;
+  mutable std::optional<GridSearchMemo> search_memo_;
+  // Bumped by every change of the map (a fused scan, the cleared body volume, a new map).
+  std::uint64_t map_version_ = 0;
 };
 
 // Backup trajectory from `branch` (a state at branch.t_s) to rest inside `polytope`: two MINCO
