@@ -2,9 +2,13 @@
 // known-free space and clear of every obstacle, on a scripted lidar scan of a few cylinders.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <vector>
 
+#include "spot/super/super_method.hpp"
 #include "spot/super/super_planner.hpp"
 
 namespace spot::super {
@@ -133,6 +137,143 @@ TEST(SuperPlanner, CommitsATrajectoryThatStaysClearAndStopsInKnownFreeSpace) {
     EXPECT_TRUE(plan.backup_polytope.contains(traj.position(traj.t_end()), 1e-6));
     // The exploratory part makes progress toward the goal.
     EXPECT_GT(plan.exploratory.position(plan.exploratory.t_end()).x(), 3.0);
+  }
+}
+
+TEST(SuperBackup, EveryBackendBringsTheBranchToRestInsideThePolytopeWithinTheCaps) {
+  const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -1, 0.5), Vec3(6, 2, 2.5)}).normalized();
+  for (LbfgsBackend backend : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp, LbfgsBackend::kNlopt}) {
+    State branch;
+    branch.t_s = 1.0;
+    branch.p = Vec3(0.5, 0.2, 1.5);
+    branch.v = Vec3(3.0, 0.9, 0.0);
+    const PiecewisePolynomial backup = BackupToRest(branch, poly, 5.0, 5.0, 120.0, 0.05, backend);
+    ASSERT_FALSE(backup.empty()) << to_string(backend);
+    const double te = backup.t_end();
+    EXPECT_LT((backup.velocity(branch.t_s) - branch.v).norm(), 1e-6) << to_string(backend);
+    EXPECT_LT(backup.evaluate(te - 1e-9, 1).norm(), 1e-5) << to_string(backend);
+    for (int k = 0; k <= 400; ++k) {
+      const double t = branch.t_s + (te - branch.t_s) * k / 400.0;
+      EXPECT_LE(poly.max_violation(backup.position(t)), 0.02) << to_string(backend) << " sample " << k;
+      EXPECT_LE(backup.acceleration(t).norm(), 1.1 * 5.0) << to_string(backend) << " sample " << k;
+    }
+  }
+}
+
+TEST(SuperBackup, AStopFixedByThePolytopeLengthIsTriedOnceAndGivesTheSingleAttemptsResult) {
+  // The polytope ends `room` ahead of the branch along its velocity, closer than even the
+  // shortest stop (scale 1) would go: every stop-time scale clamps to the same stop (2 d / v at
+  // d = room - margin), which BackupToRest then tries once. Its result must equal that single
+  // attempt computed here by hand, for every backend (the skipped scales could not differ).
+  struct Case { double speed, room; };
+  for (const Case& c : {Case{0.5, 0.13}, Case{0.8, 0.2}, Case{3.0, 0.6}}) {
+    const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -1, 0.5), Vec3(0.4 + c.room, 1, 2.5)}).normalized();
+    State branch;
+    branch.t_s = 0.0;
+    branch.p = Vec3(0.4, 0.0, 1.5);
+    branch.v = Vec3(c.speed, 0.0, 0.0);
+    // The stop as BackupToRest derives it (exit along the velocity through the faces, less the margin).
+    const double speed = branch.v.norm();
+    const Vec3 dir = branch.v / speed;
+    double exit = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < poly.num_faces(); ++i) {
+      const Vec3 a = poly.A.row(i).transpose();
+      if (a.dot(dir) > 1e-12) exit = std::min(exit, (poly.b[i] - a.dot(branch.p)) / a.dot(dir));
+    }
+    ASSERT_NEAR(exit, c.room, 1e-12);
+    const double dist = std::max(0.0, exit - 0.05), total = std::max(0.2, 2.0 * dist / speed);
+    // Scale 1 would go farther than the room (so it clamps, and so do the longer scales).
+    const double scale1_total = std::max(0.4, 1.3 * c.speed / 5.0);
+    ASSERT_GT(0.5 * c.speed * scale1_total, dist);
+    for (LbfgsBackend backend : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kNlopt}) {
+      const PiecewisePolynomial backup = BackupToRest(branch, poly, 5.0, 5.0, 120.0, 0.05, backend);
+      State goal;
+      goal.p = branch.p + dist * dir;
+      goal.t_s = branch.t_s + total;
+      TrajOptOptions topt;
+      topt.order = 4;
+      topt.max_speed_mps = 5.0;
+      topt.max_accel_mps2 = 5.0;
+      topt.max_jerk_mps3 = 120.0;
+      topt.max_evaluations = 150;
+      topt.backend = backend;
+      const TrajOptResult r = OptimizeInCorridor(branch, goal, {poly, poly}, {0.5 * total, 0.5 * total},
+                                                 {branch.p + 0.75 * dist * dir}, topt);
+      ASSERT_FALSE(r.trajectory.empty());
+      if (backup.empty()) {
+        // Refused: the single attempt brakes above the acceleration cap or leaves the polytope.
+        double peak_accel = 0.0, out = 0.0;
+        for (int k = 0; k <= 400; ++k) {
+          peak_accel = std::max(peak_accel, r.trajectory.acceleration(total * k / 400.0).norm());
+          out = std::max(out, poly.max_violation(r.trajectory.position(total * k / 400.0)));
+        }
+        EXPECT_TRUE(peak_accel > 5.0 || out > 0.02) << to_string(backend) << " speed " << c.speed;
+      } else {
+        ASSERT_EQ(backup.num_pieces(), r.trajectory.num_pieces());
+        EXPECT_EQ(backup.t_end(), r.trajectory.t_end()) << to_string(backend);
+        for (int i = 0; i < backup.num_pieces(); ++i)
+          EXPECT_TRUE(backup.coeffs()[i] == r.trajectory.coeffs()[i]) << to_string(backend) << " piece " << i;
+      }
+    }
+  }
+}
+
+TEST(SuperMethod, OptimizerDefaultsToLiblbfgsAndAnUnknownNameIsRejected) {
+  for (const MethodDescriptor& d : {Super5Method(), Super1Method()}) {
+    const auto it = std::find_if(d.options.begin(), d.options.end(), [](const OptionDecl& o) { return o.name == "optimizer"; });
+    ASSERT_NE(it, d.options.end()) << d.name;
+    EXPECT_EQ(std::get<std::string>(it->default_value), "liblbfgs") << d.name;
+    ASSERT_TRUE(d.check);
+    std::string option;
+    EXPECT_EQ(d.check(ResolveOptions(d, {{"optimizer", std::string("nlopt")}}), &option), "");
+    EXPECT_EQ(d.check(ResolveOptions(d, {{"optimizer", std::string("lbfgspp")}}), &option), "");
+    EXPECT_NE(d.check(ResolveOptions(d, {{"optimizer", std::string("bfgs")}}), &option), "");
+    EXPECT_EQ(option, "optimizer");
+  }
+  SuperOptions o;
+  o.optimizer = "bfgs";
+  EXPECT_THROW(SuperPlanner{o}, std::invalid_argument);
+}
+
+// A planning request at `start` with the scan taken at a fixed pose (so the map depends on the
+// scan only, not on the start).
+PlanRequest RequestAt(const Vec3& start, const PointCloud& cloud, double stamp_s) {
+  PlanRequest req;
+  req.t_now_s = stamp_s;
+  req.measured.p = Vec3(0, 0, 1.5);
+  req.start.p = start;
+  req.start.t_s = stamp_s + 0.05;
+  req.latency_s = 0.05;
+  req.goal = Vec3(5.5, 0.5, 1.5);  // within the planning horizon: the local goal is the goal
+  req.bounds = Aabb{Vec3(-2, -10, 0.8), Vec3(18, 10, 3.0)};
+  req.cloud = cloud;
+  req.cloud.stamp_s = stamp_s;
+  return req;
+}
+
+TEST(SuperPlanner, ARepeatedSearchGivesWhatAFreshPlannerPlans) {
+  // The oracle is a fresh planner (no earlier search) on the same map. The second request starts
+  // 2 cm from the first inside the same cell on an unchanged map (the scan has the same stamp, so
+  // it is not fused again): the planner repeats its last search. The third starts in another cell.
+  const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {2.0, -2.0, 0.35}};
+  const PointCloud cloud = Scan(Vec3(0, 0, 1.9), cyls);
+  const Vec3 first(0.05, 0.05, 1.55);
+  SuperPlanner planner(Super5Options());
+  planner.reset(1);
+  ASSERT_EQ(planner.plan(RequestAt(first, cloud, 0.0)).status, PlanStatus::kNewTrajectory);
+  for (const Vec3& start : {Vec3(first + Vec3(0.02, 0.0, 0.0)), Vec3(first + Vec3(0.3, 0.1, 0.0))}) {
+    const PlanResult again = planner.plan(RequestAt(start, cloud, 0.0));
+    SuperPlanner fresh(Super5Options());
+    fresh.reset(1);
+    const PlanResult oracle = fresh.plan(RequestAt(start, cloud, 0.0));
+    ASSERT_EQ(again.status, PlanStatus::kNewTrajectory) << again.message;
+    ASSERT_EQ(oracle.status, PlanStatus::kNewTrajectory) << oracle.message;
+    ASSERT_EQ(again.path.size(), oracle.path.size());
+    for (std::size_t i = 0; i < again.path.size(); ++i) EXPECT_TRUE(again.path[i].p == oracle.path[i].p) << i;
+    ASSERT_EQ(again.trajectory.num_pieces(), oracle.trajectory.num_pieces());
+    for (int i = 0; i < again.trajectory.num_pieces(); ++i)
+      EXPECT_TRUE(again.trajectory.coeffs()[i] == oracle.trajectory.coeffs()[i]) << "piece " << i;
+    EXPECT_EQ(again.work, oracle.work);
   }
 }
 
