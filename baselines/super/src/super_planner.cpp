@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/corridor/ciri.hpp"
@@ -68,6 +69,12 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
 
 
 }  // namespace
+
+std::optional<LbfgsBackend> SuperOptimizer(const std::string& name) {
+  for (LbfgsBackend b : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp, LbfgsBackend::kNlopt})
+    if (name == to_string(b)) return b;
+  return std::nullopt;
+}
 
 SuperOptions Super5Options() { return SuperOptions{}; }
 
@@ -139,33 +146,47 @@ PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePol
 }
 
 namespace {
-// One backup attempt with the stop time stretched by time_scale (see BackupToRest).
-PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                  double max_accel_mps2, double max_jerk_mps3, double margin_m, double time_scale) {
-  if (!polytope.contains(branch.p, 1e-6)) return {};
-  const double speed = branch.v.norm();
-  double dist = 0.0;
-  double total_s = 0.4;
+// Where and when a backup attempt comes to rest: goal = branch.p + dist * dir at branch.t_s + total_s.
+struct BackupStop {
   Vec3 dir = Vec3::UnitX();
-  if (speed > 0.05) {
-    dir = branch.v / speed;
-    // Distance to the polytope boundary along the velocity.
-    double exit = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < polytope.num_faces(); ++i) {
-      const Vec3 a = polytope.A.row(i).transpose();
-      const double along = a.dot(dir);
-      if (along > 1e-12) exit = std::min(exit, (polytope.b[i] - a.dot(branch.p)) / along);
-    }
-    // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
-    // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
-    const double a_along = std::max(0.0, branch.a.dot(dir));
-    total_s = time_scale * std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
-    dist = 0.5 * speed * total_s + 0.1 * a_along * total_s * total_s;
-    if (dist > exit - margin_m) {
-      dist = std::max(0.0, exit - margin_m);
-      total_s = std::max(0.2, 2.0 * dist / speed);
-    }
+  double dist_m = 0.0;
+  double total_s = 0.4;
+};
+
+// The stop of one attempt with the stop time stretched by time_scale (see BackupToRest); `branch`
+// lies inside `polytope`.
+BackupStop StopOfAttempt(const State& branch, const HPolytope& polytope, double max_accel_mps2, double margin_m,
+                         double time_scale) {
+  BackupStop stop;
+  const double speed = branch.v.norm();
+  if (speed <= 0.05) return stop;
+  stop.dir = branch.v / speed;
+  // Distance to the polytope boundary along the velocity.
+  double exit = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < polytope.num_faces(); ++i) {
+    const Vec3 a = polytope.A.row(i).transpose();
+    const double along = a.dot(stop.dir);
+    if (along > 1e-12) exit = std::min(exit, (polytope.b[i] - a.dot(branch.p)) / along);
   }
+  // A smooth stop from speed v over time T covers about v T / 2; T leaves room for the current
+  // acceleration and jerk to unwind (s = 4 keeps them continuous at the branch).
+  const double a_along = std::max(0.0, branch.a.dot(stop.dir));
+  stop.total_s = time_scale * std::max(0.4, 1.3 * speed / max_accel_mps2 + 0.5 * a_along / max_accel_mps2);
+  stop.dist_m = 0.5 * speed * stop.total_s + 0.1 * a_along * stop.total_s * stop.total_s;
+  if (stop.dist_m > exit - margin_m) {
+    // The polytope's length decides the stop: the time scale no longer matters.
+    stop.dist_m = std::max(0.0, exit - margin_m);
+    stop.total_s = std::max(0.2, 2.0 * stop.dist_m / speed);
+  }
+  return stop;
+}
+
+// One backup attempt: the two-piece optimisation to `stop` and its flyability check.
+PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, const BackupStop& stop,
+                                  double max_speed_mps, double max_accel_mps2, double max_jerk_mps3,
+                                  LbfgsBackend backend) {
+  const double dist = stop.dist_m, total_s = stop.total_s;
+  const Vec3 dir = stop.dir;
   State goal;
   goal.p = branch.p + dist * dir;
   goal.t_s = branch.t_s + total_s;
@@ -175,6 +196,7 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   topt.max_accel_mps2 = max_accel_mps2;
   topt.max_jerk_mps3 = max_jerk_mps3;
   topt.max_evaluations = 150;
+  topt.backend = backend;
   const Corridor corridor = {polytope, polytope};
   const std::vector<double> durations = {0.5 * total_s, 0.5 * total_s};
   const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
@@ -196,17 +218,29 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
 }  // namespace
 
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                 double max_accel_mps2, double max_jerk_mps3, double margin_m) {
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m,
+                                 LbfgsBackend backend) {
+  if (!polytope.contains(branch.p, 1e-6)) return {};
   // A longer stop brakes more gently (until the polytope's length limits it): the shortest stop
-  // time whose result keeps the acceleration limit wins.
+  // time whose result keeps the acceleration limit wins. Where the polytope's length (or a speed
+  // near zero) fixes the stop, a longer scale gives the same problem as the attempt before, and the
+  // optimiser is deterministic: that attempt is not repeated (it failed the first time).
+  std::optional<BackupStop> previous;
   for (double scale : {1.0, 1.6, 2.5, 4.0}) {
-    PiecewisePolynomial b = BackupAttempt(branch, polytope, max_speed_mps, max_accel_mps2, max_jerk_mps3, margin_m, scale);
+    const BackupStop stop = StopOfAttempt(branch, polytope, max_accel_mps2, margin_m, scale);
+    if (previous && stop.dist_m == previous->dist_m && stop.total_s == previous->total_s) continue;
+    previous = stop;
+    PiecewisePolynomial b = BackupAttempt(branch, polytope, stop, max_speed_mps, max_accel_mps2, max_jerk_mps3, backend);
     if (!b.empty()) return b;
   }
   return {};
 }
 
-SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {}
+SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {
+  const std::optional<LbfgsBackend> backend = SuperOptimizer(options_.optimizer);
+  if (!backend) throw std::invalid_argument("SUPER: unknown optimizer '" + options_.optimizer + "'");
+  backend_ = *backend;
+}
 SuperPlanner::~SuperPlanner() = default;
 
 void SuperPlanner::set_context(const PlannerContext& context) {
@@ -219,11 +253,14 @@ void SuperPlanner::set_context(const PlannerContext& context) {
   options_.no_return.vertical_rays = context.lidar_vertical_rays;
   options_.no_return.elevation_half_deg = context.lidar_elevation_half_deg;
   map_.reset();  // the map's inflation and ray range follow the context
+  ++map_version_;
+  beam_directions_.clear();
 }
 
 void SuperPlanner::reset(std::uint64_t /*seed*/) {
   // SUPER is deterministic: no random numbers.
   map_.reset();
+  ++map_version_;
   last_plan_.reset();
   last_stamp_s_ = -1e300;
   mode_ = PlannerMode::kIdle;
@@ -246,6 +283,15 @@ void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin,
     const int H = nr.horizontal_rays, V = nr.vertical_rays;
     const double half = nr.elevation_half_deg * kPi / 180.0;
     const double az_step = 2.0 * kPi / H, el_step = 2.0 * half / (V - 1);
+    if (beam_directions_.size() != static_cast<std::size_t>(H) * V) {
+      // The pattern's unit directions do not change between scans: computed once per context.
+      beam_directions_.clear();
+      for (int v = 0; v < V; ++v)
+        for (int h = 0; h < H; ++h) {
+          const double az = h * az_step, el = -half + v * el_step;
+          beam_directions_.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        }
+    }
     std::vector<char> returned(static_cast<std::size_t>(H) * V, 0);
     for (const Vec3& p : cloud.points) {
       const Vec3 d = p - sensor_origin;
@@ -256,15 +302,12 @@ void SuperPlanner::integrate(const PointCloud& cloud, const Vec3& sensor_origin,
       const int v = static_cast<int>(std::lround((el + half) / el_step));
       if (v >= 0 && v < V) returned[static_cast<std::size_t>(v) * H + h] = 1;
     }
-    for (int v = 0; v < V; ++v)
-      for (int h = 0; h < H; ++h) {
-        if (returned[static_cast<std::size_t>(v) * H + h]) continue;
-        const double az = h * az_step, el = -half + v * el_step;
-        free_rays.push_back(sensor_origin + options_.sensor_range_m *
-                                                Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)));
-      }
+    free_rays.reserve(returned.size());
+    for (std::size_t b = 0; b < returned.size(); ++b)
+      if (!returned[b]) free_rays.push_back(sensor_origin + options_.sensor_range_m * beam_directions_[b]);
   }
   map_->integrate_scan(sensor_origin, cloud.points, free_rays);
+  ++map_version_;
 }
 
 namespace {
@@ -306,8 +349,8 @@ FlyabilityRules SuperRules(const SuperOptions& o) {
 // line-of-sight shortcuts (consecutive cells stay passable along each segment), then segments of
 // at most segment_max_length_m.
 bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
-                const Aabb& bounds, GridAStarWorkspace* workspace, std::vector<Vec3>* path, std::string* reason,
-                std::int64_t* work) {
+                const Aabb& bounds, std::uint64_t map_version, GridAStarWorkspace* workspace,
+                std::optional<GridSearchMemo>* memo, std::vector<Vec3>* path, std::string* reason, std::int64_t* work) {
   const double res = map.resolution();
   const Passability pass{map, bounds};
   auto blocked = [&](const Index3& c) { return pass.blocked(c); };
@@ -327,7 +370,13 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
   }
   ao.passable_box = std::make_pair(box_lo, box_hi);
   const Index3 s_cell = map.index_of(start.p);
-  const GridSearchResult search = GridAStar(s_cell, map.index_of(local_goal), blocked, ao, workspace);
+  const Index3 g_cell = map.index_of(local_goal);
+  // The search depends on the map, the two cells and the volume only (every option is fixed).
+  const bool repeat = *memo && (*memo)->map_version == map_version && (*memo)->start == s_cell &&
+                      (*memo)->goal == g_cell && (*memo)->bounds.lo == bounds.lo && (*memo)->bounds.hi == bounds.hi;
+  if (!repeat) *memo = GridSearchMemo{map_version, s_cell, g_cell, bounds, GridAStar(s_cell, g_cell, blocked, ao, workspace)};
+  const GridSearchResult& search = (*memo)->result;
+  // The work count is the search's whether it ran now or was repeated (it is an output column).
   if (work) *work += search.expansions;
   if (search.status == GridSearchStatus::kStartBlocked) {
     *reason = "start cell is inside the inflated map";
@@ -388,7 +437,7 @@ bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, std
 // Step 3b: the exploratory trajectory, minimum snap ending at rest at the path's end. The limits
 // are soft in the optimiser and the durations fixed: a result that fails the flyability check is
 // retried with longer durations (kRetimeRounds).
-bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std::vector<Vec3>& path,
+bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const State& start, const std::vector<Vec3>& path,
                            const Corridor& corridor, PiecewisePolynomial* out, std::string* reason,
                            std::int64_t* work) {
   TrajOptOptions topt;
@@ -398,6 +447,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, const State& start, const std:
   topt.max_jerk_mps3 = o.max_jerk_mps3;
   topt.max_evaluations = o.traj_max_evaluations;
   topt.observer = o.trajopt_observer;
+  topt.backend = backend;
   State tail;
   tail.p = path.back();
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);
@@ -508,7 +558,7 @@ std::vector<std::pair<double, int>> SafePrefix(const SuperPlan& plan, double t0,
 // Steps 5b and 6: the latest branch time whose backup comes to rest in known-free space, and the
 // committed exploratory[t0, t_b] + backup (or the whole exploratory trajectory when it is
 // known-safe and ends at rest).
-bool CommitWithBackup(const SuperOptions& o, double t0, SuperPlan* plan, std::string* reason, std::int64_t* work) {
+bool CommitWithBackup(const SuperOptions& o, LbfgsBackend backend, double t0, SuperPlan* plan, std::string* reason, std::int64_t* work) {
   const double t1 = plan->exploratory.t_end();
   const std::vector<std::pair<double, int>> inside = SafePrefix(*plan, t0, o.receding_distance_m);
   if (inside.empty()) {
@@ -534,7 +584,8 @@ bool CommitWithBackup(const SuperOptions& o, double t0, SuperPlan* plan, std::st
     const HPolytope& poly = plan->safe_corridor[inside[idx].second];
     State branch = plan->exploratory.state(tb);
     branch.t_s = tb;
-    PiecewisePolynomial backup = BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3);
+    PiecewisePolynomial backup =
+        BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3, 0.05, backend);
     if (work) *work += 1;
     if (backup.empty()) continue;
     PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan->exploratory, tb), backup);
@@ -563,16 +614,17 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   const OccupancyMap& map = *map_;
   const CorridorOptions co = SuperCorridorOptions(options_, bounds);
   SuperPlan plan;
-  if (!SearchPath(map, options_, start, goal, bounds, &astar_workspace_, &plan.path, &reason, work)) return fail();
+  if (!SearchPath(map, options_, start, goal, bounds, map_version_, &astar_workspace_, &search_memo_, &plan.path,
+                  &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
-  if (!ExploratoryTrajectory(options_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
+  if (!ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
     return fail();
   plan.safe_corridor = SafeCorridor(map, options_, co, plan.path);
   if (plan.safe_corridor.empty()) {
     reason = "no known-free polytope at the start";
     return fail();
   }
-  if (!CommitWithBackup(options_, start.t_s, &plan, &reason, work)) return fail();
+  if (!CommitWithBackup(options_, backend_, start.t_s, &plan, &reason, work)) return fail();
   return plan;
 }
 
@@ -596,6 +648,7 @@ PlanResult SuperPlanner::plan(const PlanRequest& request) {
       self_r = std::max(self_r, options_.sensor_mount_height_m *
                                     std::tan(kPi / 2 - options_.no_return.elevation_half_deg * kPi / 180.0));
     map_->clear_sphere(request.measured.p - request.measured.v * age, self_r);
+    ++map_version_;
     last_stamp_s_ = request.cloud.stamp_s;
   }
   if ((request.measured.p - request.goal).norm() < options_.goal_reached_m && request.measured.v.norm() < 0.2) {

@@ -88,6 +88,10 @@ struct SuperOptions {
   int astar_max_expansions = 60000;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
+  // The L-BFGS implementation of the exploratory and backup optimisations: "liblbfgs" (default:
+  // the lineage of the L-BFGS in SUPER's own code, and it never gives up without progress on the
+  // recorded SUPER problems, results/bench/optimizer.md), "lbfgspp" or "nlopt".
+  std::string optimizer = "liblbfgs";
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
@@ -98,6 +102,9 @@ struct SuperOptions {
   // Extra margin the map grows beyond the request's planning volume [m].
   double map_margin_m = 1.0;
 };
+
+// The backend named by SuperOptions::optimizer (to_string(LbfgsBackend)); nullopt for another name.
+std::optional<LbfgsBackend> SuperOptimizer(const std::string& name);
 
 // Default options of `super-5` (5 m/s) and `super-1` (1 m/s; acceleration and jerk as super-5,
 // docs/baselines.md fixes only the top speed).
@@ -121,6 +128,15 @@ struct SuperPlan {
   HPolytope backup_polytope;
   // Path behind the trajectory.
   std::vector<Vec3> path;
+};
+
+// The last A* search of a planner and what its result depends on: the map (by a version the planner
+// bumps whenever it changes the map), the start and goal cells and the planning volume.
+struct GridSearchMemo {
+  std::uint64_t map_version = 0;
+  Index3 start{}, goal{};
+  Aabb bounds;
+  GridSearchResult result;
 };
 
 // The SUPER planner (one instance per trial).
@@ -153,20 +169,30 @@ class SuperPlanner : public Planner {
 
  private:
   SuperOptions options_;
+  LbfgsBackend backend_ = LbfgsBackend::kLiblbfgs;
   std::unique_ptr<OccupancyMap> map_;
   std::optional<SuperPlan> last_plan_;
   double last_stamp_s_ = -1e300;
   PlannerMode mode_ = PlannerMode::kIdle;
-  // A*'s reusable memory (a cache: plan_once stays logically const).
+  // Unit directions of the no-return beam pattern (v-major), filled on the first scan.
+  std::vector<Vec3> beam_directions_;
+  // A*'s reusable memory and its last search (caches: plan_once stays logically const). Scans
+  // arrive at a lower rate than the 15 Hz replans, so between two scans a replan often searches
+  // the same map from the same start cell to the same goal cell: the memo repeats that result.
   mutable GridAStarWorkspace astar_workspace_;
+  mutable std::optional<GridSearchMemo> search_memo_;
+  // Bumped by every change of the map (a fused scan, the cleared body volume, a new map).
+  std::uint64_t map_version_ = 0;
 };
 
 // Backup trajectory from `branch` (a state at branch.t_s) to rest inside `polytope`: two MINCO
 // minimum-snap pieces, braking along the current velocity with at most `max_accel_mps2`, the stop
 // point kept `margin_m` inside the polytope. Returns an empty trajectory when the result leaves the
 // polytope (checked on a dense sample) or the optimisation fails.
+// `backend` minimises it (SuperOptions::optimizer).
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
-                                 double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05);
+                                 double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05,
+                                 LbfgsBackend backend = LbfgsBackend::kLiblbfgs);
 
 // Durations of the pieces of a polyline flown from speed v0 to rest with a trapezoidal speed
 // profile (limits vmax, amax), one per segment [s].
