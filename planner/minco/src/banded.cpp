@@ -19,6 +19,8 @@ namespace spot {
 BandedMatrix::BandedMatrix(int n, int lower, int upper) { reset(n, lower, upper); }
 
 void BandedMatrix::reset(int n, int lower, int upper) {
+  // The profile vectors are only sized here: factorize() sets them (or keeps the plan's).
+  if (n != n_ || lower != lower_ || upper != upper_) plan_ready_ = profile_from_plan_ = false;
   n_ = n;
   lower_ = lower;
   upper_ = upper;
@@ -28,28 +30,114 @@ void BandedMatrix::reset(int n, int lower, int upper) {
   u_row_last_.resize(static_cast<std::size_t>(n));
   u_col_first_.resize(static_cast<std::size_t>(n));
   l_col_last_.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    l_row_first_[i] = std::max(0, i - lower);
-    u_row_last_[i] = std::min(n - 1, i + upper);
-    u_col_first_[i] = std::max(0, i - upper);
-    l_col_last_[i] = std::min(n - 1, i + lower);
+}
+
+bool BandedMatrix::input_pattern(std::vector<std::uint64_t>* mask) const {
+  // One bit per band entry of a column (ld <= 64), set where the entry is non-zero.
+  const double* d = data_.data();
+  const int ld = lower_ + upper_ + 1;
+  mask->resize(static_cast<std::size_t>(n_));
+  bool finite = true;
+  for (int j = 0; j < n_; ++j) {
+    std::uint64_t m = 0;
+    const double* col = d + static_cast<std::ptrdiff_t>(j) * ld;
+    for (int r = 0; r < ld; ++r) {
+      m |= static_cast<std::uint64_t>(col[r] != 0.0) << r;
+      finite = finite && std::isfinite(col[r]);
+    }
+    (*mask)[static_cast<std::size_t>(j)] = m;
+  }
+  return finite;
+}
+
+void BandedMatrix::build_plan(const std::vector<std::uint64_t>& mask) {
+  // Symbolic LU on the band's non-zero pattern: step k touches the rows i > k with a(i, k) != 0
+  // (their span) and the columns j > k with a(k, j) != 0; every (i, j) of them may fill in.
+  std::vector<std::uint64_t> nz = mask;  // bit (i - j + upper) of column j
+  auto is_nz = [&](int i, int j) { return (nz[static_cast<std::size_t>(j)] >> (i - j + upper_)) & 1u; };
+  plan_steps_.assign(static_cast<std::size_t>(n_), PlanStep{});
+  plan_cols_.clear();
+  for (int k = 0; k < n_; ++k) {
+    PlanStep& st = plan_steps_[static_cast<std::size_t>(k)];
+    st.i_first = k + 1;
+    st.i_last = k;
+    for (int i = k + 1; i <= std::min(n_ - 1, k + lower_); ++i) {
+      if (!is_nz(i, k)) continue;
+      if (st.i_last < st.i_first) st.i_first = i;
+      st.i_last = i;
+    }
+    st.cols_begin = static_cast<int>(plan_cols_.size());
+    if (st.i_last >= st.i_first) {
+      for (int j = k + 1; j <= std::min(n_ - 1, k + upper_); ++j) {
+        if (!is_nz(k, j)) continue;
+        plan_cols_.push_back(j);
+        for (int i = st.i_first; i <= st.i_last; ++i) nz[static_cast<std::size_t>(j)] |= std::uint64_t{1} << (i - j + upper_);
+      }
+    }
+    st.cols_end = static_cast<int>(plan_cols_.size());
+  }
+  // Structural profile of the factors (a superset of the exact non-zeros of any input with this
+  // pattern: the extra terms of the solves are exact zeros).
+  plan_u_col_first_.resize(static_cast<std::size_t>(n_));
+  plan_l_col_last_.resize(static_cast<std::size_t>(n_));
+  for (int i = 0; i < n_; ++i) {
+    int cf = std::max(0, i - upper_);
+    while (cf < i && !is_nz(cf, i)) ++cf;
+    plan_u_col_first_[static_cast<std::size_t>(i)] = cf;
+    int cl = std::min(n_ - 1, i + lower_);
+    while (cl > i && !is_nz(cl, i)) --cl;
+    plan_l_col_last_[static_cast<std::size_t>(i)] = cl;
   }
 }
 
-bool BandedMatrix::factorize() {
+bool BandedMatrix::factorize(bool reuse_plan) {
   // Raw band: entry (i, j) at d[(i - j + upper_) + j * ld]. Per step k the multipliers of column k
   // are formed first, then each column j of the trailing block is updated (a(i, j) -= l_ik a(k, j)
   // once per (i, j), the same operation as the row-wise loop, in a cache-friendly order).
+  //
+  // The steps follow a plan made from the non-zero pattern of the input (build_plan): the columns
+  // j with a(k, j) == 0 and the rows outside the span of non-zero multipliers are skipped. Every
+  // skipped operation is x - 0 * y or x - l * 0 with finite operands, an identity, so the factors
+  // are those of the full-band loop. Reading the pattern costs about as much as the elimination, so
+  // a caller whose pattern is structural (MINCO's, for every set of durations) reuses the plan;
+  // inputs with a non-finite entry take the full loop.
   double* d = data_.data();
   const int ld = lower_ + upper_ + 1;
+  bool planned = reuse_plan && plan_ready_;
+  if (!planned) {
+    plan_ready_ = profile_from_plan_ = false;
+    if (ld <= 64 && input_pattern(&pattern_scratch_)) {
+      build_plan(pattern_scratch_);
+      plan_ready_ = planned = true;
+    }
+  }
   for (int k = 0; k < n_; ++k) {
     const double pivot = d[upper_ + k * ld];
     if (!(std::abs(pivot) > 1e-300) || !std::isfinite(pivot)) return false;
+    double* col_k = d + (upper_ - k) + k * ld;  // col_k[i] = a(i, k)
+    if (planned) {
+      const PlanStep& st = plan_steps_[static_cast<std::size_t>(k)];
+      if (st.i_last < st.i_first) continue;
+      for (int i = st.i_first; i <= st.i_last; ++i) {
+        if (col_k[i] != 0.0) col_k[i] /= pivot;
+      }
+      for (int c = st.cols_begin; c < st.cols_end; ++c) {
+        const int j = plan_cols_[static_cast<std::size_t>(c)];
+        double* col_j = d + (upper_ - j) + j * ld;
+        const double akj = col_j[k];
+        if (std::isfinite(akj)) {
+          for (int i = st.i_first; i <= st.i_last; ++i) col_j[i] -= col_k[i] * akj;
+        } else {
+          for (int i = st.i_first; i <= st.i_last; ++i)
+            if (col_k[i] != 0.0) col_j[i] -= col_k[i] * akj;
+        }
+      }
+      continue;
+    }
     const int i_end = std::min(n_ - 1, k + lower_);
     // Row k of U is final now; its trailing zeros contribute nothing to the updates.
     int j_end = std::min(n_ - 1, k + upper_);
     while (j_end > k && d[(k - j_end + upper_) + j_end * ld] == 0.0) --j_end;
-    double* col_k = d + (upper_ - k) + k * ld;  // col_k[i] = a(i, k)
     int i_first = k + 1, i_last = k;             // rows with a non-zero multiplier span [i_first, i_last]
     for (int i = k + 1; i <= i_end; ++i) {
       if (col_k[i] == 0.0) continue;
@@ -70,6 +158,17 @@ bool BandedMatrix::factorize() {
       }
     }
   }
+  if (planned) {
+    // The plan's structural profile (row profiles below are derived from it as for the exact one).
+    if (!profile_from_plan_) {
+      u_col_first_ = plan_u_col_first_;
+      l_col_last_ = plan_l_col_last_;
+      derive_row_profile();
+      profile_from_plan_ = true;
+    }
+    return true;
+  }
+  profile_from_plan_ = false;
   // Profile of the factors (exact zeros outside it). Column i of the band is contiguous: rows
   // i - upper .. i + lower at d[i * ld + 0 .. ld - 1].
   for (int i = 0; i < n_; ++i) {
@@ -81,6 +180,11 @@ bool BandedMatrix::factorize() {
     while (cl > i && col[cl] == 0.0) --cl;
     l_col_last_[i] = cl;
   }
+  derive_row_profile();
+  return true;
+}
+
+void BandedMatrix::derive_row_profile() {
   // Row profiles from the column ones: a(i, j) != 0 with j < i lies in column j's L range.
   for (int i = 0; i < n_; ++i) {
     l_row_first_[i] = i;
@@ -90,7 +194,6 @@ bool BandedMatrix::factorize() {
     for (int i = l_col_last_[j]; i > j; --i) l_row_first_[i] = std::min(l_row_first_[i], j);
     for (int i = u_col_first_[j]; i < j; ++i) u_row_last_[i] = std::max(u_row_last_[i], j);
   }
-  return true;
 }
 
 namespace {

@@ -104,7 +104,10 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
     derivative_row(last + S + k, n - 1, k, durations_(n - 1));
     rhs.row(last + S + k) = tail_.col(k).transpose();
   }
-  if (!system_.factorize()) return false;
+  // Durations in [1e-30, 1e30] make every entry finite and non-zero (powers up to T^(2s-1)), so the
+  // pattern is the structural one of (S, N) and the elimination plan of the last call is reused.
+  const bool structural = (durations_s.array() >= 1e-30).all() && (durations_s.array() <= 1e30).all();
+  if (!system_.factorize(structural)) return false;
   system_.solve(rhs);
   if (!rhs.allFinite()) return false;
   factorized_ = true;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cassert>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,7 +34,12 @@ class BandedMatrix {
 
   // Factorise in place (A = L U, L unit lower). Returns false on a (near-)zero pivot. Records the
   // profile of the factors (first/last non-zero per row and column) that the solves then use.
-  bool factorize();
+  // The elimination skips the operations on the input's structural zeros (same factors as the
+  // full-band loop). reuse_plan: the caller guarantees that every entry is finite and that the
+  // non-zero entries lie inside the pattern of the last factorize() (same shape) that read it; then
+  // that elimination plan is reused without reading the pattern again. reset() to a new shape
+  // drops the plan.
+  bool factorize(bool reuse_plan = false);
   // Solve A X = B in place (B: n x k), after factorize().
   void solve(Eigen::Ref<Eigen::MatrixXd> rhs) const;
   // Solve A^T X = B in place, after factorize().
@@ -48,6 +54,26 @@ class BandedMatrix {
   // Profile after factorize(): row i of L starts at l_row_first_[i], row i of U ends at
   // u_row_last_[i]; column i of U starts at u_col_first_[i], column i of L ends at l_col_last_[i].
   std::vector<int> l_row_first_, u_row_last_, u_col_first_, l_col_last_;
+  // Elimination plan of factorize() for the pattern it last read (one bit per band entry of a
+  // column): per step k the span of rows with a non-zero multiplier and the columns j > k with
+  // a(k, j) != 0 (plan_cols_[cols_begin, cols_end)), fill-in included.
+  struct PlanStep {
+    int i_first = 0, i_last = -1;
+    int cols_begin = 0, cols_end = 0;
+  };
+  std::vector<PlanStep> plan_steps_;
+  std::vector<int> plan_cols_;
+  std::vector<std::uint64_t> pattern_scratch_;
+  bool plan_ready_ = false;
+  // Structural column profiles of the plan's factors, and whether the profile vectors hold them.
+  std::vector<int> plan_u_col_first_, plan_l_col_last_;
+  bool profile_from_plan_ = false;
+  // l_row_first_ and u_row_last_ from u_col_first_ and l_col_last_.
+  void derive_row_profile();
+  // The input's non-zero pattern into mask; false when an entry is not finite.
+  bool input_pattern(std::vector<std::uint64_t>* mask) const;
+  // Symbolic elimination of the pattern into plan_steps_ / plan_cols_.
+  void build_plan(const std::vector<std::uint64_t>& mask);
 };
 
 }  // namespace spot
