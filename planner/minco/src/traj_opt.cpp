@@ -391,6 +391,7 @@ TrajOptOptions SpotSolverSettings(TrajOptOptions base) {
   base.lbfgs_memory = 8;
   base.stall_evaluations = 20;
   base.stall_relative = 1e-3;
+  base.backend = LbfgsBackend::kLiblbfgs;
   return base;
 }
 

@@ -272,13 +272,17 @@ struct StRrtStar::Impl {
   // (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample).
   Vec3 in_spheroid(Rng& rng, const Vec3& a, const Vec3& b, double major) const {
     const SpheroidFrame& f = frame_of(a, b);
-    const double nz = rng.normal();  // z, y, x: see in_box
-    const double ny = rng.normal();
-    const double nx = rng.normal();
-    Vec3 x(nx, ny, nz);
-    const double n = x.norm();
-    if (n < 1e-12) x = Vec3(1, 0, 0); else x /= n;
-    x *= std::cbrt(rng.uniform());
+    // Uniform in the unit ball by rejection from the cube [-1, 1]^3 (pi / 6 of the draws are kept):
+    // about 5.7 uniforms and no transcendental per point. The normal direction times a cube root
+    // (the same distribution) took three Box-Muller normals (log, cos, sqrt each) and a cbrt per
+    // draw, about a tenth of an Initial cycle's instructions (about 12 000 draws per cycle).
+    Vec3 x;
+    do {
+      const double uz = rng.uniform(-1.0, 1.0);  // z, y, x: see in_box
+      const double uy = rng.uniform(-1.0, 1.0);
+      const double ux = rng.uniform(-1.0, 1.0);
+      x = Vec3(ux, uy, uz);
+    } while (x.squaredNorm() > 1.0);
     const double r1 = 0.5 * major;
     const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
     const Vec3 scaled(r1 * x.x(), r2 * x.y(), r2 * x.z());
