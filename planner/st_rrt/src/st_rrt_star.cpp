@@ -127,9 +127,11 @@ struct StRrtStar::Impl {
     return edge_clear(map, i.p, i.t_s, j.p, j.t_s);
   }
 
+  // Leaves of 8 nodes: BM_SpotInitialCycle measured 79.9 / 75.4 / 73.6 / 74.0 M instructions at
+  // leaf sizes 32 / 16 / 8 / 4 (the 32-nearest searches dominate the index's cost).
   void rebuild_index() {
     cloud.time_scale = opt.tree_speed_mps;
-    tree = std::make_unique<NodeTree>(4, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16),
+    tree = std::make_unique<NodeTree>(4, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(8),
                                       std::size_t{1} << 24);
   }
   void add_to_index(int id) {
