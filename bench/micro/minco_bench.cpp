@@ -1,6 +1,8 @@
 // Microbenchmarks of planner/minco: the banded MINCO solve and a corridor optimisation of 8 pieces.
 #include <benchmark/benchmark.h>
 
+#include <vector>
+
 #include "spot/core/rng.hpp"
 #include "spot/corridor/ciri.hpp"
 #include "spot/minco/minco.hpp"
@@ -25,6 +27,35 @@ void BM_MincoSolve(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_MincoSolve, 3)->Arg(8)->Arg(64)->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_MincoSolve, 4)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// New durations every call (what a time-optimising planner such as SUPER does per evaluation):
+// 64 random cases (waypoints and boundary states U(-3, 3), durations U(0.5, 2) s) in turn, so
+// every call factorises. GCOPTER's setParameters does the same work per call (results/bench/profile.md).
+template <int S>
+void BM_MincoSolveNewDurations(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Rng rng(2);
+  constexpr int kCases = 64;
+  std::vector<Eigen::Matrix3Xd> q(kCases, Eigen::Matrix3Xd(3, n - 1));
+  std::vector<Eigen::VectorXd> t(kCases, Eigen::VectorXd(n));
+  for (int c = 0; c < kCases; ++c) {
+    for (int i = 0; i < q[c].size(); ++i) q[c](i) = rng.uniform(-3, 3);
+    for (int i = 0; i < n; ++i) t[c](i) = rng.uniform(0.5, 2.0);
+  }
+  typename Minco<S>::Boundary head, tail;
+  for (int i = 0; i < head.size(); ++i) head(i) = rng.uniform(-3, 3);
+  for (int i = 0; i < tail.size(); ++i) tail(i) = rng.uniform(-3, 3);
+  Minco<S> m;
+  m.set_conditions(head, tail, n);
+  int c = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(m.set_parameters(q[c], t[c]));
+    benchmark::DoNotOptimize(m.coeffs().data());
+    c = c + 1 == kCases ? 0 : c + 1;
+  }
+}
+BENCHMARK_TEMPLATE(BM_MincoSolveNewDurations, 3)->Arg(8)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_MincoSolveNewDurations, 4)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 // spot = SPOT's solver settings (SpotSolverSettings: L-BFGS memory 8, stall stop); full = the
 // TrajOptOptions defaults (memory 16, NLopt's ftol_rel only: runs to about 400 evaluations), which

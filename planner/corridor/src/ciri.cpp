@@ -60,16 +60,25 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
     local[i] = l.solve(points[i] - ell.center);
     dist[i] = local[i].squaredNorm();
   }
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int i, int j) { return dist[i] < dist[j] || (dist[i] == dist[j] && i < j); });
+  // Nearest first, each point either dropped by a plane of a nearer one (farther than r beyond it)
+  // or turned into a plane. Done as "take the nearest remaining point, make its plane, drop every
+  // remaining point beyond it": the remaining points are never dropped by an earlier plane, so the
+  // nearest of them is the next point the sorted pass would keep, and a point dropped here is one
+  // that pass drops (the plane comes from a nearer point). Same planes in the same order, with the
+  // same expressions; ties by index as in the sort (the remaining list stays in index order). The
+  // sort of every point (std::sort with an indirect comparator) was a third of a 30-obstacle
+  // Initial cycle; the remaining set shrinks to nothing after a few dozen planes.
   std::vector<Vec3> normals;
   std::vector<double> offsets;
-  for (int idx : order) {
+  std::vector<int> remaining(n);
+  std::iota(remaining.begin(), remaining.end(), 0);
+  std::size_t next = 0;
+  for (std::size_t k = 1; k < remaining.size(); ++k) {
+    if (dist[remaining[k]] < dist[remaining[next]]) next = k;
+  }
+  while (!remaining.empty()) {
+    const int idx = remaining[next];
     const Vec3& p = points[idx];
-    bool dropped = false;
-    for (size_t k = 0; k < normals.size() && !dropped; ++k) dropped = normals[k].dot(p) - offsets[k] >= r;
-    if (dropped) continue;
     // Ellipsoid-tangent normal at p: L^{-T} L^{-1} (p - c).
     Vec3 normal = ell.L.transpose().triangularView<Eigen::Upper>().solve(local[idx]);
     double nn = normal.norm();
@@ -88,6 +97,16 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
     }
     normals.push_back(normal);
     offsets.push_back(offset);
+    // Keep the points the new plane does not drop (idx itself goes), and find the nearest of them.
+    std::size_t kept = 0;
+    next = 0;
+    for (std::size_t k = 0; k < remaining.size(); ++k) {
+      const int j = remaining[k];
+      if (j == idx || normal.dot(points[j]) - offset >= r) continue;
+      if (kept > 0 && dist[j] < dist[remaining[next]]) next = kept;
+      remaining[kept++] = j;
+    }
+    remaining.resize(kept);
   }
   for (size_t k = 0; k < normals.size(); ++k) poly.add_halfspace(normals[k], offsets[k]);
   return poly;

@@ -256,6 +256,111 @@ TEST(Banded, SolvesWithStructuralZerosMatchDenseLuForOneToFourColumns) {
   }
 }
 
+// A band with holes, entry (i, j) kept with probability keep (the diagonal always).
+BandedMatrix HoleyBand(int n, int lo, int up, double keep, Rng* rng, Eigen::MatrixXd* dense) {
+  BandedMatrix band(n, lo, up);
+  *dense = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) {
+      if (i != j && rng->uniform() >= keep) continue;
+      const double v = (i == j) ? 10.0 + rng->uniform() : rng->uniform(-1, 1);
+      band(i, j) = v;
+      (*dense)(i, j) = v;
+    }
+  return band;
+}
+
+TEST(Banded, ReusedEliminationPlanGivesTheSameBitsAndANewPatternIsReadAgain) {
+  Rng rng(33);
+  const int n = 48, lo = 6, up = 6;
+  Eigen::MatrixXd dense_a, dense_b;
+  BandedMatrix a = HoleyBand(n, lo, up, 0.4, &rng, &dense_a);
+  Eigen::MatrixXd b(n, 3);
+  for (int i = 0; i < b.size(); ++i) b(i) = rng.uniform(-1, 1);
+  // Reference: a fresh matrix, the pattern read by factorize().
+  BandedMatrix fresh = a;
+  ASSERT_TRUE(fresh.factorize());
+  Eigen::MatrixXd x_ref = b;
+  fresh.solve(x_ref);
+  EXPECT_LT((dense_a * x_ref - b).norm(), 1e-12);
+  // Same pattern, other values: factorised once (plan built), then refilled with a's values and
+  // factorised with the plan reused: the same bits as the fresh factorisation.
+  BandedMatrix reuse(n, lo, up);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j)
+      if (dense_a(i, j) != 0.0) reuse(i, j) = (i == j) ? 20.0 : rng.uniform(-1, 1);
+  ASSERT_TRUE(reuse.factorize());
+  reuse.reset(n, lo, up);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) reuse(i, j) = dense_a(i, j);
+  ASSERT_TRUE(reuse.factorize(true));
+  Eigen::MatrixXd x = b, y = b, y_ref = b;
+  reuse.solve(x);
+  reuse.solve_transposed(y);
+  fresh.solve_transposed(y_ref);
+  for (int i = 0; i < x.size(); ++i) {
+    EXPECT_EQ(x(i), x_ref(i)) << i;
+    EXPECT_EQ(y(i), y_ref(i)) << i;
+  }
+  // A sub-pattern (some of a's entries zeroed) with the plan reused still solves exactly.
+  reuse.reset(n, lo, up);
+  Eigen::MatrixXd dense_sub = dense_a;
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) {
+      if (i != j && rng.uniform() < 0.3) dense_sub(i, j) = 0.0;
+      reuse(i, j) = dense_sub(i, j);
+    }
+  ASSERT_TRUE(reuse.factorize(true));
+  x = b;
+  reuse.solve(x);
+  EXPECT_LT((dense_sub * x - b).norm(), 1e-12);
+  // A denser pattern, not reused: factorize() reads it again and solves exactly.
+  BandedMatrix denser = HoleyBand(n, lo, up, 0.9, &rng, &dense_b);
+  reuse.reset(n, lo, up);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) reuse(i, j) = dense_b(i, j);
+  ASSERT_TRUE(reuse.factorize());
+  ASSERT_TRUE(denser.factorize());
+  x = b;
+  Eigen::MatrixXd x_denser = b;
+  reuse.solve(x);
+  denser.solve(x_denser);
+  EXPECT_LT((dense_b * x - b).norm(), 1e-12);
+  for (int i = 0; i < x.size(); ++i) EXPECT_EQ(x(i), x_denser(i)) << i;
+}
+
+TEST(Minco, NewDurationsOnAReusedObjectGiveTheBitsOfAFreshOne) {
+  // The elimination plan is kept across calls with new durations: the coefficients must be those of
+  // a fresh object (which reads the pattern), bit for bit, for both orders.
+  Rng rng(41);
+  for (int n : {1, 2, 8, 13}) {
+    Eigen::Matrix3Xd q(3, n - 1);
+    for (int i = 0; i < q.size(); ++i) q(i) = rng.uniform(-3, 3);
+    Minco<3>::Boundary h3, t3;
+    Minco<4>::Boundary h4, t4;
+    for (int i = 0; i < h3.size(); ++i) h3(i) = rng.uniform(-3, 3), t3(i) = rng.uniform(-3, 3);
+    for (int i = 0; i < h4.size(); ++i) h4(i) = rng.uniform(-3, 3), t4(i) = rng.uniform(-3, 3);
+    Minco<3> used3;
+    Minco<4> used4;
+    used3.set_conditions(h3, t3, n);
+    used4.set_conditions(h4, t4, n);
+    for (int call = 0; call < 5; ++call) {
+      Eigen::VectorXd t(n);
+      for (int i = 0; i < n; ++i) t(i) = rng.uniform(0.3, 3.0);
+      ASSERT_TRUE(used3.set_parameters(q, t));
+      ASSERT_TRUE(used4.set_parameters(q, t));
+      Minco<3> fresh3;
+      Minco<4> fresh4;
+      fresh3.set_conditions(h3, t3, n);
+      fresh4.set_conditions(h4, t4, n);
+      ASSERT_TRUE(fresh3.set_parameters(q, t));
+      ASSERT_TRUE(fresh4.set_parameters(q, t));
+      for (int i = 0; i < used3.coeffs().size(); ++i) ASSERT_EQ(used3.coeffs()(i), fresh3.coeffs()(i)) << n;
+      for (int i = 0; i < used4.coeffs().size(); ++i) ASSERT_EQ(used4.coeffs()(i), fresh4.coeffs()(i)) << n;
+    }
+  }
+}
+
 TEST(Minco, RejectsNonPositiveDurations) {
   Minco<3> m;
   m.set_conditions(Minco<3>::Boundary::Zero(), Minco<3>::Boundary::Zero(), 2);
