@@ -1,6 +1,9 @@
 // CIRI polytopes: seed containment, the exact clearance guarantee, failure statuses.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstring>
+
 #include "spot/corridor/ciri.hpp"
 #include "spot/corridor/ellipsoid.hpp"
 #include "test_util.hpp"
@@ -46,6 +49,45 @@ TEST(Ciri, PolytopeContainsSeedAndEveryPointIsARobotRadiusOutside) {
     for (const Vec3& p : pts) ASSERT_GE(r.polytope.max_violation(p), opt.robot_radius_m - 1e-9) << "trial " << trial;
   }
   EXPECT_GT(built, 450);
+}
+
+// The planes of 40 random scenes (200 to 3 200 points, a cleared tube around the seed), hashed bit
+// for bit: the hash was recorded with the earlier plane generation (every point sorted by its
+// ellipsoid distance, then kept or dropped in that order), which the nearest-remaining-point pass
+// must reproduce exactly (same planes, same order).
+TEST(Ciri, PlanesOfRandomScenesMatchTheRecordedHashOfTheSortedPass) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of the doubles
+  auto mix = [&](double v) {
+    unsigned char bytes[8];
+    std::memcpy(bytes, &v, 8);
+    for (unsigned char c : bytes) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  };
+  Rng rng(2024);
+  int ok = 0;
+  for (int scene = 0; scene < 40; ++scene) {
+    std::vector<Vec3> pts;
+    const int n = 200 + static_cast<int>(rng.uniform_int(3000));
+    for (int i = 0; i < n; ++i) pts.push_back(Vec3{rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(-2, 2)});
+    const Vec3 a{rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0};
+    const Vec3 b = a + Vec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.2, 0.2)};
+    std::vector<Vec3> kept;
+    for (const Vec3& p : pts) {
+      if (SegmentDistance(a, b, p) > 0.8) kept.push_back(p);
+    }
+    CorridorOptions o;
+    const PolytopeResult r = BuildPolytope(a, b, kept, SeedBox(a, b, o), o);
+    mix(static_cast<double>(r.status));
+    ok += r.status == CorridorStatus::kSuccess ? 1 : 0;
+    for (int i = 0; i < r.polytope.A.size(); ++i) mix(r.polytope.A(i));
+    for (int i = 0; i < r.polytope.b.size(); ++i) mix(r.polytope.b(i));
+  }
+  EXPECT_EQ(ok, 40);
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  EXPECT_STREQ(text, "1b83dd34a621bb0c");
 }
 
 TEST(Ciri, PolytopeIsLargeInOpenSpace) {
