@@ -135,9 +135,11 @@ struct StRrtStar::Impl {
     return edge_clear(map, i.p, i.t_s, j.p, j.t_s);
   }
 
+  // Leaves of 8 nodes: BM_SpotInitialCycle measured 79.9 / 75.4 / 73.6 / 74.0 M instructions at
+  // leaf sizes 32 / 16 / 8 / 4 (the 32-nearest searches dominate the index's cost).
   void rebuild_index() {
     cloud.time_scale = opt.tree_speed_mps;
-    tree = std::make_unique<NodeTree>(4, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16),
+    tree = std::make_unique<NodeTree>(4, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(8),
                                       std::size_t{1} << 24);
   }
   void add_to_index(int id) {
@@ -280,13 +282,17 @@ struct StRrtStar::Impl {
   // (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample).
   Vec3 in_spheroid(Rng& rng, const Vec3& a, const Vec3& b, double major) const {
     const SpheroidFrame& f = frame_of(a, b);
-    const double nz = rng.normal();  // z, y, x: see in_box
-    const double ny = rng.normal();
-    const double nx = rng.normal();
-    Vec3 x(nx, ny, nz);
-    const double n = x.norm();
-    if (n < 1e-12) x = Vec3(1, 0, 0); else x /= n;
-    x *= std::cbrt(rng.uniform());
+    // Uniform in the unit ball by rejection from the cube [-1, 1]^3 (pi / 6 of the draws are kept):
+    // about 5.7 uniforms and no transcendental per point. The normal direction times a cube root
+    // (the same distribution) took three Box-Muller normals (log, cos, sqrt each) and a cbrt per
+    // draw, about a tenth of an Initial cycle's instructions (about 12 000 draws per cycle).
+    Vec3 x;
+    do {
+      const double uz = rng.uniform(-1.0, 1.0);  // z, y, x: see in_box
+      const double uy = rng.uniform(-1.0, 1.0);
+      const double ux = rng.uniform(-1.0, 1.0);
+      x = Vec3(ux, uy, uz);
+    } while (x.squaredNorm() > 1.0);
     const double r1 = 0.5 * major;
     const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
     const Vec3 scaled(r1 * x.x(), r2 * x.y(), r2 * x.z());
