@@ -9,7 +9,7 @@ A benchmark present in several files is taken from the last one that has it (a p
 their targets, then the replay benchmarks (the figures of record for planning cost), then issue 13's
 table. --trials (a paper campaign's trials.csv) adds the per-call planning time at 30 obstacles and
 SUPER's cost per trial; --campaign-wall-s the wall time of the whole scenarios/paper.yaml with
---jobs 2; --gcopter-minco-ns GCOPTER's time for the same MINCO solve as BM_MincoSolve<3>/8 (new
+--jobs 2; --gcopter-minco-ns GCOPTER's time for the same MINCO solve as BM_MincoSolveNewDurations<3>/8 (new
 durations every call), measured side by side; --super-trial-baseline-s the baseline build's mean
 wall_s of a super-5 trial at 30 obstacles; --super-replay-baseline-ms the baseline build's
 BM_Replay/super_5 CPU time. A figure whose input is not given is marked "not measured".
@@ -118,14 +118,14 @@ def issue24_table(medians, counters, trials_rows, trials_path, args):
         out.append("| SPOT per-call max, 30-obstacle paper trials | at most 50 ms | not measured (pass --trials) | |")
     if "max_ms" in rep:
         out.append(f"| SPOT per-call max, CPU, replayed trial (`BM_Replay/spot`) | at most 50 ms | {rep['max_ms']:.1f} ms | {met(rep['max_ms'] <= 50.0)} |")
-    minco = medians.get("BM_MincoSolve<3>/8")
+    minco = medians.get("BM_MincoSolveNewDurations<3>/8")
     if minco is not None and args["gcopter_minco_ns"] is not None:
         ratio = minco / args["gcopter_minco_ns"]
-        out.append(f"| MINCO with new durations (`BM_MincoSolve<3>/8`) vs GCOPTER ({args['gcopter_minco_ns']:.1f} ns side by side) "
+        out.append(f"| MINCO with new durations (`BM_MincoSolveNewDurations<3>/8`) vs GCOPTER ({args['gcopter_minco_ns']:.1f} ns side by side) "
                    f"| ratio at most 1.00 | {fmt_time(minco, 'ns')}, ratio {ratio:.2f} | {met(ratio <= 1.0)} |")
     else:
         now = fmt_time(minco, "ns") if minco is not None else "not run"
-        out.append(f"| MINCO with new durations (`BM_MincoSolve<3>/8`) vs GCOPTER | ratio at most 1.00 | {now}; ratio not measured (pass --gcopter-minco-ns) | |")
+        out.append(f"| MINCO with new durations (`BM_MincoSolveNewDurations<3>/8`) vs GCOPTER | ratio at most 1.00 | {now}; ratio not measured (pass --gcopter-minco-ns) | |")
     sup = per_method_plan_ms(trials_rows).get("super-5") if trials_rows else None
     base = args["super_trial_baseline_s"]
     if sup and sup[2] is not None and base is not None:
