@@ -358,14 +358,14 @@ TEST(SuperBackup, AStopFixedByThePolytopeLengthIsTriedOnceAndGivesTheSingleAttem
   }
 }
 
-TEST(SuperMethod, OptimizerDefaultsToLiblbfgsAndAnUnknownNameIsRejected) {
+TEST(SuperMethod, OptimizerDefaultsToNloptAndAnUnknownNameIsRejected) {
   for (const MethodDescriptor& d : {Super5Method(), Super1Method()}) {
     const auto it = std::find_if(d.options.begin(), d.options.end(), [](const OptionDecl& o) { return o.name == "optimizer"; });
     ASSERT_NE(it, d.options.end()) << d.name;
-    EXPECT_EQ(std::get<std::string>(it->default_value), "liblbfgs") << d.name;
+    EXPECT_EQ(std::get<std::string>(it->default_value), "nlopt") << d.name;
     ASSERT_TRUE(d.check);
     std::string option;
-    EXPECT_EQ(d.check(ResolveOptions(d, {{"optimizer", std::string("nlopt")}}), &option), "");
+    EXPECT_EQ(d.check(ResolveOptions(d, {{"optimizer", std::string("liblbfgs")}}), &option), "");
     EXPECT_EQ(d.check(ResolveOptions(d, {{"optimizer", std::string("lbfgspp")}}), &option), "");
     EXPECT_NE(d.check(ResolveOptions(d, {{"optimizer", std::string("bfgs")}}), &option), "");
     EXPECT_EQ(option, "optimizer");

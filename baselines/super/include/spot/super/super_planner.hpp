@@ -88,10 +88,11 @@ struct SuperOptions {
   int astar_max_expansions = 60000;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
-  // The L-BFGS implementation of the exploratory and backup optimisations: "liblbfgs" (default:
-  // the lineage of the L-BFGS in SUPER's own code, and it never gives up without progress on the
-  // recorded SUPER problems, results/bench/optimizer.md), "lbfgspp" or "nlopt".
-  std::string optimizer = "liblbfgs";
+  // The L-BFGS implementation of the exploratory and backup optimisations: "nlopt" (default: the
+  // one results/paper was made with), "liblbfgs" (the lineage of the L-BFGS in SUPER's own code; it
+  // never gives up without progress on the recorded SUPER problems, but it changes SUPER's verdicts
+  // in the paper campaign, docs/baselines.md "SUPER", so it is not the default yet) or "lbfgspp".
+  std::string optimizer = "nlopt";
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
