@@ -92,7 +92,7 @@ def met(ok):
     return "yes" if ok else "no"
 
 
-def issue24_table(medians, counters, trials_rows, trials_path, args):
+def issue24_table(medians, counters, per_method, trials_path, args):
     """The figures of issue 24 with their targets (rows of a Markdown table)."""
     out = ["## Issue 24 figures\n",
            "| figure | target | now | met |",
@@ -110,7 +110,7 @@ def issue24_table(medians, counters, trials_rows, trials_path, args):
     hq = medians.get("BM_HashGridQuery/30")
     out.append("| hash-grid query (`BM_HashGridQuery/30`) | at most 150.0 ns | "
                + (f"{fmt_time(hq, 'ns')} | {met(hq <= 150.0)} |" if hq is not None else "not run | |"))
-    fig = per_method_plan_ms(trials_rows).get("spot") if trials_rows else None
+    fig = per_method.get("spot")
     if fig:
         out.append(f"| SPOT per-call max, 30-obstacle paper trials ({fig[3]} trials of {trials_path}) | at most 50 ms | "
                    f"{fig[1]:.1f} ms | {met(fig[1] <= 50.0)} |")
@@ -126,7 +126,7 @@ def issue24_table(medians, counters, trials_rows, trials_path, args):
     else:
         now = fmt_time(minco, "ns") if minco is not None else "not run"
         out.append(f"| MINCO with new durations (`BM_MincoSolveNewDurations<3>/8`) vs GCOPTER | ratio at most 1.00 | {now}; ratio not measured (pass --gcopter-minco-ns) | |")
-    sup = per_method_plan_ms(trials_rows).get("super-5") if trials_rows else None
+    sup = per_method.get("super-5")
     base = args["super_trial_baseline_s"]
     if sup and sup[2] is not None and base is not None:
         out.append(f"| super-5 mean wall_s per 30-obstacle trial ({sup[3]} trials) vs baseline {base:.3g} s | at most a third ({base / 3:.3g} s) "
@@ -149,7 +149,7 @@ def issue24_table(medians, counters, trials_rows, trials_path, args):
     return out
 
 
-def replay_table(medians, counters, trials_rows):
+def replay_table(medians, counters, per_method):
     out = ["\n## Replay benchmarks (figures of record)\n",
            "Each replays a real 30-obstacle paper trial's recorded plan requests (bench/micro/data/replay/<method>.spotreq, "
            "recorded by `spot_record_requests`) through a fresh planner of this build. Open loop: the requests "
@@ -171,25 +171,24 @@ def replay_table(medians, counters, trials_rows):
             continue
         out.append(f"| `{name}` | {fmt_time(medians[name], 'ns')} | {c.get('calls', 0):.0f} | {c.get('median_ms', 0):.2f} ms | "
                    f"{c.get('max_ms', 0):.2f} ms | {mode_cell(c, 'initial')} | {mode_cell(c, 'incremental')} | {mode_cell(c, 'backup')} | {mode_cell(c, 'hover')} |")
-    if trials_rows:
+    if per_method:
         out.append("\nThe same methods in the trials at 30 obstacles (wall time per call, from trials.csv):\n")
         out.append("| method | trials | median of trial medians | max | mean wall_s per trial |")
         out.append("|---|---|---|---|---|")
-        for m, f in sorted(per_method_plan_ms(trials_rows).items()):
+        for m, f in sorted(per_method.items()):
             wall = f"{f[2]:.3g} s" if f[2] is not None else "-"
             out.append(f"| {m} | {f[3]} | {f[0]:.1f} ms | {f[1]:.1f} ms | {wall} |")
     return out
 
 
-def plan_ms_figures(path):
+def plan_ms_figures(rows):
     """Median of the per-trial plan_ms_median and max of plan_ms_max over SPOT rows at 30 obstacles."""
     med, mx = [], []
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            if r.get("obstacles") != "30" or not r.get("plan_ms_median") or not r.get("method", "").startswith("spot"):
-                continue
-            med.append(float(r["plan_ms_median"]))
-            mx.append(float(r["plan_ms_max"]))
+    for r in rows:
+        if r.get("obstacles") != "30" or not r.get("plan_ms_median") or not r.get("method", "").startswith("spot"):
+            continue
+        med.append(float(r["plan_ms_median"]))
+        mx.append(float(r["plan_ms_max"]))
     if not med:
         return None
     return statistics.median(med), max(mx), len(med)
@@ -244,8 +243,9 @@ def main(argv):
         counters[b.get("run_name", b["name"])] = {k: v for k, v in b.items() if isinstance(v, (int, float))}
     args["campaign_wall_s"] = wall_s
     trials_rows = read_trials(trials) if trials else None
-    print("\n".join(issue24_table(medians, counters, trials_rows, trials, args)))
-    print("\n".join(replay_table(medians, counters, trials_rows)))
+    per_method = per_method_plan_ms(trials_rows) if trials_rows else {}
+    print("\n".join(issue24_table(medians, counters, per_method, trials, args)))
+    print("\n".join(replay_table(medians, counters, per_method)))
     print()
     print("## Issue 13 figures (CPU medians)\n")
     print("| figure | before the issue | target | now | met |")
@@ -257,7 +257,7 @@ def main(argv):
         target_s = "-" if target is None else f"at most {fmt_time(target, 'ns')}"
         print(f"| `{name}` | {before} | {target_s} | {now_s} | {met} |")
     if trials:
-        fig = plan_ms_figures(trials)
+        fig = plan_ms_figures(trials_rows)
         if fig:
             print(f"| plan_ms, 30-obstacle paper trials ({fig[2]} trials of {trials}) | median of trial medians 22 ms, max 301 ms | median at most 5 ms, max at most 50 ms | median {fig[0]:.1f} ms, max {fig[1]:.1f} ms | {'yes' if fig[0] <= 5 and fig[1] <= 50 else 'no'} |")
     else:

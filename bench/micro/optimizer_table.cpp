@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,15 +26,6 @@ using namespace spot;
 using bench_micro::SolveFigures;
 
 constexpr LbfgsBackend kBackends[] = {LbfgsBackend::kNlopt, LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp};
-
-bool ParseBackend(const std::string& s, LbfgsBackend* out) {
-  for (LbfgsBackend b : kBackends)
-    if (s == to_string(b)) {
-      *out = b;
-      return true;
-    }
-  return false;
-}
 
 
 int Usage(const char* message) {
@@ -56,7 +48,9 @@ int main(int argc, char** argv) {
       path = argv[++i];
     } else if (a == "--only" && i + 2 < argc) {
       only_method = argv[++i];
-      if (!ParseBackend(argv[++i], &only_backend)) return Usage("unknown backend (nlopt, liblbfgs, lbfgspp)");
+      const std::optional<LbfgsBackend> named = LbfgsBackendNamed(argv[++i]);
+      if (!named) return Usage("unknown backend (nlopt, liblbfgs, lbfgspp)");
+      only_backend = *named;
     } else {
       return Usage(("unexpected argument " + a).c_str());
     }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "request_replay.hpp"
+#include "spot/bench/number_text.hpp"
 #include "spot/bench/trial.hpp"
 #include "spot/loop/closed_loop.hpp"
 #include "spot/scenario/scenario_io.hpp"
@@ -27,10 +28,9 @@ namespace {
 
 using namespace spot;
 
-bool ParseCount(const char* text, long lo, long hi, long* out) {
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (!end || *end != '\0' || v < lo || v > hi) return false;
+bool ParseCount(const char* text, int lo, int hi, int* out) {
+  int v = 0;
+  if (!bench::ParseInt(text, &v) || v < lo || v > hi) return false;
   *out = v;
   return true;
 }
@@ -48,10 +48,10 @@ int Usage(const std::string& message) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> positional;
-  long obstacles = 30, trial = 0, max_calls = 0, max_bytes = 2000000;
+  int obstacles = 30, trial = 0, max_calls = 0, max_bytes = 2000000;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    long* target = a == "--obstacles"   ? &obstacles
+    int* target = a == "--obstacles"   ? &obstacles
                    : a == "--trial"     ? &trial
                    : a == "--max-calls" ? &max_calls
                    : a == "--max-bytes" ? &max_bytes
@@ -77,8 +77,8 @@ int main(int argc, char** argv) {
   c.method.name = positional[1];
   const std::string invalid = methods.validate(c.method);
   if (!invalid.empty()) return Usage(invalid);
-  c.obstacles = static_cast<int>(obstacles);
-  c.trial = static_cast<int>(trial);
+  c.obstacles = obstacles;
+  c.trial = trial;
   c.seed = scenario::TrialSeed(spec.campaign.seed, spec.name, c.obstacles, c.trial);
   c.methods = &methods;
   std::string error;

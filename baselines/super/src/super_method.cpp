@@ -28,7 +28,7 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       [](const SuperOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
   out.check = [](const OptionValues& v, std::string* option) -> std::string {
     const auto it = v.find("optimizer");
-    if (it == v.end() || SuperOptimizer(std::get<std::string>(it->second))) return "";
+    if (it == v.end() || LbfgsBackendNamed(std::get<std::string>(it->second))) return "";
     *option = "optimizer";
     return "unknown optimizer '" + std::get<std::string>(it->second) + "' (liblbfgs, lbfgspp or nlopt)";
   };

@@ -70,12 +70,6 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
 
 }  // namespace
 
-std::optional<LbfgsBackend> SuperOptimizer(const std::string& name) {
-  for (LbfgsBackend b : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp, LbfgsBackend::kNlopt})
-    if (name == to_string(b)) return b;
-  return std::nullopt;
-}
-
 SuperOptions Super5Options() { return SuperOptions{}; }
 
 SuperOptions Super1Options() {
@@ -237,7 +231,7 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
 }
 
 SuperPlanner::SuperPlanner(SuperOptions options) : options_(std::move(options)) {
-  const std::optional<LbfgsBackend> backend = SuperOptimizer(options_.optimizer);
+  const std::optional<LbfgsBackend> backend = LbfgsBackendNamed(options_.optimizer);
   if (!backend) throw std::invalid_argument("SUPER: unknown optimizer '" + options_.optimizer + "'");
   backend_ = *backend;
 }

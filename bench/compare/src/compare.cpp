@@ -17,6 +17,7 @@
 #include "spot/campaign/meta.hpp"
 #include "spot/campaign/csv.hpp"
 #include "spot/campaign/tables.hpp"
+#include "spot/compare/equivalence.hpp"
 
 namespace spot::compare {
 
@@ -282,14 +283,6 @@ bool ReadCampaign(const std::string& dir, CampaignData* c, std::string* error) {
 
 std::string Num(double v, int decimals) { return bench::FixedText(v, decimals); }
 
-std::string PText(double p) {
-  if (p < 0.0001) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.1e", p);
-    return buf;
-  }
-  return Num(p, 4);
-}
 
 std::string CellName(const std::string& cell) { return cell.empty() ? "-" : cell; }
 
@@ -304,11 +297,11 @@ std::string MetricCell(const MetricComparison& m, int decimals) {
   if (m.n == 0) return "-";
   std::string s = Num(m.median.median, decimals) + " [" + Num(m.median.lo, decimals) + ", " +
                   Num(m.median.hi, decimals) + "]" + (m.median.covered ? "" : "*");
-  s += m.test.n_nonzero == 0 ? " p=1" : " p=" + PText(m.test.p) + " (" + PText(m.p_holm) + ")";
+  s += m.test.n_nonzero == 0 ? " p=1" : " p=" + PValueText(m.test.p) + " (" + PValueText(m.p_holm) + ")";
   return s;
 }
 
-std::string Markdown(const CompareResult& r) {
+std::string Markdown(const CompareResult& r, const Equivalence* equivalence) {
   std::ostringstream o;
   o << "# Paired comparison\n\n";
   for (const CampaignData& c : r.campaigns) {
@@ -324,7 +317,7 @@ std::string Markdown(const CompareResult& r) {
     o << "| " << CellName(c.cell) << " | " << c.obstacles << " | " << c.a << " | " << c.b << " | " << c.n << " | "
       << c.success_a << " | " << c.success_b << " | " << c.only_a << " | " << c.only_b << " | "
       << Num(100.0 * c.difference, 1) << " % [" << Num(100.0 * c.difference_ci.lo, 1) << ", "
-      << Num(100.0 * c.difference_ci.hi, 1) << "] | " << PText(c.p) << " | " << PText(c.p_holm) << " |\n";
+      << Num(100.0 * c.difference_ci.hi, 1) << "] | " << PValueText(c.p) << " | " << PValueText(c.p_holm) << " |\n";
   o << "\n## Where both succeed (A - B): median [95% CI] p (p Holm)\n\n";
   o << "| cell | obstacles | A | B | both ok | path length (m) | flight time (s) | replans | backups |\n";
   o << "|---|---:|---|---|---:|---|---|---|---|\n";
@@ -343,6 +336,7 @@ std::string Markdown(const CompareResult& r) {
     o << "| " << CellName(c.cell) << " | " << c.obstacles << " | " << c.a << " | " << c.b << " | "
       << (c.transitions.empty() ? "none" : TransitionsText(c)) << " | " << (trials.empty() ? "-" : trials) << " |\n";
   }
+  if (equivalence) o << EquivalenceMarkdown(*equivalence);
   return o.str();
 }
 
@@ -380,7 +374,7 @@ std::string Csv(const CompareResult& r) {
   return o.str();
 }
 
-std::string Json(const CompareResult& r) {
+std::string Json(const CompareResult& r, const Equivalence* equivalence) {
   json j;
   j["methods"] = MethodStatement();
   j["campaigns"] = json::array();
@@ -415,10 +409,20 @@ std::string Json(const CompareResult& r) {
       x["discordant"].push_back({{"trial", d.trial}, {"seed", d.seed}, {"a", d.outcome_a}, {"b", d.outcome_b}});
     j["comparisons"].push_back(std::move(x));
   }
+  if (equivalence) j["equivalence"] = EquivalenceJson(*equivalence);
   return j.dump(2) + "\n";
 }
 
 }  // namespace
+
+std::string PValueText(double p) {
+  if (p < 0.0001) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1e", p);
+    return buf;
+  }
+  return Num(p, 4);
+}
 
 std::string MethodStatement() {
   return "Pairs: the trials of A and B with the same cell, obstacle count and trial index (the same world and "
@@ -440,11 +444,11 @@ bool ParseCompareFormat(const std::string& s, CompareFormat* out) {
   return true;
 }
 
-std::string RenderCompare(const CompareResult& result, CompareFormat format) {
+std::string RenderCompare(const CompareResult& result, CompareFormat format, const Equivalence* equivalence) {
   switch (format) {
-    case CompareFormat::kMarkdown: return Markdown(result);
+    case CompareFormat::kMarkdown: return Markdown(result, equivalence);
     case CompareFormat::kCsv: return Csv(result);
-    case CompareFormat::kJson: return Json(result);
+    case CompareFormat::kJson: return Json(result, equivalence);
   }
   return "";
 }

@@ -6,8 +6,6 @@
 #include <memory>
 #include <utility>
 
-#include <nlohmann/json.hpp>
-
 #include "spot/compare/compare.hpp"
 #include "spot/compare/equivalence.hpp"
 
@@ -56,18 +54,8 @@ CLI::App* AddCompareCommand(CLI::App& app, int* exit_code, std::vector<std::stri
       std::cerr << "spotsim: compare: error: " << error << "\n";
       return;
     }
-    if (!v->equivalence) {
-      std::cout << RenderCompare(result, format);
-      return;
-    }
-    const Equivalence e = JudgeEquivalence(result);
-    if (format == CompareFormat::kMarkdown) {
-      std::cout << RenderCompare(result, format) << EquivalenceMarkdown(e);
-    } else {
-      nlohmann::json j = nlohmann::json::parse(RenderCompare(result, format));
-      j["equivalence"] = nlohmann::json::parse(EquivalenceJson(e));
-      std::cout << j.dump(2) << "\n";
-    }
+    const Equivalence e = v->equivalence ? JudgeEquivalence(result) : Equivalence{};
+    std::cout << RenderCompare(result, format, v->equivalence ? &e : nullptr);
   });
   return cmd;
 }

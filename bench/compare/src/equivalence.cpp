@@ -4,7 +4,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
 #include <sstream>
 
 #include "spot/bench/number_text.hpp"
@@ -20,15 +19,6 @@ const MetricComparison* FindMetric(const Comparison& c, const std::string& name)
 }
 
 std::string Pct(double v) { return bench::FixedText(100.0 * v, 1); }
-
-std::string P(double p) {
-  if (p < 0.0001) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.1e", p);
-    return buf;
-  }
-  return bench::FixedText(p, 4);
-}
 
 }  // namespace
 
@@ -72,8 +62,8 @@ std::string EquivalenceMarkdown(const Equivalence& e) {
     const Comparison& c = *r.comparison;
     o << "| " << (c.cell.empty() ? "-" : c.cell) << " | " << c.obstacles << " | " << c.a << " | " << c.b << " | " << c.n
       << " | " << Pct(r.rate_a) << " % [" << Pct(r.wilson_a.lo) << ", " << Pct(r.wilson_a.hi) << "] | " << Pct(r.rate_b)
-      << " % | " << (r.b_inside ? "yes" : "no") << " | " << P(c.p_holm) << " (" << P(c.p) << ") | " << P(r.p_length_holm)
-      << " (" << P(r.p_length) << ") | " << P(r.p_time_holm) << " (" << P(r.p_time) << ") | "
+      << " % | " << (r.b_inside ? "yes" : "no") << " | " << PValueText(c.p_holm) << " (" << PValueText(c.p) << ") | " << PValueText(r.p_length_holm)
+      << " (" << PValueText(r.p_length) << ") | " << PValueText(r.p_time_holm) << " (" << PValueText(r.p_time) << ") | "
       << (r.keeps ? "kept" : "changed") << " |\n";
   }
   o << "\n" << e.kept << " of " << e.rows.size() << " rows keep their verdict"
@@ -81,7 +71,7 @@ std::string EquivalenceMarkdown(const Equivalence& e) {
   return o.str();
 }
 
-std::string EquivalenceJson(const Equivalence& e) {
+nlohmann::json EquivalenceJson(const Equivalence& e) {
   nlohmann::json j;
   j["alpha"] = e.alpha;
   j["kept"] = e.kept;
@@ -105,7 +95,7 @@ std::string EquivalenceJson(const Equivalence& e) {
                          {"p_time_holm", r.p_time_holm},
                          {"keeps", r.keeps}});
   }
-  return j.dump();
+  return j;
 }
 
 }  // namespace spot::compare

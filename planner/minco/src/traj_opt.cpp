@@ -404,6 +404,12 @@ const char* to_string(LbfgsBackend b) {
   return "unknown";
 }
 
+std::optional<LbfgsBackend> LbfgsBackendNamed(std::string_view name) {
+  for (LbfgsBackend b : {LbfgsBackend::kNlopt, LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp})
+    if (name == to_string(b)) return b;
+  return std::nullopt;
+}
+
 const char* to_string(TrajOptStatus s) {
   switch (s) {
     case TrajOptStatus::kSuccess: return "success";

@@ -104,9 +104,6 @@ struct SuperOptions {
   double map_margin_m = 1.0;
 };
 
-// The backend named by SuperOptions::optimizer (to_string(LbfgsBackend)); nullopt for another name.
-std::optional<LbfgsBackend> SuperOptimizer(const std::string& name);
-
 // Default options of `super-5` (5 m/s) and `super-1` (1 m/s; acceleration and jerk as super-5,
 // docs/baselines.md fixes only the top speed).
 SuperOptions Super5Options();
@@ -170,7 +167,7 @@ class SuperPlanner : public Planner {
 
  private:
   SuperOptions options_;
-  LbfgsBackend backend_ = LbfgsBackend::kLiblbfgs;
+  LbfgsBackend backend_ = TrajOptOptions{}.backend;  // set from options_.optimizer
   std::unique_ptr<OccupancyMap> map_;
   std::optional<SuperPlan> last_plan_;
   double last_stamp_s_ = -1e300;
@@ -193,7 +190,7 @@ class SuperPlanner : public Planner {
 // `backend` minimises it (SuperOptions::optimizer).
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
                                  double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05,
-                                 LbfgsBackend backend = LbfgsBackend::kLiblbfgs);
+                                 LbfgsBackend backend = TrajOptOptions{}.backend);
 
 // Durations of the pieces of a polyline flown from speed v0 to rest with a trapezoidal speed
 // profile (limits vmax, amax), one per segment [s].

@@ -103,7 +103,13 @@ CompareResult CompareMethods(const std::vector<bench::TrialRecord>& rows, const 
 
 enum class CompareFormat { kMarkdown, kCsv, kJson };
 bool ParseCompareFormat(const std::string& s, CompareFormat* out);
-std::string RenderCompare(const CompareResult& result, CompareFormat format);
+struct Equivalence;  // equivalence.hpp
+// With `equivalence` (md and json; csv has no place for it) its section is added: the Markdown
+// table after the others, the JSON object under "equivalence".
+std::string RenderCompare(const CompareResult& result, CompareFormat format, const Equivalence* equivalence = nullptr);
+
+// A p-value as every compare table prints it: 4 decimals, or 1 significant digit below 1e-4.
+std::string PValueText(double p);
 
 // The statement of the methods, as printed with every output.
 std::string MethodStatement();

@@ -6,6 +6,8 @@
 // adjusted ones, so a reader can apply the stricter per-row reading.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <string>
 #include <vector>
 
@@ -31,8 +33,8 @@ struct Equivalence {
 
 Equivalence JudgeEquivalence(const CompareResult& result, double alpha = 0.05);
 
-// The section appended to the Markdown output, and its JSON object.
+// The section RenderCompare adds to the Markdown output, and its JSON object.
 std::string EquivalenceMarkdown(const Equivalence& e);
-std::string EquivalenceJson(const Equivalence& e);  // one JSON object, no trailing newline
+nlohmann::json EquivalenceJson(const Equivalence& e);
 
 }  // namespace spot::compare

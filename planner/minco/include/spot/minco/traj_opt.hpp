@@ -13,7 +13,9 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "spot/core/hpolytope.hpp"
@@ -52,6 +54,8 @@ const char* to_string(TrajOptStatus s);
 enum class LbfgsBackend { kNlopt, kLiblbfgs, kLbfgspp };
 // Name of a backend: "nlopt", "liblbfgs", "lbfgspp".
 const char* to_string(LbfgsBackend b);
+// The backend of that name (to_string's inverse); nullopt for any other text.
+std::optional<LbfgsBackend> LbfgsBackendNamed(std::string_view name);
 
 struct TrajOptProblem;
 struct TrajOptResult;
