@@ -42,7 +42,9 @@ class DenseCellIndex {
   DenseCellIndex(const Index3& lo, const Index3& hi, std::vector<int>* storage) : lo_(lo), ids_(*storage) {
     for (int k = 0; k < 3; ++k) size_[k] = std::max(0, hi[k] - lo[k] + 1);
     const std::size_t n = static_cast<std::size_t>(size_[0]) * size_[1] * size_[2];
-    if (ids_.size() < n) ids_.assign(n, -1);
+    // The box moves with the vehicle and grows by a slice at a time: grow the array by half again
+    // (every new slot -1), not to the exact size, or every search reallocates and fills it.
+    if (ids_.size() < n) ids_.resize(std::max(n, ids_.size() + ids_.size() / 2), -1);
   }
   std::pair<int, bool> emplace(std::uint64_t key, int id) {
     int* slot = find(Unpack(key));
