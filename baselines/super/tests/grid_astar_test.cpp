@@ -126,5 +126,36 @@ TEST(GridAStar, DenseIndexAndWorkspaceGiveTheHashIndexResult) {
   EXPECT_TRUE(std::all_of(workspace.ids.begin(), workspace.ids.end(), [](int id) { return id == -1; }));
 }
 
+TEST(GridAStar, AWorkspaceOfAGrowingBoxIsResizedRarelyAndGivesTheHashIndexResult) {
+  // The passable box follows the vehicle and grows a slice at a time (SUPER's replans): the
+  // workspace array must not be reallocated per search (it was: 71 fills in one super-1 trial),
+  // and the searches must stay those of the hash index.
+  Rng rng(11);
+  Grid g{60, 16, 6, {}};
+  g.blocked.assign(g.nx * g.ny * g.nz, 0);
+  for (auto& b : g.blocked) b = rng.uniform() < 0.2;
+  auto blocked = [&](const Index3& c) { return g.is_blocked(c); };
+  GridAStarWorkspace workspace;
+  int resizes = 0;
+  std::size_t last_size = 0;
+  for (int x_hi = 4; x_hi < 60; ++x_hi) {
+    const Index3 s = {0, 8, 3};
+    const Index3 t = {x_hi, static_cast<int>(rng.uniform_int(16)), static_cast<int>(rng.uniform_int(6))};
+    g.blocked[(s[2] * g.ny + s[1]) * g.nx + s[0]] = 0;
+    GridAStarOptions boxed;
+    boxed.passable_box = std::make_pair(Index3{0, 0, 0}, Index3{x_hi, 15, 5});
+    const GridSearchResult plain = GridAStar(s, t, blocked);
+    const GridSearchResult r = GridAStar(s, t, blocked, boxed, &workspace);
+    EXPECT_EQ(r.status, plain.status);
+    EXPECT_EQ(r.cells, plain.cells);
+    EXPECT_EQ(r.cost, plain.cost);
+    if (workspace.ids.size() != last_size) ++resizes;
+    last_size = workspace.ids.size();
+  }
+  // 56 boxes from 6 to 61 slices: growth by half again needs at most log_1.5(61 / 6) + 1 = 7.
+  EXPECT_LE(resizes, 7);
+  EXPECT_TRUE(std::all_of(workspace.ids.begin(), workspace.ids.end(), [](int id) { return id == -1; }));
+}
+
 }  // namespace
 }  // namespace spot::super
