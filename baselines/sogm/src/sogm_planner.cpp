@@ -98,11 +98,10 @@ StSearchResult SearchSpaceTime(const StOccupancyGrid& grid, const PlanRequest& r
       for (int z = 0; z < dims[2] && all; ++z) all = grid.blocked({x, y, z}, 0) && grid.blocked({x, y, z}, last);
       column_blocked[static_cast<std::size_t>(y) * dims[0] + x] = all ? 1 : 0;
     }
-  const std::vector<double> to_go =
-      ColumnCostToGo(dims[0], dims[1], column_blocked, problem.goal_cells, res, o.search.goal_tolerance_m);
+  // Settled on demand: the search reads the columns around the vehicle, not the far side.
+  ColumnCostToGoField to_go(dims[0], dims[1], column_blocked, problem.goal_cells, res, o.search.goal_tolerance_m);
   problem.cost_to_go_m = [&](const std::array<int, 3>& c) {
-    const int x = std::clamp(c[0], 0, dims[0] - 1), y = std::clamp(c[1], 0, dims[1] - 1);
-    return to_go[static_cast<std::size_t>(y) * dims[0] + x];
+    return to_go.at(std::clamp(c[0], 0, dims[0] - 1), std::clamp(c[1], 0, dims[1] - 1));
   };
   return StAStar(problem, o.search);
 }

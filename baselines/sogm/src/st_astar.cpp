@@ -57,43 +57,72 @@ double StHeuristic(const Cell& c, const StProblem& p, const StAStarOptions& o) {
 
 std::vector<double> ColumnCostToGo(int nx, int ny, const std::vector<std::uint8_t>& blocked, const Vec3& goal_cells,
                                    double resolution_m, double goal_tolerance_m) {
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> dist(static_cast<std::size_t>(nx) * ny, inf);
-  if (nx <= 0 || ny <= 0 || blocked.size() != dist.size()) return dist;
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  auto straight = [&](int x, int y) {
-    const double dx = x + 0.5 - goal_cells.x(), dy = y + 0.5 - goal_cells.y();
-    return std::max(0.0, std::hypot(dx, dy) * resolution_m - goal_tolerance_m);
-  };
-  auto seed = [&](int x, int y) {
-    const int i = y * nx + x;
-    if (blocked[i]) return;
-    const double d = straight(x, y);
-    if (d < dist[i]) { dist[i] = d; open.push({d, i}); }
-  };
-  for (int x = 0; x < nx; ++x) { seed(x, 0); seed(x, ny - 1); }
-  for (int y = 0; y < ny; ++y) { seed(0, y); seed(nx - 1, y); }
-  const int gx = static_cast<int>(std::floor(goal_cells.x())), gy = static_cast<int>(std::floor(goal_cells.y()));
-  if (gx >= 0 && gy >= 0 && gx < nx && gy < ny) seed(gx, gy);
-  const double diag = std::sqrt(2.0) * resolution_m;
-  while (!open.empty()) {
-    const auto [d, i] = open.top();
-    open.pop();
-    if (d > dist[i]) continue;
-    const int x = i % nx, y = i / nx;
+  ColumnCostToGoField field(nx, ny, blocked, goal_cells, resolution_m, goal_tolerance_m);
+  return field.all();
+}
+
+ColumnCostToGoField::ColumnCostToGoField(int nx, int ny, const std::vector<std::uint8_t>& blocked,
+                                         const Vec3& goal_cells, double resolution_m, double goal_tolerance_m)
+    : nx_(std::max(0, nx)), ny_(std::max(0, ny)), blocked_(blocked), goal_cells_(goal_cells), res_(resolution_m),
+      tol_(goal_tolerance_m), diag_(std::sqrt(2.0) * resolution_m),
+      dist_(static_cast<std::size_t>(nx_) * ny_, std::numeric_limits<double>::infinity()),
+      settled_(dist_.size(), 0) {
+  if (nx_ == 0 || ny_ == 0 || blocked_.size() != dist_.size()) return;
+  for (int x = 0; x < nx_; ++x) { seed(x, 0); seed(x, ny_ - 1); }
+  for (int y = 0; y < ny_; ++y) { seed(0, y); seed(nx_ - 1, y); }
+  const int gx = static_cast<int>(std::floor(goal_cells_.x())), gy = static_cast<int>(std::floor(goal_cells_.y()));
+  if (gx >= 0 && gy >= 0 && gx < nx_ && gy < ny_) seed(gx, gy);
+}
+
+void ColumnCostToGoField::seed(int x, int y) {
+  const int i = y * nx_ + x;
+  if (blocked_[static_cast<std::size_t>(i)]) return;
+  const double dx = x + 0.5 - goal_cells_.x(), dy = y + 0.5 - goal_cells_.y();
+  const double d = std::max(0.0, std::hypot(dx, dy) * res_ - tol_);
+  if (d < dist_[static_cast<std::size_t>(i)]) {
+    dist_[static_cast<std::size_t>(i)] = d;
+    open_.push({d, i});
+  }
+}
+
+bool ColumnCostToGoField::step() {
+  while (!open_.empty()) {
+    const auto [d, i] = open_.top();
+    open_.pop();
+    if (d > dist_[static_cast<std::size_t>(i)]) continue;  // a stale entry
+    settled_[static_cast<std::size_t>(i)] = 1;
+    ++settled_count_;
+    const int x = i % nx_, y = i / nx_;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         if (dx == 0 && dy == 0) continue;
         const int X = x + dx, Y = y + dy;
-        if (X < 0 || Y < 0 || X >= nx || Y >= ny) continue;
-        const int j = Y * nx + X;
-        if (blocked[j]) continue;
-        const double nd = d + (dx != 0 && dy != 0 ? diag : resolution_m);
-        if (nd < dist[j]) { dist[j] = nd; open.push({nd, j}); }
+        if (X < 0 || Y < 0 || X >= nx_ || Y >= ny_) continue;
+        const std::size_t j = static_cast<std::size_t>(Y) * nx_ + X;
+        if (blocked_[j]) continue;
+        const double nd = d + (dx != 0 && dy != 0 ? diag_ : res_);
+        if (nd < dist_[j]) {
+          dist_[j] = nd;
+          open_.push({nd, static_cast<int>(j)});
+        }
       }
+    return true;
   }
-  return dist;
+  return false;
+}
+
+double ColumnCostToGoField::at(int x, int y) {
+  const std::size_t i = static_cast<std::size_t>(y) * nx_ + x;
+  if (blocked_.size() != dist_.size() || blocked_[i]) return std::numeric_limits<double>::infinity();
+  while (!settled_[i] && step()) {
+  }
+  return dist_[i];
+}
+
+const std::vector<double>& ColumnCostToGoField::all() {
+  while (step()) {
+  }
+  return dist_;
 }
 
 namespace {

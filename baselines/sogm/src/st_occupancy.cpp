@@ -143,10 +143,39 @@ std::vector<Vec3> StOccupancyGrid::obstacle_points(const Aabb& box, int k0, int 
   k0 = std::max(0, k0);
   k1 = std::min(layers_ - 1, k1);
   static constexpr int kN[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (int k = k0; k <= k1; ++k)
-    for (int z = std::max(0, lo[2]); z <= std::min(dims_[2] - 1, hi[2]); ++z)
-      for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y)
-        for (int x = std::max(0, lo[0]); x <= std::min(dims_[0] - 1, hi[0]); ++x) {
+  const int x0 = std::max(0, lo[0]), x1 = std::min(dims_[0] - 1, hi[0]);
+  const int y0 = std::max(0, lo[1]), y1 = std::min(dims_[1] - 1, hi[1]);
+  const int z0 = std::max(0, lo[2]), z1 = std::min(dims_[2] - 1, hi[2]);
+  // Column store only (every obstacle spans the height): a voxel's value is its column's, so a
+  // body voxel is on the boundary when its column is (a side neighbour outside the grid or not
+  // body) or it is in the bottom or top layer of voxels. Classified once per column, emitted in
+  // the same (k, z, y, x) order as the general loop below.
+  std::vector<std::uint8_t> tag;  // per column of the box: 0 not body, 1 body inside, 2 boundary
+  for (int k = k0; k <= k1; ++k) {
+    if (cells_.empty() && x0 <= x1 && y0 <= y1) {
+      const int w = x1 - x0 + 1;
+      tag.assign(static_cast<std::size_t>(w) * (y1 - y0 + 1), 0);
+      auto body = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < dims_[0] && y < dims_[1] && dynamic_value({x, y, 0}, k) == kBody;
+      };
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          if (body(x, y))
+            tag[static_cast<std::size_t>(y - y0) * w + (x - x0)] =
+                body(x + 1, y) && body(x - 1, y) && body(x, y + 1) && body(x, y - 1) ? 1 : 2;
+      for (int z = z0; z <= z1; ++z) {
+        const bool cap = z == 0 || z == dims_[2] - 1;
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) {
+            const std::uint8_t t = tag[static_cast<std::size_t>(y - y0) * w + (x - x0)];
+            if (t == 2 || (t == 1 && cap)) out.push_back(center_of({x, y, z}));
+          }
+      }
+      continue;
+    }
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
           if (dynamic_value({x, y, z}, k) != kBody) continue;
           bool boundary = false;
           for (const auto& o : kN) {
@@ -155,6 +184,7 @@ std::vector<Vec3> StOccupancyGrid::obstacle_points(const Aabb& box, int k0, int 
           }
           if (boundary) out.push_back(center_of({x, y, z}));
         }
+  }
   for (const Vec3& p : static_points_)
     if (box.contains(p)) out.push_back(p);
   return out;

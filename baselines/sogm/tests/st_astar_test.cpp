@@ -139,5 +139,62 @@ TEST(StAStar, HeuristicIsConsistentAlongEveryPrimitive) {
   }
 }
 
+TEST(ColumnCostToGo, TheLazyFieldAndTheEagerOneAreTheRelaxationFixedPointBitForBit) {
+  // Oracle: Bellman-Ford relaxation (every column, every neighbour, until nothing changes) from the
+  // same seeds reaches the least path sum over all paths, whatever the order. The eager field and
+  // the lazy one read in a random order must equal it exactly, and the lazy one settles no more
+  // columns than the eager search.
+  Rng rng(21);
+  for (int scene = 0; scene < 12; ++scene) {
+    const int nx = 8 + static_cast<int>(rng.uniform_int(30)), ny = 8 + static_cast<int>(rng.uniform_int(30));
+    const double res = 0.1, tol = scene % 3 == 0 ? 0.0 : 0.3;
+    std::vector<std::uint8_t> blocked(static_cast<std::size_t>(nx) * ny, 0);
+    for (auto& b : blocked) b = rng.uniform() < 0.3 ? 1 : 0;
+    // Inside the grid, or outside it (reached through the border).
+    const Vec3 goal(rng.uniform() * (nx + 20) - 10, rng.uniform() * (ny + 20) - 10, 0.0);
+    const double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> want(blocked.size(), inf);
+    auto seed = [&](int x, int y) {
+      const std::size_t i = static_cast<std::size_t>(y) * nx + x;
+      if (!blocked[i]) want[i] = std::min(want[i], std::max(0.0, std::hypot(x + 0.5 - goal.x(), y + 0.5 - goal.y()) * res - tol));
+    };
+    for (int x = 0; x < nx; ++x) { seed(x, 0); seed(x, ny - 1); }
+    for (int y = 0; y < ny; ++y) { seed(0, y); seed(nx - 1, y); }
+    const int gx = static_cast<int>(std::floor(goal.x())), gy = static_cast<int>(std::floor(goal.y()));
+    if (gx >= 0 && gy >= 0 && gx < nx && gy < ny) seed(gx, gy);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int y = 0; y < ny; ++y)
+        for (int x = 0; x < nx; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * nx + x;
+          if (blocked[i] || !std::isfinite(want[i])) continue;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int X = x + dx, Y = y + dy;
+              if ((dx == 0 && dy == 0) || X < 0 || Y < 0 || X >= nx || Y >= ny) continue;
+              const std::size_t j = static_cast<std::size_t>(Y) * nx + X;
+              const double nd = want[i] + (dx != 0 && dy != 0 ? std::sqrt(2.0) * res : res);
+              if (!blocked[j] && nd < want[j]) { want[j] = nd; changed = true; }
+            }
+        }
+    }
+    const std::vector<double> eager = ColumnCostToGo(nx, ny, blocked, goal, res, tol);
+    ColumnCostToGoField lazy(nx, ny, blocked, goal, res, tol);
+    std::size_t finite = 0;
+    for (int q = 0; q < 60; ++q) {
+      const int x = static_cast<int>(rng.uniform_int(nx)), y = static_cast<int>(rng.uniform_int(ny));
+      const std::size_t i = static_cast<std::size_t>(y) * nx + x;
+      ASSERT_EQ(lazy.at(x, y), want[i]) << "scene " << scene << " column " << x << " " << y;
+    }
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      ASSERT_EQ(eager[i], want[i]) << "scene " << scene << " column " << i;
+      finite += std::isfinite(want[i]) ? 1 : 0;
+    }
+    EXPECT_LE(lazy.settled_count(), finite);
+    EXPECT_EQ(lazy.all(), want);
+    EXPECT_EQ(lazy.settled_count(), finite);
+  }
+}
+
 }  // namespace
 }  // namespace spot::sogm

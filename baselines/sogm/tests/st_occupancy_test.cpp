@@ -79,5 +79,72 @@ TEST(StOccupancy, StaticPointsBlockEveryLayerWithinTheRobotRadius) {
   ASSERT_EQ(pts.size(), 1u);
 }
 
+// Oracle of obstacle_points without a static cloud: every body voxel of the box and layers with a
+// 6-neighbour outside the grid or not body, in (k, z, y, x) order, from value() alone.
+std::vector<Vec3> BoundaryBodyVoxels(const StOccupancyGrid& g, const Aabb& box, int k0, int k1) {
+  std::vector<Vec3> out;
+  const Voxel lo = g.voxel_of(box.lo), hi = g.voxel_of(box.hi);
+  const Voxel d = g.dims();
+  auto body = [&](const Voxel& v, int k) {
+    return v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < d[0] && v[1] < d[1] && v[2] < d[2] && g.value(v, k) == kBody;
+  };
+  for (int k = std::max(0, k0); k <= std::min(g.layers() - 1, k1); ++k)
+    for (int z = std::max(0, lo[2]); z <= std::min(d[2] - 1, hi[2]); ++z)
+      for (int y = std::max(0, lo[1]); y <= std::min(d[1] - 1, hi[1]); ++y)
+        for (int x = std::max(0, lo[0]); x <= std::min(d[0] - 1, hi[0]); ++x) {
+          if (!body({x, y, z}, k)) continue;
+          const bool inner = body({x + 1, y, z}, k) && body({x - 1, y, z}, k) && body({x, y + 1, z}, k) &&
+                             body({x, y - 1, z}, k) && body({x, y, z + 1}, k) && body({x, y, z - 1}, k);
+          if (!inner) out.push_back(g.center_of({x, y, z}));
+        }
+  return out;
+}
+
+TEST(StOccupancy, ObstaclePointsAreTheBoundaryBodyVoxelsWithAndWithoutShortObstacles) {
+  // Full-height cylinders only (the column store's path) and with one short box (the 3-D layers'
+  // path): the same points in the same order as the voxel-by-voxel definition.
+  std::uint64_t state = 12345;
+  auto uniform = [&](double a, double b) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return a + (b - a) * static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  StOccupancyOptions opt;
+  opt.half_extent_xy_m = 2.5;
+  std::size_t points[2] = {0, 0};  // per path: the queries did meet obstacles
+  for (int scene = 0; scene < 8; ++scene) {
+    TrackedObstacles obs;
+    for (int i = 0; i < 6; ++i) {
+      TrackedObstacle ob;
+      ob.id = i;
+      ob.center = Vec3(uniform(-2.5, 2.5), uniform(-2.5, 2.5), 2.0);
+      const double diameter = uniform(0.3, 1.2);
+      ob.size = Vec3(diameter, diameter, 20.0);
+      ob.velocity = Vec3(uniform(-1, 1), uniform(-1, 1), 0.0);
+      obs.push_back(ob);
+    }
+    if (scene % 2) {
+      TrackedObstacle low;
+      low.id = 9;
+      low.center = Vec3(uniform(-1, 1), uniform(-1, 1), 1.2);
+      low.size = Vec3(0.8, 0.8, 0.6);
+      obs.push_back(low);
+    }
+    const StOccupancyGrid grid(obs, PointCloud{}, 0.0, Vec3::Zero(), 0.5, 2.5, opt);
+    for (int q = 0; q < 6; ++q) {
+      const Vec3 a(uniform(-3, 3), uniform(-3, 3), uniform(0, 3));
+      const Vec3 b(uniform(-3, 3), uniform(-3, 3), uniform(0, 3));
+      const Aabb box{a.cwiseMin(b), a.cwiseMax(b)};
+      const int k0 = static_cast<int>(uniform(0, 20)), k1 = k0 + static_cast<int>(uniform(0, 8));
+      const std::vector<Vec3> got = grid.obstacle_points(box, k0, k1);
+      const std::vector<Vec3> want = BoundaryBodyVoxels(grid, box, k0, k1);
+      ASSERT_EQ(got.size(), want.size()) << "scene " << scene << " query " << q;
+      points[scene % 2] += got.size();
+      for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], want[i]) << "scene " << scene << " point " << i;
+    }
+  }
+  EXPECT_GT(points[0], 100u);
+  EXPECT_GT(points[1], 100u);
+}
+
 }  // namespace
 }  // namespace spot::sogm

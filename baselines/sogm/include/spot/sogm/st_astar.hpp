@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <queue>
 #include <vector>
 
 #include "spot/core/types.hpp"
@@ -108,6 +109,39 @@ double StHeuristic(const std::array<int, 3>& cell, const StProblem& problem, con
 // Returned per column [m]; unreachable columns get +inf.
 std::vector<double> ColumnCostToGo(int nx, int ny, const std::vector<std::uint8_t>& blocked, const Vec3& goal_cells,
                                    double resolution_m, double goal_tolerance_m);
+
+// The same field, settled on demand: at(x, y) runs the Dijkstra search only until column (x, y)
+// is settled (popped at its final distance) and keeps the search for the next call, so a planner
+// that reads the columns near the vehicle does not pay for the far side of the grid. Every value
+// equals ColumnCostToGo's bit for bit: a settled distance is the least fl-evaluated path sum, which
+// does not depend on when the search pauses nor on how ties are popped. Not thread-safe (at()
+// advances the search).
+class ColumnCostToGoField {
+ public:
+  ColumnCostToGoField(int nx, int ny, const std::vector<std::uint8_t>& blocked, const Vec3& goal_cells,
+                      double resolution_m, double goal_tolerance_m);
+  // Field value of column (x, y), 0 <= x < nx, 0 <= y < ny [m]; +inf when unreachable or blocked.
+  double at(int x, int y);
+  // Every column's value (the search run to its end), y * nx + x [m].
+  const std::vector<double>& all();
+  // Columns settled so far (for tests and benchmarks).
+  std::size_t settled_count() const { return settled_count_; }
+
+ private:
+  using Item = std::pair<double, int>;
+  // Pop one entry and relax its neighbours; false when the search is over.
+  bool step();
+  void seed(int x, int y);
+
+  int nx_ = 0, ny_ = 0;
+  const std::vector<std::uint8_t>& blocked_;
+  Vec3 goal_cells_;
+  double res_ = 0.0, tol_ = 0.0, diag_ = 0.0;
+  std::vector<double> dist_;
+  std::vector<std::uint8_t> settled_;
+  std::size_t settled_count_ = 0;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open_;
+};
 
 // Space-time A* from the start to the cheapest terminal.
 StSearchResult StAStar(const StProblem& problem, const StAStarOptions& options = {});
