@@ -4,6 +4,11 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <tuple>
 
 #include "spot/core/rng.hpp"
 #include "spot/minco/banded.hpp"
@@ -359,6 +364,79 @@ TEST(Minco, NewDurationsOnAReusedObjectGiveTheBitsOfAFreshOne) {
       for (int i = 0; i < used4.coeffs().size(); ++i) ASSERT_EQ(used4.coeffs()(i), fresh4.coeffs()(i)) << n;
     }
   }
+}
+
+// FNV-1a over the bits of doubles.
+struct BitHash {
+  std::uint64_t h = 1469598103934665603ull;
+  void mix(double v) {
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    for (int k = 0; k < 8; ++k) h = (h ^ ((b >> (8 * k)) & 0xffu)) * 1099511628211ull;
+  }
+  std::string text() const {
+    char t[17];
+    std::snprintf(t, sizeof t, "%016llx", static_cast<unsigned long long>(h));
+    return t;
+  }
+};
+
+template <int S>
+void MixMincoCases(Rng& rng, BitHash* hash) {
+  for (int n : {1, 2, 3, 8, 13, 50}) {
+    typename Minco<S>::Boundary head, tail;
+    for (int i = 0; i < head.size(); ++i) head(i) = rng.uniform(-3, 3), tail(i) = rng.uniform(-3, 3);
+    Minco<S> m;
+    m.set_conditions(head, tail, n);
+    Eigen::Matrix3Xd q(3, n - 1);
+    Eigen::VectorXd t(n);
+    for (int call = 0; call < 6; ++call) {
+      for (int i = 0; i < q.size(); ++i) q(i) = rng.uniform(-3, 3);
+      // Calls 3 and 5 keep the durations (the factorisation is reused); the range spans short
+      // and long pieces.
+      if (call != 3 && call != 5)
+        for (int i = 0; i < n; ++i) t(i) = std::exp(rng.uniform(std::log(0.05), std::log(8.0)));
+      ASSERT_TRUE(m.set_parameters(q, t));
+      for (int i = 0; i < m.coeffs().size(); ++i) hash->mix(m.coeffs()(i));
+      Eigen::MatrixX3d gc(m.coeffs().rows(), 3);
+      for (int i = 0; i < gc.size(); ++i) gc(i) = rng.uniform(-1, 1);
+      Eigen::VectorXd gt(n), gt_total;
+      for (int i = 0; i < n; ++i) gt(i) = rng.uniform(-1, 1);
+      m.add_energy_grad_coeffs(&gc);
+      m.add_energy_grad_durations(&gt);
+      Eigen::Matrix3Xd gq;
+      m.propagate_grad(gc, gt, &gq, &gt_total);
+      hash->mix(m.energy());
+      for (int i = 0; i < gq.size(); ++i) hash->mix(gq(i));
+      for (int i = 0; i < gt_total.size(); ++i) hash->mix(gt_total(i));
+    }
+  }
+}
+
+TEST(Minco, CoefficientsAndGradientsMatchTheRecordedHash) {
+  // The bits of coefficients, energy and propagated gradients for both orders, 6 piece counts, new
+  // and kept durations over [0.05, 8] s, and of banded solves of random holey bands (narrow ones and
+  // one wider than the 64-row pattern mask): FNV-1a recorded with the code of main 14c4b32, before
+  // the solves and the elimination followed the exact non-zero pattern. MINCO feeds every planner,
+  // so a change of rounding here would move every trial.
+  Rng rng(2024);
+  BitHash hash;
+  MixMincoCases<3>(rng, &hash);
+  MixMincoCases<4>(rng, &hash);
+  for (const auto& [lo, up, keep] : {std::tuple{6, 6, 0.4}, std::tuple{8, 8, 0.25}, std::tuple{40, 30, 0.3}}) {
+    Eigen::MatrixXd dense;
+    BandedMatrix band = HoleyBand(90, lo, up, keep, &rng, &dense);
+    ASSERT_TRUE(band.factorize());
+    for (int cols : {1, 3}) {
+      Eigen::MatrixXd x(90, cols);
+      for (int i = 0; i < x.size(); ++i) x(i) = rng.uniform(-1, 1);
+      Eigen::MatrixXd y = x;
+      band.solve(x);
+      band.solve_transposed(y);
+      for (int i = 0; i < x.size(); ++i) hash.mix(x(i)), hash.mix(y(i));
+    }
+  }
+  EXPECT_EQ(hash.text(), "550c70b3af9b03f8");
 }
 
 TEST(Minco, RejectsNonPositiveDurations) {
