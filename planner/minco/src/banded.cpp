@@ -2,12 +2,17 @@
 // diagonal entry is a structural pivot (k!, T^(2s-1) or -k!), which keeps the factors inside the band
 // and the work at O(n (lower) (upper)).
 //
-// Why the profile: MINCO's band is mostly structural zeros (a head row has one entry, a waypoint row
-// 2s of 4s + 1). After factorize() the first non-zero of every row of L and the last of every row of
-// U (and the same per column, for the transposed solve) are recorded, and the solves run only over
-// those ranges. Skipped terms are exact zeros (x - 0 * y == x for finite y), so the results are the
-// same as the full-band loops, in the same order; the three right-hand-side columns of MINCO are
-// swept together so the band is read once.
+// Why the exact non-zero pattern: MINCO's band is mostly structural zeros (a head row has one entry,
+// a waypoint row 2s of 4s + 1), and also inside each row's span: row 5 of a minimum-jerk system,
+// after elimination, has U entries in columns 9 and 10 only. A sweep that visits a zero term still
+// waits for that term's unknown, so a solve over contiguous row ranges is one dependency chain
+// through every unknown (each back-substitution row starts with x[i + 1] and ends with a division):
+// that latency, not the instruction count, made the earlier profile-range solve 1.3x slower than
+// GCOPTER's (which tests every entry but subtracts only the non-zero ones). So factorize() records
+// the factors' non-zero entries per row and per column (Sweep) and the solves visit those alone,
+// in ascending column order as before. The elimination likewise updates only the rows with a
+// structurally non-zero multiplier. Every skipped term is x - 0 * y with finite y, which is x (up to
+// the sign of a zero x), so the results are those of the full-band loops, bit for bit.
 #include "spot/minco/banded.hpp"
 
 #include <algorithm>
@@ -19,17 +24,12 @@ namespace spot {
 BandedMatrix::BandedMatrix(int n, int lower, int upper) { reset(n, lower, upper); }
 
 void BandedMatrix::reset(int n, int lower, int upper) {
-  // The profile vectors are only sized here: factorize() sets them (or keeps the plan's).
-  if (n != n_ || lower != lower_ || upper != upper_) plan_ready_ = profile_from_plan_ = false;
+  if (n != n_ || lower != lower_ || upper != upper_) plan_ready_ = sweeps_from_plan_ = false;
   n_ = n;
   lower_ = lower;
   upper_ = upper;
   if (data_.rows() != lower + upper + 1 || data_.cols() != n) data_.resize(lower + upper + 1, n);
   data_.setZero();
-  l_row_first_.resize(static_cast<std::size_t>(n));
-  u_row_last_.resize(static_cast<std::size_t>(n));
-  u_col_first_.resize(static_cast<std::size_t>(n));
-  l_col_last_.resize(static_cast<std::size_t>(n));
 }
 
 bool BandedMatrix::input_pattern(std::vector<std::uint64_t>* mask) const {
@@ -52,41 +52,50 @@ bool BandedMatrix::input_pattern(std::vector<std::uint64_t>* mask) const {
 
 void BandedMatrix::build_plan(const std::vector<std::uint64_t>& mask) {
   // Symbolic LU on the band's non-zero pattern: step k touches the rows i > k with a(i, k) != 0
-  // (their span) and the columns j > k with a(k, j) != 0; every (i, j) of them may fill in.
-  std::vector<std::uint64_t> nz = mask;  // bit (i - j + upper) of column j
+  // and the columns j > k with a(k, j) != 0; every such (i, j) may fill in.
+  std::vector<std::uint64_t>& nz = plan_factor_pattern_;  // bit (i - j + upper) of column j
+  nz = mask;
   auto is_nz = [&](int i, int j) { return (nz[static_cast<std::size_t>(j)] >> (i - j + upper_)) & 1u; };
   plan_steps_.assign(static_cast<std::size_t>(n_), PlanStep{});
+  plan_rows_.clear();
   plan_cols_.clear();
   for (int k = 0; k < n_; ++k) {
     PlanStep& st = plan_steps_[static_cast<std::size_t>(k)];
-    st.i_first = k + 1;
-    st.i_last = k;
-    for (int i = k + 1; i <= std::min(n_ - 1, k + lower_); ++i) {
-      if (!is_nz(i, k)) continue;
-      if (st.i_last < st.i_first) st.i_first = i;
-      st.i_last = i;
-    }
+    st.rows_begin = static_cast<int>(plan_rows_.size());
+    for (int i = k + 1; i <= std::min(n_ - 1, k + lower_); ++i)
+      if (is_nz(i, k)) plan_rows_.push_back(i);
+    st.rows_end = static_cast<int>(plan_rows_.size());
     st.cols_begin = static_cast<int>(plan_cols_.size());
-    if (st.i_last >= st.i_first) {
+    if (st.rows_end > st.rows_begin) {
       for (int j = k + 1; j <= std::min(n_ - 1, k + upper_); ++j) {
         if (!is_nz(k, j)) continue;
         plan_cols_.push_back(j);
-        for (int i = st.i_first; i <= st.i_last; ++i) nz[static_cast<std::size_t>(j)] |= std::uint64_t{1} << (i - j + upper_);
+        for (int r = st.rows_begin; r < st.rows_end; ++r)
+          nz[static_cast<std::size_t>(j)] |= std::uint64_t{1} << (plan_rows_[static_cast<std::size_t>(r)] - j + upper_);
       }
     }
     st.cols_end = static_cast<int>(plan_cols_.size());
   }
-  // Structural profile of the factors (a superset of the exact non-zeros of any input with this
-  // pattern: the extra terms of the solves are exact zeros).
-  plan_u_col_first_.resize(static_cast<std::size_t>(n_));
-  plan_l_col_last_.resize(static_cast<std::size_t>(n_));
+}
+
+template <class NonZero>
+void BandedMatrix::build_sweeps(const NonZero& nz) {
+  const int ld = lower_ + upper_ + 1;
+  auto offset = [&](int i, int j) { return (i - j + upper_) + j * ld; };
+  for (Sweep* s : {&l_rows_, &u_rows_, &u_cols_, &l_cols_}) {
+    s->begin.assign(1, 0);
+    s->terms.clear();
+  }
   for (int i = 0; i < n_; ++i) {
-    int cf = std::max(0, i - upper_);
-    while (cf < i && !is_nz(cf, i)) ++cf;
-    plan_u_col_first_[static_cast<std::size_t>(i)] = cf;
-    int cl = std::min(n_ - 1, i + lower_);
-    while (cl > i && !is_nz(cl, i)) --cl;
-    plan_l_col_last_[static_cast<std::size_t>(i)] = cl;
+    for (int j = std::max(0, i - lower_); j < i; ++j)  // row i of L
+      if (nz(i, j)) l_rows_.terms.push_back({j, offset(i, j)});
+    for (int j = i + 1; j <= std::min(n_ - 1, i + upper_); ++j)  // row i of U
+      if (nz(i, j)) u_rows_.terms.push_back({j, offset(i, j)});
+    for (int j = std::max(0, i - upper_); j < i; ++j)  // column i of U
+      if (nz(j, i)) u_cols_.terms.push_back({j, offset(j, i)});
+    for (int j = i + 1; j <= std::min(n_ - 1, i + lower_); ++j)  // column i of L
+      if (nz(j, i)) l_cols_.terms.push_back({j, offset(j, i)});
+    for (Sweep* s : {&l_rows_, &u_rows_, &u_cols_, &l_cols_}) s->begin.push_back(static_cast<int>(s->terms.size()));
   }
 }
 
@@ -95,17 +104,16 @@ bool BandedMatrix::factorize(bool reuse_plan) {
   // are formed first, then each column j of the trailing block is updated (a(i, j) -= l_ik a(k, j)
   // once per (i, j), the same operation as the row-wise loop, in a cache-friendly order).
   //
-  // The steps follow a plan made from the non-zero pattern of the input (build_plan): the columns
-  // j with a(k, j) == 0 and the rows outside the span of non-zero multipliers are skipped. Every
-  // skipped operation is x - 0 * y or x - l * 0 with finite operands, an identity, so the factors
-  // are those of the full-band loop. Reading the pattern costs about as much as the elimination, so
-  // a caller whose pattern is structural (MINCO's, for every set of durations) reuses the plan;
-  // inputs with a non-finite entry take the full loop.
+  // The steps follow a plan made from the non-zero pattern of the input (build_plan): only the
+  // rows with a structurally non-zero multiplier and the columns j with a(k, j) != 0 are updated.
+  // Reading the pattern costs about as much as the elimination, so a caller whose pattern is
+  // structural (MINCO's, for every set of durations) reuses the plan; inputs with a non-finite
+  // entry take the full loop.
   double* d = data_.data();
   const int ld = lower_ + upper_ + 1;
   bool planned = reuse_plan && plan_ready_;
   if (!planned) {
-    plan_ready_ = profile_from_plan_ = false;
+    plan_ready_ = sweeps_from_plan_ = false;
     if (ld <= 64 && input_pattern(&pattern_scratch_)) {
       build_plan(pattern_scratch_);
       plan_ready_ = planned = true;
@@ -117,19 +125,20 @@ bool BandedMatrix::factorize(bool reuse_plan) {
     double* col_k = d + (upper_ - k) + k * ld;  // col_k[i] = a(i, k)
     if (planned) {
       const PlanStep& st = plan_steps_[static_cast<std::size_t>(k)];
-      if (st.i_last < st.i_first) continue;
-      for (int i = st.i_first; i <= st.i_last; ++i) {
-        if (col_k[i] != 0.0) col_k[i] /= pivot;
+      const int* rows = plan_rows_.data() + st.rows_begin;
+      const int n_rows = st.rows_end - st.rows_begin;
+      for (int r = 0; r < n_rows; ++r) {
+        if (col_k[rows[r]] != 0.0) col_k[rows[r]] /= pivot;
       }
       for (int c = st.cols_begin; c < st.cols_end; ++c) {
         const int j = plan_cols_[static_cast<std::size_t>(c)];
         double* col_j = d + (upper_ - j) + j * ld;
         const double akj = col_j[k];
         if (std::isfinite(akj)) {
-          for (int i = st.i_first; i <= st.i_last; ++i) col_j[i] -= col_k[i] * akj;
+          for (int r = 0; r < n_rows; ++r) col_j[rows[r]] -= col_k[rows[r]] * akj;
         } else {
-          for (int i = st.i_first; i <= st.i_last; ++i)
-            if (col_k[i] != 0.0) col_j[i] -= col_k[i] * akj;
+          for (int r = 0; r < n_rows; ++r)
+            if (col_k[rows[r]] != 0.0) col_j[rows[r]] -= col_k[rows[r]] * akj;
         }
       }
       continue;
@@ -159,91 +168,41 @@ bool BandedMatrix::factorize(bool reuse_plan) {
     }
   }
   if (planned) {
-    // The plan's structural profile (row profiles below are derived from it as for the exact one).
-    if (!profile_from_plan_) {
-      u_col_first_ = plan_u_col_first_;
-      l_col_last_ = plan_l_col_last_;
-      derive_row_profile();
-      profile_from_plan_ = true;
+    // The plan's structural pattern (a superset of the factors' non-zeros for any input inside
+    // the plan's pattern: the extra terms of the solves are exact zeros), built into sweeps once.
+    if (!sweeps_from_plan_) {
+      build_sweeps([&](int i, int j) {
+        return ((plan_factor_pattern_[static_cast<std::size_t>(j)] >> (i - j + upper_)) & 1u) != 0;
+      });
+      sweeps_from_plan_ = true;
     }
     return true;
   }
-  profile_from_plan_ = false;
-  // Profile of the factors (exact zeros outside it). Column i of the band is contiguous: rows
-  // i - upper .. i + lower at d[i * ld + 0 .. ld - 1].
-  for (int i = 0; i < n_; ++i) {
-    const double* col = d + i * ld + upper_ - i;  // col[r] = a(r, i)
-    int cf = std::max(0, i - upper_);
-    while (cf < i && col[cf] == 0.0) ++cf;
-    u_col_first_[i] = cf;
-    int cl = std::min(n_ - 1, i + lower_);
-    while (cl > i && col[cl] == 0.0) --cl;
-    l_col_last_[i] = cl;
-  }
-  derive_row_profile();
+  sweeps_from_plan_ = false;
+  build_sweeps([&](int i, int j) { return d[(i - j + upper_) + j * ld] != 0.0; });
   return true;
-}
-
-void BandedMatrix::derive_row_profile() {
-  // Row profiles from the column ones: a(i, j) != 0 with j < i lies in column j's L range.
-  for (int i = 0; i < n_; ++i) {
-    l_row_first_[i] = i;
-    u_row_last_[i] = i;
-  }
-  for (int j = 0; j < n_; ++j) {
-    for (int i = l_col_last_[j]; i > j; --i) l_row_first_[i] = std::min(l_row_first_[i], j);
-    for (int i = u_col_first_[j]; i < j; ++i) u_row_last_[i] = std::max(u_row_last_[i], j);
-  }
 }
 
 namespace {
 
-// The sweeps of one triangular solve for C right-hand sides at once; column c's operations are
-// exactly those of a single-column sweep, in the same order.
-template <int C>
-void SolveColumns(const double* d, int n, int upper, int ld, const int* l_row_first,
-                  const int* u_row_last, double* const* x) {
-  for (int i = 0; i < n; ++i) {
+// One triangular sweep for C right-hand sides at once: line i (in the sweep's direction) is
+// x[i] = (x[i] - sum over its terms, in ascending index, of v * x[index]) [/ pivot i]. Column c's
+// operations are exactly those of a single-column sweep, in the same order.
+template <int C, bool kForward, bool kDivide, class TermT>
+void RunSweep(const double* d, int n, int upper, int ld, const int* begin, const TermT* terms,
+           double* const* x) {
+  for (int step = 0; step < n; ++step) {
+    const int i = kForward ? step : n - 1 - step;
     double xi[C];
     for (int c = 0; c < C; ++c) xi[c] = x[c][i];
-    for (int j = l_row_first[i]; j < i; ++j) {
-      const double l = d[(i - j + upper) + j * ld];
-      for (int c = 0; c < C; ++c) xi[c] -= l * x[c][j];
+    for (int t = begin[i]; t < begin[i + 1]; ++t) {
+      const double v = d[terms[t].offset];
+      const int j = terms[t].index;
+      for (int c = 0; c < C; ++c) xi[c] -= v * x[c][j];
     }
-    for (int c = 0; c < C; ++c) x[c][i] = xi[c];
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double xi[C];
-    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
-    for (int j = i + 1; j <= u_row_last[i]; ++j) {
-      const double u = d[(i - j + upper) + j * ld];
-      for (int c = 0; c < C; ++c) xi[c] -= u * x[c][j];
-    }
-    const double piv = d[upper + i * ld];
-    for (int c = 0; c < C; ++c) x[c][i] = xi[c] / piv;
-  }
-}
-
-template <int C>
-void SolveTransposedColumns(const double* d, int n, int upper, int ld, const int* u_col_first,
-                            const int* l_col_last, double* const* x) {
-  // A^T = U^T L^T: first U^T z = b (forward), then L^T x = z (backward, unit diagonal).
-  for (int i = 0; i < n; ++i) {
-    double xi[C];
-    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
-    for (int j = u_col_first[i]; j < i; ++j) {
-      const double u = d[(j - i + upper) + i * ld];
-      for (int c = 0; c < C; ++c) xi[c] -= u * x[c][j];
-    }
-    const double piv = d[upper + i * ld];
-    for (int c = 0; c < C; ++c) x[c][i] = xi[c] / piv;
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double xi[C];
-    for (int c = 0; c < C; ++c) xi[c] = x[c][i];
-    for (int j = i + 1; j <= l_col_last[i]; ++j) {
-      const double l = d[(j - i + upper) + i * ld];
-      for (int c = 0; c < C; ++c) xi[c] -= l * x[c][j];
+    if (kDivide) {
+      const double piv = d[upper + i * ld];
+      for (int c = 0; c < C; ++c) xi[c] /= piv;
     }
     for (int c = 0; c < C; ++c) x[c][i] = xi[c];
   }
@@ -252,28 +211,36 @@ void SolveTransposedColumns(const double* d, int n, int upper, int ld, const int
 }  // namespace
 
 void BandedMatrix::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
+  // L y = b (forward, unit diagonal), then U x = y (backward).
   const int ld = lower_ + upper_ + 1;
+  const double* d = data_.data();
   Eigen::Index col = 0;
   for (; col + 3 <= rhs.cols(); col += 3) {
     double* x[3] = {rhs.col(col).data(), rhs.col(col + 1).data(), rhs.col(col + 2).data()};
-    SolveColumns<3>(data_.data(), n_, upper_, ld, l_row_first_.data(), u_row_last_.data(), x);
+    RunSweep<3, true, false>(d, n_, upper_, ld, l_rows_.begin.data(), l_rows_.terms.data(), x);
+    RunSweep<3, false, true>(d, n_, upper_, ld, u_rows_.begin.data(), u_rows_.terms.data(), x);
   }
   for (; col < rhs.cols(); ++col) {
     double* x[1] = {rhs.col(col).data()};
-    SolveColumns<1>(data_.data(), n_, upper_, ld, l_row_first_.data(), u_row_last_.data(), x);
+    RunSweep<1, true, false>(d, n_, upper_, ld, l_rows_.begin.data(), l_rows_.terms.data(), x);
+    RunSweep<1, false, true>(d, n_, upper_, ld, u_rows_.begin.data(), u_rows_.terms.data(), x);
   }
 }
 
 void BandedMatrix::solve_transposed(Eigen::Ref<Eigen::MatrixXd> rhs) const {
+  // A^T = U^T L^T: first U^T z = b (forward), then L^T x = z (backward, unit diagonal).
   const int ld = lower_ + upper_ + 1;
+  const double* d = data_.data();
   Eigen::Index col = 0;
   for (; col + 3 <= rhs.cols(); col += 3) {
     double* x[3] = {rhs.col(col).data(), rhs.col(col + 1).data(), rhs.col(col + 2).data()};
-    SolveTransposedColumns<3>(data_.data(), n_, upper_, ld, u_col_first_.data(), l_col_last_.data(), x);
+    RunSweep<3, true, true>(d, n_, upper_, ld, u_cols_.begin.data(), u_cols_.terms.data(), x);
+    RunSweep<3, false, false>(d, n_, upper_, ld, l_cols_.begin.data(), l_cols_.terms.data(), x);
   }
   for (; col < rhs.cols(); ++col) {
     double* x[1] = {rhs.col(col).data()};
-    SolveTransposedColumns<1>(data_.data(), n_, upper_, ld, u_col_first_.data(), l_col_last_.data(), x);
+    RunSweep<1, true, true>(d, n_, upper_, ld, u_cols_.begin.data(), u_cols_.terms.data(), x);
+    RunSweep<1, false, false>(d, n_, upper_, ld, l_cols_.begin.data(), l_cols_.terms.data(), x);
   }
 }
 

@@ -33,7 +33,7 @@ class BandedMatrix {
   }
 
   // Factorise in place (A = L U, L unit lower). Returns false on a (near-)zero pivot. Records the
-  // profile of the factors (first/last non-zero per row and column) that the solves then use.
+  // non-zero entries of every row and column of the factors, which the solves then visit alone.
   // The elimination skips the operations on the input's structural zeros (same factors as the
   // full-band loop). reuse_plan: the caller guarantees that every entry is finite and that the
   // non-zero entries lie inside the pattern of the last factorize() (same shape) that read it; then
@@ -46,34 +46,47 @@ class BandedMatrix {
   void solve_transposed(Eigen::Ref<Eigen::MatrixXd> rhs) const;
 
  private:
+  // Off-diagonal entries of the factors that one row (or column) of a triangular sweep visits:
+  // term k of line i is entry `offset` of the raw band times x[index], terms in ascending index.
+  struct Term {
+    int index = 0;
+    int offset = 0;
+  };
+  struct Sweep {
+    std::vector<int> begin;  // line i: terms[begin[i], begin[i + 1])
+    std::vector<Term> terms;
+  };
   int n_ = 0;
   int lower_ = 0;
   int upper_ = 0;
   // Entry (i, j) stored at data_(i - j + upper_, j): an (upper + lower + 1) x n array.
   Eigen::MatrixXd data_;
-  // Profile after factorize(): row i of L starts at l_row_first_[i], row i of U ends at
-  // u_row_last_[i]; column i of U starts at u_col_first_[i], column i of L ends at l_col_last_[i].
-  std::vector<int> l_row_first_, u_row_last_, u_col_first_, l_col_last_;
+  // Non-zero entries of the factors after factorize(): rows of L and of U (solve), columns of U and
+  // of L (solve_transposed).
+  Sweep l_rows_, u_rows_, u_cols_, l_cols_;
   // Elimination plan of factorize() for the pattern it last read (one bit per band entry of a
-  // column): per step k the span of rows with a non-zero multiplier and the columns j > k with
-  // a(k, j) != 0 (plan_cols_[cols_begin, cols_end)), fill-in included.
+  // column): per step k the rows i > k with a(i, k) != 0 (plan_rows_[rows_begin, rows_end)) and the
+  // columns j > k with a(k, j) != 0 (plan_cols_[cols_begin, cols_end)), fill-in included.
   struct PlanStep {
-    int i_first = 0, i_last = -1;
+    int rows_begin = 0, rows_end = 0;
     int cols_begin = 0, cols_end = 0;
   };
   std::vector<PlanStep> plan_steps_;
-  std::vector<int> plan_cols_;
+  std::vector<int> plan_rows_, plan_cols_;
   std::vector<std::uint64_t> pattern_scratch_;
   bool plan_ready_ = false;
-  // Structural column profiles of the plan's factors, and whether the profile vectors hold them.
-  std::vector<int> plan_u_col_first_, plan_l_col_last_;
-  bool profile_from_plan_ = false;
-  // l_row_first_ and u_row_last_ from u_col_first_ and l_col_last_.
-  void derive_row_profile();
+  // Structural pattern of the plan's factors (bit i - j + upper of column j), and whether the sweeps
+  // hold it.
+  std::vector<std::uint64_t> plan_factor_pattern_;
+  bool sweeps_from_plan_ = false;
   // The input's non-zero pattern into mask; false when an entry is not finite.
   bool input_pattern(std::vector<std::uint64_t>* mask) const;
-  // Symbolic elimination of the pattern into plan_steps_ / plan_cols_.
+  // Symbolic elimination of the pattern into plan_steps_ / plan_rows_ / plan_cols_ and
+  // plan_factor_pattern_.
   void build_plan(const std::vector<std::uint64_t>& mask);
+  // The four sweeps from a predicate nz(i, j) over the band's entries.
+  template <class NonZero>
+  void build_sweeps(const NonZero& nz);
 };
 
 }  // namespace spot
