@@ -21,6 +21,75 @@
 
 namespace spot {
 
+namespace {
+
+// The planned elimination (see factorize()). A function of its own over raw pointers: inlined in
+// factorize(), beside the unplanned loop, the compiler kept the plan's pointers and counters in
+// stack slots, which made the whole MINCO call 12 % slower.
+template <class Step>
+bool EliminateByPlan(double* d, int n, int upper, int ld, const Step* steps, const int* plan_rows,
+                     const int* plan_cols) {
+  for (int k = 0; k < n; ++k) {
+    const double pivot = d[upper + k * ld];
+    if (!(std::abs(pivot) > 1e-300) || !std::isfinite(pivot)) return false;
+    double* col_k = d + (upper - k) + k * ld;  // col_k[i] = a(i, k)
+    const Step st = steps[k];
+    const int* rows = plan_rows + st.rows_begin;
+    const int n_rows = st.rows_end - st.rows_begin;
+    for (int r = 0; r < n_rows; ++r) {
+      if (col_k[rows[r]] != 0.0) col_k[rows[r]] /= pivot;
+    }
+    for (int c = st.cols_begin; c < st.cols_end; ++c) {
+      const int j = plan_cols[c];
+      double* col_j = d + (upper - j) + j * ld;  // col_j[i] = a(i, j)
+      const double akj = col_j[k];
+      if (std::isfinite(akj)) {
+        for (int r = 0; r < n_rows; ++r) col_j[rows[r]] -= col_k[rows[r]] * akj;
+      } else {
+        for (int r = 0; r < n_rows; ++r)
+          if (col_k[rows[r]] != 0.0) col_j[rows[r]] -= col_k[rows[r]] * akj;
+      }
+    }
+  }
+  return true;
+}
+
+// The full-band elimination for inputs without a plan: the rows between the first and the last
+// non-zero multiplier, the columns up to row k's last non-zero.
+bool EliminateBand(double* d, int n, int lower, int upper, int ld) {
+  for (int k = 0; k < n; ++k) {
+    const double pivot = d[upper + k * ld];
+    if (!(std::abs(pivot) > 1e-300) || !std::isfinite(pivot)) return false;
+    double* col_k = d + (upper - k) + k * ld;  // col_k[i] = a(i, k)
+    const int i_end = std::min(n - 1, k + lower);
+    // Row k of U is final now; its trailing zeros contribute nothing to the updates.
+    int j_end = std::min(n - 1, k + upper);
+    while (j_end > k && d[(k - j_end + upper) + j_end * ld] == 0.0) --j_end;
+    int i_first = k + 1, i_last = k;             // rows with a non-zero multiplier span [i_first, i_last]
+    for (int i = k + 1; i <= i_end; ++i) {
+      if (col_k[i] == 0.0) continue;
+      col_k[i] /= pivot;
+      if (i_last < i_first) i_first = i;
+      i_last = i;
+    }
+    if (i_last < i_first) continue;
+    for (int j = k + 1; j <= j_end; ++j) {
+      double* col_j = d + (upper - j) + j * ld;  // col_j[i] = a(i, j)
+      const double akj = col_j[k];
+      if (std::isfinite(akj)) {
+        // A zero multiplier changes nothing here (x - 0 * finite == x): no branch, vectorisable.
+        for (int i = i_first; i <= i_last; ++i) col_j[i] -= col_k[i] * akj;
+      } else {
+        for (int i = i_first; i <= i_last; ++i)
+          if (col_k[i] != 0.0) col_j[i] -= col_k[i] * akj;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 BandedMatrix::BandedMatrix(int n, int lower, int upper) { reset(n, lower, upper); }
 
 void BandedMatrix::reset(int n, int lower, int upper) {
@@ -119,54 +188,9 @@ bool BandedMatrix::factorize(bool reuse_plan) {
       plan_ready_ = planned = true;
     }
   }
-  for (int k = 0; k < n_; ++k) {
-    const double pivot = d[upper_ + k * ld];
-    if (!(std::abs(pivot) > 1e-300) || !std::isfinite(pivot)) return false;
-    double* col_k = d + (upper_ - k) + k * ld;  // col_k[i] = a(i, k)
-    if (planned) {
-      const PlanStep& st = plan_steps_[static_cast<std::size_t>(k)];
-      const int* rows = plan_rows_.data() + st.rows_begin;
-      const int n_rows = st.rows_end - st.rows_begin;
-      for (int r = 0; r < n_rows; ++r) {
-        if (col_k[rows[r]] != 0.0) col_k[rows[r]] /= pivot;
-      }
-      for (int c = st.cols_begin; c < st.cols_end; ++c) {
-        const int j = plan_cols_[static_cast<std::size_t>(c)];
-        double* col_j = d + (upper_ - j) + j * ld;
-        const double akj = col_j[k];
-        if (std::isfinite(akj)) {
-          for (int r = 0; r < n_rows; ++r) col_j[rows[r]] -= col_k[rows[r]] * akj;
-        } else {
-          for (int r = 0; r < n_rows; ++r)
-            if (col_k[rows[r]] != 0.0) col_j[rows[r]] -= col_k[rows[r]] * akj;
-        }
-      }
-      continue;
-    }
-    const int i_end = std::min(n_ - 1, k + lower_);
-    // Row k of U is final now; its trailing zeros contribute nothing to the updates.
-    int j_end = std::min(n_ - 1, k + upper_);
-    while (j_end > k && d[(k - j_end + upper_) + j_end * ld] == 0.0) --j_end;
-    int i_first = k + 1, i_last = k;             // rows with a non-zero multiplier span [i_first, i_last]
-    for (int i = k + 1; i <= i_end; ++i) {
-      if (col_k[i] == 0.0) continue;
-      col_k[i] /= pivot;
-      if (i_last < i_first) i_first = i;
-      i_last = i;
-    }
-    if (i_last < i_first) continue;
-    for (int j = k + 1; j <= j_end; ++j) {
-      double* col_j = d + (upper_ - j) + j * ld;  // col_j[i] = a(i, j)
-      const double akj = col_j[k];
-      if (std::isfinite(akj)) {
-        // A zero multiplier changes nothing here (x - 0 * finite == x): no branch, vectorisable.
-        for (int i = i_first; i <= i_last; ++i) col_j[i] -= col_k[i] * akj;
-      } else {
-        for (int i = i_first; i <= i_last; ++i)
-          if (col_k[i] != 0.0) col_j[i] -= col_k[i] * akj;
-      }
-    }
-  }
+  if (planned ? !EliminateByPlan(d, n_, upper_, ld, plan_steps_.data(), plan_rows_.data(), plan_cols_.data())
+              : !EliminateBand(d, n_, lower_, upper_, ld))
+    return false;
   if (planned) {
     // The plan's structural pattern (a superset of the factors' non-zeros for any input inside
     // the plan's pattern: the extra terms of the solves are exact zeros), built into sweeps once.
