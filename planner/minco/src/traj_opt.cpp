@@ -193,34 +193,43 @@ struct Problem {
         const double w = sample_weight[sample];
         const Eigen::Matrix<double, 3, 4> d = c.transpose() * bm;  // pos, vel, acc, jerk
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
-        bool active = false;
+        int active = 0;  // bit m: column m of g (position, velocity, acceleration, jerk) is set
         double df = 0.0;
         const Vec3 p = d.col(0);
-        if (max_violation || !FacesSurelyInactive(i, sample, p)) active = FaceTerms(i, sample, p, w, &cost, &g, max_violation);
+        if ((max_violation || !FacesSurelyInactive(i, sample, p)) && FaceTerms(i, sample, p, w, &cost, &g, max_violation))
+          active = 1;
         const double v2 = d.col(1).squaredNorm();
         if (max_speed) *max_speed = std::max(*max_speed, std::sqrt(v2));
         if (v2 > vmax2) {
           cost += opt.weight_dynamics * w * SmoothedL1(v2 - vmax2, mu, &df);
           g.col(1) += opt.weight_dynamics * w * df * 2.0 * d.col(1);
-          active = true;
+          active |= 2;
         }
         const double a2 = d.col(2).squaredNorm();
         if (a2 > amax2) {
           cost += opt.weight_dynamics * w * SmoothedL1(a2 - amax2, mu, &df);
           g.col(2) += opt.weight_dynamics * w * df * 2.0 * d.col(2);
-          active = true;
+          active |= 4;
         }
         if (jerk) {
           const double j2 = d.col(3).squaredNorm();
           if (j2 > jmax2) {
             cost += opt.weight_dynamics * w * SmoothedL1(j2 - jmax2, mu, &df);
             g.col(3) += opt.weight_dynamics * w * df * 2.0 * d.col(3);
-            active = true;
+            active |= 8;
           }
         }
         // Samples with no active penalty add nothing to the gradient (most of them, near the end).
+        // With one column of g set, bm * g^T is that column's outer product: the full product
+        // sums the four columns' outer products in order and the unset ones add exact zeros, so the
+        // bits are the same (up to the sign of a zero entry) for a quarter of the work.
         if (grad && active) {
-          grad_piece.noalias() += bm * g.transpose();
+          const int m = active == 1 ? 0 : active == 2 ? 1 : active == 4 ? 2 : active == 8 ? 3 : -1;
+          if (m >= 0) {
+            grad_piece.noalias() += bm.col(m) * g.col(m).transpose();
+          } else {
+            grad_piece.noalias() += bm * g.transpose();
+          }
           touched = true;
         }
       }

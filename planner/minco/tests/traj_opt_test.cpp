@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 
 #include "spot/core/rng.hpp"
 #include "spot/corridor/ciri.hpp"
@@ -173,6 +176,63 @@ TEST(TrajOpt, RepeatedRunsAreBitIdentical) {
   for (int i = 0; i < a.trajectory.num_pieces(); ++i)
     EXPECT_EQ(a.trajectory.coeffs()[i], b.trajectory.coeffs()[i]);
   EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+// The bits of the optimised trajectories (coefficients, cost, evaluations, corridor violation and
+// top speed) for both orders in random CIRI corridors, with durations short enough that the speed,
+// acceleration (and for s = 4 jerk) penalties are active: FNV-1a recorded with the code of main
+// 14c4b32 (before the penalties' single-column gradient product). Every planner runs this
+// optimiser, so a change of rounding here would move every trial.
+TEST(TrajOpt, RandomCorridorResultsMatchTheRecordedHash) {
+  Rng rng(77);
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](double v) {
+    std::uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    for (int k = 0; k < 8; ++k) h = (h ^ ((b >> (8 * k)) & 0xffu)) * 1099511628211ull;
+  };
+  int solved = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
+    for (int k = 0; k < 5; ++k) nodes.push_back(nodes.back() + Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
+    std::vector<Vec3> pts;
+    for (int s = 0; s < 20; ++s) {
+      const Vec3 c{rng.uniform(-1, 8), rng.uniform(-3, 3), rng.uniform(0, 3)};
+      for (int i = 0; i < 30; ++i) {
+        Vec3 d{rng.normal(), rng.normal(), rng.normal()};
+        pts.push_back(c + 0.3 * d.normalized());
+      }
+    }
+    CorridorOptions copt;
+    copt.robot_radius_m = 0.3;
+    const CorridorResult cor = BuildCorridor(nodes, pts, copt);
+    if (cor.status != CorridorStatus::kSuccess) continue;
+    const int order = 3 + trial % 2;
+    TrajOptOptions opt;
+    opt.order = order;
+    if (order == 4) {
+      opt.max_jerk_mps3 = 120.0;
+      opt.smoothing = 1e-2;
+    }
+    const double speed = trial % 3 == 0 ? 0.75 : 1.6 * opt.max_speed_mps;
+    std::vector<double> durations;
+    for (size_t i = 0; i + 1 < nodes.size(); ++i) durations.push_back((nodes[i + 1] - nodes[i]).norm() / speed);
+    const TrajOptResult r = OptimizeInCorridor(AtRest(nodes.front(), 0.0), AtRest(nodes.back(), 0.0), cor.polytopes,
+                                               durations, Interior(nodes), opt);
+    mix(static_cast<double>(r.status));
+    if (r.status != TrajOptStatus::kSuccess) continue;
+    ++solved;
+    mix(r.cost);
+    mix(static_cast<double>(r.evaluations));
+    mix(r.max_corridor_violation_m);
+    mix(r.max_speed_mps);
+    for (const auto& c : r.trajectory.coeffs())
+      for (int i = 0; i < c.size(); ++i) mix(c(i));
+  }
+  EXPECT_GE(solved, 8);
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  EXPECT_STREQ(text, "c36ef5e15a1d133d");
 }
 
 TEST(TrajOpt, DisjointPolytopesAndBadSizesAreReported) {
