@@ -12,6 +12,10 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
   table.add("max_speed_mps", &SuperOptions::max_speed_mps, "top speed (a cap)", 0.01, 50.0)
       .add("max_accel_mps2", &SuperOptions::max_accel_mps2, "acceleration limit (a cap)", 0.01, 100.0)
       .add("max_jerk_mps3", &SuperOptions::max_jerk_mps3, "jerk limit", 0.01, 1e4)
+      .add("max_body_rate_radps", &SuperOptions::max_body_rate_radps,
+           "body-rate limit [rad/s] of SUPER's attitude test (0: no attitude test)", 0.0, 1e3)
+      .add("min_thrust_mps2", &SuperOptions::min_thrust_mps2, "thrust interval, low end (attitude test)", 0.0, 100.0)
+      .add("max_thrust_mps2", &SuperOptions::max_thrust_mps2, "thrust interval, high end (attitude test)", 0.0, 1e3)
       .add("period_s", &SuperOptions::period_s, "replanning period (15 Hz)", 0.001, 10.0)
       .add("planning_horizon_m", &SuperOptions::planning_horizon_m, "local goal distance", 0.1, 100.0)
       .add("receding_distance_m", &SuperOptions::receding_distance_m, "backup branch within", 0.0, 100.0)
@@ -26,11 +30,24 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
   MethodDescriptor out = DescribeMethod(
       std::move(labels), std::move(table), d, [](const SuperOptions& o) { return std::make_unique<SuperPlanner>(o); },
       [](const SuperOptions& o) { return DynamicLimits{o.max_speed_mps, o.max_accel_mps2}; });
-  out.check = [](const OptionValues& v, std::string* option) -> std::string {
+  out.check = [d](const OptionValues& v, std::string* option) -> std::string {
     const auto it = v.find("optimizer");
-    if (it == v.end() || LbfgsBackendNamed(std::get<std::string>(it->second))) return "";
-    *option = "optimizer";
-    return "unknown optimizer '" + std::get<std::string>(it->second) + "' (liblbfgs, lbfgspp or nlopt)";
+    if (it != v.end() && !LbfgsBackendNamed(std::get<std::string>(it->second))) {
+      *option = "optimizer";
+      return "unknown optimizer '" + std::get<std::string>(it->second) + "' (liblbfgs, lbfgspp or nlopt)";
+    }
+    // The thrust interval must not be empty; the error names the end that moved off its default.
+    auto value = [&](const char* name, double fallback) {
+      const auto f = v.find(name);
+      return f == v.end() ? fallback : std::get<double>(f->second);
+    };
+    const double lo = value("min_thrust_mps2", d.min_thrust_mps2), hi = value("max_thrust_mps2", d.max_thrust_mps2);
+    if (!(lo < hi)) {
+      *option = lo != d.min_thrust_mps2 ? "min_thrust_mps2" : "max_thrust_mps2";
+      return "the thrust interval is empty: min_thrust_mps2 " + std::to_string(lo) + " >= max_thrust_mps2 " +
+             std::to_string(hi);
+    }
+    return "";
   };
   return out;
 }

@@ -21,6 +21,7 @@
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/corridor/ciri.hpp"
 #include "spot/minco/traj_opt.hpp"
+#include "spot/super/attitude_limits.hpp"
 
 namespace spot::super {
 namespace {
@@ -33,6 +34,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kRetimeRounds = 7;
 // A backup may leave its safe polytope by at most this on its dense sample [m].
 constexpr double kBackupContainment_m = 0.02;
+// Samples per piece of SUPER's attitude test: its quadrature intervals (`integral_reso`) of the
+// exploratory and of the backup trajectory.
+constexpr int kExploratoryAttitudeSamples = 15;
+constexpr int kBackupAttitudeSamples = 12;
 
 // Split every segment longer than max_len into equal parts.
 std::vector<Vec3> SplitLong(const std::vector<Vec3>& path, double max_len) {
@@ -178,7 +183,7 @@ BackupStop StopOfAttempt(const State& branch, const HPolytope& polytope, double 
 // One backup attempt: the two-piece optimisation to `stop` and its flyability check.
 PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, const BackupStop& stop,
                                   double max_speed_mps, double max_accel_mps2, double max_jerk_mps3,
-                                  LbfgsBackend backend) {
+                                  LbfgsBackend backend, const std::optional<AttitudeLimits>& attitude) {
   const double dist = stop.dist_m, total_s = stop.total_s;
   const Vec3 dir = stop.dir;
   State goal;
@@ -207,13 +212,27 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   rules.caps = DynamicLimits{max_speed_mps, max_accel_mps2};
   rules.max_corridor_violation_m = kBackupContainment_m;
   if (!CheckFlyable(r.trajectory, rules, true, violation).ok()) return {};
+  // SUPER's backup optimiser rejects a result above its attitude limits on its 12 quadrature
+  // intervals per piece (backup_traj_optimizer_s4.cpp).
+  if (attitude && !WithinAttitudeLimits(SampleAttitude(r.trajectory, *attitude, kBackupAttitudeSamples), *attitude))
+    return {};
   return r.trajectory;
 }
 }  // namespace
 
+std::optional<AttitudeLimits> SuperAttitudeLimits(const SuperOptions& o) {
+  if (!(o.max_body_rate_radps > 0.0)) return std::nullopt;
+  AttitudeLimits limits;
+  limits.max_body_rate_radps = o.max_body_rate_radps;
+  limits.min_thrust_mps2 = o.min_thrust_mps2;
+  limits.max_thrust_mps2 = o.max_thrust_mps2;
+  limits.max_accel_mps2 = o.max_accel_mps2;
+  return limits;
+}
+
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
                                  double max_accel_mps2, double max_jerk_mps3, double margin_m,
-                                 LbfgsBackend backend) {
+                                 LbfgsBackend backend, const std::optional<AttitudeLimits>& attitude) {
   if (!polytope.contains(branch.p, 1e-6)) return {};
   // A longer stop brakes more gently (until the polytope's length limits it): the shortest stop
   // time whose result keeps the acceleration limit wins. Where the polytope's length (or a speed
@@ -224,7 +243,8 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
     const BackupStop stop = StopOfAttempt(branch, polytope, max_accel_mps2, margin_m, scale);
     if (previous && stop.dist_m == previous->dist_m && stop.total_s == previous->total_s) continue;
     previous = stop;
-    PiecewisePolynomial b = BackupAttempt(branch, polytope, stop, max_speed_mps, max_accel_mps2, max_jerk_mps3, backend);
+    PiecewisePolynomial b =
+        BackupAttempt(branch, polytope, stop, max_speed_mps, max_accel_mps2, max_jerk_mps3, backend, attitude);
     if (!b.empty()) return b;
   }
   return {};
@@ -447,6 +467,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);
   const std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
   const FlyabilityRules rules = SuperRules(o);
+  const std::optional<AttitudeLimits> attitude = SuperAttitudeLimits(o);
   std::string last_reason;
   for (int attempt = 0; attempt < kRetimeRounds; ++attempt) {
     TrajOptResult traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
@@ -457,8 +478,18 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
                            traj.status != TrajOptStatus::kNumericalFailure;
     const FlyabilityCheck fly = CheckFlyable(traj.trajectory, rules, solver_ok, traj.max_corridor_violation_m);
     if (fly.ok()) {
-      *out = std::move(traj.trajectory);
-      return true;
+      if (!attitude) {
+        *out = std::move(traj.trajectory);
+        return true;
+      }
+      // SUPER's exploratory optimiser rejects a result above its attitude limits
+      // (exp_traj_optimizer_s4.cpp); ours, with fixed durations, re-times it like one above the caps.
+      const AttitudePeaks peaks = SampleAttitude(traj.trajectory, *attitude, kExploratoryAttitudeSamples);
+      if (WithinAttitudeLimits(peaks, *attitude)) {
+        *out = std::move(traj.trajectory);
+        return true;
+      }
+      last_reason = "body rate " + std::to_string(peaks.max_body_rate_radps) + " rad/s or thrust out of its interval";
     }
     if (fly.verdict == Flyability::kAboveCaps)
       last_reason = "peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2";
@@ -573,13 +604,14 @@ bool CommitWithBackup(const SuperOptions& o, LbfgsBackend backend, double t0, Su
   for (int idx = n - 1; idx > 0; idx -= stride) candidates.push_back(idx);
   candidates.push_back(0);
   const FlyabilityRules rules = SuperRules(o);
+  const std::optional<AttitudeLimits> attitude = SuperAttitudeLimits(o);
   for (int idx : candidates) {
     const double tb = inside[idx].first;
     const HPolytope& poly = plan->safe_corridor[inside[idx].second];
     State branch = plan->exploratory.state(tb);
     branch.t_s = tb;
     PiecewisePolynomial backup =
-        BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3, 0.05, backend);
+        BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3, 0.05, backend, attitude);
     if (work) *work += 1;
     if (backup.empty()) continue;
     PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan->exploratory, tb), backup);

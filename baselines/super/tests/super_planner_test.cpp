@@ -280,6 +280,75 @@ TEST(SuperPlanner, DepthCameraFlightLeavesTheStart) {
   EXPECT_GE(min_clearance, 0.3 - 0.1);
 }
 
+// SUPER's attitude test (attitude_limits.hpp) on the trajectories the planner commits: on SUPER's
+// own samples (15 per exploratory piece, 12 per backup piece) it passes, and on a dense sample the
+// body rate stays within 10 % of SUPER's accepted edge.
+TEST(SuperPlanner, CommittedTrajectoriesPassSupersAttitudeTest) {
+  const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {5.5, 1.0, 0.5}, {2.0, -2.0, 0.35}};
+  for (const char* optimizer : {"nlopt", "liblbfgs"}) {
+    SuperOptions opt = Super5Options();
+    opt.optimizer = optimizer;
+    const std::optional<AttitudeLimits> limits = SuperAttitudeLimits(opt);
+    ASSERT_TRUE(limits.has_value());
+    const double edge = std::sqrt(limits->max_body_rate_radps * limits->max_body_rate_radps +
+                                  limits->margin * limits->max_body_rate_radps);
+    SuperPlanner planner(opt);
+    planner.reset(1);
+    PlanRequest req;
+    req.measured.p = Vec3(0, 0, 1.5);
+    req.start = req.measured;
+    req.start.t_s = 0.05;
+    req.latency_s = 0.05;
+    req.goal = Vec3(16, 0, 1.5);
+    req.bounds = Aabb{Vec3(-2, -10, 0.8), Vec3(18, 10, 3.0)};
+    // Two cycles: from rest, then from the committed trajectory 0.5 s later at speed.
+    for (int cycle = 0; cycle < 2; ++cycle) {
+      req.cloud = Scan(req.measured.p + Vec3(0, 0, 0.4), cyls);
+      req.cloud.stamp_s = req.t_now_s;
+      const PlanResult r = planner.plan(req);
+      ASSERT_EQ(r.status, PlanStatus::kNewTrajectory) << optimizer << " cycle " << cycle << ": " << r.message;
+      const SuperPlan& plan = *planner.last_plan();
+      EXPECT_TRUE(WithinAttitudeLimits(SampleAttitude(plan.exploratory, *limits, 15), *limits)) << optimizer;
+      if (!plan.backup.empty()) {
+        EXPECT_TRUE(WithinAttitudeLimits(SampleAttitude(plan.backup, *limits, 12), *limits)) << optimizer;
+      }
+      for (const PiecewisePolynomial* traj : {&plan.exploratory, &plan.backup}) {
+        if (traj->empty()) continue;
+        EXPECT_LE(SampleAttitude(*traj, *limits, 400).max_body_rate_radps, 1.1 * edge) << optimizer;
+      }
+      const double t_next = req.t_now_s + 0.5;
+      req.t_now_s = t_next;
+      req.measured = r.trajectory.state(t_next);
+      req.measured.t_s = t_next;
+      req.start = r.trajectory.state(t_next + 0.05);
+      req.start.t_s = t_next + 0.05;
+    }
+  }
+}
+
+TEST(SuperBackup, TheAttitudeTestRefusesAHardStopThatTheCapsAllow) {
+  // A branch at 4 m/s turning sideways (lateral acceleration 4 m/s^2) in a long box: the braking
+  // backup keeps the caps but swings the thrust faster than 2.5 rad/s.
+  const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -3, 0.5), Vec3(3.0, 3, 2.5)}).normalized();
+  State branch;
+  branch.t_s = 0.0;
+  branch.p = Vec3(0.3, 0.0, 1.5);
+  branch.v = Vec3(4.0, 0.0, 0.0);
+  branch.a = Vec3(0.0, 4.0, 0.0);
+  AttitudeLimits limits;
+  const PiecewisePolynomial free_backup = BackupToRest(branch, poly, 5.0, 5.0, 120.0, 0.05, LbfgsBackend::kLiblbfgs);
+  ASSERT_FALSE(free_backup.empty());
+  ASSERT_FALSE(WithinAttitudeLimits(SampleAttitude(free_backup, limits, 12), limits))
+      << "the case must need the test: " << SampleAttitude(free_backup, limits, 12).max_body_rate_radps;
+  const PiecewisePolynomial checked =
+      BackupToRest(branch, poly, 5.0, 5.0, 120.0, 0.05, LbfgsBackend::kLiblbfgs, limits);
+  // Whatever it returns passes the test (here: a longer stop, or none).
+  if (!checked.empty()) {
+    EXPECT_TRUE(WithinAttitudeLimits(SampleAttitude(checked, limits, 12), limits));
+    EXPECT_GT(checked.t_end(), free_backup.t_end());
+  }
+}
+
 TEST(SuperBackup, EveryBackendBringsTheBranchToRestInsideThePolytopeWithinTheCaps) {
   const HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(0, -1, 0.5), Vec3(6, 2, 2.5)}).normalized();
   for (LbfgsBackend backend : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kLbfgspp, LbfgsBackend::kNlopt}) {
@@ -373,6 +442,30 @@ TEST(SuperMethod, OptimizerDefaultsToNloptAndAnUnknownNameIsRejected) {
   SuperOptions o;
   o.optimizer = "bfgs";
   EXPECT_THROW(SuperPlanner{o}, std::invalid_argument);
+}
+
+TEST(SuperMethod, AttitudeTestDefaultsAreSupersAndAnEmptyThrustIntervalIsRejected) {
+  for (const MethodDescriptor& d : {Super5Method(), Super1Method()}) {
+    auto default_of = [&](const char* name) {
+      const auto it = std::find_if(d.options.begin(), d.options.end(), [&](const OptionDecl& o) { return o.name == name; });
+      EXPECT_NE(it, d.options.end()) << d.name << " " << name;
+      return it == d.options.end() ? -1.0 : std::get<double>(it->default_value);
+    };
+    EXPECT_EQ(default_of("max_body_rate_radps"), 2.5) << d.name;
+    EXPECT_EQ(default_of("min_thrust_mps2"), 6.0) << d.name;
+    EXPECT_EQ(default_of("max_thrust_mps2"), 20.0) << d.name;
+    std::string option;
+    EXPECT_EQ(d.check(ResolveOptions(d, {{"max_body_rate_radps", 0.0}}), &option), "");
+    EXPECT_NE(d.check(ResolveOptions(d, {{"min_thrust_mps2", 25.0}}), &option), "");
+    EXPECT_EQ(option, "min_thrust_mps2");
+    EXPECT_NE(d.check(ResolveOptions(d, {{"max_thrust_mps2", 6.0}}), &option), "");
+    EXPECT_EQ(option, "max_thrust_mps2");
+  }
+  // Switched off, the planner has no limits to test.
+  SuperOptions o = Super5Options();
+  EXPECT_TRUE(SuperAttitudeLimits(o).has_value());
+  o.max_body_rate_radps = 0.0;
+  EXPECT_FALSE(SuperAttitudeLimits(o).has_value());
 }
 
 // A planning request at `start` with the scan taken at a fixed pose (so the map depends on the

@@ -9,7 +9,8 @@
 //      unknown space passable, occupied cells inflated by the robot radius;
 //   3. exploratory corridor: CIRI polytopes (planner/corridor) around the path split into segments
 //      of at most `segment_max_length_m`, box +- `corridor_bound_m`, unknown space free;
-//      exploratory trajectory: MINCO minimum snap (s = 4, planner/minco) inside it, ending at rest;
+//      exploratory trajectory: MINCO minimum snap (s = 4, planner/minco) inside it, ending at rest,
+//      re-timed while above the caps or SUPER's attitude limits (attitude_limits.hpp);
 //   4. safe corridor: CIRI polytopes along the first `safe_corridor_length_m` of the path with
 //      unknown space treated as obstacle (known-free space only); with the depth camera
 //      (`safe_corridor_in_sight`) from occupied cells only, up to where the path leaves the line of
@@ -31,6 +32,7 @@
 
 #include "spot/core/planner.hpp"
 #include "spot/minco/traj_opt.hpp"
+#include "spot/super/attitude_limits.hpp"
 #include "spot/super/grid_astar.hpp"
 #include "spot/super/occupancy_map.hpp"
 
@@ -56,6 +58,13 @@ struct SuperOptions {
   double max_speed_mps = 5.0;
   double max_accel_mps2 = 5.0;
   double max_jerk_mps3 = 120.0;
+  // Attitude limits of SUPER's code (its click_smooth configuration, the one these defaults follow):
+  // body rate [rad/s] and thrust interval [m/s^2] (attitude_limits.hpp). An exploratory trajectory
+  // above them is re-timed, a backup above them is refused. max_body_rate_radps <= 0 switches both
+  // checks off.
+  double max_body_rate_radps = 2.5;
+  double min_thrust_mps2 = 6.0;
+  double max_thrust_mps2 = 20.0;
   // Replanning period [s] (15 Hz).
   double period_s = 1.0 / 15.0;
   // Robot radius for map inflation and corridors [m] (the vehicle's collision radius).
@@ -187,10 +196,15 @@ class SuperPlanner : public Planner {
 // minimum-snap pieces, braking along the current velocity with at most `max_accel_mps2`, the stop
 // point kept `margin_m` inside the polytope. Returns an empty trajectory when the result leaves the
 // polytope (checked on a dense sample) or the optimisation fails.
-// `backend` minimises it (SuperOptions::optimizer).
+// `backend` minimises it (SuperOptions::optimizer). With `attitude`, a result that fails SUPER's
+// attitude test on its 12 + 1 samples per piece (attitude_limits.hpp) is refused too.
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
                                  double max_accel_mps2, double max_jerk_mps3, double margin_m = 0.05,
-                                 LbfgsBackend backend = TrajOptOptions{}.backend);
+                                 LbfgsBackend backend = TrajOptOptions{}.backend,
+                                 const std::optional<AttitudeLimits>& attitude = std::nullopt);
+
+// The attitude limits of `options` (nullopt when max_body_rate_radps <= 0: no check).
+std::optional<AttitudeLimits> SuperAttitudeLimits(const SuperOptions& options);
 
 // Durations of the pieces of a polyline flown from speed v0 to rest with a trapezoidal speed
 // profile (limits vmax, amax), one per segment [s].

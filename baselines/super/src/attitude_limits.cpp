@@ -1,0 +1,60 @@
+// SUPER's attitude limits. Its optimisers penalise the body rate and the thrust interval and then
+// reject a result above them (exp_traj_optimizer_s4.cpp and backup_traj_optimizer_s4.cpp in SUPER's
+// code; docs/baselines.md "SUPER" gives the lines). Our corridor optimiser (planner/minco) has no
+// such penalty, so the planner applies the rejection test to its results and re-times a rejected
+// exploratory trajectory, as it does for one above the caps.
+#include "spot/super/attitude_limits.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace spot::super {
+
+namespace {
+constexpr double kGravity_mps2 = 9.81;  // SUPER's flatness `grav`
+}  // namespace
+
+AttitudeDemand DemandAt(const Vec3& accel_mps2, const Vec3& jerk_mps3) {
+  AttitudeDemand out;
+  const Vec3 f = accel_mps2 + Vec3(0.0, 0.0, kGravity_mps2);
+  out.thrust_mps2 = f.norm();
+  if (!(out.thrust_mps2 > 1e-9)) return out;
+  const Vec3 z = f / out.thrust_mps2;
+  const Vec3 dz = (jerk_mps3 - z * z.dot(jerk_mps3)) / out.thrust_mps2;
+  // 1 + z_z > 0 unless the thrust points straight down, which no trajectory within the caps asks.
+  const double den = std::max(1.0 + z.z(), 1e-9);
+  out.body_rate_radps = Vec3(-dz.y() + z.y() * dz.z() / den, dz.x() - z.x() * dz.z() / den,
+                             (z.y() * dz.x() - z.x() * dz.y()) / den);
+  return out;
+}
+
+AttitudePeaks SampleAttitude(const PiecewisePolynomial& traj, const AttitudeLimits& limits, int samples_per_piece) {
+  AttitudePeaks peaks;
+  if (traj.empty()) return peaks;
+  const int n = std::max(1, samples_per_piece);
+  const double w2 = limits.max_body_rate_radps * limits.max_body_rate_radps;
+  const double mean = 0.5 * (limits.max_thrust_mps2 + limits.min_thrust_mps2);
+  const double radius = 0.5 * (limits.max_thrust_mps2 - limits.min_thrust_mps2);
+  const std::vector<double>& breaks = traj.breaks();
+  for (int i = 0; i + 1 < static_cast<int>(breaks.size()); ++i) {
+    const double t0 = breaks[i], t1 = breaks[i + 1];
+    for (int k = 0; k <= n; ++k) {
+      // The piece's own end: evaluate just inside it so the sample belongs to piece i.
+      const double t = k == n ? t1 - 1e-9 * std::max(1.0, t1 - t0) : t0 + (t1 - t0) * k / n;
+      const AttitudeDemand d = DemandAt(traj.acceleration(t), traj.jerk(t));
+      const double rate2 = d.body_rate_radps.squaredNorm();
+      peaks.body_rate_violation = std::max(peaks.body_rate_violation, rate2 - w2);
+      peaks.thrust_violation =
+          std::max(peaks.thrust_violation, (d.thrust_mps2 - mean) * (d.thrust_mps2 - mean) - radius * radius);
+      peaks.max_body_rate_radps = std::max(peaks.max_body_rate_radps, std::sqrt(rate2));
+    }
+  }
+  return peaks;
+}
+
+bool WithinAttitudeLimits(const AttitudePeaks& peaks, const AttitudeLimits& limits) {
+  return peaks.body_rate_violation <= limits.margin * limits.max_body_rate_radps &&
+         peaks.thrust_violation <= limits.margin * limits.max_accel_mps2;
+}
+
+}  // namespace spot::super
