@@ -24,6 +24,8 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       .add("safe_corridor_length_m", &SuperOptions::safe_corridor_length_m, "known-free corridor length", 0.0, 100.0)
       .add("ciri_iterations", &SuperOptions::ciri_iterations, "CIRI rounds", 1, 1000)
       .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9)
+      .add("reuse_guide_path", &SuperOptions::reuse_guide_path,
+           "path starts with the clear part of the last committed trajectory; A* searches the rest")
       .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend: nlopt, liblbfgs or lbfgspp");
   SuperOptions d = defaults;
   d.name = labels.name;

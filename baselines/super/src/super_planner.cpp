@@ -359,23 +359,57 @@ FlyabilityRules SuperRules(const SuperOptions& o) {
   return rules;
 }
 
-// Step 2: A* to the local goal (the goal, or the point planning_horizon_m toward it), greedy
-// line-of-sight shortcuts (consecutive cells stay passable along each segment), then segments of
-// at most segment_max_length_m.
-bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
-                const Aabb& bounds, std::uint64_t map_version, GridAStarWorkspace* workspace,
-                std::optional<GridSearchMemo>* memo, std::vector<Vec3>* path, std::string* reason, std::int64_t* work) {
+// Step 2a: SUPER's guide path (super_planner.cpp:414 and 501-586 in SUPER's code): the samples of the last
+// committed trajectory from the replan time on (every resolution / vmax seconds, skipping those
+// within 0.8 cells of the last kept), up to the first one in an inflated cell or outside the volume;
+// unless every sample was clear, the tail farther than receding_distance_m from the start is
+// dropped. Empty without a last plan or once its trajectory has ended.
+std::vector<Vec3> GuidePrefix(const OccupancyMap& map, const SuperOptions& o, const State& start, const Aabb& bounds,
+                              const PiecewisePolynomial& committed) {
+  std::vector<Vec3> guide;
+  if (committed.empty() || !(start.t_s < committed.t_end())) return guide;
+  const double res = map.resolution();
+  const Passability pass{map, bounds};
+  auto blocked = [&](const Vec3& p) { return pass.blocked(map.index_of(p)); };
+  const double dt = res / o.max_speed_mps;
+  bool whole_free = true;
+  Vec3 last = committed.position(start.t_s);
+  for (double t = start.t_s + dt; t < committed.t_end(); t += dt) {
+    const Vec3 p = committed.position(t);
+    if ((p - last).norm() < 0.8 * res) continue;
+    if (blocked(p)) {
+      whole_free = false;
+      break;
+    }
+    guide.push_back(p);
+    last = p;
+  }
+  const double split = whole_free ? std::numeric_limits<double>::infinity() : o.receding_distance_m;
+  while (!guide.empty() && (blocked(guide.back()) || (guide.back() - start.p).norm() > split)) guide.pop_back();
+  return guide;
+}
+
+double PolylineLength(const std::vector<Vec3>& path) {
+  double len = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).norm();
+  return len;
+}
+
+// A* from `from` to the local goal (the goal, or the point `horizon_m` toward it, kept inside the
+// volume); appends the path's cells after from's own to *raw.
+bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from, const Vec3& goal,
+                double horizon_m, const Aabb& bounds, std::uint64_t map_version, GridAStarWorkspace* workspace,
+                std::optional<GridSearchMemo>* memo, std::vector<Vec3>* raw, std::string* reason, std::int64_t* work) {
   const double res = map.resolution();
   const Passability pass{map, bounds};
   auto blocked = [&](const Index3& c) { return pass.blocked(c); };
   Vec3 local_goal = goal;
-  const Vec3 to_goal = goal - start.p;
-  if (to_goal.norm() > o.planning_horizon_m) local_goal = start.p + to_goal * (o.planning_horizon_m / to_goal.norm());
+  const Vec3 to_goal = goal - from;
+  if (to_goal.norm() > horizon_m) local_goal = from + to_goal * (horizon_m / to_goal.norm());
   for (int k = 0; k < 3; ++k) local_goal[k] = std::clamp(local_goal[k], bounds.lo[k] + res, bounds.hi[k] - res);
-
   GridAStarOptions ao;
   ao.max_expansions = o.astar_max_expansions;
-  ao.max_radius_cells = static_cast<int>(std::ceil((o.planning_horizon_m + 2.0) / res));
+  ao.max_radius_cells = static_cast<int>(std::ceil((horizon_m + 2.0) / res));
   // Passable cells are in the map with their centres in the bounds.
   Index3 box_lo = map.index_of(bounds.lo), box_hi = map.index_of(bounds.hi);
   for (int k = 0; k < 3; ++k) {
@@ -383,12 +417,16 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
     box_hi[k] = std::min(box_hi[k], map.dims()[k] - 1);
   }
   ao.passable_box = std::make_pair(box_lo, box_hi);
-  const Index3 s_cell = map.index_of(start.p);
+  const Index3 s_cell = map.index_of(from);
   const Index3 g_cell = map.index_of(local_goal);
-  // The search depends on the map, the two cells and the volume only (every option is fixed).
+  // The search depends on the map, the two cells, the radius and the volume only (every other
+  // option is fixed).
   const bool repeat = *memo && (*memo)->map_version == map_version && (*memo)->start == s_cell &&
-                      (*memo)->goal == g_cell && (*memo)->bounds.lo == bounds.lo && (*memo)->bounds.hi == bounds.hi;
-  if (!repeat) *memo = GridSearchMemo{map_version, s_cell, g_cell, bounds, GridAStar(s_cell, g_cell, blocked, ao, workspace)};
+                      (*memo)->goal == g_cell && (*memo)->max_radius_cells == ao.max_radius_cells &&
+                      (*memo)->bounds.lo == bounds.lo && (*memo)->bounds.hi == bounds.hi;
+  if (!repeat)
+    *memo = GridSearchMemo{map_version, s_cell, g_cell, ao.max_radius_cells, bounds,
+                           GridAStar(s_cell, g_cell, blocked, ao, workspace)};
   const GridSearchResult& search = (*memo)->result;
   // The work count is the search's whether it ran now or was repeated (it is an output column).
   if (work) *work += search.expansions;
@@ -400,9 +438,35 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
     *reason = "A*: no path";
     return false;
   }
+  for (std::size_t i = 1; i < search.cells.size(); ++i) raw->push_back(map.center_of(search.cells[i]));
+  return true;
+}
+
+// Step 2b: the start, the guide, then (SUPER's code, super_planner.cpp:591-698) for what the guide
+// leaves of the planning horizon, if more than two cells: the goal when the guide ends within five
+// cells of it, else A* from the guide's end to the local goal (the goal, or the point that far toward
+// it). Then greedy line-of-sight shortcuts (consecutive cells stay passable along each segment) and
+// segments of at most segment_max_length_m. Without a guide this is A* from the start over the whole
+// horizon.
+bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& start, const Vec3& goal,
+                const std::vector<Vec3>& guide, const Aabb& bounds, std::uint64_t map_version,
+                GridAStarWorkspace* workspace, std::optional<GridSearchMemo>* memo, std::vector<Vec3>* path,
+                std::string* reason, std::int64_t* work) {
+  const double res = map.resolution();
+  const Passability pass{map, bounds};
   std::vector<Vec3> raw;
   raw.push_back(start.p);
-  for (std::size_t i = 1; i < search.cells.size(); ++i) raw.push_back(map.center_of(search.cells[i]));
+  raw.insert(raw.end(), guide.begin(), guide.end());
+  const Vec3 from = raw.back();
+  const double horizon = o.planning_horizon_m - PolylineLength(raw);
+  if (horizon > 2.0 * res) {
+    if (!guide.empty() && (from - goal).norm() < 5.0 * res) {
+      raw.push_back(goal);
+    } else if (!SearchRest(map, o, from, goal, horizon, bounds, map_version, workspace, memo, &raw, reason, work)) {
+      return false;
+    }
+  }
+  const Index3 s_cell = map.index_of(start.p);
   auto line_free = [&](const Vec3& a, const Vec3& b) {
     bool free = true;
     TraverseSegment(a, b, map.origin(), res, [&](const Index3& c) {
@@ -640,7 +704,9 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   const OccupancyMap& map = *map_;
   const CorridorOptions co = SuperCorridorOptions(options_, bounds);
   SuperPlan plan;
-  if (!SearchPath(map, options_, start, goal, bounds, map_version_, &astar_workspace_, &search_memo_, &plan.path,
+  if (options_.reuse_guide_path && last_plan_)
+    plan.guide = GuidePrefix(map, options_, start, bounds, last_plan_->committed);
+  if (!SearchPath(map, options_, start, goal, plan.guide, bounds, map_version_, &astar_workspace_, &search_memo_, &plan.path,
                   &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
   if (!ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))

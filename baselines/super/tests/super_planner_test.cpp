@@ -484,6 +484,129 @@ PlanRequest RequestAt(const Vec3& start, const PointCloud& cloud, double stamp_s
   return req;
 }
 
+// SUPER's replan structure: every cycle's path starts with the clear part of the last committed
+// trajectory (the guide), and stops reusing it before the first sample a new obstacle blocks. Each
+// cycle's committed trajectory stays in known-free space, clear of the obstacles, within the caps.
+TEST(SuperPlanner, EachCycleStartsWithTheClearPartOfTheLastTrajectory) {
+  const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {5.5, 1.0, 0.5}, {2.0, -2.0, 0.35}};
+  PlanRequest req;
+  req.measured.p = Vec3(0, 0, 1.5);
+  req.start = req.measured;
+  req.start.t_s = 0.05;
+  req.latency_s = 0.05;
+  req.goal = Vec3(16, 0, 1.5);
+  req.bounds = Aabb{Vec3(-2, -10, 0.8), Vec3(18, 10, 3.0)};
+  auto scan_at = [&](PlanRequest* r, const std::vector<Cyl>& obstacles) {
+    r->cloud = Scan(r->measured.p + Vec3(0, 0, 0.4), obstacles);
+    r->cloud.stamp_s = r->t_now_s;
+  };
+  auto check_committed = [&](const SuperPlanner& who, const PlanResult& r, const std::vector<Cyl>& obstacles) {
+    const OccupancyMap& map = *who.map();
+    for (double t = r.trajectory.t_begin(); t <= r.trajectory.t_end(); t += 0.01) {
+      const Vec3 q = r.trajectory.position(t);
+      EXPECT_GE(DistanceToCylinders(q, obstacles), 0.3 - 0.1) << "t " << t;
+      EXPECT_EQ(map.state_at(q), CellState::kFree) << "t " << t;
+    }
+    FlyabilityRules rules;
+    rules.caps = DynamicLimits{5.0, 5.0};
+    EXPECT_TRUE(CheckFlyable(r.trajectory, rules).ok());
+  };
+  // Where along `traj` (after t0) the point q lies: the time of the nearest dense sample, and its distance.
+  auto locate = [](const PiecewisePolynomial& traj, double t0, const Vec3& q) {
+    std::pair<double, double> best{t0, 1e300};
+    for (double t = t0; t <= traj.t_end(); t += 1e-3)
+      if ((traj.position(t) - q).norm() < best.second) best = {t, (traj.position(t) - q).norm()};
+    return best;
+  };
+  // Cycles every 0.2 s from the committed trajectory, until the committed trajectory reaches 2.5 m
+  // ahead of the next start.
+  auto fly = [&](SuperPlanner* planner, PlanRequest* next, PiecewisePolynomial* old) {
+    PlanRequest r = req;
+    scan_at(&r, cyls);
+    for (int cycle = 0; cycle < 12; ++cycle) {
+      const PlanResult result = planner->plan(r);
+      if (cycle == 0) {
+        EXPECT_EQ(result.status, PlanStatus::kNewTrajectory) << result.message;
+      }
+      // A failed cycle keeps the last committed trajectory (the vehicle flies on along it).
+      const bool planned = result.status == PlanStatus::kNewTrajectory;
+      const SuperPlan& plan = *planner->last_plan();
+      if (planned) {
+      if (cycle == 0) {
+        EXPECT_TRUE(plan.guide.empty());  // nothing to reuse yet
+      }
+      for (const Vec3& g : plan.guide) {
+        EXPECT_LT(locate(*old, r.start.t_s, g).second, 0.01) << "cycle " << cycle << " " << g.transpose();
+        EXPECT_FALSE(planner->map()->inflated(planner->map()->index_of(g))) << g.transpose();
+      }
+      if (!plan.guide.empty()) {
+        EXPECT_EQ(plan.path.front(), r.start.p);
+      }
+      check_committed(*planner, result, cyls);
+      *old = result.trajectory;
+      }
+      const double t = r.t_now_s + 0.2;
+      r.t_now_s = t;
+      r.measured = old->state(t);
+      r.measured.t_s = t;
+      r.start = old->state(t + 0.05);
+      r.start.t_s = t + 0.05;
+      scan_at(&r, cyls);
+      if ((old->position(old->t_end()) - r.start.p).norm() > 2.5) {
+        *next = r;
+        return true;
+      }
+    }
+    return false;
+  };
+  SuperPlanner planner(Super5Options());
+  planner.reset(1);
+  PlanRequest next;
+  PiecewisePolynomial old;
+  ASSERT_TRUE(fly(&planner, &next, &old));
+  {
+    SuperPlanner twin(Super5Options());  // the same cycles (deterministic), to fly the next one twice
+    twin.reset(1);
+    PlanRequest twin_next;
+    PiecewisePolynomial twin_old;
+    ASSERT_TRUE(fly(&twin, &twin_next, &twin_old));
+    const PlanResult r = twin.plan(twin_next);
+    ASSERT_EQ(r.status, PlanStatus::kNewTrajectory) << r.message;
+    const SuperPlan& plan = *twin.last_plan();
+    // No new obstacle: the guide reaches at least 1.5 m along the old trajectory.
+    ASSERT_FALSE(plan.guide.empty());
+    EXPECT_GT((plan.guide.back() - twin_next.start.p).norm(), 1.5);
+  }
+  // A new obstacle beside the old trajectory 1.8 m ahead, its surface 0.1 m from it: the guide ends
+  // before the first sample in its inflation, and the new committed trajectory avoids it.
+  double t_hit = next.start.t_s;
+  while (t_hit < old.t_end() && (old.position(t_hit) - next.start.p).norm() < 1.8) t_hit += 1e-3;
+  ASSERT_LT(t_hit, old.t_end());
+  const Vec3 side = Vec3(0, 0, 1).cross(old.velocity(t_hit)).normalized();
+  const Vec3 centre = old.position(t_hit) + 0.35 * side;
+  std::vector<Cyl> more = cyls;
+  more.push_back({centre.x(), centre.y(), 0.25});
+  scan_at(&next, more);
+  const PlanResult r = planner.plan(next);
+  ASSERT_EQ(r.status, PlanStatus::kNewTrajectory) << r.message;
+  const SuperPlan& plan = *planner.last_plan();
+  const OccupancyMap& map = *planner.map();
+  // The first dense sample of the old trajectory in an inflated cell, found independently.
+  double t_block = old.t_end();
+  for (double t = next.start.t_s; t < old.t_end(); t += 1e-3)
+    if (map.inflated(map.index_of(old.position(t)))) {
+      t_block = t;
+      break;
+    }
+  ASSERT_LT(t_block, old.t_end());
+  ASSERT_FALSE(plan.guide.empty());
+  for (const Vec3& g : plan.guide) {
+    EXPECT_FALSE(map.inflated(map.index_of(g)));
+    EXPECT_LT(locate(old, next.start.t_s, g).first, t_block) << g.transpose();
+  }
+  check_committed(planner, r, more);
+}
+
 TEST(SuperPlanner, ARepeatedSearchGivesWhatAFreshPlannerPlans) {
   // The oracle is a fresh planner (no earlier search) on the same map. The second request starts
   // 2 cm from the first inside the same cell on an unchanged map (the scan has the same stamp, so
@@ -491,12 +614,15 @@ TEST(SuperPlanner, ARepeatedSearchGivesWhatAFreshPlannerPlans) {
   const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {2.0, -2.0, 0.35}};
   const PointCloud cloud = Scan(Vec3(0, 0, 1.9), cyls);
   const Vec3 first(0.05, 0.05, 1.55);
-  SuperPlanner planner(Super5Options());
+  // Without the guide path, so that every cycle searches from its start (the memo's case).
+  SuperOptions options = Super5Options();
+  options.reuse_guide_path = false;
+  SuperPlanner planner(options);
   planner.reset(1);
   ASSERT_EQ(planner.plan(RequestAt(first, cloud, 0.0)).status, PlanStatus::kNewTrajectory);
   for (const Vec3& start : {Vec3(first + Vec3(0.02, 0.0, 0.0)), Vec3(first + Vec3(0.3, 0.1, 0.0))}) {
     const PlanResult again = planner.plan(RequestAt(start, cloud, 0.0));
-    SuperPlanner fresh(Super5Options());
+    SuperPlanner fresh(options);
     fresh.reset(1);
     const PlanResult oracle = fresh.plan(RequestAt(start, cloud, 0.0));
     ASSERT_EQ(again.status, PlanStatus::kNewTrajectory) << again.message;

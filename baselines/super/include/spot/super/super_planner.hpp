@@ -102,6 +102,10 @@ struct SuperOptions {
   // never gives up without progress on the recorded SUPER problems, but it changes SUPER's verdicts
   // in the paper campaign, docs/baselines.md "SUPER", so it is not the default yet) or "lbfgspp".
   std::string optimizer = "nlopt";
+  // SUPER's replan structure (its ReplanOnce): the path starts with the still-clear part of the last
+  // committed trajectory (the guide) and A* searches only what the guide leaves of the planning
+  // horizon. false: A* from the start over the whole horizon every cycle.
+  bool reuse_guide_path = true;
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
@@ -135,6 +139,9 @@ struct SuperPlan {
   HPolytope backup_polytope;
   // Path behind the trajectory.
   std::vector<Vec3> path;
+  // The guide: samples of the last committed trajectory the path starts with (after the start;
+  // SuperOptions::reuse_guide_path), empty when A* searched from the start.
+  std::vector<Vec3> guide;
 };
 
 // The last A* search of a planner and what its result depends on: the map (by a version the planner
@@ -142,6 +149,7 @@ struct SuperPlan {
 struct GridSearchMemo {
   std::uint64_t map_version = 0;
   Index3 start{}, goal{};
+  int max_radius_cells = 0;
   Aabb bounds;
   GridSearchResult result;
 };
