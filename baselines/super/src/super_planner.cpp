@@ -363,12 +363,15 @@ FlyabilityRules SuperRules(const SuperOptions& o) {
 // committed trajectory from the replan time on (every resolution / vmax seconds, skipping those
 // within 0.8 cells of the last kept), up to the first one in an inflated cell or outside the volume;
 // unless every sample was clear, the tail farther than receding_distance_m from the start is
-// dropped. Empty without a last plan or once its trajectory has ended.
+// dropped. Empty without a last plan, once its trajectory has ended, or for a start off it.
 std::vector<Vec3> GuidePrefix(const OccupancyMap& map, const SuperOptions& o, const State& start, const Aabb& bounds,
                               const PiecewisePolynomial& committed) {
   std::vector<Vec3> guide;
   if (committed.empty() || !(start.t_s < committed.t_end())) return guide;
   const double res = map.resolution();
+  // SUPER replans from its committed trajectory's state; a start off that trajectory (a request
+  // that does not continue it, e.g. one replayed from another flight) has nothing to reuse.
+  if ((committed.position(start.t_s) - start.p).norm() > res) return guide;
   const Passability pass{map, bounds};
   auto blocked = [&](const Vec3& p) { return pass.blocked(map.index_of(p)); };
   const double dt = res / o.max_speed_mps;
