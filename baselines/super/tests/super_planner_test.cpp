@@ -559,13 +559,15 @@ TEST(SuperPlanner, EachCycleStartsWithTheClearPartOfTheLastTrajectory) {
     }
     return false;
   };
-  SuperPlanner planner(Super5Options());
+  SuperOptions guided = Super5Options();
+  guided.reuse_guide_path = true;
+  SuperPlanner planner(guided);
   planner.reset(1);
   PlanRequest next;
   PiecewisePolynomial old;
   ASSERT_TRUE(fly(&planner, &next, &old));
   {
-    SuperPlanner twin(Super5Options());  // the same cycles (deterministic), to fly the next one twice
+    SuperPlanner twin(guided);  // the same cycles (deterministic), to fly the next one twice
     twin.reset(1);
     PlanRequest twin_next;
     PiecewisePolynomial twin_old;
@@ -614,7 +616,8 @@ TEST(SuperPlanner, ARepeatedSearchGivesWhatAFreshPlannerPlans) {
   const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {2.0, -2.0, 0.35}};
   const PointCloud cloud = Scan(Vec3(0, 0, 1.9), cyls);
   const Vec3 first(0.05, 0.05, 1.55);
-  // Without the guide path, so that every cycle searches from its start (the memo's case).
+  // Without the guide path (the default), so that every cycle searches from its start (the memo's
+  // case).
   SuperOptions options = Super5Options();
   options.reuse_guide_path = false;
   SuperPlanner planner(options);

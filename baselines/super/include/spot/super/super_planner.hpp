@@ -102,10 +102,11 @@ struct SuperOptions {
   // never gives up without progress on the recorded SUPER problems, but it changes SUPER's verdicts
   // in the paper campaign, docs/baselines.md "SUPER", so it is not the default yet) or "lbfgspp".
   std::string optimizer = "nlopt";
-  // SUPER's replan structure (its ReplanOnce): the path starts with the still-clear part of the last
-  // committed trajectory (the guide) and A* searches only what the guide leaves of the planning
-  // horizon. false: A* from the start over the whole horizon every cycle.
-  bool reuse_guide_path = true;
+  // SUPER's replan structure (its generateExpTraj): the path starts with the still-clear part of
+  // the last committed trajectory (the guide) and A* searches only what the guide leaves of the
+  // planning horizon. false (default, docs/baselines.md "Replan structure" says why): A* from the
+  // start over the whole horizon every cycle.
+  bool reuse_guide_path = false;
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
