@@ -144,6 +144,7 @@ bool ClearanceMap::edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, do
   const int n = EdgeSampleCount(p0, t0_s, p1, t1_s, edge);
   if (terms == ClearanceTerms::kDynamicOnly && grid_->empty()) return true;
   if (terms == ClearanceTerms::kStaticOnly && static_->size() == 0) return true;
+  if (terms == ClearanceTerms::kDynamicOnly) return dynamic_edge_is_clear(p0, t0_s, p1, t1_s, n, min_clearance_m);
   // End points first (most likely to fail near a node that barely passed), then the interior.
   for (int i : {n - 1, 0}) {
     const double s = static_cast<double>(i) / (n - 1);
@@ -157,6 +158,50 @@ bool ClearanceMap::edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, do
     if (TermsCapped(*this, p0 + s * (p1 - p0), t0_s + s * (t1_s - t0_s), terms, min_clearance_m) <
         min_clearance_m) {
       return false;
+    }
+  }
+  return true;
+}
+
+// The dense check's verdict with fewer grid queries. A query capped at probe >= min_clearance_m
+// answers min(D_i, probe) <= D_i (the grid's contract), D_i the distance from sample i to the points
+// propagated to its bin k_i; the verdict of sample i is the same as with the cap min_clearance_m
+// (below the threshold both are D_i, above it both pass). Any later sample j is at |s_j - s_i| len
+// from sample i, and each point moves at most v_max |k_j - k_i| time_bin_s between the two bins, so
+// D_j >= D_i - |s_j - s_i| len - v_max |k_j - k_i| time_bin_s (triangle inequality): while that bound
+// stays above min_clearance_m (by kSkipMarginM, far above the rounding of positions and distances),
+// sample j passes and is not queried. Samples beyond range or horizon pass (free) and bound nothing.
+// The probe is the cell size (the grid's largest exact radius): BM_SpotInitialCycle measured 58.8 M
+// instructions with the dense check, 56.1 M with probe 1 m, 54.2 M with 2 m (the cell); the planning
+// of 30-obstacle paper trial 37 7.37 G with 1 m, 7.20 G with 2 m. The samples go in edge order (the
+// dense check's end points first served no purpose here: ST-RRT*'s end points are nodes, already
+// checked at clearance r_min_m > the edge threshold).
+bool ClearanceMap::dynamic_edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s, int n,
+                                         double min_clearance_m) const {
+  constexpr double kSkipMarginM = 1e-9;
+  const double v_max = grid_->max_speed_mps();
+  const double bin_s = grid_->options().time_bin_s;
+  const double len = (p1 - p0).norm();
+  const double cell_m = grid_->options().cell_size_m;
+  const bool can_skip = std::isfinite(v_max) && std::isfinite(len) && std::isfinite(bin_s) && cell_m > min_clearance_m;
+  const double probe = can_skip ? cell_m : min_clearance_m;
+  int i = 0;
+  while (i < n) {
+    const double s = static_cast<double>(i) / (n - 1);
+    const Vec3 q = p0 + s * (p1 - p0);
+    const double t = t0_s + s * (t1_s - t0_s);
+    ++i;
+    if (beyond_range(q) || beyond_horizon(t)) continue;
+    const double d = grid_->distance_capped(q, t, probe);
+    if (d < min_clearance_m) return false;
+    if (!can_skip) continue;
+    const int bin = grid_->nearest_bin(t);
+    const double slack = d - min_clearance_m - kSkipMarginM;
+    for (; i < n; ++i) {
+      const double sj = static_cast<double>(i) / (n - 1);
+      const double tj = t0_s + sj * (t1_s - t0_s);
+      const double moved = (sj - s) * len + v_max * std::abs(grid_->nearest_bin(tj) - bin) * bin_s;
+      if (!(moved <= slack)) break;
     }
   }
   return true;

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "spot/collision/clearance.hpp"
 #include "test_clouds.hpp"
@@ -112,6 +114,47 @@ TEST(ClearanceMap, EdgeClearanceIsTheMinimumOverItsSamplesAndEdgeIsClearAgrees) 
                 oracle_dyn >= thr);
     }
   }
+}
+
+// The dynamic edge check skips samples that provably pass (clearance.cpp): its verdict must be the
+// dense check's, sample by sample through ClearanceMap::dynamic_distance, on worlds with fast
+// obstacles (up to 3 m/s per axis), the range cut on, edges crossing the prediction horizon, edges
+// backward in time and thresholds from 0.1 m to beyond the cell size; many edges pass within a few
+// centimetres of their threshold, so a wrong skip would show.
+TEST(ClearanceMap, DynamicEdgeCheckThatSkipsSamplesGivesTheDenseVerdict) {
+  Rng rng(21);
+  int clear = 0, blocked = 0, near_threshold = 0;
+  for (int world = 0; world < 12; ++world) {
+    std::vector<Vec3> dyn, vel;
+    const double speed = world % 3 == 0 ? 0.3 : (world % 3 == 1 ? 1.5 : 3.0);
+    test::MovingClusters(rng, 4 + world, 12, Vec3(-8, -8, 0), Vec3(8, 8, 3), speed, &dyn, &vel);
+    ClearanceOptions opt;
+    opt.free_beyond_range = world % 2 == 0;
+    const ClearanceMap map({}, dyn, vel, 0.0, Vec3(rng.uniform(-2, 2), rng.uniform(-2, 2), 1.0), opt);
+    EdgeCheckOptions edge;
+    if (world % 4 == 3) edge.step_m = 0.05;
+    for (int i = 0; i < 400; ++i) {
+      const Vec3 a{rng.uniform(-9, 9), rng.uniform(-9, 9), rng.uniform(0, 3)};
+      const Vec3 b = a + Vec3{rng.normal(0, 1.5), rng.normal(0, 1.5), rng.normal(0, 0.5)};
+      const double ta = rng.uniform(-1, 9);
+      const double tb = ta + (i % 10 == 0 ? -1.0 : 1.0) * rng.uniform(0.05, 2.5);
+      const int n = EdgeSampleCount(a, ta, b, tb, edge);
+      double dense = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < n; ++k) {
+        const double s = static_cast<double>(k) / (n - 1);
+        dense = std::min(dense, map.dynamic_distance(a + s * (b - a), ta + s * (tb - ta)));
+      }
+      for (double thr : {0.1, 0.5, 0.9, 1.7, 2.0, 2.5}) {
+        const bool got = map.edge_is_clear(a, ta, b, tb, thr, edge, ClearanceTerms::kDynamicOnly);
+        ASSERT_EQ(got, dense >= thr) << "world " << world << " edge " << i << " threshold " << thr;
+        (got ? clear : blocked) += 1;
+        near_threshold += std::abs(dense - thr) < 0.05 ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(clear, 3000);
+  EXPECT_GT(blocked, 3000);
+  EXPECT_GT(near_threshold, 200);
 }
 
 TEST(ClearanceMap, DefaultMapIsFreeEverywhere) {

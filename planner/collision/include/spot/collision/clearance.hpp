@@ -110,7 +110,10 @@ class ClearanceMap {
                         const EdgeCheckOptions& edge = {},
                         ClearanceTerms terms = ClearanceTerms::kBoth) const;
   // True when every edge sample has the selected clearance >= min_clearance_m (stops early; the
-  // searches are capped at min_clearance_m, so this is much cheaper than edge_clearance()).
+  // searches are capped at min_clearance_m, so this is much cheaper than edge_clearance()). With
+  // kDynamicOnly the searches are capped at the grid's cell size instead, and the samples that
+  // provably pass (bounded by the clearance found at an earlier sample, the distance between the
+  // samples and the points' largest speed) are not queried: the same verdict, fewer queries.
   bool edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s,
                      double min_clearance_m, const EdgeCheckOptions& edge = {},
                      ClearanceTerms terms = ClearanceTerms::kBoth) const;
@@ -131,6 +134,9 @@ class ClearanceMap {
   ClearanceOptions options_;
   double free_range_sq_ = std::numeric_limits<double>::infinity();
   double prediction_end_s_ = std::numeric_limits<double>::infinity();
+  // edge_is_clear for ClearanceTerms::kDynamicOnly over n samples (the .cpp says how it skips).
+  bool dynamic_edge_is_clear(const Vec3& p0, double t0_s, const Vec3& p1, double t1_s, int n,
+                             double min_clearance_m) const;
 };
 
 // Number of samples an edge check takes (>= 2): max(ceil(|dp| / step_m), ceil(dt / step_s)) + 1.
