@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 namespace spot {
 namespace {
@@ -48,9 +49,42 @@ Ellipsoid SeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
   return e;
 }
 
+// Blocks of consecutive points with their bounding boxes, made once per polytope (the points do not
+// change between rounds). A plane drops a block's points all at once, or keeps them all, when the
+// box lies beyond it or before it by more than kBlockMarginM; only the straddling blocks are tested
+// point by point. kBlockMarginM (1e-7 m) is far above the rounding of n.p - d (about 1e-13 m at
+// the arena's coordinates), so a decided block gets exactly the point-by-point answer.
+struct PointBlocks {
+  static constexpr int kSize = 16;
+  static constexpr double kBlockMarginM = 1e-7;
+  std::vector<Vec3> lo, hi;
+  explicit PointBlocks(const std::vector<Vec3>& points) {
+    const int n = static_cast<int>(points.size());
+    for (int s = 0; s < n; s += kSize) {
+      Vec3 l = points[s], h = points[s];
+      for (int i = s + 1; i < std::min(n, s + kSize); ++i) {
+        l = l.cwiseMin(points[i]);
+        h = h.cwiseMax(points[i]);
+      }
+      lo.push_back(l);
+      hi.push_back(h);
+    }
+  }
+  // Lowest and highest normal.p over block k's box.
+  std::pair<double, double> range(int k, const Vec3& normal) const {
+    double mn = 0.0, mx = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double u = normal[a] * lo[k][a], v = normal[a] * hi[k][a];
+      mn += std::min(u, v);
+      mx += std::max(u, v);
+    }
+    return {mn, mx};
+  }
+};
+
 // One round: box faces plus one tangent plane per remaining point, nearest first.
-HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, const Aabb& box,
-                         const Ellipsoid& ell, double r) {
+HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, const PointBlocks& blocks,
+                         const Aabb& box, const Ellipsoid& ell, double r) {
   HPolytope poly = HPolytope::FromAabb(box);
   const Eigen::TriangularView<const Mat3, Eigen::Lower> l = ell.L.triangularView<Eigen::Lower>();
   const int n = static_cast<int>(points.size());
@@ -65,19 +99,37 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
   // remaining point beyond it": the remaining points are never dropped by an earlier plane, so the
   // nearest of them is the next point the sorted pass would keep, and a point dropped here is one
   // that pass drops (the plane comes from a nearer point). Same planes in the same order, with the
-  // same expressions; ties by index as in the sort (the remaining list stays in index order). The
-  // sort of every point (std::sort with an indirect comparator) was a third of a 30-obstacle
-  // Initial cycle; the remaining set shrinks to nothing after a few dozen planes.
+  // same expressions; ties by index as in the sort. The sort of every point (std::sort with an
+  // indirect comparator) was a third of a 30-obstacle Initial cycle. The remaining points are kept
+  // per block (in index order) with each block's nearest (ties: lowest index); a plane visits the
+  // blocks, and the points only of the blocks it straddles: at 30 obstacles a polytope's window
+  // holds up to 20 000 points and a round about 10 planes, so the pass over every remaining point
+  // per plane was 40 % of a paper trial's worst planning call.
+  // Block k's remaining points are alive[k * kSize, k * kSize + count[k]), in index order.
+  constexpr int kSize = PointBlocks::kSize;
+  const int nb = static_cast<int>(blocks.lo.size());
+  std::vector<int> alive(static_cast<std::size_t>(n));
+  std::iota(alive.begin(), alive.end(), 0);
+  std::vector<int> count(static_cast<std::size_t>(nb));
+  std::vector<int> best(static_cast<std::size_t>(nb), -1);  // index of the block's nearest, -1: empty
+  auto refresh = [&](int k) {
+    best[k] = -1;
+    for (int q = k * kSize; q < k * kSize + count[k]; ++q) {
+      if (best[k] < 0 || dist[alive[q]] < dist[best[k]]) best[k] = alive[q];
+    }
+  };
+  for (int k = 0; k < nb; ++k) {
+    count[k] = std::min(n, (k + 1) * kSize) - k * kSize;
+    refresh(k);
+  }
   std::vector<Vec3> normals;
   std::vector<double> offsets;
-  std::vector<int> remaining(n);
-  std::iota(remaining.begin(), remaining.end(), 0);
-  std::size_t next = 0;
-  for (std::size_t k = 1; k < remaining.size(); ++k) {
-    if (dist[remaining[k]] < dist[remaining[next]]) next = k;
-  }
-  while (!remaining.empty()) {
-    const int idx = remaining[next];
+  for (;;) {
+    int idx = -1;
+    for (int k = 0; k < nb; ++k) {
+      if (best[k] >= 0 && (idx < 0 || dist[best[k]] < dist[idx])) idx = best[k];
+    }
+    if (idx < 0) break;
     const Vec3& p = points[idx];
     // Ellipsoid-tangent normal at p: L^{-T} L^{-1} (p - c).
     Vec3 normal = ell.L.transpose().triangularView<Eigen::Upper>().solve(local[idx]);
@@ -97,16 +149,26 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
     }
     normals.push_back(normal);
     offsets.push_back(offset);
-    // Keep the points the new plane does not drop (idx itself goes), and find the nearest of them.
-    std::size_t kept = 0;
-    next = 0;
-    for (std::size_t k = 0; k < remaining.size(); ++k) {
-      const int j = remaining[k];
-      if (j == idx || normal.dot(points[j]) - offset >= r) continue;
-      if (kept > 0 && dist[j] < dist[remaining[next]]) next = kept;
-      remaining[kept++] = j;
+    // Drop the points beyond the new plane (idx itself goes) and refresh the blocks' nearest.
+    const int idx_block = idx / kSize;
+    for (int k = 0; k < nb; ++k) {
+      if (best[k] < 0) continue;
+      const auto [mn, mx] = blocks.range(k, normal);
+      if (mn - offset >= r + PointBlocks::kBlockMarginM) {  // every point beyond: all dropped
+        count[k] = 0;
+        best[k] = -1;
+        continue;
+      }
+      if (mx - offset < r - PointBlocks::kBlockMarginM && k != idx_block) continue;  // none dropped
+      int kept = k * kSize;
+      for (int q = k * kSize; q < k * kSize + count[k]; ++q) {
+        const int j = alive[q];
+        if (j == idx || normal.dot(points[j]) - offset >= r) continue;
+        alive[kept++] = j;
+      }
+      count[k] = kept - k * kSize;
+      refresh(k);
     }
-    remaining.resize(kept);
   }
   for (size_t k = 0; k < normals.size(); ++k) poly.add_halfspace(normals[k], offsets[k]);
   return poly;
@@ -171,9 +233,10 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
     }
   }
   Ellipsoid ell = SeedEllipsoid(a, b, near, r);
+  const PointBlocks blocks(near);
   const int rounds = std::max(1, options.iterations);
   for (int round = 0; round < rounds; ++round) {
-    out.polytope = GeneratePlanes(a, b, near, box, ell, r);
+    out.polytope = GeneratePlanes(a, b, near, blocks, box, ell, r);
     out.ellipsoid = ell;
     if (round + 1 == rounds) break;
     const MvieResult mvie = MaxVolumeInscribedEllipsoid(out.polytope, options.mvie);

@@ -1,7 +1,9 @@
 // CIRI polytopes: seed containment, the exact clearance guarantee, failure statuses.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <numeric>
 #include <cstring>
 
 #include "spot/corridor/ciri.hpp"
@@ -88,6 +90,95 @@ TEST(Ciri, PlanesOfRandomScenesMatchTheRecordedHashOfTheSortedPass) {
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
   EXPECT_STREQ(text, "1b83dd34a621bb0c");
+}
+
+// The plane pass of one round by the definition (every point sorted by its ellipsoid-metric
+// distance, ties by index; each point not yet dropped makes its plane and drops every point whose
+// robot-radius sphere lies beyond it), with the expressions of ciri.cpp.
+HPolytope SortedPassPlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, const Aabb& box,
+                           const Ellipsoid& ell, double r) {
+  HPolytope poly = HPolytope::FromAabb(box);
+  std::vector<Vec3> near;
+  for (const Vec3& p : points) {
+    if ((p.array() > box.lo.array() - r).all() && (p.array() < box.hi.array() + r).all()) near.push_back(p);
+  }
+  const int n = static_cast<int>(near.size());
+  std::vector<Vec3> local(n);
+  std::vector<double> dist(n);
+  for (int i = 0; i < n; ++i) {
+    local[i] = ell.L.triangularView<Eigen::Lower>().solve(near[i] - ell.center);
+    dist[i] = local[i].squaredNorm();
+  }
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int i, int j) { return dist[i] < dist[j]; });
+  std::vector<char> dropped(n, 0);
+  for (int idx : order) {
+    if (dropped[idx]) continue;
+    const Vec3& p = near[idx];
+    Vec3 normal = ell.L.transpose().triangularView<Eigen::Upper>().solve(local[idx]);
+    const double nn = normal.norm();
+    bool use_fallback = !(nn > 1e-12);
+    double offset = 0.0;
+    if (!use_fallback) {
+      normal /= nn;
+      offset = normal.dot(p) - r;
+      use_fallback = normal.dot(a) > offset || normal.dot(b) > offset;
+    }
+    if (use_fallback) {
+      const Vec3 ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const Vec3 c = len2 <= 0.0 ? a : Vec3(a + std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) * ab);
+      normal = (p - c).normalized();
+      offset = normal.dot(p) - r;
+    }
+    poly.add_halfspace(normal, offset);
+    dropped[idx] = 1;
+    for (int j = 0; j < n; ++j) dropped[j] = dropped[j] || normal.dot(near[j]) - offset >= r;
+  }
+  return poly;
+}
+
+// BuildPolytope's plane pass visits blocks of consecutive points and decides whole blocks by their
+// bounding boxes (ciri.cpp): its planes must be the definition's, bit for bit, for the last round's
+// ellipsoid (the seed one with 1 round, an MVIE with 4), on scenes made like a time window's points
+// (each obstacle point repeated along its short predicted track, so consecutive points are close
+// and most blocks lie wholly beyond or before a plane) and on scattered points.
+TEST(Ciri, BlockwisePlanePassEqualsTheSortedPassOnWindowLikeScenes) {
+  Rng rng(77);
+  int compared = 0;
+  for (int scene = 0; scene < 60; ++scene) {
+    std::vector<Vec3> pts;
+    const bool scattered = scene % 5 == 4;
+    const int tracks = 40 + static_cast<int>(rng.uniform_int(400));
+    for (int k = 0; k < tracks; ++k) {
+      const Vec3 p{rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(-2, 2)};
+      const Vec3 v = rng.uniform(0.0, 1.5) * test::RandomUnit(rng);
+      const int copies = scattered ? 1 : 5 + static_cast<int>(rng.uniform_int(20));
+      for (int c = 0; c < copies; ++c) pts.push_back(p + v * (0.1 * c));
+    }
+    const Vec3 a{rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0};
+    const Vec3 b = a + Vec3{rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-0.3, 0.3)};
+    CorridorOptions o;
+    o.robot_radius_m = rng.uniform(0.2, 0.5);
+    o.box_margin_m = rng.uniform(1.0, 3.0);
+    std::vector<Vec3> kept;
+    for (const Vec3& p : pts) {
+      if (SegmentDistance(a, b, p) > o.robot_radius_m + 0.05) kept.push_back(p);
+    }
+    for (int rounds : {1, 4}) {
+      o.iterations = rounds;
+      const Aabb box = SeedBox(a, b, o);
+      const PolytopeResult r = BuildPolytope(a, b, kept, box, o);
+      if (r.status != CorridorStatus::kSuccess) continue;
+      const HPolytope want = SortedPassPlanes(a, b, kept, box, r.ellipsoid, o.robot_radius_m);
+      ASSERT_EQ(r.polytope.A.rows(), want.A.rows()) << "scene " << scene << " rounds " << rounds;
+      for (int i = 0; i < want.A.size(); ++i) ASSERT_EQ(r.polytope.A(i), want.A(i)) << "scene " << scene;
+      for (int i = 0; i < want.b.size(); ++i) ASSERT_EQ(r.polytope.b(i), want.b(i)) << "scene " << scene;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 100);
 }
 
 TEST(Ciri, PolytopeIsLargeInOpenSpace) {
