@@ -215,8 +215,12 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
   }
   // Only points within r of the box can come closer than r to the polytope; the box faces keep
   // every other point at least r away.
+  // A point farther than r (plus 1e-9 m, above the rounding of the closest point) from the seed
+  // segment's own box along some axis is farther than r from the segment: no closest-point test.
   std::vector<Vec3> near;
   near.reserve(points.size());
+  const Vec3 seg_lo = a.cwiseMin(b).array() - (r + 1e-9);
+  const Vec3 seg_hi = a.cwiseMax(b).array() + (r + 1e-9);
   for (const Vec3& p : points) {
     if (!p.allFinite()) {
       out.status = CorridorStatus::kInvalidInput;
@@ -224,7 +228,8 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
       return out;
     }
     if ((p.array() > box.lo.array() - r).all() && (p.array() < box.hi.array() + r).all()) {
-      if ((ClosestOnSegment(a, b, p) - p).squaredNorm() < r * r) {
+      if ((p.array() >= seg_lo.array()).all() && (p.array() <= seg_hi.array()).all() &&
+          (ClosestOnSegment(a, b, p) - p).squaredNorm() < r * r) {
         out.status = CorridorStatus::kSeedInCollision;
         out.message = "an obstacle point lies within the robot radius of the seed segment";
         return out;

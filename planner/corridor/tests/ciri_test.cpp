@@ -181,6 +181,35 @@ TEST(Ciri, BlockwisePlanePassEqualsTheSortedPassOnWindowLikeScenes) {
   EXPECT_GE(compared, 100);
 }
 
+// The seed-collision verdict (ciri.cpp skips the closest-point test for points outside the
+// segment's own box grown by r): equal to the closest-point test over every point, on points put
+// at distances within 0.1 % of r from random segments, around the ends and along the sides.
+TEST(Ciri, SeedCollisionVerdictEqualsTheClosestPointTestOfEveryPoint) {
+  Rng rng(5);
+  int hits = 0, misses = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Vec3 a{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)};
+    const Vec3 b = trial % 7 == 0 ? a : Vec3(a + rng.uniform(0.0, 2.0) * test::RandomUnit(rng));
+    CorridorOptions o;
+    o.robot_radius_m = rng.uniform(0.1, 0.6);
+    const double r = o.robot_radius_m;
+    const Vec3 on = a + rng.uniform(-0.2, 1.2) * (b - a);
+    const std::vector<Vec3> pts{on + r * (1.0 + rng.uniform(-1e-3, 1e-3)) * test::RandomUnit(rng)};
+    bool oracle = false;
+    for (const Vec3& p : pts) {
+      const Vec3 ab = b - a;
+      const double len2 = ab.squaredNorm();
+      const Vec3 c = len2 <= 0.0 ? a : Vec3(a + std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) * ab);
+      oracle = oracle || (c - p).squaredNorm() < r * r;
+    }
+    const PolytopeResult res = BuildPolytope(a, b, pts, SeedBox(a, b, o), o);
+    ASSERT_EQ(res.status == CorridorStatus::kSeedInCollision, oracle) << "trial " << trial;
+    (oracle ? hits : misses) += 1;
+  }
+  EXPECT_GT(hits, 500);
+  EXPECT_GT(misses, 500);
+}
+
 TEST(Ciri, PolytopeIsLargeInOpenSpace) {
   // No obstacles: the polytope is the seed box itself.
   CorridorOptions opt;
