@@ -21,7 +21,16 @@ PathNode Lerp(const PathNode& a, const PathNode& b, double s) {
 
 }  // namespace
 
-std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, double t1_s, double dt_s) {
+namespace {
+
+// Both WindowObstaclePoints: with a box, a track (or static point) is left out when it is finite and
+// along some axis every copy is <= lo - margin or every copy is >= hi + margin, which is when
+// BuildPolytope's filter ((p > lo - r) and (p < hi + r) on every axis) drops each copy. A track's
+// coordinates are monotone in t (p + v (t - stamp) in rounded arithmetic too), so its first and
+// last copies bound every copy. At 30 obstacles a window holds up to 40 000 points, most of them
+// far from its box.
+std::vector<Vec3> WindowPoints(const PointCloud& cloud, double t0_s, double t1_s, double dt_s, const Aabb* box,
+                               double margin_m) {
   std::vector<double> times;
   const double step = dt_s > 0.0 ? dt_s : std::max(t1_s - t0_s, 1.0);
   for (int k = 0;; ++k) {
@@ -30,24 +39,56 @@ std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, dou
     times.push_back(t);
   }
   times.push_back(t1_s);
-  // The exact size first: at 30 obstacles a window holds up to 40 000 points, and growing the vector
-  // by doubling (the old reserve of 2 per point) was 3.5 M instructions of copies in the worst call
-  // of paper trial 37.
-  std::size_t moving = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    moving += i < cloud.velocities.size() && cloud.velocities[i].squaredNorm() != 0.0 ? 1 : 0;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  if (box) {
+    lo = box->lo.array() - margin_m;
+    hi = box->hi.array() + margin_m;
   }
-  std::vector<Vec3> out;
-  out.reserve(cloud.size() - moving + moving * times.size());
+  auto outside = [&](const Vec3& first, const Vec3& last) {
+    if (!box || !first.allFinite() || !last.allFinite()) return false;
+    for (int a = 0; a < 3; ++a) {
+      if (std::max(first[a], last[a]) <= lo[a] || std::min(first[a], last[a]) >= hi[a]) return true;
+    }
+    return false;
+  };
+  // The exact size first: growing the vector by doubling (the old reserve of 2 per point) was
+  // 3.5 M instructions of copies in the worst call of paper trial 37.
+  std::size_t size = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Vec3 v = i < cloud.velocities.size() ? cloud.velocities[i] : Vec3::Zero();
     if (v.squaredNorm() == 0.0) {
-      out.push_back(cloud.points[i]);
+      size += outside(cloud.points[i], cloud.points[i]) ? 0 : 1;
     } else {
+      const Vec3 first = cloud.points[i] + v * (times.front() - cloud.stamp_s);
+      const Vec3 last = cloud.points[i] + v * (times.back() - cloud.stamp_s);
+      size += outside(first, last) ? 0 : times.size();
+    }
+  }
+  std::vector<Vec3> out;
+  out.reserve(size);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Vec3 v = i < cloud.velocities.size() ? cloud.velocities[i] : Vec3::Zero();
+    if (v.squaredNorm() == 0.0) {
+      if (!outside(cloud.points[i], cloud.points[i])) out.push_back(cloud.points[i]);
+    } else {
+      const Vec3 first = cloud.points[i] + v * (times.front() - cloud.stamp_s);
+      const Vec3 last = cloud.points[i] + v * (times.back() - cloud.stamp_s);
+      if (outside(first, last)) continue;
       for (double t : times) out.push_back(cloud.points[i] + v * (t - cloud.stamp_s));
     }
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, double t1_s, double dt_s) {
+  return WindowPoints(cloud, t0_s, t1_s, dt_s, nullptr, 0.0);
+}
+
+std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, double t1_s, double dt_s,
+                                       const Aabb& box, double margin_m) {
+  return WindowPoints(cloud, t0_s, t1_s, dt_s, &box, margin_m);
 }
 
 namespace {
@@ -110,8 +151,10 @@ std::vector<PathNode> SeedNodes(const std::vector<PathNode>& path, const StCorri
 // The polytope of one window [a, b] around the obstacles predicted over its time span.
 PolytopeResult WindowPolytope(const PathNode& a, const PathNode& b, const PointCloud& cloud,
                               const StCorridorOptions& options) {
-  const std::vector<Vec3> pts = WindowObstaclePoints(cloud, a.t_s, b.t_s, options.prediction_dt_s);
-  PolytopeResult pr = BuildPolytope(a.p, b.p, pts, SeedBox(a.p, b.p, options.ciri), options.ciri);
+  const Aabb box = SeedBox(a.p, b.p, options.ciri);
+  const std::vector<Vec3> pts =
+      WindowObstaclePoints(cloud, a.t_s, b.t_s, options.prediction_dt_s, box, options.ciri.robot_radius_m);
+  PolytopeResult pr = BuildPolytope(a.p, b.p, pts, box, options.ciri);
   pr.polytope.t_begin_s = a.t_s;
   pr.polytope.t_end_s = b.t_s;
   return pr;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "spot/corridor/ellipsoid.hpp"
 #include "spot/corridor/st_corridor.hpp"
@@ -23,6 +24,61 @@ TEST(StCorridor, WindowPointsAreStaticOnceAndDynamicPerSample) {
   EXPECT_NEAR(pts[1].x(), 1.0, 1e-12);
   EXPECT_NEAR(pts[3].x(), 1.4, 1e-12);
   EXPECT_NEAR(pts[4].x(), 1.5, 1e-12);
+}
+
+// The window list cut to a box (st_corridor.cpp): the points BuildPolytope keeps ((p > lo - r) and
+// (p < hi + r) on every axis) are those of the whole list, in the same order, and BuildPolytope's
+// result is the same bit for bit; fast tracks that cross the box between its copies, tracks that
+// touch it at one end only, static points on the grown box's faces, and a non-finite point.
+TEST(StCorridor, WindowPointsCutToTheBoxKeepWhatBuildPolytopeKeeps) {
+  Rng rng(31);
+  int cut = 0;
+  for (int scene = 0; scene < 200; ++scene) {
+    PointCloud cloud;
+    cloud.stamp_s = rng.uniform(-1, 1);
+    const Vec3 a{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 2)};
+    const Vec3 b = a + Vec3{rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-0.3, 0.3)};
+    CorridorOptions o;
+    o.robot_radius_m = rng.uniform(0.2, 0.5);
+    const Aabb box = SeedBox(a, b, o);
+    for (int i = 0; i < 300; ++i) {
+      const Vec3 p{rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(-3, 5)};
+      const int kind = i % 4;
+      if (kind == 0) {
+        cloud.push_back(p);
+      } else if (kind == 1) {  // on a face of the grown box
+        Vec3 q = p;
+        q.x() = box.hi.x() + o.robot_radius_m;
+        cloud.push_back(q);
+      } else {
+        cloud.push_back(p, rng.uniform(0.1, kind == 3 ? 8.0 : 1.5) * test::RandomUnit(rng));
+      }
+    }
+    if (scene % 50 == 7) cloud.push_back(Vec3(std::nan(""), 0, 0));
+    const double t0 = rng.uniform(0, 2), t1 = t0 + rng.uniform(0.1, 2.0);
+    const std::vector<Vec3> all = WindowObstaclePoints(cloud, t0, t1, 0.1);
+    const std::vector<Vec3> near = WindowObstaclePoints(cloud, t0, t1, 0.1, box, o.robot_radius_m);
+    auto kept = [&](const std::vector<Vec3>& pts) {
+      std::vector<Vec3> k;
+      for (const Vec3& p : pts) {
+        if (!p.allFinite() || ((p.array() > box.lo.array() - o.robot_radius_m).all() &&
+                               (p.array() < box.hi.array() + o.robot_radius_m).all())) {
+          k.push_back(p);
+        }
+      }
+      return k;
+    };
+    const std::vector<Vec3> kn = kept(near), ka = kept(all);
+    ASSERT_EQ(kn.size(), ka.size()) << "scene " << scene;
+    ASSERT_EQ(std::memcmp(kn.data(), ka.data(), kn.size() * sizeof(Vec3)), 0) << "scene " << scene;  // NaN too
+    cut += static_cast<int>(all.size() - near.size());
+    const PolytopeResult want = BuildPolytope(a, b, all, box, o);
+    const PolytopeResult got = BuildPolytope(a, b, near, box, o);
+    ASSERT_EQ(got.status, want.status) << "scene " << scene;
+    ASSERT_EQ(got.polytope.A, want.polytope.A) << "scene " << scene;
+    ASSERT_EQ(got.polytope.b, want.polytope.b) << "scene " << scene;
+  }
+  EXPECT_GT(cut, 200 * 300);  // most of the list lies far from the box
 }
 
 // Moving spheres of points and a wandering path; returns false when the path is not clear.

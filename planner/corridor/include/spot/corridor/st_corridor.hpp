@@ -70,6 +70,11 @@ struct StCorridorResult {
 // t0, t0 + dt, ..., t1 (t1 included) propagated from cloud.stamp_s with its velocity.
 std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, double t1_s,
                                        double dt_s);
+// The same list without the points (static) and tracks (dynamic) that are finite and lie, along
+// some axis, wholly at or beyond box grown by margin_m: the points BuildPolytope(.., box, ..) with
+// robot radius margin_m keeps are the same, in the same order, and so is its result.
+std::vector<Vec3> WindowObstaclePoints(const PointCloud& cloud, double t0_s, double t1_s,
+                                       double dt_s, const Aabb& box, double margin_m);
 
 // The spatio-temporal corridor of `path` (times strictly increasing) among `cloud` (velocities set
 // for dynamic points, zero for static ones). Fails at the first segment that fails.
