@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-#include <limits>
 #include <utility>
 #include <vector>
 
@@ -60,33 +59,6 @@ class NearestSet {
   std::size_t cap_;
   std::vector<Item>* out_;
   double worst_ = -1.0;
-};
-
-// The nearest point only, ties by id: NearestSet(+infinity, 1, .) without the list.
-class NearestOne {
- public:
-  bool addPoint(double dist, std::uint32_t index) {
-    if (id_ >= 0 && !(dist < d2_ || (dist == d2_ && static_cast<int>(index) < id_))) return true;
-    d2_ = dist;
-    id_ = static_cast<int>(index);
-    worst_ = NextUp(dist);
-    return true;
-  }
-  double worstDist() const { return worst_; }
-  // Id of the nearest point, -1 when none was offered.
-  int id() const { return id_; }
-
- private:
-  static double NextUp(double x) {
-    std::uint64_t u;
-    std::memcpy(&u, &x, sizeof u);
-    ++u;
-    std::memcpy(&x, &u, sizeof u);
-    return x;
-  }
-  double d2_ = 0.0;
-  double worst_ = std::numeric_limits<double>::infinity();
-  int id_ = -1;
 };
 
 }  // namespace st_rrt_detail

@@ -128,10 +128,10 @@ struct StRrtStar::Impl {
     index.insert(index_point(n.p, n.t_s));
   }
   // Nearest node in (x, y, z, v_tree t) (ties: smallest id), -1 without nodes.
-  int nearest(const Vec3& p, double t) const {
-    st_rrt_detail::NearestOne rs;
+  int nearest(const Vec3& p, double t) {
+    st_rrt_detail::NearestSet rs(std::numeric_limits<double>::infinity(), 1, &near);
     index.search(rs, index_point(p, t));
-    return rs.id();
+    return near.empty() ? -1 : static_cast<int>(near.front().first);
   }
   // Nodes within the 4-D radius, nearest first (ties by id), at most max_neighbours.
   void radius_search(const Vec3& p, double t, double radius) {

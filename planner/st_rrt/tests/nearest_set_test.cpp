@@ -82,7 +82,7 @@ TEST(NearestSet, EqualsSortedTruncatedRadiusSearchWithTies) {
 }
 
 // NodeIndex (planner/st_rrt/src/node_index.hpp) feeding NearestSet gives the oracle's list for
-// every radius and cap, and the nearest point (cap 1, no radius, and NearestOne) with its tie rule, whatever mix of
+// every radius and cap, and the nearest point (cap 1, no radius) with its tie rule, whatever mix of
 // bulk builds and leaf inserts made the tree: lattice clouds (many equal distances, many points on
 // a split plane), points inserted in increasing time as ST-RRT* adds them (a lopsided tree), and
 // random points.
@@ -122,11 +122,7 @@ TEST(NodeIndex, SearchesEqualTheBruteForceListAfterBuildsAndInserts) {
       std::vector<Item> got;
       st_rrt_detail::NearestSet rs(std::numeric_limits<double>::infinity(), 1, &got);
       index.search(rs, q);
-      const std::vector<Item> want = Oracle(c, q.data(), std::numeric_limits<double>::infinity(), 1);
-      ASSERT_EQ(got, want) << "round " << round;
-      st_rrt_detail::NearestOne one;  // what ST-RRT*'s nearest() uses
-      index.search(one, q);
-      ASSERT_EQ(one.id(), static_cast<int>(want.front().first)) << "round " << round;
+      ASSERT_EQ(got, Oracle(c, q.data(), std::numeric_limits<double>::infinity(), 1)) << "round " << round;
     }
   }
 }
