@@ -25,8 +25,13 @@
 #include "spot/st_rrt/st_rrt_star.hpp"
 #include "spot/core/headings.hpp"
 
+// nanoflann 1.4 trips -Wmaybe-uninitialized on its own root_bbox copy; the member is set before use.
+#if defined(__GNUC__) && !defined(__clang__)  // GCC's warning; Clang has no such group
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <nanoflann.hpp>
+
 #include "nearest_set.hpp"
-#include "node_index.hpp"
 
 #include <Eigen/Geometry>
 
@@ -52,6 +57,23 @@ namespace {
 
 constexpr double kAdmissibleSlack = 1e-9;
 
+// nanoflann view of the nodes as 4-D points (x, y, z, v_tree t).
+struct NodeCloud {
+  const std::vector<StNode>* nodes = nullptr;
+  double time_scale = 0.75;
+  std::size_t kdtree_get_point_count() const { return nodes->size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const {
+    const StNode& n = (*nodes)[i];
+    return d < 3 ? n.p[static_cast<int>(d)] : time_scale * n.t_s;
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box& /*bb*/) const { return false; }
+};
+
+using NodeTree =
+    nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, NodeCloud>,
+                                               NodeCloud, 4, std::uint32_t>;
+
 // A goal connection from a tree node.
 struct GoalLink {
   int node = -1;
@@ -68,7 +90,8 @@ struct StRrtStar::Impl {
   std::vector<StNode> nodes;
   std::vector<std::vector<int>> children;
   std::vector<GoalLink> goal_links;
-  st_rrt_detail::NodeIndex index;
+  NodeCloud cloud;
+  std::unique_ptr<NodeTree> tree;
   std::int64_t total_samples = 0;
   bool has_tree = false;
   // Cached best goal link (index into goal_links), recomputed when costs change.
@@ -77,7 +100,7 @@ struct StRrtStar::Impl {
   // Scratch buffers.
   std::vector<std::pair<std::uint32_t, double>> near;
 
-  explicit Impl(const StRrtOptions& o) : opt(o) {}
+  explicit Impl(const StRrtOptions& o) : opt(o) { cloud.nodes = &nodes; }
 
   double edge_cost(const Vec3& a, double ta, const Vec3& b, double tb) const {
     return (b - a).norm() + opt.time_weight_mps * (tb - ta);
@@ -112,31 +135,30 @@ struct StRrtStar::Impl {
     return edge_clear(map, i.p, i.t_s, j.p, j.t_s);
   }
 
-  // The index's point of a node: (x, y, z, v_tree t).
-  st_rrt_detail::NodeIndex::Point index_point(const Vec3& p, double t) const {
-    return {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
-  }
-  // The index over every node (ids = node ids).
+  // Leaves of 8 nodes: BM_SpotInitialCycle measured 79.9 / 75.4 / 73.6 / 74.0 M instructions at
+  // leaf sizes 32 / 16 / 8 / 4 (the 32-nearest searches dominate the index's cost).
   void rebuild_index() {
-    std::vector<st_rrt_detail::NodeIndex::Point> points;
-    points.reserve(nodes.size());
-    for (const StNode& n : nodes) points.push_back(index_point(n.p, n.t_s));
-    index.build(points);
+    cloud.time_scale = opt.tree_speed_mps;
+    tree = std::make_unique<NodeTree>(4, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(8),
+                                      std::size_t{1} << 24);
   }
   void add_to_index(int id) {
-    const StNode& n = nodes[static_cast<std::size_t>(id)];
-    index.insert(index_point(n.p, n.t_s));
+    tree->addPoints(static_cast<std::uint32_t>(id), static_cast<std::uint32_t>(id));
   }
-  // Nearest node in (x, y, z, v_tree t) (ties: smallest id), -1 without nodes.
-  int nearest(const Vec3& p, double t) {
-    st_rrt_detail::NearestSet rs(std::numeric_limits<double>::infinity(), 1, &near);
-    index.search(rs, index_point(p, t));
-    return near.empty() ? -1 : static_cast<int>(near.front().first);
+  int nearest(const Vec3& p, double t) const {
+    const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
+    std::uint32_t idx = 0;
+    double d2 = 0.0;
+    nanoflann::KNNResultSet<double, std::uint32_t> rs(1);
+    rs.init(&idx, &d2);
+    tree->findNeighbors(rs, q, nanoflann::SearchParams());
+    return rs.size() ? static_cast<int>(idx) : -1;
   }
   // Nodes within the 4-D radius, nearest first (ties by id), at most max_neighbours.
   void radius_search(const Vec3& p, double t, double radius) {
+    const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
     st_rrt_detail::NearestSet rs(radius * radius, static_cast<std::size_t>(std::max(opt.max_neighbours, 0)), &near);
-    index.search(rs, index_point(p, t));
+    tree->findNeighbors(rs, q, nanoflann::SearchParams());
   }
   double connect_radius(double r_new) const {
     const double d = opt.overlap_factor * (r_new + opt.r_max_m) - opt.overlap_margin_m;

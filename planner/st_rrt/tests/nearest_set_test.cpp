@@ -13,14 +13,12 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <limits>
 #include <memory>
 #include <random>
 #include <utility>
 #include <vector>
 
 #include "../src/nearest_set.hpp"
-#include "../src/node_index.hpp"
 
 namespace spot {
 namespace {
@@ -77,52 +75,6 @@ TEST(NearestSet, EqualsSortedTruncatedRadiusSearchWithTies) {
         tree.findNeighbors(rs, q, nanoflann::SearchParams());
         ASSERT_EQ(got, Oracle(c, q, r2, cap)) << "round " << round << " points " << i + 1 << " cap " << cap;
       }
-    }
-  }
-}
-
-// NodeIndex (planner/st_rrt/src/node_index.hpp) feeding NearestSet gives the oracle's list for
-// every radius and cap, and the nearest point (cap 1, no radius) with its tie rule, whatever mix of
-// bulk builds and leaf inserts made the tree: lattice clouds (many equal distances, many points on
-// a split plane), points inserted in increasing time as ST-RRT* adds them (a lopsided tree), and
-// random points.
-TEST(NodeIndex, SearchesEqualTheBruteForceListAfterBuildsAndInserts) {
-  std::mt19937_64 rng(11);
-  std::uniform_int_distribution<int> lattice(0, 6);
-  std::uniform_real_distribution<double> real(0.0, 6.0);
-  for (int round = 0; round < 24; ++round) {
-    Cloud c;
-    st_rrt_detail::NodeIndex index;
-    const int kind = round % 3;  // 0 lattice, 1 random, 2 random with increasing 4th coordinate
-    const int rebuild_at = 50 * (round % 4);  // 0: inserts only
-    for (int i = 0; i < 500; ++i) {
-      std::array<double, 4> p;
-      for (double& x : p) x = kind == 0 ? lattice(rng) : real(rng);
-      if (kind == 2) p[3] = 0.01 * i;
-      c.pts.push_back(p);
-      if (i + 1 == rebuild_at) {
-        index.build(c.pts);
-      } else {
-        index.insert(p);
-      }
-      ASSERT_EQ(index.size(), c.pts.size());
-      if (i % 23 != 0) continue;
-      for (std::size_t cap : {std::size_t{0}, std::size_t{1}, std::size_t{5}, std::size_t{32}, std::size_t{10000}}) {
-        std::array<double, 4> q;
-        for (double& x : q) x = kind == 0 ? lattice(rng) : real(rng);
-        if (kind == 2) q[3] = 0.01 * i * real(rng) / 5.0;
-        const double r2 = kind == 0 ? 4.0 : real(rng) * real(rng);
-        std::vector<Item> got;
-        st_rrt_detail::NearestSet rs(r2, cap, &got);
-        index.search(rs, q);
-        ASSERT_EQ(got, Oracle(c, q.data(), r2, cap)) << "round " << round << " points " << i + 1 << " cap " << cap;
-      }
-      std::array<double, 4> q;
-      for (double& x : q) x = kind == 0 ? lattice(rng) : 3.0 * real(rng) - 6.0;
-      std::vector<Item> got;
-      st_rrt_detail::NearestSet rs(std::numeric_limits<double>::infinity(), 1, &got);
-      index.search(rs, q);
-      ASSERT_EQ(got, Oracle(c, q.data(), std::numeric_limits<double>::infinity(), 1)) << "round " << round;
     }
   }
 }
