@@ -70,7 +70,10 @@ TEST(StCorridor, WindowPointsCutToTheBoxKeepWhatBuildPolytopeKeeps) {
     };
     const std::vector<Vec3> kn = kept(near), ka = kept(all);
     ASSERT_EQ(kn.size(), ka.size()) << "scene " << scene;
-    ASSERT_EQ(std::memcmp(kn.data(), ka.data(), kn.size() * sizeof(Vec3)), 0) << "scene " << scene;  // NaN too
+    // Bytes, so that NaN points compare too (memcmp of empty lists would take null pointers).
+    if (!kn.empty()) {
+      ASSERT_EQ(std::memcmp(kn.data(), ka.data(), kn.size() * sizeof(Vec3)), 0) << "scene " << scene;
+    }
     cut += static_cast<int>(all.size() - near.size());
     const PolytopeResult want = BuildPolytope(a, b, all, box, o);
     const PolytopeResult got = BuildPolytope(a, b, near, box, o);
