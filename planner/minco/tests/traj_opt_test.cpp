@@ -88,21 +88,36 @@ TEST(TrajOpt, SnapTrajectoryStaysInLShapedCorridorBelowSpeedLimit) {
   EXPECT_LE(speed, 1.05 * opt.max_speed_mps);
 }
 
+// A zig-zag path of `legs` steps from (0, 0, 1.5) and `spheres` random spheres of 30 points each
+// (radius 0.3, centres x in [-1, x_hi]) off it, drawn from rng in this order.
+struct CorridorScene {
+  std::vector<Vec3> nodes;
+  std::vector<Vec3> pts;
+};
+CorridorScene RandomCorridorScene(Rng& rng, int legs, int spheres, double x_hi) {
+  CorridorScene scene;
+  scene.nodes.push_back(Vec3(0, 0, 1.5));
+  for (int k = 0; k < legs; ++k)
+    scene.nodes.push_back(scene.nodes.back() +
+                          Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
+  for (int s = 0; s < spheres; ++s) {
+    const Vec3 c{rng.uniform(-1, x_hi), rng.uniform(-3, 3), rng.uniform(0, 3)};
+    for (int i = 0; i < 30; ++i) {
+      Vec3 d{rng.normal(), rng.normal(), rng.normal()};
+      scene.pts.push_back(c + 0.3 * d.normalized());
+    }
+  }
+  return scene;
+}
+
 TEST(TrajOpt, TrajectoriesInRandomCiriCorridorsStayInsideAndUnderSpeedLimit) {
   Rng rng(31);
   int solved = 0;
   for (int trial = 0; trial < 40; ++trial) {
     // Obstacles: random point spheres off a zig-zag path.
-    std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
-    for (int k = 0; k < 6; ++k) nodes.push_back(nodes.back() + Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
-    std::vector<Vec3> pts;
-    for (int s = 0; s < 25; ++s) {
-      const Vec3 c{rng.uniform(-1, 9), rng.uniform(-3, 3), rng.uniform(0, 3)};
-      for (int i = 0; i < 30; ++i) {
-        Vec3 d{rng.normal(), rng.normal(), rng.normal()};
-        pts.push_back(c + 0.3 * d.normalized());
-      }
-    }
+    const CorridorScene scene = RandomCorridorScene(rng, 6, 25, 9.0);
+    const std::vector<Vec3>& nodes = scene.nodes;
+    const std::vector<Vec3>& pts = scene.pts;
     CorridorOptions copt;
     copt.robot_radius_m = 0.3;
     const CorridorResult cor = BuildCorridor(nodes, pts, copt);
@@ -128,16 +143,9 @@ TEST(TrajOpt, SpotSolverSettingsStayInsideAndMatchTheFullRunsCost) {
   Rng rng(31);
   int solved = 0, fewer = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
-    for (int k = 0; k < 6; ++k) nodes.push_back(nodes.back() + Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
-    std::vector<Vec3> pts;
-    for (int s = 0; s < 25; ++s) {
-      const Vec3 c{rng.uniform(-1, 9), rng.uniform(-3, 3), rng.uniform(0, 3)};
-      for (int i = 0; i < 30; ++i) {
-        Vec3 d{rng.normal(), rng.normal(), rng.normal()};
-        pts.push_back(c + 0.3 * d.normalized());
-      }
-    }
+    const CorridorScene scene = RandomCorridorScene(rng, 6, 25, 9.0);
+    const std::vector<Vec3>& nodes = scene.nodes;
+    const std::vector<Vec3>& pts = scene.pts;
     CorridorOptions copt;
     copt.robot_radius_m = 0.3;
     const CorridorResult cor = BuildCorridor(nodes, pts, copt);
@@ -193,16 +201,9 @@ TEST(TrajOpt, RandomCorridorResultsMatchTheRecordedHash) {
   };
   int solved = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    std::vector<Vec3> nodes{Vec3(0, 0, 1.5)};
-    for (int k = 0; k < 5; ++k) nodes.push_back(nodes.back() + Vec3{rng.uniform(0.6, 1.4), rng.uniform(-0.8, 0.8), rng.uniform(-0.3, 0.3)});
-    std::vector<Vec3> pts;
-    for (int s = 0; s < 20; ++s) {
-      const Vec3 c{rng.uniform(-1, 8), rng.uniform(-3, 3), rng.uniform(0, 3)};
-      for (int i = 0; i < 30; ++i) {
-        Vec3 d{rng.normal(), rng.normal(), rng.normal()};
-        pts.push_back(c + 0.3 * d.normalized());
-      }
-    }
+    const CorridorScene scene = RandomCorridorScene(rng, 5, 20, 8.0);
+    const std::vector<Vec3>& nodes = scene.nodes;
+    const std::vector<Vec3>& pts = scene.pts;
     CorridorOptions copt;
     copt.robot_radius_m = 0.3;
     const CorridorResult cor = BuildCorridor(nodes, pts, copt);
