@@ -545,18 +545,16 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
                            traj.status != TrajOptStatus::kNumericalFailure;
     const FlyabilityCheck fly = CheckFlyable(traj.trajectory, rules, solver_ok, traj.max_corridor_violation_m);
     if (fly.ok()) {
-      if (!attitude) {
-        *out = std::move(traj.trajectory);
-        return true;
-      }
       // SUPER's exploratory optimiser rejects a result above its attitude limits
       // (exp_traj_optimizer_s4.cpp); ours, with fixed durations, re-times it like one above the caps.
-      const AttitudePeaks peaks = SampleAttitude(traj.trajectory, *attitude, kExploratoryAttitudeSamples);
-      if (WithinAttitudeLimits(peaks, *attitude)) {
+      const std::optional<AttitudePeaks> peaks =
+          attitude ? std::optional(SampleAttitude(traj.trajectory, *attitude, kExploratoryAttitudeSamples))
+                   : std::nullopt;
+      if (!peaks || WithinAttitudeLimits(*peaks, *attitude)) {
         *out = std::move(traj.trajectory);
         return true;
       }
-      last_reason = "body rate " + std::to_string(peaks.max_body_rate_radps) + " rad/s or thrust out of its interval";
+      last_reason = "body rate " + std::to_string(peaks->max_body_rate_radps) + " rad/s or thrust out of its interval";
     }
     if (fly.verdict == Flyability::kAboveCaps)
       last_reason = "peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2";

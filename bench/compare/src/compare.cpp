@@ -283,7 +283,6 @@ bool ReadCampaign(const std::string& dir, CampaignData* c, std::string* error) {
 
 std::string Num(double v, int decimals) { return bench::FixedText(v, decimals); }
 
-
 std::string CellName(const std::string& cell) { return cell.empty() ? "-" : cell; }
 
 std::string TransitionsText(const Comparison& c) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "spot/corridor/ellipsoid.hpp"
 #include "spot/corridor/vertices.hpp"
@@ -51,29 +52,26 @@ std::vector<Vec3> WindowPoints(const PointCloud& cloud, double t0_s, double t1_s
     }
     return false;
   };
-  // The exact size first: growing the vector by doubling (the old reserve of 2 per point) was
-  // 3.5 M instructions of copies in the worst call of paper trial 37.
+  // Which points stay, then the exact size: growing the vector by doubling (the old reserve of 2
+  // per point) was 3.5 M instructions of copies in the worst call of paper trial 37.
+  std::vector<std::uint8_t> keep(cloud.size(), 0);
   std::size_t size = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Vec3 v = i < cloud.velocities.size() ? cloud.velocities[i] : Vec3::Zero();
-    if (v.squaredNorm() == 0.0) {
-      size += outside(cloud.points[i], cloud.points[i]) ? 0 : 1;
-    } else {
-      const Vec3 first = cloud.points[i] + v * (times.front() - cloud.stamp_s);
-      const Vec3 last = cloud.points[i] + v * (times.back() - cloud.stamp_s);
-      size += outside(first, last) ? 0 : times.size();
-    }
+    const bool moving = v.squaredNorm() != 0.0;
+    const Vec3 first = moving ? Vec3(cloud.points[i] + v * (times.front() - cloud.stamp_s)) : cloud.points[i];
+    const Vec3 last = moving ? Vec3(cloud.points[i] + v * (times.back() - cloud.stamp_s)) : cloud.points[i];
+    if (outside(first, last)) continue;
+    keep[i] = moving ? 2 : 1;
+    size += moving ? times.size() : 1;
   }
   std::vector<Vec3> out;
   out.reserve(size);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Vec3 v = i < cloud.velocities.size() ? cloud.velocities[i] : Vec3::Zero();
-    if (v.squaredNorm() == 0.0) {
-      if (!outside(cloud.points[i], cloud.points[i])) out.push_back(cloud.points[i]);
-    } else {
-      const Vec3 first = cloud.points[i] + v * (times.front() - cloud.stamp_s);
-      const Vec3 last = cloud.points[i] + v * (times.back() - cloud.stamp_s);
-      if (outside(first, last)) continue;
+    if (keep[i] == 1) {
+      out.push_back(cloud.points[i]);
+    } else if (keep[i] == 2) {
+      const Vec3& v = cloud.velocities[i];
       for (double t : times) out.push_back(cloud.points[i] + v * (t - cloud.stamp_s));
     }
   }

@@ -214,7 +214,7 @@ namespace {
 // operations are exactly those of a single-column sweep, in the same order.
 template <int C, bool kForward, bool kDivide, class TermT>
 void RunSweep(const double* d, int n, int upper, int ld, const int* begin, const TermT* terms,
-           double* const* x) {
+              double* const* x) {
   for (int step = 0; step < n; ++step) {
     const int i = kForward ? step : n - 1 - step;
     double xi[C];
