@@ -30,8 +30,12 @@ constexpr double kPi = 3.14159265358979323846;
 // Re-timing rounds of the exploratory trajectory: the optimiser keeps the limits with soft
 // penalties and fixed durations, so a result above the caps (spot::WithinLimits, 1.05x) is
 // optimised again with every duration 1.3x longer, as SUPER's own time optimisation would lengthen
-// them (1.3^6 = 4.8x at most).
-constexpr int kRetimeRounds = 7;
+// them. The trapezoid durations are a bang-bang profile's, shorter than any smooth trajectory's:
+// the first round already flies them 1.3x longer (in a 30-obstacle super-5 trial, 100 of 100 plan
+// calls' optimisations at 1x exceeded the caps, peak acceleration about 8 m/s^2 against 5).
+// Rounds at 1.3^1 .. 1.3^6 = 4.8x.
+constexpr int kRetimeRounds = 6;
+constexpr double kRetimeFactor = 1.3;
 // A backup may leave its safe polytope by at most this on its dense sample [m].
 constexpr double kBackupContainment_m = 0.02;
 // Samples per piece of SUPER's attitude test: its quadrature intervals (`integral_reso`) of the
@@ -186,6 +190,13 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
                                   LbfgsBackend backend, const std::optional<AttitudeLimits>& attitude) {
   const double dist = stop.dist_m, total_s = stop.total_s;
   const Vec3 dir = stop.dir;
+  // The stop starts at branch.v and ends at rest, so its mean acceleration is |v| / T, and no
+  // trajectory's acceleration peak lies below its mean: above the caps' hand-over limit (with 1 %
+  // for the gap between the sampled peak and the true one) the flyability check below refuses
+  // whatever the optimiser returns, so it is not run. Nearly half of the attempts in a 30-obstacle
+  // trial are such stops, where the polytope is shorter than the braking distance (the same
+  // backups result: results/bench/profile.md, session 8).
+  if (branch.v.norm() > 1.01 * kHandOverTolerance * max_accel_mps2 * total_s) return {};
   State goal;
   goal.p = branch.p + dist * dir;
   goal.t_s = branch.t_s + total_s;
@@ -532,6 +543,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
   State tail;
   tail.p = path.back();
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);
+  for (double& d : durations) d *= kRetimeFactor;
   const std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
   const FlyabilityRules rules = SuperRules(o);
   const std::optional<AttitudeLimits> attitude = SuperAttitudeLimits(o);
@@ -558,7 +570,7 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
     }
     if (fly.verdict == Flyability::kAboveCaps)
       last_reason = "peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2";
-    for (double& d : durations) d *= 1.3;
+    for (double& d : durations) d *= kRetimeFactor;
   }
   *reason = "exploratory trajectory optimisation failed (" + last_reason + ")";
   return false;

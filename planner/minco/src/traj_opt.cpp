@@ -191,7 +191,15 @@ struct Problem {
         const std::size_t sample = static_cast<std::size_t>(i) * static_cast<std::size_t>(kappa + 1) + j;
         const Eigen::Matrix<double, kc, 4>& bm = basis[sample];
         const double w = sample_weight[sample];
-        const Eigen::Matrix<double, 3, 4> d = c.transpose() * bm;  // pos, vel, acc, jerk
+        // pos, vel, acc, jerk; the jerk column only when its penalty is on (SPOT's and SUPER's
+        // optimisers have none): each column is the same dot products either way.
+        Eigen::Matrix<double, 3, 4> d;
+        if (jerk) {
+          d.noalias() = c.transpose() * bm;
+        } else {
+          d.template leftCols<3>().noalias() = c.transpose() * bm.template leftCols<3>();
+          d.col(3).setZero();
+        }
         Eigen::Matrix<double, 3, 4> g = Eigen::Matrix<double, 3, 4>::Zero();
         int active = 0;  // bit m: column m of g (position, velocity, acceleration, jerk) is set
         double df = 0.0;
