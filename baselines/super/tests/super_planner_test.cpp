@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "spot/core/dynamic_limits.hpp"
 #include "spot/super/super_method.hpp"
 #include "spot/super/super_planner.hpp"
 
@@ -425,6 +426,58 @@ TEST(SuperBackup, AStopFixedByThePolytopeLengthIsTriedOnceAndGivesTheSingleAttem
       }
     }
   }
+}
+
+// BackupToRest does not optimise a stop whose mean deceleration |v| / T is above 1.01 x the caps'
+// hand-over limit, because no trajectory from v to rest in T peaks below that mean. The premise,
+// on the optimiser's own results for such stops (the polytope fixes them: every scale is the same
+// stop): the sampled acceleration peak is at least |v| / T, so the flyability check would have
+// refused each one, and BackupToRest returns no backup, as it would after optimising.
+TEST(SuperBackup, AStopBrakingHarderOnAverageThanTheCapsCouldNotPassAndIsRefused) {
+  int checked = 0;
+  for (double speed : {1.2, 2.0, 3.0, 4.5}) {
+    for (double room : {0.08, 0.15, 0.3}) {
+      for (double heading : {0.0, 0.7, 2.2}) {
+        const Vec3 dir(std::cos(heading), std::sin(heading), 0.0);
+        State branch;
+        branch.p = Vec3(0.0, 0.0, 1.5);
+        branch.v = speed * dir;
+        branch.a = Vec3(0.4, -0.3, 0.1);
+        const double reach = room + 0.05;  // the polytope's face is `reach` ahead along the velocity
+        HPolytope poly = HPolytope::FromAabb(Aabb{Vec3(-3, -3, 0.5), Vec3(3, 3, 2.5)}).normalized();
+        poly.A.conservativeResize(poly.A.rows() + 1, 3);
+        poly.b.conservativeResize(poly.b.size() + 1);
+        poly.A.row(poly.A.rows() - 1) = dir.transpose();
+        poly.b(poly.b.size() - 1) = dir.dot(branch.p) + reach;
+        const double dist = reach - 0.05, total = std::max(0.2, 2.0 * dist / speed);
+        if (!(speed > 1.01 * kHandOverTolerance * 5.0 * total)) continue;  // not such a stop
+        ++checked;
+        for (LbfgsBackend backend : {LbfgsBackend::kNlopt, LbfgsBackend::kLiblbfgs}) {
+          State goal;
+          goal.p = branch.p + dist * dir;
+          goal.t_s = branch.t_s + total;
+          TrajOptOptions topt;
+          topt.order = 4;
+          topt.max_speed_mps = 5.0;
+          topt.max_accel_mps2 = 5.0;
+          topt.max_jerk_mps3 = 120.0;
+          topt.max_evaluations = 150;
+          topt.backend = backend;
+          const TrajOptResult r = OptimizeInCorridor(branch, goal, {poly, poly}, {0.5 * total, 0.5 * total},
+                                                     {branch.p + 0.75 * dist * dir}, topt);
+          if (!r.trajectory.empty()) {
+            EXPECT_LT((r.trajectory.velocity(branch.t_s) - branch.v).norm(), 1e-6);
+            EXPECT_LT(r.trajectory.velocity(goal.t_s).norm(), 1e-6);
+            EXPECT_GE(SampledPeaks(r.trajectory).accel_mps2, (1.0 - 1e-9) * speed / total)
+                << to_string(backend) << " speed " << speed << " room " << room;
+            EXPECT_FALSE(WithinLimits(r.trajectory, DynamicLimits{5.0, 5.0})) << to_string(backend);
+          }
+          EXPECT_TRUE(BackupToRest(branch, poly, 5.0, 5.0, 120.0, 0.05, backend).empty()) << to_string(backend);
+        }
+      }
+    }
+  }
+  EXPECT_GE(checked, 12);
 }
 
 TEST(SuperMethod, OptimizerDefaultsToNloptAndAnUnknownNameIsRejected) {
