@@ -202,6 +202,55 @@ double VehicleCylinderClearance(const Vec3& p, double radius_m, double height_m,
   return std::sqrt(a * a + b * b);
 }
 
+double VehicleCylinderClearance(const RigidBodyState& s, double radius_m, double height_m, const CylinderDef& c,
+                                const Aabb& arena, double t_s, double exact_below) {
+  const Vec2 centre = CylinderCenterAt(c, arena, t_s);
+  const Vec3 u = s.q.toRotationMatrix().col(2);
+  const Vec2 d = centre - s.p.head<2>();
+  // Separation along the horizontal unit direction at angle th (a lower bound of the signed
+  // distance for every th; its maximum is the signed distance).
+  const auto along = [&](double th) {
+    const double wx = std::cos(th), wy = std::sin(th);
+    const double uw = u.x() * wx + u.y() * wy;
+    return wx * d.x() + wy * d.y() - c.radius_m - radius_m * std::sqrt(std::max(0.0, 1.0 - uw * uw)) -
+           0.5 * height_m * std::abs(uw);
+  };
+  const double th0 = d.squaredNorm() > 0.0 ? std::atan2(d.y(), d.x()) : 0.0;
+  double d_h = along(th0);
+  const double uz = std::abs(u.z());
+  const double half_z = 0.5 * height_m * uz + radius_m * std::sqrt(std::max(0.0, 1.0 - uz * uz));
+  const double d_v = std::max(s.p.z() - half_z - c.height_m, 0.0 - (s.p.z() + half_z));
+  const auto combine = [&](double dh) {
+    if (dh <= 0.0 && d_v <= 0.0) return std::max(dh, d_v);
+    const double a = std::max(dh, 0.0), b = std::max(d_v, 0.0);
+    return std::sqrt(a * a + b * b);
+  };
+  if (!(combine(d_h) < exact_below)) return combine(d_h);
+  // A scan of the half circle facing the obstacle, then golden section around the best sample.
+  constexpr int kScan = 16;
+  constexpr double kHalf = 1.5707963267948966;
+  const double step = 2.0 * kHalf / kScan;
+  double best_th = th0;
+  for (int k = 0; k <= kScan; ++k) {
+    const double th = th0 - kHalf + step * k;
+    const double v = along(th);
+    if (v > d_h) { d_h = v; best_th = th; }
+  }
+  constexpr double kInvPhi = 0.6180339887498949;
+  double a = best_th - step, b = best_th + step;
+  double x1 = b - kInvPhi * (b - a), x2 = a + kInvPhi * (b - a);
+  double f1 = along(x1), f2 = along(x2);
+  for (int it = 0; it < 40 && b - a > 1e-9; ++it) {
+    if (f1 >= f2) {
+      b = x2; x2 = x1; f2 = f1; x1 = b - kInvPhi * (b - a); f1 = along(x1);
+    } else {
+      a = x1; x1 = x2; f1 = f2; x2 = a + kInvPhi * (b - a); f2 = along(x2);
+    }
+  }
+  d_h = std::max({d_h, f1, f2});
+  return combine(d_h);
+}
+
 double VehicleGroundClearance(const RigidBodyState& s, double radius_m, double height_m, double ground_z_m) {
   // Lowest point of a cylinder with axis u: centre - (h/2)|u_z| - r sqrt(1 - u_z^2).
   const double uz = std::abs(s.q.toRotationMatrix()(2, 2));

@@ -144,6 +144,63 @@ TEST(Clearance, ClosedFormMatchesBruteForceOverBothCylinders) {
   }
 }
 
+// The body at its attitude: the tilted vehicle cylinder's clearance from a vertical obstacle against
+// a brute force over its surface (both discs and the side, 1 mm and 0.5 deg), separated or touching
+// (the signed distance of the horizontal part); upright it is the closed form of the centre.
+TEST(Clearance, TiltedBodyMatchesBruteForceAndUprightTheClosedForm) {
+  Rng rng(5);
+  const Aabb arena{Vec3(0, -8, 0), Vec3(16, 8, 6)};
+  const double r = 0.3, h = 0.1;
+  int near = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    CylinderDef c;
+    c.center_xy = Vec2{rng.uniform(4, 6), rng.uniform(-1, 1)};
+    c.radius_m = rng.uniform(0.2, 0.5);
+    c.height_m = 5.0;
+    const double heading = rng.uniform(0, 2 * M_PI), gap = rng.uniform(-0.02, 0.3);
+    RigidBodyState s;
+    s.q = Quat(Eigen::AngleAxisd(rng.uniform(0, 0.6), Vec3(rng.normal(), rng.normal(), 0.0).normalized()));
+    // Centre at `gap` + r from the surface along `heading` (so the body is near the obstacle).
+    s.p = Vec3(c.center_xy.x() + (c.radius_m + r + gap) * std::cos(heading),
+               c.center_xy.y() + (c.radius_m + r + gap) * std::sin(heading), rng.uniform(1.0, 3.0));
+    const double got = VehicleCylinderClearance(s, r, h, c, arena, 0.0);
+    // Brute force: min over surface points of the horizontal distance to the axis minus R (the
+    // obstacle spans the body's heights), signed through the centre of the body disc.
+    const Eigen::Matrix3d R = s.q.toRotationMatrix();
+    double brute = 1e9;
+    bool inside = false;
+    for (int i = 0; i < 720; ++i) {
+      const double th = 2 * M_PI * i / 720;
+      for (int k = 0; k <= 20; ++k) {
+        for (int rr = 0; rr <= 300; rr += (k == 0 || k == 20) ? 1 : 300) {
+          const Vec3 local(1e-3 * rr * std::cos(th), 1e-3 * rr * std::sin(th), -0.5 * h + h * k / 20.0);
+          const Vec3 q = s.p + R * local;
+          const double dq = (q.head<2>() - c.center_xy).norm() - c.radius_m;
+          brute = std::min(brute, dq);
+          inside |= dq < 0.0;
+        }
+      }
+    }
+    if (!inside) {
+      EXPECT_NEAR(got, brute, 1e-3) << "trial " << trial;
+      EXPECT_LE(got, brute + 1e-9) << "trial " << trial;
+    } else {
+      EXPECT_LT(got, 0.0) << "trial " << trial;
+      EXPECT_GE(got, brute - 1e-3) << "trial " << trial;  // at most as deep as the deepest point
+    }
+    near += std::abs(got) < 0.02 ? 1 : 0;
+    // Upright, the closed form of the centre.
+    RigidBodyState up = s;
+    up.q = Quat::Identity();
+    EXPECT_NEAR(VehicleCylinderClearance(up, r, h, c, arena, 0.0), VehicleCylinderClearance(s.p, r, h, c, arena, 0.0), 1e-12);
+    // Not needed below -1 m: the bound along the centre line is returned, a lower bound.
+    const double bound = VehicleCylinderClearance(s, r, h, c, arena, 0.0, -1.0);
+    EXPECT_LE(bound, got + 1e-12);
+    EXPECT_GE(bound, got - 0.01);
+  }
+  EXPECT_GE(near, 10);
+}
+
 TEST(Clearance, TiltedVehicleLowestPointIsClosedForm) {
   RigidBodyState s;
   s.p = Vec3(0, 0, 1.0);

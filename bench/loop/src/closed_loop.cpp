@@ -317,12 +317,14 @@ class ClosedLoop {
     done_ = true;
   }
 
-  double clearance_now() const {
+  // The body's clearance now (at its attitude, as the contact test sees it), exact where it could
+  // lower the flight's minimum so far (below_m); elsewhere a lower bound at least below_m.
+  double clearance_now(double below_m = std::numeric_limits<double>::infinity()) const {
     double c = std::numeric_limits<double>::infinity();
     for (const CylinderDef& cyl : model_.world.cylinders)
-      c = std::min(c, sim::VehicleCylinderClearance(world_.vehicle().p, model_.vehicle.collision_radius_m,
+      c = std::min(c, sim::VehicleCylinderClearance(world_.vehicle(), model_.vehicle.collision_radius_m,
                                                     model_.vehicle.collision_height_m, cyl, model_.world.arena,
-                                                    world_.time_s()));
+                                                    world_.time_s(), std::min(c, below_m)));
     return c;
   }
 
@@ -397,7 +399,12 @@ class ClosedLoop {
       observers_.notify([&](LoopObserver& o) { o.on_mode(t, mode_, m); });
       mode_ = m;
     }
-    if (!g.result.mode_switches.empty() || g.result.mode != mode_) mode_ = g.result.mode;
+    // A planner that ends in another mode than its listed switches say (or lists none) still
+    // changed mode: the record keeps every entry (results/SCHEMA.md, `mode` lines).
+    if (g.result.mode != mode_) {
+      observers_.notify([&](LoopObserver& o) { o.on_mode(t, mode_, g.result.mode); });
+      mode_ = g.result.mode;
+    }
     const FlightKind kind = KindOf(g.result, mode_before);
     observers_.notify([&](LoopObserver& o) { o.on_plan(t, g.result); });
     if (g.failed) {
@@ -527,7 +534,7 @@ class ClosedLoop {
     }
     rec_.path_length_m += (s.p - last_p_).norm();
     last_p_ = s.p;
-    rec_.min_clearance_m = std::min(rec_.min_clearance_m, clearance_now());
+    rec_.min_clearance_m = std::min(rec_.min_clearance_m, clearance_now(rec_.min_clearance_m));
     // A contact's impulse is not flight: that step ends the trial uncounted.
     if (world_.contacts().empty()) peaks_.add(s.v, &rec_);
   }
@@ -546,6 +553,7 @@ class ClosedLoop {
     e.ground_z_m = model_.ground_contact_z_m;
     if (have_plan_inputs_) {
       e.t_plan_s = plan_t_s_;
+      e.t_scan_s = plan_cloud_.stamp_s;
       e.boxes = &plan_boxes_;
       e.cloud = &plan_cloud_;
     }

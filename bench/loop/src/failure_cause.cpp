@@ -79,13 +79,14 @@ Attribution AttributeCollision(const CollisionEvidence& e) {
     a.evidence = "cause perception: " + who + Fmt(" was not tracked at the last plan (t=%.2f); hit at t=%.2f", e.t_plan_s, e.t_s);
     return a;
   }
-  // The motion the tracker reported: the box centre at its velocity since the last plan.
-  const Vec3 predicted = box->center + (e.t_s - e.t_plan_s) * box->velocity;
+  // The motion the tracker reported: the box centre at its velocity since the scan it was measured
+  // at (not since the plan: the box is that scan's, up to a scan period older).
+  const Vec3 predicted = box->center + (e.t_s - e.t_scan_s) * box->velocity;
   const double predicted_clear = ClearanceFromAxis(e.reference_p, predicted.head<2>(), cyl.radius_m, e.vehicle_radius_m);
   if (predicted_clear > 0.0) {
     a.cause = FailureCause::kPrediction;
-    a.evidence = Fmt("cause prediction: the reference was %.2f m clear of %s's motion as tracked at t=%.2f, %.2f m into the true one at t=%.2f",
-                     predicted_clear, who.c_str(), e.t_plan_s, -true_clear, e.t_s);
+    a.evidence = Fmt("cause prediction: the reference was %.2f m clear of %s's motion as tracked at the scan of t=%.2f (last plan t=%.2f), %.2f m into the true one at t=%.2f",
+                     predicted_clear, who.c_str(), e.t_scan_s, e.t_plan_s, -true_clear, e.t_s);
     return a;
   }
   a.cause = FailureCause::kPlanner;

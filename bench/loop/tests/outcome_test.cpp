@@ -12,6 +12,7 @@
 
 #include "test_worlds.hpp"
 #include "spot/loop/closed_loop.hpp"
+#include "spot/loop/failure_cause.hpp"
 #include "spot/loop/method_registry.hpp"
 
 namespace spot::loop {
@@ -150,6 +151,44 @@ TEST(FailureCause, ObstacleReflectedAtTheWallIntoAReferenceClearOfItsPredictionI
   EXPECT_EQ(r.failure_cause, FailureCause::kPrediction) << r.message;
 }
 
+// The tracked box is the last scan's, not the plan's: moved on from its scan time it is the true
+// obstacle (ground-truth tracker), so a reference 6 mm inside the true cylinder is the planner's
+// fault. Moved on from the plan time (0.07 s later) it would trail by 3.5 cm and call the same
+// reference clear of the prediction.
+TEST(FailureCause, TheTrackedMotionRunsFromTheScanItWasMeasuredAt) {
+  WorldDef w = test::EmptyPaperWorld();
+  w.cylinders.push_back(Cylinder(Vec2(4, 0), 0.4, Vec2(0.5, 0)));
+  const CylinderDef& cyl = w.cylinders.front();
+  const double t_scan = 8.80, t_plan = 8.87, t_hit = 8.9125, vehicle_r = 0.3;
+  TrackedObstacle box;
+  box.id = 0;
+  const Vec2 c_scan = CylinderCenterAt(cyl, w.arena, t_scan);
+  box.center = Vec3(c_scan.x(), c_scan.y(), 2.5);
+  box.size = Vec3(1.3, 1.3, 5.0);
+  box.velocity = Vec3(0.5, 0.0, 0.0);
+  const TrackedObstacles boxes{box};
+  const PointCloud cloud;
+  CollisionEvidence e;
+  e.obstacle = 0;
+  e.t_s = t_hit;
+  e.have_reference = true;
+  const Vec2 c_hit = CylinderCenterAt(cyl, w.arena, t_hit);
+  e.reference_p = Vec3(c_hit.x() + 0.4 + vehicle_r - 0.006, c_hit.y(), 1.5);
+  e.world = &w;
+  e.vehicle_radius_m = vehicle_r;
+  e.t_plan_s = t_plan;
+  e.t_scan_s = t_scan;
+  e.boxes = &boxes;
+  e.cloud = &cloud;
+  const Attribution a = AttributeCollision(e);
+  EXPECT_EQ(a.cause, FailureCause::kPlanner) << a.evidence;
+  // The same box stamped at the plan (as if measured then) trails the truth: prediction.
+  e.t_scan_s = t_plan;
+  const Attribution stale = AttributeCollision(e);
+  EXPECT_EQ(stale.cause, FailureCause::kPrediction) << stale.evidence;
+  EXPECT_NE(stale.evidence.find("scan of t=8.87"), std::string::npos) << stale.evidence;
+}
+
 TEST(FailureCause, ObstacleTheTrackerNeverReportedIsPerception) {
   // The same hover with an obstacle coming straight at it, which the tracker never reports (every
   // report drops it, as if it stayed hidden until impact): the reference was not clear of it, but
@@ -171,6 +210,39 @@ TEST(FailureCause, ObstacleTheTrackerNeverReportedIsPerception) {
       100.0);
   ASSERT_EQ(tracked.outcome, Outcome::kCollision) << tracked.message;
   EXPECT_EQ(tracked.failure_cause, FailureCause::kPlanner) << tracked.message;
+}
+
+// Every mode entry is reported, also one a planner makes without listing it in mode_switches
+// (the `straight` method: Initial, then Incremental from its second call on).
+TEST(ModeRecord, AnUnlistedModeChangeIsStillReported) {
+  struct Modes final : LoopObserver {
+    std::vector<std::pair<PlannerMode, PlannerMode>> seen;
+    void on_mode(double, PlannerMode from, PlannerMode to) override { seen.emplace_back(from, to); }
+  } modes;
+  scenario::ScenarioSpec spec;
+  spec.time_limit_s = 1.0;
+  WorldDef w = test::EmptyPaperWorld();
+  w.start = Vec3(8, 0, 1.5);
+  MethodRegistry m;
+  m.add(PlainMethod("scripted", [&w] {
+    return std::unique_ptr<Planner>(new Scripted(
+        [&w](const PlanRequest& q, int call) {
+          return call == 0 ? NewTrajectory(Hold(w.start, q.start.t_s), PlannerMode::kInitial, {PlannerMode::kInitial})
+                           : Keep(PlannerMode::kIncremental);  // no switch listed
+        },
+        0.2));
+  }));
+  bench::TrialConfig c;
+  c.scenario = &spec;
+  c.method.name = "scripted";
+  c.world = w;
+  c.seed = 7;
+  c.methods = &m;
+  RunTrialObserved(c, {&modes});
+  ASSERT_EQ(modes.seen.size(), 2u);
+  EXPECT_EQ(modes.seen[0].second, PlannerMode::kInitial);
+  EXPECT_EQ(modes.seen[1].first, PlannerMode::kInitial);
+  EXPECT_EQ(modes.seen[1].second, PlannerMode::kIncremental);
 }
 
 TEST(FailureCause, GoalWalledInIsDeadlockForSpot) {

@@ -9,6 +9,7 @@
 // end of the step. Bullet headers stay inside sim/src.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -116,6 +117,18 @@ class World {
 // cylinders. Tilt changes the truth by at most r (1 - cos tilt) + (h / 2) sin tilt.
 double VehicleCylinderClearance(const Vec3& p, double radius_m, double height_m, const CylinderDef& c,
                                 const Aabb& arena, double t_s);
+// The same clearance for the body at its attitude s.q (the body the contact test uses): the
+// horizontal separation is the signed distance between the obstacle's disc and the projection of
+// the tilted vehicle cylinder, max over horizontal unit w of w.(c - p) - R - h(w), with the
+// cylinder's support h(w) = r sqrt(1 - (u.w)^2) + (h / 2)|u.w| (u the body axis), searched over
+// the half circle facing the obstacle (a scan, then golden section: to about 1e-9 rad); the vertical
+// extent is the tilted cylinder's. Upright (u = z) it equals the closed form above. When the
+// bound along w = (c - p) / |c - p| alone (a lower bound of the result) is at least
+// `exact_below`, that bound is returned without the search (a caller after a minimum passes its
+// running minimum). [m]
+double VehicleCylinderClearance(const RigidBodyState& s, double radius_m, double height_m, const CylinderDef& c,
+                                const Aabb& arena, double t_s,
+                                double exact_below = std::numeric_limits<double>::infinity());
 // Height of the lowest point of the (tilted) vehicle cylinder above the plane z = ground_z [m].
 double VehicleGroundClearance(const RigidBodyState& s, double radius_m, double height_m, double ground_z_m);
 

@@ -9,7 +9,7 @@
 //                last plan before the collision (a static pillar: no cloud point of it then);
 //     prediction the reference was not clear of the true motion, but clear of the motion the
 //                tracker reported at the last plan (its box centre moved at its velocity, constant
-//                since then: a reflection at the arena wall, a turn);
+//                from the scan the box was measured at: a reflection at the arena wall, a turn);
 //     planner    the reference itself came within the vehicle radius of the obstacle as predicted
 //                (the plan was not safe even against what the planner was told).
 // The evidence (distances, times) is returned as text for the trial's message.
@@ -39,8 +39,10 @@ struct CollisionEvidence {
   double vehicle_height_m = 0.1;
   double ground_z_m = 0.0;
   // The last plan before the collision: its time, the tracked boxes and the cloud it was given
-  // (null: no plan yet).
+  // (null: no plan yet), and the time of the scan both were measured at (the cloud's stamp; a plan
+  // is given the latest scan, up to a scan period older than the plan).
   double t_plan_s = 0.0;
+  double t_scan_s = 0.0;
   const TrackedObstacles* boxes = nullptr;
   const PointCloud* cloud = nullptr;
 };
