@@ -97,8 +97,8 @@ void BM_SogmOccupancyPrediction(benchmark::State& state) {
   const PlanRequest req = Request20();
   const sogm::SogmOptions so;
   for (auto _ : state) {
-    const sogm::StOccupancyGrid grid(req.obstacles, req.cloud, req.start.t_s, req.start.p, req.bounds.lo.z(),
-                                     req.bounds.hi.z(), so.occupancy);
+    const sogm::StOccupancyGrid grid(req.obstacles, req.cloud.stamp_s, req.cloud, req.start.t_s, req.start.p,
+                                     req.bounds.lo.z(), req.bounds.hi.z(), so.occupancy);
     benchmark::DoNotOptimize(grid.layers());
   }
   state.counters["obstacles"] = static_cast<double>(req.obstacles.size());
@@ -110,8 +110,8 @@ BENCHMARK(BM_SogmOccupancyPrediction)->Unit(benchmark::kMillisecond);
 void BM_SogmSpaceTimeAStar(benchmark::State& state) {
   const PlanRequest req = Request20();
   const sogm::SogmOptions so;
-  const sogm::StOccupancyGrid grid(req.obstacles, req.cloud, req.start.t_s, req.start.p, req.bounds.lo.z(),
-                                   req.bounds.hi.z(), so.occupancy);
+  const sogm::StOccupancyGrid grid(req.obstacles, req.cloud.stamp_s, req.cloud, req.start.t_s, req.start.p,
+                                   req.bounds.lo.z(), req.bounds.hi.z(), so.occupancy);
   const double res = so.occupancy.resolution_m;
   sogm::StProblem problem;
   problem.start_cell = grid.voxel_of(req.start.p);

@@ -7,8 +7,9 @@
 //   free of every predicted obstacle position during the time the trajectory spends in it.
 // * When a seed segment meets an obstacle (the lattice path bends around it within the segment),
 //   the segment is split at its middle lattice state, down to single steps.
-// * The corridor stops after corridor_horizon_s: the plan is replaced every 0.5 s and the
-//   trajectory ends at rest there, which keeps the optimisation small.
+// * The corridor stops after corridor_horizon_s: the plan is replaced every 0.5 s, which keeps
+//   the optimisation small; the trajectory ends at the lattice's velocity there, followed by a
+//   stop to rest (CorridorTrajectory).
 #include "spot/sogm/sogm_planner.hpp"
 
 #include <algorithm>
@@ -28,7 +29,7 @@ constexpr int kStretchRounds = 3;
 constexpr double kStretchFactor = 1.25;
 }  // namespace
 
-PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2) {
+PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2, const Aabb& bounds) {
   const double speed = start.v.norm();
   double T = std::max(0.5, 1.875 * speed / std::max(max_accel_mps2, 1e-3));
   PiecewisePolynomial out;
@@ -38,8 +39,10 @@ PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2) {
   for (int k = 0; k < 12; ++k, T *= 1.25) {
     State end;
     end.t_s = start.t_s + T;
-    // A quintic from v to rest with zero end acceleration covers v T / 2.
+    // A quintic from v to rest with zero end acceleration covers v T / 2; the rest point is kept
+    // inside the planning volume (as SPOT's braking stop; the quintic may overshoot slightly).
     end.p = start.p + 0.5 * T * start.v;
+    if ((bounds.hi.array() > bounds.lo.array()).all()) end.p = end.p.cwiseMax(bounds.lo).cwiseMin(bounds.hi);
     out = PiecewisePolynomial::QuinticBetween(start, end);
     if (SampledPeaks(out).accel_mps2 <= kHandOverTolerance * max_accel_mps2) break;
   }
@@ -156,12 +159,16 @@ bool TimeIndexedCorridor(const StOccupancyGrid& grid, const std::vector<PathNode
 
 // Step 4: the minimum-snap trajectory through the corridor, durations from the lattice, ending
 // with the lattice velocity (the plan is replaced long before its end, and forcing rest would make
-// the trajectory outrun the lattice to catch up). The limits are soft penalties in the optimiser:
-// a result above the caps (spot::CheckFlyable, kHandOverTolerance) is optimised again with stiffer
-// penalties; when that is not enough, the durations are stretched (the lattice's times are the
-// corridor's time windows, so a stretched trajectory is accepted only when every sample, every
-// 0.05 s, is free in the spatio-temporal occupancy grid at its own time, the same prediction the
-// search used). Then the replan fails.
+// the trajectory outrun the lattice to catch up), then a stop to rest after the corridor's end
+// (BrakeToRest from the end state, within the bounds): a replan that fails or comes late then
+// leaves a reference that comes to rest, not one that holds the end position at zero velocity
+// while the vehicle moves at the end speed. The limits are soft penalties in the optimiser:
+// a result whose whole trajectory (stop included) is above the caps (spot::CheckFlyable,
+// kHandOverTolerance) is optimised again with stiffer penalties; when that is not enough, the
+// durations are stretched (the lattice's times are the corridor's time windows, so a stretched
+// trajectory is accepted only when every sample of its corridor part, every 0.05 s, is free in the
+// spatio-temporal occupancy grid at its own time, the same prediction the search used; the stop
+// lies beyond the corridor and is not checked, stretched or not). Then the replan fails.
 bool CorridorTrajectory(const StOccupancyGrid& grid, const State& start, const Aabb& bounds, const SogmOptions& o,
                         const std::vector<PathNode>& nodes, const StSearchResult& search, const Corridor& corridor,
                         const std::vector<int>& breaks, PlanResult* result, std::string* why) {
@@ -204,14 +211,20 @@ bool CorridorTrajectory(const StOccupancyGrid& grid, const State& start, const A
     result->work += traj.evaluations;
     const bool solver_ok = traj.status != TrajOptStatus::kInvalidInput && traj.status != TrajOptStatus::kNoVertices &&
                            traj.status != TrajOptStatus::kNumericalFailure;
-    const FlyabilityCheck fly = CheckFlyable(traj.trajectory, rules, solver_ok, traj.max_corridor_violation_m);
+    PiecewisePolynomial handed = traj.trajectory;
+    if (solver_ok && !handed.empty() && handed.all_finite()) {
+      const State end = handed.state(handed.t_end());
+      if (end.v.norm() > 1e-9 || end.a.norm() > 1e-9)
+        handed = Concatenate(handed, BrakeToRest(end, o.max_accel_mps2, bounds));
+    }
+    const FlyabilityCheck fly = CheckFlyable(handed, rules, solver_ok, traj.max_corridor_violation_m);
     if (!fly.ok() && fly.verdict != Flyability::kAboveCaps) {
       *why = std::string("trajectory: ") + to_string(traj.status) + " " + traj.message;
       return false;
     }
     const bool within = fly.ok();
     if (within && (!stretching || free_in_grid(traj.trajectory))) {
-      result->trajectory = std::move(traj.trajectory);
+      result->trajectory = std::move(handed);
       return true;
     }
     if (attempt + 1 == kStiffRounds + kStretchRounds) {
@@ -233,8 +246,9 @@ bool CorridorTrajectory(const StOccupancyGrid& grid, const State& start, const A
 bool SogmPlanner::replan(const PlanRequest& req, PlanResult* result, std::string* why) const {
   const State& start = req.start;
   const double t0 = start.t_s;
-  const StOccupancyGrid grid(req.obstacles, req.cloud, t0, start.p, req.bounds.lo.z(), req.bounds.hi.z(),
-                             options_.occupancy);
+  // The boxes were observed with the cloud (PlanRequest), before t0: predicted from there.
+  const StOccupancyGrid grid(req.obstacles, req.cloud.stamp_s, req.cloud, t0, start.p, req.bounds.lo.z(),
+                             req.bounds.hi.z(), options_.occupancy);
   const StSearchResult search = SearchSpaceTime(grid, req, options_);
   result->work += search.expansions;
   // A search that reached neither the goal nor the horizon is a failed replan (trapped or out of
@@ -287,7 +301,7 @@ PlanResult SogmPlanner::plan(const PlanRequest& request) {
     if (failures_ >= options_.max_failures && mode_ != PlannerMode::kHover) {
       // Emergency hover: brake to rest where we are.
       result.status = PlanStatus::kNewTrajectory;
-      result.trajectory = BrakeToRest(request.start, options_.max_accel_mps2);
+      result.trajectory = BrakeToRest(request.start, options_.max_accel_mps2, request.bounds);
       result.message = "emergency hover after " + std::to_string(failures_) + " failed replans: " + why;
       enter(PlannerMode::kHover);
     } else {

@@ -19,10 +19,10 @@ double SegmentDistance2(const Vec2& q, const Vec2& a, const Vec2& b) {
 
 }  // namespace
 
-StOccupancyGrid::StOccupancyGrid(const TrackedObstacles& obstacles, const PointCloud& cloud, double t0_s,
-                                 const Vec3& center, double z_lo_m, double z_hi_m,
+StOccupancyGrid::StOccupancyGrid(const TrackedObstacles& obstacles, double observed_s, const PointCloud& cloud,
+                                 double t0_s, const Vec3& center, double z_lo_m, double z_hi_m,
                                  const StOccupancyOptions& options)
-    : options_(options), t0_(t0_s) {
+    : options_(options), t0_(t0_s), observed_(observed_s) {
   const double res = options_.resolution_m;
   const double h = options_.half_extent_xy_m;
   origin_ = Vec3(std::floor((center.x() - h) / res) * res, std::floor((center.y() - h) / res) * res,
@@ -55,11 +55,15 @@ void StOccupancyGrid::add_obstacle(const TrackedObstacle& ob) {
   if (!full_height && cells_.empty()) cells_.assign(per_layer * layers_, 0);
   const Vec2 c0 = ob.center.head<2>();
   const Vec2 v = ob.velocity.head<2>();
+  // Times since the boxes' observation: the boxes are the tracker's at the last scan, which is
+  // older than t0 (up to a sensor period plus the planning latency), so layer k's centre is
+  // c0 + (t0 + k dt - observed) v, and the prediction's uncertainty has grown since the scan.
+  const double age0 = t0_ - observed_;
   for (int k = 0; k < layers_; ++k) {
     const double tk = k * dt;
-    const Vec2 a = c0 + v * std::max(0.0, tk - 0.5 * dt);
-    const Vec2 b = c0 + v * (tk + 0.5 * dt);
-    const double halo = options_.risk_base_m + options_.risk_growth_mps * tk;
+    const Vec2 a = c0 + v * (age0 + std::max(0.0, tk - 0.5 * dt));
+    const Vec2 b = c0 + v * (age0 + tk + 0.5 * dt);
+    const double halo = options_.risk_base_m + options_.risk_growth_mps * std::max(0.0, age0 + tk);
     const double reach = radius + rr + halo;
     const int x0 = std::max(0, static_cast<int>(std::floor((std::min(a.x(), b.x()) - reach - origin_.x()) / res)));
     const int x1 = std::min(dims_[0] - 1, static_cast<int>(std::floor((std::max(a.x(), b.x()) + reach - origin_.x()) / res)));

@@ -15,7 +15,10 @@ double SegDist(const Vec2& q, const Vec2& a, const Vec2& b) {
   return (a + s * ab - q).norm();
 }
 
-TEST(StOccupancy, MovingCylinderMatchesItsAnalyticSweptPosition) {
+// The grid of one moving cylinder observed at `stamp`, layers from t0, against the swept
+// positions computed here: the centre at time t is c + (t - stamp) v, layer k sweeps
+// [max(t0, t_k - dt/2), t_k + dt/2], the risk halo grows with t_k - stamp.
+void ExpectAnalyticSweptOccupancy(double t0, double stamp) {
   TrackedObstacle ob;
   ob.id = 0;
   ob.center = Vec3(1.0, -0.5, 2.5);
@@ -23,36 +26,38 @@ TEST(StOccupancy, MovingCylinderMatchesItsAnalyticSweptPosition) {
   ob.velocity = Vec3(0.5, 0.3, 0.0);
   StOccupancyOptions opt;
   opt.half_extent_xy_m = 4.0;
-  const double t0 = 3.0;
-  const StOccupancyGrid grid({ob}, PointCloud{}, t0, Vec3(1.0, 0.0, 1.5), 0.8, 3.0, opt);
+  const StOccupancyGrid grid({ob}, stamp, PointCloud{}, t0, Vec3(1.0, 0.0, 1.5), 0.8, 3.0, opt);
   ASSERT_EQ(grid.layers(), 26);
   const double radius = 0.6, rr = opt.robot_radius_m, dt = opt.time_step_s;
+  const Vec2 c0 = ob.center.head<2>(), v = ob.velocity.head<2>();
+  auto centre_at = [&](double t) { return Vec2(c0 + v * (t - stamp)); };
   int body = 0;
   for (int k = 0; k < grid.layers(); ++k) {
-    const double tk = k * dt;
+    const double t = t0 + k * dt;
+    EXPECT_DOUBLE_EQ(grid.layer_time(k), t);
     // Analytic centre over the layer's time span.
-    const Vec2 a = ob.center.head<2>() + ob.velocity.head<2>() * std::max(0.0, tk - 0.5 * dt);
-    const Vec2 b = ob.center.head<2>() + ob.velocity.head<2>() * (tk + 0.5 * dt);
-    const double reach = radius + rr + opt.risk_base_m + opt.risk_growth_mps * tk;
+    const Vec2 a = centre_at(std::max(t0, t - 0.5 * dt));
+    const Vec2 b = centre_at(t + 0.5 * dt);
+    const double reach = radius + rr + opt.risk_base_m + opt.risk_growth_mps * (t - stamp);
     // The analytic centre at t_k is occupied in layer k.
-    const Vec2 c = ob.center.head<2>() + ob.velocity.head<2>() * tk;
+    const Vec2 c = centre_at(t);
     EXPECT_EQ(grid.value(grid.voxel_of(Vec3(c.x(), c.y(), 1.5)), k), kBody);
     for (int z = 0; z < grid.dims()[2]; z += 3)
       for (int y = 0; y < grid.dims()[1]; ++y)
         for (int x = 0; x < grid.dims()[0]; ++x) {
           const Vec3 q = grid.center_of({x, y, z});
           const double d = SegDist(q.head<2>(), a, b);
-          const std::uint8_t v = grid.value({x, y, z}, k);
+          const std::uint8_t val = grid.value({x, y, z}, k);
           if (d <= radius - 1e-9) {
-            ASSERT_EQ(v, kBody) << k << " " << x << " " << y;
+            ASSERT_EQ(val, kBody) << k << " " << x << " " << y;
             ++body;
           } else if (d > radius + 1e-9 && d <= radius + rr - 1e-9) {
-            ASSERT_EQ(v, kInflated) << k << " " << x << " " << y;
+            ASSERT_EQ(val, kInflated) << k << " " << x << " " << y;
           } else if (d > radius + rr + 1e-9 && d < reach - 1e-9) {
-            ASSERT_GE(v, 1);
-            ASSERT_LE(v, kMaxRisk);
+            ASSERT_GE(val, 1);
+            ASSERT_LE(val, kMaxRisk);
           } else if (d > reach + 1e-9) {
-            ASSERT_EQ(v, 0) << k << " " << x << " " << y;
+            ASSERT_EQ(val, 0) << k << " " << x << " " << y;
           }
         }
   }
@@ -62,12 +67,50 @@ TEST(StOccupancy, MovingCylinderMatchesItsAnalyticSweptPosition) {
   EXPECT_TRUE(grid.blocked({-1, 0, 0}, 0));
 }
 
+TEST(StOccupancy, MovingCylinderMatchesItsAnalyticSweptPosition) { ExpectAnalyticSweptOccupancy(3.0, 3.0); }
+
+// The loop's boxes are the last scan's, 0.05 to 0.15 s older than the plan's start (the latency
+// plus up to a sensor period): layer k holds the box where it is at t0 + k dt, not k dt after the
+// scan.
+TEST(StOccupancy, BoxObservedBeforeThePlanIsPredictedFromItsObservationTime) {
+  for (double age : {0.05, 0.1, 0.15, 0.6}) ExpectAnalyticSweptOccupancy(3.0, 3.0 - age);
+}
+
+TEST(StOccupancy, ObservationTimeShiftsTheOccupancyByTheMotionSinceTheScan) {
+  // A box observed 0.6 s before t0 at 0.5 m/s along x occupies, in every layer, the body and
+  // inflated voxels of the same box observed at t0 0.3 m (3 voxels) further along x; taken as
+  // observed at t0 (the time base before the fix) it would be 3 voxels behind.
+  TrackedObstacle ob;
+  ob.center = Vec3(0.07, 0.03, 2.5);
+  ob.size = Vec3(0.9, 0.9, 5.0);
+  ob.velocity = Vec3(0.5, 0.0, 0.0);
+  TrackedObstacle ahead = ob;
+  ahead.center.x() += 0.3;
+  StOccupancyOptions opt;
+  opt.half_extent_xy_m = 4.0;
+  const StOccupancyGrid late({ob}, 0.4, PointCloud{}, 1.0, Vec3::Zero(), 0.8, 3.0, opt);
+  const StOccupancyGrid now({ahead}, 1.0, PointCloud{}, 1.0, Vec3::Zero(), 0.8, 3.0, opt);
+  const StOccupancyGrid stale({ob}, 1.0, PointCloud{}, 1.0, Vec3::Zero(), 0.8, 3.0, opt);
+  int body = 0, stale_differs = 0;
+  for (int k = 0; k < late.layers(); k += 4)
+    for (int y = 0; y < late.dims()[1]; ++y)
+      for (int x = 0; x < late.dims()[0]; ++x) {
+        const Voxel v = {x, y, 5};
+        ASSERT_EQ(late.value(v, k) == kBody, now.value(v, k) == kBody) << k << " " << x << " " << y;
+        ASSERT_EQ(late.blocked(v, k), now.blocked(v, k)) << k << " " << x << " " << y;
+        body += late.value(v, k) == kBody;
+        stale_differs += (late.value(v, k) == kBody) != (stale.value(v, k) == kBody);
+      }
+  EXPECT_GT(body, 100);
+  EXPECT_GT(stale_differs, 50);
+}
+
 TEST(StOccupancy, StaticPointsBlockEveryLayerWithinTheRobotRadius) {
   PointCloud cloud;
   cloud.push_back(Vec3(0.52, 0.33, 1.47));
   StOccupancyOptions opt;
   opt.half_extent_xy_m = 1.5;
-  const StOccupancyGrid grid({}, cloud, 0.0, Vec3::Zero(), 0.8, 3.0, opt);
+  const StOccupancyGrid grid({}, 0.0, cloud, 0.0, Vec3::Zero(), 0.8, 3.0, opt);
   for (int k : {0, 10, 25})
     for (int z = 0; z < grid.dims()[2]; ++z)
       for (int y = 0; y < grid.dims()[1]; ++y)
@@ -129,7 +172,7 @@ TEST(StOccupancy, ObstaclePointsAreTheBoundaryBodyVoxelsWithAndWithoutShortObsta
       low.size = Vec3(0.8, 0.8, 0.6);
       obs.push_back(low);
     }
-    const StOccupancyGrid grid(obs, PointCloud{}, 0.0, Vec3::Zero(), 0.5, 2.5, opt);
+    const StOccupancyGrid grid(obs, 0.0, PointCloud{}, 0.0, Vec3::Zero(), 0.5, 2.5, opt);
     for (int q = 0; q < 6; ++q) {
       const Vec3 a(uniform(-3, 3), uniform(-3, 3), uniform(0, 3));
       const Vec3 b(uniform(-3, 3), uniform(-3, 3), uniform(0, 3));

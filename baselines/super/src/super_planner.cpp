@@ -129,25 +129,6 @@ PiecewisePolynomial TruncateAt(const PiecewisePolynomial& traj, double t_s) {
   return PiecewisePolynomial(breaks, coeffs);
 }
 
-PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePolynomial& b) {
-  if (a.empty()) return b;
-  if (b.empty()) return a;
-  const int width = std::max(a.degree(), b.degree()) + 1;
-  auto raise = [&](const PiecewisePolynomial::Coeffs& c) {
-    PiecewisePolynomial::Coeffs out = PiecewisePolynomial::Coeffs::Zero(3, width);
-    out.leftCols(c.cols()) = c;
-    return out;
-  };
-  std::vector<double> breaks = a.breaks();
-  std::vector<PiecewisePolynomial::Coeffs> coeffs;
-  for (const auto& c : a.coeffs()) coeffs.push_back(raise(c));
-  for (int i = 0; i < b.num_pieces(); ++i) {
-    breaks.push_back(b.breaks()[i + 1]);
-    coeffs.push_back(raise(b.coeffs()[i]));
-  }
-  return PiecewisePolynomial(breaks, coeffs);
-}
-
 namespace {
 // Where and when a backup attempt comes to rest: goal = branch.p + dist * dir at branch.t_s + total_s.
 struct BackupStop {

@@ -134,4 +134,23 @@ double PiecewisePolynomial::arc_length(double t0_s, double t1_s) const {
   return total;
 }
 
+PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePolynomial& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  const int width = std::max(a.degree(), b.degree()) + 1;
+  auto raise = [&](const PiecewisePolynomial::Coeffs& c) {
+    PiecewisePolynomial::Coeffs out = PiecewisePolynomial::Coeffs::Zero(3, width);
+    out.leftCols(c.cols()) = c;
+    return out;
+  };
+  std::vector<double> breaks = a.breaks();
+  std::vector<PiecewisePolynomial::Coeffs> coeffs;
+  for (const auto& c : a.coeffs()) coeffs.push_back(raise(c));
+  for (int i = 0; i < b.num_pieces(); ++i) {
+    breaks.push_back(b.breaks()[i + 1]);
+    coeffs.push_back(raise(b.coeffs()[i]));
+  }
+  return PiecewisePolynomial(breaks, coeffs);
+}
+
 }  // namespace spot

@@ -79,5 +79,40 @@ TEST(PiecewisePolynomial, RejectsNonIncreasingBreaks) {
   EXPECT_THROW(PiecewisePolynomial({1.0, 2.0, 3.0}, {c}), std::invalid_argument);
 }
 
+TEST(PiecewisePolynomial, ConcatenateEvaluatesEachPartAsItsSourceAcrossDegrees) {
+  Rng rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    // A cubic (degree 3, two pieces) followed by a quintic starting at its end.
+    PiecewisePolynomial::Coeffs c0 = PiecewisePolynomial::Coeffs::Zero(3, 4), c1 = c0;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 4; ++k) {
+        c0(r, k) = rng.uniform(-1, 1);
+        c1(r, k) = rng.uniform(-1, 1);
+      }
+    const double t0 = rng.uniform(-2, 2), t1 = t0 + rng.uniform(0.2, 1), t2 = t1 + rng.uniform(0.2, 1);
+    const PiecewisePolynomial a({t0, t1, t2}, {c0, c1});
+    const State s = RandomState(rng, t2);
+    const PiecewisePolynomial b = PiecewisePolynomial::QuinticBetween(s, RandomState(rng, t2 + rng.uniform(0.2, 2)));
+    const PiecewisePolynomial j = Concatenate(a, b);
+    ASSERT_EQ(j.num_pieces(), 3);
+    EXPECT_EQ(j.degree(), 5);
+    EXPECT_DOUBLE_EQ(j.t_begin(), t0);
+    EXPECT_DOUBLE_EQ(j.t_end(), b.t_end());
+    for (int q = 0; q <= 20; ++q) {
+      const double ta = t0 + (t2 - t0) * q / 20.0 * (1 - 1e-9), tb = t2 + (b.t_end() - t2) * q / 20.0;
+      for (int d = 0; d <= 3; ++d) {
+        EXPECT_LT((j.evaluate(ta, d) - a.evaluate(ta, d)).norm(), 1e-9) << d;
+        if (q > 0) {
+          EXPECT_LT((j.evaluate(tb, d) - b.evaluate(tb, d)).norm(), 1e-9) << d;
+        }
+      }
+    }
+  }
+  // Either empty: the other.
+  const PiecewisePolynomial c = PiecewisePolynomial::Constant(Vec3(1, 2, 3), 0.0, 1.0);
+  EXPECT_EQ(Concatenate(PiecewisePolynomial(), c).num_pieces(), 1);
+  EXPECT_EQ(Concatenate(c, PiecewisePolynomial()).num_pieces(), 1);
+}
+
 }  // namespace
 }  // namespace spot

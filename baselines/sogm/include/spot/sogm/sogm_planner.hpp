@@ -11,9 +11,10 @@
 //      spans (so each polytope is valid over its own time window), split further when the seed
 //      meets an obstacle;
 //   4. a minimum-snap MINCO trajectory (planner/minco) inside the corridor, durations fixed by the
-//      lattice times, ending with the lattice's velocity at the corridor's end.
-//      A result above 1.05x the caps is optimised again with stiffer penalties, then with stretched
-//      durations verified against the occupancy grid at every sample's own time.
+//      lattice times, ending with the lattice's velocity at the corridor's end, followed by a stop
+//      to rest (BrakeToRest from that end state): every handed-over trajectory ends at rest.
+//      A result (stop included) above 1.05x the caps is optimised again with stiffer penalties,
+//      then with stretched durations verified against the occupancy grid at every sample's own time.
 // After `max_failures` consecutive failed replans it stops (emergency hover: a brake-to-rest
 // trajectory) and keeps trying from the hover. No backup: in a deadlock it hovers.
 #pragma once
@@ -96,8 +97,10 @@ class SogmPlanner : public Planner {
   PlannerMode mode_ = PlannerMode::kIdle;
 };
 
-// A brake-to-rest trajectory from `start` (quintic, along the current velocity, deceleration at
-// most max_accel_mps2): the emergency hover.
-PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2);
+// A brake-to-rest trajectory from `start` (one quintic matching its p, v, a; rest at
+// start.p + v T / 2, clamped into `bounds` unless they are empty; T from max(0.5, 1.875 |v| / a_max)
+// grown x1.25 until the sampled acceleration keeps kHandOverTolerance x max_accel_mps2, at most
+// 12 rounds, the last returned): the emergency hover, and the stop after every corridor trajectory.
+PiecewisePolynomial BrakeToRest(const State& start, double max_accel_mps2, const Aabb& bounds);
 
 }  // namespace spot::sogm

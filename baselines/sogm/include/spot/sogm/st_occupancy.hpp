@@ -4,15 +4,17 @@
 //
 // Layers k = 0..K-1 at t_k = t0 + k dt (K = round(horizon / dt) + 1). Each tracked box is modelled
 // as the vertical cylinder inscribed in its footprint (radius min(size_x, size_y) / 2, the box's z
-// extent) moving at constant velocity (the authors' motion-capture states; no boundary reflection:
-// the planner does not know the arena). Layer k holds the occupancy swept over
-// [t_k - dt/2, t_k + dt/2], so a move between two layers never skips an obstacle. A cell (voxel,
+// extent) moving at constant velocity from where it was observed at time s (the authors'
+// motion-capture states; no boundary reflection: the planner does not know the arena): its centre
+// at time t is centre + (t - s) velocity. Layer k holds the occupancy swept over
+// [max(t0, t_k - dt/2), t_k + dt/2], so a move between two layers never skips an obstacle. A cell (voxel,
 // judged by its centre) of layer k is
 //   kBody      within the swept cylinder (distance to the swept centre segment <= radius),
 //   kInflated  within radius + robot radius (the vehicle's centre may not go there),
 //   risk r     within radius + robot radius + risk_margin(t_k), r falling linearly from 253 to 1
-//              with the distance; risk_margin(t) = risk_base_m + risk_growth_mps * (t - t0) is the
-//              prediction uncertainty growing with time (the particle spread of the original SOGM),
+//              with the distance; risk_margin(t) = risk_base_m + risk_growth_mps * max(0, t - s)
+//              is the prediction uncertainty growing with the time since the observation (the
+//              particle spread of the original SOGM),
 //   0          otherwise.
 // Static cloud points (zero velocity) occupy every layer: kInflated within the robot radius.
 // The grid is a box around a centre: cells outside it are kInflated (not plannable). Obstacles
@@ -58,9 +60,10 @@ struct StOccupancyOptions {
 class StOccupancyGrid {
  public:
   StOccupancyGrid() = default;
-  // Predict from tracked boxes and the static points of a cloud at time t0, over a box of
-  // half_extent_xy_m around `center` in x-y and [z_lo, z_hi] in z.
-  StOccupancyGrid(const TrackedObstacles& obstacles, const PointCloud& cloud, double t0_s,
+  // Predict from tracked boxes observed at time observed_s (PlanRequest: cloud.stamp_s) and the
+  // static points of a cloud, layers from time t0, over a box of half_extent_xy_m around `center`
+  // in x-y and [z_lo, z_hi] in z.
+  StOccupancyGrid(const TrackedObstacles& obstacles, double observed_s, const PointCloud& cloud, double t0_s,
                   const Vec3& center, double z_lo_m, double z_hi_m, const StOccupancyOptions& options = {});
 
   // Value of voxel v in layer k (kInflated outside the grid or the horizon).
@@ -108,6 +111,8 @@ class StOccupancyGrid {
 
   StOccupancyOptions options_;
   double t0_ = 0.0;
+  // When the boxes were observed [s].
+  double observed_ = 0.0;
   Vec3 origin_ = Vec3::Zero();
   Voxel dims_ = {0, 0, 0};
   int layers_ = 0;

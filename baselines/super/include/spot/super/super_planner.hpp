@@ -221,9 +221,7 @@ std::vector<double> TrapezoidDurations(const std::vector<Vec3>& polyline, double
                                        double vmax_mps, double amax_mps2);
 
 // `traj` truncated at t (pieces after t dropped, the piece holding t shortened); t inside its range.
+// The head is joined to the backup by spot::Concatenate (piecewise_polynomial.hpp).
 PiecewisePolynomial TruncateAt(const PiecewisePolynomial& traj, double t_s);
-// Pieces of `a` followed by pieces of `b` (b must start where a ends; equal degrees, b's degree
-// raised to a's when lower).
-PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePolynomial& b);
 
 }  // namespace spot::super

@@ -72,4 +72,9 @@ class PiecewisePolynomial {
   std::vector<Coeffs> coeffs_;
 };
 
+// Pieces of `a` followed by pieces of `b` (b should start where a ends: the pieces are taken as
+// they are, b's break times after its first appended to a's); the lower degree is raised to the
+// higher (zero coefficients). Either empty: the other.
+PiecewisePolynomial Concatenate(const PiecewisePolynomial& a, const PiecewisePolynomial& b);
+
 }  // namespace spot

@@ -81,7 +81,8 @@ struct PlanRequest {
   Vec3 goal = Vec3::Zero();
   // Segmented cloud: points inside a tracked box carry its velocity, the others are static.
   PointCloud cloud;
-  // Tracked obstacle boxes with velocities (within sensing range).
+  // Tracked obstacle boxes with velocities (within sensing range), observed at cloud.stamp_s (the
+  // same scan as the cloud, before t_now_s): a box's centre at time t is center + (t - stamp) v.
   TrackedObstacles obstacles;
   // Volume the planner may use [m].
   Aabb bounds;
