@@ -125,15 +125,17 @@ TEST(Determinism, PaperWorldsMatchRecordedHashes) {
 }
 
 // Three whole `straight` trials (nobody tunes `straight`: it flies the line at top speed).
+// Recorded again when min_clearance_m became the body's at its attitude (session 8): all 30
+// straight rows of paper.yaml trials 0-9 were equal to 5270795's but for that column.
 struct RecordCase {
   int obstacles;
   int trial;
   const char* hash;
 };
 const RecordCase kRecords[] = {
-    {10, 0, "0ba688308e5b9c99"},
-    {20, 4, "e2d5357af417031d"},
-    {30, 9, "2a0ed8e645d34c1e"},
+    {10, 0, "b37705170c5b23be"},
+    {20, 4, "e4ccc315c75021de"},
+    {30, 9, "ad4d2046eda4a295"},
 };
 
 TEST(Determinism, StraightTrialRecordsMatchRecordedHashes) {
