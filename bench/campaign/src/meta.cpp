@@ -132,9 +132,21 @@ std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const D
   std::set<std::string> keys;
   for (const auto& kv : before.world) keys.insert(kv.first);
   for (const auto& kv : now.world) keys.insert(kv.first);
+  // A scenario key one side lacks (a meta.json written before that field existed) compares as the
+  // field's default, the value of a default ScenarioSpec: a new field's default keeps the old
+  // behaviour. A key without a default (none in a default spec) is a difference.
+  static const DecisiveConfig kDefaults = DecisiveConfigOf(scenario::ScenarioSpec{});
+  const auto value_of = [](const DecisiveConfig& c, const std::string& k) -> const std::string* {
+    const auto it = c.world.find(k);
+    if (it != c.world.end()) return &it->second;
+    if (k.rfind("scenario.", 0) != 0) return nullptr;
+    const auto d = kDefaults.world.find(k);
+    return d == kDefaults.world.end() ? nullptr : &d->second;
+  };
   for (const std::string& k : keys) {
-    const auto a = before.world.find(k), b = now.world.find(k);
-    if (a == before.world.end() || b == now.world.end() || a->second != b->second) diff.push_back(k);
+    const std::string* a = value_of(before, k);
+    const std::string* b = value_of(now, k);
+    if (!a || !b || *a != *b) diff.push_back(k);
   }
   for (const auto& [name, opts] : now.methods) {
     const auto it = before.methods.find(name);

@@ -443,5 +443,27 @@ TEST(Meta, NanAndInfinityBecomeNullAndTheTextIsJson) {
   EXPECT_TRUE(ConfigDifferences(c, DecisiveConfigOf(spec)).empty());
 }
 
+// A meta.json written before a scenario field existed lacks its key: it compares as the field's
+// default (a new field's default keeps the old behaviour), and as a difference otherwise; a
+// missing non-scenario key (the seed) is always a difference.
+TEST(Meta, AScenarioKeyAnOlderFileLacksComparesAsItsDefault) {
+  scenario::ScenarioSpec spec = Smoke();
+  const DecisiveConfig now = DecisiveConfigOf(spec);
+  const std::string key = "scenario.tracker.dropout_probability";
+  ASSERT_EQ(now.world.count(key), 1u);
+  DecisiveConfig older = now;
+  older.world.erase(key);
+  EXPECT_TRUE(ConfigDifferences(older, now).empty());
+  EXPECT_TRUE(ConfigDifferences(now, older).empty());
+  spec.tracker.dropout_probability = 0.2;  // not the default: the older file flew another world
+  const std::vector<std::string> d = ConfigDifferences(older, DecisiveConfigOf(spec));
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d.front(), key);
+  DecisiveConfig no_seed = now;
+  ASSERT_EQ(no_seed.world.count("campaign.seed"), 1u);
+  no_seed.world.erase("campaign.seed");
+  EXPECT_EQ(ConfigDifferences(no_seed, now), std::vector<std::string>{"campaign.seed"});
+}
+
 }  // namespace
 }  // namespace spot::campaign

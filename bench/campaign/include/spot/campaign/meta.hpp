@@ -41,7 +41,8 @@ DecisiveConfig DecisiveConfigOf(const scenario::ScenarioSpec& spec);
 // The same, read back from a meta.json written by `spotsim run` (its `scenario` and `campaign`).
 bool DecisiveConfigFromMeta(const std::string& meta_json_text, DecisiveConfig* out, std::string* error);
 // The keys in which two configurations differ: every world key that differs or is missing on one
-// side, and for every method present in both each option (or its base) that differs, as
+// side (a scenario key missing on one side compares as its field's default: a file written before
+// the field existed), and for every method present in both each option (or its base) that differs, as
 // `campaign.methods.NAME.options.KEY (A vs B)`. Empty: compatible.
 std::vector<std::string> ConfigDifferences(const DecisiveConfig& before, const DecisiveConfig& now);
 // FNV-1a hash (16 hex digits) of the world keys (scenario and seed): equal for every part of one
