@@ -524,12 +524,12 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
   State tail;
   tail.p = path.back();
   std::vector<double> durations = TrapezoidDurations(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2);
-  for (double& d : durations) d *= kRetimeFactor;
   const std::vector<Vec3> interior(path.begin() + 1, path.end() - 1);
   const FlyabilityRules rules = SuperRules(o);
   const std::optional<AttitudeLimits> attitude = SuperAttitudeLimits(o);
   std::string last_reason;
   for (int attempt = 0; attempt < kRetimeRounds; ++attempt) {
+    for (double& d : durations) d *= kRetimeFactor;  // round k flies them 1.3^(k+1) longer
     TrajOptResult traj = OptimizeInCorridor(start, tail, corridor, durations, interior, topt);
     last_reason = std::string(to_string(traj.status)) + ", corridor violation " +
                   std::to_string(traj.max_corridor_violation_m) + " m";
@@ -551,7 +551,6 @@ bool ExploratoryTrajectory(const SuperOptions& o, LbfgsBackend backend, const St
     }
     if (fly.verdict == Flyability::kAboveCaps)
       last_reason = "peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2";
-    for (double& d : durations) d *= kRetimeFactor;
   }
   *reason = "exploratory trajectory optimisation failed (" + last_reason + ")";
   return false;

@@ -370,6 +370,24 @@ TEST(SuperBackup, EveryBackendBringsTheBranchToRestInsideThePolytopeWithinTheCap
   }
 }
 
+// One backup attempt's optimisation as BackupAttempt sets it up (super-5's caps): rest at
+// branch.p + dist dir after `total` s, two equal pieces, the waypoint at 0.75 dist, in `poly`.
+TrajOptResult OptimizeStop(const State& branch, const HPolytope& poly, const Vec3& dir, double dist, double total,
+                           LbfgsBackend backend) {
+  State goal;
+  goal.p = branch.p + dist * dir;
+  goal.t_s = branch.t_s + total;
+  TrajOptOptions topt;
+  topt.order = 4;
+  topt.max_speed_mps = 5.0;
+  topt.max_accel_mps2 = 5.0;
+  topt.max_jerk_mps3 = 120.0;
+  topt.max_evaluations = 150;
+  topt.backend = backend;
+  return OptimizeInCorridor(branch, goal, {poly, poly}, {0.5 * total, 0.5 * total}, {branch.p + 0.75 * dist * dir},
+                            topt);
+}
+
 TEST(SuperBackup, AStopFixedByThePolytopeLengthIsTriedOnceAndGivesTheSingleAttemptsResult) {
   // The polytope ends `room` ahead of the branch along its velocity, closer than even the
   // shortest stop (scale 1) would go: every stop-time scale clamps to the same stop (2 d / v at
@@ -397,18 +415,7 @@ TEST(SuperBackup, AStopFixedByThePolytopeLengthIsTriedOnceAndGivesTheSingleAttem
     ASSERT_GT(0.5 * c.speed * scale1_total, dist);
     for (LbfgsBackend backend : {LbfgsBackend::kLiblbfgs, LbfgsBackend::kNlopt}) {
       const PiecewisePolynomial backup = BackupToRest(branch, poly, 5.0, 5.0, 120.0, 0.05, backend);
-      State goal;
-      goal.p = branch.p + dist * dir;
-      goal.t_s = branch.t_s + total;
-      TrajOptOptions topt;
-      topt.order = 4;
-      topt.max_speed_mps = 5.0;
-      topt.max_accel_mps2 = 5.0;
-      topt.max_jerk_mps3 = 120.0;
-      topt.max_evaluations = 150;
-      topt.backend = backend;
-      const TrajOptResult r = OptimizeInCorridor(branch, goal, {poly, poly}, {0.5 * total, 0.5 * total},
-                                                 {branch.p + 0.75 * dist * dir}, topt);
+      const TrajOptResult r = OptimizeStop(branch, poly, dir, dist, total, backend);
       ASSERT_FALSE(r.trajectory.empty());
       if (backup.empty()) {
         // Refused: the single attempt brakes above the acceleration cap or leaves the polytope.
@@ -453,21 +460,10 @@ TEST(SuperBackup, AStopBrakingHarderOnAverageThanTheCapsCouldNotPassAndIsRefused
         if (!(speed > 1.01 * kHandOverTolerance * 5.0 * total)) continue;  // not such a stop
         ++checked;
         for (LbfgsBackend backend : {LbfgsBackend::kNlopt, LbfgsBackend::kLiblbfgs}) {
-          State goal;
-          goal.p = branch.p + dist * dir;
-          goal.t_s = branch.t_s + total;
-          TrajOptOptions topt;
-          topt.order = 4;
-          topt.max_speed_mps = 5.0;
-          topt.max_accel_mps2 = 5.0;
-          topt.max_jerk_mps3 = 120.0;
-          topt.max_evaluations = 150;
-          topt.backend = backend;
-          const TrajOptResult r = OptimizeInCorridor(branch, goal, {poly, poly}, {0.5 * total, 0.5 * total},
-                                                     {branch.p + 0.75 * dist * dir}, topt);
+          const TrajOptResult r = OptimizeStop(branch, poly, dir, dist, total, backend);
           if (!r.trajectory.empty()) {
             EXPECT_LT((r.trajectory.velocity(branch.t_s) - branch.v).norm(), 1e-6);
-            EXPECT_LT(r.trajectory.velocity(goal.t_s).norm(), 1e-6);
+            EXPECT_LT(r.trajectory.velocity(branch.t_s + total).norm(), 1e-6);
             EXPECT_GE(SampledPeaks(r.trajectory).accel_mps2, (1.0 - 1e-9) * speed / total)
                 << to_string(backend) << " speed " << speed << " room " << room;
             EXPECT_FALSE(WithinLimits(r.trajectory, DynamicLimits{5.0, 5.0})) << to_string(backend);

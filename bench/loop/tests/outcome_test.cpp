@@ -73,7 +73,7 @@ PlanResult Keep(PlannerMode mode) {
 }
 
 bench::TrialRecord Fly(const scenario::ScenarioSpec& spec, const WorldDef& world, Scripted::Script script,
-                       double period_s = 0.2) {
+                       double period_s = 0.2, const std::vector<LoopObserver*>& observers = {}) {
   MethodRegistry m;
   m.add(PlainMethod("scripted", [script, period_s] { return std::unique_ptr<Planner>(new Scripted(script, period_s)); }));
   bench::TrialConfig c;
@@ -82,7 +82,7 @@ bench::TrialRecord Fly(const scenario::ScenarioSpec& spec, const WorldDef& world
   c.world = world;
   c.seed = 7;
   c.methods = &m;
-  return bench::RunTrial(c);
+  return observers.empty() ? bench::RunTrial(c) : RunTrialObserved(c, observers);
 }
 
 CylinderDef Cylinder(Vec2 c, double r, Vec2 v = Vec2::Zero()) {
@@ -223,22 +223,13 @@ TEST(ModeRecord, AnUnlistedModeChangeIsStillReported) {
   spec.time_limit_s = 1.0;
   WorldDef w = test::EmptyPaperWorld();
   w.start = Vec3(8, 0, 1.5);
-  MethodRegistry m;
-  m.add(PlainMethod("scripted", [&w] {
-    return std::unique_ptr<Planner>(new Scripted(
-        [&w](const PlanRequest& q, int call) {
-          return call == 0 ? NewTrajectory(Hold(w.start, q.start.t_s), PlannerMode::kInitial, {PlannerMode::kInitial})
-                           : Keep(PlannerMode::kIncremental);  // no switch listed
-        },
-        0.2));
-  }));
-  bench::TrialConfig c;
-  c.scenario = &spec;
-  c.method.name = "scripted";
-  c.world = w;
-  c.seed = 7;
-  c.methods = &m;
-  RunTrialObserved(c, {&modes});
+  Fly(
+      spec, w,
+      [&w](const PlanRequest& q, int call) {
+        return call == 0 ? NewTrajectory(Hold(w.start, q.start.t_s), PlannerMode::kInitial, {PlannerMode::kInitial})
+                         : Keep(PlannerMode::kIncremental);  // no switch listed
+      },
+      0.2, {&modes});
   ASSERT_EQ(modes.seen.size(), 2u);
   EXPECT_EQ(modes.seen[0].second, PlannerMode::kInitial);
   EXPECT_EQ(modes.seen[1].first, PlannerMode::kInitial);
