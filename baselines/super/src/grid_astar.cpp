@@ -27,13 +27,6 @@ std::int64_t Pack(const Index3& c) {
   return ((c[0] + kPackOffset) << 42) | ((c[1] + kPackOffset) << 21) | (c[2] + kPackOffset);
 }
 
-Index3 Unpack(std::uint64_t key) {
-  constexpr std::uint64_t kMask = (std::uint64_t{1} << 21) - 1;
-  return {static_cast<int>(static_cast<std::int64_t>(key >> 42) - kPackOffset),
-          static_cast<int>(static_cast<std::int64_t>((key >> 21) & kMask) - kPackOffset),
-          static_cast<int>(static_cast<std::int64_t>(key & kMask) - kPackOffset)};
-}
-
 // The core's state index as an array of node ids over the box [lo, hi] of cells (inclusive), a
 // hash map for the cells outside it. The array is `storage` (grown as needed; -1 everywhere
 // outside a search, so only the reached slots are reset afterwards, not the whole box).
@@ -46,10 +39,11 @@ class DenseCellIndex {
     // (every new slot -1), not to the exact size, or every search reallocates and fills it.
     if (ids_.size() < n) ids_.resize(std::max(n, ids_.size() + ids_.size() / 2), -1);
   }
-  std::pair<int, bool> emplace(std::uint64_t key, int id) {
-    int* slot = find(Unpack(key));
+  template <typename Graph>
+  std::pair<int, bool> emplace(const Graph& graph, const Index3& c, int id) {
+    int* slot = find(c);
     if (!slot) {
-      auto [it, inserted] = outside_.emplace(key, id);
+      auto [it, inserted] = outside_.emplace(graph.key(c), id);
       return {it->second, inserted};
     }
     if (*slot >= 0) return {*slot, false};
@@ -99,14 +93,17 @@ struct Grid {
   void expand(const Index3& c, double g, Emit&& emit) const {
     // Step lengths sqrt(1), sqrt(2), sqrt(3) (the same correctly rounded values as computed per step).
     static const double kStep[4] = {0.0, 1.0, std::sqrt(2.0), std::sqrt(3.0)};
+    // A cell strictly inside the radius box has all its neighbours within it: no test per move.
+    const int r = max_radius_cells;
+    const bool interior = r <= 0 || (std::abs(c[0] - start[0]) < r && std::abs(c[1] - start[1]) < r &&
+                                     std::abs(c[2] - start[2]) < r);
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           if (dx == 0 && dy == 0 && dz == 0) continue;
           const Index3 m = {c[0] + dx, c[1] + dy, c[2] + dz};
-          if (max_radius_cells > 0 &&
-              (std::abs(m[0] - start[0]) > max_radius_cells || std::abs(m[1] - start[1]) > max_radius_cells ||
-               std::abs(m[2] - start[2]) > max_radius_cells))
+          if (!interior && (std::abs(m[0] - start[0]) > r || std::abs(m[1] - start[1]) > r ||
+                            std::abs(m[2] - start[2]) > r))
             continue;
           emit(m, g + kStep[dx * dx + dy * dy + dz * dz]);
         }

@@ -25,42 +25,72 @@ constexpr int kBeamGapCells = 4;
 
 double Logit(double p) { return std::log(p / (1.0 - p)); }
 
-// 3-D DDA over the cells of segment a-b (Amanatides and Woo). visit(x, y, z) -> false stops.
-// The walk state is held in scalars (not arrays indexed by the axis) so that it stays in registers:
-// this loop runs for every cell of every ray of a scan.
-template <typename Visit>
-void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visit&& visit) {
+// The start of a 3-D DDA walk over the cells of segment a-b (Amanatides and Woo) on the grid with
+// lower corner grid_origin and cell edge res: a's and b's cells, the step per axis, the parameter of
+// the first boundary crossing per axis and the parameter between crossings.
+struct DdaStart {
+  int cell[3], last[3], step[3];
+  double t_max[3], t_delta[3];
+  // The walk crosses exactly |last - cell| boundaries per axis; the count bounds the loop even
+  // when rounding makes t_max disagree with floor() at the far end.
+  int remaining;
+};
+
+DdaStart DdaSetup(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res) {
+  DdaStart w;
   const Vec3 ga = (a - grid_origin) / res;
   const Vec3 gb = (b - grid_origin) / res;
-  int cell[3], last[3];
   for (int k = 0; k < 3; ++k) {
-    cell[k] = static_cast<int>(std::floor(ga[k]));
-    last[k] = static_cast<int>(std::floor(gb[k]));
+    w.cell[k] = static_cast<int>(std::floor(ga[k]));
+    w.last[k] = static_cast<int>(std::floor(gb[k]));
   }
   const Vec3 d = gb - ga;
-  int step[3];
-  double t_max[3], t_delta[3];
   for (int k = 0; k < 3; ++k) {
     if (d[k] > 0.0) {
-      step[k] = 1;
-      t_max[k] = (cell[k] + 1.0 - ga[k]) / d[k];
-      t_delta[k] = 1.0 / d[k];
+      w.step[k] = 1;
+      w.t_max[k] = (w.cell[k] + 1.0 - ga[k]) / d[k];
+      w.t_delta[k] = 1.0 / d[k];
     } else if (d[k] < 0.0) {
-      step[k] = -1;
-      t_max[k] = (ga[k] - cell[k]) / -d[k];
-      t_delta[k] = -1.0 / d[k];
+      w.step[k] = -1;
+      w.t_max[k] = (ga[k] - w.cell[k]) / -d[k];
+      w.t_delta[k] = -1.0 / d[k];
     } else {
-      step[k] = 0;
-      t_max[k] = std::numeric_limits<double>::infinity();
-      t_delta[k] = std::numeric_limits<double>::infinity();
+      w.step[k] = 0;
+      w.t_max[k] = std::numeric_limits<double>::infinity();
+      w.t_delta[k] = std::numeric_limits<double>::infinity();
     }
   }
-  // The walk crosses exactly |last - cell| boundaries per axis; the count bounds the loop even when
-  // rounding makes t_max disagree with floor() at the far end.
-  int remaining = std::abs(last[0] - cell[0]) + std::abs(last[1] - cell[1]) + std::abs(last[2] - cell[2]);
-  int cx = cell[0], cy = cell[1], cz = cell[2];
-  const int lx = last[0], ly = last[1], lz = last[2];
-  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  w.remaining = std::abs(w.last[0] - w.cell[0]) + std::abs(w.last[1] - w.cell[1]) + std::abs(w.last[2] - w.cell[2]);
+  return w;
+}
+
+// The axis with the smallest t_max among those that have not reached their last cell (the lowest
+// axis on ties), -1 when none may step.
+int AxisStillStepping(bool x, bool y, bool z, double tx, double ty, double tz) {
+  int alt = -1;
+  double ta = 0.0;
+  if (x) {
+    alt = 0;
+    ta = tx;
+  }
+  if (y && (alt < 0 || ty < ta)) {
+    alt = 1;
+    ta = ty;
+  }
+  if (z && (alt < 0 || tz < ta)) alt = 2;
+  return alt;
+}
+
+// 3-D DDA over the cells of segment a-b. visit(x, y, z) -> false stops. The reference walk
+// (TraverseSegment); OccupancyMap::cast walks the same cells in the same order with its own loop.
+// The walk state is held in scalars (not arrays indexed by the axis) so that it stays in registers.
+template <typename Visit>
+void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visit&& visit) {
+  const DdaStart w = DdaSetup(a, b, grid_origin, res);
+  int remaining = w.remaining;
+  int cx = w.cell[0], cy = w.cell[1], cz = w.cell[2];
+  const int lx = w.last[0], ly = w.last[1], lz = w.last[2];
+  double tx = w.t_max[0], ty = w.t_max[1], tz = w.t_max[2];
   if (!visit(cx, cy, cz)) return;
   while (remaining-- > 0) {
     // The axis with the smallest t_max (the lowest axis on ties).
@@ -74,29 +104,18 @@ void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visi
     // Never step an axis that has already reached its last cell (rounding at the far end): take
     // the smallest t_max among the others (the lowest axis on ties).
     if ((k == 0 && cx == lx) || (k == 1 && cy == ly) || (k == 2 && cz == lz)) {
-      int alt = -1;
-      double ta = 0.0;
-      if (cx != lx) {
-        alt = 0;
-        ta = tx;
-      }
-      if (cy != ly && (alt < 0 || ty < ta)) {
-        alt = 1;
-        ta = ty;
-      }
-      if (cz != lz && (alt < 0 || tz < ta)) alt = 2;
-      if (alt < 0) return;
-      k = alt;
+      k = AxisStillStepping(cx != lx, cy != ly, cz != lz, tx, ty, tz);
+      if (k < 0) return;
     }
     if (k == 0) {
-      cx += step[0];
-      tx += t_delta[0];
+      cx += w.step[0];
+      tx += w.t_delta[0];
     } else if (k == 1) {
-      cy += step[1];
-      ty += t_delta[1];
+      cy += w.step[1];
+      ty += w.t_delta[1];
     } else {
-      cz += step[2];
-      tz += t_delta[2];
+      cz += w.step[2];
+      tz += w.t_delta[2];
     }
     if (!visit(cx, cy, cz)) return;
   }
@@ -130,9 +149,7 @@ OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& option
   log_odds_.assign(n, 0.0f);
   seen_.assign(n, 0);
   inflated_.assign(n, 0);
-  mark_.assign(n, 0);
-  scan_hits_.assign(n, 0);
-  scan_misses_.assign(n, 0);
+  scan_.assign(n, ScanCell{0, 0, 0});
   l_hit_ = Logit(options_.p_hit);
   l_miss_ = Logit(options_.p_miss);
   l_min_ = Logit(options_.p_min);
@@ -186,51 +203,96 @@ void OccupancyMap::update(std::int64_t i, const Index3& c, double delta) {
 
 void OccupancyMap::touch(std::int64_t i, bool hit) {
   const std::uint32_t stamp = scan_id_ << 1;
-  if ((mark_[i] | 1u) != (stamp | 1u)) {
+  ScanCell& cell = scan_[i];
+  if ((cell.mark | 1u) != (stamp | 1u)) {
     // First touch of this cell in this scan.
-    mark_[i] = stamp;
-    scan_hits_[i] = 0;
-    scan_misses_[i] = 0;
+    cell.mark = stamp;
+    cell.hits = 0;
+    cell.misses = 0;
     touched_.push_back(i);
   }
-  auto& n = hit ? scan_hits_[i] : scan_misses_[i];
+  auto& n = hit ? cell.hits : cell.misses;
   if (n < std::numeric_limits<std::uint16_t>::max()) ++n;
 }
 
 void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
+  // The cells and their order are Dda's (test OccupancyMap.CastCountsTheCellsOfTheReferenceWalk);
+  // this loop is the innermost of a scan (every cell of every ray, 12 % of a super-5 replay), so it
+  // differs from Dda in three ways that change no cell:
+  // * an axis that has reached its last cell gets t_max = +inf, so the smallest t_max is that of an
+  //   axis that may still step (Dda's fallback search runs only when every t_max left is +inf);
+  // * the cell's flat index moves with the walk (one add per step, no multiplications);
+  // * a hit ray stops before b's cell by the count of steps left: the walk reaches its last cell
+  //   only at its last step (every step moves one axis toward its last cell), so when b's cell as
+  //   index_of() rounds it is the walk's last cell, "stop at b's cell" is "skip the last step";
+  //   when the two roundings disagree (rare) the cell is compared at every step as before.
   const Index3 end = index_of(b);
-  // touch(i, false) inlined with the arrays and extents in locals: this is the innermost loop of a
-  // scan (every cell of every ray), and the member call with its reloads was most of its cost.
+  const DdaStart w = DdaSetup(a, b, origin_, options_.resolution_m);
+  const bool skip_last = mark_hit && end[0] == w.last[0] && end[1] == w.last[1] && end[2] == w.last[2];
+  const bool check_end = mark_hit && !skip_last;
   const std::uint32_t stamp = scan_id_ << 1;
   const unsigned nx = static_cast<unsigned>(dims_[0]), ny = static_cast<unsigned>(dims_[1]),
                  nz = static_cast<unsigned>(dims_[2]);
-  std::uint32_t* const mark = mark_.data();
-  std::uint16_t* const hits = scan_hits_.data();
-  std::uint16_t* const misses = scan_misses_.data();
-  // The walk is monotone per axis (the steps of Dda): once a cell is off the map on an axis the
-  // walk moves away from or along, no later cell is in the map, and the rest of the ray (often
-  // metres below or above the map's height range) changes nothing.
-  const double res = options_.resolution_m;
-  const Vec3 dir = (b - origin_) / res - (a - origin_) / res;
-  const int sx = dir.x() > 0.0 ? 1 : dir.x() < 0.0 ? -1 : 0, sy = dir.y() > 0.0 ? 1 : dir.y() < 0.0 ? -1 : 0,
-            sz = dir.z() > 0.0 ? 1 : dir.z() < 0.0 ? -1 : 0;
-  Dda(a, b, origin_, res, [&](int x, int y, int z) {
-    if (mark_hit && x == end[0] && y == end[1] && z == end[2]) return false;
-    if (static_cast<unsigned>(x) >= nx || static_cast<unsigned>(y) >= ny || static_cast<unsigned>(z) >= nz) {
-      const bool gone = (x < 0 && sx <= 0) || (x >= dims_[0] && sx >= 0) || (y < 0 && sy <= 0) ||
-                        (y >= dims_[1] && sy >= 0) || (z < 0 && sz <= 0) || (z >= dims_[2] && sz >= 0);
+  ScanCell* const scan = scan_.data();
+  const int sx = w.step[0], sy = w.step[1], sz = w.step[2];
+  const std::int64_t di_x = sx, di_y = static_cast<std::int64_t>(sy) * nx,
+                     di_z = static_cast<std::int64_t>(sz) * nx * ny;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  int cx = w.cell[0], cy = w.cell[1], cz = w.cell[2];
+  const int lx = w.last[0], ly = w.last[1], lz = w.last[2];
+  double tx = cx == lx ? kInf : w.t_max[0], ty = cy == ly ? kInf : w.t_max[1], tz = cz == lz ? kInf : w.t_max[2];
+  // Meaningful only while the cell is in the map.
+  std::int64_t i = (static_cast<std::int64_t>(cz) * ny + cy) * nx + cx;
+  // One pass-through of the current cell; false ends the ray. The walk is monotone per axis (the
+  // steps of Dda): once a cell is off the map on an axis the walk moves away from or along, no
+  // later cell is in the map, and the rest of the ray (often metres below or above the map's height
+  // range) changes nothing.
+  auto visit = [&]() -> bool {
+    if (check_end && cx == end[0] && cy == end[1] && cz == end[2]) return false;
+    if (static_cast<unsigned>(cx) >= nx || static_cast<unsigned>(cy) >= ny || static_cast<unsigned>(cz) >= nz) {
+      const bool gone = (cx < 0 && sx <= 0) || (cx >= dims_[0] && sx >= 0) || (cy < 0 && sy <= 0) ||
+                        (cy >= dims_[1] && sy >= 0) || (cz < 0 && sz <= 0) || (cz >= dims_[2] && sz >= 0);
       return !gone;
     }
-    const std::int64_t i = (static_cast<std::int64_t>(z) * ny + y) * nx + x;
-    if ((mark[i] | 1u) != (stamp | 1u)) {
-      mark[i] = stamp;
-      hits[i] = 0;
-      misses[i] = 0;
+    ScanCell& cell = scan[i];
+    if ((cell.mark | 1u) != (stamp | 1u)) {
+      cell.mark = stamp;
+      cell.hits = 0;
+      cell.misses = 0;
       touched_.push_back(i);
     }
-    if (misses[i] < std::numeric_limits<std::uint16_t>::max()) ++misses[i];
+    if (cell.misses < std::numeric_limits<std::uint16_t>::max()) ++cell.misses;
     return true;
-  });
+  };
+  int remaining = w.remaining;
+  if (remaining == 0 && skip_last) return;
+  if (!visit()) return;
+  while (remaining-- > 0) {
+    // The axis with the smallest t_max (the lowest axis on ties), as Dda.
+    int k;
+    if (ty < tx) k = tz < ty ? 2 : 1;
+    else k = tz < tx ? 2 : 0;
+    if ((k == 0 && cx == lx) || (k == 1 && cy == ly) || (k == 2 && cz == lz)) {
+      // Every t_max left is +inf: Dda's fallback.
+      k = AxisStillStepping(cx != lx, cy != ly, cz != lz, tx, ty, tz);
+      if (k < 0) return;
+    }
+    if (k == 0) {
+      cx += sx;
+      i += di_x;
+      tx = cx == lx ? kInf : tx + w.t_delta[0];
+    } else if (k == 1) {
+      cy += sy;
+      i += di_y;
+      ty = cy == ly ? kInf : ty + w.t_delta[1];
+    } else {
+      cz += sz;
+      i += di_z;
+      tz = cz == lz ? kInf : tz + w.t_delta[2];
+    }
+    if (remaining == 0 && skip_last) return;
+    if (!visit()) return;
+  }
 }
 
 void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& hits,
@@ -259,11 +321,11 @@ void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& h
   // One update per touched cell: hits win (a cell some ray ends in is never cleared by the scan).
   const std::uint32_t hit_stamp = (scan_id_ << 1) | 1u;
   for (std::int64_t i : touched_) {
-    const int hit_n = scan_hits_[i], miss_n = scan_misses_[i];
+    const int hit_n = scan_[i].hits, miss_n = scan_[i].misses;
     double delta = 0.0;
     if (hit_n > 0) delta = l_hit_ * (options_.weight_by_ray_count ? hit_n : 1);
     else delta = l_miss_ * (options_.weight_by_ray_count ? miss_n : 1);
-    if (hit_n > 0) mark_[i] = hit_stamp;
+    if (hit_n > 0) scan_[i].mark = hit_stamp;
     const auto z = i / (static_cast<std::int64_t>(dims_[0]) * dims_[1]);
     const auto rem = i - z * dims_[0] * dims_[1];
     update(i, {static_cast<int>(rem % dims_[0]), static_cast<int>(rem / dims_[0]), static_cast<int>(z)}, delta);
@@ -282,8 +344,8 @@ void OccupancyMap::clear_sphere(const Vec3& center, double radius_m) {
         const Index3 c = {x, y, z};
         if (!in_map(c) || (center_of(c) - center).norm() > radius_m) continue;
         const auto i = flat(c);
-        if (mark_[i] == hit_mark || mark_[i] == miss_mark) continue;
-        mark_[i] = miss_mark;
+        if (scan_[i].mark == hit_mark || scan_[i].mark == miss_mark) continue;
+        scan_[i].mark = miss_mark;
         update(i, c, l_miss_);
       }
 }

@@ -71,6 +71,82 @@ TEST(OccupancyMap, TraverseSegmentMatchesSupersampledMarch) {
   }
 }
 
+// The scan's own walk (OccupancyMap::cast) against the reference walk (TraverseSegment): every
+// cell's value after one scan equals what counting the reference walk's cells gives, hits winning
+// (n * l_hit) over pass-throughs (m * l_miss), a hit ray stopping at its return's cell as index_of
+// rounds it. Rays start inside and outside the map and leave it on every side; a third of the
+// returns lie within a few ulps of cell boundaries, where (p - o) / res and (p - o) * (1 / res) may round apart.
+TEST(OccupancyMap, CastCountsTheCellsOfTheReferenceWalk) {
+  Rng rng(11);
+  const double range = 6.0;
+  int compared = 0, rays = 0;
+  for (int scan = 0; scan < 16; ++scan) {
+    const Aabb extent{Vec3(-1.0, -0.5, 0.0), Vec3(2.0, 1.5, 1.2)};
+    OccupancyMap map(extent);
+    const Vec3 o = map.origin();
+    const double res = map.resolution();
+    const Index3 dims = map.dims();
+    const Vec3 origin = scan % 4 == 3 ? Vec3(rng.uniform(-3, 4), rng.uniform(-2, 3), rng.uniform(-1, 2.5))
+                                      : Vec3(rng.uniform(-0.9, 1.9), rng.uniform(-0.4, 1.4), rng.uniform(0.1, 1.1));
+    std::vector<Vec3> hits, free_rays;
+    for (int i = 0; i < 120; ++i) {
+      Vec3 p{rng.uniform(-2, 3), rng.uniform(-1.5, 2.5), rng.uniform(-1, 2.2)};
+      if (i % 3 == 0)
+        for (int k = 0; k < 3; ++k) {
+          // On a boundary, then a few ulps to either side.
+          p[k] = o[k] + res * std::round((p[k] - o[k]) / res);
+          const int ulps = static_cast<int>(std::floor(rng.uniform(-3.0, 4.0)));
+          for (int u = 0; u < std::abs(ulps); ++u) p[k] = std::nextafter(p[k], ulps > 0 ? 10.0 : -10.0);
+        }
+      (i % 5 == 4 ? free_rays : hits).push_back(p);
+    }
+    map.integrate_scan(origin, hits, free_rays);
+    const std::size_t n = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+    std::vector<int> hit_n(n, 0), miss_n(n, 0);
+    auto flat = [&](const Index3& c) { return (static_cast<std::size_t>(c[2]) * dims[1] + c[1]) * dims[0] + c[0]; };
+    auto walk = [&](const Vec3& a, const Vec3& b, bool stop_at_b) {
+      ++rays;
+      const Index3 end = map.index_of(b);
+      TraverseSegment(a, b, o, res, [&](const Index3& c) {
+        if (stop_at_b && c == end) return false;
+        if (map.in_map(c)) ++miss_n[flat(c)];
+        return true;
+      });
+    };
+    for (const Vec3& h : hits) {
+      const Vec3 d = h - origin;
+      if (d.norm() <= range) {
+        if (map.in_map(map.index_of(h))) ++hit_n[flat(map.index_of(h))];
+        walk(origin, h, true);
+      } else {
+        walk(origin, origin + d * (range / d.norm()), false);
+      }
+    }
+    for (const Vec3& e : free_rays) {
+      const Vec3 d = e - origin;
+      walk(origin, d.norm() > range ? Vec3(origin + d * (range / d.norm())) : e, false);
+    }
+    const OccupancyMapOptions& mo = map.options();
+    auto logit = [](double p) { return std::log(p / (1.0 - p)); };
+    for (int z = 0; z < dims[2]; ++z)
+      for (int y = 0; y < dims[1]; ++y)
+        for (int x = 0; x < dims[0]; ++x) {
+          const Index3 c{x, y, z};
+          const std::size_t i = flat(c);
+          if (hit_n[i] == 0 && miss_n[i] == 0) {
+            ASSERT_EQ(map.state(c), CellState::kUnknown) << x << " " << y << " " << z;
+            continue;
+          }
+          const double delta = hit_n[i] > 0 ? logit(mo.p_hit) * hit_n[i] : logit(mo.p_miss) * miss_n[i];
+          const float expected = static_cast<float>(std::clamp(delta, logit(mo.p_min), logit(mo.p_max)));
+          ASSERT_EQ(map.log_odds(c), expected) << "scan " << scan << " cell " << x << " " << y << " " << z;
+          ++compared;
+        }
+  }
+  EXPECT_GT(compared, 2000);
+  EXPECT_EQ(rays, 16 * 120);
+}
+
 TEST(OccupancyMap, ScanClearsCellsAlongRaysAndOccupiesHitCells) {
   const Aabb extent{Vec3(0, 0, 0), Vec3(4, 4, 2)};
   OccupancyMap map(extent);

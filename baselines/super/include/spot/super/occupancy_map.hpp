@@ -147,10 +147,15 @@ class OccupancyMap {
   std::vector<float> log_odds_;
   std::vector<std::uint8_t> seen_;
   std::vector<std::uint16_t> inflated_;
-  // Per-cell stamp (scan_id << 1 | hit) so a cell gets one update per scan.
-  std::vector<std::uint32_t> mark_;
-  // Returns ending in / rays crossing each cell in the current scan (valid where mark_ is current).
-  std::vector<std::uint16_t> scan_hits_, scan_misses_;
+  // Per cell: a stamp (scan_id << 1 | hit) so a cell gets one update per scan, and the returns ending in / rays crossing each cell in the current scan (valid where mark is
+  // current). One 8-byte record per cell: a ray's visit reads and writes one cache line, not three
+  // (the grid is megabytes, and most of a cast's time was waiting for these loads).
+  struct ScanCell {
+    std::uint32_t mark;
+    std::uint16_t hits;
+    std::uint16_t misses;
+  };
+  std::vector<ScanCell> scan_;
   // Cells touched by the current scan.
   std::vector<std::int64_t> touched_;
   std::uint32_t scan_id_ = 0;

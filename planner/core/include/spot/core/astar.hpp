@@ -30,9 +30,10 @@
 // (expand computes the successor's cost g_next from g itself, so each search keeps its own order
 // of floating-point additions.)
 //
-// The state index maps a key to its node; the default is a hash map (HashStateIndex). A search
-// over a bounded grid passes a dense one (SUPER's DenseCellIndex): the index only looks nodes up,
-// so which one is used changes nothing but the speed.
+// The state index maps a state to its node; the default is a hash map of the graph's keys
+// (HashStateIndex). A search over a bounded grid passes a dense one (SUPER's DenseCellIndex, which
+// reads the cell itself and needs a key only outside its box): the index only looks nodes up, so
+// which one is used changes nothing but the speed.
 #pragma once
 
 #include <algorithm>
@@ -53,6 +54,7 @@ struct AStarNode {
   double g = 0.0;    // cost from the start
   int parent = -1;   // index of the predecessor, -1 at the start
   bool closed = false;
+  double h = 0.0;    // the heuristic, computed once at the first reach (a state's h never changes)
 };
 
 // What the search found.
@@ -85,13 +87,14 @@ struct AStarCoreOptions {
   std::size_t reserve_states = 4096;
 };
 
-// The default state index: a hash map from keys to node ids.
+// The default state index: a hash map from the graph's keys to node ids.
 class HashStateIndex {
  public:
   explicit HashStateIndex(std::size_t reserve_states) { map_.reserve(reserve_states); }
-  // The node of `key` and false, or (first reach) `id`, now stored for key, and true.
-  std::pair<int, bool> emplace(std::uint64_t key, int id) {
-    auto [it, inserted] = map_.emplace(key, id);
+  // The node of state s and false, or (first reach) `id`, now stored for s, and true.
+  template <typename Graph, typename State>
+  std::pair<int, bool> emplace(const Graph& graph, const State& s, int id) {
+    auto [it, inserted] = map_.emplace(graph.key(s), id);
     return {it->second, inserted};
   }
 
@@ -120,9 +123,9 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
   std::vector<AStarNode<State>>& nodes = out.nodes;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
   std::int64_t seq = 0;
-  nodes.push_back({start, 0.0, -1, false});
-  index.emplace(graph.key(start), 0);
   const double h0 = graph.heuristic(start);
+  nodes.push_back({start, 0.0, -1, false, h0});
+  index.emplace(graph, start, 0);
   open.push({h0, h0, seq++, 0, -1});
   out.best_h = h0;
   while (!open.empty()) {
@@ -149,21 +152,21 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
     ++out.expansions;
     const int from = e.node;
     graph.expand(s, g, [&](const State& next, double ng) {
-      const std::pair<int, bool> slot = index.emplace(graph.key(next), static_cast<int>(nodes.size()));
+      const std::pair<int, bool> slot = index.emplace(graph, next, static_cast<int>(nodes.size()));
       const int id = slot.first;
       if (slot.second) {
         if (!graph.admit(next)) {
           nodes.push_back({next, 0.0, -1, true});  // remembered as closed: never expanded
           return;
         }
-        nodes.push_back({next, ng, from, false});
+        nodes.push_back({next, ng, from, false, graph.heuristic(next)});
       } else {
         AStarNode<State>& n = nodes[id];
         if (n.closed || ng >= n.g) return;
         n.g = ng;
         n.parent = from;
       }
-      const double h = graph.heuristic(next);
+      const double h = nodes[id].h;
       open.push({ng + h, h, seq++, id, -1});
     });
   }
