@@ -1,6 +1,8 @@
 // Lidar and depth camera against an analytic ray-cylinder / ray-plane oracle on random worlds.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <limits>
 #include <map>
@@ -270,6 +272,55 @@ TEST(Tracker, ReportsExactlyTheObstaclesWithinRangeWithTheirBoxAndVelocity) {
     EXPECT_NEAR(b.size.z(), c.height_m, 1e-12);
     EXPECT_NEAR((b.velocity.head<2>() - CylinderVelocityAt(c, w.arena, t)).norm(), 0.0, 1e-12);
   }
+}
+
+// With in_view, the reports are the in-range obstacles of which some surface point lies in the
+// field of view: against a brute force over each cylinder's side (every 0.5 deg around, every
+// 2 cm up), from several headings, for the camera's 87 x 58 deg and a narrow 40 x 20 deg view.
+// Without in_view every in-range obstacle is reported, whatever the heading.
+TEST(Tracker, InViewReportsTheObstaclesWhoseSurfaceTheFieldOfViewMeets) {
+  Rng rng(7);
+  const WorldDef w = RandomWorld(&rng, 30);
+  const Vec3 sensor(8, 0, 1.5);
+  const double t = 3.1, kDeg = M_PI / 180.0;
+  int hidden = 0;
+  for (const auto& [h_deg, v_deg] : {std::pair{87.0, 58.0}, std::pair{40.0, 20.0}}) {
+    TrackerParams tp;
+    tp.in_view = true;
+    tp.view_half_h_rad = 0.5 * h_deg * kDeg;
+    tp.view_half_v_rad = 0.5 * v_deg * kDeg;
+    for (double yaw : {0.0, 1.3, -2.4, 3.0}) {
+      const TrackedObstacles boxes = TrackGroundTruth(w, t, sensor, tp, nullptr, yaw);
+      std::vector<int> want;
+      for (std::size_t i = 0; i < w.cylinders.size(); ++i) {
+        const CylinderDef& c = w.cylinders[i];
+        if (DistanceToCylinder(sensor, c, w.arena, t) > 6.0) continue;
+        const Vec2 ctr = CylinderCenterAt(c, w.arena, t);
+        bool seen = false;
+        for (int k = 0; k < 720 && !seen; ++k) {
+          const double a = 2 * M_PI * k / 720;
+          for (double z = 0.0; z <= c.height_m + 1e-9 && !seen; z += 0.02) {
+            const Vec3 q(ctr.x() + c.radius_m * std::cos(a), ctr.y() + c.radius_m * std::sin(a), z);
+            const Vec3 d = q - sensor;
+            const double off = std::abs(std::remainder(std::atan2(d.y(), d.x()) - yaw, 2 * M_PI));
+            const double elev = std::atan2(d.z(), d.head<2>().norm());
+            seen = off <= tp.view_half_h_rad && std::abs(elev) <= tp.view_half_v_rad;
+          }
+        }
+        if (seen) want.push_back(static_cast<int>(i));
+        else ++hidden;
+      }
+      std::vector<int> got;
+      for (const TrackedObstacle& b : boxes) got.push_back(b.id);
+      // The closed form may include an obstacle seen only between the brute force's samples.
+      for (int id : want) EXPECT_NE(std::find(got.begin(), got.end(), id), got.end()) << "missing " << id << " yaw " << yaw;
+      EXPECT_LE(got.size(), want.size() + 1) << "yaw " << yaw;
+      tp.in_view = false;
+      EXPECT_EQ(TrackGroundTruth(w, t, sensor, tp, nullptr, yaw).size(), TrackGroundTruth(w, t, sensor, tp, nullptr).size());
+      tp.in_view = true;
+    }
+  }
+  EXPECT_GT(hidden, 10);  // the views hide obstacles in range
 }
 
 TEST(Tracker, NoiseAndDropoutComeOnlyFromTheGivenRng) {

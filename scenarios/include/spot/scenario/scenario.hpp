@@ -105,6 +105,9 @@ struct TrackerSpec {
   double position_sigma_m = 0.0;
   double velocity_sigma_mps = 0.0;
   double dropout_probability = 0.0;
+  // Report only the obstacles the sensor's field of view meets (false: every direction within
+  // range, ground truth as a motion-capture system would give it).
+  bool in_sensor_view = false;
 };
 
 enum class LatencyModel {
