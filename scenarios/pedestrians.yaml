@@ -1,11 +1,12 @@
 # The paper's pipeline check (Sec. IV-A.2): 5 pedestrians crossing a 20 x 20 m area at walking
 # pace, seen by a forward depth camera (RealSense D455-like); yaw follows the direction of motion.
 # Pedestrians are cylinders of a person's size. For running pedestrians use speed_mps [2.5, 3.0].
-# The tracker reports what the camera's field of view meets (tracker.in_sensor_view), as the
-# paper's pipeline check takes its obstacles from an onboard detector (Sec. IV-A.2), so every method
-# perceives through the same camera: SPOT and sogm get no box of a pedestrian the camera does not
-# see (with an omnidirectional ground-truth tracker sogm succeeded in 28 of 30 trials, with this
-# one 21; SPOT and SUPER flew the same trials either way; README, results/pedestrians).
+# The tracker reports only the pedestrians the camera returned a point from in the same frame
+# (tracker.in_sensor_view: its field of view, its range and occlusion), as the paper's pipeline
+# check takes its obstacles from an onboard detector (Sec. IV-A.2), so every method perceives
+# through the same camera: SPOT and sogm get no box of a pedestrian the camera does not see
+# (README and results/pedestrians give what this costs each method against an omnidirectional
+# ground-truth tracker).
 name: pedestrians
 arena: {lo: [0, -10, 0], hi: [20, 10, 6]}
 start: [0, 0, 1.5]

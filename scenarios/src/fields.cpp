@@ -99,7 +99,7 @@ std::vector<FieldInfo> MakeFields() {
       SPOT_SCALAR("tracker", "position_sigma_m", kNumber, "m", 0, 100, false, "", "noise: box centre position sigma", tracker.position_sigma_m),
       SPOT_SCALAR("tracker", "velocity_sigma_mps", kNumber, "m/s", 0, 100, false, "", "noise: velocity sigma", tracker.velocity_sigma_mps),
       SPOT_SCALAR("tracker", "dropout_probability", kNumber, "-", 0, 1, false, "", "noise: per-scan dropout probability", tracker.dropout_probability),
-      SPOT_SCALAR("tracker", "in_sensor_view", kBool, "-", 0, 0, false, "", "report only obstacles the sensor's field of view meets (false: every direction, as motion capture)", tracker.in_sensor_view),
+      SPOT_SCALAR("tracker", "in_sensor_view", kBool, "-", 0, 0, false, "", "report only obstacles the same scan returned a point from (the sensor's field of view, beams, range and occlusion; false: every direction, as motion capture)", tracker.in_sensor_view),
       SPOT_SCALAR("planning", "z_min_m", kNumber, "m", -1e9, kInf, false, "below z_max_m", "planning volume, low z", planning.z_min_m),
       SPOT_SCALAR("planning", "z_max_m", kNumber, "m", -1e9, kInf, false, "above z_min_m", "planning volume, high z", planning.z_max_m),
       SPOT_SCALAR("planning", "xy_margin_m", kNumber, "m", 0, kInf, false, "", "how far the planners' x-y bounds extend beyond the arena", planning.xy_margin_m),

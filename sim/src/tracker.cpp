@@ -1,31 +1,25 @@
 #include "spot/sim/tracker.hpp"
 
-#include <cmath>
+#include <vector>
 
 namespace spot::sim {
 
-bool CylinderInView(const CylinderDef& c, const Aabb& arena, double t_s, const Vec3& sensor, double view_yaw_rad,
-                    const TrackerParams& params) {
-  const Vec2 d = CylinderCenterAt(c, arena, t_s) - sensor.head<2>();
-  const double dist = d.norm();
-  if (dist <= c.radius_m) return true;  // the sensor is above or below the cylinder's footprint
-  constexpr double kPi = 3.14159265358979323846;
-  const double bearing = std::atan2(d.y(), d.x());
-  const double off = std::abs(std::remainder(bearing - view_yaw_rad, 2.0 * kPi));
-  if (off - std::asin(c.radius_m / dist) > params.view_half_h_rad) return false;
-  const double rho = dist - c.radius_m;
-  const double e_lo = std::atan2(0.0 - sensor.z(), rho), e_hi = std::atan2(c.height_m - sensor.z(), rho);
-  return e_lo <= params.view_half_v_rad && e_hi >= -params.view_half_v_rad;
-}
-
 TrackedObstacles TrackGroundTruth(const WorldDef& world, double t_s, const Vec3& sensor, const TrackerParams& params,
-                                  Rng* rng, double view_yaw_rad) {
+                                  Rng* rng, const PointCloud* scan) {
   TrackedObstacles out;
   const bool noisy = params.position_sigma_m > 0.0 || params.velocity_sigma_mps > 0.0;
+  // With in_view: the obstacles the scan returned a point from.
+  std::vector<char> seen;
+  if (params.in_view) {
+    seen.assign(world.cylinders.size(), 0);
+    if (scan)
+      for (std::int32_t label : scan->labels)
+        if (label >= 0 && static_cast<std::size_t>(label) < seen.size()) seen[static_cast<std::size_t>(label)] = 1;
+  }
   for (std::size_t i = 0; i < world.cylinders.size(); ++i) {
     const CylinderDef& c = world.cylinders[i];
     if (DistanceToCylinder(sensor, c, world.arena, t_s) > params.range_m) continue;
-    if (params.in_view && !CylinderInView(c, world.arena, t_s, sensor, view_yaw_rad, params)) continue;
+    if (params.in_view && !seen[i]) continue;
     if (params.dropout_probability > 0.0 && rng && rng->uniform() < params.dropout_probability) continue;
     const Vec2 xy = CylinderCenterAt(c, world.arena, t_s);
     const Vec2 vxy = CylinderVelocityAt(c, world.arena, t_s);

@@ -274,53 +274,81 @@ TEST(Tracker, ReportsExactlyTheObstaclesWithinRangeWithTheirBoxAndVelocity) {
   }
 }
 
-// With in_view, the reports are the in-range obstacles of which some surface point lies in the
-// field of view: against a brute force over each cylinder's side (every 0.5 deg around, every
-// 2 cm up), from several headings, for the camera's 87 x 58 deg and a narrow 40 x 20 deg view.
-// Without in_view every in-range obstacle is reported, whatever the heading.
-TEST(Tracker, InViewReportsTheObstaclesWhoseSurfaceTheFieldOfViewMeets) {
+// With in_view, the reports are the in-range obstacles the scan returned a point from: against an
+// independent oracle, the closed-form ray cast (AnalyticHit) of every pixel of the camera, from
+// free origins at several heights (above the pedestrians' tops too, where the top cap shows) and
+// headings, including occluded obstacles. A null scan reports nothing; without in_view every
+// in-range obstacle is reported, whatever was seen.
+TEST(Tracker, InViewReportsTheObstaclesTheScanReturnedPointsFrom) {
   Rng rng(7);
-  const WorldDef w = RandomWorld(&rng, 30);
-  const Vec3 sensor(8, 0, 1.5);
-  const double t = 3.1, kDeg = M_PI / 180.0;
-  int hidden = 0;
-  for (const auto& [h_deg, v_deg] : {std::pair{87.0, 58.0}, std::pair{40.0, 20.0}}) {
+  DepthCameraParams cp;
+  cp.backend = RayBackend::kAnalytic;
+  cp.width_px = 96;
+  cp.height_px = 64;
+  int hidden_in_range = 0, reported = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    WorldDef w = RandomWorld(&rng, 30);
+    if (trial % 2 == 1)
+      for (CylinderDef& c : w.cylinders) c.height_m = 1.8;  // pedestrians, the camera above some
+    RigidBodyState st;
+    st.t_s = rng.uniform(0.0, 50.0);
+    World world(ModelOf(w), st);
+    Vec3 o = FreeOrigin(w, st.t_s, &rng);
+    while (trial % 2 == 1) {  // heights up to 3 m (above the tops), clear of every cylinder
+      o.z() = rng.uniform(1.0, 3.0);
+      bool clear = true;
+      for (const CylinderDef& c : w.cylinders) clear = clear && DistanceToCylinder(o, c, w.arena, st.t_s) >= 0.2;
+      if (clear) break;
+      o = FreeOrigin(w, st.t_s, &rng);
+    }
+    const double yaw = rng.uniform(-M_PI, M_PI);
+    DepthImage img;
+    PointCloud cloud;
+    CaptureDepthFrom(world, o, yaw, cp, &img, &cloud);
+    // The oracle: the labels of the pixels' closed-form hits within range (grazing rays aside).
+    const double fx = 0.5 * cp.width_px / std::tan(0.5 * cp.fov_h_deg * M_PI / 180.0);
+    const double fy = 0.5 * cp.height_px / std::tan(0.5 * cp.fov_v_deg * M_PI / 180.0);
+    const Vec3 fwd(std::cos(yaw), std::sin(yaw), 0.0), left(-std::sin(yaw), std::cos(yaw), 0.0);
+    std::vector<int> sure(w.cylinders.size(), 0), maybe(w.cylinders.size(), 0);
+    for (int v = 0; v < cp.height_px; ++v)
+      for (int u = 0; u < cp.width_px; ++u) {
+        const Vec3 dir = fwd - left * ((u + 0.5 - 0.5 * cp.width_px) / fx) + Vec3(0, 0, 1) * (-(v + 0.5 - 0.5 * cp.height_px) / fy);
+        const Vec3 d = dir.normalized();
+        int label = -1;
+        bool grazing = false;
+        const double s = AnalyticHit(w, st.t_s, o, d, &label, &grazing);
+        if (label < 0 || !(s * d.dot(fwd) < cp.range_m + 2e-3)) continue;
+        const bool clear = !grazing && s * d.dot(fwd) < cp.range_m - 2e-3;
+        (clear ? sure : maybe)[static_cast<std::size_t>(label)] = 1;
+      }
     TrackerParams tp;
     tp.in_view = true;
-    tp.view_half_h_rad = 0.5 * h_deg * kDeg;
-    tp.view_half_v_rad = 0.5 * v_deg * kDeg;
-    for (double yaw : {0.0, 1.3, -2.4, 3.0}) {
-      const TrackedObstacles boxes = TrackGroundTruth(w, t, sensor, tp, nullptr, yaw);
-      std::vector<int> want;
-      for (std::size_t i = 0; i < w.cylinders.size(); ++i) {
-        const CylinderDef& c = w.cylinders[i];
-        if (DistanceToCylinder(sensor, c, w.arena, t) > 6.0) continue;
-        const Vec2 ctr = CylinderCenterAt(c, w.arena, t);
-        bool seen = false;
-        for (int k = 0; k < 720 && !seen; ++k) {
-          const double a = 2 * M_PI * k / 720;
-          for (double z = 0.0; z <= c.height_m + 1e-9 && !seen; z += 0.02) {
-            const Vec3 q(ctr.x() + c.radius_m * std::cos(a), ctr.y() + c.radius_m * std::sin(a), z);
-            const Vec3 d = q - sensor;
-            const double off = std::abs(std::remainder(std::atan2(d.y(), d.x()) - yaw, 2 * M_PI));
-            const double elev = std::atan2(d.z(), d.head<2>().norm());
-            seen = off <= tp.view_half_h_rad && std::abs(elev) <= tp.view_half_v_rad;
-          }
-        }
-        if (seen) want.push_back(static_cast<int>(i));
-        else ++hidden;
+    const TrackedObstacles boxes = TrackGroundTruth(w, st.t_s, o, tp, nullptr, &cloud);
+    std::vector<int> got(w.cylinders.size(), 0);
+    for (const TrackedObstacle& b : boxes) got[static_cast<std::size_t>(b.id)] = 1;
+    for (std::size_t i = 0; i < w.cylinders.size(); ++i) {
+      const bool in_range = DistanceToCylinder(o, w.cylinders[i], w.arena, st.t_s) <= tp.range_m;
+      if (!in_range) {
+        EXPECT_FALSE(got[i]) << "trial " << trial << " obstacle " << i << " out of range";
+        continue;
       }
-      std::vector<int> got;
-      for (const TrackedObstacle& b : boxes) got.push_back(b.id);
-      // The closed form may include an obstacle seen only between the brute force's samples.
-      for (int id : want) EXPECT_NE(std::find(got.begin(), got.end(), id), got.end()) << "missing " << id << " yaw " << yaw;
-      EXPECT_LE(got.size(), want.size() + 1) << "yaw " << yaw;
-      tp.in_view = false;
-      EXPECT_EQ(TrackGroundTruth(w, t, sensor, tp, nullptr, yaw).size(), TrackGroundTruth(w, t, sensor, tp, nullptr).size());
-      tp.in_view = true;
+      if (sure[i]) {
+        EXPECT_TRUE(got[i]) << "trial " << trial << " obstacle " << i << " is in the image";
+      }
+      if (!sure[i] && !maybe[i]) {
+        EXPECT_FALSE(got[i]) << "trial " << trial << " obstacle " << i << " is not";
+      }
+      reported += got[i];
+      hidden_in_range += !got[i];
     }
+    EXPECT_TRUE(TrackGroundTruth(w, st.t_s, o, tp, nullptr, nullptr).empty());
+    tp.in_view = false;
+    std::size_t in_range = 0;
+    for (const CylinderDef& c : w.cylinders) in_range += DistanceToCylinder(o, c, w.arena, st.t_s) <= tp.range_m;
+    EXPECT_EQ(TrackGroundTruth(w, st.t_s, o, tp, nullptr, &cloud).size(), in_range);
   }
-  EXPECT_GT(hidden, 10);  // the views hide obstacles in range
+  EXPECT_GT(reported, 10);
+  EXPECT_GT(hidden_in_range, 10);  // the camera hides obstacles in range (behind it, occluded)
 }
 
 TEST(Tracker, NoiseAndDropoutComeOnlyFromTheGivenRng) {

@@ -4,6 +4,8 @@
 // goal with its terminal cost.
 #include "spot/sogm/st_astar.hpp"
 
+#include "exact_state_index.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -206,7 +208,8 @@ StSearchResult StAStar(const StProblem& problem, const StAStarOptions& o) {
   AStarCoreOptions core;
   core.max_expansions = o.max_expansions;
   core.reserve_states = 1 << 14;
-  const AStarOutcome<StState> search = AStarSearch(s0, lattice, core);
+  ExactStateIndex index(o.velocity_state, core.reserve_states);
+  const AStarOutcome<StState> search = AStarSearch(s0, lattice, core, index);
   result.expansions = search.expansions;
   int end = search.terminal;
   if (end >= 0) {

@@ -12,6 +12,8 @@
 #include "spot/core/rng.hpp"
 #include "spot/sogm/st_astar.hpp"
 
+#include "../src/exact_state_index.hpp"
+
 namespace spot::sogm {
 namespace {
 
@@ -92,13 +94,17 @@ double Oracle(const World& w, const StProblem& p, const StAStarOptions& o) {
   return best;
 }
 
+// Also at 3 m/s (6 voxels per step): there the packed 64-bit state key is not injective (its
+// velocity index overflows into the step's bits), and the search must still tell the states apart.
 TEST(StAStar, FindsTheOptimalCostOfTheFullSpaceTimeGraph) {
   int checked = 0;
-  for (bool velocity : {true, false}) {
+  for (const auto& [velocity, speed] : {std::pair{true, 1.0}, std::pair{false, 1.0}, std::pair{true, 3.0}}) {
     for (std::uint64_t seed = 1; seed <= 12; ++seed) {
       StAStarOptions o;
       o.horizon_steps = 8;
       o.velocity_state = velocity;
+      o.max_speed_mps = speed;
+      o.max_accel_mps2 = 2.5 * speed;
       o.goal_tolerance_m = 0.1;
       const World w = MakeWorld(seed, o.horizon_steps);
       StProblem p;
@@ -115,7 +121,7 @@ TEST(StAStar, FindsTheOptimalCostOfTheFullSpaceTimeGraph) {
       ++checked;
       ASSERT_TRUE(r.status == StSearchStatus::kReachedGoal || r.status == StSearchStatus::kReachedHorizon)
           << to_string(r.status);
-      EXPECT_NEAR(r.cost, oracle, 1e-9) << "seed " << seed << " velocity " << velocity;
+      EXPECT_NEAR(r.cost, oracle, 1e-9) << "seed " << seed << " velocity " << velocity << " speed " << speed;
       // The path obeys the lattice: one step at a time, speed and acceleration limits, free cells.
       for (std::size_t i = 1; i < r.states.size(); ++i) {
         EXPECT_EQ(r.states[i].step, r.states[i - 1].step + 1);
@@ -123,7 +129,7 @@ TEST(StAStar, FindsTheOptimalCostOfTheFullSpaceTimeGraph) {
       }
     }
   }
-  EXPECT_GT(checked, 12);
+  EXPECT_GT(checked, 18);
 }
 
 TEST(StAStar, HeuristicIsConsistentAlongEveryPrimitive) {
@@ -194,6 +200,35 @@ TEST(ColumnCostToGo, TheLazyFieldAndTheEagerOneAreTheRelaxationFixedPointBitForB
     EXPECT_EQ(lazy.all(), want);
     EXPECT_EQ(lazy.settled_count(), finite);
   }
+}
+
+// The index tells states apart by their whole value, whatever their packed keys: here every key
+// collides (the lattice's packing collides from 2.5 m/s at its defaults, e.g. cell c at step 2
+// with velocity (4, 2, 1) and at step 3 with (-4, -3, 0)). Without velocity_state, states differing
+// only in velocity are one state.
+TEST(ExactStateIndex, StatesWithTheSamePackedKeyStayApart) {
+  struct ConstantKey {
+    std::uint64_t key(const StState&) const { return 42; }
+  } graph;
+  StState a, b, c;
+  a.cell = c.cell = {5, 6, 7};
+  b.cell = {5, 6, 7};
+  a.step = 2;
+  a.vel = {4, 2, 1};
+  b.step = 3;
+  b.vel = {-4, -3, 0};
+  c.step = 2;
+  c.vel = {0, 0, 0};
+  ExactStateIndex with_velocity(true, 16);
+  EXPECT_EQ(with_velocity.emplace(graph, a, 0), std::make_pair(0, true));
+  EXPECT_EQ(with_velocity.emplace(graph, b, 1), std::make_pair(1, true));
+  EXPECT_EQ(with_velocity.emplace(graph, c, 2), std::make_pair(2, true));
+  EXPECT_EQ(with_velocity.emplace(graph, a, 3), std::make_pair(0, false));
+  EXPECT_EQ(with_velocity.emplace(graph, b, 4), std::make_pair(1, false));
+  ExactStateIndex without_velocity(false, 16);
+  EXPECT_EQ(without_velocity.emplace(graph, a, 0), std::make_pair(0, true));
+  EXPECT_EQ(without_velocity.emplace(graph, c, 1), std::make_pair(0, false));  // same cell and step
+  EXPECT_EQ(without_velocity.emplace(graph, b, 2), std::make_pair(2, true));
 }
 
 }  // namespace

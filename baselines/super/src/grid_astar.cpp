@@ -1,9 +1,10 @@
-// Grid A* on the shared search core (spot/core/astar.hpp): the states are cells, packed into 64-bit
-// keys, so the search touches only the cells it reaches (the map is large, a search is local). The
-// heuristic is the Euclidean distance in cells: each 26-connected step costs its own Euclidean
-// length, so the heuristic never overestimates and is consistent; the first time the goal is
-// popped its cost is optimal (tested against Dijkstra over the whole grid). Blocked cells are
-// asked once, when first reached (the core's admit).
+// Grid A* on the shared search core (spot/core/astar.hpp): the states are cells (indexed in an
+// array over the reachable box, by packed 64-bit keys outside it), so the search touches only the
+// cells it reaches (the map is large, a search is local). The heuristic is the Euclidean distance
+// in cells: each 26-connected step costs its own Euclidean length, so the heuristic never
+// overestimates and is consistent; the first time the goal is popped its cost is optimal (tested
+// against Dijkstra over the whole grid). Blocked cells are asked once, when first reached (the
+// core's admit).
 // Why a dense index: a hash-map insertion per reached cell (an allocation each, found or not) was
 // most of a search. With a radius or a passable box the reached cells lie in a known box, so
 // with a caller's workspace their nodes are looked up in an array over it (cells outside it, if

@@ -150,9 +150,8 @@ sim::DepthCameraParams DepthCameraParamsOf(const scenario::SensorSpec& s) {
   return p;
 }
 
-// The tracker, its field of view the sensor's when tracker.in_sensor_view: the depth camera's
-// horizontal and vertical half-angles, or the lidar's full circle and elevation half-span.
-sim::TrackerParams TrackerParamsOf(const scenario::TrackerSpec& t, const scenario::SensorSpec& sensor) {
+// The tracker (with tracker.in_sensor_view it reports what the same scan returned points from).
+sim::TrackerParams TrackerParamsOf(const scenario::TrackerSpec& t) {
   sim::TrackerParams p;
   p.range_m = t.range_m;
   p.box_margin_m = t.box_margin_m;
@@ -160,14 +159,6 @@ sim::TrackerParams TrackerParamsOf(const scenario::TrackerSpec& t, const scenari
   p.velocity_sigma_mps = t.velocity_sigma_mps;
   p.dropout_probability = t.dropout_probability;
   p.in_view = t.in_sensor_view;
-  constexpr double kDeg = 3.14159265358979323846 / 180.0;
-  if (sensor.kind == scenario::SensorKind::kDepth) {
-    p.view_half_h_rad = 0.5 * sensor.depth_fov_h_deg * kDeg;
-    p.view_half_v_rad = 0.5 * sensor.depth_fov_v_deg * kDeg;
-  } else {
-    p.view_half_h_rad = 180.0 * kDeg;
-    p.view_half_v_rad = sensor.lidar_elevation_half_deg * kDeg;
-  }
   return p;
 }
 
@@ -185,7 +176,7 @@ class Sensing {
  public:
   Sensing(const scenario::SensorSpec& sensor, const scenario::TrackerSpec& tracker, std::uint64_t seed)
       : sensor_(sensor), lidar_(LidarParamsOf(sensor)), camera_(DepthCameraParamsOf(sensor)),
-        tracker_(TrackerParamsOf(tracker, sensor)),
+        tracker_(TrackerParamsOf(tracker)),
         rng_(Rng(seed).split(HashString("tracker"))) {}
 
   // One scan of `world` at its time, boxes of `truth`'s obstacles near the sensor, the cloud segmented.
@@ -195,8 +186,7 @@ class Sensing {
     else
       sim::ScanLidar(world, lidar_, cloud);
     const Vec3 sensor_at = world.vehicle().p + Vec3(0, 0, sensor_.mount_height_m);
-    const double view_yaw = sensor_.kind == scenario::SensorKind::kDepth ? sim::CameraYaw(world.vehicle(), camera_) : 0.0;
-    *boxes = sim::TrackGroundTruth(truth, world.time_s(), sensor_at, tracker_, &rng_, view_yaw);
+    *boxes = sim::TrackGroundTruth(truth, world.time_s(), sensor_at, tracker_, &rng_, cloud);
     sim::SegmentCloud(*boxes, cloud);
   }
 

@@ -21,26 +21,18 @@ struct TrackerParams {
   double velocity_sigma_mps = 0.0;
   // Probability that an obstacle in range is missing from one report.
   double dropout_probability = 0.0;
-  // Field of view (in_view false: every direction): an obstacle is reported only when some point
-  // of its cylinder lies within view_half_h_rad of the view's heading (TrackGroundTruth's
-  // view_yaw_rad) and within view_half_v_rad of the horizontal, seen from the sensor; occlusion is
-  // not modelled.
+  // What the sensor saw (in_view false: every direction, as motion capture): an obstacle is
+  // reported only when the same scan returned at least one point from it (the cloud's ground-truth
+  // labels), as a detector needs the obstacle in its image: the camera's frustum, the lidar's
+  // beams, occlusion and the sensor's range all come from the sensor model itself.
   bool in_view = false;
-  double view_half_h_rad = 3.14159265358979323846;
-  double view_half_v_rad = 1.5707963267948966;
 };
 
-// True when some point of cylinder c (at time t) lies within the field of view of `params` from
-// `sensor` looking along view_yaw_rad: its bearing within the horizontal half-angle plus the
-// cylinder's angular half-width, and its height span [0, height], seen at its nearest horizontal
-// distance, overlapping the vertical half-angle.
-bool CylinderInView(const CylinderDef& c, const Aabb& arena, double t_s, const Vec3& sensor, double view_yaw_rad,
-                    const TrackerParams& params);
-
 // Boxes and velocities of the obstacles near `sensor` at time t. Noise and dropout draw from rng
-// (only when enabled, so a noiseless tracker consumes no random numbers).
+// (only when enabled, so a noiseless tracker consumes no random numbers). With params.in_view,
+// `scan` is the scan taken at t (its labels; a null scan reports nothing).
 TrackedObstacles TrackGroundTruth(const WorldDef& world, double t_s, const Vec3& sensor, const TrackerParams& params,
-                                  Rng* rng, double view_yaw_rad = 0.0);
+                                  Rng* rng, const PointCloud* scan = nullptr);
 
 // Give every point inside a box that box's velocity (the first containing box in order); all
 // other points get zero velocity (static).

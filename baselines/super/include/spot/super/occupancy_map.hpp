@@ -128,8 +128,8 @@ class OccupancyMap {
   }
   // Add delta to the inflation counter of every cell within the inflation radius of c.
   void inflate(const Index3& c, int delta);
-  // Ray from a to b: every in-map cell gets a miss this scan unless hit; b's cell gets a hit when
-  // mark_hit is set.
+  // Ray from a to b: every in-map cell it passes gets a pass-through this scan; with mark_hit the
+  // ray ends before b's cell (its return, which integrate_scan counts as a hit).
   void cast(const Vec3& a, const Vec3& b, bool mark_hit);
   // Count a hit or a pass-through of an in-map cell in the current scan.
   void touch(std::int64_t i, bool hit);

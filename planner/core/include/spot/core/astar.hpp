@@ -4,8 +4,8 @@
 // terminal test. Header-only: the callables are inlined into each search.
 //
 // The search:
-// * States are interned through a hash map of 64-bit keys (the graphs are far too large to
-//   allocate: only the reached states are stored); nodes live in a vector, the open list is a
+// * States are interned through a state index, by default a hash map of 64-bit keys (the graphs
+//   are far too large to allocate: only the reached states are stored); nodes live in a vector, the open list is a
 //   binary heap of (f, h, insertion order) with deterministic ties (lower f, then lower h, then the
 //   earlier insertion).
 // * A popped state that is a terminal (`Graph::terminal`, with its cost to finish) pushes a virtual
@@ -22,8 +22,10 @@
 //
 // The Graph concept (all members callable on a const or non-const Graph):
 //   using State = ...;                                              // copyable
-//   std::uint64_t key(const State&)                                 // injective on reached states
-//   double heuristic(const State&)                                  // h pushed with every entry
+//   std::uint64_t key(const State&)                                 // injective on reached states (or
+//                                                                   // an index that compares states)
+//   double heuristic(const State&)                                  // a function of the state: computed
+//                                                                   // once, at its first reach
 //   bool terminal(const State&, double* cost_to_finish)             // true: a terminal
 //   bool admit(const State&)                                        // first reach: false = blocked
 //   void expand(const State& s, double g, Emit&& emit)              // emit(next, g_next) per move
