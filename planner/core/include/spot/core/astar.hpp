@@ -5,9 +5,9 @@
 //
 // The search:
 // * States are interned through a state index, by default a hash map of 64-bit keys (the graphs
-//   are far too large to allocate: only the reached states are stored); nodes live in a vector, the open list is a
-//   binary heap of (f, h, insertion order) with deterministic ties (lower f, then lower h, then the
-//   earlier insertion).
+//   are far too large to allocate: only the reached states are stored); nodes live in a vector,
+//   the open list is a binary heap of (f, h, insertion order) with deterministic ties (lower f,
+//   then lower h, then the earlier insertion).
 // * A popped state that is a terminal (`Graph::terminal`, with its cost to finish) pushes a virtual
 //   goal entry with f = g + that cost; the search ends when the virtual goal is popped, so the
 //   cheapest terminal including its cost to finish wins. A goal test with cost 0 behaves exactly as
@@ -22,9 +22,9 @@
 //
 // The Graph concept (all members callable on a const or non-const Graph):
 //   using State = ...;                                              // copyable
-//   std::uint64_t key(const State&)                                 // injective on reached states (or
-//                                                                   // an index that compares states)
-//   double heuristic(const State&)                                  // a function of the state: computed
+//   std::uint64_t key(const State&)                                 // injective on reached states
+//                                                                   // or compared whole by the index
+//   double heuristic(const State&)                                  // of the state alone: computed
 //                                                                   // once, at its first reach
 //   bool terminal(const State&, double* cost_to_finish)             // true: a terminal
 //   bool admit(const State&)                                        // first reach: false = blocked
