@@ -84,10 +84,13 @@ void TrialsCsvText(const std::uint8_t* data, std::size_t size) {
     bench::TrialRecord r;
     std::string e;
     if (campaign::ParseTrialRow(text.substr(start, end - start), &r, &e)) {
-      // What parses prints back to a row that parses to the same record.
+      // What parses prints back to one line that parses, and prints the same again (a row the
+      // benchmark rewrites, on resume or merge, is stable).
       bench::TrialRecord again;
       const std::string row = campaign::FormatTrialRow(r);
+      if (row.find('\n') != row.size() - 1) std::abort();
       if (!campaign::ParseTrialRow(row.substr(0, row.size() - 1), &again, &e)) std::abort();
+      if (campaign::FormatTrialRow(again) != row) std::abort();
     }
     start = end + 1;
   }

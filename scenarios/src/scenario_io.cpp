@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -67,6 +68,18 @@ const char* to_string(SensorKind k) { return k == SensorKind::kLidar ? "lidar" :
 const char* to_string(LatencyModel m) { return m == LatencyModel::kFixed ? "fixed" : "measured"; }
 
 namespace {
+
+// A name that names files and is written bare in trials.csv (a scenario, a method): letters,
+// digits and the characters of `extra`. A comma, a quote or a slash would corrupt the row or the
+// trace path.
+bool IsPlainName(const std::string& s, const char* extra) {
+  return std::all_of(s.begin(), s.end(), [extra](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || (c != '\0' && std::strchr(extra, c) != nullptr);
+  });
+}
+
+constexpr const char* kMethodNameRule =
+    "use letters, digits, '-', '_' and '.' only (the name is a trials.csv field and names trace files)";
 
 // The absolute folder of a file (a process method's programs resolve there).
 std::string FolderOf(const std::string& file) {
@@ -346,10 +359,7 @@ class Reader {
       return;
     }
     const std::string& s = n.Scalar();
-    const bool clean = std::all_of(s.begin(), s.end(), [](char c) {
-      return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-    });
-    if (!clean) Error(n, "name", "use letters, digits, '-', '_' and '.' only (it names files)");
+    if (!IsPlainName(s, "-_.")) Error(n, "name", "use letters, digits, '-', '_' and '.' only (it names files)");
     else spec->name = s;
   }
 
@@ -641,6 +651,10 @@ class Reader {
     }
     ms->name = name.Scalar();
     ms->mark = MarkOf(name);
+    if (!IsPlainName(ms->name, "-_.")) {
+      Error(name, p + ".name", kMethodNameRule);
+      return false;
+    }
     bool ok = true;
     if (n["base"]) {
       Error(n["base"], p + ".base", "a process method (with `command`) has no base");
@@ -720,6 +734,10 @@ class Reader {
     }
     ms->name = name.Scalar();
     ms->mark = MarkOf(name);
+    if (!IsPlainName(ms->name, "-_.")) {
+      Error(name, p + ".name", kMethodNameRule);
+      return false;
+    }
     bool ok = true;
     // A variant: `base` names the registered method it runs (checked by the registry in bench/).
     if (const YAML::Node b = n["base"]) {
@@ -917,10 +935,7 @@ class Reader {
     const std::string np = ip + ".name";
     if (!name.IsScalar() || name.Scalar().empty()) { Error(name, np, "expected a non-empty name, got " + KindName(name)); return false; }
     pc->name = name.Scalar();
-    const bool clean = std::all_of(pc->name.begin(), pc->name.end(), [](char ch) {
-      return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.' || ch == '=';
-    });
-    if (!clean) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only (it names trace folders)"); return false; }
+    if (!IsPlainName(pc->name, "-_.=")) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only (it names trace folders)"); return false; }
     auto [pos, inserted] = names->emplace(pc->name, MarkOf(name).line);
     if (!inserted) { Error(name, np, "cell '" + pc->name + "' listed twice (first at line " + std::to_string(pos->second) + ")"); return false; }
     const YAML::Node set = c["set"];

@@ -40,6 +40,16 @@ std::string Quote(const std::string& s) {
   return q + "\"";
 }
 
+// A field written bare unless it needs quotes (RFC 4180: a comma or a quote); a line end becomes
+// a space, as in a quoted field. Names the benchmark writes never need either (scenario and method
+// names are plain, scenarios/ checks them), so their rows are as before; a row read from elsewhere
+// prints back to one line that parses and prints the same again.
+std::string BareOrQuoted(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  std::replace(s.begin(), s.end(), '\r', ' ');
+  return s.find_first_of(",\"") == std::string::npos ? s : Quote(s);
+}
+
 // Split one CSV line into fields (RFC 4180 quoting, no embedded newlines).
 bool SplitCsv(const std::string& line, std::vector<std::string>* fields) {
   fields->clear();
@@ -127,7 +137,7 @@ std::string FailureCauseText(const TrialRecord& r) {
 
 std::string FormatTrialRow(const TrialRecord& r) {
   std::ostringstream s;
-  s << r.scenario << ',' << r.method << ',' << r.obstacles << ',' << r.trial << ',' << r.seed << ','
+  s << BareOrQuoted(r.scenario) << ',' << BareOrQuoted(r.method) << ',' << r.obstacles << ',' << r.trial << ',' << r.seed << ','
     << bench::to_string(r.outcome) << ',' << bench::to_string(r.collision_with) << ','
     << Fixed(r.path_length_m, 6) << ',' << Fixed(r.flight_time_s, 6) << ',' << r.replans << ','
     << r.backups << ',' << Fixed(r.min_clearance_m, 6) << ',' << r.plan_calls << ','

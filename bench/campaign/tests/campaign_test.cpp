@@ -103,6 +103,30 @@ TEST(Csv, RowRoundTripsAndIsOneLine) {
   EXPECT_NE(row.find(",0.000000,"), std::string::npos) << "negative zero must print as 0: " << row;
 }
 
+TEST(Csv, NamesAreBareUnlessTheyNeedQuotesAndEveryParsedRowPrintsBackStably) {
+  TrialRecord r = Sample();
+  EXPECT_EQ(FormatTrialRow(r).rfind("paper,spot,20,7,", 0), 0u) << "plain names are written bare";
+  // A row from elsewhere may carry quoted names (the benchmark's own are plain): they print back
+  // quoted, and the printed row parses to the same names and prints the same again.
+  for (const std::string& name : {std::string("a,b"), std::string("say \"hi\""), std::string("x\ry")}) {
+    r.scenario = name;
+    r.method = "m," + name;
+    const std::string row = FormatTrialRow(r);
+    TrialRecord back;
+    std::string e;
+    ASSERT_TRUE(ParseTrialRow(row.substr(0, row.size() - 1), &back, &e)) << row << e;
+    const std::string flat = name == "x\ry" ? "x y" : name;  // a line end inside becomes a space
+    EXPECT_EQ(back.scenario, flat);
+    EXPECT_EQ(back.method, "m," + flat);
+    EXPECT_EQ(back.obstacles, r.obstacles);
+    EXPECT_EQ(back.seed, r.seed);
+    TrialRecord again;
+    const std::string row2 = FormatTrialRow(back);
+    ASSERT_TRUE(ParseTrialRow(row2.substr(0, row2.size() - 1), &again, &e)) << row2 << e;
+    EXPECT_EQ(FormatTrialRow(again), row2);
+  }
+}
+
 TEST(Csv, HeaderHasTheSchemaColumnsInOrder) {
   EXPECT_EQ(TrialCsvHeader(),
             "scenario,method,obstacles,trial,seed,outcome,collision_with,path_length_m,flight_time_s,replans,"

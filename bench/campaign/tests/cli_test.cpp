@@ -648,6 +648,9 @@ TEST(SpotsimVariants, BadVariantsAndSetOptionsExitTwoAtTheirPlace) {
       {"[{name: spot-x, base: spot, options: {commit_fraction: 2}}]", "2", "option 'commit_fraction' of method 'spot-x' value 2 is outside [0, 1]"},
       {"[{name: super-x, base: super-5, options: {replan_period_s: 0.1}}]", "0.1", "it was renamed 'period_s'"},
       {"[spot, spot]", "spot", "listed twice"},
+      // A method name is a bare trials.csv field and names trace files.
+      {"[{name: \"spot,x\", base: spot}]", "\"spot,x\"", "use letters, digits, '-', '_' and '.' only"},
+      {"[{name: a/b, command: [python3], caps: {speed_mps: 1, accel_mps2: 2}}]", "a/b", "use letters, digits"},
   };
   for (const Case& c : cases) {
     const std::string f = VariantScenario(tmp, c.methods);
