@@ -5,5 +5,5 @@ spot_add_library(spot_st_rrt ALIAS spot::st_rrt
   PRIVATE_DEPS nanoflann::nanoflann)
 
 spot_add_test(spot_st_rrt_tests
-  SOURCES tests/st_rrt_star_test.cpp tests/nearest_set_test.cpp
+  SOURCES tests/st_rrt_star_test.cpp tests/nearest_set_test.cpp tests/node_index_test.cpp
   DEPS spot::st_rrt nanoflann::nanoflann)

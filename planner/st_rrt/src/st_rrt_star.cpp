@@ -25,13 +25,8 @@
 #include "spot/st_rrt/st_rrt_star.hpp"
 #include "spot/core/headings.hpp"
 
-// nanoflann 1.4 trips -Wmaybe-uninitialized on its own root_bbox copy; the member is set before use.
-#if defined(__GNUC__) && !defined(__clang__)  // GCC's warning; Clang has no such group
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <nanoflann.hpp>
-
 #include "nearest_set.hpp"
+#include "node_index.hpp"
 
 #include <Eigen/Geometry>
 
@@ -57,23 +52,6 @@ namespace {
 
 constexpr double kAdmissibleSlack = 1e-9;
 
-// nanoflann view of the nodes as 4-D points (x, y, z, v_tree t).
-struct NodeCloud {
-  const std::vector<StNode>* nodes = nullptr;
-  double time_scale = 0.75;
-  std::size_t kdtree_get_point_count() const { return nodes->size(); }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const {
-    const StNode& n = (*nodes)[i];
-    return d < 3 ? n.p[static_cast<int>(d)] : time_scale * n.t_s;
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box& /*bb*/) const { return false; }
-};
-
-using NodeTree =
-    nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, NodeCloud>,
-                                               NodeCloud, 4, std::uint32_t>;
-
 // A goal connection from a tree node.
 struct GoalLink {
   int node = -1;
@@ -90,8 +68,8 @@ struct StRrtStar::Impl {
   std::vector<StNode> nodes;
   std::vector<std::vector<int>> children;
   std::vector<GoalLink> goal_links;
-  NodeCloud cloud;
-  std::unique_ptr<NodeTree> tree;
+  // The nodes as 4-D points (x, y, z, v_tree t) for the neighbour searches (node_index.hpp).
+  st_rrt_detail::NodeIndex index;
   std::int64_t total_samples = 0;
   bool has_tree = false;
   // Cached best goal link (index into goal_links), recomputed when costs change.
@@ -100,7 +78,7 @@ struct StRrtStar::Impl {
   // Scratch buffers.
   std::vector<std::pair<std::uint32_t, double>> near;
 
-  explicit Impl(const StRrtOptions& o) : opt(o) { cloud.nodes = &nodes; }
+  explicit Impl(const StRrtOptions& o) : opt(o) {}
 
   double edge_cost(const Vec3& a, double ta, const Vec3& b, double tb) const {
     return (b - a).norm() + opt.time_weight_mps * (tb - ta);
@@ -135,15 +113,15 @@ struct StRrtStar::Impl {
     return edge_clear(map, i.p, i.t_s, j.p, j.t_s);
   }
 
-  // Leaves of 8 nodes: BM_SpotInitialCycle measured 79.9 / 75.4 / 73.6 / 74.0 M instructions at
-  // leaf sizes 32 / 16 / 8 / 4 (the 32-nearest searches dominate the index's cost).
+  // Empties the index and indexes every node of `nodes` (a new tree, or one rebuilt after pruning).
   void rebuild_index() {
-    cloud.time_scale = opt.tree_speed_mps;
-    tree = std::make_unique<NodeTree>(4, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(8),
-                                      std::size_t{1} << 24);
+    index.clear(opt.tree_speed_mps);
+    for (const StNode& n : nodes) index.append(n.p.x(), n.p.y(), n.p.z(), n.t_s);
+    index.rebuild();
   }
   void add_to_index(int id) {
-    tree->addPoints(static_cast<std::uint32_t>(id), static_cast<std::uint32_t>(id));
+    const StNode& n = nodes[static_cast<std::size_t>(id)];
+    index.add(n.p.x(), n.p.y(), n.p.z(), n.t_s);
   }
   int nearest(const Vec3& p, double t) const {
     const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
@@ -151,14 +129,14 @@ struct StRrtStar::Impl {
     double d2 = 0.0;
     nanoflann::KNNResultSet<double, std::uint32_t> rs(1);
     rs.init(&idx, &d2);
-    tree->findNeighbors(rs, q, nanoflann::SearchParams());
+    index.find(rs, q);
     return rs.size() ? static_cast<int>(idx) : -1;
   }
   // Nodes within the 4-D radius, nearest first (ties by id), at most max_neighbours.
   void radius_search(const Vec3& p, double t, double radius) {
     const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
     st_rrt_detail::NearestSet rs(radius * radius, static_cast<std::size_t>(std::max(opt.max_neighbours, 0)), &near);
-    tree->findNeighbors(rs, q, nanoflann::SearchParams());
+    index.find(rs, q);
   }
   double connect_radius(double r_new) const {
     const double d = opt.overlap_factor * (r_new + opt.r_max_m) - opt.overlap_margin_m;
