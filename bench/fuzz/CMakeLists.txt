@@ -4,11 +4,11 @@
 #  - with SPOT_BUILD_TESTS=ON the replay of every committed corpus file (regression test).
 spot_add_library(spot_fuzz_entries ALIAS spot::fuzz_entries
   SOURCES fuzz_entries.cpp
-  DEPS spot::cli spot::cli_registry spot::campaign spot::scenario spot::trace)
+  DEPS spot::cli spot::cli_registry spot::campaign spot::process spot::scenario spot::trace)
 target_include_directories(spot_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(SPOT_BUILD_FUZZERS)
-  foreach(target scenario trace trials_csv spotsim_args sweep yaml_aliases)
+  foreach(target scenario trace trials_csv spotsim_args sweep yaml_aliases process_reply)
     add_executable(fuzz_${target} fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE spot::fuzz_entries)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)

@@ -46,6 +46,7 @@ TEST(FuzzCorpus, SweepExpansionSurvivesEveryCorpusInput) { Replay("sweep", spot:
 TEST(FuzzCorpus, YamlAliasesSurviveEveryCorpusInput) { Replay("yaml_aliases", spot::fuzz::YamlAliasText); }
 TEST(FuzzCorpus, TraceReaderSurvivesEveryCorpusInput) { Replay("trace", spot::fuzz::TraceText); }
 TEST(FuzzCorpus, TrialsCsvReaderSurvivesEveryCorpusInput) { Replay("trials_csv", spot::fuzz::TrialsCsvText); }
+TEST(FuzzCorpus, ProcessReplyDecodingSurvivesEveryCorpusInput) { Replay("process_reply", spot::fuzz::ProcessReplyText); }
 // Last: it moves the process into an empty temporary folder.
 TEST(FuzzCorpus, SpotsimArgumentParsingSurvivesEveryCorpusInput) { Replay("spotsim_args", spot::fuzz::SpotsimArgs); }
 

@@ -2,8 +2,9 @@
 
 #include <unistd.h>
 
-#include <cstdio>
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "spot/campaign/csv.hpp"
 #include "spot/cli/registry_hooks.hpp"
 #include "spot/cli/spotsim.hpp"
+#include "spot/process/protocol.hpp"
 #include "spot/scenario/scenario_io.hpp"
 #include "spot/trace/trace_reader.hpp"
 
@@ -106,6 +108,53 @@ void TrialsCsvText(const std::uint8_t* data, std::size_t size) {
     long torn = 0;
     (void)campaign::ReadTrialsCsv(path, &rows, &e, &torn);
     std::remove(path.c_str());
+  }
+}
+
+void ProcessReplyText(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return;
+  const std::string line(reinterpret_cast<const char*>(data) + 1, size - 1);
+  switch (data[0] % 3) {
+    case 0: {
+      process::HelloReply reply;
+      std::string e;
+      if (process::DecodeHelloReply(line, &reply, &e) &&
+          (reply.protocol != process::kProtocolVersion || reply.name.empty()))
+        std::abort();
+      break;
+    }
+    case 1: {
+      PlanRequest request;
+      request.t_now_s = 2.45;
+      request.start.t_s = 2.5;
+      request.start.p = Vec3(1.0, -2.0, 1.5);
+      request.start.v = Vec3(0.5, 0.0, 0.0);
+      request.start.a = Vec3(0.0, 0.25, 0.0);
+      PlanResult result;
+      std::string e;
+      if (!process::DecodePlanReply(line, request, &result, &e)) break;
+      const PiecewisePolynomial& tr = result.trajectory;
+      if (result.status != PlanStatus::kNewTrajectory) {
+        if (!tr.empty()) std::abort();
+        break;
+      }
+      if (tr.empty() || !tr.all_finite()) std::abort();
+      if (!(std::abs(tr.t_begin() - request.start.t_s) <= 1e-6)) std::abort();
+      if (!((tr.position(tr.t_begin()) - request.start.p).norm() <= 1e-3)) std::abort();
+      const std::vector<double>& b = tr.breaks();
+      for (std::size_t i = 1; i < b.size(); ++i)
+        if (!(b[i] > b[i - 1])) std::abort();
+      break;
+    }
+    default: {
+      std::vector<Vec3> points;
+      if (!process::DecodeF32Base64(line, &points)) break;
+      // Floats widened to double and narrowed back keep their bits, but for a signalling NaN
+      // (quietened on the way): those print back differently.
+      const bool nan = std::any_of(points.begin(), points.end(), [](const Vec3& p) { return p.hasNaN(); });
+      if (!nan && process::EncodeF32Base64(points) != line) std::abort();
+      break;
+    }
   }
 }
 
