@@ -192,12 +192,16 @@ bool DecodeHelloReply(const std::string& line, HelloReply* reply, std::string* e
     *error = "the hello reply has no integer 'protocol'";
     return false;
   }
-  reply->protocol = j["protocol"].get<int>();
-  if (reply->protocol != kProtocolVersion) {
-    *error = "protocol version mismatch: the planner speaks " + std::to_string(reply->protocol) + ", spotsim speaks " +
+  // Compared whole: narrowed to int first, 4294967297 would have read as protocol 1.
+  const json& version = j["protocol"];
+  const bool same = version.is_number_unsigned() ? version.get<std::uint64_t>() == std::uint64_t{kProtocolVersion}
+                                                 : version.get<std::int64_t>() == std::int64_t{kProtocolVersion};
+  if (!same) {
+    *error = "protocol version mismatch: the planner speaks " + version.dump() + ", spotsim speaks " +
              std::to_string(kProtocolVersion);
     return false;
   }
+  reply->protocol = kProtocolVersion;
   if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty()) {
     *error = "the hello reply has no 'name'";
     return false;

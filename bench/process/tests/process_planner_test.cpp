@@ -319,5 +319,18 @@ TEST(ProcessProtocol, ReplyDecodingRefusesATrajectoryAwayFromTheStart) {
   EXPECT_NE(error.find("unknown mode"), std::string::npos);
 }
 
+TEST(ProcessProtocol, HelloDecodingComparesTheWholeVersionNumber) {
+  HelloReply reply;
+  std::string error;
+  ASSERT_TRUE(DecodeHelloReply(R"({"type":"hello","protocol":1,"name":"p"})", &reply, &error)) << error;
+  EXPECT_EQ(reply.protocol, 1);
+  EXPECT_EQ(reply.name, "p");
+  // 2^32 + 1 and 2^64 - 2^32 + 1 are 1 in their low 32 bits; -1 and 2 are plainly not 1.
+  for (const char* v : {"4294967297", "18446744069414584321", "-1", "2", "1.0"}) {
+    EXPECT_FALSE(DecodeHelloReply(std::string(R"({"type":"hello","protocol":)") + v + R"(,"name":"p"})", &reply, &error))
+        << v;
+  }
+}
+
 }  // namespace
 }  // namespace spot::process
