@@ -2,9 +2,11 @@
 #  - with SPOT_BUILD_FUZZERS=ON (Clang: the `fuzz` preset) one libFuzzer binary per target,
 #    bin/fuzz/fuzz_<target>, run by .ci/run for 60 s each on its corpus (corpus/<target>/);
 #  - with SPOT_BUILD_TESTS=ON the replay of every committed corpus file (regression test).
+find_package(nlohmann_json 3 REQUIRED)
 spot_add_library(spot_fuzz_entries ALIAS spot::fuzz_entries
   SOURCES fuzz_entries.cpp
-  DEPS spot::cli spot::cli_registry spot::campaign spot::process spot::scenario spot::trace)
+  DEPS spot::cli spot::cli_registry spot::campaign spot::process spot::scenario spot::trace
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_include_directories(spot_fuzz_entries PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(SPOT_BUILD_FUZZERS)

@@ -13,6 +13,8 @@
 #include "spot/cli/registry_hooks.hpp"
 #include "spot/cli/spotsim.hpp"
 #include "spot/process/protocol.hpp"
+
+#include <nlohmann/json.hpp>
 #include "spot/scenario/scenario_io.hpp"
 #include "spot/trace/trace_reader.hpp"
 
@@ -134,6 +136,17 @@ void ProcessReplyText(const std::uint8_t* data, std::size_t size) {
       std::string e;
       if (!process::DecodePlanReply(line, request, &result, &e)) break;
       const PiecewisePolynomial& tr = result.trajectory;
+      // What was decoded, against the JSON read here: the status, the modes, the pieces.
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.is_object()) std::abort();
+      const std::string status = j["status"].get<std::string>();
+      const PlanStatus expected = status == "keep"      ? PlanStatus::kKeepTrajectory
+                                  : status == "no_path" ? PlanStatus::kNoSolution
+                                  : status == "error"   ? PlanStatus::kError
+                                                        : PlanStatus::kNewTrajectory;
+      if (result.status != expected || (expected == PlanStatus::kNewTrajectory && status != "new_trajectory"))
+        std::abort();
+      if (result.mode_switches.size() != (j.contains("modes") ? j["modes"].size() : 0)) std::abort();
       if (result.status != PlanStatus::kNewTrajectory) {
         if (!tr.empty()) std::abort();
         break;
@@ -144,6 +157,35 @@ void ProcessReplyText(const std::uint8_t* data, std::size_t size) {
       const std::vector<double>& b = tr.breaks();
       for (std::size_t i = 1; i < b.size(); ++i)
         if (!(b[i] > b[i - 1])) std::abort();
+      if (j.contains("trajectory")) {
+        // Breaks as given; piece i's coefficients row-major (x, then y, then z, lowest power first).
+        const nlohmann::json& jb = j["trajectory"]["breaks"];
+        const nlohmann::json& jc = j["trajectory"]["coeffs"];
+        if (b.size() != jb.size() || tr.coeffs().size() != jc.size()) std::abort();
+        for (std::size_t i = 0; i < b.size(); ++i)
+          if (b[i] != jb[i].get<double>()) std::abort();
+        for (std::size_t i = 0; i < jc.size(); ++i) {
+          const PiecewisePolynomial::Coeffs& c = tr.coeffs()[i];
+          if (static_cast<std::size_t>(c.size()) != jc[i].size()) std::abort();
+          for (Eigen::Index r = 0; r < 3; ++r)
+            for (Eigen::Index k = 0; k < c.cols(); ++k)
+              if (c(r, k) != jc[i][static_cast<std::size_t>(r * c.cols() + k)].get<double>()) std::abort();
+        }
+      } else {
+        // A piece per gap between waypoints, starting at the waypoint's time, position and velocity.
+        const nlohmann::json& w = j["waypoints"];
+        if (b.size() != w.size() || tr.coeffs().size() + 1 != w.size()) std::abort();
+        for (std::size_t i = 0; i < w.size(); ++i) {
+          if (b[i] != w[i]["t"].get<double>()) std::abort();
+          if (i + 1 == w.size()) break;
+          const PiecewisePolynomial::Coeffs& c = tr.coeffs()[i];
+          for (Eigen::Index r = 0; r < 3; ++r) {
+            if (c(r, 0) != w[i]["p"][static_cast<std::size_t>(r)].get<double>() ||
+                c(r, 1) != w[i]["v"][static_cast<std::size_t>(r)].get<double>())
+              std::abort();
+          }
+        }
+      }
       break;
     }
     default: {

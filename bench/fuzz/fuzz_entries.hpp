@@ -26,9 +26,11 @@ void TraceText(const std::uint8_t* data, std::size_t size);
 void TrialsCsvText(const std::uint8_t* data, std::size_t size);
 // A process planner's replies (docs/process-protocol.md): the first byte picks the decoder (hello,
 // plan, or the f32le-base64 cloud encoding), the rest is the line a planner sent. Checked: a
-// decoded hello speaks protocol 1 under a name; a decoded new trajectory is finite, starts at the
-// request's start (1e-6 s, 1e-3 m) and its breaks increase, and any other status carries none; a
-// decoded cloud prints back to the same text.
+// decoded hello speaks protocol 1 under a name; a decoded plan's status and mode count are the
+// JSON's; a new trajectory is finite, starts at the request's start (1e-6 s, 1e-3 m), and holds
+// the JSON's breaks and coefficients (or, from waypoints, a piece per gap starting at each
+// waypoint's time, position and velocity); any other status carries none; a decoded cloud prints
+// back to the same text.
 void ProcessReplyText(const std::uint8_t* data, std::size_t size);
 // spotsim's command line: the input split at newlines into arguments, parsed and checked by
 // SpotsimMain with CliHooks::parse_only (nothing runs, nothing is written, no exit). Arguments

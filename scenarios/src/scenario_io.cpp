@@ -70,16 +70,18 @@ const char* to_string(LatencyModel m) { return m == LatencyModel::kFixed ? "fixe
 namespace {
 
 // A name that names files and is written bare in trials.csv (a scenario, a method): letters,
-// digits and the characters of `extra`. A comma, a quote or a slash would corrupt the row or the
-// trace path.
+// digits and the characters of `extra`, and not dots alone. A comma, a quote or a slash would
+// corrupt the row or the trace path; a scenario named ".." would write its output folder's parent.
 bool IsPlainName(const std::string& s, const char* extra) {
-  return std::all_of(s.begin(), s.end(), [extra](char c) {
+  const bool allowed = std::all_of(s.begin(), s.end(), [extra](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || (c != '\0' && std::strchr(extra, c) != nullptr);
   });
+  return allowed && s.find_first_not_of('.') != std::string::npos;
 }
 
 constexpr const char* kMethodNameRule =
-    "use letters, digits, '-', '_' and '.' only (the name is a trials.csv field and names trace files)";
+    "use letters, digits, '-', '_' and '.' only, not dots alone (the name is a trials.csv field and names "
+    "trace files)";
 
 // The absolute folder of a file (a process method's programs resolve there).
 std::string FolderOf(const std::string& file) {
@@ -359,7 +361,7 @@ class Reader {
       return;
     }
     const std::string& s = n.Scalar();
-    if (!IsPlainName(s, "-_.")) Error(n, "name", "use letters, digits, '-', '_' and '.' only (it names files)");
+    if (!IsPlainName(s, "-_.")) Error(n, "name", "use letters, digits, '-', '_' and '.' only, not dots alone (it names files)");
     else spec->name = s;
   }
 
@@ -935,7 +937,7 @@ class Reader {
     const std::string np = ip + ".name";
     if (!name.IsScalar() || name.Scalar().empty()) { Error(name, np, "expected a non-empty name, got " + KindName(name)); return false; }
     pc->name = name.Scalar();
-    if (!IsPlainName(pc->name, "-_.=")) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only (it names trace folders)"); return false; }
+    if (!IsPlainName(pc->name, "-_.=")) { Error(name, np, "use letters, digits, '-', '_', '.' and '=' only, not dots alone (it names trace folders)"); return false; }
     auto [pos, inserted] = names->emplace(pc->name, MarkOf(name).line);
     if (!inserted) { Error(name, np, "cell '" + pc->name + "' listed twice (first at line " + std::to_string(pos->second) + ")"); return false; }
     const YAML::Node set = c["set"];

@@ -74,6 +74,19 @@ TEST(ScenarioIo, EveryErrorIsReportedAtOnceWithLineAndColumn) {
             std::string::npos) << all;
 }
 
+TEST(ScenarioIo, NamesArePlainAndNotDotsAlone) {
+  // A scenario name names the output folder (out/NAME): ".." would be its parent.
+  for (const char* name : {"..", ".", "a/b", "a,b", "\"a b\""}) {
+    const LoadResult r = ParseScenarioText(std::string("name: ") + name + "\n", "n.yaml");
+    ASSERT_EQ(r.errors.size(), 1u) << name << "\n" << AllErrors(r);
+    EXPECT_NE(AllErrors(r).find("n.yaml:1:7: error: name: use letters, digits"), std::string::npos)
+        << name << "\n" << AllErrors(r);
+  }
+  for (const char* name : {"paper", "v1.2", "a_b-c", ".hidden"}) {
+    EXPECT_TRUE(ParseScenarioText(std::string("name: ") + name + "\n", "n.yaml").ok()) << name;
+  }
+}
+
 TEST(ScenarioIo, SyntaxErrorHasItsMark) {
   const LoadResult r = ParseScenarioText("name: t\narena: {lo: [0, 0, 0]\n", "s.yaml");
   ASSERT_EQ(r.errors.size(), 1u);

@@ -5,20 +5,20 @@
 // forest of log2(capacity) trees, rebuilt on insertion like a binary counter, and searches every
 // tree of it. This index has three parts, all searched by every query:
 //   * the old tree: a nanoflann kd-tree over the first nodes, rebuilt over all nodes when the
-//     recent part reaches half its size (so each node is re-indexed a few times in all);
+//     recent part reaches half its size (each node enters it 2 to 3 times);
 //   * the recent tree: a nanoflann kd-tree over the nodes after those, rebuilt every kScanned
-//     insertions;
+//     insertions (so a node enters it about n / 64 times: 9 at 3 000 nodes, where refinement
+//     pauses; the scheme would grow quadratically far beyond that);
 //   * the scanned tail: the last (fewer than kScanned) nodes, tested one by one.
 // BM_Replay/spot (callgrind, session 10): SpotPlanner::plan 1 439 -> 1 397 M instructions, the
 // refinement (StRrtStar::refine) 118 -> 100 M; BM_SpotInitialCycle 59.3 -> 56.9 M. One tree plus
 // a tail of 2 sqrt(n) or 4 sqrt(n) nodes cost about as much in the initial cycle and grows with n.
 //
-// The results are those of any exact search: every node is offered to the result set by the same
+// The results are those of an exact search: every node is offered to the result set by the same
 // rule as nanoflann's leaves (its squared distance, summed over x, y, z, t in that order as
-// nanoflann's L2_Simple_Adaptor does, if below the set's worst distance). A result set ordered by
-// (distance, id) (NearestSet) therefore gets the same list whatever the trees' shapes; a
-// first-found-wins set (nanoflann's KNNResultSet) can differ only between nodes at exactly the
-// same distance (the paper campaign's 300 SPOT and SPOT-without-backup rows were unchanged).
+// nanoflann's L2_Simple_Adaptor does, if below the set's worstDist()), and the result sets
+// (nearest_set.hpp) prune with a margin over the rounding of nanoflann's bounds and order by
+// (distance, id), so the lists are brute force's whatever the trees' shapes.
 #pragma once
 
 #include <algorithm>

@@ -123,14 +123,12 @@ struct StRrtStar::Impl {
     const StNode& n = nodes[static_cast<std::size_t>(id)];
     index.add(n.p.x(), n.p.y(), n.p.z(), n.t_s);
   }
+  // The nearest node (least distance, then least id), -1 when there is none.
   int nearest(const Vec3& p, double t) const {
     const double q[4] = {p.x(), p.y(), p.z(), opt.tree_speed_mps * t};
-    std::uint32_t idx = 0;
-    double d2 = 0.0;
-    nanoflann::KNNResultSet<double, std::uint32_t> rs(1);
-    rs.init(&idx, &d2);
+    st_rrt_detail::NearestOne rs;
     index.find(rs, q);
-    return rs.size() ? static_cast<int>(idx) : -1;
+    return rs.size() ? static_cast<int>(rs.id()) : -1;
   }
   // Nodes within the 4-D radius, nearest first (ties by id), at most max_neighbours.
   void radius_search(const Vec3& p, double t, double radius) {

@@ -1,8 +1,10 @@
 // NodeIndex (planner/st_rrt/src/node_index.hpp) against brute force: nodes added one at a time
 // (the old tree, the recent tree and the scanned tail all holding nodes along the way) and queried
 // after every insertion. The 32-nearest lists within a radius must equal the brute-force list,
-// sorted by (squared distance, id) and truncated, bit for bit; the nearest node must be at the
-// brute-force minimum distance. Points on a lattice give many exactly equal distances.
+// sorted by (squared distance, id) and truncated, bit for bit, and the nearest node must be
+// brute force's least (distance, id). Points on a lattice give many exactly equal distances; on
+// lattices of uneven steps (0.1, 0.3, ...) with queries outside the nodes' box, nanoflann's
+// incremental bounds round above true distances, which the result sets' pruning margin covers.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -19,6 +21,7 @@
 namespace spot {
 namespace {
 
+using st_rrt_detail::NearestOne;
 using st_rrt_detail::NearestSet;
 using st_rrt_detail::NodeIndex;
 using Item = NearestSet::Item;
@@ -62,16 +65,9 @@ void CheckQueries(const NodeIndex& index, const std::vector<Node>& nodes, std::m
       index.find(rs, q);
       ASSERT_EQ(got, BruteNear(nodes, q, r * r, 32, scale)) << "n = " << nodes.size() << ", r = " << r;
     }
-    std::uint32_t idx = 0;
-    double d2 = 0.0;
-    nanoflann::KNNResultSet<double, std::uint32_t> nn(1);
-    nn.init(&idx, &d2);
+    NearestOne nn;
     index.find(nn, q);
-    double best = std::numeric_limits<double>::infinity();
-    for (const Node& n : nodes) best = std::min(best, Brute2(q, n, scale));
-    ASSERT_EQ(nn.size(), 1u);
-    ASSERT_EQ(d2, best);
-    ASSERT_EQ(Brute2(q, nodes[idx], scale), best);
+    ASSERT_EQ(nn.id(), BruteNear(nodes, q, std::numeric_limits<double>::infinity(), 1, scale).at(0).first);
   }
 }
 
@@ -106,6 +102,39 @@ TEST(NodeIndex, SearchesEqualBruteForceWhileNodesArriveInEveryPart) {
   }
 }
 
+TEST(NodeIndex, SearchesEqualBruteForceOnUnevenLatticesQueriedFromOutside) {
+  std::mt19937_64 rng(5);
+  const double steps[] = {0.1, 0.3, 0.7, 1.1, 0.01, 3.3};
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double st = steps[trial % 6];
+    const int k = 2 + trial % 5;
+    std::uniform_int_distribution<int> l(0, k), outside(-3 * k, 4 * k);
+    const double off = (trial % 7) * 0.37;
+    NodeIndex index;
+    index.clear(1.0);
+    std::vector<Node> nodes;
+    const int n = 9 + static_cast<int>(rng() % 120);
+    for (int i = 0; i < n; ++i) {
+      nodes.push_back({off + l(rng) * st, off + l(rng) * st, off + l(rng) * st, off + l(rng) * st});
+      index.append(nodes.back().x, nodes.back().y, nodes.back().z, nodes.back().t);
+    }
+    index.rebuild();
+    for (int j = 0; j < 3; ++j) {
+      double q[4];
+      for (double& c : q) c = off + outside(rng) * st * ((rng() & 1) ? 1.0 : 0.5);
+      for (std::size_t cap : {std::size_t{1}, std::size_t{2}, std::size_t{5}}) {
+        std::vector<Item> got;
+        NearestSet rs(1e300, cap, &got);
+        index.find(rs, q);
+        ASSERT_EQ(got, BruteNear(nodes, q, 1e300, cap, 1.0)) << "trial " << trial << ", cap " << cap;
+      }
+      NearestOne nn;
+      index.find(nn, q);
+      ASSERT_EQ(nn.id(), BruteNear(nodes, q, 1e300, 1, 1.0).at(0).first) << "trial " << trial;
+    }
+  }
+}
+
 TEST(NodeIndex, EmptyIndexFindsNothing) {
   NodeIndex index;
   index.clear(1.0);
@@ -114,10 +143,7 @@ TEST(NodeIndex, EmptyIndexFindsNothing) {
   const double q[4] = {0, 0, 0, 0};
   index.find(rs, q);
   EXPECT_TRUE(got.empty());
-  std::uint32_t idx = 0;
-  double d2 = 0.0;
-  nanoflann::KNNResultSet<double, std::uint32_t> nn(1);
-  nn.init(&idx, &d2);
+  NearestOne nn;
   index.find(nn, q);
   EXPECT_EQ(nn.size(), 0u);
 }
