@@ -11,7 +11,7 @@
 // of a node inside. A node tied with the worst entry, or a few ulps under it, could then be skipped
 // (a review found 240 of 3 million lists on uneven lattices differing from brute force, with the
 // old dynamic index as with this one). worstDist() therefore lies a margin above the worst
-// distance (kPruneSlack): the subtree is searched, and addPoint() decides exactly.
+// distance (Slack): the subtree is searched, and addPoint() decides exactly.
 #pragma once
 
 #include <algorithm>
@@ -82,7 +82,6 @@ class NearestOne {
   }
   double worstDist() const { return worst_; }
   std::uint32_t id() const { return id_; }
-  double distance2() const { return d2_; }
 
  private:
   double d2_ = std::numeric_limits<double>::infinity();
