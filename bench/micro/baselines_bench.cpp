@@ -17,6 +17,7 @@
 #include "spot/sogm/sogm_planner.hpp"
 #include "spot/sogm/st_astar.hpp"
 #include "spot/sogm/st_occupancy.hpp"
+#include "spot/super/backup_optimizer.hpp"
 #include "spot/super/grid_astar.hpp"
 #include "spot/super/occupancy_map.hpp"
 #include "spot/super/super_planner.hpp"
@@ -139,6 +140,48 @@ void BM_SogmSpaceTimeAStar(benchmark::State& state) {
   state.counters["expansions"] = expansions;
 }
 BENCHMARK(BM_SogmSpaceTimeAStar)->Unit(benchmark::kMillisecond);
+
+// SUPER's backup optimisation (backup_optimizer.hpp) on the exploratory trajectory and backup
+// polytope of the 20-obstacle request's plan: t0 its start, te the last 0.02 s sample still inside
+// the polytope, SUPER's heuristic branch time, duration and rest point. One iteration is one
+// optimisation under SUPER's L-BFGS settings; "evaluations" its cost evaluations.
+void BM_SuperJointBackup(benchmark::State& state) {
+  const PlanRequest req = Request20();
+  super::SuperPlanner planner;
+  planner.reset(1);
+  const PlanResult r = planner.plan(req);
+  if (r.status != PlanStatus::kNewTrajectory || !planner.last_plan()) {
+    state.SkipWithError("the request's plan failed");
+    return;
+  }
+  const super::SuperPlan& plan = *planner.last_plan();
+  super::JointBackupProblem pr;
+  pr.exploratory = plan.exploratory;
+  pr.polytope = plan.backup_polytope;
+  pr.t0_s = plan.exploratory.t_begin();
+  pr.te_s = pr.t0_s;
+  for (double t = pr.t0_s; t < plan.exploratory.t_end() && pr.polytope.contains(plan.exploratory.position(t), 1e-6);
+       t += 0.02)
+    pr.te_s = t;
+  const double amax = planner.options().max_accel_mps2;
+  pr.initial_branch_s = std::max(0.5 * (pr.t0_s + pr.te_s), pr.te_s - plan.exploratory.velocity(pr.te_s).norm() / amax);
+  pr.initial_duration_s = pr.te_s - pr.initial_branch_s;
+  pr.initial_rest = plan.exploratory.position(pr.te_s);
+  super::JointBackupOptions o;
+  o.max_speed_mps = planner.options().max_speed_mps;
+  o.max_accel_mps2 = amax;
+  o.attitude = super::SuperAttitudeLimits(planner.options());
+  int evaluations = 0;
+  for (auto _ : state) {
+    const super::JointBackupResult b = super::OptimizeJointBackup(pr, o);
+    evaluations = b.evaluations;
+    benchmark::DoNotOptimize(b.trajectory);
+  }
+  state.counters["evaluations"] = evaluations;
+  state.counters["faces"] = pr.polytope.num_faces();
+  state.counters["window_s"] = pr.te_s - pr.t0_s;
+}
+BENCHMARK(BM_SuperJointBackup)->Unit(benchmark::kMillisecond);
 
 // One whole planning call of a fresh planner (map/grid, search, trajectory).
 template <class P>

@@ -1,5 +1,5 @@
 # spot::minco: MINCO (s = 3, 4) with a banded O(N) solve, corridor trajectory optimisation (L-BFGS:
-# NLopt by default, liblbfgs or LBFGS++ by option; src/lbfgs_backend.hpp).
+# NLopt by default, liblbfgs or LBFGS++ by option; include/spot/minco/lbfgs.hpp).
 find_library(SPOT_LIBLBFGS lbfgs REQUIRED)      # Debian liblbfgs-dev
 find_path(SPOT_LBFGSPP_INCLUDE LBFGS.h REQUIRED) # Debian liblbfgspp-dev (header-only)
 spot_add_library(spot_minco ALIAS spot::minco

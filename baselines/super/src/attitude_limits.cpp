@@ -28,6 +28,35 @@ AttitudeDemand DemandAt(const Vec3& accel_mps2, const Vec3& jerk_mps3) {
   return out;
 }
 
+void DemandBackward(const Vec3& accel_mps2, const Vec3& jerk_mps3, const Vec3& grad_body_rate, double grad_thrust,
+                    Vec3* grad_accel, Vec3* grad_jerk) {
+  const Vec3 f = accel_mps2 + Vec3(0.0, 0.0, kGravity_mps2);
+  const double thrust = f.norm();
+  if (!(thrust > 1e-9)) return;
+  const Vec3 z = f / thrust;
+  const Vec3& j = jerk_mps3;
+  const double zj = z.dot(j);
+  const Vec3 dz = (j - z * zj) / thrust;
+  // DemandAt clamps 1 + z_z at 1e-9 (thrust pointing down): the clamped branch has no z_z term.
+  const bool clamped = !(1.0 + z.z() > 1e-9);
+  const double den = clamped ? 1e-9 : 1.0 + z.z();
+  const Vec3& g = grad_body_rate;
+  const double w2 = (z.y() * dz.x() - z.x() * dz.y()) / den;
+  // w as a function of (z, dz, den).
+  Vec3 g_dz(g.y() + g.z() * z.y() / den, -g.x() - g.z() * z.x() / den, (g.x() * z.y() - g.y() * z.x()) / den);
+  Vec3 g_z(-g.y() * dz.z() / den - g.z() * dz.y() / den, g.x() * dz.z() / den + g.z() * dz.x() / den, 0.0);
+  if (!clamped) {
+    const double g_den = (-g.x() * z.y() * dz.z() + g.y() * z.x() * dz.z()) / (den * den) - g.z() * w2 / den;
+    g_z.z() += g_den;
+  }
+  // dz = (j - z (z.j)) / thrust.
+  *grad_jerk += (g_dz - z * z.dot(g_dz)) / thrust;
+  g_z += (-zj * g_dz - j * z.dot(g_dz)) / thrust;
+  const double g_thrust = grad_thrust - g_dz.dot(dz) / thrust;
+  // z = f / |f|, thrust = |f|, f = a + g e_z.
+  *grad_accel += (g_z - z * z.dot(g_z)) / thrust + g_thrust * z;
+}
+
 AttitudePeaks SampleAttitude(const PiecewisePolynomial& traj, const AttitudeLimits& limits, int samples_per_piece) {
   AttitudePeaks peaks;
   if (traj.empty()) return peaks;

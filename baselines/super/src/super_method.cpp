@@ -18,15 +18,17 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       .add("max_thrust_mps2", &SuperOptions::max_thrust_mps2, "thrust interval, high end (attitude test)", 0.0, 1e3)
       .add("period_s", &SuperOptions::period_s, "replanning period (15 Hz)", 0.001, 10.0)
       .add("planning_horizon_m", &SuperOptions::planning_horizon_m, "local goal distance", 0.1, 100.0)
-      .add("receding_distance_m", &SuperOptions::receding_distance_m, "backup branch within", 0.0, 100.0)
+      .add("receding_distance_m", &SuperOptions::receding_distance_m, "backup branch within (the branch-point scan, joint_backup false)", 0.0, 100.0)
       .add("corridor_bound_m", &SuperOptions::corridor_bound_m, "CIRI box margin", 0.0, 100.0)
       .add("segment_max_length_m", &SuperOptions::segment_max_length_m, "corridor seed length", 0.01, 100.0)
-      .add("safe_corridor_length_m", &SuperOptions::safe_corridor_length_m, "known-free corridor length", 0.0, 100.0)
+      .add("safe_corridor_length_m", &SuperOptions::safe_corridor_length_m, "known-free corridor length; with joint_backup the longest line of sight to the seed", 0.0, 100.0)
       .add("ciri_iterations", &SuperOptions::ciri_iterations, "CIRI rounds", 1, 1000)
       .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9)
       .add("reuse_guide_path", &SuperOptions::reuse_guide_path,
            "path starts with the clear part of the last committed trajectory; A* searches the rest")
-      .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend: nlopt, liblbfgs or lbfgspp");
+      .add("joint_backup", &SuperOptions::joint_backup,
+           "SUPER's backup: branch time, duration and rest point optimised at once in one polytope (false: our branch-point scan)")
+      .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend of the exploratory trajectory (and of the branch-point scan's backups): nlopt, liblbfgs or lbfgspp");
   SuperOptions d = defaults;
   d.name = labels.name;
   MethodDescriptor out = DescribeMethod(

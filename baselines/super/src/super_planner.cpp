@@ -22,6 +22,7 @@
 #include "spot/corridor/ciri.hpp"
 #include "spot/minco/traj_opt.hpp"
 #include "spot/super/attitude_limits.hpp"
+#include "spot/super/backup_optimizer.hpp"
 
 namespace spot::super {
 namespace {
@@ -76,6 +77,17 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
   return best;
 }
 
+// True when every point lies at least `clearance` from the segment a-b (SegmentClearance >=
+// clearance, stopping at the first point closer).
+bool SegmentClearOf(const Vec3& a, const Vec3& b, const std::vector<Vec3>& pts, double clearance) {
+  const Vec3 ab = b - a;
+  const double l2 = ab.squaredNorm();
+  for (const Vec3& p : pts) {
+    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    if ((a + s * ab - p).norm() < clearance) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -684,6 +696,153 @@ bool CommitWithBackup(const SuperOptions& o, LbfgsBackend backend, double t0, Su
   return false;
 }
 
+// Steps 4 to 6 as SUPER's code does them (`joint_backup`; its generateBackupTrajectory,
+// super_planner.cpp:827-1030): the exploratory trajectory is sampled from t0 every resolution /
+// vmax seconds (samples within 0.8 cells of the last kept skipped) up to the first sample the
+// vehicle does not see along a clear line of at most safe_corridor_length_m; seen to its end, it is
+// committed whole. Otherwise the seed is the sample a robot radius before the unseen one, the one
+// safe polytope is CIRI around the line from the start to the seed, te the last sample from the
+// unseen one on that is still inside it, and SUPER's backup optimiser (backup_optimizer.hpp) picks
+// ts in [t0, te], the duration and the rest point from SUPER's heuristic ts = max((t0 + te) / 2,
+// te - |v(te)| / amax), rest point p(te). A backup that fails the hand-over checks fails the cycle,
+// as SUPER's does. "Seen" and the polytope's obstacles follow the sensor (SafeCorridor). The
+// optimiser runs SUPER's L-BFGS settings whatever SuperOptions::optimizer says
+// (JointBackupSolverSettings: NLopt cannot solve these problems).
+bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const CorridorOptions& co,
+                           const State& start, SuperPlan* plan, std::string* reason, std::int64_t* work) {
+  const PiecewisePolynomial& exp = plan->exploratory;
+  const double t0 = start.t_s, t_end = exp.t_end();
+  const double res = map.resolution(), r = o.robot_radius_m;
+  const Vec3 from = start.p;
+  // The obstacles that bound what is seen and the safe polytope (SafeCorridor's reading).
+  auto obstacles = [&](const Aabb& box) {
+    return o.safe_corridor_in_sight ? map.occupied_centers(box) : map.occupied_and_unknown_boundary_centers(box);
+  };
+  auto seen = [&](const Vec3& to) {
+    if ((to - from).norm() > o.safe_corridor_length_m) return false;
+    if (o.safe_corridor_in_sight) return InSight(map, from, to);
+    Aabb box;
+    box.lo = from.cwiseMin(to).array() - (r + res);
+    box.hi = from.cwiseMax(to).array() + (r + res);
+    return SegmentClearOf(from, to, obstacles(box), r + 1e-3);
+  };
+  auto polytope_along = [&](const Vec3& to, HPolytope* out) {
+    const Aabb box = SeedBox(from, to, co);
+    Aabb grown = box;
+    grown.lo.array() -= r;
+    grown.hi.array() += r;
+    const PolytopeResult pr = BuildPolytope(from, to, obstacles(grown), box, co);
+    if (pr.status != CorridorStatus::kSuccess) {
+      *reason = std::string("backup polytope: ") + to_string(pr.status);
+      return false;
+    }
+    *out = pr.polytope;
+    return true;
+  };
+  auto commit_whole = [&]() {
+    plan->branch_time_s = t_end;
+    plan->committed = exp;
+    HPolytope poly;
+    if (polytope_along(exp.position(t_end), &poly)) plan->backup_polytope = poly;
+    plan->safe_corridor = {plan->backup_polytope};
+    return true;
+  };
+  if (t0 > t_end - 0.01) return commit_whole();
+  const double dt = res / o.max_speed_mps;
+  std::vector<std::pair<double, Vec3>> samples;
+  Vec3 last = exp.position(t0);
+  bool all_seen = true;
+  double t_unseen = t0;
+  for (double t = t0; t < t_end; t += dt) {
+    const Vec3 p = exp.position(t);
+    if ((p - last).norm() < 0.8 * res) continue;
+    last = p;
+    samples.push_back({t, p});
+    if (!seen(p)) {
+      all_seen = false;
+      t_unseen = t;
+      break;
+    }
+  }
+  if (all_seen) return commit_whole();
+  // The seed: a robot radius back from the unseen sample.
+  const Vec3 unseen = samples.back().second;
+  double t_seed = t_unseen;
+  while (t_seed > t0) {
+    t_seed -= dt;
+    if ((exp.position(t_seed) - unseen).norm() > r) break;
+  }
+  t_seed = std::max(t0, t_seed);
+  HPolytope poly;
+  if (!polytope_along(exp.position(t_seed), &poly)) return false;
+  plan->safe_corridor = {poly};
+  // te: the samples go on from the unseen one while the last of them is inside the polytope.
+  double t = samples.back().first + dt;
+  last = samples.back().second;
+  while (poly.contains(samples.back().second, 1e-6) && t < t_end) {
+    const Vec3 p = exp.position(t);
+    if ((p - last).norm() >= 0.8 * res) {
+      samples.push_back({t, p});
+      last = p;
+    }
+    t += dt;
+  }
+  samples.pop_back();
+  if (samples.empty() || !(samples.back().first > t0 + 1e-6)) {
+    *reason = "no exploratory sample inside the backup polytope";
+    return false;
+  }
+  JointBackupProblem problem;
+  problem.exploratory = exp;
+  problem.t0_s = t0;
+  problem.te_s = samples.back().first;
+  problem.initial_branch_s =
+      std::max(0.5 * (t0 + problem.te_s), problem.te_s - exp.velocity(problem.te_s).norm() / o.max_accel_mps2);
+  problem.initial_duration_s = problem.te_s - problem.initial_branch_s;
+  problem.initial_rest = samples.back().second;
+  problem.polytope = poly;
+  JointBackupOptions bo;
+  bo.max_speed_mps = o.max_speed_mps;
+  bo.max_accel_mps2 = o.max_accel_mps2;
+  bo.attitude = SuperAttitudeLimits(o);
+  const JointBackupResult r_opt = OptimizeJointBackup(problem, bo);
+  if (work) *work += 1;
+  if (!r_opt.ok) {
+    *reason = "backup optimisation failed (" + r_opt.message + ")";
+    return false;
+  }
+  const PiecewisePolynomial& backup = r_opt.trajectory;
+  // The hand-over checks of every backup (BackupAttempt): containment on a dense sample, the caps,
+  // SUPER's attitude test, then the caps of exploratory + backup as one trajectory.
+  double violation = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 40; ++k) violation = std::max(violation, poly.max_violation(backup.position(
+                                                                    backup.t_begin() + backup.duration() * k / 40.0)));
+  FlyabilityRules rules = SuperRules(o);
+  rules.max_corridor_violation_m = kBackupContainment_m;
+  const FlyabilityCheck fly = CheckFlyable(backup, rules, true, violation);
+  if (!fly.ok()) {
+    *reason = "backup above the caps or outside its polytope (" + std::to_string(violation) + " m, peaks " +
+              std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2)";
+    return false;
+  }
+  const std::optional<AttitudeLimits> attitude = SuperAttitudeLimits(o);
+  if (attitude && !WithinAttitudeLimits(SampleAttitude(backup, *attitude, kBackupAttitudeSamples), *attitude)) {
+    *reason = "backup above SUPER's attitude limits";
+    return false;
+  }
+  const double tb = r_opt.branch_s;
+  PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(exp, tb), backup);
+  if (!CheckFlyable(committed, SuperRules(o)).ok()) {
+    *reason = "exploratory + backup above the caps";
+    return false;
+  }
+  plan->branch_time_s = tb;
+  plan->backup = backup;
+  plan->backup_polytope = poly;
+  plan->committed = std::move(committed);
+  return true;
+}
+
 }  // namespace
 
 std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3& goal, const Aabb& bounds,
@@ -704,6 +863,10 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
   if (!ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
     return fail();
+  if (options_.joint_backup) {
+    if (!CommitWithJointBackup(map, options_, co, start, &plan, &reason, work)) return fail();
+    return plan;
+  }
   plan.safe_corridor = SafeCorridor(map, options_, co, plan.path);
   if (plan.safe_corridor.empty()) {
     reason = "no known-free polytope at the start";
@@ -755,7 +918,7 @@ PlanResult SuperPlanner::plan(const PlanRequest& request) {
     result.corridor = plan->exploratory_corridor;
     HPolytope bp = plan->backup_polytope;
     bp.t_begin_s = plan->branch_time_s;
-    result.corridor.push_back(bp);
+    if (bp.num_faces() > 0) result.corridor.push_back(bp);
     result.message = plan->branch_time_s < plan->exploratory.t_end() ? "exploratory + backup" : "exploratory (known-free)";
     last_plan_ = std::move(plan);
     enter(PlannerMode::kIncremental);

@@ -3,7 +3,7 @@
 // refusing every evaluation after the cap and cancelling the run; NLopt's maxeval is already a count
 // of evaluations. The NLopt path is exactly the one traj_opt.cpp used before the interface existed
 // (same calls, same stall handling), so the default backend moves no trial.
-#include "lbfgs_backend.hpp"
+#include "spot/minco/lbfgs.hpp"
 
 #include <LBFGS.h>
 #include <lbfgs.h>
@@ -146,7 +146,7 @@ Outcome MinimizeLiblbfgs(const TrajOptOptions& s, const Objective& f, std::vecto
   lbfgs_parameter_init(&p);
   p.m = std::max(1, s.lbfgs_memory);
   p.epsilon = 0.0;  // no gradient-norm test (GCOPTER: g_epsilon = 0)
-  p.past = 1;
+  p.past = std::max(1, s.lbfgs_past);
   p.delta = s.relative_tolerance;
   p.max_iterations = 0;  // the evaluation cap is the gate's
   p.linesearch = LBFGS_LINESEARCH_BACKTRACKING_WOLFE;  // weak Wolfe, as GCOPTER (ftol, wolfe: defaults)
@@ -189,7 +189,7 @@ Outcome MinimizeLbfgspp(const TrajOptOptions& s, const Objective& f, std::vector
   p.m = std::max(1, s.lbfgs_memory);
   p.epsilon = 0.0;  // no gradient-norm test
   p.epsilon_rel = 0.0;
-  p.past = 1;
+  p.past = std::max(1, s.lbfgs_past);
   p.delta = s.relative_tolerance;
   p.max_iterations = 0;
   p.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_STRONG_WOLFE;

@@ -175,13 +175,19 @@ void Minco<S>::add_energy_grad_durations(Eigen::VectorXd* grad) const {
 
 template <int S>
 void Minco<S>::propagate_grad(const Eigen::MatrixX3d& grad_coeffs, const Eigen::VectorXd& grad_durations,
-                              Eigen::Matrix3Xd* grad_waypoints, Eigen::VectorXd* grad_durations_total) const {
+                              Eigen::Matrix3Xd* grad_waypoints, Eigen::VectorXd* grad_durations_total,
+                              Boundary* grad_head, Boundary* grad_tail) const {
   const int n = pieces_;
   Eigen::MatrixX3d& lambda = lambda_;
   lambda = grad_coeffs;  // workspace sized once per piece count
   system_.solve_transposed(lambda);
   grad_waypoints->resize(3, n - 1);
   for (int i = 0; i + 1 < n; ++i) grad_waypoints->col(i) = lambda.row(kCoeffs * i + kCoeffs - 1).transpose();
+  // The boundary states enter the right-hand side as they are (rows 0..s-1 and the last s rows).
+  if (grad_head)
+    for (int k = 0; k < S; ++k) grad_head->col(k) = lambda.row(k).transpose();
+  if (grad_tail)
+    for (int k = 0; k < S; ++k) grad_tail->col(k) = lambda.row(kCoeffs * (n - 1) + S + k).transpose();
 
   // dK/dT_i = explicit - lambda^T (dM/dT_i) c; a row holding the k-th derivative of piece i at T_i
   // has the derivative (k+1)-th of the same piece as its T-derivative.

@@ -1,34 +1,20 @@
 // Corridor trajectory optimisation in GCOPTER's style (Wang et al., T-RO 2022, Sec. VI) with the
 // SPOT paper's choices: fixed durations, waypoints as squared-normalised convex combinations of the
 // intersection vertices (paper eq. (5)), trapezoidal sampled penalties, L-BFGS (NLopt by default;
-// lbfgs_backend.hpp holds the backends, none of which lets an exception escape into a trial).
+// spot/minco/lbfgs.hpp holds the backends, none of which lets an exception escape into a trial).
 #include "spot/minco/traj_opt.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "lbfgs_backend.hpp"
+#include "spot/minco/lbfgs.hpp"
 #include "spot/corridor/vertices.hpp"
 #include "spot/minco/minco.hpp"
+#include "spot/minco/penalty.hpp"
 
 namespace spot {
 namespace {
-
-// C1 smoothed L1: 0 below 0, x - mu/2 above mu, a cubic-quartic blend between. Returns f, sets df.
-double SmoothedL1(double x, double mu, double* df) {
-  if (x <= 0.0) {
-    *df = 0.0;
-    return 0.0;
-  }
-  if (x >= mu) {
-    *df = 1.0;
-    return x - 0.5 * mu;
-  }
-  const double r = x / mu;
-  *df = r * r * (3.0 - 2.0 * r);
-  return x * r * r * (1.0 - 0.5 * r);
-}
 
 // Convex weights w (on the simplex) with V w close to q: Frank-Wolfe with exact line search.
 Eigen::VectorXd ConvexWeights(const Eigen::Matrix3Xd& v, const Vec3& q) {
@@ -75,12 +61,8 @@ struct Problem {
   // scale of the rounding error of a face value).
   std::vector<std::vector<Eigen::Vector4d>> faces;
   std::vector<double> face_scale;
-  // Per quadrature sample: a point p where every face of the sample's polytope was inactive, and
-  // its slack (the smallest -(a.p - b); <= 0: no point). See FacesSurelyInactive.
-  struct InactiveBall {
-    Vec3 p = Vec3::Zero();
-    double slack = 0.0;
-  };
+  // Per quadrature sample: a point where every face of the sample's polytope was inactive
+  // (penalty.hpp, FacesSurelyInactive).
   mutable std::vector<InactiveBall> inactive;
   // Workspaces reused by every evaluation.
   Eigen::Matrix3Xd q_work;
@@ -136,16 +118,9 @@ struct Problem {
     }
   }
 
-  // True when every face of piece i's polytope is certainly inactive (a.p - b <= 0 as computed) at
-  // p: p lies within the recorded slack of a point where all faces were inactive, less a margin far
-  // above the rounding error of a face value (unit normals: a face value changes by at most the
-  // distance moved). Most samples deep inside their polytope skip their face loop this way.
+  // True when every face of piece i's polytope is certainly inactive at p (penalty.hpp).
   bool FacesSurelyInactive(int i, std::size_t sample, const Vec3& p) const {
-    const InactiveBall& ball = inactive[sample];
-    if (!(ball.slack > 0.0)) return false;
-    const double margin = 1e-9 * (face_scale[static_cast<std::size_t>(i)] + ball.slack + p.cwiseAbs().sum());
-    const double r = ball.slack - margin;
-    return r > 0.0 && (p - ball.p).squaredNorm() < r * r;
+    return spot::FacesSurelyInactive(inactive[sample], face_scale[static_cast<std::size_t>(i)], p);
   }
 
   // The corridor terms of one sample at p, added into *cost and g's position column face by face;

@@ -164,14 +164,23 @@ void CheckGradients(std::uint64_t seed) {
     Eigen::MatrixX3d gc;
     Eigen::VectorXd gt_partial, gt;
     Eigen::Matrix3Xd gq;
+    typename Minco<S>::Boundary gh, gtail;
     TestCost<S>(m, w, 0.3, &gc, &gt_partial);
     m.propagate_grad(gc, gt_partial, &gq, &gt);
-    auto cost_at = [&](const Eigen::Matrix3Xd& q, const Eigen::VectorXd& t) {
+    // The same adjoint solve with the boundary gradients: q and T's gradients unchanged.
+    Eigen::VectorXd gt_b;
+    Eigen::Matrix3Xd gq_b;
+    m.propagate_grad(gc, gt_partial, &gq_b, &gt_b, &gh, &gtail);
+    EXPECT_EQ(gq_b, gq);
+    EXPECT_EQ(gt_b, gt);
+    auto cost_with = [&](const Eigen::Matrix3Xd& q, const Eigen::VectorXd& t, const typename Minco<S>::Boundary& head,
+                         const typename Minco<S>::Boundary& tail) {
       Minco<S> mm;
-      mm.set_conditions(pr.head, pr.tail, pr.n);
+      mm.set_conditions(head, tail, pr.n);
       EXPECT_TRUE(mm.set_parameters(q, t));
       return TestCost<S>(mm, w, 0.3, nullptr, nullptr);
     };
+    auto cost_at = [&](const Eigen::Matrix3Xd& q, const Eigen::VectorXd& t) { return cost_with(q, t, pr.head, pr.tail); };
     // The cost is quadratic in q, so central differences are exact up to roundoff: a large step.
     double h = 1e-2;
     for (int i = 0; i < gq.size(); ++i) {
@@ -188,6 +197,19 @@ void CheckGradients(std::uint64_t seed) {
       tm(i) -= h;
       const double fd = (cost_at(pr.q, tp) - cost_at(pr.q, tm)) / (2 * h);
       EXPECT_NEAR(gt(i), fd, 1e-5 * std::max(1.0, std::abs(fd))) << "T " << i;
+    }
+    // dK/d(head), dK/d(tail): every derivative of both boundary states (quadratic too: a large step).
+    h = 1e-2;
+    for (int i = 0; i < gh.size(); ++i) {
+      typename Minco<S>::Boundary hp = pr.head, hm = pr.head, tp = pr.tail, tm = pr.tail;
+      hp(i) += h;
+      hm(i) -= h;
+      tp(i) += h;
+      tm(i) -= h;
+      const double fdh = (cost_with(pr.q, pr.t, hp, pr.tail) - cost_with(pr.q, pr.t, hm, pr.tail)) / (2 * h);
+      const double fdt = (cost_with(pr.q, pr.t, pr.head, tp) - cost_with(pr.q, pr.t, pr.head, tm)) / (2 * h);
+      EXPECT_NEAR(gh(i), fdh, 1e-5 * std::max(1.0, std::abs(fdh))) << "head " << i;
+      EXPECT_NEAR(gtail(i), fdt, 1e-5 * std::max(1.0, std::abs(fdt))) << "tail " << i;
     }
   }
 }

@@ -20,6 +20,10 @@ struct AttitudeDemand {
   double thrust_mps2 = 0.0;             // |a + g e_z|
 };
 AttitudeDemand DemandAt(const Vec3& accel_mps2, const Vec3& jerk_mps3);
+// The chain rule through DemandAt (SUPER's `flatMap.backward`, drag and yaw left out as above):
+// given dK/dw and dK/dthrust of some cost K at (a, j), dK/da and dK/dj are *added* to the outputs.
+void DemandBackward(const Vec3& accel_mps2, const Vec3& jerk_mps3, const Vec3& grad_body_rate, double grad_thrust,
+                    Vec3* grad_accel, Vec3* grad_jerk);
 
 // SUPER's limits and its acceptance tolerance (its `penna_margin`).
 struct AttitudeLimits {

@@ -11,15 +11,20 @@
 //      of at most `segment_max_length_m`, box +- `corridor_bound_m`, unknown space free;
 //      exploratory trajectory: MINCO minimum snap (s = 4, planner/minco) inside it, ending at rest,
 //      re-timed while above the caps or SUPER's attitude limits (attitude_limits.hpp);
-//   4. safe corridor: CIRI polytopes along the first `safe_corridor_length_m` of the path with
-//      unknown space treated as obstacle (known-free space only); with the depth camera
-//      (`safe_corridor_in_sight`) from occupied cells only, up to where the path leaves the line of
-//      sight of its start, as SUPER's code does for any sensor;
-//   5. backup trajectory: two MINCO pieces branching off the exploratory trajectory at the latest
-//      time t_b (within the first `receding_distance_m`) where the exploratory trajectory has stayed
-//      in the safe corridor, coming to rest inside the safe polytope that holds the branch point;
-//   6. commit exploratory[t_start, t_b] + backup. When a later replan fails the vehicle keeps
-//      flying this and, past t_b, follows the backup to rest in known-free space (mode kBackup).
+//   4. backup polytope (SUPER's code, `joint_backup`, the default): the exploratory trajectory is
+//      followed from the start while the vehicle sees it, along a clear line of at most
+//      `safe_corridor_length_m`; the one safe polytope is CIRI around the line from the start to
+//      the farthest point seen. "Clear" and the polytope's obstacles: known-free space only (unknown
+//      cells at the boundary of known space are obstacles); with the depth camera
+//      (`safe_corridor_in_sight`) occupied cells only, as SUPER's code does for any sensor;
+//   5. backup trajectory (backup_optimizer.hpp): SUPER's one optimisation of the branch time t_b,
+//      the duration and the rest point of two MINCO pieces inside that polytope;
+//      (joint_backup false: CIRI polytopes along the path's first `safe_corridor_length_m`, then the
+//      latest of up to 9 branch points within `receding_distance_m` x 4 stop times whose two-piece
+//      stop stays inside the polytope holding the branch point; docs/baselines.md "SUPER's backup")
+//   6. commit exploratory[t_start, t_b] + backup (the exploratory trajectory alone when the vehicle
+//      sees all of it). When a later replan fails the vehicle keeps flying this and, past t_b,
+//      follows the backup to rest in known-free space (mode kBackup).
 // A cycle without a safe backup commits nothing (kNoSolution): SUPER never flies a trajectory
 // without a way to stop in known-free space.
 #pragma once
@@ -107,6 +112,11 @@ struct SuperOptions {
   // planning horizon. false (default, docs/baselines.md "Replan structure" says why): A* from the
   // start over the whole horizon every cycle.
   bool reuse_guide_path = false;
+  // SUPER's backup (its generateBackupTrajectory and backup optimiser, backup_optimizer.hpp): one
+  // polytope from the start to the farthest exploratory point the vehicle sees, and one optimisation
+  // of the branch time, duration and rest point in it. false: the branch-point scan (step 5 above,
+  // up to 9 branch points x 4 stop times over the safe corridor; docs/baselines.md "SUPER's backup").
+  bool joint_backup = true;
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
@@ -127,13 +137,14 @@ SuperOptions Super1Options();
 struct SuperPlan {
   // Exploratory trajectory (ends at rest at the local goal, may enter unknown space).
   PiecewisePolynomial exploratory;
-  // Backup trajectory (two pieces from t_b, ends at rest inside backup_polytope).
+  // Backup trajectory (two pieces from t_b, ends at rest inside backup_polytope; empty when the
+  // exploratory trajectory is committed whole).
   PiecewisePolynomial backup;
   // The committed trajectory: exploratory on [t_start, t_b], then the backup.
   PiecewisePolynomial committed;
   // Branch time t_b [s].
   double branch_time_s = 0.0;
-  // Exploratory corridor and safe corridor.
+  // Exploratory corridor and safe corridor (joint_backup: the one backup polytope).
   Corridor exploratory_corridor;
   Corridor safe_corridor;
   // The safe polytope the backup stays in.

@@ -55,8 +55,11 @@ class Minco {
   // Total gradients from partial ones: given dK/dc (2sN x 3) and the explicit dK/dT (N), return
   // (uses a workspace of this object: not for concurrent calls on one Minco)
   // dK/dq (3 x (N-1)) and the total dK/dT (N), using one adjoint banded solve.
+  // With grad_head / grad_tail (may be null): dK/d(head) and dK/d(tail) too, column k the
+  // gradient with respect to the k-th derivative of that boundary state (the same adjoint solve).
   void propagate_grad(const Eigen::MatrixX3d& grad_coeffs, const Eigen::VectorXd& grad_durations,
-                      Eigen::Matrix3Xd* grad_waypoints, Eigen::VectorXd* grad_durations_total) const;
+                      Eigen::Matrix3Xd* grad_waypoints, Eigen::VectorXd* grad_durations_total,
+                      Boundary* grad_head = nullptr, Boundary* grad_tail = nullptr) const;
 
   // The trajectory in absolute time, starting at t0_s.
   PiecewisePolynomial trajectory(double t0_s) const;

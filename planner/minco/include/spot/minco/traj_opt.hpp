@@ -40,14 +40,15 @@ const char* to_string(TrajOptStatus s);
 //   kNlopt    NLopt's LD_LBFGS (C API): ftol_rel = relative_tolerance, maxeval = max_evaluations,
 //             vector storage = lbfgs_memory; its own line search.
 //   kLiblbfgs liblbfgs 1.10 (the C library GCOPTER's lbfgs.hpp derives from): m = lbfgs_memory,
-//             past = 1 and delta = relative_tolerance (the same one-iteration relative decrease as
-//             ftol_rel), no gradient-norm test (epsilon 0, as GCOPTER's g_epsilon = 0), backtracking
+//             past = lbfgs_past (1 by default: the same one-iteration relative decrease as ftol_rel)
+//             and delta = relative_tolerance, no gradient-norm test (epsilon 0, as GCOPTER's
+//             g_epsilon = 0), backtracking
 //             line search on the regular (weak) Wolfe conditions, ftol 1e-4 and wolfe 0.9: the
 //             conditions and constants of GCOPTER's lbfgs.hpp (whose Lewis-Overton search also
 //             expands the step; liblbfgs' default More-Thuente search failed with rounding errors
 //             far from the optimum on recorded SUPER problems, results/bench/optimizer.md).
-//   kLbfgspp  LBFGS++ 0.1 (Eigen): m = lbfgs_memory, past = 1 and delta = relative_tolerance, no
-//             gradient-norm test, backtracking line search accepting on the strong Wolfe conditions.
+//   kLbfgspp  LBFGS++ 0.1 (Eigen): m = lbfgs_memory, past = lbfgs_past and delta =
+//             relative_tolerance, no gradient-norm test, backtracking line search accepting on the strong Wolfe conditions.
 // For every backend max_evaluations is a hard count of cost evaluations and the stall stop below
 // is applied to the same sequence of evaluations; liblbfgs and LBFGS++ return the best point they
 // evaluated.
@@ -96,6 +97,9 @@ struct TrajOptOptions {
   int stall_evaluations = 0;
   // Relative improvement below which a window of stall_evaluations counts as stalled [-].
   double stall_relative = 0.0;
+  // liblbfgs and LBFGS++ only: the relative-decrease test compares the cost with the one this many
+  // iterations back (their `past`; GCOPTER's and SUPER's lbfgs.hpp use 3, our corridor optimiser 1).
+  int lbfgs_past = 1;
   // The L-BFGS implementation (see LbfgsBackend).
   LbfgsBackend backend = LbfgsBackend::kNlopt;
   // Optional observer of every call (tools that record problems); empty: none. Never changes the

@@ -1,6 +1,7 @@
-// Internal to spot::minco: one small interface over the three L-BFGS implementations
-// (LbfgsBackend). The cost and its gradient are one callback shared by all of them; this layer only
-// maps the settings, counts evaluations and applies the stall stop.
+// One small interface over the three L-BFGS implementations (LbfgsBackend), shared by the corridor
+// optimiser (traj_opt.cpp) and the optimisers built on MINCO elsewhere (SUPER's backup). The cost and
+// its gradient are one callback shared by all of them; this layer only maps the settings, counts
+// evaluations and applies the stall stop.
 #pragma once
 
 #include <functional>

@@ -1,0 +1,97 @@
+// SUPER's backup optimiser (its backup_traj_optimizer_s4.cpp, configured by click_smooth_ros1.yaml
+// `traj_opt/backup_traj`; docs/baselines.md "SUPER's backup"): one optimisation that chooses, at
+// once, where the backup leaves the exploratory trajectory and how it comes to rest.
+//
+// Variables (8 for SUPER's two pieces): the total duration T (GCOPTER's tau -> T map, both pieces
+// T / 2: `uniform_time_en`), the interior waypoint and the rest point (free positions:
+// `pos_constraint_type` 1), and the branch time ts in [t0, te] (ts = mid + half sin(sigma)).
+// The head state is the exploratory trajectory's (p, v, a, j) at ts, the tail (rest point, 0, 0, 0).
+// Cost (no control effort: `block_energy_cost`):
+//   rho T + w_ts (te - ts) + sum over 12 + 1 trapezoidal samples per piece of
+//   w_pos sum_faces L1mu(a.p - b) + w_vel L1mu(|v|^2 - vmax^2) + w_acc L1mu(|a|^2 - amax^2),
+//   [+ w_omg L1mu(|w|^2 - w_max^2) + w_thr L1mu((thrust - mean)^2 - radius^2)],
+// L1mu the smoothed L1 of width 0.01 (penalty.hpp), w and thrust from flatness (attitude_limits.hpp,
+// which leaves out the rotor drag of SUPER's flatness map). The head state's gradient reaches ts
+// through the exploratory trajectory's next derivative (MINCO's boundary gradient, minco.hpp).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "spot/core/hpolytope.hpp"
+#include "spot/core/piecewise_polynomial.hpp"
+#include "spot/minco/traj_opt.hpp"
+#include "spot/super/attitude_limits.hpp"
+
+namespace spot::super {
+
+// One backup problem: branch off `exploratory` at ts in [t0_s, te_s] and come to rest inside
+// `polytope`, starting from SUPER's heuristic (ts, duration, rest point).
+struct JointBackupProblem {
+  PiecewisePolynomial exploratory;
+  double t0_s = 0.0;
+  double te_s = 0.0;
+  double initial_branch_s = 0.0;
+  double initial_duration_s = 0.0;
+  Vec3 initial_rest = Vec3::Zero();
+  HPolytope polytope;
+};
+
+// SUPER's L-BFGS run of the backup (backup_traj_optimizer_s4.cpp's lbfgs_params): liblbfgs, the
+// lineage of SUPER's own lbfgs.hpp (NLopt's LD_LBFGS stopped at its first line search on every
+// backup problem of three 30-obstacle super-5 trials, LBFGS++ on nearly all), memory 256, past 3,
+// delta 1e-6 (opt_accuracy); SUPER's run has no cap, ours stops at 2 000 evaluations (uncapped, the
+// 468 optimisations of six 30-obstacle super-5 trials took a median 515, at most 1 654).
+TrajOptOptions JointBackupSolverSettings();
+
+// Weights and limits (defaults: SUPER's click_smooth_ros1.yaml `backup_traj` and `boundary`).
+struct JointBackupOptions {
+  int pieces = 2;                  // piece_num
+  double max_speed_mps = 5.0;      // boundary/max_vel
+  double max_accel_mps2 = 5.0;     // boundary/max_acc
+  double weight_time = 1200.0;     // penna_t (rho)
+  double weight_branch = 1e5;      // penna_ts
+  double weight_corridor = 1e6;    // penna_pos
+  double weight_speed = 1e5;       // penna_vel
+  double weight_accel = 1e5;       // penna_acc
+  // Body-rate and thrust penalties (penna_omg, penna_thr) on the limits of `attitude` (SUPER's
+  // boundary/max_omg, min_acc_thr, max_acc_thr); nullopt: none.
+  std::optional<AttitudeLimits> attitude = AttitudeLimits{};
+  double weight_body_rate = 1e5;   // penna_omg
+  double weight_thrust = 1e5;      // penna_thr
+  double smoothing = 0.01;         // smooth_eps
+  int quadrature_per_piece = 12;   // integral_reso
+  // The shortest initial duration [s]: SUPER's heuristic duration |v(te)| / amax vanishes at rest,
+  // where MINCO's system degenerates (our guard, not SUPER's).
+  double min_initial_duration_s = 0.05;
+  // The L-BFGS run (JointBackupSolverSettings()).
+  TrajOptOptions solver = JointBackupSolverSettings();
+};
+
+struct JointBackupResult {
+  // False when the problem was degenerate or the optimiser failed; the trajectory is then empty.
+  bool ok = false;
+  // The backup from ts (absolute time) to rest; its head state is the exploratory one's at ts.
+  PiecewisePolynomial trajectory;
+  // The branch time ts [s] and the backup's duration [s].
+  double branch_s = 0.0;
+  double duration_s = 0.0;
+  double cost = 0.0;
+  int evaluations = 0;
+  // Largest face violation over the quadrature samples [m] (SUPER's `penalty_log(1)`).
+  double max_corridor_violation_m = 0.0;
+  std::string message;
+};
+
+// The number of optimisation variables of `options` (1 + 3 * pieces + 1).
+int JointBackupDimension(const JointBackupOptions& options);
+// SUPER's starting point of the variables (for tests and the optimiser).
+std::vector<double> JointBackupInitialPoint(const JointBackupProblem& problem, const JointBackupOptions& options);
+// The cost at x and its gradient (grad may be null). NaN when MINCO's system cannot be solved.
+double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptions& options,
+                       const std::vector<double>& x, std::vector<double>* grad);
+// Minimise from SUPER's starting point.
+JointBackupResult OptimizeJointBackup(const JointBackupProblem& problem, const JointBackupOptions& options);
+
+}  // namespace spot::super
