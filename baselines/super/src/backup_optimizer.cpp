@@ -200,7 +200,13 @@ TrajOptOptions JointBackupSolverSettings() {
 
 int JointBackupDimension(const JointBackupOptions& options) { return 2 + 3 * options.pieces; }
 
+bool JointBackupWellPosed(const JointBackupProblem& pr, const JointBackupOptions& o) {
+  return o.pieces >= 1 && !pr.exploratory.empty() && pr.te_s > pr.t0_s + 1e-6 &&
+         pr.polytope.normalized().num_faces() > 0 && pr.initial_rest.allFinite();
+}
+
 std::vector<double> JointBackupInitialPoint(const JointBackupProblem& pr, const JointBackupOptions& o) {
+  if (!JointBackupWellPosed(pr, o)) return {};
   const int n = o.pieces;
   std::vector<double> x(static_cast<std::size_t>(JointBackupDimension(o)), 0.0);
   const Interval window{pr.t0_s, pr.te_s};
@@ -218,8 +224,11 @@ std::vector<double> JointBackupInitialPoint(const JointBackupProblem& pr, const 
 
 double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptions& options,
                        const std::vector<double>& x, std::vector<double>* grad) {
-  Snap minco;
   if (grad) grad->assign(x.size(), 0.0);
+  if (!JointBackupWellPosed(problem, options) ||
+      x.size() != static_cast<std::size_t>(JointBackupDimension(options)))
+    return std::numeric_limits<double>::quiet_NaN();
+  Snap minco;
   const Evaluation ev =
       Evaluate(problem, options, UnitFaces(problem.polytope), x.data(), grad ? grad->data() : nullptr, &minco);
   return ev.ok ? ev.cost : std::numeric_limits<double>::quiet_NaN();
@@ -227,8 +236,7 @@ double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptio
 
 JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointBackupOptions& o) {
   JointBackupResult out;
-  if (o.pieces < 1 || pr.exploratory.empty() || !(pr.te_s > pr.t0_s + 1e-6) || pr.polytope.num_faces() == 0 ||
-      !pr.initial_rest.allFinite()) {
+  if (!JointBackupWellPosed(pr, o)) {
     out.message = "degenerate backup problem";
     return out;
   }

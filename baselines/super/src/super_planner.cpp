@@ -742,9 +742,13 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
   auto commit_whole = [&]() {
     plan->branch_time_s = t_end;
     plan->committed = exp;
+    // The polytope only describes the plan (traces): without one, none is recorded (an empty
+    // HPolytope would contain every point).
     HPolytope poly;
-    if (polytope_along(exp.position(t_end), &poly)) plan->backup_polytope = poly;
-    plan->safe_corridor = {plan->backup_polytope};
+    if (polytope_along(exp.position(t_end), &poly)) {
+      plan->backup_polytope = poly;
+      plan->safe_corridor = {poly};
+    }
     return true;
   };
   if (t0 > t_end - 0.01) return commit_whole();

@@ -121,11 +121,27 @@ TEST(SuperJointBackup, TheOptimumBranchesLateAndComesToRestInsideWithinTheLimits
   EXPECT_LE(r.evaluations, o.solver.max_evaluations);
 }
 
-TEST(SuperJointBackup, ADegenerateWindowIsRefused) {
+TEST(SuperJointBackup, DegenerateProblemsAreRefusedEverywhere) {
   Rng rng(3);
   const PiecewisePolynomial exp = Exploratory(rng, Vec3(0, 0, 1.5), Vec3(1, 0, 0), 0.0);
-  const JointBackupProblem pr = Problem(exp, Aabb{Vec3(-1, -1, 0.5), Vec3(4, 1, 2.5)}, 1.0, 1.0);
-  EXPECT_FALSE(OptimizeJointBackup(pr, JointBackupOptions{}).ok);
+  const JointBackupOptions o;
+  const JointBackupProblem good = Problem(exp, Aabb{Vec3(-1, -1, 0.5), Vec3(4, 1, 2.5)}, 0.0, 1.0);
+  ASSERT_TRUE(JointBackupWellPosed(good, o));
+  const std::vector<double> x = JointBackupInitialPoint(good, o);
+  // An empty window (te = t0), and a polytope whose every row is degenerate (no face survives
+  // normalisation: it would bound nothing).
+  const JointBackupProblem empty_window = Problem(exp, Aabb{Vec3(-1, -1, 0.5), Vec3(4, 1, 2.5)}, 1.0, 1.0);
+  JointBackupProblem no_faces_mut = good;
+  no_faces_mut.polytope.A = Eigen::Matrix<double, Eigen::Dynamic, 3>::Zero(3, 3);
+  no_faces_mut.polytope.b = Eigen::VectorXd::Ones(3);
+  const JointBackupProblem& no_faces = no_faces_mut;
+  for (const JointBackupProblem* bad : {&empty_window, &no_faces}) {
+    EXPECT_FALSE(JointBackupWellPosed(*bad, o));
+    EXPECT_FALSE(OptimizeJointBackup(*bad, o).ok);
+    EXPECT_TRUE(JointBackupInitialPoint(*bad, o).empty());
+    std::vector<double> g;
+    EXPECT_TRUE(std::isnan(JointBackupCost(*bad, o, x, &g)));
+  }
 }
 
 TEST(AttitudeLimits, DemandBackwardIsTheChainRuleOfDemandAt) {

@@ -40,9 +40,11 @@ struct JointBackupProblem {
 
 // SUPER's L-BFGS run of the backup (backup_traj_optimizer_s4.cpp's lbfgs_params): liblbfgs, the
 // lineage of SUPER's own lbfgs.hpp (NLopt's LD_LBFGS stopped at its first line search on every
-// backup problem of three 30-obstacle super-5 trials, LBFGS++ on nearly all), memory 256, past 3,
-// delta 1e-6 (opt_accuracy); SUPER's run has no cap, ours stops at 2 000 evaluations (uncapped, the
-// 468 optimisations of six 30-obstacle super-5 trials took a median 515, at most 1 654).
+// backup problem of three 30-obstacle super-5 trials, LBFGS++ on nearly all), past 3, delta 1e-6
+// (opt_accuracy), memory 16 where SUPER's is 256 (docs/baselines.md "SUPER's backup": the two-loop
+// over 256 pairs cost more than the 8-variable cost); SUPER's run has no cap, ours stops at 2 000
+// evaluations (uncapped, the 468 optimisations of six 30-obstacle super-5 trials took a median 515,
+// at most 1 654).
 TrajOptOptions JointBackupSolverSettings();
 
 // Weights and limits (defaults: SUPER's click_smooth_ros1.yaml `backup_traj` and `boundary`).
@@ -79,16 +81,21 @@ struct JointBackupResult {
   double duration_s = 0.0;
   double cost = 0.0;
   int evaluations = 0;
-  // Largest face violation over the quadrature samples [m] (SUPER's `penalty_log(1)`).
+  // Largest face violation over the quadrature samples of the result [m] (SUPER logs none: its
+  // `penalty_log(1)` is never updated).
   double max_corridor_violation_m = 0.0;
   std::string message;
 };
 
 // The number of optimisation variables of `options` (1 + 3 * pieces + 1).
 int JointBackupDimension(const JointBackupOptions& options);
-// SUPER's starting point of the variables (for tests and the optimiser).
+// True when `problem` can be optimised: an exploratory trajectory, te > t0 + 1e-6, a polytope with
+// a face left after normalisation, a finite rest point, at least one piece.
+bool JointBackupWellPosed(const JointBackupProblem& problem, const JointBackupOptions& options);
+// SUPER's starting point of the variables (for tests and the optimiser); empty when not well posed.
 std::vector<double> JointBackupInitialPoint(const JointBackupProblem& problem, const JointBackupOptions& options);
-// The cost at x and its gradient (grad may be null). NaN when MINCO's system cannot be solved.
+// The cost at x and its gradient (grad may be null). NaN when the problem is not well posed or
+// MINCO's system cannot be solved.
 double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptions& options,
                        const std::vector<double>& x, std::vector<double>* grad);
 // Minimise from SUPER's starting point.
