@@ -155,18 +155,13 @@ void BM_SuperJointBackup(benchmark::State& state) {
     return;
   }
   const super::SuperPlan& plan = *planner.last_plan();
-  super::JointBackupProblem pr;
-  pr.exploratory = plan.exploratory;
-  pr.polytope = plan.backup_polytope;
-  pr.t0_s = plan.exploratory.t_begin();
-  pr.te_s = pr.t0_s;
-  for (double t = pr.t0_s; t < plan.exploratory.t_end() && pr.polytope.contains(plan.exploratory.position(t), 1e-6);
+  const double t0 = plan.exploratory.t_begin();
+  double te = t0;
+  for (double t = t0; t < plan.exploratory.t_end() && plan.backup_polytope.contains(plan.exploratory.position(t), 1e-6);
        t += 0.02)
-    pr.te_s = t;
+    te = t;
   const double amax = planner.options().max_accel_mps2;
-  pr.initial_branch_s = std::max(0.5 * (pr.t0_s + pr.te_s), pr.te_s - plan.exploratory.velocity(pr.te_s).norm() / amax);
-  pr.initial_duration_s = pr.te_s - pr.initial_branch_s;
-  pr.initial_rest = plan.exploratory.position(pr.te_s);
+  const super::JointBackupProblem pr = super::SupersBackupProblem(plan.exploratory, t0, te, plan.backup_polytope, amax);
   super::JointBackupOptions o;
   o.max_speed_mps = planner.options().max_speed_mps;
   o.max_accel_mps2 = amax;

@@ -188,6 +188,19 @@ Evaluation Evaluate(const JointBackupProblem& pr, const JointBackupOptions& o, c
 
 }  // namespace
 
+JointBackupProblem SupersBackupProblem(const PiecewisePolynomial& exploratory, double t0_s, double te_s,
+                                       const HPolytope& polytope, double max_accel_mps2) {
+  JointBackupProblem pr;
+  pr.exploratory = exploratory;
+  pr.t0_s = t0_s;
+  pr.te_s = te_s;
+  pr.initial_branch_s = std::max(0.5 * (t0_s + te_s), te_s - exploratory.velocity(te_s).norm() / max_accel_mps2);
+  pr.initial_duration_s = te_s - pr.initial_branch_s;
+  pr.initial_rest = exploratory.position(te_s);
+  pr.polytope = polytope;
+  return pr;
+}
+
 TrajOptOptions JointBackupSolverSettings() {
   TrajOptOptions s;
   s.backend = LbfgsBackend::kLiblbfgs;
@@ -205,8 +218,9 @@ bool JointBackupWellPosed(const JointBackupProblem& pr, const JointBackupOptions
          pr.polytope.normalized().num_faces() > 0 && pr.initial_rest.allFinite();
 }
 
-std::vector<double> JointBackupInitialPoint(const JointBackupProblem& pr, const JointBackupOptions& o) {
-  if (!JointBackupWellPosed(pr, o)) return {};
+namespace {
+// SUPER's starting point of a well-posed problem.
+std::vector<double> InitialPoint(const JointBackupProblem& pr, const JointBackupOptions& o) {
   const int n = o.pieces;
   std::vector<double> x(static_cast<std::size_t>(JointBackupDimension(o)), 0.0);
   const Interval window{pr.t0_s, pr.te_s};
@@ -220,6 +234,12 @@ std::vector<double> JointBackupInitialPoint(const JointBackupProblem& pr, const 
   for (int k = 0; k < 3; ++k) x[1 + 3 * (n - 1) + k] = pr.initial_rest[k];
   x[1 + 3 * n] = window.sigma_of(ts);
   return x;
+}
+}  // namespace
+
+std::vector<double> JointBackupInitialPoint(const JointBackupProblem& pr, const JointBackupOptions& o) {
+  if (!JointBackupWellPosed(pr, o)) return {};
+  return InitialPoint(pr, o);
 }
 
 double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptions& options,
@@ -243,7 +263,7 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
   Faces unit = UnitFaces(pr.polytope);
   std::vector<InactiveBall> balls(static_cast<std::size_t>(o.pieces * (std::max(1, o.quadrature_per_piece) + 1)));
   unit.inactive = &balls;
-  std::vector<double> x = JointBackupInitialPoint(pr, o);
+  std::vector<double> x = InitialPoint(pr, o);
   Snap minco;
   int evaluations = 0;
   const lbfgs::Objective f = [&](const double* xv, double* g) {

@@ -65,15 +65,18 @@ std::vector<Vec3> Dedupe(const std::vector<Vec3>& path) {
   return out;
 }
 
+// Distance from p to the segment a + s ab, s in [0, 1] (l2 = |ab|^2).
+double PointSegmentDistance(const Vec3& a, const Vec3& ab, double l2, const Vec3& p) {
+  const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
 // Minimum distance from the segment a-b to a set of points.
 double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& pts) {
   double best = std::numeric_limits<double>::infinity();
   const Vec3 ab = b - a;
   const double l2 = ab.squaredNorm();
-  for (const Vec3& p : pts) {
-    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + s * ab - p).norm());
-  }
+  for (const Vec3& p : pts) best = std::min(best, PointSegmentDistance(a, ab, l2, p));
   return best;
 }
 
@@ -82,10 +85,8 @@ double SegmentClearance(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
 bool SegmentClearOf(const Vec3& a, const Vec3& b, const std::vector<Vec3>& pts, double clearance) {
   const Vec3 ab = b - a;
   const double l2 = ab.squaredNorm();
-  for (const Vec3& p : pts) {
-    const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
-    if ((a + s * ab - p).norm() < clearance) return false;
-  }
+  for (const Vec3& p : pts)
+    if (PointSegmentDistance(a, ab, l2, p) < clearance) return false;
   return true;
 }
 
@@ -177,6 +178,33 @@ BackupStop StopOfAttempt(const State& branch, const HPolytope& polytope, double 
   return stop;
 }
 
+// The hand-over check of a backup, either kind: containment on 41 samples over [t0, t0 + span]
+// (at most kBackupContainment_m out of the polytope), the caps, and SUPER's attitude test on its
+// 12 quadrature intervals per piece (backup_traj_optimizer_s4.cpp). Empty when it passes, else why.
+std::string BackupRefusal(const PiecewisePolynomial& backup, const HPolytope& polytope, double t0_s, double span_s,
+                          const DynamicLimits& caps, const std::optional<AttitudeLimits>& attitude) {
+  double violation = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 40; ++k)
+    violation = std::max(violation, polytope.max_violation(backup.position(t0_s + span_s * k / 40.0)));
+  FlyabilityRules rules;
+  rules.caps = caps;
+  rules.max_corridor_violation_m = kBackupContainment_m;
+  const FlyabilityCheck fly = CheckFlyable(backup, rules, true, violation);
+  if (!fly.ok())
+    return "backup above the caps or outside its polytope (" + std::to_string(violation) + " m, peaks " +
+           std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2)";
+  if (attitude && !WithinAttitudeLimits(SampleAttitude(backup, *attitude, kBackupAttitudeSamples), *attitude))
+    return "backup above SUPER's attitude limits";
+  return "";
+}
+
+// The committed trajectory: the exploratory one up to the branch time t_b, then the backup (the
+// backup alone when it branches at the start t0).
+PiecewisePolynomial CommitAt(const PiecewisePolynomial& exploratory, double t0_s, double tb_s,
+                             const PiecewisePolynomial& backup) {
+  return tb_s <= t0_s + 1e-9 ? backup : Concatenate(TruncateAt(exploratory, tb_s), backup);
+}
+
 // One backup attempt: the two-piece optimisation to `stop` and its flyability check.
 PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope, const BackupStop& stop,
                                   double max_speed_mps, double max_accel_mps2, double max_jerk_mps3,
@@ -205,20 +233,11 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   const std::vector<Vec3> waypoints = {branch.p + 0.75 * dist * dir};
   TrajOptResult r = OptimizeInCorridor(branch, goal, corridor, durations, waypoints, topt);
   if (r.trajectory.empty()) return {};
-  // The flyability check with containment on a dense sample (at most kBackupContainment_m out of
-  // the polytope) and the caps: a backup that brakes harder than the caps is no backup.
-  double violation = -std::numeric_limits<double>::infinity();
-  for (int k = 0; k <= 40; ++k) {
-    const double t = branch.t_s + total_s * k / 40.0;
-    violation = std::max(violation, polytope.max_violation(r.trajectory.position(t)));
-  }
-  FlyabilityRules rules;
-  rules.caps = DynamicLimits{max_speed_mps, max_accel_mps2};
-  rules.max_corridor_violation_m = kBackupContainment_m;
-  if (!CheckFlyable(r.trajectory, rules, true, violation).ok()) return {};
-  // SUPER's backup optimiser rejects a result above its attitude limits on its 12 quadrature
-  // intervals per piece (backup_traj_optimizer_s4.cpp).
-  if (attitude && !WithinAttitudeLimits(SampleAttitude(r.trajectory, *attitude, kBackupAttitudeSamples), *attitude))
+  // A backup that brakes harder than the caps, leaves its polytope or fails SUPER's attitude test
+  // is no backup.
+  if (!BackupRefusal(r.trajectory, polytope, branch.t_s, total_s, DynamicLimits{max_speed_mps, max_accel_mps2},
+                     attitude)
+           .empty())
     return {};
   return r.trajectory;
 }
@@ -580,6 +599,13 @@ bool InSight(const OccupancyMap& map, const Vec3& from, const Vec3& to) {
   return clear;
 }
 
+// The cells that bound SUPER's safe space in `box` (the sensor's reading, docs/baselines.md "SUPER's
+// safe corridor and the sensor"): occupied and unknown-boundary cells, or with
+// safe_corridor_in_sight (the depth camera) occupied cells only.
+std::vector<Vec3> SafeObstacles(const OccupancyMap& map, const SuperOptions& o, const Aabb& box) {
+  return o.safe_corridor_in_sight ? map.occupied_centers(box) : map.occupied_and_unknown_boundary_centers(box);
+}
+
 // Step 4: the safe corridor along the first safe_corridor_length_m of the path. By default from
 // known-free space only: a segment that meets unknown space is cut to its clear prefix and ends the
 // corridor. With safe_corridor_in_sight (the depth camera) from occupied cells only, cut where the
@@ -593,8 +619,7 @@ Corridor SafeCorridor(const OccupancyMap& map, const SuperOptions& o, const Corr
     const Vec3 a = path[k];
     Vec3 b = path[k + 1];
     const Aabb box = SeedBox(a, b, co);
-    const std::vector<Vec3> pts =
-        o.safe_corridor_in_sight ? map.occupied_centers(box) : map.occupied_and_unknown_boundary_centers(box);
+    const std::vector<Vec3> pts = SafeObstacles(map, o, box);
     auto unsafe = [&](const Vec3& q) {
       return o.safe_corridor_in_sight ? !InSight(map, path.front(), q) : SegmentClearance(q, q, pts) < r + 1e-3;
     };
@@ -683,7 +708,7 @@ bool CommitWithBackup(const SuperOptions& o, LbfgsBackend backend, double t0, Su
         BackupToRest(branch, poly, o.max_speed_mps, o.max_accel_mps2, o.max_jerk_mps3, 0.05, backend, attitude);
     if (work) *work += 1;
     if (backup.empty()) continue;
-    PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(plan->exploratory, tb), backup);
+    PiecewisePolynomial committed = CommitAt(plan->exploratory, t0, tb, backup);
     // The pair is handed over as one trajectory: it keeps the caps as a whole.
     if (!CheckFlyable(committed, rules).ok()) continue;
     plan->branch_time_s = tb;
@@ -714,10 +739,8 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
   const double t0 = start.t_s, t_end = exp.t_end();
   const double res = map.resolution(), r = o.robot_radius_m;
   const Vec3 from = start.p;
-  // The obstacles that bound what is seen and the safe polytope (SafeCorridor's reading).
-  auto obstacles = [&](const Aabb& box) {
-    return o.safe_corridor_in_sight ? map.occupied_centers(box) : map.occupied_and_unknown_boundary_centers(box);
-  };
+  // The obstacles that bound what is seen and the safe polytope: SafeObstacles.
+  auto obstacles = [&](const Aabb& box) { return SafeObstacles(map, o, box); };
   auto seen = [&](const Vec3& to) {
     if ((to - from).norm() > o.safe_corridor_length_m) return false;
     if (o.safe_corridor_in_sight) return InSight(map, from, to);
@@ -796,15 +819,7 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
     *reason = "no exploratory sample inside the backup polytope";
     return false;
   }
-  JointBackupProblem problem;
-  problem.exploratory = exp;
-  problem.t0_s = t0;
-  problem.te_s = samples.back().first;
-  problem.initial_branch_s =
-      std::max(0.5 * (t0 + problem.te_s), problem.te_s - exp.velocity(problem.te_s).norm() / o.max_accel_mps2);
-  problem.initial_duration_s = problem.te_s - problem.initial_branch_s;
-  problem.initial_rest = samples.back().second;
-  problem.polytope = poly;
+  const JointBackupProblem problem = SupersBackupProblem(exp, t0, samples.back().first, poly, o.max_accel_mps2);
   JointBackupOptions bo;
   bo.max_speed_mps = o.max_speed_mps;
   bo.max_accel_mps2 = o.max_accel_mps2;
@@ -816,26 +831,15 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
     return false;
   }
   const PiecewisePolynomial& backup = r_opt.trajectory;
-  // The hand-over checks of every backup (BackupAttempt): containment on a dense sample, the caps,
-  // SUPER's attitude test, then the caps of exploratory + backup as one trajectory.
-  double violation = -std::numeric_limits<double>::infinity();
-  for (int k = 0; k <= 40; ++k) violation = std::max(violation, poly.max_violation(backup.position(
-                                                                    backup.t_begin() + backup.duration() * k / 40.0)));
-  FlyabilityRules rules = SuperRules(o);
-  rules.max_corridor_violation_m = kBackupContainment_m;
-  const FlyabilityCheck fly = CheckFlyable(backup, rules, true, violation);
-  if (!fly.ok()) {
-    *reason = "backup above the caps or outside its polytope (" + std::to_string(violation) + " m, peaks " +
-              std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2)";
-    return false;
-  }
-  const std::optional<AttitudeLimits> attitude = SuperAttitudeLimits(o);
-  if (attitude && !WithinAttitudeLimits(SampleAttitude(backup, *attitude, kBackupAttitudeSamples), *attitude)) {
-    *reason = "backup above SUPER's attitude limits";
+  // The hand-over checks of every backup, then the caps of exploratory + backup as one trajectory.
+  const std::string refusal = BackupRefusal(backup, poly, backup.t_begin(), backup.duration(),
+                                            DynamicLimits{o.max_speed_mps, o.max_accel_mps2}, bo.attitude);
+  if (!refusal.empty()) {
+    *reason = refusal;
     return false;
   }
   const double tb = r_opt.branch_s;
-  PiecewisePolynomial committed = tb <= t0 + 1e-9 ? backup : Concatenate(TruncateAt(exp, tb), backup);
+  PiecewisePolynomial committed = CommitAt(exp, t0, tb, backup);
   if (!CheckFlyable(committed, SuperRules(o)).ok()) {
     *reason = "exploratory + backup above the caps";
     return false;

@@ -26,16 +26,9 @@ PiecewisePolynomial Exploratory(Rng& rng, const Vec3& p0, const Vec3& v, double 
   return PiecewisePolynomial({0.0, 6.0}, {c});
 }
 
+// SUPER's problem and starting point (5 m/s^2) in the box.
 JointBackupProblem Problem(const PiecewisePolynomial& exp, const Aabb& box, double t0, double te) {
-  JointBackupProblem pr;
-  pr.exploratory = exp;
-  pr.t0_s = t0;
-  pr.te_s = te;
-  pr.initial_branch_s = std::max(0.5 * (t0 + te), te - exp.velocity(te).norm() / 5.0);
-  pr.initial_duration_s = te - pr.initial_branch_s;
-  pr.initial_rest = exp.position(te);
-  pr.polytope = HPolytope::FromAabb(box);
-  return pr;
+  return SupersBackupProblem(exp, t0, te, HPolytope::FromAabb(box), 5.0);
 }
 
 TEST(SuperJointBackup, CostGradientMatchesCentralDifferences) {

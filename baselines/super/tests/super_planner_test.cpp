@@ -555,13 +555,7 @@ PlanRequest RequestAt(const Vec3& start, const PointCloud& cloud, double stamp_s
 // cycle's committed trajectory stays in known-free space, clear of the obstacles, within the caps.
 TEST(SuperPlanner, EachCycleStartsWithTheClearPartOfTheLastTrajectory) {
   const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {5.5, 1.0, 0.5}, {2.0, -2.0, 0.35}};
-  PlanRequest req;
-  req.measured.p = Vec3(0, 0, 1.5);
-  req.start = req.measured;
-  req.start.t_s = 0.05;
-  req.latency_s = 0.05;
-  req.goal = Vec3(16, 0, 1.5);
-  req.bounds = Aabb{Vec3(-2, -10, 0.8), Vec3(18, 10, 3.0)};
+  PlanRequest req = LidarSceneRequest();
   auto scan_at = [&](PlanRequest* r, const std::vector<Cyl>& obstacles) {
     r->cloud = Scan(r->measured.p + Vec3(0, 0, 0.4), obstacles);
     r->cloud.stamp_s = r->t_now_s;
@@ -743,8 +737,9 @@ TEST(SuperJointBackup, CommitsExploratoryThenSupersBackupToRestInsideItsPolytope
         EXPECT_LT(tb, plan.exploratory.t_end());
         for (int d = 0; d <= 3; ++d) {
           EXPECT_LT((plan.backup.evaluate(tb, d) - plan.exploratory.evaluate(tb, d)).norm(), 1e-5) << d;
-          if (tb > req.start.t_s + 1e-6)
+          if (tb > req.start.t_s + 1e-6) {
             EXPECT_LT((traj.evaluate(tb - 1e-9, d) - traj.evaluate(tb + 1e-9, d)).norm(), 1e-4) << d;
+          }
         }
         for (int k = 0; k <= 200; ++k) {
           const double t = tb + (plan.backup.t_end() - tb) * k / 200.0;

@@ -38,6 +38,12 @@ struct JointBackupProblem {
   HPolytope polytope;
 };
 
+// The problem of SUPER's backup on `exploratory` over [t0, te] in `polytope`, starting from SUPER's
+// heuristic: branch time max((t0 + te) / 2, te - |v(te)| / amax), duration te - that, rest point
+// p(te) (generateBackupTrajectory's heu_ts, heu_dur, heu_p).
+JointBackupProblem SupersBackupProblem(const PiecewisePolynomial& exploratory, double t0_s, double te_s,
+                                       const HPolytope& polytope, double max_accel_mps2);
+
 // SUPER's L-BFGS run of the backup (backup_traj_optimizer_s4.cpp's lbfgs_params): liblbfgs, the
 // lineage of SUPER's own lbfgs.hpp (NLopt's LD_LBFGS stopped at its first line search on every
 // backup problem of three 30-obstacle super-5 trials, LBFGS++ on nearly all), past 3, delta 1e-6
