@@ -163,9 +163,9 @@ void BM_SuperJointBackup(benchmark::State& state) {
   const double amax = planner.options().max_accel_mps2;
   const super::JointBackupProblem pr = super::SupersBackupProblem(plan.exploratory, t0, te, plan.backup_polytope, amax);
   super::JointBackupOptions o;
-  o.max_speed_mps = planner.options().max_speed_mps;
-  o.max_accel_mps2 = amax;
-  o.attitude = super::SuperAttitudeLimits(planner.options());
+  o.penalties.max_speed_mps = planner.options().max_speed_mps;
+  o.penalties.max_accel_mps2 = amax;
+  o.penalties.attitude = super::SuperAttitudeLimits(planner.options());
   int evaluations = 0;
   for (auto _ : state) {
     const super::JointBackupResult b = super::OptimizeJointBackup(pr, o);

@@ -10,19 +10,10 @@
 #include "spot/minco/lbfgs.hpp"
 #include "spot/minco/minco.hpp"
 #include "spot/minco/penalty.hpp"
+#include "spot/super/sampled_penalties.hpp"
 
 namespace spot::super {
 namespace {
-
-// GCOPTER's map of an unconstrained tau to a duration T > 0 (C1 at tau = 0, T(0) = 1), its
-// inverse and its derivative.
-double TauToT(double tau) { return tau > 0.0 ? (0.5 * tau + 1.0) * tau + 1.0 : 1.0 / ((0.5 * tau - 1.0) * tau + 1.0); }
-double TToTau(double t) { return t > 1.0 ? std::sqrt(2.0 * t - 1.0) - 1.0 : 1.0 - std::sqrt(2.0 / t - 1.0); }
-double DTDTau(double tau) {
-  if (tau > 0.0) return tau + 1.0;
-  const double den = (0.5 * tau - 1.0) * tau + 1.0;
-  return (1.0 - tau) / (den * den);
-}
 
 // SUPER's map of an unconstrained sigma to ts in [lo, hi]: ts = mid + half sin(sigma).
 struct Interval {
@@ -34,27 +25,16 @@ struct Interval {
 };
 
 using Snap = Minco<4>;
-// The polytope's faces with unit normals, (a_x, a_y, a_z, b) contiguous, 1 + max |b| over them, and
-// (optionally) the samples' inactive balls of the run (penalty.hpp).
+// The polytope's unit faces and (optionally) the nodes' inactive balls of the run (penalty.hpp).
 struct Faces {
-  std::vector<Eigen::Vector4d> rows;
-  double scale = 1.0;
+  UnitFaces unit;
   std::vector<InactiveBall>* inactive = nullptr;
 };
-Faces UnitFaces(const HPolytope& p) {
-  const HPolytope u = p.normalized();
-  Faces out;
-  out.rows.resize(static_cast<std::size_t>(u.num_faces()));
-  for (int h = 0; h < u.num_faces(); ++h) {
-    out.rows[h] = Eigen::Vector4d(u.A(h, 0), u.A(h, 1), u.A(h, 2), u.b(h));
-    out.scale = std::max(out.scale, 1.0 + std::abs(u.b(h)));
-  }
-  return out;
-}
 
 struct Evaluation {
   double cost = 0.0;
   double max_face_violation = -std::numeric_limits<double>::infinity();
+  PenaltyPeaks peaks;
   bool ok = false;
 };
 
@@ -78,92 +58,15 @@ Evaluation Evaluate(const JointBackupProblem& pr, const JointBackupOptions& o, c
   if (!minco->set_parameters(inner, times)) return ev;
 
   // The sampled penalties (constraintsFunctional): coefficient and duration gradients per piece.
-  const Eigen::MatrixX3d& c = minco->coeffs();
-  Eigen::MatrixX3d grad_c = Eigen::MatrixX3d::Zero(c.rows(), 3);
+  Eigen::MatrixX3d grad_c = Eigen::MatrixX3d::Zero(minco->coeffs().rows(), 3);
   Eigen::VectorXd grad_t = Eigen::VectorXd::Zero(n);
-  const double vmax2 = o.max_speed_mps * o.max_speed_mps, amax2 = o.max_accel_mps2 * o.max_accel_mps2;
-  const double mu = o.smoothing;
-  const int res = std::max(1, o.quadrature_per_piece);
   double cost = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Matrix<double, 8, 3> ci = c.block<8, 3>(8 * i, 0);
-    const double step = times(i) / res;
-    for (int j = 0; j <= res; ++j) {
-      const double s = j * step;
-      Eigen::Matrix<double, 8, 1> b0, b1, b2, b3, b4;
-      double pw[8];
-      pw[0] = 1.0;
-      for (int p = 1; p < 8; ++p) pw[p] = pw[p - 1] * s;
-      for (int p = 0; p < 8; ++p) {
-        b0(p) = pw[p];
-        b1(p) = p >= 1 ? p * pw[p - 1] : 0.0;
-        b2(p) = p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0;
-        b3(p) = p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0;
-        b4(p) = p >= 4 ? p * (p - 1) * (p - 2) * (p - 3) * pw[p - 4] : 0.0;
-      }
-      const Vec3 pos = ci.transpose() * b0, vel = ci.transpose() * b1, acc = ci.transpose() * b2,
-                 jer = ci.transpose() * b3, sna = ci.transpose() * b4;
-      Vec3 g_pos = Vec3::Zero(), g_vel = Vec3::Zero(), g_acc = Vec3::Zero();
-      double pena = 0.0, df = 0.0;
-      // Most faces are inactive: the penalty and its gradient vanish at viol <= 0. A sample whose
-      // faces are surely all inactive skips them (its maximum violation is then not tracked: the
-      // result's is computed without the balls).
-      InactiveBall* ball = faces.inactive ? &(*faces.inactive)[static_cast<std::size_t>(i * (res + 1) + j)] : nullptr;
-      if (!ball || !FacesSurelyInactive(*ball, faces.scale, pos)) {
-        double slack = std::numeric_limits<double>::infinity();
-        bool active = false;
-        for (const Eigen::Vector4d& face : faces.rows) {
-          const double viol = face[0] * pos[0] + face[1] * pos[1] + face[2] * pos[2] - face[3];
-          ev.max_face_violation = std::max(ev.max_face_violation, viol);
-          slack = std::min(slack, -viol);
-          if (viol > 0.0) {
-            pena += o.weight_corridor * SmoothedL1(viol, mu, &df);
-            g_pos += o.weight_corridor * df * face.head<3>();
-            active = true;
-          }
-        }
-        if (ball) {
-          ball->p = pos;
-          ball->slack = !active && std::isfinite(slack) ? slack : 0.0;
-        }
-      }
-      {
-        const double f = SmoothedL1(vel.squaredNorm() - vmax2, mu, &df);
-        pena += o.weight_speed * f;
-        g_vel += o.weight_speed * df * 2.0 * vel;
-      }
-      {
-        const double f = SmoothedL1(acc.squaredNorm() - amax2, mu, &df);
-        pena += o.weight_accel * f;
-        g_acc += o.weight_accel * df * 2.0 * acc;
-      }
-      Vec3 g_jer = Vec3::Zero();
-      if (o.attitude) {
-        const AttitudeLimits& lim = *o.attitude;
-        const AttitudeDemand d = DemandAt(acc, jer);
-        const double w2max = lim.max_body_rate_radps * lim.max_body_rate_radps;
-        const double mean = 0.5 * (lim.max_thrust_mps2 + lim.min_thrust_mps2);
-        const double radius = 0.5 * (lim.max_thrust_mps2 - lim.min_thrust_mps2);
-        double df_w = 0.0, df_t = 0.0;
-        const double f_w = SmoothedL1(d.body_rate_radps.squaredNorm() - w2max, mu, &df_w);
-        const double f_t =
-            SmoothedL1((d.thrust_mps2 - mean) * (d.thrust_mps2 - mean) - radius * radius, mu, &df_t);
-        if (df_w > 0.0 || df_t > 0.0 || f_w > 0.0 || f_t > 0.0) {
-          pena += o.weight_body_rate * f_w + o.weight_thrust * f_t;
-          DemandBackward(acc, jer, o.weight_body_rate * df_w * 2.0 * d.body_rate_radps,
-                         o.weight_thrust * df_t * 2.0 * (d.thrust_mps2 - mean), &g_acc, &g_jer);
-        }
-      }
-      const double node = (j == 0 || j == res) ? 0.5 : 1.0;
-      const double alpha = static_cast<double>(j) / res;
-      grad_c.block<8, 3>(8 * i, 0) += (b0 * g_pos.transpose() + b1 * g_vel.transpose() + b2 * g_acc.transpose() +
-                                      b3 * g_jer.transpose()) *
-                                     (node * step);
-      grad_t(i) += (g_pos.dot(vel) + g_vel.dot(acc) + g_acc.dot(jer) + g_jer.dot(sna)) * alpha * node * step +
-                   node * pena / res;
-      cost += node * step * pena;
-    }
-  }
+  const std::vector<const UnitFaces*> piece_faces(static_cast<std::size_t>(n), &faces.unit);
+  PenaltyPeaks peaks;
+  AddSampledPenalties(minco->coeffs(), times, piece_faces, nullptr, o.penalties, faces.inactive, &cost, &grad_c,
+                      &grad_t, &peaks);
+  ev.max_face_violation = peaks.face_m;
+  ev.peaks = peaks;
   cost += o.weight_time * total + o.weight_branch * (pr.te_s - ts);
   ev.cost = cost;
   ev.ok = std::isfinite(cost);
@@ -199,6 +102,22 @@ JointBackupProblem SupersBackupProblem(const PiecewisePolynomial& exploratory, d
   pr.initial_rest = exploratory.position(te_s);
   pr.polytope = polytope;
   return pr;
+}
+
+SampledPenaltyOptions SupersBackupPenalties() {
+  SampledPenaltyOptions p;
+  p.max_speed_mps = 5.0;
+  p.max_accel_mps2 = 5.0;
+  p.weight_corridor = 1e6;  // penna_pos
+  p.weight_speed = 1e5;     // penna_vel
+  p.weight_accel = 1e5;     // penna_acc
+  p.attitude = AttitudeLimits{};
+  p.weight_body_rate = 1e5;  // penna_omg
+  p.weight_thrust = 1e5;     // penna_thr
+  p.thrust_mass_kg = 1.0;   // in m/s^2 (SUPER: newtons of its flatness/mass 1.64, docs/baselines.md)
+  p.smoothing = 0.01;        // smooth_eps
+  p.quadrature_per_piece = 12;  // integral_reso
+  return p;
 }
 
 TrajOptOptions JointBackupSolverSettings() {
@@ -250,7 +169,7 @@ double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptio
     return std::numeric_limits<double>::quiet_NaN();
   Snap minco;
   const Evaluation ev =
-      Evaluate(problem, options, UnitFaces(problem.polytope), x.data(), grad ? grad->data() : nullptr, &minco);
+      Evaluate(problem, options, Faces{NormalizedFaces(problem.polytope)}, x.data(), grad ? grad->data() : nullptr, &minco);
   return ev.ok ? ev.cost : std::numeric_limits<double>::quiet_NaN();
 }
 
@@ -260,8 +179,8 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
     out.message = "degenerate backup problem";
     return out;
   }
-  Faces unit = UnitFaces(pr.polytope);
-  std::vector<InactiveBall> balls(static_cast<std::size_t>(o.pieces * (std::max(1, o.quadrature_per_piece) + 1)));
+  Faces unit{NormalizedFaces(pr.polytope)};
+  std::vector<InactiveBall> balls(static_cast<std::size_t>(o.pieces * (std::max(1, o.penalties.quadrature_per_piece) + 1)));
   unit.inactive = &balls;
   std::vector<double> x = InitialPoint(pr, o);
   Snap minco;

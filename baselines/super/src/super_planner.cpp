@@ -821,9 +821,9 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
   }
   const JointBackupProblem problem = SupersBackupProblem(exp, t0, samples.back().first, poly, o.max_accel_mps2);
   JointBackupOptions bo;
-  bo.max_speed_mps = o.max_speed_mps;
-  bo.max_accel_mps2 = o.max_accel_mps2;
-  bo.attitude = SuperAttitudeLimits(o);
+  bo.penalties.max_speed_mps = o.max_speed_mps;
+  bo.penalties.max_accel_mps2 = o.max_accel_mps2;
+  bo.penalties.attitude = SuperAttitudeLimits(o);
   const JointBackupResult r_opt = OptimizeJointBackup(problem, bo);
   if (work) *work += 1;
   if (!r_opt.ok) {
@@ -833,7 +833,7 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
   const PiecewisePolynomial& backup = r_opt.trajectory;
   // The hand-over checks of every backup, then the caps of exploratory + backup as one trajectory.
   const std::string refusal = BackupRefusal(backup, poly, backup.t_begin(), backup.duration(),
-                                            DynamicLimits{o.max_speed_mps, o.max_accel_mps2}, bo.attitude);
+                                            DynamicLimits{o.max_speed_mps, o.max_accel_mps2}, bo.penalties.attitude);
   if (!refusal.empty()) {
     *reason = refusal;
     return false;

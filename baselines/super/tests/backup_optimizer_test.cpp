@@ -35,10 +35,11 @@ TEST(SuperJointBackup, CostGradientMatchesCentralDifferences) {
   Rng rng(41);
   JointBackupOptions o;
   // Penalties of unit scale and a wide smoothing, so that differences resolve the kinks' blends.
-  o.weight_corridor = o.weight_speed = o.weight_accel = o.weight_body_rate = o.weight_thrust = 10.0;
+  o.penalties.weight_corridor = o.penalties.weight_speed = o.penalties.weight_accel = o.penalties.weight_body_rate =
+      o.penalties.weight_thrust = 10.0;
   o.weight_branch = 3.0;
   o.weight_time = 2.0;
-  o.smoothing = 0.5;
+  o.penalties.smoothing = 0.5;
   int active = 0;
   for (int trial = 0; trial < 12; ++trial) {
     const PiecewisePolynomial exp = Exploratory(rng, Vec3(0, 0, 1.5), Vec3(3.0, 0.5, 0.1), 2.0);
@@ -103,9 +104,9 @@ TEST(SuperJointBackup, TheOptimumBranchesLateAndComesToRestInsideWithinTheLimits
     peak_v = std::max(peak_v, b.velocity(t).norm());
     peak_a = std::max(peak_a, b.acceleration(t).norm());
   }
-  EXPECT_LE(peak_v, kHandOverTolerance * o.max_speed_mps);
-  EXPECT_LE(peak_a, kHandOverTolerance * o.max_accel_mps2);
-  EXPECT_TRUE(WithinAttitudeLimits(SampleAttitude(b, *o.attitude, 12), *o.attitude));
+  EXPECT_LE(peak_v, kHandOverTolerance * o.penalties.max_speed_mps);
+  EXPECT_LE(peak_a, kHandOverTolerance * o.penalties.max_accel_mps2);
+  EXPECT_TRUE(WithinAttitudeLimits(SampleAttitude(b, *o.penalties.attitude, 12), *o.penalties.attitude));
   // Late: after the heuristic's half-way point, and no later than a stop allows.
   const double xb = exp.position(r.branch_s).x();
   EXPECT_GT(xb, 1.5);

@@ -7,11 +7,12 @@
 // `pos_constraint_type` 1), and the branch time ts in [t0, te] (ts = mid + half sin(sigma)).
 // The head state is the exploratory trajectory's (p, v, a, j) at ts, the tail (rest point, 0, 0, 0).
 // Cost (no control effort: `block_energy_cost`):
-//   rho T + w_ts (te - ts) + sum over 12 + 1 trapezoidal samples per piece of
-//   w_pos sum_faces L1mu(a.p - b) + w_vel L1mu(|v|^2 - vmax^2) + w_acc L1mu(|a|^2 - amax^2),
-//   [+ w_omg L1mu(|w|^2 - w_max^2) + w_thr L1mu((thrust - mean)^2 - radius^2)],
-// L1mu the smoothed L1 of width 0.01 (penalty.hpp), w and thrust from flatness (attitude_limits.hpp,
-// which leaves out the rotor drag of SUPER's flatness map). The head state's gradient reaches ts
+//   rho T + w_ts (te - ts) + the sampled penalties on 12 + 1 nodes per piece (sampled_penalties.hpp:
+//   faces, speed, acceleration, body rate, thrust as a force), w and thrust from flatness
+//   (attitude_limits.hpp, which leaves out the rotor drag of SUPER's flatness map). The result
+//   must pass SUPER's node test (SupersNodeTestFailure: speed, acceleration, body rate, thrust;
+//   its face test never fires there) and a run whose line search failed is no result, as in
+//   SUPER (lbfgs_optimize's negative return). The head state's gradient reaches ts
 // through the exploratory trajectory's next derivative (MINCO's boundary gradient, minco.hpp).
 #pragma once
 
@@ -23,6 +24,7 @@
 #include "spot/core/piecewise_polynomial.hpp"
 #include "spot/minco/traj_opt.hpp"
 #include "spot/super/attitude_limits.hpp"
+#include "spot/super/sampled_penalties.hpp"
 
 namespace spot::super {
 
@@ -53,23 +55,18 @@ JointBackupProblem SupersBackupProblem(const PiecewisePolynomial& exploratory, d
 // at most 1 654).
 TrajOptOptions JointBackupSolverSettings();
 
+// SUPER's backup penalties (click_smooth_ros1.yaml `backup_traj` and `boundary`): corridor 1e6,
+// speed and acceleration 1e5 on 5 m/s and 5 m/s^2, body rate and thrust 1e5 on the attitude limits,
+// the thrust in m/s^2 (SUPER: in newtons of its 1.64 kg flatness/mass), smoothing 0.01, 12 nodes per piece.
+SampledPenaltyOptions SupersBackupPenalties();
+
 // Weights and limits (defaults: SUPER's click_smooth_ros1.yaml `backup_traj` and `boundary`).
 struct JointBackupOptions {
   int pieces = 2;                  // piece_num
-  double max_speed_mps = 5.0;      // boundary/max_vel
-  double max_accel_mps2 = 5.0;     // boundary/max_acc
   double weight_time = 1200.0;     // penna_t (rho)
   double weight_branch = 1e5;      // penna_ts
-  double weight_corridor = 1e6;    // penna_pos
-  double weight_speed = 1e5;       // penna_vel
-  double weight_accel = 1e5;       // penna_acc
-  // Body-rate and thrust penalties (penna_omg, penna_thr) on the limits of `attitude` (SUPER's
-  // boundary/max_omg, min_acc_thr, max_acc_thr); nullopt: none.
-  std::optional<AttitudeLimits> attitude = AttitudeLimits{};
-  double weight_body_rate = 1e5;   // penna_omg
-  double weight_thrust = 1e5;      // penna_thr
-  double smoothing = 0.01;         // smooth_eps
-  int quadrature_per_piece = 12;   // integral_reso
+  // The sampled penalties: limits (max_speed_mps, max_accel_mps2, attitude), weights, nodes.
+  SampledPenaltyOptions penalties = SupersBackupPenalties();
   // The shortest initial duration [s]: SUPER's heuristic duration |v(te)| / amax vanishes at rest,
   // where MINCO's system degenerates (our guard, not SUPER's).
   double min_initial_duration_s = 0.05;
@@ -90,6 +87,8 @@ struct JointBackupResult {
   // Largest face violation over the quadrature samples of the result [m] (SUPER logs none: its
   // `penalty_log(1)` is never updated).
   double max_corridor_violation_m = 0.0;
+  // The result's node peaks (all faces evaluated).
+  PenaltyPeaks peaks;
   std::string message;
 };
 

@@ -1,0 +1,157 @@
+// SUPER's sampled penalties (see the header).
+#include "spot/super/sampled_penalties.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace spot::super {
+
+double TauToT(double tau) { return tau > 0.0 ? (0.5 * tau + 1.0) * tau + 1.0 : 1.0 / ((0.5 * tau - 1.0) * tau + 1.0); }
+double TToTau(double t) { return t > 1.0 ? std::sqrt(2.0 * t - 1.0) - 1.0 : 1.0 - std::sqrt(2.0 / t - 1.0); }
+double DTDTau(double tau) {
+  if (tau > 0.0) return tau + 1.0;
+  const double den = (0.5 * tau - 1.0) * tau + 1.0;
+  return (1.0 - tau) / (den * den);
+}
+
+UnitFaces NormalizedFaces(const HPolytope& p) {
+  const HPolytope u = p.normalized();
+  UnitFaces out;
+  out.rows.resize(static_cast<std::size_t>(u.num_faces()));
+  for (int h = 0; h < u.num_faces(); ++h) {
+    out.rows[h] = Eigen::Vector4d(u.A(h, 0), u.A(h, 1), u.A(h, 2), u.b(h));
+    out.scale = std::max(out.scale, 1.0 + std::abs(u.b(h)));
+  }
+  return out;
+}
+
+void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times,
+                         const std::vector<const UnitFaces*>& faces, const Attractors* attract,
+                         const SampledPenaltyOptions& o, std::vector<InactiveBall>* balls, double* cost_out,
+                         Eigen::MatrixX3d* grad_c, Eigen::VectorXd* grad_t, PenaltyPeaks* peaks) {
+  const int n = static_cast<int>(times.size());
+  const double vmax2 = o.max_speed_mps * o.max_speed_mps, amax2 = o.max_accel_mps2 * o.max_accel_mps2;
+  const double mu = o.smoothing;
+  const int res = std::max(1, o.quadrature_per_piece);
+  const bool attracting = attract && o.weight_attract > 0.0;
+  PenaltyPeaks local;
+  PenaltyPeaks& pk = peaks ? *peaks : local;
+  double cost = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Matrix<double, 8, 3> ci = c.block<8, 3>(8 * i, 0);
+    const UnitFaces& piece_faces = *faces[static_cast<std::size_t>(i)];
+    const double step = times(i) / res;
+    for (int j = 0; j <= res; ++j) {
+      const double s = j * step;
+      Eigen::Matrix<double, 8, 1> b0, b1, b2, b3, b4;
+      double pw[8];
+      pw[0] = 1.0;
+      for (int p = 1; p < 8; ++p) pw[p] = pw[p - 1] * s;
+      for (int p = 0; p < 8; ++p) {
+        b0(p) = pw[p];
+        b1(p) = p >= 1 ? p * pw[p - 1] : 0.0;
+        b2(p) = p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0;
+        b3(p) = p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0;
+        b4(p) = p >= 4 ? p * (p - 1) * (p - 2) * (p - 3) * pw[p - 4] : 0.0;
+      }
+      const Vec3 pos = ci.transpose() * b0, vel = ci.transpose() * b1, acc = ci.transpose() * b2,
+                 jer = ci.transpose() * b3, sna = ci.transpose() * b4;
+      Vec3 g_pos = Vec3::Zero(), g_vel = Vec3::Zero(), g_acc = Vec3::Zero();
+      double pena = 0.0, df = 0.0;
+      // Most faces are inactive: the penalty and its gradient vanish at viol <= 0. A node whose
+      // faces are surely all inactive skips them (its face violation is then not in the peaks).
+      InactiveBall* ball = balls ? &(*balls)[static_cast<std::size_t>(i * (res + 1) + j)] : nullptr;
+      if (!ball || !FacesSurelyInactive(*ball, piece_faces.scale, pos)) {
+        double slack = std::numeric_limits<double>::infinity();
+        bool active = false;
+        for (const Eigen::Vector4d& face : piece_faces.rows) {
+          const double viol = face[0] * pos[0] + face[1] * pos[1] + face[2] * pos[2] - face[3];
+          pk.face_m = std::max(pk.face_m, viol);
+          slack = std::min(slack, -viol);
+          if (viol > 0.0) {
+            pena += o.weight_corridor * SmoothedL1(viol, mu, &df);
+            g_pos += o.weight_corridor * df * face.head<3>();
+            active = true;
+          }
+        }
+        if (ball) {
+          ball->p = pos;
+          ball->slack = !active && std::isfinite(slack) ? slack : 0.0;
+        }
+      }
+      // SUPER's attractors: the start node of every piece but the first is waypoint i - 1, the end
+      // node of every piece but the last is waypoint i (so each waypoint is drawn twice).
+      if (attracting && ((j == 0 && i != 0) || (j == res && i != n - 1))) {
+        const int w = j == res ? i : i - 1;
+        const Vec3 d = pos - attract->centers.col(w);
+        const double dead = attract->dead_m(w);
+        const double f = SmoothedL1(d.squaredNorm() - dead * dead, mu, &df);
+        pena += o.weight_attract * f;
+        g_pos += o.weight_attract * df * 2.0 * d;
+      }
+      {
+        const double v2 = vel.squaredNorm() - vmax2;
+        pk.speed2 = std::max(pk.speed2, v2);
+        const double f = SmoothedL1(v2, mu, &df);
+        pena += o.weight_speed * f;
+        g_vel += o.weight_speed * df * 2.0 * vel;
+      }
+      {
+        const double a2 = acc.squaredNorm() - amax2;
+        pk.accel2 = std::max(pk.accel2, a2);
+        const double f = SmoothedL1(a2, mu, &df);
+        pena += o.weight_accel * f;
+        g_acc += o.weight_accel * df * 2.0 * acc;
+      }
+      Vec3 g_jer = Vec3::Zero();
+      if (o.attitude) {
+        const AttitudeLimits& lim = *o.attitude;
+        const AttitudeDemand d = DemandAt(acc, jer);
+        const double w2max = lim.max_body_rate_radps * lim.max_body_rate_radps;
+        const double m = o.thrust_mass_kg;
+        const double mean = m * (0.5 * (lim.max_thrust_mps2 + lim.min_thrust_mps2));
+        const double radius = m * (0.5 * (lim.max_thrust_mps2 - lim.min_thrust_mps2));
+        const double force = m * d.thrust_mps2;
+        const double w2 = d.body_rate_radps.squaredNorm() - w2max;
+        const double t2 = (force - mean) * (force - mean) - radius * radius;
+        pk.body_rate2 = std::max(pk.body_rate2, w2);
+        pk.thrust2 = std::max(pk.thrust2, t2);
+        double df_w = 0.0, df_t = 0.0;
+        const double f_w = SmoothedL1(w2, mu, &df_w);
+        const double f_t = SmoothedL1(t2, mu, &df_t);
+        if (df_w > 0.0 || df_t > 0.0 || f_w > 0.0 || f_t > 0.0) {
+          pena += o.weight_body_rate * f_w + o.weight_thrust * f_t;
+          // d/d(thrust in m/s^2) of the force's penalty: the chain rule through f = m * thrust.
+          DemandBackward(acc, jer, o.weight_body_rate * df_w * 2.0 * d.body_rate_radps,
+                         o.weight_thrust * df_t * 2.0 * (force - mean) * m, &g_acc, &g_jer);
+        }
+      }
+      const double node = (j == 0 || j == res) ? 0.5 : 1.0;
+      const double alpha = static_cast<double>(j) / res;
+      grad_c->block<8, 3>(8 * i, 0) += (b0 * g_pos.transpose() + b1 * g_vel.transpose() + b2 * g_acc.transpose() +
+                                       b3 * g_jer.transpose()) *
+                                      (node * step);
+      (*grad_t)(i) += (g_pos.dot(vel) + g_vel.dot(acc) + g_acc.dot(jer) + g_jer.dot(sna)) * alpha * node * step +
+                      node * pena / res;
+      cost += node * step * pena;
+    }
+  }
+  *cost_out += cost;
+}
+
+std::string SupersNodeTestFailure(const PenaltyPeaks& pk, const SampledPenaltyOptions& o, bool check_face,
+                                  bool check_speed, double margin) {
+  if (check_face && o.weight_corridor > 0.0 && pk.face_m > 0.2) return "corridor violation " + std::to_string(pk.face_m) + " m";
+  if (check_speed && o.weight_speed > 0.0 && pk.speed2 > o.max_speed_mps * margin)
+    return "speed " + std::to_string(std::sqrt(std::max(0.0, pk.speed2 + o.max_speed_mps * o.max_speed_mps))) + " m/s";
+  if (o.weight_accel > 0.0 && pk.accel2 > o.max_accel_mps2 * margin)
+    return "acceleration " + std::to_string(std::sqrt(std::max(0.0, pk.accel2 + o.max_accel_mps2 * o.max_accel_mps2))) +
+           " m/s^2";
+  if (o.attitude && o.weight_body_rate > 0.0 && pk.body_rate2 > o.attitude->max_body_rate_radps * margin)
+    return "body rate above " + std::to_string(o.attitude->max_body_rate_radps) + " rad/s";
+  if (o.attitude && o.weight_thrust > 0.0 && pk.thrust2 > o.max_accel_mps2 * margin) return "thrust out of its interval";
+  return "";
+}
+
+}  // namespace spot::super
