@@ -114,20 +114,21 @@ SampledPenaltyOptions SupersBackupPenalties() {
   p.attitude = AttitudeLimits{};
   p.weight_body_rate = 1e5;  // penna_omg
   p.weight_thrust = 1e5;     // penna_thr
-  p.thrust_mass_kg = 1.0;   // in m/s^2 (SUPER: newtons of its flatness/mass 1.64, docs/baselines.md)
+  p.thrust_mass_kg = 1.64;   // flatness/mass: SUPER's thrust is a force
   p.smoothing = 0.01;        // smooth_eps
   p.quadrature_per_piece = 12;  // integral_reso
   return p;
 }
 
-TrajOptOptions JointBackupSolverSettings() {
-  TrajOptOptions s;
-  s.backend = LbfgsBackend::kLiblbfgs;
-  s.lbfgs_memory = 16;
-  s.lbfgs_past = 3;
-  s.relative_tolerance = 1e-6;
-  s.max_evaluations = 2000;
-  return s;
+TrajOptOptions JointBackupSolverSettings() { return SupersLbfgsSettings(16, 1e-6, 2000); }
+
+JointBackupOptions LegacyJointBackupOptions() {
+  JointBackupOptions o;
+  o.penalties.thrust_mass_kg = 1.0;
+  o.solver.backend = LbfgsBackend::kLiblbfgs;
+  o.solver.lbfgs_bracketing = false;
+  o.supers_acceptance = false;
+  return o;
 }
 
 int JointBackupDimension(const JointBackupOptions& options) { return 2 + 3 * options.pieces; }
@@ -195,9 +196,11 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
   };
   const lbfgs::Outcome run = lbfgs::Minimize(o.solver.backend, o.solver, f, &x);
   out.evaluations = evaluations;
-  // A run the backend ended early (line search) still returns its best point; the planner's
-  // hand-over checks decide whether that is a backup.
-  if (run.stop == lbfgs::Stop::kFailed) out.message = "L-BFGS stopped early (code " + std::to_string(run.code) + ")";
+  // A run whose line search failed is no backup (SUPER: lbfgs_optimize's negative return).
+  if (run.stop == lbfgs::Stop::kFailed) {
+    out.message = "L-BFGS failed (code " + std::to_string(run.code) + ")";
+    if (o.supers_acceptance) return out;
+  }
   // The trajectory of the returned point (the last evaluation may have been another one), every
   // face evaluated.
   unit.inactive = nullptr;
@@ -211,6 +214,15 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
   out.duration_s = TauToT(x[0]);
   out.cost = ev.cost;
   out.max_corridor_violation_m = ev.max_face_violation;
+  out.peaks = ev.peaks;
+  // SUPER's node test (its face test never fires there: penalty_log(1) is not updated).
+  const std::string refusal = o.supers_acceptance ? SupersNodeTestFailure(ev.peaks, o.penalties, /*check_face=*/false,
+                                                                         /*check_speed=*/true)
+                                                 : std::string();
+  if (!refusal.empty()) {
+    out.message = "SUPER's node test: " + refusal;
+    return out;
+  }
   out.trajectory = minco.trajectory(out.branch_s);
   out.ok = true;
   return out;

@@ -140,6 +140,17 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
   *cost_out += cost;
 }
 
+TrajOptOptions SupersLbfgsSettings(int memory, double relative_tolerance, int max_evaluations) {
+  TrajOptOptions s;
+  s.backend = LbfgsBackend::kLbfgspp;
+  s.lbfgs_bracketing = true;
+  s.lbfgs_memory = memory;
+  s.lbfgs_past = 3;
+  s.relative_tolerance = relative_tolerance;
+  s.max_evaluations = max_evaluations;
+  return s;
+}
+
 std::string SupersNodeTestFailure(const PenaltyPeaks& pk, const SampledPenaltyOptions& o, bool check_face,
                                   bool check_speed, double margin) {
   if (check_face && o.weight_corridor > 0.0 && pk.face_m > 0.2) return "corridor violation " + std::to_string(pk.face_m) + " m";

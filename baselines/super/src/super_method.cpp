@@ -28,7 +28,11 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
            "path starts with the clear part of the last committed trajectory; A* searches the rest")
       .add("joint_backup", &SuperOptions::joint_backup,
            "SUPER's backup: branch time, duration and rest point optimised at once in one polytope (false: our branch-point scan)")
-      .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend of the exploratory trajectory (and of the branch-point scan's backups): nlopt, liblbfgs or lbfgspp");
+      .add("free_durations", &SuperOptions::free_durations,
+           "SUPER's exploratory optimiser: durations and waypoints at once with its attractors (false: fixed durations, re-timed in rounds)")
+      .add("supers_backup", &SuperOptions::supers_backup,
+           "SUPER's backup acceptance: thrust in newtons, its line search, a failed line search or its node test refuses (false: the results' backup)")
+      .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend of the re-timed exploratory trajectory (free_durations false) and of the branch-point scan's backups: nlopt, liblbfgs or lbfgspp");
   SuperOptions d = defaults;
   d.name = labels.name;
   MethodDescriptor out = DescribeMethod(

@@ -23,6 +23,7 @@
 #include "spot/minco/traj_opt.hpp"
 #include "spot/super/attitude_limits.hpp"
 #include "spot/super/backup_optimizer.hpp"
+#include "spot/super/exploratory_optimizer.hpp"
 
 namespace spot::super {
 namespace {
@@ -101,30 +102,67 @@ SuperOptions Super1Options() {
   return o;
 }
 
-std::vector<double> TrapezoidDurations(const std::vector<Vec3>& polyline, double v0_mps, double vmax_mps,
-                                       double amax_mps2) {
-  std::vector<double> lengths;
-  double total = 0.0;
-  for (std::size_t i = 1; i < polyline.size(); ++i) {
-    lengths.push_back((polyline[i] - polyline[i - 1]).norm());
-    total += lengths.back();
+namespace {
+// The trapezoidal speed profile of a path of length `total` flown from v0 to rest.
+struct TrapezoidProfile {
+  double total = 0.0, v0 = 0.0, vmax = 0.0, amax = 0.0;
+  double speed(double s) const {
+    const double up = std::sqrt(v0 * v0 + 2.0 * amax * s);
+    const double down = std::sqrt(2.0 * amax * std::max(0.0, total - s));
+    return std::max(1e-3, std::min({vmax, up, down}));
   }
-  const double v0 = std::min(std::abs(v0_mps), vmax_mps);
-  auto speed = [&](double s) {
-    const double up = std::sqrt(v0 * v0 + 2.0 * amax_mps2 * s);
-    const double down = std::sqrt(2.0 * amax_mps2 * std::max(0.0, total - s));
-    return std::max(1e-3, std::min({vmax_mps, up, down}));
-  };
-  std::vector<double> durations;
-  double s0 = 0.0;
-  constexpr int kSub = 24;
-  for (double len : lengths) {
+  // Time to fly [s0, s0 + len] (midpoint rule on kSub steps).
+  double time_over(double s0, double len) const {
+    constexpr int kSub = 24;
     double t = 0.0;
     for (int k = 0; k < kSub; ++k) t += (len / kSub) / speed(s0 + (k + 0.5) * len / kSub);
-    durations.push_back(std::max(t, 0.05));
+    return t;
+  }
+};
+TrapezoidProfile ProfileOf(const std::vector<Vec3>& polyline, double v0_mps, double vmax_mps, double amax_mps2) {
+  TrapezoidProfile p;
+  for (std::size_t i = 1; i < polyline.size(); ++i) p.total += (polyline[i] - polyline[i - 1]).norm();
+  p.v0 = std::min(std::abs(v0_mps), vmax_mps);
+  p.vmax = vmax_mps;
+  p.amax = amax_mps2;
+  return p;
+}
+}  // namespace
+
+std::vector<double> TrapezoidDurations(const std::vector<Vec3>& polyline, double v0_mps, double vmax_mps,
+                                       double amax_mps2) {
+  const TrapezoidProfile profile = ProfileOf(polyline, v0_mps, vmax_mps, amax_mps2);
+  std::vector<double> durations;
+  double s0 = 0.0;
+  for (std::size_t i = 1; i < polyline.size(); ++i) {
+    const double len = (polyline[i] - polyline[i - 1]).norm();
+    durations.push_back(std::max(profile.time_over(s0, len), 0.05));
     s0 += len;
   }
   return durations;
+}
+
+void GuideSamples(const std::vector<Vec3>& polyline, double v0_mps, double vmax_mps, double amax_mps2,
+                  double spacing_m, std::vector<Vec3>* points, std::vector<double>* stamps_s) {
+  points->clear();
+  stamps_s->clear();
+  if (polyline.empty()) return;
+  const TrapezoidProfile profile = ProfileOf(polyline, v0_mps, vmax_mps, amax_mps2);
+  points->push_back(polyline.front());
+  stamps_s->push_back(0.0);
+  double s0 = 0.0, t = 0.0;
+  for (std::size_t i = 1; i < polyline.size(); ++i) {
+    const Vec3 a = polyline[i - 1], b = polyline[i];
+    const double len = (b - a).norm();
+    const int steps = std::max(1, static_cast<int>(std::ceil(len / std::max(spacing_m, 1e-3))));
+    for (int k = 1; k <= steps; ++k) {
+      const double l = len / steps;
+      t += profile.time_over(s0 + (k - 1) * l, l);
+      points->push_back(a + (b - a) * (static_cast<double>(k) / steps));
+      stamps_s->push_back(t);
+    }
+    s0 += len;
+  }
 }
 
 PiecewisePolynomial TruncateAt(const PiecewisePolynomial& traj, double t_s) {
@@ -179,16 +217,28 @@ BackupStop StopOfAttempt(const State& branch, const HPolytope& polytope, double 
 }
 
 // The hand-over check of a backup, either kind: containment on 41 samples over [t0, t0 + span]
-// (at most kBackupContainment_m out of the polytope), the caps, and SUPER's attitude test on its
-// 12 quadrature intervals per piece (backup_traj_optimizer_s4.cpp). Empty when it passes, else why.
+// (at most kBackupContainment_m out of the polytope; with `from_branch`, or as far out as the
+// branch state it starts from, the rest point within kBackupContainment_m), the caps, and SUPER's
+// attitude test on its 12 quadrature intervals per piece (backup_traj_optimizer_s4.cpp). Empty
+// when it passes, else why. `from_branch` (SUPER's exploratory optimiser, SuperOptions::
+// free_durations): the branch state is the exploratory trajectory's, inside its own corridor and
+// committed up to there anyway, and the polytope is CIRI's around the chord from the start to the
+// seed, which a curved exploratory trajectory may leave by a few centimetres (SUPER's backup has
+// no face test at all).
 std::string BackupRefusal(const PiecewisePolynomial& backup, const HPolytope& polytope, double t0_s, double span_s,
-                          const DynamicLimits& caps, const std::optional<AttitudeLimits>& attitude) {
+                          const DynamicLimits& caps, const std::optional<AttitudeLimits>& attitude,
+                          bool from_branch) {
   double violation = -std::numeric_limits<double>::infinity();
   for (int k = 0; k <= 40; ++k)
     violation = std::max(violation, polytope.max_violation(backup.position(t0_s + span_s * k / 40.0)));
   FlyabilityRules rules;
   rules.caps = caps;
   rules.max_corridor_violation_m = kBackupContainment_m;
+  if (from_branch) {
+    const double at_rest = polytope.max_violation(backup.position(t0_s + span_s));
+    if (at_rest > kBackupContainment_m) return "backup at rest outside its polytope (" + std::to_string(at_rest) + " m)";
+    rules.max_corridor_violation_m = std::max(kBackupContainment_m, polytope.max_violation(backup.position(t0_s)));
+  }
   const FlyabilityCheck fly = CheckFlyable(backup, rules, true, violation);
   if (!fly.ok())
     return "backup above the caps or outside its polytope (" + std::to_string(violation) + " m, peaks " +
@@ -236,7 +286,7 @@ PiecewisePolynomial BackupAttempt(const State& branch, const HPolytope& polytope
   // A backup that brakes harder than the caps, leaves its polytope or fails SUPER's attitude test
   // is no backup.
   if (!BackupRefusal(r.trajectory, polytope, branch.t_s, total_s, DynamicLimits{max_speed_mps, max_accel_mps2},
-                     attitude)
+                     attitude, /*from_branch=*/false)
            .empty())
     return {};
   return r.trajectory;
@@ -538,6 +588,36 @@ bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, std
   return true;
 }
 
+// SUPER's exploratory optimiser (free_durations): one optimisation of durations and waypoints from
+// the guide's stamps, SUPER's acceptance, then the hand-over rules of every method.
+bool SupersExploratory(const SuperOptions& o, double resolution_m, const State& start, const std::vector<Vec3>& path,
+                       const Corridor& corridor, PiecewisePolynomial* out, std::string* reason, std::int64_t* work) {
+  ExploratoryProblem pr;
+  pr.start = start;
+  pr.goal = path.back();
+  pr.corridor = corridor;
+  GuideSamples(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2, resolution_m, &pr.guide_path,
+               &pr.guide_stamps_s);
+  ExploratoryOptions eo;
+  eo.penalties.max_speed_mps = o.max_speed_mps;
+  eo.penalties.max_accel_mps2 = o.max_accel_mps2;
+  eo.penalties.attitude = SuperAttitudeLimits(o);
+  ExploratoryResult r = OptimizeExploratory(pr, eo);
+  if (work) *work += r.evaluations;
+  if (!r.ok) {
+    *reason = "exploratory trajectory optimisation failed (" + r.message + ")";
+    return false;
+  }
+  const FlyabilityCheck fly = CheckFlyable(r.trajectory, SuperRules(o), true, r.peaks.face_m);
+  if (!fly.ok()) {
+    *reason = "exploratory trajectory refused at hand-over (peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " +
+              std::to_string(fly.peaks.accel_mps2) + " m/s^2, corridor " + std::to_string(r.peaks.face_m) + " m)";
+    return false;
+  }
+  *out = std::move(r.trajectory);
+  return true;
+}
+
 // Step 3b: the exploratory trajectory, minimum snap ending at rest at the path's end. The limits
 // are soft in the optimiser and the durations fixed: a result that fails the flyability check is
 // retried with longer durations (kRetimeRounds).
@@ -820,7 +900,7 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
     return false;
   }
   const JointBackupProblem problem = SupersBackupProblem(exp, t0, samples.back().first, poly, o.max_accel_mps2);
-  JointBackupOptions bo;
+  JointBackupOptions bo = o.supers_backup ? JointBackupOptions{} : LegacyJointBackupOptions();
   bo.penalties.max_speed_mps = o.max_speed_mps;
   bo.penalties.max_accel_mps2 = o.max_accel_mps2;
   bo.penalties.attitude = SuperAttitudeLimits(o);
@@ -833,7 +913,8 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
   const PiecewisePolynomial& backup = r_opt.trajectory;
   // The hand-over checks of every backup, then the caps of exploratory + backup as one trajectory.
   const std::string refusal = BackupRefusal(backup, poly, backup.t_begin(), backup.duration(),
-                                            DynamicLimits{o.max_speed_mps, o.max_accel_mps2}, bo.penalties.attitude);
+                                            DynamicLimits{o.max_speed_mps, o.max_accel_mps2}, bo.penalties.attitude,
+                                            /*from_branch=*/o.free_durations);
   if (!refusal.empty()) {
     *reason = refusal;
     return false;
@@ -869,7 +950,13 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   if (!SearchPath(map, options_, start, goal, plan.guide, bounds, map_version_, &astar_workspace_, &search_memo_, &plan.path,
                   &reason, work)) return fail();
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
-  if (!ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory, &reason, work))
+  const bool exploratory_ok =
+      options_.free_durations
+          ? SupersExploratory(options_, map.resolution(), start, plan.path, plan.exploratory_corridor, &plan.exploratory,
+                              &reason, work)
+          : ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory,
+                                  &reason, work);
+  if (!exploratory_ok)
     return fail();
   if (options_.joint_backup) {
     if (!CommitWithJointBackup(map, options_, co, start, &plan, &reason, work)) return fail();

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "central_difference.hpp"
 #include "spot/core/dynamic_limits.hpp"
 #include "spot/core/rng.hpp"
 #include "spot/super/attitude_limits.hpp"
@@ -51,12 +52,9 @@ TEST(SuperJointBackup, CostGradientMatchesCentralDifferences) {
     ASSERT_TRUE(std::isfinite(f));
     // Some penalty must be active, or the test would check the two linear terms only.
     if (f > o.weight_time * 5.0 + o.weight_branch * 1.0) ++active;
+    const auto cost = [&](const std::vector<double>& at) { return JointBackupCost(pr, o, at, nullptr); };
     for (std::size_t i = 0; i < x.size(); ++i) {
-      const double h = 1e-6;
-      std::vector<double> xp = x, xm = x;
-      xp[i] += h;
-      xm[i] -= h;
-      const double fd = (JointBackupCost(pr, o, xp, nullptr) - JointBackupCost(pr, o, xm, nullptr)) / (2 * h);
+      const double fd = CentralDifference(cost, x, i);
       EXPECT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "trial " << trial << " variable " << i;
     }
   }

@@ -193,14 +193,25 @@ Outcome MinimizeLbfgspp(const TrajOptOptions& s, const Objective& f, std::vector
   p.delta = s.relative_tolerance;
   p.max_iterations = 0;
   p.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_STRONG_WOLFE;
+  if (s.lbfgs_bracketing) {
+    // GCOPTER's lbfgs.hpp: weak Wolfe, 64 trials, min_step as SUPER sets it.
+    p.linesearch = LBFGSpp::LBFGS_LINESEARCH_BACKTRACKING_WOLFE;
+    p.max_linesearch = 64;
+    p.min_step = 1e-32;
+  }
   Eigen::VectorXd xv = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
   double fx = std::numeric_limits<double>::infinity();
   Outcome out;
   bool converged = false;
   try {
-    LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> solver(p);
     LbfgsppFunctor functor{&gate};
-    solver.minimize(functor, xv, fx);
+    if (s.lbfgs_bracketing) {
+      LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBracketing> solver(p);
+      solver.minimize(functor, xv, fx);
+    } else {
+      LBFGSpp::LBFGSSolver<double, LBFGSpp::LineSearchBacktracking> solver(p);
+      solver.minimize(functor, xv, fx);
+    }
     converged = true;
     out.code = 0;
   } catch (const StopRequested&) {

@@ -46,18 +46,16 @@ struct JointBackupProblem {
 JointBackupProblem SupersBackupProblem(const PiecewisePolynomial& exploratory, double t0_s, double te_s,
                                        const HPolytope& polytope, double max_accel_mps2);
 
-// SUPER's L-BFGS run of the backup (backup_traj_optimizer_s4.cpp's lbfgs_params): liblbfgs, the
-// lineage of SUPER's own lbfgs.hpp (NLopt's LD_LBFGS stopped at its first line search on every
-// backup problem of three 30-obstacle super-5 trials, LBFGS++ on nearly all), past 3, delta 1e-6
-// (opt_accuracy), memory 16 where SUPER's is 256 (docs/baselines.md "SUPER's backup": the two-loop
-// over 256 pairs cost more than the 8-variable cost); SUPER's run has no cap, ours stops at 2 000
-// evaluations (uncapped, the 468 optimisations of six 30-obstacle super-5 trials took a median 515,
-// at most 1 654).
+// SUPER's L-BFGS run of the backup (backup_traj_optimizer_s4.cpp's lbfgs_params): the line search
+// of SUPER's lbfgs.hpp (Lewis-Overton weak Wolfe by bracketing: LBFGS++'s LineSearchBracketing,
+// TrajOptOptions::lbfgs_bracketing), past 3, delta 1e-6 (opt_accuracy), memory 16 where SUPER's is
+// 256 (docs/baselines.md "SUPER's backup": the two-loop over 256 pairs cost more than the
+// 8-variable cost); SUPER's run has no cap, ours stops at 2 000 evaluations.
 TrajOptOptions JointBackupSolverSettings();
 
 // SUPER's backup penalties (click_smooth_ros1.yaml `backup_traj` and `boundary`): corridor 1e6,
 // speed and acceleration 1e5 on 5 m/s and 5 m/s^2, body rate and thrust 1e5 on the attitude limits,
-// the thrust in m/s^2 (SUPER: in newtons of its 1.64 kg flatness/mass), smoothing 0.01, 12 nodes per piece.
+// the thrust in newtons of SUPER's 1.64 kg (flatness/mass), smoothing 0.01, 12 nodes per piece.
 SampledPenaltyOptions SupersBackupPenalties();
 
 // Weights and limits (defaults: SUPER's click_smooth_ros1.yaml `backup_traj` and `boundary`).
@@ -72,7 +70,17 @@ struct JointBackupOptions {
   double min_initial_duration_s = 0.05;
   // The L-BFGS run (JointBackupSolverSettings()).
   TrajOptOptions solver = JointBackupSolverSettings();
+  // SUPER's acceptance: a run whose line search failed is no backup, and the result must pass
+  // SUPER's node test (squared speed and acceleration, body rate, thrust). false: the returned
+  // point goes to the caller's checks whatever the line search did (LegacyJointBackupOptions).
+  bool supers_acceptance = true;
 };
+
+// The joint backup of the builds before SUPER's acceptance, thrust units and line search (the
+// results' default, SuperOptions::supers_backup false): the thrust penalised in m/s^2, liblbfgs'
+// backtracking weak-Wolfe search (memory 16, past 3, delta 1e-6, 2 000 evaluations), no node test,
+// a run its line search ended handed on (docs/baselines.md "SUPER's backup").
+JointBackupOptions LegacyJointBackupOptions();
 
 struct JointBackupResult {
   // False when the problem was degenerate or the optimiser failed; the trajectory is then empty.

@@ -22,6 +22,7 @@
 
 #include "spot/core/hpolytope.hpp"
 #include "spot/minco/penalty.hpp"
+#include "spot/minco/traj_opt.hpp"
 #include "spot/super/attitude_limits.hpp"
 
 namespace spot::super {
@@ -86,6 +87,11 @@ void AddSampledPenalties(const Eigen::MatrixX3d& coeffs, const Eigen::VectorXd& 
                          const std::vector<const UnitFaces*>& faces, const Attractors* attract,
                          const SampledPenaltyOptions& options, std::vector<InactiveBall>* balls, double* cost,
                          Eigen::MatrixX3d* grad_c, Eigen::VectorXd* grad_t, PenaltyPeaks* peaks);
+
+// The L-BFGS run of SUPER's optimisers (their lbfgs_params over its lbfgs.hpp): the Lewis-Overton
+// bracketing line search (LBFGS++, TrajOptOptions::lbfgs_bracketing), `past` 3, the given memory
+// and relative tolerance (opt_accuracy), and our cap on evaluations (SUPER's run has none).
+TrajOptOptions SupersLbfgsSettings(int memory, double relative_tolerance, int max_evaluations);
 
 // SUPER's acceptance test of an optimised trajectory on its node peaks (exp_traj_optimizer_s4.cpp
 // and backup_traj_optimizer_s4.cpp after lbfgs_optimize, margin its penna_margin): face > 0.2 m

@@ -117,6 +117,17 @@ struct SuperOptions {
   // of the branch time, duration and rest point in it. false: the branch-point scan (step 5 above,
   // up to 9 branch points x 4 stop times over the safe corridor; docs/baselines.md "SUPER's backup").
   bool joint_backup = true;
+  // SUPER's exploratory optimiser (its exp_traj_optimizer_s4.cpp, exploratory_optimizer.hpp): the
+  // durations and waypoints optimised at once, time-weighted, with SUPER's waypoint attractors and
+  // penalties, from the guide's time stamps. false: fixed trapezoid durations, re-timed in rounds
+  // of 1.3x when the result is above the caps (`optimizer` chooses its L-BFGS). Off by default:
+  // paired against the default on scenarios/paper.yaml it changed super-5's verdicts (slower,
+  // fewer successes; docs/baselines.md "SUPER's exploratory trajectory").
+  bool free_durations = false;
+  // SUPER's joint backup as its code accepts it (JointBackupOptions' defaults: thrust in newtons,
+  // its lbfgs.hpp line search, a failed line search and SUPER's node test refuse the backup).
+  // false: LegacyJointBackupOptions, the results' backup (docs/baselines.md "SUPER's backup").
+  bool supers_backup = false;
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
@@ -230,6 +241,12 @@ std::optional<AttitudeLimits> SuperAttitudeLimits(const SuperOptions& options);
 // profile (limits vmax, amax), one per segment [s].
 std::vector<double> TrapezoidDurations(const std::vector<Vec3>& polyline, double v0_mps,
                                        double vmax_mps, double amax_mps2);
+
+// SUPER's guide for its exploratory optimiser: the polyline sampled every `spacing_m` (its vertices
+// kept) and the time of each sample from the start on the trapezoidal profile of
+// TrapezoidDurations (SUPER stamps its A* path by its point-mass allocator, simplePMTimeAllocator).
+void GuideSamples(const std::vector<Vec3>& polyline, double v0_mps, double vmax_mps, double amax_mps2,
+                  double spacing_m, std::vector<Vec3>* points, std::vector<double>* stamps_s);
 
 // `traj` truncated at t (pieces after t dropped, the piece holding t shortened); t inside its range.
 // The head is joined to the backup by spot::Concatenate (piecewise_polynomial.hpp).

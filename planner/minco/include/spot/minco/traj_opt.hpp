@@ -100,6 +100,12 @@ struct TrajOptOptions {
   // liblbfgs and LBFGS++ only: the relative-decrease test compares the cost with the one this many
   // iterations back (their `past`; GCOPTER's and SUPER's lbfgs.hpp use 3, our corridor optimiser 1).
   int lbfgs_past = 1;
+  // LBFGS++ only: the line search of GCOPTER's and SUPER's lbfgs.hpp (Lewis and Overton's weak
+  // Wolfe search: expand the step by 2 until the conditions bracket it, then bisect; at most 64
+  // trials, smallest step 1e-32), LBFGS++'s LineSearchBracketing, instead of its backtracking
+  // strong-Wolfe search. liblbfgs' backtracking Wolfe search does not keep a bracket: on SUPER's
+  // stiff penalties (weight 5e6, smoothing 0.01) it alternates halving and 2.1x until it gives up.
+  bool lbfgs_bracketing = false;
   // The L-BFGS implementation (see LbfgsBackend).
   LbfgsBackend backend = LbfgsBackend::kNlopt;
   // Optional observer of every call (tools that record problems); empty: none. Never changes the

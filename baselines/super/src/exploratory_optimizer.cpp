@@ -1,0 +1,222 @@
+// SUPER's exploratory optimiser: the cost of exp_traj_optimizer_s4.cpp (costFunctional and
+// constraintsFunctional) with SUPER's exploratory configuration, over MINCO minimum snap (s = 4)
+// and our L-BFGS layer (spot/minco/lbfgs.hpp). Variable layout: x = [tau_1 .. tau_N, q_1 .. q_{N-1}].
+#include "spot/super/exploratory_optimizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "spot/corridor/ellipsoid.hpp"
+#include "spot/minco/lbfgs.hpp"
+#include "spot/minco/minco.hpp"
+
+namespace spot::super {
+namespace {
+
+using Snap = Minco<4>;
+
+// What one problem needs at every evaluation: the pieces' unit faces, the attractors, the
+// boundary states.
+struct Prepared {
+  std::vector<UnitFaces> faces;
+  std::vector<const UnitFaces*> piece_faces;
+  Attractors attract;
+  Snap::Boundary head = Snap::Boundary::Zero();
+  Snap::Boundary tail = Snap::Boundary::Zero();
+  int pieces = 0;
+};
+
+bool Prepare(const ExploratoryProblem& pr, Prepared* out) {
+  if (!ExploratoryWellPosed(pr) || !ExploratoryAttractors(pr.corridor, &out->attract)) return false;
+  out->pieces = static_cast<int>(pr.corridor.size());
+  out->faces.clear();
+  for (const HPolytope& p : pr.corridor) out->faces.push_back(NormalizedFaces(p));
+  out->piece_faces.clear();
+  for (const UnitFaces& f : out->faces) out->piece_faces.push_back(&f);
+  out->head.col(0) = pr.start.p;
+  out->head.col(1) = pr.start.v;
+  out->head.col(2) = pr.start.a;
+  out->head.col(3) = pr.start.j;
+  out->tail = Snap::Boundary::Zero();
+  out->tail.col(0) = pr.goal;
+  return true;
+}
+
+struct Evaluation {
+  double cost = 0.0;
+  PenaltyPeaks peaks;
+  bool ok = false;
+};
+
+// The cost at x; with grad, its gradient. `minco` holds the trajectory of x afterwards.
+Evaluation Evaluate(const Prepared& pp, const ExploratoryOptions& o, std::vector<InactiveBall>* balls,
+                    const double* x, double* grad, Snap* minco) {
+  Evaluation ev;
+  const int n = pp.pieces;
+  Eigen::VectorXd times(n);
+  for (int i = 0; i < n; ++i) times(i) = TauToT(x[i]);
+  Eigen::Matrix3Xd inner(3, n - 1);
+  for (int i = 0; i + 1 < n; ++i) inner.col(i) = Vec3(x[n + 3 * i], x[n + 3 * i + 1], x[n + 3 * i + 2]);
+  minco->set_conditions(pp.head, pp.tail, n);
+  if (!minco->set_parameters(inner, times)) return ev;
+  Eigen::MatrixX3d grad_c = Eigen::MatrixX3d::Zero(minco->coeffs().rows(), 3);
+  Eigen::VectorXd grad_t = Eigen::VectorXd::Zero(n);
+  double cost = 0.0;
+  if (o.weight_energy > 0.0) {
+    cost = o.weight_energy * minco->energy();
+    minco->add_energy_grad_coeffs(&grad_c);
+    minco->add_energy_grad_durations(&grad_t);
+    if (o.weight_energy != 1.0) {
+      grad_c *= o.weight_energy;
+      grad_t *= o.weight_energy;
+    }
+  }
+  AddSampledPenalties(minco->coeffs(), times, pp.piece_faces, &pp.attract, o.penalties, balls, &cost, &grad_c, &grad_t,
+                      &ev.peaks);
+  cost += o.weight_time * times.sum();
+  ev.cost = cost;
+  ev.ok = std::isfinite(cost);
+  if (!grad) return ev;
+  Eigen::Matrix3Xd grad_inner;
+  Eigen::VectorXd grad_times;
+  minco->propagate_grad(grad_c, grad_t, &grad_inner, &grad_times);
+  for (int i = 0; i < n; ++i) grad[i] = (grad_times(i) + o.weight_time) * DTDTau(x[i]);
+  for (int i = 0; i + 1 < n; ++i)
+    for (int k = 0; k < 3; ++k) grad[n + 3 * i + k] = grad_inner(k, i);
+  return ev;
+}
+
+std::vector<double> InitialPoint(const ExploratoryProblem& pr, const Prepared& pp, const ExploratoryOptions& o) {
+  const int n = pp.pieces;
+  std::vector<double> x(static_cast<std::size_t>(n + 3 * (n - 1)), 0.0);
+  // processCorridorWithGuideTraj: each attractor takes the stamp of the guide point nearest it.
+  std::vector<double> stamps(static_cast<std::size_t>(n + 1), 0.0);
+  stamps.back() = pr.guide_stamps_s.back();
+  for (int w = 0; w + 1 < n; ++w) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t g = 0; g < pr.guide_path.size(); ++g) {
+      const double d = (pr.guide_path[g] - pp.attract.centers.col(w)).norm();
+      if (d < best) {
+        best = d;
+        stamps[static_cast<std::size_t>(w + 1)] = pr.guide_stamps_s[g];
+      }
+    }
+    for (int k = 0; k < 3; ++k) x[static_cast<std::size_t>(n + 3 * w + k)] = pp.attract.centers(k, w);
+  }
+  for (int i = 0; i < n; ++i) {
+    const double t = std::max(o.min_initial_piece_s, stamps[static_cast<std::size_t>(i + 1)] - stamps[static_cast<std::size_t>(i)]);
+    x[static_cast<std::size_t>(i)] = TToTau(o.initial_time_scale * t);
+  }
+  return x;
+}
+
+}  // namespace
+
+SampledPenaltyOptions SupersExploratoryPenalties() {
+  SampledPenaltyOptions p;
+  p.max_speed_mps = 5.0;
+  p.max_accel_mps2 = 5.0;
+  p.weight_corridor = 5e6;  // penna_pos
+  p.weight_attract = 1e3;   // penna_attract
+  p.weight_speed = 5e5;     // penna_vel
+  p.weight_accel = 5e5;     // penna_acc
+  p.attitude = AttitudeLimits{};
+  p.weight_body_rate = 5e5;     // penna_omg
+  p.weight_thrust = 1e5;        // penna_thr
+  p.thrust_mass_kg = 1.64;      // flatness/mass
+  p.smoothing = 0.01;           // smooth_eps
+  p.quadrature_per_piece = 15;  // integral_reso
+  return p;
+}
+
+TrajOptOptions ExploratorySolverSettings() { return SupersLbfgsSettings(256, 5e-6, 3000); }
+
+bool ExploratoryAttractors(const Corridor& corridor, Attractors* out) {
+  const int n = static_cast<int>(corridor.size());
+  if (n < 1) return false;
+  out->centers.resize(3, n - 1);
+  out->dead_m.resize(n - 1);
+  for (int i = 0; i + 1 < n; ++i) {
+    HPolytope both = corridor[static_cast<std::size_t>(i)];
+    const HPolytope& next = corridor[static_cast<std::size_t>(i + 1)];
+    for (int h = 0; h < next.num_faces(); ++h) both.add_halfspace(next.A.row(h).transpose(), next.b(h));
+    const ChebyshevResult c = ChebyshevCenter(both);
+    if (c.status == MvieStatus::kEmptyPolytope || c.status == MvieStatus::kUnbounded ||
+        c.status == MvieStatus::kNumericalFailure || !(c.radius_m > 0.0) || !c.center.allFinite())
+      return false;
+    out->centers.col(i) = c.center;
+    out->dead_m(i) = 0.5 * c.radius_m;
+  }
+  return true;
+}
+
+bool ExploratoryWellPosed(const ExploratoryProblem& pr) {
+  if (pr.corridor.empty() || pr.guide_path.size() < 2 || pr.guide_path.size() != pr.guide_stamps_s.size())
+    return false;
+  for (const HPolytope& p : pr.corridor)
+    if (p.normalized().num_faces() == 0) return false;
+  return pr.start.p.allFinite() && pr.start.v.allFinite() && pr.start.a.allFinite() && pr.start.j.allFinite() &&
+         pr.goal.allFinite() && std::isfinite(pr.guide_stamps_s.back());
+}
+
+std::vector<double> ExploratoryInitialPoint(const ExploratoryProblem& pr, const ExploratoryOptions& o) {
+  Prepared pp;
+  if (!Prepare(pr, &pp)) return {};
+  return InitialPoint(pr, pp, o);
+}
+
+double ExploratoryCost(const ExploratoryProblem& pr, const ExploratoryOptions& o, const std::vector<double>& x,
+                       std::vector<double>* grad) {
+  if (grad) grad->assign(x.size(), 0.0);
+  Prepared pp;
+  if (!Prepare(pr, &pp) || x.size() != static_cast<std::size_t>(pp.pieces + 3 * (pp.pieces - 1)))
+    return std::numeric_limits<double>::quiet_NaN();
+  Snap minco;
+  const Evaluation ev = Evaluate(pp, o, nullptr, x.data(), grad ? grad->data() : nullptr, &minco);
+  return ev.ok ? ev.cost : std::numeric_limits<double>::quiet_NaN();
+}
+
+ExploratoryResult OptimizeExploratory(const ExploratoryProblem& pr, const ExploratoryOptions& o) {
+  ExploratoryResult out;
+  Prepared pp;
+  if (!Prepare(pr, &pp)) {
+    out.message = "degenerate exploratory problem (or two polytopes that do not overlap)";
+    return out;
+  }
+  std::vector<double> x = InitialPoint(pr, pp, o);
+  std::vector<InactiveBall> balls(
+      static_cast<std::size_t>(pp.pieces * (std::max(1, o.penalties.quadrature_per_piece) + 1)));
+  Snap minco;
+  int evaluations = 0;
+  const lbfgs::Objective f = [&](const double* xv, double* g) {
+    ++evaluations;
+    const Evaluation ev = Evaluate(pp, o, &balls, xv, g, &minco);
+    if (ev.ok) return ev.cost;
+    if (g) std::fill(g, g + x.size(), 0.0);
+    return std::numeric_limits<double>::infinity();
+  };
+  const lbfgs::Outcome run = lbfgs::Minimize(o.solver.backend, o.solver, f, &x);
+  out.evaluations = evaluations;
+  if (run.stop == lbfgs::Stop::kFailed) {
+    out.message = "L-BFGS failed (code " + std::to_string(run.code) + ")";
+    return out;
+  }
+  const Evaluation ev = Evaluate(pp, o, nullptr, x.data(), nullptr, &minco);
+  if (!ev.ok) {
+    out.message = "non-finite cost at the result";
+    return out;
+  }
+  out.cost = ev.cost;
+  out.peaks = ev.peaks;
+  const std::string refusal = SupersNodeTestFailure(ev.peaks, o.penalties, /*check_face=*/true, /*check_speed=*/false);
+  if (!refusal.empty()) {
+    out.message = "SUPER's node test: " + refusal;
+    return out;
+  }
+  out.trajectory = minco.trajectory(pr.start.t_s);
+  out.ok = true;
+  return out;
+}
+
+}  // namespace spot::super
