@@ -2,15 +2,21 @@
 //
 // Why this layout: Alg. 2 is called for every tree node and every edge sample, so a query must be a
 // handful of array reads. Per bin the points are counting-sorted by cell in (x, y, z) order. A
-// dense bin keeps, for every cell around it, the list of its non-empty neighbour cells, so a query
-// reads its candidates from one list (clipping 9 columns and testing 27 cells for emptiness was a
-// third of a query's instructions). The search radius starts at the cell size (anything farther is
-// reported as "at least c" anyway); the cells are scanned nearest bounding box first, so the best
-// distance drops early and the cell and chunk box tests (SSE2, x and y in one register) prune most
-// of them. A chunk (8 points) is one cache line: box and point indices.
-// Positions are recomputed as p + v * dt rather than stored per bin: per-bin SoA doubles (tried:
-// 1 490 instead of 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and
-// random queries over all bins got slower (945 against 683 ns CPU, loaded machine), not faster.
+// dense bin keeps, for every cell around it, a 27-bit word of its non-empty neighbour cells, so a
+// query finds its candidates in one read (clipping 9 columns and testing 27 cells for emptiness
+// was a third of a query's instructions). The search radius starts at the cell size (anything
+// farther is reported as "at least c" anyway). The query's own cell is scanned first; its best
+// distance then excludes most neighbours by q's distance to the shared face, edge or corner alone,
+// and the rest by their boxes (the earlier layout sorted all of them, up to 26 box tests and an
+// insertion sort per query). A cell is one record: float boxes of its chunks of 8 points (four to
+// an SSE register) and the points as floats relative to the bin's centre. The nearest chunk box
+// goes first, then the chunks within the best distance; in a chunk the float-nearest point's exact
+// distance tightens the threshold, so that only the points within float resolution of the best
+// get the exact double distance (about 1.5 per query instead of 15 for a one-pass screen).
+// Positions are recomputed as p + v * dt for those: per-bin SoA doubles (tried: 1 490 instead of
+// 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and random queries over
+// all bins got slower (945 against 683 ns CPU, loaded machine), not faster; floats screen, and the
+// one shared (p, v) array decides.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -233,17 +239,15 @@ StGridHit StHashGrid::scan_all(const Vec3& q, int k, double radius) const {
 
 int StHashGrid::num_built_bins() const {
   int c = 0;
-  for (const Bin& b : bins_) c += b.cell_start.empty() ? 0 : 1;
+  for (const Bin& b : bins_) c += b.cell_boxes.empty() ? 0 : 1;
   return c;
 }
 
 std::size_t StHashGrid::built_bin_bytes() const {
   std::size_t bytes = 0;
   for (const Bin& b : bins_) {
-    bytes += b.chunks.capacity() * sizeof(Chunk) +
-             b.cell_boxes.capacity() * sizeof(CellBox) + b.cell_start.capacity() * sizeof(std::uint32_t) +
-             b.keys.capacity() * sizeof(std::int64_t) +
-             (b.near_start.capacity() + b.near_cells.capacity()) * sizeof(std::uint32_t);
+    bytes += b.num_units * sizeof(Unit) + b.cell_boxes.capacity() * sizeof(CellBox) +
+             b.keys.capacity() * sizeof(std::int64_t) + b.occupancy.capacity() * sizeof(std::uint32_t);
   }
   return bytes;
 }
@@ -344,38 +348,132 @@ void MortonSortCell(const std::uint8_t* morton, std::uint32_t a0, std::uint32_t 
   std::copy(scratch, scratch + (a1 - a0), order + a0);
 }
 
-// Fills b->near_start / near_cells (see the Bin comment) from b->lo, b->n and b->cell_start:
-// every non-empty cell is entered into the lists of the 27 grown cells around it (a counting pass,
-// then a filling pass), so the cost follows the occupied cells, not the table (most of a bin's
-// table is empty space: filling every grown cell's list by looking at its 27 cells cost 40 % of
-// the bin build). Each list is in table order, (x, y, z) lexicographic.
+// Fills b->occupancy and b->neighbour_offset (see the Bin comment) from b->n and b->cell_boxes:
+// every non-empty cell sets its bit in the 27 grown cells around it, so the cost follows the
+// table, not 27 times it. The bits are in (ox, oy, oz) lexicographic order, which is the table
+// order of the neighbours (the row-major index is lexicographic in (x, y, z)).
 template <class BinT>
-void BuildNearLists(BinT* b) {
+void BuildOccupancy(BinT* b) {
   const std::int64_t n0 = b->n[0], n1 = b->n[1], n2 = b->n[2];
   const std::int64_t g1 = n1 + 2, g2 = n2 + 2;
-  const std::size_t grown = static_cast<std::size_t>((n0 + 2) * g1 * g2);
-  std::vector<std::uint32_t> occupied;
-  for (std::size_t cell = 0; cell + 1 < b->cell_start.size(); ++cell) {
-    if (b->cell_start[cell] != b->cell_start[cell + 1]) occupied.push_back(static_cast<std::uint32_t>(cell));
-  }
-  b->near_start.assign(grown + 1, 0);
-  // Grown index of the table cell's own position is centre + offsets; the 27 neighbours are the
-  // 3 x 3 x 3 block of grown cells at (ix, iy, iz) .. (ix + 2, iy + 2, iz + 2).
-  auto for_block = [&](std::uint32_t cell, auto&& f) {
+  b->occupancy.assign(static_cast<std::size_t>((n0 + 2) * g1 * g2), 0);
+  for (int bit = 0; bit < 27; ++bit) b->neighbour_offset[bit] = (bit / 9 - 1) * n1 * n2 + (bit / 3 % 3 - 1) * n2 + (bit % 3 - 1);
+  for (std::int64_t cell = 0; cell < n0 * n1 * n2; ++cell) {
+    if (b->cell_boxes[static_cast<std::size_t>(cell)].count == 0) continue;
     const std::int64_t iz = cell % n2, iy = (cell / n2) % n1, ix = cell / (n2 * n1);
+    // The grown cell (x, y, z) sees this cell (grown (ix + 1, iy + 1, iz + 1)) at offset
+    // (ix + 1 - x, iy + 1 - y, iz + 1 - z).
     for (std::int64_t x = ix; x <= ix + 2; ++x) {
       for (std::int64_t y = iy; y <= iy + 2; ++y) {
-        const std::int64_t base = (x * g1 + y) * g2 + iz;
-        for (std::int64_t z = 0; z < 3; ++z) f(static_cast<std::size_t>(base + z));
+        for (std::int64_t z = iz; z <= iz + 2; ++z) {
+          const int bit = static_cast<int>(9 * (ix + 2 - x) + 3 * (iy + 2 - y) + (iz + 2 - z));
+          b->occupancy[static_cast<std::size_t>((x * g1 + y) * g2 + z)] |= 1u << bit;
+        }
       }
     }
-  };
-  for (const std::uint32_t cell : occupied) for_block(cell, [&](std::size_t g) { ++b->near_start[g + 1]; });
-  std::partial_sum(b->near_start.begin(), b->near_start.end(), b->near_start.begin());
-  b->near_cells.resize(b->near_start[grown]);
-  std::vector<std::uint32_t> fill(b->near_start.begin(), b->near_start.end() - 1);
-  for (const std::uint32_t cell : occupied) {
-    for_block(cell, [&](std::size_t g) { b->near_cells[fill[g]++] = cell; });
+  }
+}
+
+// A cell's record, in 16-byte units from its box's offset (ScanCell reads it):
+//   per group of 4 chunks (8 points each, the last one padded), 6 units: lo x[4], lo y[4],
+//           lo z[4], hi x[4], hi y[4], hi z[4] of the chunks' float boxes (exactly the min / max of
+//           their finite points' floats; padding chunks lo = +inf, hi = -inf)
+//   then per chunk, 8 units: two quads of x[4], y[4], z[4] (floats relative to the bin's origin;
+//           padding lanes +inf) and index[4] (as bits).
+constexpr std::uint32_t NumChunks(std::uint32_t count) { return (count + 7) / 8; }
+constexpr std::uint32_t NumGroups(std::uint32_t num_chunks) { return (num_chunks + 3) / 4; }
+constexpr std::uint32_t RecordUnits(std::uint32_t count) {
+  return 6 * NumGroups(NumChunks(count)) + 8 * NumChunks(count);
+}
+inline float AsFloat(std::uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof f);
+  return f;
+}
+inline std::uint32_t AsUint(float f) {
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+
+// Origin of a bin's float positions and the largest |coordinate - origin| of a finite coordinate
+// (an upper bound is enough: it only widens the screen's margin); +inf when that overflows (the
+// query then skips the float screen). Relative coordinates keep the floats' rounding error
+// proportional to the bin's extent, not to its distance from 0. Without a clamped cell the points'
+// cells bound them (a point of cell k lies within 2^-51 |k c| of [k c, (k + 1) c]), so the centre
+// of the cell range serves with no pass over the points; otherwise (points beyond +-2^20 cells or
+// not finite) the centre of the finite coordinates' range per axis.
+inline void FloatOrigin(const double* prop, std::size_t n, const std::int32_t* cell_lo, const std::int32_t* cell_hi,
+                        double c, double* origin, double* extent) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  *extent = 0.0;
+  bool clamped = false;
+  for (int a = 0; a < 3; ++a) clamped = clamped || cell_lo[a] <= -kCellLimit || cell_hi[a] >= kCellLimit;
+  if (!clamped) {
+    for (int a = 0; a < 3; ++a) {
+      origin[a] = 0.5 * (static_cast<double>(cell_lo[a]) + cell_hi[a] + 1.0) * c;
+      *extent = std::max(*extent, (0.5 * (static_cast<double>(cell_hi[a]) - cell_lo[a] + 1.0) * c) * (1.0 + 1e-9));
+    }
+    return;
+  }
+  double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const double x = prop[3 * i + a];
+      if (std::isfinite(x)) {
+        mn[a] = std::min(mn[a], x);
+        mx[a] = std::max(mx[a], x);
+      }
+    }
+  }
+  for (int a = 0; a < 3; ++a) {
+    origin[a] = mn[a] <= mx[a] ? 0.5 * mn[a] + 0.5 * mx[a] : 0.0;
+    if (mn[a] <= mx[a]) *extent = std::max({*extent, mx[a] - origin[a], origin[a] - mn[a]});
+  }
+  if (!std::isfinite(*extent)) *extent = kInf;
+}
+
+// The cell box and the record (layout above) of the points order[0, count) of one cell, in one
+// pass: the floats of the points, each chunk's box and the cell's box (the min / max of the
+// floats). NaN coordinates are skipped by both (a NaN never wins std::min / std::max against the
+// running value); an infinite one only widens a box (its point never wins). Box and Unit are the
+// grid's types.
+template <class Box, class Unit>
+void WriteCell(const double* prop, const std::uint32_t* order, std::uint32_t count, const double* origin,
+               Box* box, Unit* r) {
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
+  const std::uint32_t num_chunks = NumChunks(count), num_groups = NumGroups(num_chunks);
+  Unit* groups = r;
+  Unit* chunks = groups + 6 * num_groups;
+  for (int a = 0; a < 3; ++a) {
+    box->lo[a] = kInfF;
+    box->hi[a] = -kInfF;
+  }
+  for (std::uint32_t k = 0; k < 4 * num_groups; ++k) {
+    float lo[3] = {kInfF, kInfF, kInfF}, hi[3] = {-kInfF, -kInfF, -kInfF};  // a padding chunk's
+    for (std::uint32_t j = 8 * k; j < 8 * k + 8 && k < num_chunks; ++j) {
+      Unit* quad = chunks + 4 * (j / 4);
+      if (j >= count) {  // padding lane: at +inf, never a float minimum, always beyond the screen
+        for (int a = 0; a < 3; ++a) quad[a].f[j % 4] = kInfF;
+        quad[3].f[j % 4] = AsFloat(0);
+        continue;
+      }
+      const double* p = prop + 3 * static_cast<std::size_t>(order[j]);
+      for (int a = 0; a < 3; ++a) {
+        const float f = static_cast<float>(p[a] - origin[a]);
+        quad[a].f[j % 4] = f;
+        lo[a] = std::min(lo[a], f);
+        hi[a] = std::max(hi[a], f);
+      }
+      quad[3].f[j % 4] = AsFloat(order[j]);
+    }
+    Unit* group = groups + 6 * (k / 4);
+    for (int a = 0; a < 3; ++a) {
+      group[a].f[k % 4] = lo[a];
+      group[3 + a].f[k % 4] = hi[a];
+      box->lo[a] = std::min(box->lo[a], lo[a]);
+      box->hi[a] = std::max(box->hi[a], hi[a]);
+    }
   }
 }
 
@@ -432,53 +530,25 @@ void StHashGrid::build_bin(int k) const {
   } else {
     SortBySparseKey(cell, n, &b.keys, &point_start, &order);
   }
-  // 2. Inside each cell: Morton order, then chunks of up to 8 points with a bounding box. The box
-  //    is rounded outward (float never shrinks it below a stored point); rounding the extreme
-  //    coordinate once equals the min/max of the rounded coordinates (rounding is monotone).
+  // 2. Inside each cell: Morton order, then its box and record.
   const std::size_t num_cells = point_start.size() - 1;
-  std::size_t num_chunks = 0;  // exactly, so that a 64-byte chunk array holds no slack
-  for (std::size_t c = 0; c < num_cells; ++c) num_chunks += (point_start[c + 1] - point_start[c] + 7) / 8;
-  b.chunks.reserve(num_chunks);
-  b.cell_start.assign(num_cells + 1, 0);
+  FloatOrigin(prop.data(), n, lo, hi, options_.cell_size_m, b.origin, &b.extent_m);
   b.cell_boxes.resize(num_cells);
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  constexpr float kInfF = std::numeric_limits<float>::infinity();
+  std::uint32_t units = 0;  // exactly, so that the array holds no slack
+  for (std::size_t c = 0; c < num_cells; ++c) {
+    const std::uint32_t count = point_start[c + 1] - point_start[c];
+    b.cell_boxes[c].count = count;
+    b.cell_boxes[c].record = units;
+    units += count == 0 ? 0 : RecordUnits(count);
+  }
+  b.records.reset(new Unit[units]);  // default-initialised: WriteCell writes every unit
+  b.num_units = units;
   for (std::size_t c = 0; c < num_cells; ++c) {
     const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
-    b.cell_start[c] = static_cast<std::uint32_t>(b.chunks.size());
-    CellBox box;
-    for (int a = 0; a < 3; ++a) {
-      box.lo[a] = kInfF;
-      box.hi[a] = -kInfF;
-    }
     if (a1 - a0 > 1) MortonSortCell(morton.data(), a0, a1, scratch.data(), order.data());
-    for (std::uint32_t c0 = a0; c0 < a1; c0 += 8) {
-      Chunk ch{};
-      const std::uint32_t c1 = std::min<std::uint32_t>(c0 + 8, a1);
-      ch.count = c1 - c0;
-      std::copy(order.begin() + c0, order.begin() + c1, ch.idx);
-      double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
-      for (std::uint32_t j = c0; j < c1; ++j) {
-        const double* p = prop.data() + 3 * static_cast<std::size_t>(order[j]);
-        for (int a = 0; a < 3; ++a) {
-          mn[a] = std::min(mn[a], p[a]);
-          mx[a] = std::max(mx[a], p[a]);
-        }
-      }
-      for (int a = 0; a < 3; ++a) {
-        ch.lo[a] = mn[a] == kInf ? kInfF : NextDown(static_cast<float>(mn[a]));
-        ch.hi[a] = mx[a] == -kInf ? -kInfF : NextUp(static_cast<float>(mx[a]));
-        box.lo[a] = std::min(box.lo[a], ch.lo[a]);
-        box.hi[a] = std::max(box.hi[a], ch.hi[a]);
-      }
-      b.chunks.push_back(ch);
-    }
-    box.k0 = b.cell_start[c];
-    box.k1 = static_cast<std::uint32_t>(b.chunks.size());
-    b.cell_boxes[c] = box;
+    WriteCell(prop.data(), order.data() + a0, a1 - a0, b.origin, &b.cell_boxes[c], b.records.get() + b.cell_boxes[c].record);
   }
-  b.cell_start[num_cells] = static_cast<std::uint32_t>(b.chunks.size());
-  if (b.dense) BuildNearLists(&b);
+  if (b.dense) BuildOccupancy(&b);
 }
 
 int StHashGrid::nearest_bin(double t_s) const {
@@ -524,27 +594,196 @@ inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
 #endif
 }
 
-// A cell to scan: its box lower bound and its chunk range.
-struct CellVisit {
-  double lb2;
-  std::uint32_t k0, k1;
+// The float screen of one query: the query relative to the bin's origin as floats, and the float
+// threshold t(best2) = k1 * best2 + k0 that every point whose exact squared distance (double,
+// PointDistance2) is at most best2 stays below in float. So screening never drops a point that
+// could win or tie, and the exact test of the survivors keeps the hits bit for bit.
+//
+// Why that bound: let a = p - q (reals, p the double position the exact test uses), e a bound of
+// the per-axis error of the float difference before its own rounding (the rounding of p - origin
+// and of q - origin to float, 2^-24 of the bin's extent and of |q - origin| each, plus the
+// double subtractions' 2^-53; e below takes twice that). The exact d2 <= best2 means
+// |a|^2 <= best2 (1 + 1e-15) (the double rounding); the float difference vector is within
+// sqrt(3) e of a, and the float squares and sums add at most (1 + 2^-24)^5, so the float d2 is at
+// most (best2 + 3.5 e R + 3.1 e^2)(1 + 3e-7) with R = sqrt(best2) <= |radius|. The threshold
+// takes 4 e |radius| and 4 e^2, a factor 1 + 4e-6 (also covering its own rounding to float) and
+// 1e-37 (above float's subnormal range, whose rounding is absolute). A threshold of 1e30 or more
+// (huge radius, coordinates or extent, or NaN/inf) turns the screen off: t = NaN, which no float
+// distance is >= of, so every lane passes (no float overflow then drops a point).
+struct FloatScreen {
+  float q[3];
+  double k0, k1;
+  // Threshold for the best squared distance so far.
+  float threshold(double best2) const {
+    const double t = k1 * best2 + k0;
+    return t < 1e30 ? static_cast<float>(t) : std::numeric_limits<float>::quiet_NaN();
+  }
 };
 
-// Adds the cell to visits if it is non-empty and its box is closer than sqrt(best2); visits stay
-// sorted by (lb2, insertion order): deterministic. Box is the grid's cell box type.
-template <class Box>
-inline void AddCellVisit(const Box& box, const double* qv, double best2, CellVisit* visits,
-                         int* num_visits) {
-  const std::uint32_t k0 = box.k0, k1 = box.k1;
-  if (k0 == k1) return;
-  const double lb2 = BoxDistance2(box.lo, box.hi, qv);
-  if (lb2 >= best2) return;
+inline FloatScreen MakeFloatScreen(const double* origin, double extent_m, const double* qv,
+                                   double radius) {
+  FloatScreen s;
+  double q_extent = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    const double rel = qv[a] - origin[a];
+    s.q[a] = static_cast<float>(rel);
+    q_extent = std::max(q_extent, std::abs(rel));
+  }
+  const double e = 0x1p-22 * (extent_m + q_extent) + 1e-40;
+  s.k1 = 1.0 + 4e-6;
+  s.k0 = (4.0 * e * std::abs(radius) + 4.0 * e * e) * s.k1 + 1e-37;
+  if (!(s.k0 < 1e30)) s.k0 = std::numeric_limits<double>::infinity();  // NaN too: screen off
+  return s;
+}
+
+// Lower bounds of the squared distance from q to the points of each of its 27 neighbour cells
+// from q's position in its own cell: per axis the gap to the lower face (offset -1), none (0) and
+// the gap to the upper face (+1), squared; a neighbour's bound is the sum over its offsets. A
+// point is in cell k when floor(fl(x / c)) = k, which puts it within 2^-51 |k c| of [k c,
+// (k + 1) c); each gap is shrunk by far more (1e-9 (|q| + c)) and the sum by a factor 1 - 1e-9
+// (the double rounding of the point's distance), so the bound never exceeds a distance
+// PointDistance2 computes. Valid for clamped cells too: a clamped point lies beyond its cell's far
+// face. NaN q gives NaN bounds, which prune nothing.
+struct CellGaps {
+  double g2[3][3] = {};  // [axis][o + 1]; all 0 (no bound) when not needed
+  CellGaps(const double* q, const std::int32_t* cell, double c, bool needed) {
+    for (int a = 0; a < 3 && needed; ++a) {
+      const double margin = 1e-9 * (std::abs(q[a]) + c);
+      const double below = std::max(q[a] - cell[a] * c - margin, 0.0);
+      const double above = std::max((cell[a] + 1.0) * c - q[a] - margin, 0.0);
+      g2[a][0] = below * below;
+      g2[a][1] = 0.0;
+      g2[a][2] = above * above;
+    }
+  }
+  // Bound of the neighbour of occupancy bit 9 (ox + 1) + 3 (oy + 1) + (oz + 1).
+  double bound(unsigned bit) const {
+    const Offset o = kOffsets[bit];
+    return ((g2[0][o.x] + g2[1][o.y]) + g2[2][o.z]) * (1.0 - 1e-9);
+  }
+  // (ox + 1, oy + 1, oz + 1) of each bit (a table: the divisions by 9 and 3 were a tenth of a query).
+  struct Offset {
+    std::uint8_t x, y, z;
+  };
+  static constexpr Offset kOffsets[27] = {
+      {0, 0, 0}, {0, 0, 1}, {0, 0, 2}, {0, 1, 0}, {0, 1, 1}, {0, 1, 2}, {0, 2, 0}, {0, 2, 1}, {0, 2, 2},
+      {1, 0, 0}, {1, 0, 1}, {1, 0, 2}, {1, 1, 0}, {1, 1, 1}, {1, 1, 2}, {1, 2, 0}, {1, 2, 1}, {1, 2, 2},
+      {2, 0, 0}, {2, 0, 1}, {2, 0, 2}, {2, 1, 0}, {2, 1, 1}, {2, 1, 2}, {2, 2, 0}, {2, 2, 1}, {2, 2, 2}};
+};
+
+// A cell as a scan sees it: its record, point count and position in the candidate list (dense
+// bins: its occupancy bit, which orders the neighbours as the table does; sparse bins: the order
+// of the column scan).
+struct CellRef {
+  const detail::StGridUnit* record;
+  std::uint32_t count, pos;
+};
+
+// The index of point j of a record (layout above).
+inline std::uint32_t RecordIndex(const CellRef& cell, std::uint32_t j) {
+  const detail::StGridUnit* chunks = cell.record + 6 * NumGroups(NumChunks(cell.count));
+  return AsUint(chunks[4 * (j / 4) + 3].f[j % 4]);
+}
+
+// The box bound of the earlier layout for a cell (its box of p + v dt, rounded outward to floats,
+// then BoxDistance2), recomputed from the record's indices: only exact ties need it.
+inline double EarlierCellBound(const CellRef& cell, const double* motion, double dt, const double* qv) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
+  double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
+  for (std::uint32_t j = 0; j < cell.count; ++j) {
+    const double* m = motion + 6 * static_cast<std::size_t>(RecordIndex(cell, j));
+    for (int a = 0; a < 3; ++a) {
+      const double x = m[a] + m[3 + a] * dt;  // the bin build's expression, so the same bits
+      mn[a] = std::min(mn[a], x);
+      mx[a] = std::max(mx[a], x);
+    }
+  }
+  float lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = mn[a] == kInf ? kInfF : NextDown(static_cast<float>(mn[a]));
+    hi[a] = mx[a] == -kInf ? -kInfF : NextUp(static_cast<float>(mx[a]));
+  }
+  return BoxDistance2(lo, hi, qv);
+}
+
+// The nearest point so far, with the order that breaks exact ties as the sequential scan of the
+// earlier layout did: it visited the cells by (box bound lb2, position in the candidate list) and
+// the points of a cell in their stored order, keeping the first point with the smallest distance.
+// So the winner is the smallest (d2, lb2, pos, slot), which no visit order changes: the query may
+// visit its own cell first, sort by other bounds and skip cells, provided no pruning drops a point
+// with d2 <= best2 (every bound below prunes only what lies strictly beyond best2). lb2 is only
+// needed for equal distances from different cells, so it is recomputed then.
+struct Nearest {
+  double best2;
+  std::uint32_t best_i = UINT32_MAX;  // UINT32_MAX: none yet (then only d2 < best2 = radius^2 counts)
+  CellRef cell{};                     // the winner's cell and slot
+  std::uint32_t slot = 0;
+  float t;  // screen threshold of best2
+  FloatScreen screen;
+  const double* motion;
+  double dt;
+  const double* qv;
+
+  // Offers point `slot` of cell.
+  void offer(const CellRef& c, std::uint32_t cell_slot) {
+    const std::uint32_t i = RecordIndex(c, cell_slot);
+    const double d2 = PointDistance2(motion + 6 * static_cast<std::size_t>(i), dt, qv);
+    if (d2 < best2 || (d2 == best2 && best_i != UINT32_MAX && before(c, cell_slot))) {
+      best2 = d2;
+      best_i = i;
+      cell = c;
+      slot = cell_slot;
+      t = screen.threshold(best2);
+    }
+  }
+  bool before(const CellRef& c, std::uint32_t cell_slot) const {
+    if (c.record == cell.record) return cell_slot < slot;
+    const double lb2 = EarlierCellBound(c, motion, dt, qv), best_lb2 = EarlierCellBound(cell, motion, dt, qv);
+    if (lb2 != best_lb2) return lb2 < best_lb2;
+    return c.pos < cell.pos;
+  }
+};
+
+// A cell to scan, with its float box bound.
+struct CellVisit {
+  float bd2;
+  CellRef cell;
+};
+
+// Inserts a visit, keeping visits sorted by bound.
+inline void InsertVisit(const CellVisit& visit, CellVisit* visits, int* num_visits) {
   int j = (*num_visits)++;
-  while (j > 0 && visits[j - 1].lb2 > lb2) {
+  while (j > 0 && visits[j - 1].bd2 > visit.bd2) {
     visits[j] = visits[j - 1];
     --j;
   }
-  visits[j] = CellVisit{lb2, k0, k1};
+  visits[j] = visit;
+}
+
+// Float squared distance from the query to a cell box (in the records' float coordinates), in the
+// points' operation order ((gx^2 + gy^2) + gz^2): never above any of its finite points' (see
+// GroupBoxDistance2), so a box at or beyond the screen threshold holds no candidate. Box is the
+// grid's cell box type.
+template <class Box>
+inline float CellBoxDistance2(const Box& box, const FloatScreen& s) {
+#ifdef __SSE2__
+  // lo and hi with count and record in lane 3, which the mask clears.
+  const __m128 q = _mm_set_ps(0.0f, s.q[2], s.q[1], s.q[0]);
+  const __m128 xyz = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
+  const __m128 lo = _mm_loadu_ps(box.lo), hi = _mm_loadu_ps(box.hi);
+  const __m128 g = _mm_and_ps(_mm_max_ps(_mm_max_ps(_mm_sub_ps(lo, q), _mm_sub_ps(q, hi)), _mm_setzero_ps()), xyz);
+  const __m128 g2 = _mm_mul_ps(g, g);
+  const __m128 pairs = _mm_add_ps(g2, _mm_shuffle_ps(g2, g2, _MM_SHUFFLE(2, 3, 0, 1)));  // x + y, ., z + 0, .
+  return _mm_cvtss_f32(_mm_add_ps(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(1, 0, 3, 2))));
+#else
+  float g2[3];
+  for (int a = 0; a < 3; ++a) {
+    const float g = std::max(std::max(box.lo[a] - s.q[a], s.q[a] - box.hi[a]), 0.0f);
+    g2[a] = g * g;
+  }
+  return (g2[0] + g2[1]) + g2[2];
+#endif
 }
 
 // The hit from the best point found (best_i, at squared distance best2), or "at least radius"
@@ -561,57 +800,200 @@ inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, do
   }
 }
 
-// The nearest of the points idx[0, cnt) (cnt <= 8) if it is closer than best2: returns its
-// squared distance and sets *best_i to its index; otherwise returns best2. Same result as the
-// sequential "if (d2 < best2) take it" loop: the distances first, then two independent minimum
-// chains that, like that loop, skip NaN; the point is the first one holding the minimum, which is
-// the one the sequential loop keeps.
-inline double ChunkNearest(const std::uint32_t* idx, std::uint32_t cnt, const double* motion,
-                           double dt, const double* qv, double best2, std::uint32_t* best_i) {
-  double d[8];
-  for (std::uint32_t j = 0; j < cnt; ++j) {
-    d[j] = PointDistance2(motion + 6 * static_cast<std::size_t>(idx[j]), dt, qv);
-  }
-  double m0 = best2, m1 = best2;
-  std::uint32_t j = 0;
-  for (; j + 1 < cnt; j += 2) {
-    m0 = d[j] < m0 ? d[j] : m0;
-    m1 = d[j + 1] < m1 ? d[j + 1] : m1;
-  }
-  if (j < cnt) m0 = d[j] < m0 ? d[j] : m0;
-  const double m = m1 < m0 ? m1 : m0;
-  if (m < best2) {
-    std::uint32_t first = 0;
-    while (d[first] != m) ++first;
-    *best_i = idx[first];
-  }
-  return m;
+// Index of the lowest set bit of a non-zero mask.
+inline unsigned LowestBit(unsigned mask) {
+#if defined(__GNUC__)
+  return static_cast<unsigned>(__builtin_ctz(mask));
+#else
+  unsigned j = 0;
+  while ((mask & 1u) == 0) mask >>= 1, ++j;
+  return j;
+#endif
 }
 
-// Scans the visits nearest box first until a box lies beyond the best distance: chunk boxes prune
-// inside a cell. Chunk is the grid's chunk type.
-template <class Chunk>
-inline void ScanVisits(const CellVisit* visits, int num_visits, const Chunk* chunks,
-                       const double* motion, double dt, const double* qv, double* best2_io,
-                       std::uint32_t* best_j_io) {
-  double best2 = *best2_io;
-  std::uint32_t best_j = *best_j_io;
-  for (int v = 0; v < num_visits && visits[v].lb2 < best2; ++v) {
-    for (std::uint32_t k = visits[v].k0; k < visits[v].k1; ++k) {
-      const Chunk& ch = chunks[k];
-      if (BoxDistance2(ch.lo, ch.hi, qv) >= best2) continue;
-      best2 = ChunkNearest(ch.idx, ch.count, motion, dt, qv, best2, &best_j);
+// Float squared distances (dx^2 + dy^2) + dz^2 of a chunk's eight points (its two quads, 8 units)
+// from the query into d2; returns their minimum (NaN lanes, from non-finite points, are left out:
+// they never win the exact test). Unit is the grid's record unit type.
+template <class Unit>
+inline float ChunkDistance2(const Unit* chunk, const FloatScreen& s, float* d2) {
+#ifdef __SSE2__
+  const __m128 qx = _mm_set1_ps(s.q[0]), qy = _mm_set1_ps(s.q[1]), qz = _mm_set1_ps(s.q[2]);
+  __m128 m = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  for (int h = 0; h < 2; ++h) {
+    const Unit* quad = chunk + 4 * h;
+    const __m128 dx = _mm_sub_ps(_mm_load_ps(quad[0].f), qx);
+    const __m128 dy = _mm_sub_ps(_mm_load_ps(quad[1].f), qy);
+    const __m128 dz = _mm_sub_ps(_mm_load_ps(quad[2].f), qz);
+    const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+    _mm_storeu_ps(d2 + 4 * h, d);
+    m = _mm_min_ps(d, m);  // the second operand when d is NaN
+  }
+  m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(m);
+#else
+  float m = std::numeric_limits<float>::infinity();
+  for (int j = 0; j < 8; ++j) {
+    const Unit* quad = chunk + 4 * (j / 4);
+    const float dx = quad[0].f[j % 4] - s.q[0], dy = quad[1].f[j % 4] - s.q[1], dz = quad[2].f[j % 4] - s.q[2];
+    d2[j] = (dx * dx + dy * dy) + dz * dz;
+    m = d2[j] < m ? d2[j] : m;
+  }
+  return m;
+#endif
+}
+
+// Lanes (bit j for value j) of four floats that pass threshold t: not >= t, so NaN passes (and
+// every lane when t is NaN, the screen off); and the lanes equal to m.
+inline unsigned Passes4(const float* v, float t) {
+#ifdef __SSE2__
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpnge_ps(_mm_loadu_ps(v), _mm_set1_ps(t))));
+#else
+  unsigned pass = 0;
+  for (int j = 0; j < 4; ++j) pass |= !(v[j] >= t) ? 1u << j : 0u;
+  return pass;
+#endif
+}
+inline unsigned Equals4(const float* v, float m) {
+#ifdef __SSE2__
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(v), _mm_set1_ps(m))));
+#else
+  unsigned eq = 0;
+  for (int j = 0; j < 4; ++j) eq |= v[j] == m ? 1u << j : 0u;
+  return eq;
+#endif
+}
+
+// Float squared distances from the query to the boxes of a group of four chunks (6 units: lo x,
+// y, z, hi x, y, z) into bd2, in the points' operation order ((gx^2 + gy^2) + gz^2): rounding is
+// monotone and a box holds its points' floats exactly, so a box's value never exceeds any of its
+// finite points' (a box at or beyond the screen threshold holds no candidate). Returns their
+// minimum. Unit is the grid's record unit type.
+template <class Unit>
+inline float GroupBoxDistance2(const Unit* group, const FloatScreen& s, float* bd2) {
+#ifdef __SSE2__
+  __m128 sum = _mm_setzero_ps();
+  for (int a = 0; a < 3; ++a) {
+    const __m128 q = _mm_set1_ps(s.q[a]);
+    const __m128 g = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(group[a].f), q), _mm_sub_ps(q, _mm_load_ps(group[3 + a].f))),
+                                _mm_setzero_ps());
+    sum = a == 0 ? _mm_mul_ps(g, g) : _mm_add_ps(sum, _mm_mul_ps(g, g));
+  }
+  _mm_storeu_ps(bd2, sum);
+  __m128 m = _mm_min_ps(sum, _mm_shuffle_ps(sum, sum, _MM_SHUFFLE(1, 0, 3, 2)));
+  m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtss_f32(m);
+#else
+  float m = std::numeric_limits<float>::infinity();
+  for (int l = 0; l < 4; ++l) {
+    float g2[3];
+    for (int a = 0; a < 3; ++a) {
+      const float g = std::max(std::max(group[a].f[l] - s.q[a], s.q[a] - group[3 + a].f[l]), 0.0f);
+      g2[a] = g * g;
+    }
+    bd2[l] = (g2[0] + g2[1]) + g2[2];
+    m = bd2[l] < m ? bd2[l] : m;
+  }
+  return m;
+#endif
+}
+
+// Offers the points of one chunk (lanes valid points, slots slot0 + lane of its cell) to nearest:
+// the float-nearest point first, whose exact distance tightens the threshold, then the points that
+// still pass it (only those within float resolution of the best: a one-pass screen ran about 15
+// exact tests per query, mostly on points that a later one beat).
+inline void ScanChunk(const detail::StGridUnit* chunk, std::uint32_t lanes, std::uint32_t slot0, const CellRef& cell,
+                      Nearest* nearest) {
+  float d2[8];
+  const float m = ChunkDistance2(chunk, nearest->screen, d2);
+  if (m >= nearest->t) return;  // no lane passes but NaN ones (never true when t is NaN)
+  const unsigned valid = (1u << lanes) - 1;
+  unsigned done = 0;
+  if (const unsigned eq = (Equals4(d2, m) | Equals4(d2 + 4, m) << 4) & valid) {
+    done = 1u << LowestBit(eq);
+    nearest->offer(cell, slot0 + LowestBit(eq));
+  }
+  const float t = nearest->t;
+  for (unsigned pass = (Passes4(d2, t) | Passes4(d2 + 4, t) << 4) & valid & ~done; pass != 0; pass &= pass - 1) {
+    nearest->offer(cell, slot0 + LowestBit(pass));
+  }
+}
+
+// Offers the points of one cell to nearest, 16 chunks at a time: the nearest chunk box first, then
+// the chunks whose box is within the screen threshold of the best so far.
+inline void ScanCell(const CellRef& cell, Nearest* nearest) {
+  const std::uint32_t num_chunks = NumChunks(cell.count);
+  const detail::StGridUnit* groups = cell.record;
+  const detail::StGridUnit* chunks = groups + 6 * NumGroups(num_chunks);
+  alignas(16) float bd2[16];
+  for (std::uint32_t c0 = 0; c0 < num_chunks; c0 += 16) {
+    const std::uint32_t num = std::min(16u, num_chunks - c0);
+    float m = std::numeric_limits<float>::infinity();
+    for (std::uint32_t k = 0; k < num; k += 4) m = std::min(m, GroupBoxDistance2(groups + 6 * ((c0 + k) / 4), nearest->screen, bd2 + k));
+    if (m >= nearest->t) continue;  // no chunk within the threshold (never true when t is NaN)
+    auto scan = [&](std::uint32_t k) {
+      const std::uint32_t slot0 = 8 * (c0 + k);
+      ScanChunk(chunks + 8 * (c0 + k), std::min(8u, cell.count - slot0), slot0, cell, nearest);
+    };
+    std::uint32_t first = 0;
+    while (first + 1 < num && bd2[first] != m) ++first;
+    scan(first);
+    for (std::uint32_t k = 0; k < num; k += 4) {
+      unsigned pass = Passes4(bd2 + k, nearest->t) & ((1u << std::min(4u, num - k)) - 1);
+      if (first - k < 4) pass &= ~(1u << (first - k));
+      for (; pass != 0; pass &= pass - 1) {
+        const std::uint32_t j = k + LowestBit(pass);
+        if (!(bd2[j] >= nearest->t)) scan(j);
+      }
     }
   }
-  *best2_io = best2;
-  *best_j_io = best_j;
+}
+
+// Dense bins: the query's own cell first (it holds q, so usually the nearest point: its best
+// distance then excludes most neighbours by CellGaps alone, without reading their boxes), then the
+// neighbours within the best distance by gap and by box, sorted into visits (scanned by the
+// caller). See Nearest for why this visit order keeps the hits of the sorted one. BinT is the
+// grid's bin type.
+template <class BinT>
+void DenseVisits(const BinT& b, const std::int32_t* cell, double c, CellVisit* visits, int* num_visits,
+                 Nearest* nearest) {
+  // The query cell in the grown table; outside it no table cell is within one cell.
+  const std::int64_t gx = std::int64_t{cell[0]} - b.lo[0] + 1;
+  const std::int64_t gy = std::int64_t{cell[1]} - b.lo[1] + 1;
+  const std::int64_t gz = std::int64_t{cell[2]} - b.lo[2] + 1;
+  const std::int64_t g1 = b.n[1] + 2, g2 = b.n[2] + 2;
+  if (!(gx >= 0 && gx < b.n[0] + 2 && gy >= 0 && gy < g1 && gz >= 0 && gz < g2)) return;
+  unsigned occupied = b.occupancy[static_cast<std::size_t>((gx * g1 + gy) * g2 + gz)];
+  // Table index of the query cell (outside the table on its rim; then only neighbours are in it).
+  const std::int64_t own = ((gx - 1) * b.n[1] + (gy - 1)) * b.n[2] + (gz - 1);
+  const auto* records = b.records.get();
+  const auto* boxes = b.cell_boxes.data();
+  constexpr unsigned kOwnBit = 13;  // offset (0, 0, 0)
+  if (occupied & 1u << kOwnBit) {
+    const auto& box = boxes[own];
+    if (!(CellBoxDistance2(box, nearest->screen) >= nearest->t)) ScanCell(CellRef{records + box.record, box.count, kOwnBit}, nearest);
+    occupied &= ~(1u << kOwnBit);
+  }
+  // The gaps exclude many neighbours once the own cell gave a best distance; against the radius
+  // alone they exclude few (a fifth of the edges, half the corners), not worth their cost.
+  const bool use_gaps = nearest->best_i != UINT32_MAX;
+  const CellGaps gaps(nearest->qv, cell, c, use_gaps);
+  for (; occupied != 0; occupied &= occupied - 1) {
+    const unsigned bit = LowestBit(occupied);
+    if (use_gaps && gaps.bound(bit) > nearest->best2) continue;
+    const auto& box = boxes[own + b.neighbour_offset[bit]];
+    const float bd2 = CellBoxDistance2(box, nearest->screen);
+    if (bd2 >= nearest->t) continue;
+    __builtin_prefetch(records + box.record);
+    InsertVisit(CellVisit{bd2, CellRef{records + box.record, box.count, bit}}, visits, num_visits);
+  }
 }
 
 }  // namespace
 
 void StHashGrid::column_range(const Bin& b, std::int32_t x, std::int32_t y, std::int32_t z0,
                               std::int32_t z1, std::uint32_t* begin, std::uint32_t* end) const {
-  // Cell-index range (not chunk range) [begin, end) of column (x, y), z in [z0, z1] (sparse bins).
+  // Cell-index range [begin, end) of column (x, y), z in [z0, z1] (sparse bins).
   const auto first = std::lower_bound(b.keys.begin(), b.keys.end(), PackKey(x, y, z0));
   const auto last = std::upper_bound(first, b.keys.end(), PackKey(x, y, z1));
   *begin = static_cast<std::uint32_t>(first - b.keys.begin());
@@ -632,51 +1014,41 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
     }
   }
   const Bin& b = bin(hit.bin);
-  const std::int32_t cx = CellOf(q.x(), inv_cell_);
-  const std::int32_t cy = CellOf(q.y(), inv_cell_);
-  const std::int32_t cz = CellOf(q.z(), inv_cell_);
-  // Only points closer than the search radius matter: anything else is reported as "at least it".
-  double best2 = radius * radius;
-  std::uint32_t best_i = UINT32_MAX;
+  const std::int32_t cell[3] = {CellOf(q.x(), inv_cell_), CellOf(q.y(), inv_cell_), CellOf(q.z(), inv_cell_)};
   const double qv[3] = {q.x(), q.y(), q.z()};
-  const Chunk* chunks = b.chunks.data();
-  const CellBox* boxes = b.cell_boxes.data();
-  // 1. The (at most 27) non-empty cells whose box is closer than the radius, nearest first: the
-  //    first cells scanned usually hold the nearest point, and the scan stops at the first cell
-  //    box beyond the best distance.
+  const double* motion = motion_.data();
+  const Unit* records = b.records.get();
+  // Only points closer than the search radius matter: anything else is reported as "at least it".
+  Nearest nearest;
+  nearest.best2 = radius * radius;
+  nearest.screen = MakeFloatScreen(b.origin, b.extent_m, qv, radius);
+  nearest.t = nearest.screen.threshold(nearest.best2);
+  nearest.motion = motion;
+  nearest.dt = b.dt_s;
+  nearest.qv = qv;
   CellVisit visits[27];
   int num_visits = 0;
   if (b.dense) {
-    // The query cell in the grown table; outside it no table cell is within one cell.
-    const std::int64_t gx = std::int64_t{cx} - b.lo[0] + 1;
-    const std::int64_t gy = std::int64_t{cy} - b.lo[1] + 1;
-    const std::int64_t gz = std::int64_t{cz} - b.lo[2] + 1;
-    const std::int64_t g0 = b.n[0] + 2, g1 = b.n[1] + 2, g2 = b.n[2] + 2;
-    if (gx >= 0 && gx < g0 && gy >= 0 && gy < g1 && gz >= 0 && gz < g2) {
-      const std::size_t g = static_cast<std::size_t>((gx * g1 + gy) * g2 + gz);
-      const std::uint32_t* near = b.near_cells.data();
-      for (std::uint32_t j = b.near_start[g]; j < b.near_start[g + 1]; ++j) {
-        AddCellVisit(boxes[near[j]], qv, best2, visits, &num_visits);
-      }
-    }
+    DenseVisits(b, cell, c, visits, &num_visits, &nearest);
   } else {
+    // The (at most 27) non-empty cells whose box is within the radius, sorted.
+    std::uint32_t pos = 0;
     for (int ox : kScanOrder) {
       for (int oy : kScanOrder) {
         std::uint32_t c0 = 0, c1 = 0;
-        column_range(b, cx + ox, cy + oy, cz - 1, cz + 1, &c0, &c1);
-        for (std::uint32_t cell = c0; cell < c1; ++cell) {
-          AddCellVisit(boxes[cell], qv, best2, visits, &num_visits);
+        column_range(b, cell[0] + ox, cell[1] + oy, cell[2] - 1, cell[2] + 1, &c0, &c1);
+        for (std::uint32_t k = c0; k < c1; ++k, ++pos) {
+          const CellBox& box = b.cell_boxes[k];
+          const float bd2 = CellBoxDistance2(box, nearest.screen);
+          if (bd2 >= nearest.t) continue;
+          __builtin_prefetch(records + box.record);
+          InsertVisit(CellVisit{bd2, CellRef{records + box.record, box.count, pos}}, visits, &num_visits);
         }
       }
     }
   }
-  // The visits' first chunks are independent loads: start them all before the scan's dependent
-  // chain (box, then points) needs them.
-  for (int v = 0; v < num_visits; ++v) __builtin_prefetch(chunks + visits[v].k0);
-  const double dt = b.dt_s;
-  const double* motion = motion_.data();
-  ScanVisits(visits, num_visits, chunks, motion, dt, qv, &best2, &best_i);
-  SetNearest(motion, dt, best_i, best2, radius, &hit);
+  for (int v = 0; v < num_visits && !(visits[v].bd2 >= nearest.t); ++v) ScanCell(visits[v].cell, &nearest);
+  SetNearest(motion, b.dt_s, nearest.best_i, nearest.best2, radius, &hit);
   return hit;
 }
 

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "spot/collision/st_hash_grid.hpp"
 #include "test_clouds.hpp"
@@ -220,6 +222,156 @@ TEST(StHashGrid, CappedQueriesAreExactBelowTheCapAndSaturateAtIt) {
     EXPECT_GT(exact, 300);
     EXPECT_GT(capped, 300);
   }
+}
+
+// The squared distance as the grid computes it: ((p + v dt) - q) per axis, then (dx^2 + dy^2) + dz^2.
+double ExactDistance2(const Vec3& p, const Vec3& v, double dt, const Vec3& q) {
+  const double dx = (p.x() + v.x() * dt) - q.x();
+  const double dy = (p.y() + v.y() * dt) - q.y();
+  const double dz = (p.z() + v.z() * dt) - q.z();
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// Checks a query against an exact scan of every point: the same distance bit for bit (the square
+// root of the smallest squared distance below the radius, or the radius), and a nearest point
+// that holds it.
+void ExpectExactScan(const StHashGrid& grid, const std::vector<Vec3>& p, const std::vector<Vec3>& v,
+                     const Vec3& q, double t, double cap) {
+  const int k = grid.nearest_bin(t);
+  const double dt = k * grid.options().time_bin_s;
+  const double radius = std::min(grid.options().cell_size_m, cap);
+  double best2 = radius * radius;
+  for (std::size_t i = 0; i < p.size(); ++i) best2 = std::min(best2, ExactDistance2(p[i], v[i], dt, q));
+  const StGridHit hit = grid.query(q, t, cap);
+  if (best2 < radius * radius) {
+    ASSERT_TRUE(hit.exact) << "q=" << q.transpose();
+    ASSERT_EQ(hit.distance_m, std::sqrt(best2)) << "q=" << q.transpose();
+    bool holds = false;
+    for (std::size_t i = 0; i < p.size() && !holds; ++i) {
+      holds = hit.point == p[i] + v[i] * dt && ExactDistance2(p[i], v[i], dt, q) == best2;
+    }
+    ASSERT_TRUE(holds) << "q=" << q.transpose();
+  } else {
+    ASSERT_FALSE(hit.exact) << "q=" << q.transpose();
+    ASSERT_EQ(hit.distance_m, radius);
+  }
+}
+
+// The float screen of the built bins never drops a point: random clouds far from the origin (where
+// float resolution is centimetres), points at distances equal below float resolution (shells of one
+// double radius around a query, duplicates), points exactly at the search radius and one ulp
+// inside it, non-finite points, and queries on cell faces, in dense and sparse bins, against an
+// exact scan.
+TEST(StHashGrid, BuiltBinsEqualAnExactScanAtFloatResolutionAndFarFromTheOrigin) {
+  Rng rng(31);
+  for (const Vec3& offset : {Vec3(0, 0, 0), Vec3(1e5, -3e4, 7.0), Vec3(-3e6, 2e6, -1e6)}) {
+    for (const std::int64_t max_dense : {StHashGridOptions{}.max_dense_cells_per_bin, std::int64_t{0}}) {
+      StHashGridOptions opt;
+      opt.max_dense_cells_per_bin = max_dense;
+      std::vector<Vec3> pts, vel;
+      test::MovingClusters(rng, 12, 30, offset + Vec3(-6, -6, -2), offset + Vec3(6, 6, 2), 1.0, &pts, &vel);
+      std::vector<Vec3> anchors;
+      for (int a = 0; a < 25; ++a) {
+        const Vec3 q = offset + Vec3(rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(-2, 2));
+        anchors.push_back(q);
+        const double r = rng.uniform(0.05, 1.9);
+        for (int s = 0; s < 8; ++s) {  // one radius, eight directions: distances a few ulps apart
+          const Vec3 u = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+          pts.push_back(q + r * u);
+          vel.push_back(Vec3::Zero());
+        }
+        pts.push_back(pts.back());  // a duplicate: an exact tie
+        vel.push_back(Vec3::Zero());
+        const double c = opt.cell_size_m;
+        pts.push_back(q + Vec3(0, c, 0));  // at the radius (not a hit), and one ulp inside it
+        vel.push_back(Vec3::Zero());
+        pts.push_back(q - Vec3(0, 0, std::nextafter(c, 0.0)));
+        vel.push_back(Vec3::Zero());
+      }
+      // Non-finite points never win (and leave the float screen and the boxes of the others alone).
+      const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+      pts.push_back(anchors[0] + Vec3(nan, 0, 0));
+      vel.push_back(Vec3::Zero());
+      pts.push_back(anchors[1]);
+      vel.push_back(Vec3(0, inf, 0));
+      pts.push_back(anchors[2] + Vec3(0, 0, -inf));
+      vel.push_back(Vec3::Zero());
+      StHashGrid grid;
+      grid.build(pts, vel, 0.0, opt);
+      for (int i = 0; i < 1500; ++i) {
+        Vec3 q;
+        if (i % 3 == 0) {
+          q = anchors[rng.uniform_int(anchors.size())];
+        } else if (i % 3 == 1) {
+          const std::size_t j = rng.uniform_int(pts.size());
+          q = pts[j] + vel[j] * rng.uniform(0, 8) + Vec3{rng.normal(0, 0.5), rng.normal(0, 0.5), rng.normal(0, 0.5)};
+        } else {
+          for (int a = 0; a < 3; ++a) q[a] = offset[a] + rng.uniform(-7, 7);
+        }
+        if (i % 5 == 0) q.x() = opt.cell_size_m * std::round(q.x() / opt.cell_size_m);  // on a cell face
+        const double t = i % 3 == 0 ? 0.0 : rng.uniform(-1.0, 9.0);
+        const double cap = i % 4 == 0 ? rng.uniform(0.1, 2.5) : std::numeric_limits<double>::infinity();
+        ExpectExactScan(grid, pts, vel, q, t, cap);
+      }
+    }
+  }
+}
+
+// Hash of the hits of queries with many exact ties (equal distances to different points).
+std::uint64_t TieHash(std::int64_t max_dense_cells) {
+
+  // A lattice of static points at 0.25 m (exactly representable), with every point twice (equal
+  // positions, different indices) and a moving copy; queries at lattice points, edge midpoints and
+  // cell corners: many points at exactly equal distances in different cells and chunks.
+  std::vector<Vec3> pts, vel;
+  for (int x = -12; x <= 12; ++x) {
+    for (int y = -12; y <= 12; ++y) {
+      for (int z = -4; z <= 4; ++z) {
+        if ((x * 7 + y * 3 + z * 5) % 4 == 0) continue;  // holes, so that ties are not everywhere
+        const Vec3 p(0.25 * x, 0.25 * y, 0.25 * z);
+        pts.push_back(p);
+        vel.push_back(Vec3::Zero());
+        if ((x + y + z) % 5 == 0) {
+          pts.push_back(p);
+          vel.push_back(Vec3::Zero());
+        }
+        pts.push_back(p + Vec3(0.125, 0.0, 0.0));
+        vel.push_back(Vec3(0.25, 0.0, 0.0));  // exactly on the lattice at bins 5, 10, ...
+      }
+    }
+  }
+  StHashGridOptions opt;
+  opt.max_dense_cells_per_bin = max_dense_cells;
+  StHashGrid grid;
+  grid.build(pts, vel, 0.0, opt);
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](double v) {
+    std::uint64_t u;
+    std::memcpy(&u, &v, sizeof u);
+    h = (h ^ u) * 1099511628211ull;
+  };
+  for (int x = -14; x <= 14; ++x) {
+    for (int y = -14; y <= 14; ++y) {
+      for (int z = -5; z <= 5; ++z) {
+        for (const double t : {0.0, 0.5, 1.0}) {
+          const Vec3 q(0.125 * x, 0.125 * y, 0.125 * z);
+          const StGridHit hit = grid.query(q, t, x % 3 == 0 ? 0.3 : 100.0);
+          mix(hit.distance_m);
+          mix(hit.point.x());
+          mix(hit.point.y());
+          mix(hit.point.z());
+        }
+      }
+    }
+  }
+  return h;
+}
+
+// Exact ties go to the point the earlier layout's scan kept (cells by box bound, then table
+// order, then stored order): the hash was recorded with it (a1b41da), for dense and sparse bins.
+TEST(StHashGrid, ExactTiesKeepTheRecordedScanOrder) {
+  EXPECT_EQ(TieHash(StHashGridOptions{}.max_dense_cells_per_bin), 13172573979857102963ull);
+  EXPECT_EQ(TieHash(0), 13172573979857102963ull);
 }
 
 TEST(StHashGrid, NearestBinRoundsAndClampsToTheHorizon) {

@@ -20,17 +20,21 @@
 // otherwise; threshold tests (is D < 0.5 m?) are then much cheaper than a full query.
 //
 // Storage is flat: per bin, the point indices are sorted by cell (x, y, z lexicographic); inside a
-// cell they are in Morton order of c/4 sub-cells and grouped in chunks of 8 with a bounding box
-// (one 64-byte record: box and indices), so that far chunks are skipped; every cell carries the
-// bounding box of its points and its chunk range too, and a query visits its (at most 27) non-empty
-// neighbour cells nearest box first, stopping at the first cell box farther than the best distance
-// so far. A dense cell table over the bin's bounding box of cells grown by one cell lists, per
-// cell, its non-empty neighbour cells, so finding the candidates is one array read (a sorted key
-// array with binary search is the fallback for bins whose grown box would exceed
-// max_dense_cells_per_bin). Positions are not stored per bin: the position p + v * (k * time_bin_s)
-// is recomputed from the one shared (p, v) array, which keeps the grid a few MB (about 70 kB per
-// built bin at 5 151 points; it fits the caches) and the distances bit-identical to that closed
-// form.
+// cell they are in Morton order of c/4 sub-cells and grouped in chunks of 8, each with the float box
+// of its points; the points are stored as floats relative to the bin's centre, with their indices
+// (one record per cell). A query screens points in float with a proven margin and computes the
+// exact double distance only for the few that pass, so the distances are bit-identical to the
+// closed form p + v * (k * time_bin_s) recomputed from the one shared (p, v) array. Every cell
+// carries the float box of its points; a query scans its own cell first, then the (at most 26)
+// non-empty neighbour cells not excluded by q's distance to the shared face, edge or corner or by
+// their box, nearest box first; inside a cell the nearest chunk box first, then the chunks whose
+// box is within the best distance so far. A dense cell table over the bin's bounding box of cells
+// grown by one cell holds, per cell, a word of its non-empty neighbour cells, so finding the
+// candidates is one read (a sorted key array with binary search is the fallback for bins whose
+// grown box would exceed max_dense_cells_per_bin). Exact ties go to the point the earlier
+// sequential scan kept (nearest cell box first, then table order, then stored order): see Nearest
+// in the .cpp. A built bin holds about 122 kB at 5 151 points (70 kB with the earlier 8-point
+// chunks of indices, which read the positions from the (p, v) array).
 //
 // Bins are built lazily: build() stores (p, v) and the bin count; bin k is sorted on its first
 // query (std::call_once, so concurrent const queries stay safe). A cycle that queries a few bins
@@ -48,6 +52,13 @@
 #include "spot/core/types.hpp"
 
 namespace spot {
+
+namespace detail {
+// 16 bytes of a hash-grid bin's cell records (StHashGrid::Unit).
+struct alignas(16) StGridUnit {
+  float f[4];
+};
+}  // namespace detail
 
 // Parameters of the hash grid (defaults: docs/spot.md).
 struct StHashGridOptions {
@@ -128,43 +139,44 @@ class StHashGrid {
   std::size_t built_bin_bytes() const;
 
  private:
-  // Up to 8 consecutive points of one cell: their bounding box and their indices into motion_,
-  // one cache line (a query's chunk visit is one line plus the points' (p, v), not three arrays).
-  struct alignas(64) Chunk {
-    float lo[3];
-    float hi[3];
-    std::uint32_t count;
-    std::uint32_t idx[8];
-  };
-  // Bounding box of one cell's points (empty cells: lo = +inf, hi = -inf) and its chunks
-  // [k0, k1), read together by a query.
+  // 16 bytes of a bin's cell records (layout in the .cpp). A record holds one cell's points: the
+  // float boxes of its chunks of 8 points four by four, then the points as floats relative to the
+  // bin's origin with their indices into motion_, so that a query reads a cell as one run of memory.
+  using Unit = detail::StGridUnit;
+  // Bounding box of one cell's points in the records' float coordinates (exactly their min / max;
+  // empty cells: lo = +inf, hi = -inf, count 0), its point count and the offset of its record (in
+  // units), read together by a query.
   struct CellBox {
     float lo[3];
+    std::uint32_t count;
     float hi[3];
-    std::uint32_t k0;
-    std::uint32_t k1;
+    std::uint32_t record;
   };
   // One time bin: points sorted by cell plus a cell lookup structure.
   struct Bin {
     // Lower corner of the cell box and its extent (dense mode).
     std::int32_t lo[3] = {0, 0, 0};
     std::int32_t n[3] = {0, 0, 0};
-    // Dense mode: cell_start has n0*n1*n2 + 1 offsets into the bin's point range.
+    // Dense mode: cell_boxes covers the n0*n1*n2 table.
     bool dense = true;
-    // Sparse mode: sorted unique packed cell keys, with cell_start (size keys + 1).
+    // Sparse mode: sorted unique packed cell keys, with one cell box each.
     std::vector<std::int64_t> keys;
     // Dense mode: for every cell of the table grown by one cell on each side ((n0+2)*(n1+2)*(n2+2)
-    // cells from lo - 1), the non-empty table cells of its 3 x 3 x 3 block in table order (CSR:
-    // near_start has one offset per grown cell + 1 into near_cells). A query reads its candidate
-    // cells from one list instead of clipping 9 columns and testing 27 cells for emptiness.
-    std::vector<std::uint32_t> near_start;
-    std::vector<std::uint32_t> near_cells;
-    // Offsets into this bin's chunks, per cell (dense: n0*n1*n2 + 1; sparse: keys + 1).
-    std::vector<std::uint32_t> cell_start;
-    // Chunks of the cells, cell after cell.
-    std::vector<Chunk> chunks;
-    // One box per cell (per entry of cell_start but the last).
+    // cells from lo - 1), which of its 3 x 3 x 3 neighbours are non-empty table cells: bit
+    // 9 (ox + 1) + 3 (oy + 1) + (oz + 1) for offset (ox, oy, oz). A query finds its candidate cells
+    // in one word instead of testing 27 cells for emptiness.
+    std::vector<std::uint32_t> occupancy;
+    // Dense mode: table index offset of the neighbour of each bit.
+    std::int64_t neighbour_offset[27] = {};
+    // One box per cell (dense: n0*n1*n2; sparse: one per key).
     std::vector<CellBox> cell_boxes;
+    // The records, cell after cell (every unit written by the build: not zero-filled first).
+    std::unique_ptr<Unit[]> records;
+    std::size_t num_units = 0;
+    // Origin of the records' float positions (centre of the finite coordinates' range per axis)
+    // and the largest |coordinate - origin| of a finite coordinate (+inf: no float screen) [m].
+    double origin[3] = {0.0, 0.0, 0.0};
+    double extent_m = 0.0;
     // Time since t_start of this bin, k * time_bin_s [s].
     double dt_s = 0.0;
   };
