@@ -867,10 +867,10 @@ inline unsigned Equals4(const float* v, float m) {
 // Float squared distances from the query to the boxes of a group of four chunks (6 units: lo x,
 // y, z, hi x, y, z) into bd2, in the points' operation order ((gx^2 + gy^2) + gz^2): rounding is
 // monotone and a box holds its points' floats exactly, so a box's value never exceeds any of its
-// finite points' (a box at or beyond the screen threshold holds no candidate). Returns their
-// minimum. Unit is the grid's record unit type.
+// finite points' (a box at or beyond the screen threshold holds no candidate). Unit is the grid's
+// record unit type.
 template <class Unit>
-inline float GroupBoxDistance2(const Unit* group, const FloatScreen& s, float* bd2) {
+inline void GroupBoxDistance2(const Unit* group, const FloatScreen& s, float* bd2) {
 #ifdef __SSE2__
   __m128 sum = _mm_setzero_ps();
   for (int a = 0; a < 3; ++a) {
@@ -879,12 +879,8 @@ inline float GroupBoxDistance2(const Unit* group, const FloatScreen& s, float* b
                                 _mm_setzero_ps());
     sum = a == 0 ? _mm_mul_ps(g, g) : _mm_add_ps(sum, _mm_mul_ps(g, g));
   }
-  _mm_storeu_ps(bd2, sum);
-  __m128 m = _mm_min_ps(sum, _mm_shuffle_ps(sum, sum, _MM_SHUFFLE(1, 0, 3, 2)));
-  m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
-  return _mm_cvtss_f32(m);
+  _mm_store_ps(bd2, sum);
 #else
-  float m = std::numeric_limits<float>::infinity();
   for (int l = 0; l < 4; ++l) {
     float g2[3];
     for (int a = 0; a < 3; ++a) {
@@ -892,9 +888,7 @@ inline float GroupBoxDistance2(const Unit* group, const FloatScreen& s, float* b
       g2[a] = g * g;
     }
     bd2[l] = (g2[0] + g2[1]) + g2[2];
-    m = bd2[l] < m ? bd2[l] : m;
   }
-  return m;
 #endif
 }
 
@@ -919,8 +913,8 @@ inline void ScanChunk(const detail::StGridUnit* chunk, std::uint32_t lanes, std:
   }
 }
 
-// Offers the points of one cell to nearest, 16 chunks at a time: the nearest chunk box first, then
-// the chunks whose box is within the screen threshold of the best so far.
+// Offers the points of one cell to nearest, 16 chunks at a time: the nearest chunk box within the
+// screen threshold first, then the others still within it.
 inline void ScanCell(const CellRef& cell, Nearest* nearest) {
   const std::uint32_t num_chunks = NumChunks(cell.count);
   const detail::StGridUnit* groups = cell.record;
@@ -928,23 +922,26 @@ inline void ScanCell(const CellRef& cell, Nearest* nearest) {
   alignas(16) float bd2[16];
   for (std::uint32_t c0 = 0; c0 < num_chunks; c0 += 16) {
     const std::uint32_t num = std::min(16u, num_chunks - c0);
-    float m = std::numeric_limits<float>::infinity();
-    for (std::uint32_t k = 0; k < num; k += 4) m = std::min(m, GroupBoxDistance2(groups + 6 * ((c0 + k) / 4), nearest->screen, bd2 + k));
-    if (m >= nearest->t) continue;  // no chunk within the threshold (never true when t is NaN)
+    unsigned pass = 0;
+    for (std::uint32_t k = 0; k < num; k += 4) {
+      GroupBoxDistance2(groups + 6 * ((c0 + k) / 4), nearest->screen, bd2 + k);
+      pass |= Passes4(bd2 + k, nearest->t) << k;
+    }
+    pass &= (1u << num) - 1;  // padding chunks
+    if (pass == 0) continue;
     auto scan = [&](std::uint32_t k) {
       const std::uint32_t slot0 = 8 * (c0 + k);
       ScanChunk(chunks + 8 * (c0 + k), std::min(8u, cell.count - slot0), slot0, cell, nearest);
     };
-    std::uint32_t first = 0;
-    while (first + 1 < num && bd2[first] != m) ++first;
+    std::uint32_t first = LowestBit(pass);
+    for (unsigned rest = pass & (pass - 1); rest != 0; rest &= rest - 1) {
+      const std::uint32_t j = LowestBit(rest);
+      first = bd2[j] < bd2[first] ? j : first;
+    }
     scan(first);
-    for (std::uint32_t k = 0; k < num; k += 4) {
-      unsigned pass = Passes4(bd2 + k, nearest->t) & ((1u << std::min(4u, num - k)) - 1);
-      if (first - k < 4) pass &= ~(1u << (first - k));
-      for (; pass != 0; pass &= pass - 1) {
-        const std::uint32_t j = k + LowestBit(pass);
-        if (!(bd2[j] >= nearest->t)) scan(j);
-      }
+    for (pass &= ~(1u << first); pass != 0; pass &= pass - 1) {
+      const std::uint32_t j = LowestBit(pass);
+      if (!(bd2[j] >= nearest->t)) scan(j);
     }
   }
 }
