@@ -132,19 +132,70 @@ SampledPenaltyOptions SupersExploratoryPenalties() {
 
 TrajOptOptions ExploratorySolverSettings() { return SupersLbfgsSettings(256, 5e-6, 3000); }
 
+namespace {
+// PointIsInside: every face within 0.01 m.
+bool Holds(const HPolytope& p, const Vec3& x) { return p.max_violation(x) <= 0.01; }
+// The largest ball in the intersection of two polytopes; false when it has no interior (SUPER's
+// findInterior / findInteriorDist fail).
+bool InteriorBall(const HPolytope& a, const HPolytope& b, ChebyshevResult* ball) {
+  HPolytope both = a;
+  for (int h = 0; h < b.num_faces(); ++h) both.add_halfspace(b.A.row(h).transpose(), b.b(h));
+  *ball = ChebyshevCenter(both);
+  return ball->status != MvieStatus::kEmptyPolytope && ball->status != MvieStatus::kUnbounded &&
+         ball->status != MvieStatus::kNumericalFailure && ball->radius_m > 0.0 && ball->center.allFinite();
+}
+bool Overlap(const HPolytope& a, const HPolytope& b) {
+  ChebyshevResult ball;
+  return InteriorBall(a, b, &ball);
+}
+}  // namespace
+
+bool SimplifyCorridor(const Vec3& start, const Vec3& goal, Corridor* corridor) {
+  Corridor& c = *corridor;
+  const int n = static_cast<int>(c.size());
+  if (n <= 2) return true;
+  int first = -1, last = -1;
+  for (int i = 0; i < n; ++i) {
+    if (Holds(c[static_cast<std::size_t>(i)], start)) first = i;  // the last one holding the start
+    if (Holds(c[static_cast<std::size_t>(n - 1 - i)], goal)) last = n - 1 - i;  // the first holding the goal
+  }
+  if (first < 0 || last < 0) return false;
+  last = std::max(first, last);
+  const Corridor kept(c.begin() + first, c.begin() + last + 1);
+  if (kept.size() <= 2) {
+    c = kept;
+    return true;
+  }
+  // From the polytope last pushed, skip ahead while it overlaps the next one; push the last that
+  // overlapped when the next does not, and stop at the first overlapping one that holds the goal.
+  Corridor out = {kept[0]};
+  std::size_t anchor = 0, last_overlapping = 1;
+  for (std::size_t i = 2; i < kept.size(); ++i) {
+    if (Overlap(kept[anchor], kept[i])) {
+      last_overlapping = i;
+      if (Holds(kept[i], goal)) {
+        out.push_back(kept[i]);
+        break;
+      }
+    } else {
+      out.push_back(kept[last_overlapping]);
+      if (anchor == last_overlapping) return false;  // consecutive polytopes that do not overlap
+      anchor = last_overlapping;
+      --i;  // the same polytope again, from the new anchor
+    }
+  }
+  c = std::move(out);
+  return true;
+}
+
 bool ExploratoryAttractors(const Corridor& corridor, Attractors* out) {
   const int n = static_cast<int>(corridor.size());
   if (n < 1) return false;
   out->centers.resize(3, n - 1);
   out->dead_m.resize(n - 1);
   for (int i = 0; i + 1 < n; ++i) {
-    HPolytope both = corridor[static_cast<std::size_t>(i)];
-    const HPolytope& next = corridor[static_cast<std::size_t>(i + 1)];
-    for (int h = 0; h < next.num_faces(); ++h) both.add_halfspace(next.A.row(h).transpose(), next.b(h));
-    const ChebyshevResult c = ChebyshevCenter(both);
-    if (c.status == MvieStatus::kEmptyPolytope || c.status == MvieStatus::kUnbounded ||
-        c.status == MvieStatus::kNumericalFailure || !(c.radius_m > 0.0) || !c.center.allFinite())
-      return false;
+    ChebyshevResult c;
+    if (!InteriorBall(corridor[static_cast<std::size_t>(i)], corridor[static_cast<std::size_t>(i + 1)], &c)) return false;
     out->centers.col(i) = c.center;
     out->dead_m(i) = 0.5 * c.radius_m;
   }

@@ -591,11 +591,16 @@ bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, std
 // SUPER's exploratory optimiser (free_durations): one optimisation of durations and waypoints from
 // the guide's stamps, SUPER's acceptance, then the hand-over rules of every method.
 bool SupersExploratory(const SuperOptions& o, double resolution_m, const State& start, const std::vector<Vec3>& path,
-                       const Corridor& corridor, PiecewisePolynomial* out, std::string* reason, std::int64_t* work) {
+                       Corridor* corridor, PiecewisePolynomial* out, std::string* reason, std::int64_t* work) {
+  // SUPER's SimplifySFC first: the plan records the corridor the pieces are bound to.
+  if (!SimplifyCorridor(start.p, path.back(), corridor)) {
+    *reason = "exploratory corridor: no polytope holds the start or the goal";
+    return false;
+  }
   ExploratoryProblem pr;
   pr.start = start;
   pr.goal = path.back();
-  pr.corridor = corridor;
+  pr.corridor = *corridor;
   GuideSamples(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2, resolution_m, &pr.guide_path,
                &pr.guide_stamps_s);
   ExploratoryOptions eo;
@@ -952,7 +957,7 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
   if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
   const bool exploratory_ok =
       options_.free_durations
-          ? SupersExploratory(options_, map.resolution(), start, plan.path, plan.exploratory_corridor, &plan.exploratory,
+          ? SupersExploratory(options_, map.resolution(), start, plan.path, &plan.exploratory_corridor, &plan.exploratory,
                               &reason, work)
           : ExploratoryTrajectory(options_, backend_, start, plan.path, plan.exploratory_corridor, &plan.exploratory,
                                   &reason, work);

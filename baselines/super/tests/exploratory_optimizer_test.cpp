@@ -159,3 +159,40 @@ TEST(SuperExploratory, TheOptimumStartsAtTheStateEndsAtRestAndKeepsItsCorridorAn
 
 }  // namespace
 }  // namespace spot::super
+
+namespace spot::super {
+namespace {
+
+// SUPER's SimplifySFC on boxes along x whose overlaps are known: the kept polytopes run from the
+// last holding the start to the first holding the goal, and a polytope is dropped exactly when its
+// predecessor in the result overlaps the one after it.
+TEST(SuperExploratory, SimplifiedCorridorKeepsTheBoxesAStraightRunNeeds) {
+  auto box = [](double x0, double x1) { return HPolytope::FromAabb(Aabb{Vec3(x0, -1, 0.5), Vec3(x1, 1, 2.5)}); };
+  // 0: [0, 2], 1: [1.5, 3.5], 2: [1.8, 5], 3: [4.5, 7], 4: [6.5, 9]. 0 overlaps 2 (in [1.8, 2]),
+  // so 1 goes; 2 does not reach 4, so 3 stays; the goal at x 8.5 is in 4 only.
+  const Corridor c = {box(0, 2), box(1.5, 3.5), box(1.8, 5), box(4.5, 7), box(6.5, 9)};
+  Corridor s = c;
+  ASSERT_TRUE(SimplifyCorridor(Vec3(0.5, 0, 1.5), Vec3(8.5, 0, 1.5), &s));
+  ASSERT_EQ(s.size(), 4u);
+  for (const auto& [got, want] : {std::pair<int, int>{0, 0}, {1, 2}, {2, 3}, {3, 4}})
+    EXPECT_TRUE(s[static_cast<std::size_t>(got)].A == c[static_cast<std::size_t>(want)].A &&
+                s[static_cast<std::size_t>(got)].b == c[static_cast<std::size_t>(want)].b)
+        << got << " " << want;
+  // A start in 0 and 1 starts at 1 (the last holding it); a goal in 3 and 4 ends at 3 (the first).
+  s = c;
+  ASSERT_TRUE(SimplifyCorridor(Vec3(1.7, 0, 1.5), Vec3(6.8, 0, 1.5), &s));
+  // 1 does not reach 3, so 2 stays: 1, 2, 3.
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_TRUE(s[0].b == c[1].b && s[1].b == c[2].b && s[2].b == c[3].b);
+  // No polytope holds the goal: refused, the corridor unchanged.
+  s = c;
+  EXPECT_FALSE(SimplifyCorridor(Vec3(0.5, 0, 1.5), Vec3(12, 0, 1.5), &s));
+  EXPECT_EQ(s.size(), c.size());
+  // Two polytopes are left as they are.
+  Corridor two = {box(0, 2), box(1.5, 3.5)};
+  ASSERT_TRUE(SimplifyCorridor(Vec3(5, 5, 5), Vec3(6, 6, 6), &two));
+  EXPECT_EQ(two.size(), 2u);
+}
+
+}  // namespace
+}  // namespace spot::super

@@ -73,6 +73,14 @@ struct ExploratoryResult {
   std::string message;
 };
 
+// SUPER's SimplifySFC (data_structure/base/polytope.h), run on the corridor before its exploratory
+// optimisation: with more than two polytopes, keep those from the last one holding `start` to the
+// first one holding `goal` (within 0.01 m: PointIsInside's margin; the first of them when that
+// comes earlier), then greedily drop every polytope whose predecessor already overlaps (with
+// interior) a later one, up to the first that holds the goal. False when no polytope holds the
+// start or the goal (SUPER: "Ill corridor"); the corridor is then unchanged.
+bool SimplifyCorridor(const Vec3& start, const Vec3& goal, Corridor* corridor);
+
 // The problem's attractors (Chebyshev centres of consecutive polytopes' intersections, half their
 // radius); false when an intersection has no interior (SUPER: "Failed findInteriorDist").
 bool ExploratoryAttractors(const Corridor& corridor, Attractors* out);

@@ -121,8 +121,8 @@ struct SuperOptions {
   // durations and waypoints optimised at once, time-weighted, with SUPER's waypoint attractors and
   // penalties, from the guide's time stamps. false: fixed trapezoid durations, re-timed in rounds
   // of 1.3x when the result is above the caps (`optimizer` chooses its L-BFGS). Off by default:
-  // paired against the default on scenarios/paper.yaml it changed super-5's verdicts (slower,
-  // fewer successes; docs/baselines.md "SUPER's exploratory trajectory").
+  // paired against the default on scenarios/paper.yaml it moved super-5's success rates (docs/
+  // baselines.md "SUPER's exploratory trajectory").
   bool free_durations = false;
   // SUPER's joint backup as its code accepts it (JointBackupOptions' defaults: thrust in newtons,
   // its lbfgs.hpp line search, a failed line search and SUPER's node test refuse the backup).
