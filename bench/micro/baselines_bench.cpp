@@ -162,12 +162,7 @@ void BM_SuperJointBackup(benchmark::State& state) {
     te = t;
   const double amax = planner.options().max_accel_mps2;
   const super::JointBackupProblem pr = super::SupersBackupProblem(plan.exploratory, t0, te, plan.backup_polytope, amax);
-  // The backup the planner runs (SuperOptions::supers_backup picks SUPER's acceptance or the results').
-  super::JointBackupOptions o =
-      planner.options().supers_backup ? super::JointBackupOptions{} : super::LegacyJointBackupOptions();
-  o.penalties.max_speed_mps = planner.options().max_speed_mps;
-  o.penalties.max_accel_mps2 = amax;
-  o.penalties.attitude = super::SuperAttitudeLimits(planner.options());
+  const super::JointBackupOptions o = super::SuperJointBackupOptions(planner.options());  // the planner's backup
   int evaluations = 0;
   for (auto _ : state) {
     const super::JointBackupResult b = super::OptimizeJointBackup(pr, o);

@@ -181,19 +181,13 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
     return out;
   }
   Faces unit{NormalizedFaces(pr.polytope)};
-  std::vector<InactiveBall> balls(static_cast<std::size_t>(o.pieces * (std::max(1, o.penalties.quadrature_per_piece) + 1)));
+  std::vector<InactiveBall> balls = NodeBalls(o.pieces, o.penalties);
   unit.inactive = &balls;
   std::vector<double> x = InitialPoint(pr, o);
   Snap minco;
   int evaluations = 0;
-  const lbfgs::Objective f = [&](const double* xv, double* g) {
-    ++evaluations;
-    const Evaluation ev = Evaluate(pr, o, unit, xv, g, &minco);
-    if (ev.ok) return ev.cost;
-    // As the corridor optimiser does: +inf, which every backend's line search backs off from.
-    if (g) std::fill(g, g + x.size(), 0.0);
-    return std::numeric_limits<double>::infinity();
-  };
+  const lbfgs::Objective f = CountedObjective(
+      [&](const double* xv, double* g) { return Evaluate(pr, o, unit, xv, g, &minco); }, x.size(), &evaluations);
   const lbfgs::Outcome run = lbfgs::Minimize(o.solver.backend, o.solver, f, &x);
   out.evaluations = evaluations;
   // A run whose line search failed is no backup (SUPER: lbfgs_optimize's negative return).

@@ -27,11 +27,23 @@ struct Prepared {
   int pieces = 0;
 };
 
+// ExploratoryWellPosed but for the polytopes' faces (checked once normalised, below).
+bool StatesAndGuideWellPosed(const ExploratoryProblem& pr) {
+  if (pr.corridor.empty() || pr.guide_path.size() < 2 || pr.guide_path.size() != pr.guide_stamps_s.size())
+    return false;
+  return pr.start.p.allFinite() && pr.start.v.allFinite() && pr.start.a.allFinite() && pr.start.j.allFinite() &&
+         pr.goal.allFinite() && std::isfinite(pr.guide_stamps_s.back());
+}
+
 bool Prepare(const ExploratoryProblem& pr, Prepared* out) {
-  if (!ExploratoryWellPosed(pr) || !ExploratoryAttractors(pr.corridor, &out->attract)) return false;
-  out->pieces = static_cast<int>(pr.corridor.size());
+  if (!StatesAndGuideWellPosed(pr)) return false;
   out->faces.clear();
-  for (const HPolytope& p : pr.corridor) out->faces.push_back(NormalizedFaces(p));
+  for (const HPolytope& p : pr.corridor) {
+    out->faces.push_back(NormalizedFaces(p));
+    if (out->faces.back().rows.empty()) return false;
+  }
+  if (!ExploratoryAttractors(pr.corridor, &out->attract)) return false;
+  out->pieces = static_cast<int>(pr.corridor.size());
   out->piece_faces.clear();
   for (const UnitFaces& f : out->faces) out->piece_faces.push_back(&f);
   out->head.col(0) = pr.start.p;
@@ -203,12 +215,10 @@ bool ExploratoryAttractors(const Corridor& corridor, Attractors* out) {
 }
 
 bool ExploratoryWellPosed(const ExploratoryProblem& pr) {
-  if (pr.corridor.empty() || pr.guide_path.size() < 2 || pr.guide_path.size() != pr.guide_stamps_s.size())
-    return false;
+  if (!StatesAndGuideWellPosed(pr)) return false;
   for (const HPolytope& p : pr.corridor)
     if (p.normalized().num_faces() == 0) return false;
-  return pr.start.p.allFinite() && pr.start.v.allFinite() && pr.start.a.allFinite() && pr.start.j.allFinite() &&
-         pr.goal.allFinite() && std::isfinite(pr.guide_stamps_s.back());
+  return true;
 }
 
 std::vector<double> ExploratoryInitialPoint(const ExploratoryProblem& pr, const ExploratoryOptions& o) {
@@ -236,17 +246,11 @@ ExploratoryResult OptimizeExploratory(const ExploratoryProblem& pr, const Explor
     return out;
   }
   std::vector<double> x = InitialPoint(pr, pp, o);
-  std::vector<InactiveBall> balls(
-      static_cast<std::size_t>(pp.pieces * (std::max(1, o.penalties.quadrature_per_piece) + 1)));
+  std::vector<InactiveBall> balls = NodeBalls(pp.pieces, o.penalties);
   Snap minco;
   int evaluations = 0;
-  const lbfgs::Objective f = [&](const double* xv, double* g) {
-    ++evaluations;
-    const Evaluation ev = Evaluate(pp, o, &balls, xv, g, &minco);
-    if (ev.ok) return ev.cost;
-    if (g) std::fill(g, g + x.size(), 0.0);
-    return std::numeric_limits<double>::infinity();
-  };
+  const lbfgs::Objective f = CountedObjective(
+      [&](const double* xv, double* g) { return Evaluate(pp, o, &balls, xv, g, &minco); }, x.size(), &evaluations);
   const lbfgs::Outcome run = lbfgs::Minimize(o.solver.backend, o.solver, f, &x);
   out.evaluations = evaluations;
   if (run.stop == lbfgs::Stop::kFailed) {

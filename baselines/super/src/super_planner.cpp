@@ -303,6 +303,18 @@ std::optional<AttitudeLimits> SuperAttitudeLimits(const SuperOptions& o) {
   return limits;
 }
 
+void ApplySuperLimits(const SuperOptions& o, SampledPenaltyOptions* penalties) {
+  penalties->max_speed_mps = o.max_speed_mps;
+  penalties->max_accel_mps2 = o.max_accel_mps2;
+  penalties->attitude = SuperAttitudeLimits(o);
+}
+
+JointBackupOptions SuperJointBackupOptions(const SuperOptions& o) {
+  JointBackupOptions bo = o.supers_backup ? JointBackupOptions{} : LegacyJointBackupOptions();
+  ApplySuperLimits(o, &bo.penalties);
+  return bo;
+}
+
 PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope, double max_speed_mps,
                                  double max_accel_mps2, double max_jerk_mps3, double margin_m,
                                  LbfgsBackend backend, const std::optional<AttitudeLimits>& attitude) {
@@ -604,9 +616,7 @@ bool SupersExploratory(const SuperOptions& o, double resolution_m, const State& 
   GuideSamples(path, start.v.norm(), o.max_speed_mps, o.max_accel_mps2, resolution_m, &pr.guide_path,
                &pr.guide_stamps_s);
   ExploratoryOptions eo;
-  eo.penalties.max_speed_mps = o.max_speed_mps;
-  eo.penalties.max_accel_mps2 = o.max_accel_mps2;
-  eo.penalties.attitude = SuperAttitudeLimits(o);
+  ApplySuperLimits(o, &eo.penalties);
   ExploratoryResult r = OptimizeExploratory(pr, eo);
   if (work) *work += r.evaluations;
   if (!r.ok) {
@@ -905,10 +915,7 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
     return false;
   }
   const JointBackupProblem problem = SupersBackupProblem(exp, t0, samples.back().first, poly, o.max_accel_mps2);
-  JointBackupOptions bo = o.supers_backup ? JointBackupOptions{} : LegacyJointBackupOptions();
-  bo.penalties.max_speed_mps = o.max_speed_mps;
-  bo.penalties.max_accel_mps2 = o.max_accel_mps2;
-  bo.penalties.attitude = SuperAttitudeLimits(o);
+  const JointBackupOptions bo = SuperJointBackupOptions(o);
   const JointBackupResult r_opt = OptimizeJointBackup(problem, bo);
   if (work) *work += 1;
   if (!r_opt.ok) {

@@ -13,6 +13,7 @@
 // The partial gradients with respect to the coefficients and the durations are SUPER's.
 #pragma once
 
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <string>
@@ -21,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "spot/core/hpolytope.hpp"
+#include "spot/minco/lbfgs.hpp"
 #include "spot/minco/penalty.hpp"
 #include "spot/minco/traj_opt.hpp"
 #include "spot/super/attitude_limits.hpp"
@@ -92,6 +94,25 @@ void AddSampledPenalties(const Eigen::MatrixX3d& coeffs, const Eigen::VectorXd& 
 // bracketing line search (LBFGS++, TrajOptOptions::lbfgs_bracketing), `past` 3, the given memory
 // and relative tolerance (opt_accuracy), and our cap on evaluations (SUPER's run has none).
 TrajOptOptions SupersLbfgsSettings(int memory, double relative_tolerance, int max_evaluations);
+
+// One inactive ball per quadrature node of `pieces` pieces (AddSampledPenalties' `balls`).
+inline std::vector<InactiveBall> NodeBalls(int pieces, const SampledPenaltyOptions& o) {
+  return std::vector<InactiveBall>(static_cast<std::size_t>(pieces * (std::max(1, o.quadrature_per_piece) + 1)));
+}
+
+// The L-BFGS objective of both SUPER optimisers over `eval(x, grad)`, which returns an evaluation
+// with `ok` and `cost`: where the cost is not finite, +inf and a zero gradient (every backend's
+// line search backs off from it, as from the corridor optimiser's). Counts the calls.
+template <class Eval>
+lbfgs::Objective CountedObjective(Eval eval, std::size_t dimension, int* evaluations) {
+  return [eval, dimension, evaluations](const double* x, double* grad) {
+    ++*evaluations;
+    const auto ev = eval(x, grad);
+    if (ev.ok) return ev.cost;
+    if (grad) std::fill(grad, grad + dimension, 0.0);
+    return std::numeric_limits<double>::infinity();
+  };
+}
 
 // SUPER's acceptance test of an optimised trajectory on its node peaks (exp_traj_optimizer_s4.cpp
 // and backup_traj_optimizer_s4.cpp after lbfgs_optimize, margin its penna_margin): face > 0.2 m

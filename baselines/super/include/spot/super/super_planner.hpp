@@ -38,6 +38,7 @@
 #include "spot/core/planner.hpp"
 #include "spot/minco/traj_opt.hpp"
 #include "spot/super/attitude_limits.hpp"
+#include "spot/super/backup_optimizer.hpp"
 #include "spot/super/grid_astar.hpp"
 #include "spot/super/occupancy_map.hpp"
 
@@ -236,6 +237,11 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
 
 // The attitude limits of `options` (nullopt when max_body_rate_radps <= 0: no check).
 std::optional<AttitudeLimits> SuperAttitudeLimits(const SuperOptions& options);
+// The planner's speed and acceleration caps and attitude test in SUPER's sampled penalties.
+void ApplySuperLimits(const SuperOptions& options, SampledPenaltyOptions* penalties);
+// The joint backup the planner runs: SUPER's acceptance (supers_backup) or the results'
+// (LegacyJointBackupOptions), with the planner's limits.
+JointBackupOptions SuperJointBackupOptions(const SuperOptions& options);
 
 // Durations of the pieces of a polyline flown from speed v0 to rest with a trapezoidal speed
 // profile (limits vmax, amax), one per segment [s].
