@@ -150,6 +150,7 @@ OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& option
   seen_.assign(n, 0);
   inflated_.assign(n, 0);
   scan_.assign(n, ScanCell{0, 0, 0});
+  boundary_verdict_.assign(n, 0);
   l_hit_ = Logit(options_.p_hit);
   l_miss_ = Logit(options_.p_miss);
   l_min_ = Logit(options_.p_min);
@@ -295,8 +296,14 @@ void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
   }
 }
 
+void OccupancyMap::forget_boundary_verdicts() {
+  for (std::int64_t i : boundary_verdict_cells_) boundary_verdict_[i] = 0;
+  boundary_verdict_cells_.clear();
+}
+
 void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& hits,
                                   const std::vector<Vec3>& free_rays) {
+  forget_boundary_verdicts();
   ++scan_id_;
   touched_.clear();
   const double range = options_.max_ray_range_m;
@@ -334,6 +341,7 @@ void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& h
 }
 
 void OccupancyMap::clear_sphere(const Vec3& center, double radius_m) {
+  forget_boundary_verdicts();
   const std::uint32_t miss_mark = scan_id_ << 1;
   const std::uint32_t hit_mark = miss_mark | 1u;
   const Index3 lo = index_of(center - Vec3::Constant(radius_m));
@@ -381,27 +389,34 @@ bool OccupancyMap::between_free_beams(int x, int y, int z) const {
   return above;
 }
 
+bool OccupancyMap::occupied_or_unknown_boundary(int x, int y, int z, std::int64_t i) const {
+  if (seen_[i]) return log_odds_[i] >= l_occ_;
+  if (between_free_beams(x, y, z)) return false;
+  static constexpr int kN[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const auto& o : kN) {
+    const Index3 n = {x + o[0], y + o[1], z + o[2]};
+    if (!in_map(n) || seen_[flat(n)]) return true;
+  }
+  return false;
+}
+
 std::vector<Vec3> OccupancyMap::occupied_and_unknown_boundary_centers(const Aabb& box) const {
   std::vector<Vec3> out;
   const Index3 lo = index_of(box.lo), hi = index_of(box.hi);
-  static constexpr int kN[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  const int x0 = std::max(0, lo[0]), x1 = std::min(dims_[0] - 1, hi[0]);
   for (int z = std::max(0, lo[2]); z <= std::min(dims_[2] - 1, hi[2]); ++z)
-    for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y)
-      for (int x = std::max(0, lo[0]); x <= std::min(dims_[0] - 1, hi[0]); ++x) {
-        const Index3 c = {x, y, z};
-        const auto i = flat(c);
-        if (seen_[i]) {
-          if (log_odds_[i] >= l_occ_) out.push_back(center_of(c));
-          continue;
+    for (int y = std::max(0, lo[1]); y <= std::min(dims_[1] - 1, hi[1]); ++y) {
+      const std::int64_t row = flat({0, y, z});
+      for (int x = x0; x <= x1; ++x) {
+        const std::int64_t i = row + x;
+        std::uint8_t& verdict = boundary_verdict_[i];
+        if (verdict == 0) {
+          verdict = occupied_or_unknown_boundary(x, y, z, i) ? 2 : 1;
+          boundary_verdict_cells_.push_back(i);
         }
-        if (between_free_beams(x, y, z)) continue;
-        bool boundary = false;
-        for (const auto& o : kN) {
-          const Index3 n = {x + o[0], y + o[1], z + o[2]};
-          if (!in_map(n) || seen_[flat(n)]) { boundary = true; break; }
-        }
-        if (boundary) out.push_back(center_of(c));
+        if (verdict == 2) out.push_back(center_of({x, y, z}));
       }
+    }
   return out;
 }
 

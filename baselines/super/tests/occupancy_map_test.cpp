@@ -287,5 +287,78 @@ TEST(OccupancyMap, UnknownBoundaryPointsSeparateKnownFreeFromUnknown) {
   EXPECT_GE(pts.size(), 4u * 19u);
 }
 
+// The boundary rule from the public cell states (the oracle): occupied cells, and unknown cells
+// with a seen 6-neighbour or the map edge beside them, unless known-free cells lie within four
+// cells both below and above (a gap between two lidar beams).
+bool OracleBoundary(const OccupancyMap& m, const Index3& c) {
+  const CellState s = m.state(c);
+  if (s != CellState::kUnknown) return s == CellState::kOccupied;
+  auto free_at = [&](int dz) {
+    const Index3 n = {c[0], c[1], c[2] + dz};
+    return m.in_map(n) && m.state(n) == CellState::kFree;
+  };
+  bool below = false, above = false;
+  for (int dz = 1; dz <= 4; ++dz) {
+    below = below || free_at(-dz);
+    above = above || free_at(dz);
+  }
+  if (below && above) return false;
+  const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const auto& o : d) {
+    const Index3 n = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
+    if (!m.in_map(n) || m.state(n) != CellState::kUnknown) return true;
+  }
+  return false;
+}
+
+std::vector<Vec3> OracleBoundaryCenters(const OccupancyMap& m, const Aabb& box) {
+  std::vector<Vec3> out;
+  const Index3 lo = m.index_of(box.lo), hi = m.index_of(box.hi);
+  for (int z = std::max(0, lo[2]); z <= std::min(m.dims()[2] - 1, hi[2]); ++z)
+    for (int y = std::max(0, lo[1]); y <= std::min(m.dims()[1] - 1, hi[1]); ++y)
+      for (int x = std::max(0, lo[0]); x <= std::min(m.dims()[0] - 1, hi[0]); ++x)
+        if (OracleBoundary(m, {x, y, z})) out.push_back(m.center_of({x, y, z}));
+  return out;
+}
+
+// The verdicts kept between calls (until the map changes) give the oracle's cells, in its order,
+// for overlapping boxes asked again and again while an obstacle moves, scans fuse and the body
+// volume is cleared: a kept verdict that outlived a change of the map would show here.
+TEST(OccupancyMap, BoundaryCentersOfOverlappingBoxesEqualTheOracleAcrossScans) {
+  const Aabb extent{Vec3(-3, -3, 0), Vec3(3, 3, 2)};
+  OccupancyMap map(extent);
+  Rng rng(77);
+  int reported = 0;
+  for (int scan = 0; scan < 12; ++scan) {
+    const Vec3 origin(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.6, 1.4));
+    const Vec3 obstacle(-2.0 + 0.35 * scan, rng.uniform(-1.5, 1.5), 1.0);
+    std::vector<Vec3> hits, free_rays;
+    for (int k = 0; k < 400; ++k) {
+      const Vec3 u = (Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.4, 0.4))).normalized();
+      // A return where the ray meets the obstacle's ball of 0.5 m, else a free beam of 2.5 m.
+      const Vec3 w = origin - obstacle;
+      const double b = u.dot(w), disc = b * b - (w.squaredNorm() - 0.25);
+      const double t = disc >= 0 ? -b - std::sqrt(disc) : -1.0;
+      if (t > 0 && t < 2.5) hits.push_back(origin + t * u);
+      else free_rays.push_back(origin + 2.5 * u);
+    }
+    map.integrate_scan(origin, hits, free_rays);
+    if (scan % 3 == 1) map.clear_sphere(origin, 0.3);
+    for (int q = 0; q < 6; ++q) {
+      // Boxes from the origin toward a random point (as the line-of-sight test grows them), each
+      // asked twice.
+      const Vec3 to = origin + Vec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-0.8, 0.8));
+      Aabb box;
+      box.lo = origin.cwiseMin(to).array() - 0.4;
+      box.hi = origin.cwiseMax(to).array() + 0.4;
+      const std::vector<Vec3> expected = OracleBoundaryCenters(map, box);
+      ASSERT_EQ(map.occupied_and_unknown_boundary_centers(box), expected) << "scan " << scan << " box " << q;
+      ASSERT_EQ(map.occupied_and_unknown_boundary_centers(box), expected) << "scan " << scan << " box " << q;
+      reported += static_cast<int>(expected.size());
+    }
+  }
+  EXPECT_GT(reported, 1000);
+}
+
 }  // namespace
 }  // namespace spot::super

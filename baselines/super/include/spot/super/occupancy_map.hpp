@@ -117,8 +117,10 @@ class OccupancyMap {
   // Centres of occupied cells and of unknown cells that touch a seen cell (6-neighbourhood) or the
   // map edge inside box: the obstacles of a corridor restricted to known-free space. The unknown
   // region's interior is omitted: a convex set grown from known-free space meets its boundary first.
-  // Unknown cells with known-free cells within two cells above and below (gaps between two lidar
-  // beams that both passed freely) are not reported.
+  // Unknown cells with known-free cells within four cells above and below (gaps between two lidar
+  // beams that both passed freely) are not reported. A cell's verdict is kept until the map next
+  // changes (SUPER asks for many overlapping boxes per planning cycle), so the call is const but
+  // not thread-safe (as the whole map).
   std::vector<Vec3> occupied_and_unknown_boundary_centers(const Aabb& box) const;
 
  private:
@@ -139,6 +141,10 @@ class OccupancyMap {
   bool known_free(std::int64_t i) const;
   // True when an in-map cell has known-free cells within a beam gap both below and above it.
   bool between_free_beams(int x, int y, int z) const;
+  // The rule of occupied_and_unknown_boundary_centers for one in-map cell (i = flat({x, y, z})).
+  bool occupied_or_unknown_boundary(int x, int y, int z, std::int64_t i) const;
+  // Forget the verdicts of occupied_and_unknown_boundary_centers (the map changed).
+  void forget_boundary_verdicts();
 
   OccupancyMapOptions options_;
   Vec3 origin_ = Vec3::Zero();
@@ -164,6 +170,13 @@ class OccupancyMap {
   std::vector<Index3> kernel_;
   int kernel_reach_ = 0;
   std::vector<std::int64_t> kernel_flat_;
+  // Verdicts of occupied_or_unknown_boundary since the map last changed, per cell: 0 not known,
+  // 1 not reported, 2 reported; and the cells that hold one (to forget them). In a super-5 replay
+  // (BM_Replay/super_5) the boundary scan asked about the same cells again and again: the line of
+  // sight test (`seen`) of the joint backup grows a box from the vehicle to each sample of the
+  // trajectory, about 37 boxes per cycle.
+  mutable std::vector<std::uint8_t> boundary_verdict_;
+  mutable std::vector<std::int64_t> boundary_verdict_cells_;
 };
 
 // Every cell a segment a-b passes through, in order from a's cell to b's cell, by 3-D DDA
