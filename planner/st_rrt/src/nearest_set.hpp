@@ -11,7 +11,11 @@
 // of a node inside. A node tied with the worst entry, or a few ulps under it, could then be skipped
 // (a review found 240 of 3 million lists on uneven lattices differing from brute force, with the
 // old dynamic index as with this one). worstDist() therefore lies a margin above the worst
-// distance (Slack): the subtree is searched, and addPoint() decides exactly.
+// distance (Slack): the subtree is searched, and addPoint() decides exactly. The grid index
+// (node_index.hpp) relies only on this contract: a point is skipped when its distance is at least
+// worstDist(). addPoint() shifts the entries after the new one by hand (vector::insert and
+// upper_bound cost twice as much on lists of 10 to 32: the radius searches recorded from
+// BM_Replay/spot, 108.6 -> 92.2 M instructions with the kd-tree index).
 #pragma once
 
 #include <algorithm>
@@ -41,10 +45,18 @@ class NearestSet {
   bool addPoint(double dist, std::uint32_t index) {
     if (!(dist < r2_) || cap_ == 0) return true;
     const Item item{index, dist};
-    if (out_->size() == cap_ && !Before(item, out_->back())) return true;
-    out_->insert(std::upper_bound(out_->begin(), out_->end(), item, Before), item);
-    if (out_->size() > cap_) out_->pop_back();
-    if (out_->size() == cap_) worst_ = Slack(out_->back().second);
+    std::vector<Item>& v = *out_;
+    std::size_t i = v.size();
+    if (i == cap_) {
+      if (!Before(item, v[i - 1])) return true;
+      --i;  // the last entry drops out
+    } else {
+      v.emplace_back();
+    }
+    // Insertion after every entry not after item (upper_bound's place), shifting the rest.
+    for (; i > 0 && Before(item, v[i - 1]); --i) v[i] = v[i - 1];
+    v[i] = item;
+    if (v.size() == cap_) worst_ = Slack(v.back().second);
     return true;
   }
   // Read at every node of the search, so kept in a member rather than recomputed.

@@ -79,5 +79,41 @@ TEST(NearestSet, EqualsSortedTruncatedRadiusSearchWithTies) {
   }
 }
 
+// The set's list does not depend on the order the points are offered in (the grid's order differs
+// from the kd-tree's): every point of a lattice cloud (ties everywhere) offered in shuffled orders.
+TEST(NearestSet, EqualsSortedTruncatedWhateverTheOfferOrder) {
+  std::mt19937_64 rng(9);
+  std::uniform_int_distribution<int> lattice(0, 4);
+  for (int round = 0; round < 200; ++round) {
+    Cloud c;
+    const int n = 1 + round % 97;
+    for (int i = 0; i < n; ++i) {
+      std::array<double, 4> p;
+      for (double& x : p) x = lattice(rng);
+      c.pts.push_back(p);
+    }
+    double q[4];
+    for (double& x : q) x = lattice(rng);
+    std::vector<std::uint32_t> order(c.pts.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    for (std::size_t cap : {std::size_t{1}, std::size_t{2}, std::size_t{7}, std::size_t{32}, std::size_t{1000}}) {
+      for (const double r2 : {3.0, 1e9}) {
+        std::shuffle(order.begin(), order.end(), rng);
+        std::vector<Item> got;
+        st_rrt_detail::NearestSet rs(r2, cap, &got);
+        for (std::uint32_t i : order) {
+          double d2 = 0.0;
+          for (int d = 0; d < 4; ++d) {
+            const double diff = q[d] - c.pts[i][static_cast<std::size_t>(d)];
+            d2 += diff * diff;
+          }
+          rs.addPoint(d2, i);
+        }
+        ASSERT_EQ(got, Oracle(c, q, r2, cap)) << "round " << round << " cap " << cap;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace spot
