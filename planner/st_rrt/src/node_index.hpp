@@ -1,166 +1,384 @@
 // Index of the ST-RRT* nodes as 4-D points (x, y, z, v_tree t) (internal header of spot::st_rrt).
 //
-// The tree grows one node per accepted sample and asks, per sample, for the nearest node and for
-// the nodes near a new one. nanoflann's dynamic index (KDTreeSingleIndexDynamicAdaptor) keeps a
-// forest of log2(capacity) trees, rebuilt on insertion like a binary counter, and searches every
-// tree of it. This index has three parts, all searched by every query:
-//   * the old tree: a nanoflann kd-tree over the first nodes, rebuilt over all nodes when the
-//     recent part reaches half its size (each node enters it 2 to 3 times);
-//   * the recent tree: a nanoflann kd-tree over the nodes after those, rebuilt every kScanned
-//     insertions (so a node enters it about n / 64 times: 9 at 3 000 nodes, where refinement
-//     pauses; the scheme would grow quadratically far beyond that);
-//   * the scanned tail: the last (fewer than kScanned) nodes, tested one by one.
-// BM_Replay/spot (callgrind, session 10): SpotPlanner::plan 1 439 -> 1 397 M instructions, the
-// refinement (StRrtStar::refine) 118 -> 100 M; BM_SpotInitialCycle 59.3 -> 56.9 M. One tree plus
-// a tail of 2 sqrt(n) or 4 sqrt(n) nodes cost about as much in the initial cycle and grows with n.
+// The tree grows one node per accepted sample and asks, per sample, for the nearest node to a
+// random state (often tens of metres away in time) and for the at most 32 nodes within the
+// connection radius (about 2 to 3.1 m) of a new one. Before this grid the index was two nanoflann
+// kd-trees (an "old" one rebuilt over all nodes when a "recent" one, rebuilt every 32 insertions,
+// reached half its size) and a scanned tail of the last 32 nodes: the rebuilds were about a third
+// of the index's cost and the generic searches the rest.
 //
-// The results are those of an exact search: every node is offered to the result set by the same
-// rule as nanoflann's leaves (its squared distance, summed over x, y, z, t in that order as
-// nanoflann's L2_Simple_Adaptor does, if below the set's worstDist()), and the result sets
-// (nearest_set.hpp) prune with a margin over the rounding of nanoflann's bounds and order by
-// (distance, id), so the lists are brute force's whatever the trees' shapes.
+// Now: a uniform grid of cells of side h over (x, y, v_tree t) (z spans a few metres and has no
+// axis), filled incrementally: no rebuilds. A node joins its cell's list (head_, next_) on add();
+// the grid's range grows (and every node is re-bucketed, O(n), a few times per tree) only when a
+// node falls outside it, with half the range added as room. append() only stores a node
+// (pending, scanned by every search) until rebuild() grids the bulk at once. The cells' count is
+// capped (65 536 + 64 n; h doubles beyond it), and a non-finite node or one more than 1e9 cells
+// away is "loose" and scanned by every search.
+//
+// A search sweeps the time slabs outwards from the query's (clamped) slab, within each the y
+// slabs, within each row the x slabs, and offers every node of a visited cell to the result set.
+// Each sweep stops at the first slab whose lower bound is not below the set's worstDist(); the
+// bound is a sum, in x, y, z, t order, of squared gaps from the query to slab extents that are
+// node coordinates (each slab's least and greatest; in a sweep away from the query's slab, the
+// least coordinate of all slabs at or beyond it, resp. the greatest at or before it, so that an
+// empty slab never ends a sweep early and the gaps only grow along it), with the x, y or z term
+// left out at the outer levels. A node's squared distance is summed as before (x, y, z, t, as
+// nanoflann's L2_Simple_Adaptor did), its rounded terms are no less than the bound's (rounding is
+// monotone: a gap to an extent is at most the node's difference, and fl(a + b) grows with a and
+// b), so a node is skipped only when its distance is at least worstDist(), which the result sets
+// (nearest_set.hpp) allow. The lists are brute force's, ties included, whatever h.
+//
+// Measured (callgrind, branch rrt-index). The index's operations recorded from BM_Replay/spot (59 plan
+// calls; bulk loads after pruning, 12 000 insertions, 40 000 searches) and replayed against both
+// indexes (same lists): 185.7 -> 138.3 M instructions, the insertions and re-layouts 61 -> 37 M;
+// those of one BM_SpotInitialCycle: 21.8 -> 11.9 M (rebuilds 7.1 -> 2.0 M). In the planner:
+// BM_Replay/spot's Initial call 97.5 -> 89.0 M (StRrtStar::plan 38.1 -> 29.9 M), BM_SpotInitialCycle's
+// SpotPlanner::plan 56.4 -> 46.6 M. Cells of side 3.5, 4 or 5 m (the caller: 1.25 times the largest
+// connection radius, 3.9 m) gave about the same; the nearest-node searches (often tens of metres
+// away in time) cost about what the kd-trees' did, the radius searches and the insertions less.
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
+#include <limits>
 #include <vector>
-
-// nanoflann 1.4 trips -Wmaybe-uninitialized on its own root_bbox copy; the member is set before use.
-#if defined(__GNUC__) && !defined(__clang__)  // GCC's warning; Clang has no such group
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
-#include <nanoflann.hpp>
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
 
 namespace spot {
 namespace st_rrt_detail {
 
 class NodeIndex {
  public:
-  // Empty index; time coordinates are time_scale * t.
-  explicit NodeIndex(double time_scale = 1.0) : time_scale_(time_scale) {}
+  static constexpr double kDefaultCell = 4.0;
+  // Empty index; time coordinates are time_scale * t, cells of side `cell`.
+  explicit NodeIndex(double time_scale = 1.0, double cell = kDefaultCell) { clear(time_scale, cell); }
   NodeIndex(const NodeIndex&) = delete;
   NodeIndex& operator=(const NodeIndex&) = delete;
 
-  // Forget every node; later nodes get time coordinate time_scale * t.
-  void clear(double time_scale) {
+  // Forget every node; later nodes get time coordinate time_scale * t. A positive finite `cell`
+  // sets the cells' side (otherwise the last one stays).
+  void clear(double time_scale, double cell = 0.0) {
     time_scale_ = time_scale;
+    if (cell > 0.0 && std::isfinite(cell)) cell_ = cell;
+    h_ = cell_;
     pts_.clear();
-    old_.clear();
-    recent_.clear();
+    next_.clear();
+    head_.clear();
+    loose_.clear();
+    gridded_ = 0;
+    zlo_ = kInf;
+    zhi_ = -kInf;
   }
-  // Node `size()` at (p, t). The recent tree is rebuilt every kScanned nodes; the old tree takes
-  // all nodes when the recent one reaches half its size.
+  // Node `size()` at (p, t), in the grid at once.
   void add(double x, double y, double z, double t) {
     append(x, y, z, t);
-    if (size() - recent_.end() < kScanned) return;
-    if (recent_.end() - old_.end() + kScanned >= std::max<std::size_t>(old_.end() / 2, kScanned)) {
-      rebuild();
-    } else {
-      recent_.build(pts_.data(), old_.end(), size());
+    if (gridded_ + 1 == size() && !head_.empty()) {
+      const std::uint32_t id = static_cast<std::uint32_t>(gridded_);
+      long s[3];
+      if (!slabs(pts_.data() + 4 * gridded_, s)) {
+        loose_.push_back(id);
+        ++gridded_;
+        return;
+      }
+      if (inside(s)) {
+        put(id, s);
+        ++gridded_;
+        return;
+      }
     }
+    rebuild();
   }
-  // Node `size()` at (p, t), outside the trees until the next rebuild() (bulk loads).
-  void append(double x, double y, double z, double t) {
-    pts_.insert(pts_.end(), {x, y, z, time_scale_ * t});
-    old_.repoint(pts_.data());  // the trees read their points from here (the vector may have moved)
-    recent_.repoint(pts_.data());
-  }
-  // Every node in the old tree now (after a bulk of append() calls).
+  // Node `size()` at (p, t), pending (scanned by every search) until the next rebuild().
+  void append(double x, double y, double z, double t) { pts_.insert(pts_.end(), {x, y, z, time_scale_ * t}); }
+  // Every pending node into the grid (re-laid out when one falls outside it).
   void rebuild() {
-    old_.build(pts_.data(), 0, size());
-    recent_.build(pts_.data(), size(), size());
+    if (gridded_ == size()) return;
+    if (!fits_pending()) {
+      gridded_ = size();
+      layout();
+      return;
+    }
+    for (; gridded_ < size(); ++gridded_) place(static_cast<std::uint32_t>(gridded_));
   }
   std::size_t size() const { return pts_.size() / 4; }
-  // Nodes in the old tree, in the recent tree (the rest are scanned).
-  std::size_t in_old_tree() const { return old_.end(); }
-  std::size_t in_recent_tree() const { return recent_.end() - old_.end(); }
-  // Offers every node to a nanoflann-style result set (addPoint(d2, id), worstDist()).
+  // The cells' side now (the requested one, doubled while the cells would be too many).
+  double cell_size() const { return h_; }
+  std::size_t loose() const { return loose_.size(); }
+  std::size_t pending() const { return size() - gridded_; }
+  // Cells of the grid (0 before the first node is gridded); layouts since the index was made.
+  std::size_t cells() const { return head_.size(); }
+  std::size_t layouts() const { return layouts_; }
+
+  // Offers nodes to a nanoflann-style result set (addPoint(d2, id) -> false to stop, worstDist()):
+  // every node whose squared distance may be below worstDist().
   template <class ResultSet>
   void find(ResultSet& rs, const double* q) const {
-    old_.find(rs, q);
-    recent_.find(rs, q);
-    for (std::size_t i = recent_.end(); i < size(); ++i) {
-      // The sum after x and y is a lower bound of the whole (the terms are >= 0 and rounding is
-      // monotone): a node it already puts beyond the worst distance is skipped unsummed.
-      const double* p = pts_.data() + 4 * i;
-      const double worst = rs.worstDist();
-      const double dx = q[0] - p[0], dy = q[1] - p[1];
-      double d2 = 0.0;
-      d2 += dx * dx;
-      d2 += dy * dy;
-      if (!(d2 < worst)) continue;
-      const double dz = q[2] - p[2], dt = q[3] - p[3];
-      d2 += dz * dz;
-      d2 += dt * dt;
-      if (d2 < worst && !rs.addPoint(d2, static_cast<std::uint32_t>(i))) return;
+    for (std::size_t i = gridded_; i < size(); ++i) {
+      if (!offer(rs, q, pts_.data() + 4 * i, static_cast<std::uint32_t>(i))) return;
     }
+    if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]))) {
+      for (std::size_t i = 0; i < gridded_; ++i) {  // no slab to start from: every node
+        if (!offer(rs, q, pts_.data() + 4 * i, static_cast<std::uint32_t>(i))) return;
+      }
+      return;
+    }
+    for (std::uint32_t i : loose_) {
+      if (!offer(rs, q, pts_.data() + 4 * i, i)) return;
+    }
+    if (head_.empty()) return;
+    // z has no axis: one gap to the gridded nodes' z range.
+    const double gz = q[2] < zlo_ ? zlo_ - q[2] : (q[2] > zhi_ ? q[2] - zhi_ : 0.0);
+    const double gz2 = gz * gz;
+    const Axis& ax = axis_[0];
+    const Axis& ay = axis_[1];
+    const Axis& at = axis_[2];
+    const int cx = ax.clamped(q[0], h_), cy = ay.clamped(q[1], h_), ct = at.clamped(q[3], h_);
+    const std::size_t nx = static_cast<std::size_t>(ax.n), nxy = nx * static_cast<std::size_t>(ay.n);
+    Sweep(at, q[3], ct, rs, [](double g2) { return g2; }, [&](int it, double gt2) {
+      return Sweep(ay, q[1], cy, rs,
+                   [&](double g2) {
+                     double b = g2;
+                     b += gz2;
+                     b += gt2;
+                     return b;
+                   },
+                   [&](int iy, double gy2) {
+                     const std::uint32_t* row =
+                         head_.data() + static_cast<std::size_t>(it) * nxy + static_cast<std::size_t>(iy) * nx;
+                     return Sweep(ax, q[0], cx, rs,
+                                  [&](double g2) {
+                                    double b = g2;
+                                    b += gy2;
+                                    b += gz2;
+                                    b += gt2;
+                                    return b;
+                                  },
+                                  [&](int ix, double /*gx2*/) {
+                                    for (std::uint32_t k = row[ix]; k != kNone; k = next_[k]) {
+                                      if (!offer(rs, q, pts_.data() + 4 * static_cast<std::size_t>(k), k)) return false;
+                                    }
+                                    return true;
+                                  });
+                   });
+    });
   }
 
  private:
-  // Nodes scanned one by one before they enter the recent tree.
-  static constexpr std::size_t kScanned = 32;
-  // Leaves of 8 nodes: BM_SpotInitialCycle measured 79.9 / 75.4 / 73.6 / 74.0 M instructions at
-  // leaf sizes 32 / 16 / 8 / 4 with the dynamic index (the 32-nearest searches dominate).
-  static constexpr std::size_t kLeafSize = 8;
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr std::uint32_t kNone = UINT32_MAX;
+  // Nodes more than this many cells from the origin are loose (and |slab| fits a long).
+  static constexpr double kMaxSlab = 1e9;
 
-  // nanoflann's view of the nodes [begin, begin + count) (its index i is node begin + i).
-  struct Cloud {
-    const double* pts = nullptr;
-    std::size_t begin = 0, count = 0;
-    std::size_t kdtree_get_point_count() const { return count; }
-    double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[4 * (begin + i) + d]; }
-    template <class Box>
-    bool kdtree_get_bbox(Box& /*bb*/) const { return false; }
+  // One axis of the grid: slab lo + i (i in [0, n)) holds the coordinates v with
+  // floor((v - origin) / h) = lo + i.
+  struct Axis {
+    double origin = 0.0;
+    long lo = 0;
+    int n = 0;
+    std::vector<double> vmin, vmax;  // the slab's least and greatest coordinate (inf, -inf: empty)
+    std::vector<double> up, down;    // the least coordinate in slabs >= i; the greatest in slabs <= i
+    // floor((v - origin) / h) as the exact floor of the rounded quotient: monotone in v, so a node
+    // in a slab above the query's has a greater coordinate than the query's (and below, smaller).
+    double rel(double v, double h) const {
+      const double f = (v - origin) / h;
+      if (!(std::fabs(f) < 1e15)) return f;
+      const double i = static_cast<double>(static_cast<long long>(f));
+      return i > f ? i - 1.0 : i;
+    }
+    int clamped(double v, double h) const {
+      const double f = rel(v, h) - static_cast<double>(lo);
+      return static_cast<int>(std::clamp(f, 0.0, static_cast<double>(n - 1)));
+    }
+    void reset() {
+      vmin.assign(static_cast<std::size_t>(n), kInf);
+      up.assign(static_cast<std::size_t>(n), kInf);
+      vmax.assign(static_cast<std::size_t>(n), -kInf);
+      down.assign(static_cast<std::size_t>(n), -kInf);
+    }
+    void sweep_bounds() {
+      double m = kInf;
+      for (std::size_t i = up.size(); i-- > 0;) up[i] = m = std::min(m, vmin[i]);
+      m = -kInf;
+      for (std::size_t i = 0; i < down.size(); ++i) down[i] = m = std::max(m, vmax[i]);
+    }
+    // Coordinate v in slab s (up and down too unless a bulk layout computes them at the end).
+    void note(std::size_t s, double v, bool bulk) {
+      vmin[s] = std::min(vmin[s], v);
+      vmax[s] = std::max(vmax[s], v);
+      if (bulk) return;
+      for (std::size_t i = s + 1; i-- > 0 && up[i] > v;) up[i] = v;
+      for (std::size_t i = s; i < down.size() && down[i] < v; ++i) down[i] = v;
+    }
   };
-  // A result set that reports the tree's index i as node begin + i.
+
+  // Visits the slabs of axis a around slab c (the query coordinate v's, clamped): c itself when it
+  // holds nodes, then upwards, then downwards, each direction while bound(gap^2) < worstDist()
+  // (the gaps grow away from c, so the first slab beyond ends the direction). body(i, gap^2)
+  // returns false to end the whole search; so does Sweep then.
+  template <class ResultSet, class Bound, class Body>
+  static bool Sweep(const Axis& a, double v, int c, const ResultSet& rs, Bound bound, Body body) {
+    const double lo = a.vmin[static_cast<std::size_t>(c)], hi = a.vmax[static_cast<std::size_t>(c)];
+    if (lo <= hi) {
+      const double g = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+      const double g2 = g * g;
+      if (bound(g2) < rs.worstDist() && !body(c, g2)) return false;
+    }
+    for (int i = c + 1; i < a.n; ++i) {
+      const double g = a.up[static_cast<std::size_t>(i)] - v;  // >= 0 (inf past the last node)
+      const double g2 = g * g;
+      if (!(bound(g2) < rs.worstDist())) break;
+      if (!body(i, g2)) return false;
+    }
+    for (int i = c - 1; i >= 0; --i) {
+      const double g = v - a.down[static_cast<std::size_t>(i)];
+      const double g2 = g * g;
+      if (!(bound(g2) < rs.worstDist())) break;
+      if (!body(i, g2)) return false;
+    }
+    return true;
+  }
+
+  // Node p (id) to the result set when its squared distance is below worstDist(). The sum after x
+  // and y is a lower bound of the whole: a node it already puts beyond is skipped unsummed.
   template <class ResultSet>
-  struct Shifted {
-    ResultSet& rs;
-    std::uint32_t begin;
-    bool addPoint(double d2, std::uint32_t i) { return rs.addPoint(d2, begin + i); }
-    double worstDist() const { return rs.worstDist(); }
-    bool full() const { return rs.full(); }
-  };
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 4,
-                                                   std::uint32_t>;
-  // One kd-tree over a range of the nodes.
-  class Part {
-   public:
-    void clear() { cloud_.begin = cloud_.count = 0; }
-    void repoint(const double* pts) { cloud_.pts = pts; }
-    void build(const double* pts, std::size_t begin, std::size_t end) {
-      cloud_.pts = pts;
-      cloud_.begin = begin;
-      cloud_.count = end - begin;
-      if (cloud_.count == 0) return;
-      if (!tree_) {
-        tree_ = std::make_unique<Tree>(4, cloud_, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
-      } else {
-        tree_->buildIndex();
+  static bool offer(ResultSet& rs, const double* q, const double* p, std::uint32_t id) {
+    const double worst = rs.worstDist();
+    const double dx = q[0] - p[0], dy = q[1] - p[1];
+    double d2 = 0.0;
+    d2 += dx * dx;
+    d2 += dy * dy;
+    if (!(d2 < worst)) return true;
+    const double dz = q[2] - p[2], dt = q[3] - p[3];
+    d2 += dz * dz;
+    d2 += dt * dt;
+    if (d2 < worst) return rs.addPoint(d2, id);
+    return true;
+  }
+
+  static bool finite_node(const double* p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && std::isfinite(p[3]);
+  }
+  // The slabs of node p on the x, y and t axes; false when it is loose.
+  bool slabs(const double* p, long* s) const {
+    if (!finite_node(p)) return false;
+    const double c[3] = {p[0], p[1], p[3]};
+    for (int d = 0; d < 3; ++d) {
+      const double f = axis_[d].rel(c[d], h_);
+      if (!(std::fabs(f) < kMaxSlab)) return false;
+      s[d] = static_cast<long>(f);
+    }
+    return true;
+  }
+  bool inside(const long* s) const {
+    for (int d = 0; d < 3; ++d) {
+      if (s[d] < axis_[d].lo || s[d] >= axis_[d].lo + axis_[d].n) return false;
+    }
+    return true;
+  }
+  bool fits_pending() const {
+    if (head_.empty()) return false;
+    for (std::size_t id = gridded_; id < size(); ++id) {
+      long s[3];
+      if (slabs(pts_.data() + 4 * id, s) && !inside(s)) return false;
+    }
+    return true;
+  }
+  void place(std::uint32_t id) {
+    long s[3];
+    if (!slabs(pts_.data() + 4 * id, s)) {
+      loose_.push_back(id);
+      return;
+    }
+    put(id, s);
+  }
+  void put(std::uint32_t id, const long* s) {
+    const double* p = pts_.data() + 4 * id;
+    const double c[3] = {p[0], p[1], p[3]};
+    std::size_t cell = 0, stride = 1;
+    for (int d = 0; d < 3; ++d) {
+      Axis& a = axis_[d];
+      const std::size_t i = static_cast<std::size_t>(s[d] - a.lo);
+      a.note(i, c[d], bulk_);
+      cell += i * stride;
+      stride *= static_cast<std::size_t>(a.n);
+    }
+    zlo_ = std::min(zlo_, p[2]);
+    zhi_ = std::max(zhi_, p[2]);
+    if (next_.size() <= id) next_.resize(static_cast<std::size_t>(id) + 1, kNone);
+    next_[id] = head_[cell];
+    head_[cell] = id;
+  }
+  // Sizes the axes to the gridded nodes' slabs, with half their range (at least 2 slabs) of room
+  // on each side, coarsening the cells while they would be too many, and re-buckets every node.
+  void layout() {
+    ++layouts_;
+    if (head_.empty()) {
+      for (std::size_t id = 0; id < size(); ++id) {  // the origin: the first finite node
+        const double* p = pts_.data() + 4 * id;
+        if (finite_node(p)) {
+          axis_[0].origin = p[0];
+          axis_[1].origin = p[1];
+          axis_[2].origin = p[3];
+          break;
+        }
       }
     }
-    std::size_t end() const { return cloud_.begin + cloud_.count; }
-    template <class ResultSet>
-    void find(ResultSet& rs, const double* q) const {
-      if (cloud_.count == 0) return;
-      Shifted<ResultSet> shifted{rs, static_cast<std::uint32_t>(cloud_.begin)};
-      tree_->findNeighbors(shifted, q, nanoflann::SearchParams());
+    for (;;) {
+      long lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+      bool any = false;
+      for (std::size_t id = 0; id < size(); ++id) {
+        long s[3];
+        if (!slabs(pts_.data() + 4 * id, s)) continue;
+        for (int d = 0; d < 3; ++d) {
+          lo[d] = any ? std::min(lo[d], s[d]) : s[d];
+          hi[d] = any ? std::max(hi[d], s[d] + 1) : s[d] + 1;
+        }
+        any = true;
+      }
+      double count = 1.0;
+      long width[3];
+      for (int d = 0; d < 3; ++d) {
+        const long pad = std::max<long>(2, (hi[d] - lo[d]) / 2);
+        lo[d] -= pad;
+        width[d] = hi[d] - lo[d] + pad;
+        count *= static_cast<double>(width[d]);
+      }
+      if (count <= 65536.0 + 64.0 * static_cast<double>(size())) {
+        for (int d = 0; d < 3; ++d) {
+          axis_[d].lo = lo[d];
+          axis_[d].n = static_cast<int>(width[d]);
+        }
+        break;
+      }
+      h_ *= 2.0;
     }
+    head_.assign(static_cast<std::size_t>(axis_[0].n) * static_cast<std::size_t>(axis_[1].n) *
+                     static_cast<std::size_t>(axis_[2].n),
+                 kNone);
+    next_.assign(size(), kNone);
+    for (Axis& a : axis_) a.reset();
+    zlo_ = kInf;
+    zhi_ = -kInf;
+    loose_.clear();
+    bulk_ = true;
+    for (std::size_t id = 0; id < size(); ++id) place(static_cast<std::uint32_t>(id));
+    bulk_ = false;
+    for (Axis& a : axis_) a.sweep_bounds();
+  }
 
-   private:
-    Cloud cloud_;
-    std::unique_ptr<Tree> tree_;
-  };
-
-  double time_scale_;
-  std::vector<double> pts_;  // x, y, z, time_scale * t per node
-  Part old_, recent_;
+  double time_scale_ = 1.0;
+  double cell_ = kDefaultCell;  // the requested side
+  double h_ = kDefaultCell;     // the side now
+  std::vector<double> pts_;     // x, y, z, time_scale * t per node
+  std::size_t gridded_ = 0;     // nodes [0, gridded_) are in the grid or loose; the rest pending
+  std::vector<std::uint32_t> head_;   // per cell (x fastest, then y, then t): its latest node or kNone
+  std::vector<std::uint32_t> next_;   // per node: the node before it in its cell, or kNone
+  std::vector<std::uint32_t> loose_;  // scanned by every search
+  Axis axis_[3];                      // x, y, time_scale * t
+  double zlo_ = kInf, zhi_ = -kInf;   // the gridded nodes' z range
+  bool bulk_ = false;                 // in layout(): up and down computed at the end
+  std::size_t layouts_ = 0;
 };
 
 }  // namespace st_rrt_detail

@@ -32,8 +32,8 @@
 // t = t_root + U(0, 1) c_best / w (paper eq. 4).
 //
 // Nearest neighbours use the metric |dp|^2 + (v_tree dt)^2 (time in metres at tree speed) over
-// (x, y, z, v_tree t): two nanoflann kd-trees (older and recent nodes) and the latest nodes scanned
-// directly (src/node_index.hpp).
+// (x, y, z, v_tree t): a grid over x, y and v_tree t filled as nodes arrive, searched exactly
+// (src/node_index.hpp).
 //
 // Budgets are SAMPLE COUNTS (deterministic); an optional wall-clock cap exists (off by default).
 // Node ids are indices into nodes() and are invalidated by reroot() and evaluate() (compaction).
