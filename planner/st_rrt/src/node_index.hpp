@@ -15,27 +15,34 @@
 // capped (65 536 + 64 n; h doubles beyond it), and a non-finite node or one more than 1e9 cells
 // away is "loose" and scanned by every search.
 //
-// A search sweeps the time slabs outwards from the query's (clamped) slab, within each the y
-// slabs, within each row the x slabs, and offers every node of a visited cell to the result set.
-// Each sweep stops at the first slab whose lower bound is not below the set's worstDist(); the
-// bound is a sum, in x, y, z, t order, of squared gaps from the query to slab extents that are
-// node coordinates (each slab's least and greatest; in a sweep away from the query's slab, the
-// least coordinate of all slabs at or beyond it, resp. the greatest at or before it, so that an
-// empty slab never ends a sweep early and the gaps only grow along it), with the x, y or z term
-// left out at the outer levels. A node's squared distance is summed as before (x, y, z, t, as
+// A search sweeps the time slabs outwards from the query's (clamped) slab, within each the y slabs,
+// within each row the x slabs, and offers every node of a visited cell to the result set. Each
+// sweep stops at the first slab whose lower bound is not below the set's worstDist(); the bound is
+// a sum, in x, y, z, t order, of squared gaps from the query to slab extents that are node
+// coordinates, with the x, y or z term left out at the outer levels. The query's own slab is
+// measured to its least and greatest coordinate; a slab above it to the least coordinate of all
+// slabs at or above it, a slab below to the greatest at or below (the slab of a coordinate,
+// floor((v - origin) / h) of the rounded quotient, is monotone in it, so the nodes of a slab above
+// the query's lie above the query), so that an empty slab never ends a sweep early and the gaps
+// only grow along a sweep. A node's squared distance is summed as before (x, y, z, t, as
 // nanoflann's L2_Simple_Adaptor did), its rounded terms are no less than the bound's (rounding is
-// monotone: a gap to an extent is at most the node's difference, and fl(a + b) grows with a and
-// b), so a node is skipped only when its distance is at least worstDist(), which the result sets
+// monotone: a gap to an extent is at most the node's difference, and fl(a + b) grows with a and b),
+// so a node is skipped only when its distance is at least worstDist(), which the result sets
 // (nearest_set.hpp) allow. The lists are brute force's, ties included, whatever h.
 //
-// Measured (callgrind, branch rrt-index). The index's operations recorded from BM_Replay/spot (59 plan
-// calls; bulk loads after pruning, 12 000 insertions, 40 000 searches) and replayed against both
-// indexes (same lists): 185.7 -> 138.3 M instructions, the insertions and re-layouts 61 -> 37 M;
+// Measured (callgrind, branch rrt-index). The index's operations recorded from BM_Replay/spot (59
+// plan calls; bulk loads after pruning, 12 000 insertions, 40 000 searches) and replayed against
+// both indexes (same lists; result sets before and after nearest_set.hpp's change): 185.7 -> 138.3
+// M instructions, the insertions and re-layouts 61 -> 37 M, the nearest-node searches 31 -> 35 M;
 // those of one BM_SpotInitialCycle: 21.8 -> 11.9 M (rebuilds 7.1 -> 2.0 M). In the planner:
-// BM_Replay/spot's Initial call 97.5 -> 89.0 M (StRrtStar::plan 38.1 -> 29.9 M), BM_SpotInitialCycle's
-// SpotPlanner::plan 56.4 -> 46.6 M. Cells of side 3.5, 4 or 5 m (the caller: 1.25 times the largest
-// connection radius, 3.9 m) gave about the same; the nearest-node searches (often tens of metres
-// away in time) cost about what the kd-trees' did, the radius searches and the insertions less.
+// BM_Replay/spot's Initial call 97.5 -> 89.0 M (StRrtStar::plan 38.1 -> 29.9 M),
+// BM_SpotInitialCycle's SpotPlanner::plan 56.4 -> 46.6 M; CPU medians (3 interleaved runs of 5, a
+// loaded 2-core machine): BM_SpotInitialCycle 8.35 -> 6.80 ms, BM_Replay/spot 137 -> 128 ms,
+// BM_StRrtPlan/30/5000 27.5 -> 18.1 ms, BM_StRrtRefine1000 7.81 -> 5.39 ms. Cells of side 3 to 5 m
+// (the caller: 1.25 times the largest connection radius, 3.9 m), or time slabs 0.75 to 2 times as
+// wide, were within 4 % of each other on the replay's operations. The nearest-node searches (the
+// random state is often tens of metres away in time) cost about what the kd-trees' did; the radius
+// searches and the insertions less.
 #pragma once
 
 #include <algorithm>

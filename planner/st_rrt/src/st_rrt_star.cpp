@@ -115,8 +115,8 @@ struct StRrtStar::Impl {
 
   // Empties the index and indexes every node of `nodes` (a new tree, or one rebuilt after pruning).
   void rebuild_index() {
-    // Cells a little wider than the largest connection radius: callgrind over the recorded index
-    // operations of BM_Replay/spot gave about the same counts for 1 to 1.6 times it (node_index.hpp).
+    // Cells a little wider than the largest connection radius (3.9 m by default): 1 to 1.6 times it
+    // gave counts within 4 % of each other (node_index.hpp); the lists do not depend on it.
     index.clear(opt.tree_speed_mps, 1.25 * connect_radius(opt.r_max_m));
     for (const StNode& n : nodes) index.append(n.p.x(), n.p.y(), n.p.z(), n.t_s);
     index.rebuild();
