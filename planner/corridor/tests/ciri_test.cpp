@@ -181,6 +181,91 @@ TEST(Ciri, BlockwisePlanePassEqualsTheSortedPassOnWindowLikeScenes) {
   EXPECT_GE(compared, 100);
 }
 
+// The plane pass evaluates a block's ellipsoid distances only when a lower bound from the block's
+// box says it could hold the nearest remaining point (ciri.cpp). Every round's planes must still be
+// the definition's, bit for bit, where that bound or the tie rule could go wrong: exact distance ties
+// between blocks (mirror images about the seed midpoint, which is exactly the origin, so the seed
+// ellipsoid gives p and -p the same distance; exact duplicates far apart in index order), long seeds
+// between close walls (elongated MVIEs, where a box's Euclidean distance says least), a == b (a
+// round seed ellipsoid) and coordinates near 1e3 (a scene shifted far from the origin). Round k is
+// the last round of a k-round run, so each of rounds 1 to 4 is compared with its own ellipsoid.
+TEST(Ciri, LazyBlockDistancesKeepTheSortedPassOnTiesElongatedEllipsoidsAndFarScenes) {
+  Rng rng(4242);
+  int compared = 0, tied = 0;
+  for (int scene = 0; scene < 48; ++scene) {
+    const int kind = scene % 4;
+    std::vector<Vec3> pts;
+    Vec3 a, b;
+    CorridorOptions o;
+    o.robot_radius_m = rng.uniform(0.15, 0.4);
+    o.box_margin_m = rng.uniform(1.0, 2.5);
+    if (kind == 0) {  // mirror pairs p, -p in different blocks, either one first
+      b = rng.uniform(0.2, 1.5) * test::RandomUnit(rng);
+      a = -b;
+      std::vector<Vec3> half;
+      const int m = 100 + static_cast<int>(rng.uniform_int(500));
+      while (static_cast<int>(half.size()) < m) {
+        const Vec3 p{rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(-2, 2)};
+        if (SegmentDistance(a, b, p) > o.robot_radius_m + 0.05) half.push_back(p);
+      }
+      std::vector<Vec3> second;
+      for (Vec3& p : half) {
+        if (rng.uniform() < 0.5) p = -p;
+        second.push_back(-p);
+      }
+      for (std::size_t i = second.size(); i > 1; --i) std::swap(second[i - 1], second[rng.uniform_int(i)]);
+      pts = half;
+      pts.insert(pts.end(), second.begin(), second.end());
+    } else {
+      const Mat3 rot = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix();
+      const Vec3 shift = kind == 2 ? Vec3(rng.uniform(-1500, 1500), rng.uniform(-1500, 1500), rng.uniform(200, 900))
+                                   : Vec3::Zero();
+      auto place = [&](const Vec3& p) { return Vec3(rot * p + shift); };
+      const double half_len = kind == 1 ? rng.uniform(2.0, 4.0) : kind == 3 ? 0.0 : rng.uniform(0.0, 1.5);
+      a = place(Vec3(-half_len, 0, 0));
+      b = kind == 3 ? a : place(Vec3(half_len, 0, 0));
+      const double wall = rng.uniform(0.6, 1.1);
+      const int tracks = 40 + static_cast<int>(rng.uniform_int(300));
+      std::vector<Vec3> local;
+      for (int k = 0; k < tracks; ++k) {
+        Vec3 p{rng.uniform(-half_len - 2, half_len + 2), rng.uniform(-3, 3), rng.uniform(-1.5, 1.5)};
+        if (kind == 1 && k % 3 != 0) p.y() = (k % 2 == 0 ? wall : -wall) + rng.uniform(-0.05, 0.3) * (k % 2 == 0 ? 1 : -1);
+        const Vec3 v = rng.uniform(0.0, 1.0) * test::RandomUnit(rng);
+        const int copies = 3 + static_cast<int>(rng.uniform_int(20));
+        for (int c = 0; c < copies; ++c) local.push_back(p + v * (0.05 * c));
+      }
+      for (const Vec3& p : local) {
+        const Vec3 w = place(p);
+        if (SegmentDistance(a, b, w) > o.robot_radius_m + 0.05) pts.push_back(w);
+      }
+      if (kind == 3) {  // every point again, shuffled, after the originals
+        std::vector<Vec3> copy = pts;
+        for (std::size_t i = copy.size(); i > 1; --i) std::swap(copy[i - 1], copy[rng.uniform_int(i)]);
+        pts.insert(pts.end(), copy.begin(), copy.end());
+      }
+    }
+    for (int rounds = 1; rounds <= 4; ++rounds) {
+      o.iterations = rounds;
+      const Aabb box = SeedBox(a, b, o);
+      const PolytopeResult r = BuildPolytope(a, b, pts, box, o);
+      if (r.status != CorridorStatus::kSuccess) continue;
+      const HPolytope want = SortedPassPlanes(a, b, pts, box, r.ellipsoid, o.robot_radius_m);
+      ASSERT_EQ(r.polytope.A.rows(), want.A.rows()) << "scene " << scene << " rounds " << rounds;
+      for (int i = 0; i < want.A.size(); ++i) ASSERT_EQ(r.polytope.A(i), want.A(i)) << "scene " << scene << " rounds " << rounds;
+      for (int i = 0; i < want.b.size(); ++i) ASSERT_EQ(r.polytope.b(i), want.b(i)) << "scene " << scene << " rounds " << rounds;
+      ++compared;
+      if (kind == 0 && rounds == 1) {
+        // The ties are real: the seed ellipsoid gives some mirror pair the same distance.
+        const auto l = r.ellipsoid.L.triangularView<Eigen::Lower>();
+        const double d = l.solve(pts[0] - r.ellipsoid.center).squaredNorm();
+        tied += d == l.solve(-pts[0] - r.ellipsoid.center).squaredNorm() ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GE(compared, 150);
+  EXPECT_EQ(tied, 12);
+}
+
 // The seed-collision verdict (ciri.cpp skips the closest-point test for points outside the
 // segment's own box grown by r): equal to the closest-point test over every point, on points put
 // at distances within 0.1 % of r from random segments, around the ends and along the sides.
