@@ -1,12 +1,15 @@
-// CIRI plane generation. Points are visited once per round in ascending ellipsoid-metric distance:
-// the first not-yet-dropped point is exactly "the nearest remaining point", so one sort replaces a
-// search per plane. A point is dropped only when its whole robot-radius sphere lies beyond a plane
-// (n.p - d >= r); that is what makes the clearance guarantee of ciri.hpp exact.
+// CIRI plane generation. Each round takes the nearest remaining point in the ellipsoid metric, makes
+// its plane and drops the points beyond it, until none remains: the planes of the definition (every
+// point sorted by distance, kept unless an earlier plane dropped it), found without the sort. A
+// point is dropped only when its whole robot-radius sphere lies beyond a plane (n.p - d >= r); that
+// is what makes the clearance guarantee of ciri.hpp exact.
 #include "spot/corridor/ciri.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <cstdint>
+#include <cstring>
+#include <memory>
 #include <utility>
 
 namespace spot {
@@ -55,9 +58,10 @@ Ellipsoid SeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
 // point by point. kBlockMarginM (1e-7 m) is far above the rounding of n.p - d (about 1e-13 m at
 // the arena's coordinates), so a decided block gets exactly the point-by-point answer.
 struct PointBlocks {
-  static constexpr int kSize = 16;
+  static constexpr int kSize = 32;
   static constexpr double kBlockMarginM = 1e-7;
   std::vector<Vec3> lo, hi;
+  Vec3 all_lo = Vec3::Zero(), all_hi = Vec3::Zero();  // box of every point
   explicit PointBlocks(const std::vector<Vec3>& points) {
     const int n = static_cast<int>(points.size());
     for (int s = 0; s < n; s += kSize) {
@@ -68,6 +72,8 @@ struct PointBlocks {
       }
       lo.push_back(l);
       hi.push_back(h);
+      all_lo = s == 0 ? l : Vec3(all_lo.cwiseMin(l));
+      all_hi = s == 0 ? h : Vec3(all_hi.cwiseMax(h));
     }
   }
   // Lowest and highest normal.p over block k's box.
@@ -82,18 +88,69 @@ struct PointBlocks {
   }
 };
 
+// Bit q: point q of a block remains.
+using BlockMask = std::uint64_t;
+
+// Work arrays of the plane pass, allocated once per polytope and reused by every round. local and
+// dist are written before they are read (a block's entries when the block is evaluated), so they
+// are left uninitialised.
+struct PlaneScratch {
+  std::unique_ptr<Vec3[]> local;
+  std::unique_ptr<double[]> dist;
+  std::vector<BlockMask> mask;         // block k's remaining points: bit q is point k * kSize + q
+  std::vector<int> best;               // an evaluated block's nearest remaining point, -1: not evaluated
+  std::vector<int> live;               // blocks with remaining points
+  std::vector<int> evaluated;          // evaluated blocks (some may have emptied since)
+  std::vector<std::uint64_t> pending;  // blocks by distance lower bound (OrderKey), ascending
+  PlaneScratch(int n, int nb)
+      : local(new Vec3[static_cast<std::size_t>(n)]), dist(new double[static_cast<std::size_t>(n)]),
+        mask(static_cast<std::size_t>(nb)), best(static_cast<std::size_t>(nb)) {
+    live.reserve(static_cast<std::size_t>(nb));
+    evaluated.reserve(static_cast<std::size_t>(nb));
+    pending.reserve(static_cast<std::size_t>(nb));
+  }
+};
+
+// Sort key of block k with distance lower bound lb >= 0: lb's bits with the low index_bits cleared
+// (rounding lb toward zero keeps it a lower bound; the bits of a non-negative double order as the
+// double does), block index in the low bits.
+std::uint64_t OrderKey(double lb, int k, int index_bits) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &lb, sizeof bits);
+  return (bits >> index_bits << index_bits) | static_cast<std::uint64_t>(k);
+}
+
+// The (rounded) lower bound of a sort key.
+double KeyBound(std::uint64_t key, int index_bits) {
+  key = key >> index_bits << index_bits;
+  double lb;
+  std::memcpy(&lb, &key, sizeof lb);
+  return lb;
+}
+
+// True when no ellipsoid distance of a point in the box [lo, hi] can overflow or be NaN: the forward
+// substitution's |y_i| <= (X + sum_j<i |L_ij| |y_j|) / |L_ii|, with X the largest |p - c| coordinate,
+// stays below 1e150, so every product, sum and square stays finite.
+bool DistancesStayFinite(const Mat3& lower, const Vec3& center, const Vec3& lo, const Vec3& hi) {
+  if (!center.allFinite() || !lower.allFinite()) return false;
+  const double x = std::max((lo - center).cwiseAbs().maxCoeff(), (hi - center).cwiseAbs().maxCoeff());
+  if (!(x <= 1e100)) return false;
+  double y[3];
+  for (int i = 0; i < 3; ++i) {
+    double s = x;
+    for (int j = 0; j < i; ++j) s += std::abs(lower(i, j)) * y[j];
+    y[i] = s / std::abs(lower(i, i));
+    if (!(y[i] <= 1e150)) return false;
+  }
+  return true;
+}
+
 // One round: box faces plus one tangent plane per remaining point, nearest first.
 HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, const PointBlocks& blocks,
-                         const Aabb& box, const Ellipsoid& ell, double r) {
+                         const Aabb& box, const Ellipsoid& ell, double r, PlaneScratch& scratch) {
   HPolytope poly = HPolytope::FromAabb(box);
   const Eigen::TriangularView<const Mat3, Eigen::Lower> l = ell.L.triangularView<Eigen::Lower>();
   const int n = static_cast<int>(points.size());
-  std::vector<double> dist(n);
-  std::vector<Vec3> local(n);
-  for (int i = 0; i < n; ++i) {
-    local[i] = l.solve(points[i] - ell.center);
-    dist[i] = local[i].squaredNorm();
-  }
   // Nearest first, each point either dropped by a plane of a nearer one (farther than r beyond it)
   // or turned into a plane. Done as "take the nearest remaining point, make its plane, drop every
   // remaining point beyond it": the remaining points are never dropped by an earlier plane, so the
@@ -101,33 +158,128 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
   // that pass drops (the plane comes from a nearer point). Same planes in the same order, with the
   // same expressions; ties by index as in the sort. The sort of every point (std::sort with an
   // indirect comparator) was a third of a 30-obstacle Initial cycle. The remaining points are kept
-  // per block (in index order) with each block's nearest (ties: lowest index); a plane visits the
-  // blocks, and the points only of the blocks it straddles: at 30 obstacles a polytope's window
-  // holds up to 20 000 points and a round about 10 planes, so the pass over every remaining point
-  // per plane was 40 % of a paper trial's worst planning call.
-  // Block k's remaining points are alive[k * kSize, k * kSize + count[k]), in index order.
+  // per block (a bit mask, in index order) with each block's nearest (ties: lowest index); a plane
+  // visits the live blocks, and the points only of the blocks it straddles: at 30 obstacles a
+  // polytope's window holds up to 20 000 points and a round about 10 planes, so the pass over every
+  // remaining point per plane was 40 % of a paper trial's worst planning call.
+  //
+  // Lazy distances. Most blocks are dropped whole by the first planes without their points'
+  // distances ever mattering, so a block's points get local = L^-1 (p - c) and dist = |local|^2
+  // (the same expressions, hence the same doubles) only when the block is evaluated, and a block is
+  // evaluated only when it could hold the nearest remaining point: when its lower bound lb_k is <=
+  // the distance of the nearest point of the evaluated blocks (<=, not <: a tie goes to the lower
+  // index, which may be in block k). Every unevaluated block's points are then strictly farther
+  // than that candidate, so it is the nearest remaining point, ties to the lowest index, as before;
+  // the drops do not need distances and are the same as before. The candidates' distances never
+  // decrease (the remaining set only shrinks), so the blocks are sorted once per round by lb_k and
+  // taken in that order. Only the chosen point's local is read (its normal), and only after its
+  // block was evaluated.
+  // The bound. x = fl(p - c) lies in [xl, xh] = [fl(lo - c), fl(hi - c)] (rounding is monotone).
+  // With M the computed L^-1 (a forward substitution per column), row i of M x lies in the interval
+  // [lo_i, hi_i] summed over the box, and gap_i = max(0, lo_i, -hi_i) - slack. The exact L^-1 x
+  // differs from M x by at most |L^-1 - M| X <= 3u |L^-1| |L| |M| X (Higham, Thm 8.5; X_j =
+  // max(|xl_j|, |xh_j|)), i.e. by 3u skeel max_l (|M| X)_l with skeel = max row sum of |M| |L|
+  // <= 1e6: below 4e-10 max_l (|M| X)_l, and slack = 1e-6 max_l (|M| X)_l covers it and the interval
+  // sums' rounding, so |L^-1 x|^2 >= sum gap_i^2. The computed local y solves (L + dL) y = x with
+  // |dL| <= 3u |L|, so |y - L^-1 x| <= 3u sqrt(3) skeel |y| < 6e-10 |y|, and dist >= |y|^2 (1 - 3u):
+  // dist >= sum gap_i^2 (1 - 1.3e-9), which lb_k = sum gap_i^2 (1 - 1e-6) stays below after its own
+  // rounding (and OrderKey rounds it down). Bounds below 1e-200 (where underflow could matter) are
+  // taken as 0. The ellipsoid-frame interval is what makes lb tight: over BM_Replay/spot's rounds
+  // it has 13 % of the points evaluated, the Euclidean distance to the box over the largest
+  // semi-axis 74 % (no gain then), an exact per-block minimum 1.2 %.
+  // When skeel > 1e6, L^-1 is not finite, or a distance could overflow or be NaN
+  // (DistancesStayFinite), every block is evaluated up front and scanned in ascending order: the
+  // former pass exactly (NaN included; "nearer" is then the former strict "<").
+  // Measured (callgrind, the Initial call of BM_Replay/spot): BuildPolytope 45.4 M -> 37.2 M
+  // instructions, the call 97.5 M -> 89.3 M (the per-round zeroing of dist and of an index list,
+  // 2.3 M of rep stosb, went too); blocks of 32 points instead of 16 are 1.6 M of that (fewer block
+  // visits per plane; 24 to 48 measure about the same).
   constexpr int kSize = PointBlocks::kSize;
   const int nb = static_cast<int>(blocks.lo.size());
-  std::vector<int> alive(static_cast<std::size_t>(n));
-  std::iota(alive.begin(), alive.end(), 0);
-  std::vector<int> count(static_cast<std::size_t>(nb));
-  std::vector<int> best(static_cast<std::size_t>(nb), -1);  // index of the block's nearest, -1: empty
-  auto refresh = [&](int k) {
+  Vec3* const local = scratch.local.get();
+  double* const dist = scratch.dist.get();
+  std::vector<BlockMask>& mask = scratch.mask;
+  std::vector<int>& best = scratch.best;
+  std::vector<int>& live = scratch.live;
+  std::vector<int>& evaluated = scratch.evaluated;
+  std::vector<std::uint64_t>& pending = scratch.pending;
+  // (dist, index) lexicographic: the strict "<" of an ascending scan, and a total order without NaN.
+  auto nearer = [&](int i, int j) { return dist[i] < dist[j] || (dist[i] == dist[j] && i < j); };
+  auto refresh = [&](int k) {  // the nearest of an evaluated block
     best[k] = -1;
-    for (int q = k * kSize; q < k * kSize + count[k]; ++q) {
-      if (best[k] < 0 || dist[alive[q]] < dist[best[k]]) best[k] = alive[q];
+    for (BlockMask m = mask[k]; m != 0; m &= m - 1) {
+      const int i = k * kSize + __builtin_ctzll(m);
+      if (best[k] < 0 || dist[i] < dist[best[k]]) best[k] = i;
     }
   };
-  for (int k = 0; k < nb; ++k) {
-    count[k] = std::min(n, (k + 1) * kSize) - k * kSize;
+  auto evaluate = [&](int k) {
+    for (BlockMask m = mask[k]; m != 0; m &= m - 1) {
+      const int i = k * kSize + __builtin_ctzll(m);
+      local[i] = l.solve(points[i] - ell.center);
+      dist[i] = local[i].squaredNorm();
+    }
     refresh(k);
+    evaluated.push_back(k);
+  };
+  live.clear();
+  evaluated.clear();
+  pending.clear();
+  static_assert(kSize < 64, "a block's points are bits of a 64-bit mask");
+  for (int k = 0; k < nb; ++k) {
+    mask[k] = (BlockMask{1} << kSize) - 1;
+    best[k] = -1;  // not evaluated
+    live.push_back(k);
   }
+  if (n % kSize != 0) mask[nb - 1] = (BlockMask{1} << (n % kSize)) - 1;
+  const Mat3 lower = ell.L.triangularView<Eigen::Lower>();
+  const Mat3 inv = lower.triangularView<Eigen::Lower>().solve(Mat3::Identity());
+  const double skeel = (inv.cwiseAbs() * lower.cwiseAbs()).rowwise().sum().maxCoeff();
+  int index_bits = 1;
+  while ((1 << index_bits) < nb) ++index_bits;
+  const bool lazy =
+      inv.allFinite() && skeel <= 1e6 && DistancesStayFinite(lower, ell.center, blocks.all_lo, blocks.all_hi);
+  if (lazy) {
+    const Mat3 inv_abs = inv.cwiseAbs();
+    for (int k = 0; k < nb; ++k) {
+      const Vec3 xl = blocks.lo[k] - ell.center, xh = blocks.hi[k] - ell.center;
+      const Vec3 x_abs = xl.cwiseAbs().cwiseMax(xh.cwiseAbs());
+      const double slack = 1e-6 * (inv_abs * x_abs).maxCoeff();
+      double sum = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        double lo = 0.0, hi = 0.0;  // range of row i of inv over the box
+        for (int j = 0; j <= i; ++j) {
+          const double u = inv(i, j) * xl[j], v = inv(i, j) * xh[j];
+          lo += std::min(u, v);
+          hi += std::max(u, v);
+        }
+        const double gap = std::max(0.0, std::max(lo, -hi) - slack);
+        sum += gap * gap;
+      }
+      double lb = sum * (1.0 - 1e-6);
+      if (!(lb >= 1e-200)) lb = 0.0;
+      pending.push_back(OrderKey(lb, k, index_bits));
+    }
+    std::sort(pending.begin(), pending.end());
+  } else {
+    for (int k = 0; k < nb; ++k) evaluate(k);
+  }
+  std::size_t next = 0;  // pending[next, end) are not evaluated yet
   std::vector<Vec3> normals;
   std::vector<double> offsets;
-  for (;;) {
+  while (!live.empty()) {
     int idx = -1;
-    for (int k = 0; k < nb; ++k) {
-      if (best[k] >= 0 && (idx < 0 || dist[best[k]] < dist[idx])) idx = best[k];
+    std::size_t kept_eval = 0;
+    for (const int k : evaluated) {  // ascending when every block was evaluated up front
+      if (mask[k] == 0) continue;
+      evaluated[kept_eval++] = k;
+      if (idx < 0 || nearer(best[k], idx)) idx = best[k];
+    }
+    evaluated.resize(kept_eval);
+    for (; next < pending.size() && (idx < 0 || KeyBound(pending[next], index_bits) <= dist[idx]); ++next) {
+      const int k = static_cast<int>(pending[next] & ((std::uint64_t{1} << index_bits) - 1));
+      if (mask[k] == 0) continue;
+      evaluate(k);
+      if (idx < 0 || nearer(best[k], idx)) idx = best[k];
     }
     if (idx < 0) break;
     const Vec3& p = points[idx];
@@ -149,26 +301,33 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
     }
     normals.push_back(normal);
     offsets.push_back(offset);
-    // Drop the points beyond the new plane (idx itself goes) and refresh the blocks' nearest.
+    // Drop the points beyond the new plane (idx itself goes) and refresh the evaluated blocks'
+    // nearest when it went; the emptied blocks leave the live list.
     const int idx_block = idx / kSize;
-    for (int k = 0; k < nb; ++k) {
-      if (best[k] < 0) continue;
+    std::size_t kept_live = 0;
+    for (const int k : live) {
       const auto [mn, mx] = blocks.range(k, normal);
       if (mn - offset >= r + PointBlocks::kBlockMarginM) {  // every point beyond: all dropped
-        count[k] = 0;
-        best[k] = -1;
+        mask[k] = 0;
         continue;
       }
+      live[kept_live++] = k;
       if (mx - offset < r - PointBlocks::kBlockMarginM && k != idx_block) continue;  // none dropped
-      int kept = k * kSize;
-      for (int q = k * kSize; q < k * kSize + count[k]; ++q) {
-        const int j = alive[q];
-        if (j == idx || normal.dot(points[j]) - offset >= r) continue;
-        alive[kept++] = j;
+      const BlockMask before = k == idx_block ? mask[k] & ~(BlockMask{1} << (idx - k * kSize)) : mask[k];
+      BlockMask keep = before;
+      for (BlockMask m = before; m != 0; m &= m - 1) {
+        const int q = __builtin_ctzll(m);
+        if (normal.dot(points[k * kSize + q]) - offset >= r) keep &= ~(BlockMask{1} << q);
       }
-      count[k] = kept - k * kSize;
-      refresh(k);
+      const bool changed = keep != mask[k];
+      mask[k] = keep;
+      if (keep == 0) {
+        --kept_live;
+      } else if (changed && best[k] >= 0 && (!lazy || !(keep >> (best[k] - k * kSize) & 1u))) {
+        refresh(k);  // an evaluated block lost its nearest (eager: lost points, as before)
+      }
     }
+    live.resize(kept_live);
   }
   for (size_t k = 0; k < normals.size(); ++k) poly.add_halfspace(normals[k], offsets[k]);
   return poly;
@@ -239,9 +398,10 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
   }
   Ellipsoid ell = SeedEllipsoid(a, b, near, r);
   const PointBlocks blocks(near);
+  PlaneScratch scratch(static_cast<int>(near.size()), static_cast<int>(blocks.lo.size()));
   const int rounds = std::max(1, options.iterations);
   for (int round = 0; round < rounds; ++round) {
-    out.polytope = GeneratePlanes(a, b, near, blocks, box, ell, r);
+    out.polytope = GeneratePlanes(a, b, near, blocks, box, ell, r, scratch);
     out.ellipsoid = ell;
     if (round + 1 == rounds) break;
     const MvieResult mvie = MaxVolumeInscribedEllipsoid(out.polytope, options.mvie);
