@@ -266,6 +266,35 @@ TEST(Ciri, LazyBlockDistancesKeepTheSortedPassOnTiesElongatedEllipsoidsAndFarSce
   EXPECT_EQ(tied, 12);
 }
 
+// Coordinates beyond 1e100 from the ellipsoid centre make ciri.cpp give up the distance bound
+// (DistancesStayFinite) and evaluate every block up front, the former pass: its planes must equal
+// the definition's too, for the seed ellipsoid of a 3e100-long seed among points spread as widely.
+TEST(Ciri, EagerPassOfAGiantSceneEqualsTheSortedPass) {
+  Rng rng(99);
+  int compared = 0;
+  for (int scene = 0; scene < 10; ++scene) {
+    const double s = 1e100;
+    const Vec3 a = Vec3::Zero(), b{3.0 * s, 0.0, 0.0};
+    CorridorOptions o;
+    o.iterations = 1;
+    o.box_margin_m = s;
+    std::vector<Vec3> pts;
+    while (pts.size() < 300) {
+      const Vec3 p{rng.uniform(-s, 4.0 * s), rng.uniform(-s, s), rng.uniform(-s, s)};
+      if (SegmentDistance(a, b, p) > 0.05 * s) pts.push_back(p);
+    }
+    const Aabb box = SeedBox(a, b, o);
+    const PolytopeResult r = BuildPolytope(a, b, pts, box, o);
+    ASSERT_EQ(r.status, CorridorStatus::kSuccess) << r.message;
+    const HPolytope want = SortedPassPlanes(a, b, pts, box, r.ellipsoid, o.robot_radius_m);
+    ASSERT_EQ(r.polytope.A.rows(), want.A.rows()) << "scene " << scene;
+    for (int i = 0; i < want.A.size(); ++i) ASSERT_EQ(r.polytope.A(i), want.A(i)) << "scene " << scene;
+    for (int i = 0; i < want.b.size(); ++i) ASSERT_EQ(r.polytope.b(i), want.b(i)) << "scene " << scene;
+    compared += want.A.rows() > 6 ? 1 : 0;  // planes beyond the box faces
+  }
+  EXPECT_EQ(compared, 10);
+}
+
 // The seed-collision verdict (ciri.cpp skips the closest-point test for points outside the
 // segment's own box grown by r): equal to the closest-point test over every point, on points put
 // at distances within 0.1 % of r from random segments, around the ends and along the sides.
