@@ -200,17 +200,27 @@ TEST(Ciri, LazyBlockDistancesKeepTheSortedPassOnTiesElongatedEllipsoidsAndFarSce
     o.robot_radius_m = rng.uniform(0.15, 0.4);
     o.box_margin_m = rng.uniform(1.0, 2.5);
     if (kind == 0) {  // mirror pairs p, -p in different blocks, either one first
+      // The first half is short tracks (compact blocks, evaluated when their bound is reached),
+      // the second their mirror images shuffled (wide blocks, bound 0, evaluated first), so a tie
+      // is often met with the higher index already the candidate; every other scene flips half the
+      // pairs, so the lower index is then in the wide blocks.
       b = rng.uniform(0.2, 1.5) * test::RandomUnit(rng);
       a = -b;
       std::vector<Vec3> half;
-      const int m = 100 + static_cast<int>(rng.uniform_int(500));
-      while (static_cast<int>(half.size()) < m) {
+      const int tracks = 20 + static_cast<int>(rng.uniform_int(100));
+      for (int k = 0; k < tracks; ++k) {
         const Vec3 p{rng.uniform(-4, 4), rng.uniform(-4, 4), rng.uniform(-2, 2)};
-        if (SegmentDistance(a, b, p) > o.robot_radius_m + 0.05) half.push_back(p);
+        const Vec3 v = rng.uniform(0.0, 1.0) * test::RandomUnit(rng);
+        const int copies = 3 + static_cast<int>(rng.uniform_int(20));
+        for (int c = 0; c < copies; ++c) {
+          const Vec3 q = p + v * (0.05 * c);
+          if (SegmentDistance(a, b, q) > o.robot_radius_m + 0.05) half.push_back(q);
+        }
       }
       std::vector<Vec3> second;
+      const bool flip = scene % 8 == 4;
       for (Vec3& p : half) {
-        if (rng.uniform() < 0.5) p = -p;
+        if (flip && rng.uniform() < 0.5) p = -p;
         second.push_back(-p);
       }
       for (std::size_t i = second.size(); i > 1; --i) std::swap(second[i - 1], second[rng.uniform_int(i)]);
