@@ -38,9 +38,21 @@ struct Evaluation {
   bool ok = false;
 };
 
+// The buffers of Evaluate, kept across the evaluations of a run (about five allocations per
+// evaluation otherwise, 50 M instructions of malloc/free over BM_Replay/super_5's 37 560).
+struct Workspace {
+  Eigen::Matrix3Xd inner;
+  Eigen::VectorXd times;
+  Eigen::MatrixX3d grad_c;
+  Eigen::VectorXd grad_t;
+  std::vector<const UnitFaces*> piece_faces;
+  Eigen::Matrix3Xd grad_inner;
+  Eigen::VectorXd grad_times;
+};
+
 // The cost at x; with grad, its gradient. `minco` holds the trajectory of x afterwards.
 Evaluation Evaluate(const JointBackupProblem& pr, const JointBackupOptions& o, const Faces& faces,
-                    const double* x, double* grad, Snap* minco) {
+                    const double* x, double* grad, Snap* minco, Workspace* ws) {
   Evaluation ev;
   const int n = o.pieces;
   const Interval window{pr.t0_s, pr.te_s};
@@ -48,22 +60,30 @@ Evaluation Evaluate(const JointBackupProblem& pr, const JointBackupOptions& o, c
   const double total = TauToT(tau);
   const double sigma = x[1 + 3 * n];
   const double ts = window.at(sigma);
+  // The head state (derivatives 0..3 at ts) and, for d head / d ts, derivative 4: one piece lookup
+  // for all five (each value as evaluate(ts, k) gives it).
+  Vec3 at_ts[5];
+  pr.exploratory.evaluate_derivatives(ts, 5, at_ts);
   Snap::Boundary head, tail = Snap::Boundary::Zero();
-  for (int k = 0; k < 4; ++k) head.col(k) = pr.exploratory.evaluate(ts, k);
+  for (int k = 0; k < 4; ++k) head.col(k) = at_ts[k];
   tail.col(0) = Vec3(x[1 + 3 * (n - 1)], x[2 + 3 * (n - 1)], x[3 + 3 * (n - 1)]);
-  Eigen::Matrix3Xd inner(3, n - 1);
+  Eigen::Matrix3Xd& inner = ws->inner;
+  inner.resize(3, n - 1);
   for (int i = 0; i + 1 < n; ++i) inner.col(i) = Vec3(x[1 + 3 * i], x[2 + 3 * i], x[3 + 3 * i]);
-  const Eigen::VectorXd times = Eigen::VectorXd::Constant(n, total / n);
+  Eigen::VectorXd& times = ws->times;
+  times.setConstant(n, total / n);
   minco->set_conditions(head, tail, n);
   if (!minco->set_parameters(inner, times)) return ev;
 
   // The sampled penalties (constraintsFunctional): coefficient and duration gradients per piece.
-  Eigen::MatrixX3d grad_c = Eigen::MatrixX3d::Zero(minco->coeffs().rows(), 3);
-  Eigen::VectorXd grad_t = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixX3d& grad_c = ws->grad_c;
+  grad_c.setZero(minco->coeffs().rows(), 3);
+  Eigen::VectorXd& grad_t = ws->grad_t;
+  grad_t.setZero(n);
   double cost = 0.0;
-  const std::vector<const UnitFaces*> piece_faces(static_cast<std::size_t>(n), &faces.unit);
+  ws->piece_faces.assign(static_cast<std::size_t>(n), &faces.unit);
   PenaltyPeaks peaks;
-  AddSampledPenalties(minco->coeffs(), times, piece_faces, nullptr, o.penalties, faces.inactive, &cost, &grad_c,
+  AddSampledPenalties(minco->coeffs(), times, ws->piece_faces, nullptr, o.penalties, faces.inactive, &cost, &grad_c,
                       &grad_t, &peaks);
   ev.max_face_violation = peaks.face_m;
   ev.peaks = peaks;
@@ -72,8 +92,8 @@ Evaluation Evaluate(const JointBackupProblem& pr, const JointBackupOptions& o, c
   ev.ok = std::isfinite(cost);
   if (!grad) return ev;
 
-  Eigen::Matrix3Xd grad_inner;
-  Eigen::VectorXd grad_times;
+  Eigen::Matrix3Xd& grad_inner = ws->grad_inner;
+  Eigen::VectorXd& grad_times = ws->grad_times;
   Snap::Boundary grad_head, grad_tail;
   minco->propagate_grad(grad_c, grad_t, &grad_inner, &grad_times, &grad_head, &grad_tail);
   // Both pieces last T / n: dK/dT is the mean of the pieces' total gradients, plus rho.
@@ -84,7 +104,7 @@ Evaluation Evaluate(const JointBackupProblem& pr, const JointBackupOptions& o, c
   for (int k = 0; k < 3; ++k) grad[1 + 3 * (n - 1) + k] = grad_tail(k, 0);
   // d head / d ts is the exploratory trajectory's next derivative.
   double grad_ts = -o.weight_branch;
-  for (int k = 0; k < 4; ++k) grad_ts += grad_head.col(k).dot(pr.exploratory.evaluate(ts, k + 1));
+  for (int k = 0; k < 4; ++k) grad_ts += grad_head.col(k).dot(at_ts[k + 1]);
   grad[1 + 3 * n] = grad_ts * window.half() * std::cos(sigma);
   return ev;
 }
@@ -169,8 +189,9 @@ double JointBackupCost(const JointBackupProblem& problem, const JointBackupOptio
       x.size() != static_cast<std::size_t>(JointBackupDimension(options)))
     return std::numeric_limits<double>::quiet_NaN();
   Snap minco;
-  const Evaluation ev =
-      Evaluate(problem, options, Faces{NormalizedFaces(problem.polytope)}, x.data(), grad ? grad->data() : nullptr, &minco);
+  Workspace ws;
+  const Evaluation ev = Evaluate(problem, options, Faces{NormalizedFaces(problem.polytope)}, x.data(),
+                                 grad ? grad->data() : nullptr, &minco, &ws);
   return ev.ok ? ev.cost : std::numeric_limits<double>::quiet_NaN();
 }
 
@@ -185,9 +206,10 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
   unit.inactive = &balls;
   std::vector<double> x = InitialPoint(pr, o);
   Snap minco;
+  Workspace ws;
   int evaluations = 0;
   const lbfgs::Objective f = CountedObjective(
-      [&](const double* xv, double* g) { return Evaluate(pr, o, unit, xv, g, &minco); }, x.size(), &evaluations);
+      [&](const double* xv, double* g) { return Evaluate(pr, o, unit, xv, g, &minco, &ws); }, x.size(), &evaluations);
   const lbfgs::Outcome run = lbfgs::Minimize(o.solver.backend, o.solver, f, &x);
   out.evaluations = evaluations;
   // A run whose line search failed is no backup (SUPER: lbfgs_optimize's negative return).
@@ -198,7 +220,7 @@ JointBackupResult OptimizeJointBackup(const JointBackupProblem& pr, const JointB
   // The trajectory of the returned point (the last evaluation may have been another one), every
   // face evaluated.
   unit.inactive = nullptr;
-  const Evaluation ev = Evaluate(pr, o, unit, x.data(), nullptr, &minco);
+  const Evaluation ev = Evaluate(pr, o, unit, x.data(), nullptr, &minco, &ws);
   if (!ev.ok) {
     out.message = "non-finite cost at the result";
     return out;

@@ -79,6 +79,33 @@ Vec3 PiecewisePolynomial::evaluate(double t_s, int derivative) const {
   return out;
 }
 
+void PiecewisePolynomial::evaluate_derivatives(double t_s, int count, Vec3* out) const {
+  if (coeffs_.empty()) {
+    for (int d = 0; d < count; ++d) out[d] = Vec3::Zero();
+    return;
+  }
+  // evaluate()'s clamping, once: after the end the end position at rest.
+  const bool after_end = t_s > t_end();
+  if (after_end) t_s = t_end();
+  t_s = std::max(t_s, t_begin());
+  const int i = piece_index(t_s);
+  const Coeffs& c = coeffs_[static_cast<std::size_t>(i)];
+  const double tau = t_s - breaks_[static_cast<std::size_t>(i)];
+  const int n = static_cast<int>(c.cols());
+  for (int derivative = 0; derivative < count; ++derivative) {
+    Vec3 v = Vec3::Zero();
+    if (!after_end || derivative == 0) {
+      // evaluate()'s Horner loop, operation for operation.
+      for (int k = n - 1; k >= derivative; --k) {
+        double factor = 1.0;
+        for (int m = 0; m < derivative; ++m) factor *= static_cast<double>(k - m);
+        v = v * tau + factor * c.col(k);
+      }
+    }
+    out[derivative] = v;
+  }
+}
+
 State PiecewisePolynomial::state(double t_s) const {
   State s;
   s.t_s = t_s;

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include "spot/core/piecewise_polynomial.hpp"
 #include "spot/core/rng.hpp"
@@ -58,6 +60,41 @@ TEST(PiecewisePolynomial, HoldsEndPositionAtRestAfterTheEnd) {
   EXPECT_LT((q.position(10) - b.p).norm(), 1e-12);
   EXPECT_EQ(q.velocity(10), Vec3::Zero());
   EXPECT_LT((q.position(-1) - a.p).norm(), 1e-12);
+}
+
+TEST(PiecewisePolynomial, EvaluateDerivativesIsEvaluatePerDerivativeBitForBit) {
+  // Septic pieces (SUPER's backup reads derivatives 0..4 of one), times inside, on the breaks,
+  // before the start and after the end; derivatives beyond the degree too.
+  Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int pieces = 1 + trial % 4;
+    std::vector<double> breaks{rng.uniform(-2, 2)};
+    std::vector<PiecewisePolynomial::Coeffs> coeffs;
+    for (int i = 0; i < pieces; ++i) {
+      breaks.push_back(breaks.back() + rng.uniform(0.1, 3));
+      PiecewisePolynomial::Coeffs c(3, 8);
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 8; ++k) c(r, k) = rng.uniform(-3, 3);
+      coeffs.push_back(c);
+    }
+    const PiecewisePolynomial q(breaks, coeffs);
+    std::vector<double> times(breaks);
+    times.push_back(q.t_begin() - 1.0);
+    times.push_back(q.t_end() + 0.5);
+    for (int k = 0; k < 30; ++k) times.push_back(rng.uniform(q.t_begin(), q.t_end()));
+    for (const double t : times) {
+      Vec3 all[10];
+      q.evaluate_derivatives(t, 10, all);
+      for (int d = 0; d < 10; ++d) {
+        const Vec3 one = q.evaluate(t, d);
+        EXPECT_EQ(std::memcmp(all[d].data(), one.data(), sizeof(double) * 3), 0) << "t=" << t << " d=" << d;
+      }
+    }
+  }
+  Vec3 none[2] = {Vec3::Ones(), Vec3::Ones()};
+  PiecewisePolynomial().evaluate_derivatives(1.0, 2, none);
+  EXPECT_EQ(none[0], Vec3::Zero());
+  EXPECT_EQ(none[1], Vec3::Zero());
 }
 
 TEST(PiecewisePolynomial, ArcLengthOfStraightMinimumJerkLineIsItsLength) {

@@ -50,6 +50,9 @@ class PiecewisePolynomial {
   int piece_index(double t_s) const;
   // The `derivative`-th derivative at absolute time t (0 = position). Held outside the range.
   Vec3 evaluate(double t_s, int derivative = 0) const;
+  // Derivatives 0 .. count-1 at t: out[k] is evaluate(t_s, k), bit for bit, from one piece lookup
+  // (SUPER's backup cost reads five derivatives of one point per evaluation).
+  void evaluate_derivatives(double t_s, int count, Vec3* out) const;
   // Position [m].
   Vec3 position(double t_s) const { return evaluate(t_s, 0); }
   // Velocity [m/s].
