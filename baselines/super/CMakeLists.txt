@@ -4,5 +4,5 @@ spot_add_library(spot_super ALIAS spot::super
   DEPS spot::core spot::corridor spot::minco Eigen3::Eigen)
 
 spot_add_test(spot_super_tests
-  SOURCES tests/occupancy_map_test.cpp tests/grid_astar_test.cpp tests/attitude_limits_test.cpp tests/backup_optimizer_test.cpp tests/exploratory_optimizer_test.cpp tests/super_planner_test.cpp
+  SOURCES tests/occupancy_map_test.cpp tests/grid_astar_test.cpp tests/sampled_penalties_test.cpp tests/attitude_limits_test.cpp tests/backup_optimizer_test.cpp tests/exploratory_optimizer_test.cpp tests/super_planner_test.cpp
   DEPS spot::super)
