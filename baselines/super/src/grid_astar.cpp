@@ -59,8 +59,12 @@ class DenseCellIndex {
 
  private:
   int* find(const Index3& c) {
-    const int x = c[0] - lo_[0], y = c[1] - lo_[1], z = c[2] - lo_[2];
-    if (x < 0 || y < 0 || z < 0 || x >= size_[0] || y >= size_[1] || z >= size_[2]) return nullptr;
+    // One unsigned comparison per axis tests 0 <= x < size (a negative x wraps above any size).
+    const unsigned x = static_cast<unsigned>(c[0] - lo_[0]), y = static_cast<unsigned>(c[1] - lo_[1]),
+                   z = static_cast<unsigned>(c[2] - lo_[2]);
+    if (x >= static_cast<unsigned>(size_[0]) || y >= static_cast<unsigned>(size_[1]) ||
+        z >= static_cast<unsigned>(size_[2]))
+      return nullptr;
     return &ids_[(static_cast<std::size_t>(z) * size_[1] + y) * size_[0] + x];
   }
 
@@ -92,24 +96,44 @@ struct Grid {
   bool admit(const Index3& c) const { return !blocked(c); }
   template <typename Emit>
   void expand(const Index3& c, double g, Emit&& emit) const {
-    // Step lengths sqrt(1), sqrt(2), sqrt(3) (the same correctly rounded values as computed per step).
-    static const double kStep[4] = {0.0, 1.0, std::sqrt(2.0), std::sqrt(3.0)};
     // A cell strictly inside the radius box has all its neighbours within it: no test per move.
     const int r = max_radius_cells;
     const bool interior = r <= 0 || (std::abs(c[0] - start[0]) < r && std::abs(c[1] - start[1]) < r &&
                                      std::abs(c[2] - start[2]) < r);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0 && dz == 0) continue;
-          const Index3 m = {c[0] + dx, c[1] + dy, c[2] + dz};
-          if (!interior && (std::abs(m[0] - start[0]) > r || std::abs(m[1] - start[1]) > r ||
-                            std::abs(m[2] - start[2]) > r))
-            continue;
-          emit(m, g + kStep[dx * dx + dy * dy + dz * dz]);
-        }
+    for (const Move& mv : kMoves.moves) {
+      const Index3 m = {c[0] + mv.d[0], c[1] + mv.d[1], c[2] + mv.d[2]};
+      if (!interior && (std::abs(m[0] - start[0]) > r || std::abs(m[1] - start[1]) > r ||
+                        std::abs(m[2] - start[2]) > r))
+        continue;
+      emit(m, g + mv.step);
+    }
   }
+
+ private:
+  // The 26 moves in the order of the loops dz, dy, dx over -1..1 (the emission order decides the
+  // insertion order, so ties), each with its step length sqrt(1), sqrt(2) or sqrt(3) (the same
+  // correctly rounded values as computed per step). A table instead of the loops with their skip
+  // of (0, 0, 0): 10.3 M moves in BM_Replay/super_5.
+  struct Move {
+    int d[3];
+    double step;
+  };
+  struct Moves {
+    Move moves[26];
+    Moves() {
+      const double len[4] = {0.0, 1.0, std::sqrt(2.0), std::sqrt(3.0)};
+      int k = 0;
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            if (dx == 0 && dy == 0 && dz == 0) continue;
+            moves[k++] = Move{{dx, dy, dz}, len[dx * dx + dy * dy + dz * dz]};
+          }
+    }
+  };
+  static const Moves kMoves;
 };
+const Grid::Moves Grid::kMoves;
 
 // The core search with a dense index when the reachable cells are bounded (a radius or a box).
 AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOptions& core,
