@@ -130,6 +130,7 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
   index.emplace(graph, start, 0);
   open.push({h0, h0, seq++, 0, -1});
   out.best_h = h0;
+  int node_count = 1;  // nodes.size()
   while (!open.empty()) {
     const Entry e = open.top();
     open.pop();
@@ -154,9 +155,12 @@ AStarOutcome<typename Graph::State> AStarSearch(const typename Graph::State& sta
     ++out.expansions;
     const int from = e.node;
     graph.expand(s, g, [&](const State& next, double ng) {
-      const std::pair<int, bool> slot = index.emplace(graph, next, static_cast<int>(nodes.size()));
+      // The id a first reach gets, nodes.size() (kept as a count: computing it per move, a
+      // division by the node size, was 4 % of SUPER's grid search).
+      const std::pair<int, bool> slot = index.emplace(graph, next, node_count);
       const int id = slot.first;
       if (slot.second) {
+        ++node_count;
         if (!graph.admit(next)) {
           nodes.push_back({next, 0.0, -1, true});  // remembered as closed: never expanded
           return;
