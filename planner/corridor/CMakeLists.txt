@@ -5,5 +5,5 @@ spot_add_library(spot_corridor ALIAS spot::corridor
 
 spot_add_test(spot_corridor_tests
   SOURCES tests/ellipsoid_test.cpp tests/vertices_test.cpp tests/ciri_test.cpp
-          tests/st_corridor_test.cpp
+          tests/st_corridor_test.cpp tests/former_code_test.cpp
   DEPS spot::corridor)

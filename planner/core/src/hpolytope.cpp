@@ -29,23 +29,39 @@ void HPolytope::add_halfspace(const Vec3& n, double d) {
 
 HPolytope HPolytope::FromAabb(const Aabb& box) {
   HPolytope h;
+  h.A.resize(6, 3);
+  h.b.resize(6);
   for (int k = 0; k < 3; ++k) {
     Vec3 e = Vec3::Zero();
     e[k] = 1.0;
-    h.add_halfspace(e, box.hi[k]);
-    h.add_halfspace(-e, -box.lo[k]);
+    h.A.row(2 * k) = e.transpose();
+    h.b(2 * k) = box.hi[k];
+    h.A.row(2 * k + 1) = (-e).transpose();
+    h.b(2 * k + 1) = -box.lo[k];
   }
   return h;
 }
 
 HPolytope HPolytope::normalized() const {
+  // Sized once, shrunk only when a degenerate row was dropped: appending face by face
+  // (add_halfspace's conservativeResize) reallocated and copied A and b per face.
   HPolytope out;
   out.t_begin_s = t_begin_s;
   out.t_end_s = t_end_s;
-  for (int i = 0; i < num_faces(); ++i) {
+  const int m = num_faces();
+  out.A.resize(m, 3);
+  out.b.resize(m);
+  int kept = 0;
+  for (int i = 0; i < m; ++i) {
     const double n = A.row(i).norm();
     if (!(n > 1e-12)) continue;
-    out.add_halfspace(A.row(i).transpose() / n, b(i) / n);
+    out.A.row(kept) = A.row(i) / n;
+    out.b(kept) = b(i) / n;
+    ++kept;
+  }
+  if (kept < m) {
+    out.A.conservativeResize(kept, 3);
+    out.b.conservativeResize(kept);
   }
   return out;
 }

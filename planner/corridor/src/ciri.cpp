@@ -148,7 +148,6 @@ bool DistancesStayFinite(const Mat3& lower, const Vec3& center, const Vec3& lo, 
 // One round: box faces plus one tangent plane per remaining point, nearest first.
 HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, const PointBlocks& blocks,
                          const Aabb& box, const Ellipsoid& ell, double r, PlaneScratch& scratch) {
-  HPolytope poly = HPolytope::FromAabb(box);
   const Eigen::TriangularView<const Mat3, Eigen::Lower> l = ell.L.triangularView<Eigen::Lower>();
   const int n = static_cast<int>(points.size());
   // Nearest first, each point either dropped by a plane of a nearer one (farther than r beyond it)
@@ -329,7 +328,15 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
     }
     live.resize(kept_live);
   }
-  for (size_t k = 0; k < normals.size(); ++k) poly.add_halfspace(normals[k], offsets[k]);
+  // The box faces, then the planes: A and b sized once (add_halfspace reallocates per face).
+  HPolytope poly = HPolytope::FromAabb(box);
+  const int faces = poly.num_faces();
+  poly.A.conservativeResize(faces + static_cast<int>(normals.size()), 3);
+  poly.b.conservativeResize(faces + static_cast<int>(normals.size()));
+  for (size_t k = 0; k < normals.size(); ++k) {
+    poly.A.row(faces + static_cast<int>(k)) = normals[k].transpose();
+    poly.b(faces + static_cast<int>(k)) = offsets[k];
+  }
   return poly;
 }
 
