@@ -383,24 +383,32 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
   // every other point at least r away.
   // A point farther than r (plus 1e-9 m, above the rounding of the closest point) from the seed
   // segment's own box along some axis is farther than r from the segment: no closest-point test.
+  //
+  // Scalar tests on bounds computed once (the same doubles: box.lo - r, box.hi + r): the Eigen
+  // array comparisons and allFinite per point were 3.5 M of the 81 M instructions of BM_Replay/spot's
+  // Initial call. The box test comes first; a point that passes it is finite whatever the bounds (NaN
+  // fails every comparison, -inf every x > lo, +inf every x < hi), so testing finiteness only for
+  // the points outside the box reports a non-finite point at the same place in the loop as before.
   std::vector<Vec3> near;
   near.reserve(points.size());
   const Vec3 seg_lo = a.cwiseMin(b).array() - (r + 1e-9);
   const Vec3 seg_hi = a.cwiseMax(b).array() + (r + 1e-9);
+  const double lo0 = box.lo[0] - r, lo1 = box.lo[1] - r, lo2 = box.lo[2] - r;
+  const double hi0 = box.hi[0] + r, hi1 = box.hi[1] + r, hi2 = box.hi[2] + r;
   for (const Vec3& p : points) {
-    if (!p.allFinite()) {
-      out.status = CorridorStatus::kInvalidInput;
-      out.message = "non-finite obstacle point";
-      return out;
-    }
-    if ((p.array() > box.lo.array() - r).all() && (p.array() < box.hi.array() + r).all()) {
-      if ((p.array() >= seg_lo.array()).all() && (p.array() <= seg_hi.array()).all() &&
-          (ClosestOnSegment(a, b, p) - p).squaredNorm() < r * r) {
+    const double x = p[0], y = p[1], z = p[2];
+    if (x > lo0 && y > lo1 && z > lo2 && x < hi0 && y < hi1 && z < hi2) {
+      if (x >= seg_lo[0] && y >= seg_lo[1] && z >= seg_lo[2] && x <= seg_hi[0] && y <= seg_hi[1] &&
+          z <= seg_hi[2] && (ClosestOnSegment(a, b, p) - p).squaredNorm() < r * r) {
         out.status = CorridorStatus::kSeedInCollision;
         out.message = "an obstacle point lies within the robot radius of the seed segment";
         return out;
       }
       near.push_back(p);
+    } else if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) {
+      out.status = CorridorStatus::kInvalidInput;
+      out.message = "non-finite obstacle point";
+      return out;
     }
   }
   Ellipsoid ell = SeedEllipsoid(a, b, near, r);
