@@ -20,12 +20,24 @@ std::uint64_t DeriveSeed(std::uint64_t parent, std::initializer_list<std::uint64
 class Rng {
  public:
   explicit Rng(std::uint64_t seed = 0);
-  // Next raw 64-bit value.
-  std::uint64_t next_u64();
+  // Next raw 64-bit value. This and the two uniforms are inline: out of line, their calls were
+  // about 1.5 M of the 81 M instructions of BM_Replay/spot's Initial call (tens of thousands of
+  // draws); the arithmetic is the same.
+  std::uint64_t next_u64() {
+    const std::uint64_t result = Rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = Rotl(s_[3], 45);
+    return result;
+  }
   // Uniform in [0, 1).
-  double uniform();
+  double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
   // Uniform in [lo, hi).
-  double uniform(double lo, double hi);
+  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // Uniform integer in [0, n) (n > 0).
   std::uint64_t uniform_int(std::uint64_t n);
   // Standard normal (Box-Muller, no cached state beyond this object).
@@ -36,6 +48,7 @@ class Rng {
   Rng split(std::uint64_t key);
 
  private:
+  static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4];
 };
 
