@@ -45,34 +45,50 @@ std::vector<Vec3> WindowPoints(const PointCloud& cloud, double t0_s, double t1_s
     lo = box->lo.array() - margin_m;
     hi = box->hi.array() + margin_m;
   }
-  auto outside = [&](const Vec3& first, const Vec3& last) {
-    if (!box || !first.allFinite() || !last.allFinite()) return false;
-    for (int a = 0; a < 3; ++a) {
-      if (std::max(first[a], last[a]) <= lo[a] || std::min(first[a], last[a]) >= hi[a]) return true;
-    }
-    return false;
-  };
   // Which points stay, then the exact size: growing the vector by doubling (the old reserve of 2
   // per point) was 3.5 M instructions of copies in the worst call of paper trial 37.
+  // Scalar code with the expressions of the former Eigen one (p + v (t - stamp) per coordinate,
+  // allFinite as isfinite per coordinate): the Vec3 temporaries, allFinite and the push_backs were
+  // most of this function's 3.8 M instructions in BM_Replay/spot's Initial call.
+  const double s_first = times.front() - cloud.stamp_s;
+  const double s_last = times.back() - cloud.stamp_s;
   std::vector<std::uint8_t> keep(cloud.size(), 0);
   std::size_t size = 0;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const Vec3 v = i < cloud.velocities.size() ? cloud.velocities[i] : Vec3::Zero();
     const bool moving = v.squaredNorm() != 0.0;
-    const Vec3 first = moving ? Vec3(cloud.points[i] + v * (times.front() - cloud.stamp_s)) : cloud.points[i];
-    const Vec3 last = moving ? Vec3(cloud.points[i] + v * (times.back() - cloud.stamp_s)) : cloud.points[i];
-    if (outside(first, last)) continue;
+    if (box) {
+      // Left out when the first and last copies are finite and, along some axis, both at or
+      // beyond the same side of the grown box.
+      const Vec3& p = cloud.points[i];
+      double first[3], last[3];
+      bool finite = true;
+      for (int a = 0; a < 3; ++a) {
+        first[a] = moving ? p[a] + v[a] * s_first : p[a];
+        last[a] = moving ? p[a] + v[a] * s_last : p[a];
+        finite = finite && std::isfinite(first[a]) && std::isfinite(last[a]);
+      }
+      bool outside = false;
+      for (int a = 0; finite && a < 3; ++a) {
+        outside = outside || std::max(first[a], last[a]) <= lo[a] || std::min(first[a], last[a]) >= hi[a];
+      }
+      if (outside) continue;
+    }
     keep[i] = moving ? 2 : 1;
     size += moving ? times.size() : 1;
   }
-  std::vector<Vec3> out;
-  out.reserve(size);
+  std::vector<Vec3> out(size);
+  Vec3* o = out.data();
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (keep[i] == 1) {
-      out.push_back(cloud.points[i]);
+      *o++ = cloud.points[i];
     } else if (keep[i] == 2) {
+      const Vec3& p = cloud.points[i];
       const Vec3& v = cloud.velocities[i];
-      for (double t : times) out.push_back(cloud.points[i] + v * (t - cloud.stamp_s));
+      for (double t : times) {
+        const double s = t - cloud.stamp_s;
+        *o++ = Vec3(p[0] + v[0] * s, p[1] + v[1] * s, p[2] + v[2] * s);
+      }
     }
   }
   return out;
