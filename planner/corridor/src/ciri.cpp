@@ -384,9 +384,10 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
   // A point farther than r (plus 1e-9 m, above the rounding of the closest point) from the seed
   // segment's own box along some axis is farther than r from the segment: no closest-point test.
   //
-  // Scalar tests on bounds computed once (the same doubles: box.lo - r, box.hi + r): the Eigen
-  // array comparisons and allFinite per point were 3.5 M of the 81 M instructions of BM_Replay/spot's
-  // Initial call. The box test comes first; a point that passes it is finite whatever the bounds (NaN
+  // Scalar tests on bounds computed once (the same doubles: box.lo - r, box.hi + r) instead of
+  // Eigen array comparisons and allFinite per point: BuildPolytope's own instructions (this loop,
+  // the seed ellipsoid and the blocks) 5.92 -> 4.82 M in BM_Replay/spot's Initial call, whose
+  // windows hand it 3 000 to 12 000 points, about 90 % kept. The box test comes first; a point that passes it is finite whatever the bounds (NaN
   // fails every comparison, -inf every x > lo, +inf every x < hi), so testing finiteness only for
   // the points outside the box reports a non-finite point at the same place in the loop as before.
   std::vector<Vec3> near;

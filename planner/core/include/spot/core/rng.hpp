@@ -20,9 +20,9 @@ std::uint64_t DeriveSeed(std::uint64_t parent, std::initializer_list<std::uint64
 class Rng {
  public:
   explicit Rng(std::uint64_t seed = 0);
-  // Next raw 64-bit value. This and the two uniforms are inline: out of line, their calls were
-  // about 1.5 M of the 81 M instructions of BM_Replay/spot's Initial call (tens of thousands of
-  // draws); the arithmetic is the same.
+  // Next raw 64-bit value. This and the two uniforms are inline, with the same arithmetic: out of
+  // line, BM_Replay/spot's Initial call spent 6.09 M instructions in StRrtStar's sampling, 3.90 M
+  // inline (callgrind; the whole call 80.7 -> 78.5 M).
   std::uint64_t next_u64() {
     const std::uint64_t result = Rotl(s_[1] * 5, 7) * 9;
     const std::uint64_t t = s_[1] << 17;
