@@ -1,7 +1,7 @@
 // Bit-for-bit checks of rewritten hot paths against their former code, kept here as the oracle:
-// HPolytope::normalized and FromAabb (sized once instead of face by face), the MVIE barrier's
-// Hessian update (two entries per vector operation instead of scalar loops) and WindowObstaclePoints
-// with a box (scalar instead of Eigen expressions). Each rewrite claims the same operations per
+// HPolytope::normalized and FromAabb (sized once instead of face by face), the MVIE and Chebyshev
+// barriers' Hessian updates (two entries per vector operation instead of scalar loops) and
+// WindowObstaclePoints with a box (scalar instead of Eigen expressions). Each rewrite claims the same operations per
 // double, so the results must be identical, not merely close.
 #include <gtest/gtest.h>
 
@@ -133,16 +133,56 @@ bool FormerMvieEval(const HPolytope& poly, const Vec9& z, double t, double* f, V
   return std::isfinite(val);
 }
 
-bool FormerCenter(const HPolytope& poly, double t, int max_steps, Vec9* z) {
+using Vec4 = Eigen::Matrix<double, 4, 1>;
+using Mat4 = Eigen::Matrix<double, 4, 4>;
+
+bool FormerChebyshevEval(const HPolytope& poly, const Vec4& z, double t, double* f, Vec4* g, Mat4* h) {
+  double val = -t * z(3);
+  if (g) { g->setZero(); (*g)(3) = -t; }
+  if (h) h->setZero();
+  double slack_product = 1.0;
+  double hv[4][4] = {};
+  for (int i = 0; i < poly.num_faces(); ++i) {
+    const double w[4] = {poly.A(i, 0), poly.A(i, 1), poly.A(i, 2), 1.0};
+    const double s = poly.b(i) - (w[0] * z(0) + w[1] * z(1) + w[2] * z(2)) - z(3);
+    if (!(s > 0.0)) return false;
+    slack_product *= s;
+    if (!(slack_product > 1e-150 && slack_product < 1e150)) {
+      val -= std::log(slack_product);
+      slack_product = 1.0;
+    }
+    const double inv_s = 1.0 / s;
+    if (g) {
+      for (int r = 0; r < 4; ++r) (*g)(r) += w[r] * inv_s;
+    }
+    if (h) {
+      const double c = inv_s * inv_s;
+      for (int r = 0; r < 4; ++r)
+        for (int q = 0; q <= r; ++q) hv[r][q] += w[r] * c * w[q];
+    }
+  }
+  val -= std::log(slack_product);
+  if (h) {
+    for (int r = 0; r < 4; ++r)
+      for (int q = 0; q <= r; ++q) (*h)(r, q) = (*h)(q, r) = hv[r][q];
+  }
+  *f = val;
+  return std::isfinite(val);
+}
+
+template <int D, typename Eval>
+bool FormerCenter(const Eval& eval, double t, int max_steps, Eigen::Matrix<double, D, 1>* z) {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Mat = Eigen::Matrix<double, D, D>;
   for (int step = 0; step < max_steps; ++step) {
     double f = 0.0;
-    Vec9 g;
-    Mat9 h;
-    if (!FormerMvieEval(poly, *z, t, &f, &g, &h)) return false;
+    Vec g;
+    Mat h;
+    if (!eval(*z, t, &f, &g, &h)) return false;
     h.diagonal().array() += 1e-14 * (1.0 + h.diagonal().cwiseAbs().maxCoeff());
-    Eigen::LDLT<Mat9> ldlt(h);
+    Eigen::LDLT<Mat> ldlt(h);
     if (ldlt.info() != Eigen::Success) return false;
-    const Vec9 dz = -ldlt.solve(g);
+    const Vec dz = -ldlt.solve(g);
     if (!dz.allFinite()) return false;
     const double decrement2 = -g.dot(dz);
     if (decrement2 < 1e-9 || decrement2 < 1e-14 * std::abs(f)) return true;
@@ -150,8 +190,8 @@ bool FormerCenter(const HPolytope& poly, double t, int max_steps, Vec9* z) {
     double f_new = 0.0;
     bool accepted = false;
     for (int ls = 0; ls < 30; ++ls) {
-      const Vec9 z_new = *z + alpha * dz;
-      if (FormerMvieEval(poly, z_new, t, &f_new, nullptr, nullptr) && f_new <= f - 0.25 * alpha * decrement2) {
+      const Vec z_new = *z + alpha * dz;
+      if (eval(z_new, t, &f_new, nullptr, nullptr) && f_new <= f - 0.25 * alpha * decrement2) {
         *z = z_new;
         accepted = true;
         break;
@@ -163,12 +203,53 @@ bool FormerCenter(const HPolytope& poly, double t, int max_steps, Vec9* z) {
   return true;
 }
 
+ChebyshevResult FormerChebyshev(const HPolytope& poly_in, const MvieOptions& options) {
+  ChebyshevResult out;
+  const HPolytope poly = FormerNormalized(poly_in);
+  const int m = poly.num_faces();
+  if (m < 4 || !poly.A.allFinite() || !poly.b.allFinite()) {
+    out.status = m < 4 ? MvieStatus::kUnbounded : MvieStatus::kNumericalFailure;
+    return out;
+  }
+  auto eval = [&](const Vec4& z, double t, double* f, Vec4* g, Mat4* h) {
+    return FormerChebyshevEval(poly, z, t, f, g, h);
+  };
+  Vec4 z = Vec4::Zero();
+  z(3) = poly.b.minCoeff() - 1.0;
+  double t = 1.0;
+  out.status = MvieStatus::kIterationLimit;
+  for (int outer = 0; outer < options.max_outer_iterations; ++outer) {
+    if (!FormerCenter<4>(eval, t, options.max_newton_steps, &z)) {
+      out.status = MvieStatus::kNumericalFailure;
+      return out;
+    }
+    if (z(3) > 1e9) {
+      out.status = MvieStatus::kUnbounded;
+      return out;
+    }
+    const double gap = m / t;
+    if (z(3) + gap <= 0.0) {
+      out.status = MvieStatus::kEmptyPolytope;
+      break;
+    }
+    if (gap < options.gap_tolerance) {
+      out.status = MvieStatus::kSuccess;
+      break;
+    }
+    t *= options.barrier_growth;
+  }
+  out.center = z.head<3>();
+  out.radius_m = z(3);
+  if (out.radius_m <= 0.0) out.status = MvieStatus::kEmptyPolytope;
+  return out;
+}
+
 MvieResult FormerMvie(const HPolytope& poly_in, const MvieOptions& options) {
   MvieResult out;
   const HPolytope poly = FormerNormalized(poly_in);
   MvieOptions cheb_options = options;
   cheb_options.gap_tolerance = 1e-3;
-  const ChebyshevResult cheb = ChebyshevCenter(poly, cheb_options);  // checked separately below
+  const ChebyshevResult cheb = FormerChebyshev(poly, cheb_options);
   if (cheb.status == MvieStatus::kEmptyPolytope || cheb.status == MvieStatus::kUnbounded ||
       cheb.status == MvieStatus::kNumericalFailure) {
     out.status = cheb.status;
@@ -182,7 +263,10 @@ MvieResult FormerMvie(const HPolytope& poly_in, const MvieOptions& options) {
   out.status = MvieStatus::kIterationLimit;
   for (int outer = 0; outer < options.max_outer_iterations; ++outer) {
     out.iterations = outer + 1;
-    if (!FormerCenter(poly, t, options.max_newton_steps, &z)) {
+    auto eval = [&](const Vec9& y, double tt, double* f, Vec9* g, Mat9* h) {
+      return FormerMvieEval(poly, y, tt, f, g, h);
+    };
+    if (!FormerCenter<9>(eval, t, options.max_newton_steps, &z)) {
       out.status = MvieStatus::kNumericalFailure;
       return out;
     }
@@ -287,6 +371,25 @@ TEST(FormerCode, MvieIsBitIdentical) {
     solved += a.status == MvieStatus::kSuccess ? 1 : 0;
   }
   EXPECT_GT(solved, 250);  // most scenes exercise the full solve
+}
+
+TEST(FormerCode, ChebyshevCentreIsBitIdentical) {
+  Rng rng(14);
+  int solved = 0;
+  for (int k = 0; k < 400; ++k) {
+    HPolytope p = Scene(rng, k);
+    if (k % 11 == 0) p.add_halfspace(Vec3(0.0, 0.0, -1.0), -1e4);  // far beyond: empty
+    MvieOptions options;
+    options.gap_tolerance = k % 2 == 0 ? 1e-9 : 1e-3;
+    if (k % 5 == 0) options.max_outer_iterations = 3;
+    const ChebyshevResult a = ChebyshevCenter(p, options);
+    const ChebyshevResult b = FormerChebyshev(p, options);
+    ASSERT_EQ(a.status, b.status) << "scene " << k;
+    ASSERT_TRUE(SameBits(a.center, b.center)) << "scene " << k;
+    ASSERT_TRUE(SameBits(a.radius_m, b.radius_m)) << "scene " << k;
+    solved += a.status == MvieStatus::kSuccess ? 1 : 0;
+  }
+  EXPECT_GT(solved, 250);
 }
 
 TEST(FormerCode, WindowObstaclePointsWithABoxAreBitIdentical) {
