@@ -61,18 +61,21 @@ std::vector<Vec3> WindowPoints(const PointCloud& cloud, double t0_s, double t1_s
       // Left out when the first and last copies are finite and, along some axis, both at or
       // beyond the same side of the grown box.
       const Vec3& p = cloud.points[i];
-      double first[3], last[3];
-      bool finite = true;
-      for (int a = 0; a < 3; ++a) {
-        first[a] = moving ? p[a] + v[a] * s_first : p[a];
-        last[a] = moving ? p[a] + v[a] * s_last : p[a];
-        finite = finite && std::isfinite(first[a]) && std::isfinite(last[a]);
+      if (moving) {
+        const double f0 = p[0] + v[0] * s_first, f1 = p[1] + v[1] * s_first, f2 = p[2] + v[2] * s_first;
+        const double l0 = p[0] + v[0] * s_last, l1 = p[1] + v[1] * s_last, l2 = p[2] + v[2] * s_last;
+        // x - x is 0 for finite x, NaN otherwise: one test for the six values.
+        const bool finite = (f0 - f0) + (f1 - f1) + (f2 - f2) + (l0 - l0) + (l1 - l1) + (l2 - l2) == 0.0;
+        if (finite && ((f0 <= lo[0] && l0 <= lo[0]) || (f0 >= hi[0] && l0 >= hi[0]) ||
+                       (f1 <= lo[1] && l1 <= lo[1]) || (f1 >= hi[1] && l1 >= hi[1]) ||
+                       (f2 <= lo[2] && l2 <= lo[2]) || (f2 >= hi[2] && l2 >= hi[2]))) {
+          continue;
+        }
+      } else {
+        const double x = p[0], y = p[1], z = p[2];
+        const bool finite = (x - x) + (y - y) + (z - z) == 0.0;
+        if (finite && (x <= lo[0] || x >= hi[0] || y <= lo[1] || y >= hi[1] || z <= lo[2] || z >= hi[2])) continue;
       }
-      bool outside = false;
-      for (int a = 0; finite && a < 3; ++a) {
-        outside = outside || std::max(first[a], last[a]) <= lo[a] || std::min(first[a], last[a]) >= hi[a];
-      }
-      if (outside) continue;
     }
     keep[i] = moving ? 2 : 1;
     size += moving ? times.size() : 1;
