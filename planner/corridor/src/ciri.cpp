@@ -41,6 +41,9 @@ Ellipsoid SeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Vec3>& p
     const double x = d.dot(axis);
     if (std::abs(x) >= long_r) continue;
     const double rho = std::sqrt(std::max(0.0, d.squaredNorm() - x * x));
+    // The divisor is in [0, 1] (1 - a non-negative ratio, rounded), so the quotient is >= rho
+    // (inf or NaN when it is 0, which std::min ignores as well): rho >= short_r leaves short_r.
+    if (rho >= short_r) continue;
     short_r = std::min(short_r, rho / std::sqrt(1.0 - (x * x) / (long_r * long_r)));
   }
   short_r = std::max(short_r, 1e-3);
