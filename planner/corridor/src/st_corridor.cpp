@@ -48,8 +48,8 @@ std::vector<Vec3> WindowPoints(const PointCloud& cloud, double t0_s, double t1_s
   // Which points stay, then the exact size: growing the vector by doubling (the old reserve of 2
   // per point) was 3.5 M instructions of copies in the worst call of paper trial 37.
   // Scalar code with the expressions of the former Eigen one (p + v (t - stamp) per coordinate,
-  // allFinite as isfinite per coordinate), written in place instead of pushed: 3.83 -> 3.42 M
-  // instructions in BM_Replay/spot's Initial call.
+  // allFinite as a sum of x - x), written in place instead of pushed: 3.83 -> 2.83 M instructions
+  // in BM_Replay/spot's Initial call.
   const double s_first = times.front() - cloud.stamp_s;
   const double s_last = times.back() - cloud.stamp_s;
   std::vector<std::uint8_t> keep(cloud.size(), 0);

@@ -256,10 +256,11 @@ struct StRrtStar::Impl {
     }
     return frame;
   }
-  // Uniform point in the prolate spheroid with foci a, b and major axis length `major`
-  // (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample).
-  Vec3 in_spheroid(Rng& rng, const Vec3& a, const Vec3& b, double major) const {
-    const SpheroidFrame& f = frame_of(a, b);
+  // Uniform point in the prolate spheroid of frame f (its foci's), semi-axes r1 (along the foci)
+  // and r2 (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample). sample()
+  // computes f, r1 and r2 once for the draw and all its redraws (same expressions, same bits):
+  // sample() 3.90 -> 2.77 M instructions in BM_Replay/spot's Initial call (this is inlined now).
+  Vec3 in_spheroid(Rng& rng, const SpheroidFrame& f, double r1, double r2) const {
     // Uniform in the unit ball by rejection from the cube [-1, 1]^3 (pi / 6 of the draws are kept):
     // about 5.7 uniforms and no transcendental per point. The normal direction times a cube root
     // (the same distribution) took three Box-Muller normals (log, cos, sqrt each) and a cbrt per
@@ -271,8 +272,6 @@ struct StRrtStar::Impl {
       const double ux = rng.uniform(-1.0, 1.0);
       x = Vec3(ux, uy, uz);
     } while (x.squaredNorm() > 1.0);
-    const double r1 = 0.5 * major;
-    const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
     const Vec3 scaled(r1 * x.x(), r2 * x.y(), r2 * x.z());
     return f.centre + f.rot * scaled;
   }
@@ -287,9 +286,12 @@ struct StRrtStar::Impl {
     } else if (solved && opt.informed) {
       const double major =
           opt.tight_informed_set ? c_best / (1.0 + opt.time_weight_mps / opt.tree_speed_mps) : c_best;
-      Vec3 s = in_spheroid(rng, prob.start, prob.goal, major);
+      const SpheroidFrame& f = frame_of(prob.start, prob.goal);
+      const double r1 = 0.5 * major;
+      const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
+      Vec3 s = in_spheroid(rng, f, r1, r2);
       for (int k = 0; k < opt.max_redraws && !bb.contains(s); ++k) {
-        s = in_spheroid(rng, prob.start, prob.goal, major);
+        s = in_spheroid(rng, f, r1, r2);
       }
       *p = bb.contains(s) ? s : in_box(rng, bb.lo, bb.hi);
     } else if (u < opt.goal_bias + opt.local_fraction) {
