@@ -77,6 +77,10 @@ struct StRrtStar::Impl {
   mutable int best_link = -1;
   // Scratch buffers.
   std::vector<std::pair<std::uint32_t, double>> near;
+  // extend()'s parent candidates, kept between samples: a vector per sample was 1 740 allocations
+  // and 0.26 M instructions of BM_Replay/spot's Initial call.
+  struct Cand { double cost; int id; };
+  std::vector<Cand> cands;
 
   explicit Impl(const StRrtOptions& o) : opt(o) {}
 
@@ -337,8 +341,7 @@ struct StRrtStar::Impl {
     radius_search(n.p, n.t_s, connect_radius(n.radius_m));
     // A duplicate of an existing node (repeated goal samples steer to the same state) adds nothing.
     if (!near.empty() && near.front().second < 1e-12) return false;
-    struct Cand { double cost; int id; };
-    std::vector<Cand> cands;
+    cands.clear();
     cands.reserve(near.size() + 1);
     bool near_listed = false;
     for (const auto& [idx, d2] : near) {
