@@ -139,6 +139,17 @@ HPolytope SortedPassPlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>
   return poly;
 }
 
+// got's planes are want's, bit for bit: the same count, then every entry of A and b equal.
+::testing::AssertionResult SamePlanes(const HPolytope& got, const HPolytope& want) {
+  if (got.A.rows() != want.A.rows())
+    return ::testing::AssertionFailure() << got.A.rows() << " faces, want " << want.A.rows();
+  for (int i = 0; i < want.A.size(); ++i)
+    if (!(got.A(i) == want.A(i))) return ::testing::AssertionFailure() << "A entry " << i << ": " << got.A(i) << " vs " << want.A(i);
+  for (int i = 0; i < want.b.size(); ++i)
+    if (!(got.b(i) == want.b(i))) return ::testing::AssertionFailure() << "b entry " << i << ": " << got.b(i) << " vs " << want.b(i);
+  return ::testing::AssertionSuccess();
+}
+
 // BuildPolytope's plane pass visits blocks of consecutive points and decides whole blocks by their
 // bounding boxes (ciri.cpp): its planes must be the definition's, bit for bit, for the last round's
 // ellipsoid (the seed one with 1 round, an MVIE with 4), on scenes made like a time window's points
@@ -172,9 +183,7 @@ TEST(Ciri, BlockwisePlanePassEqualsTheSortedPassOnWindowLikeScenes) {
       const PolytopeResult r = BuildPolytope(a, b, kept, box, o);
       if (r.status != CorridorStatus::kSuccess) continue;
       const HPolytope want = SortedPassPlanes(a, b, kept, box, r.ellipsoid, o.robot_radius_m);
-      ASSERT_EQ(r.polytope.A.rows(), want.A.rows()) << "scene " << scene << " rounds " << rounds;
-      for (int i = 0; i < want.A.size(); ++i) ASSERT_EQ(r.polytope.A(i), want.A(i)) << "scene " << scene;
-      for (int i = 0; i < want.b.size(); ++i) ASSERT_EQ(r.polytope.b(i), want.b(i)) << "scene " << scene;
+      ASSERT_TRUE(SamePlanes(r.polytope, want)) << "scene " << scene << " rounds " << rounds;
       ++compared;
     }
   }
@@ -260,9 +269,7 @@ TEST(Ciri, LazyBlockDistancesKeepTheSortedPassOnTiesElongatedEllipsoidsAndFarSce
       const PolytopeResult r = BuildPolytope(a, b, pts, box, o);
       if (r.status != CorridorStatus::kSuccess) continue;
       const HPolytope want = SortedPassPlanes(a, b, pts, box, r.ellipsoid, o.robot_radius_m);
-      ASSERT_EQ(r.polytope.A.rows(), want.A.rows()) << "scene " << scene << " rounds " << rounds;
-      for (int i = 0; i < want.A.size(); ++i) ASSERT_EQ(r.polytope.A(i), want.A(i)) << "scene " << scene << " rounds " << rounds;
-      for (int i = 0; i < want.b.size(); ++i) ASSERT_EQ(r.polytope.b(i), want.b(i)) << "scene " << scene << " rounds " << rounds;
+      ASSERT_TRUE(SamePlanes(r.polytope, want)) << "scene " << scene << " rounds " << rounds;
       ++compared;
       if (kind == 0 && rounds == 1) {
         // The ties are real: the seed ellipsoid gives some mirror pair the same distance.
@@ -297,9 +304,7 @@ TEST(Ciri, EagerPassOfAGiantSceneEqualsTheSortedPass) {
     const PolytopeResult r = BuildPolytope(a, b, pts, box, o);
     ASSERT_EQ(r.status, CorridorStatus::kSuccess) << r.message;
     const HPolytope want = SortedPassPlanes(a, b, pts, box, r.ellipsoid, o.robot_radius_m);
-    ASSERT_EQ(r.polytope.A.rows(), want.A.rows()) << "scene " << scene;
-    for (int i = 0; i < want.A.size(); ++i) ASSERT_EQ(r.polytope.A(i), want.A(i)) << "scene " << scene;
-    for (int i = 0; i < want.b.size(); ++i) ASSERT_EQ(r.polytope.b(i), want.b(i)) << "scene " << scene;
+    ASSERT_TRUE(SamePlanes(r.polytope, want)) << "scene " << scene;
     compared += want.A.rows() > 6 ? 1 : 0;  // planes beyond the box faces
   }
   EXPECT_EQ(compared, 10);
