@@ -31,7 +31,7 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       .add("free_durations", &SuperOptions::free_durations,
            "SUPER's exploratory optimiser: durations and waypoints at once with its attractors (false: fixed durations, re-timed in rounds)")
       .add("supers_backup", &SuperOptions::supers_backup,
-           "SUPER's backup acceptance: thrust in newtons, its line search, a failed line search or its node test refuses (false: the results' backup)")
+           "SUPER's backup acceptance: thrust in newtons, its line search, a failed line search or its node test refuses (false: the backup of the builds before 2026-12-23)")
       .add("optimizer", &SuperOptions::optimizer, "L-BFGS backend of the re-timed exploratory trajectory (free_durations false) and of the branch-point scan's backups: nlopt, liblbfgs or lbfgspp");
   SuperOptions d = defaults;
   d.name = labels.name;

@@ -637,6 +637,11 @@ TEST(SuperPlanner, EachCycleStartsWithTheClearPartOfTheLastTrajectory) {
   };
   SuperOptions guided = Super5Options();
   guided.reuse_guide_path = true;
+  // The guide's logic is what this test is about, with the fixed-duration optimisers the option
+  // was built and measured with (docs/baselines.md "Replan structure"). With SUPER's optimisers
+  // (the defaults) the cycle after the new obstacle is refused (its backup ends 0.022 m outside
+  // its polytope, the limit is 0.02 m), and a refused cycle commits nothing to check.
+  guided.free_durations = guided.supers_backup = false;
   SuperPlanner planner(guided);
   planner.reset(1);
   PlanRequest next;
@@ -733,13 +738,13 @@ namespace {
 // speed, the committed trajectory is the exploratory one up to the branch time, then the backup,
 // joined C3; the backup comes to rest inside the one backup polytope, which holds the start; the
 // whole committed trajectory stays clear of the cylinders, in known-free space and within the caps.
-// Both with the results' optimisers and with SUPER's exploratory optimiser and backup acceptance
-// (free_durations, supers_backup).
+// Both with SUPER's exploratory optimiser and backup acceptance (free_durations, supers_backup: the
+// defaults) and with the fixed-duration optimisers of the builds before.
 TEST(SuperJointBackup, CommitsExploratoryThenSupersBackupToRestInsideItsPolytope) {
   const std::vector<Cyl> cyls = {{3.0, 0.2, 0.4}, {4.5, -1.2, 0.3}, {5.5, 1.0, 0.5}, {2.0, -2.0, 0.35}};
   for (const bool supers : {false, true})
   for (double vmax : {1.0, 5.0}) {
-    SCOPED_TRACE(supers ? "SUPER's optimisers" : "the results' optimisers");
+    SCOPED_TRACE(supers ? "SUPER's optimisers" : "the fixed-duration optimisers");
     SuperOptions opt = vmax > 2 ? Super5Options() : Super1Options();
     opt.free_durations = opt.supers_backup = supers;
     ASSERT_TRUE(opt.joint_backup);

@@ -76,8 +76,8 @@ struct JointBackupOptions {
   bool supers_acceptance = true;
 };
 
-// The joint backup of the builds before SUPER's acceptance, thrust units and line search (the
-// results' default, SuperOptions::supers_backup false): the thrust penalised in m/s^2, liblbfgs'
+// The joint backup of the builds before SUPER's acceptance, thrust units and line search
+// (SuperOptions::supers_backup false, the default until 2026-12-23): the thrust penalised in m/s^2, liblbfgs'
 // backtracking weak-Wolfe search (memory 16, past 3, delta 1e-6, 2 000 evaluations), no node test,
 // a run its line search ended handed on (docs/baselines.md "SUPER's backup").
 JointBackupOptions LegacyJointBackupOptions();

@@ -103,10 +103,11 @@ struct SuperOptions {
   int astar_max_expansions = 60000;
   // Trajectory optimisation budget [cost evaluations].
   int traj_max_evaluations = 200;
-  // The L-BFGS implementation of the exploratory and backup optimisations: "nlopt" (default: the
-  // one results/paper was made with), "liblbfgs" (the lineage of the L-BFGS in SUPER's own code; it
-  // never gives up without progress on the recorded SUPER problems, but it changes SUPER's verdicts
-  // in the paper campaign, docs/baselines.md "SUPER", so it is not the default yet) or "lbfgspp".
+  // The L-BFGS implementation of the re-timed exploratory optimisation (free_durations false) and
+  // of the branch-point scan's backups (joint_backup false); SUPER's own optimisers (the defaults)
+  // run their own line searches. "nlopt" (default), "liblbfgs" (the lineage of the L-BFGS in SUPER's
+  // own code; with fixed durations it changes SUPER's verdicts in the paper campaign, docs/
+  // baselines.md "The optimiser") or "lbfgspp".
   std::string optimizer = "nlopt";
   // SUPER's replan structure (its generateExpTraj): the path starts with the still-clear part of
   // the last committed trajectory (the guide) and A* searches only what the guide leaves of the
@@ -121,14 +122,16 @@ struct SuperOptions {
   // SUPER's exploratory optimiser (its exp_traj_optimizer_s4.cpp, exploratory_optimizer.hpp): the
   // durations and waypoints optimised at once, time-weighted, with SUPER's waypoint attractors and
   // penalties, from the guide's time stamps. false: fixed trapezoid durations, re-timed in rounds
-  // of 1.3x when the result is above the caps (`optimizer` chooses its L-BFGS). Off by default:
-  // paired against the default on scenarios/paper.yaml it moved super-5's success rates (docs/
-  // baselines.md "SUPER's exploratory trajectory").
-  bool free_durations = false;
+  // of 1.3x when the result is above the caps (`optimizer` chooses its L-BFGS), the default of the
+  // builds before 2026-12-23. On by default since: it is SUPER's code, its super-5 and super-1 rates
+  // are nearer the paper's, and it is cheaper per trial (docs/baselines.md "SUPER's exploratory
+  // trajectory" has the paired comparison).
+  bool free_durations = true;
   // SUPER's joint backup as its code accepts it (JointBackupOptions' defaults: thrust in newtons,
   // its lbfgs.hpp line search, a failed line search and SUPER's node test refuse the backup).
-  // false: LegacyJointBackupOptions, the results' backup (docs/baselines.md "SUPER's backup").
-  bool supers_backup = false;
+  // false: LegacyJointBackupOptions, the default before 2026-12-23 (docs/baselines.md "SUPER's
+  // backup").
+  bool supers_backup = true;
   // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
@@ -239,7 +242,7 @@ PiecewisePolynomial BackupToRest(const State& branch, const HPolytope& polytope,
 std::optional<AttitudeLimits> SuperAttitudeLimits(const SuperOptions& options);
 // The planner's speed and acceleration caps and attitude test in SUPER's sampled penalties.
 void ApplySuperLimits(const SuperOptions& options, SampledPenaltyOptions* penalties);
-// The joint backup the planner runs: SUPER's acceptance (supers_backup) or the results'
+// The joint backup the planner runs: SUPER's acceptance (supers_backup) or the fixed-duration builds'
 // (LegacyJointBackupOptions), with the planner's limits.
 JointBackupOptions SuperJointBackupOptions(const SuperOptions& options);
 
