@@ -9,8 +9,12 @@
 //      unknown space passable, occupied cells inflated by the robot radius;
 //   3. exploratory corridor: CIRI polytopes (planner/corridor) around the path split into segments
 //      of at most `segment_max_length_m`, box +- `corridor_bound_m`, unknown space free;
-//      exploratory trajectory: MINCO minimum snap (s = 4, planner/minco) inside it, ending at rest,
-//      re-timed while above the caps or SUPER's attitude limits (attitude_limits.hpp);
+//      exploratory trajectory, ending at rest: SUPER's exploratory optimiser (`free_durations`,
+//      the default; exploratory_optimizer.hpp): the durations and waypoints of MINCO minimum-snap
+//      pieces at once, time-weighted, with SUPER's attractors and penalties (attitude included);
+//      (free_durations false: MINCO minimum snap (s = 4, planner/minco) in the corridor over fixed
+//      trapezoid durations, re-timed while above the caps or SUPER's attitude limits,
+//      attitude_limits.hpp);
 //   4. backup polytope (SUPER's code, `joint_backup`, the default): the exploratory trajectory is
 //      followed from the start while the vehicle sees it, along a clear line of at most
 //      `safe_corridor_length_m`; the one safe polytope is CIRI around the line from the start to
