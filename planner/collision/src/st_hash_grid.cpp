@@ -8,15 +8,17 @@
 // farther is reported as "at least c" anyway). The query's own cell is scanned first; its best
 // distance then excludes most neighbours by q's distance to the shared face, edge or corner alone,
 // and the rest by their boxes (the earlier layout sorted all of them, up to 26 box tests and an
-// insertion sort per query). A cell is one record: float boxes of its chunks of 8 points (four to
-// an SSE register) and the points as floats relative to the bin's centre. The nearest chunk box
-// goes first, then the chunks within the best distance; in a chunk the float-nearest point's exact
-// distance tightens the threshold, so that only the points within float resolution of the best
-// get the exact double distance (about 1.5 per query instead of 15 for a one-pass screen).
+// insertion sort per query). A cell is one record: its points' coordinates relative to the cell's
+// corner quantised to c / 8192 in 16-bit integers (x, y pairs for SSE2's multiply-add, then z),
+// eight to a block, then their indices. A query computes the exact integer squared distances of
+// all the cell's points (no boxes inside a cell: the float layout's chunk boxes of 8 points and
+// their branches cost more than the 16-bit distances they skipped, 257 -> 206 ns CPU per random
+// query with half the memory), then the exact double distance only for the points within
+// quantisation resolution of the best (about 1.5 per query instead of 15 for a one-pass screen).
 // Positions are recomputed as p + v * dt for those: per-bin SoA doubles (tried: 1 490 instead of
 // 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and random queries over
-// all bins got slower (945 against 683 ns CPU, loaded machine), not faster; floats screen, and the
-// one shared (p, v) array decides.
+// all bins got slower (945 against 683 ns CPU, loaded machine), not faster; 16-bit integers
+// screen, and the one shared (p, v) array decides.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -38,6 +40,8 @@ namespace {
 constexpr std::int64_t kCellLimit = (std::int64_t{1} << 20) - 2;
 // |x / (c / 4)| below this: the cell cannot reach the clamp (PropagatePoints' one-floor path).
 constexpr double kFastSubCellLimit = 4.0 * static_cast<double>(kCellLimit - 1);
+// Units of a cell edge in the records' quantised positions (see Quantise).
+constexpr std::int32_t kQuantum = 8192;
 
 // Squared distance from q to a point moving at constant velocity, dt after its observation
 // (m = px, py, pz, vx, vy, vz). The one expression both the full scan and the grid's scan use, so
@@ -110,6 +114,7 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   options_ = options;
   t_start_s_ = t_start_s;
   inv_cell_ = 1.0 / options_.cell_size_m;
+  inv_unit_ = kQuantum / options_.cell_size_m;
   bins_.clear();
   motion_.clear();
   max_speed_mps_ = 0.0;
@@ -256,13 +261,15 @@ namespace {
 
 // Positions p + v dt of the n points of motion (6 doubles each) into prop, their cells into cell
 // and their 6-bit Morton code of the c / 4 sub-cells inside the cell into morton; lo and hi
-// receive the inclusive cell extent per axis.
-inline void PropagatePoints(const double* motion, std::size_t n, double dt, double inv_cell,
+// receive the inclusive cell extent per axis. Returns whether every coordinate is finite and in an
+// unclamped cell (then the quantised positions hold, see Quantise).
+inline bool PropagatePoints(const double* motion, std::size_t n, double dt, double inv_cell,
                             double* prop, std::int32_t* cell, std::uint8_t* morton,
                             std::int32_t* lo_out, std::int32_t* hi_out) {
   const double sub_inv = 4.0 * inv_cell;  // Morton sub-cells of c / 4 inside a cell
   std::int32_t lo[3] = {INT32_MAX, INT32_MAX, INT32_MAX};
   std::int32_t hi[3] = {INT32_MIN, INT32_MIN, INT32_MIN};
+  bool unclamped = true;
   for (std::size_t i = 0; i < n; ++i) {
     std::uint8_t m = 0;
     for (int a = 0; a < 3; ++a) {
@@ -280,6 +287,7 @@ inline void PropagatePoints(const double* motion, std::size_t n, double dt, doub
         c = static_cast<std::int32_t>(f >> 2);  // arithmetic shift: floor division by 4
         sub = static_cast<int>(f & 3);
       } else {
+        unclamped = false;
         c = CellOf(x, inv_cell);
         sub = std::clamp(static_cast<int>(std::clamp(FastFloor(y4), -4.0 * kCellLimit, 4.0 * kCellLimit)) - 4 * c, 0, 3);
       }
@@ -294,6 +302,7 @@ inline void PropagatePoints(const double* motion, std::size_t n, double dt, doub
     lo_out[a] = lo[a];
     hi_out[a] = hi[a];
   }
+  return unclamped;
 }
 
 // Dense bins: a stable counting sort of the points by their index in the lo/ext cell table:
@@ -374,107 +383,57 @@ void BuildOccupancy(BinT* b) {
   }
 }
 
+// Quantised positions: a point's coordinate relative to its cell's lower corner k c, in units of
+// c / kQuantum (scaled by the grid's inv_unit_ = kQuantum / c), rounded to the nearest unit and
+// clamped to [0, kQuantum]. A point lies within 2^-51 |k c| of its cell, so the quantised value is
+// within 0.5 + 2^-18 units of the exact one wherever no cell is clamped (|k| < 2^20); see
+// QuantScreen for the bound a query builds on it.
+inline std::int16_t Quantise(double x, double corner, double inv_unit) {
+  const double r = (x - corner) * inv_unit;
+  const double clamped = r > 0.0 ? (r < kQuantum ? r : kQuantum) : 0.0;  // NaN: 0
+  return static_cast<std::int16_t>(static_cast<std::int32_t>(clamped + 0.5));
+}
+
 // A cell's record, in 16-byte units from its box's offset (ScanCell reads it):
-//   per group of 4 chunks (8 points each, the last one padded), 6 units: lo x[4], lo y[4],
-//           lo z[4], hi x[4], hi y[4], hi z[4] of the chunks' float boxes (exactly the min / max of
-//           their finite points' floats; padding chunks lo = +inf, hi = -inf)
-//   then per chunk, 8 units: two quads of x[4], y[4], z[4] (floats relative to the bin's origin;
-//           padding lanes +inf) and index[4] (as bits).
-constexpr std::uint32_t NumChunks(std::uint32_t count) { return (count + 7) / 8; }
-constexpr std::uint32_t NumGroups(std::uint32_t num_chunks) { return (num_chunks + 3) / 4; }
-constexpr std::uint32_t RecordUnits(std::uint32_t count) {
-  return 6 * NumGroups(NumChunks(count)) + 8 * NumChunks(count);
-}
-inline float AsFloat(std::uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
-inline std::uint32_t AsUint(float f) {
-  std::uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
+//   per block of 8 points (the last one padded), 3 units of int16: x0 y0 x1 y1 x2 y2 x3 y3, then
+//           x4 y4 .. x7 y7, then z0 .. z7 (quantised; padding lanes kPadXY, kPadXY, kPadZ: masked
+//           by the count, and farther than any threshold from every query so that they are
+//           never the minimum of a block that has a candidate, with no 32-bit overflow)
+//   then the points' indices into motion_, four to a unit (the last unit padded with 0).
+constexpr std::int16_t kPadXY = 22800, kPadZ = 4096;
+constexpr std::uint32_t NumBlocks(std::uint32_t count) { return (count + 7) / 8; }
+constexpr std::uint32_t RecordUnits(std::uint32_t count) { return 3 * NumBlocks(count) + (count + 3) / 4; }
 
-// Origin of a bin's float positions and the largest |coordinate - origin| of a finite coordinate
-// (an upper bound is enough: it only widens the screen's margin); +inf when that overflows (the
-// query then skips the float screen). Relative coordinates keep the floats' rounding error
-// proportional to the bin's extent, not to its distance from 0. Without a clamped cell the points'
-// cells bound them (a point of cell k lies within 2^-51 |k c| of [k c, (k + 1) c]), so the centre
-// of the cell range serves with no pass over the points; otherwise (points beyond +-2^20 cells or
-// not finite) the centre of the finite coordinates' range per axis.
-inline void FloatOrigin(const double* prop, std::size_t n, const std::int32_t* cell_lo, const std::int32_t* cell_hi,
-                        double c, double* origin, double* extent) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  *extent = 0.0;
-  bool clamped = false;
-  for (int a = 0; a < 3; ++a) clamped = clamped || cell_lo[a] <= -kCellLimit || cell_hi[a] >= kCellLimit;
-  if (!clamped) {
-    for (int a = 0; a < 3; ++a) {
-      origin[a] = 0.5 * (static_cast<double>(cell_lo[a]) + cell_hi[a] + 1.0) * c;
-      *extent = std::max(*extent, (0.5 * (static_cast<double>(cell_hi[a]) - cell_lo[a] + 1.0) * c) * (1.0 + 1e-9));
-    }
-    return;
-  }
-  double mn[3] = {kInf, kInf, kInf}, mx[3] = {-kInf, -kInf, -kInf};
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      const double x = prop[3 * i + a];
-      if (std::isfinite(x)) {
-        mn[a] = std::min(mn[a], x);
-        mx[a] = std::max(mx[a], x);
-      }
-    }
-  }
-  for (int a = 0; a < 3; ++a) {
-    origin[a] = mn[a] <= mx[a] ? 0.5 * mn[a] + 0.5 * mx[a] : 0.0;
-    if (mn[a] <= mx[a]) *extent = std::max({*extent, mx[a] - origin[a], origin[a] - mn[a]});
-  }
-  if (!std::isfinite(*extent)) *extent = kInf;
-}
-
-// The cell box and the record (layout above) of the points order[0, count) of one cell, in one
-// pass: the floats of the points, each chunk's box and the cell's box (the min / max of the
-// floats). NaN coordinates are skipped by both (a NaN never wins std::min / std::max against the
-// running value); an infinite one only widens a box (its point never wins). Box and Unit are the
-// grid's types.
+// The cell box and the record (layout above) of the points order[0, count) of cell `cell`, in one
+// pass. Box and Unit are the grid's types.
 template <class Box, class Unit>
-void WriteCell(const double* prop, const std::uint32_t* order, std::uint32_t count, const double* origin,
-               Box* box, Unit* r) {
-  constexpr float kInfF = std::numeric_limits<float>::infinity();
-  const std::uint32_t num_chunks = NumChunks(count), num_groups = NumGroups(num_chunks);
-  Unit* groups = r;
-  Unit* chunks = groups + 6 * num_groups;
+void WriteCell(const double* prop, const std::uint32_t* order, std::uint32_t count, const std::int32_t* cell,
+               double c, double inv_unit, Box* box, Unit* r) {
+  const double corner[3] = {cell[0] * c, cell[1] * c, cell[2] * c};
   for (int a = 0; a < 3; ++a) {
-    box->lo[a] = kInfF;
-    box->hi[a] = -kInfF;
+    box->lo[a] = kQuantum;
+    box->hi[a] = 0;
   }
-  for (std::uint32_t k = 0; k < 4 * num_groups; ++k) {
-    float lo[3] = {kInfF, kInfF, kInfF}, hi[3] = {-kInfF, -kInfF, -kInfF};  // a padding chunk's
-    for (std::uint32_t j = 8 * k; j < 8 * k + 8 && k < num_chunks; ++j) {
-      Unit* quad = chunks + 4 * (j / 4);
-      if (j >= count) {  // padding lane: at +inf, never a float minimum, always beyond the screen
-        for (int a = 0; a < 3; ++a) quad[a].f[j % 4] = kInfF;
-        quad[3].f[j % 4] = AsFloat(0);
-        continue;
+  for (std::uint32_t b = 0; b < NumBlocks(count); ++b) {
+    std::int16_t block[24];  // the block's three units
+    for (std::uint32_t j = 0; j < 8; ++j) {
+      std::int16_t v[3] = {kPadXY, kPadXY, kPadZ};
+      if (8 * b + j < count) {
+        const double* p = prop + 3 * static_cast<std::size_t>(order[8 * b + j]);
+        for (int a = 0; a < 3; ++a) {
+          v[a] = Quantise(p[a], corner[a], inv_unit);
+          box->lo[a] = std::min(box->lo[a], v[a]);
+          box->hi[a] = std::max(box->hi[a], v[a]);
+        }
       }
-      const double* p = prop + 3 * static_cast<std::size_t>(order[j]);
-      for (int a = 0; a < 3; ++a) {
-        const float f = static_cast<float>(p[a] - origin[a]);
-        quad[a].f[j % 4] = f;
-        lo[a] = std::min(lo[a], f);
-        hi[a] = std::max(hi[a], f);
-      }
-      quad[3].f[j % 4] = AsFloat(order[j]);
+      block[2 * j] = v[0];
+      block[2 * j + 1] = v[1];
+      block[16 + j] = v[2];
     }
-    Unit* group = groups + 6 * (k / 4);
-    for (int a = 0; a < 3; ++a) {
-      group[a].f[k % 4] = lo[a];
-      group[3 + a].f[k % 4] = hi[a];
-      box->lo[a] = std::min(box->lo[a], lo[a]);
-      box->hi[a] = std::max(box->hi[a], hi[a]);
-    }
+    std::memcpy(r + 3 * b, block, sizeof block);
   }
+  Unit* indices = r + 3 * NumBlocks(count);
+  for (std::uint32_t j = 0; j < 4 * ((count + 3) / 4); ++j) indices[j / 4].u[j % 4] = j < count ? order[j] : 0;
 }
 
 // Per-thread scratch of build_bin; reserve() only grows the buffers.
@@ -515,7 +474,7 @@ void StHashGrid::build_bin(int k) const {
   std::vector<std::uint32_t>& scratch = work.scratch;
   std::vector<std::uint32_t>& order = work.order;
   std::int32_t lo[3], hi[3];
-  PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
+  b.quantised = PropagatePoints(motion_.data(), n, b.dt_s, inv_cell_, prop.data(), cell.data(), morton.data(), lo, hi);
   std::int64_t ext[3];
   for (int a = 0; a < 3; ++a) ext[a] = std::int64_t{hi[a]} - lo[a] + 1;
   const std::int64_t grown_cells = (ext[0] + 2) * (ext[1] + 2) * (ext[2] + 2);
@@ -532,7 +491,6 @@ void StHashGrid::build_bin(int k) const {
   }
   // 2. Inside each cell: Morton order, then its box and record.
   const std::size_t num_cells = point_start.size() - 1;
-  FloatOrigin(prop.data(), n, lo, hi, options_.cell_size_m, b.origin, &b.extent_m);
   b.cell_boxes.resize(num_cells);
   std::uint32_t units = 0;  // exactly, so that the array holds no slack
   for (std::size_t c = 0; c < num_cells; ++c) {
@@ -546,7 +504,10 @@ void StHashGrid::build_bin(int k) const {
   for (std::size_t c = 0; c < num_cells; ++c) {
     const std::uint32_t a0 = point_start[c], a1 = point_start[c + 1];
     if (a1 - a0 > 1) MortonSortCell(morton.data(), a0, a1, scratch.data(), order.data());
-    WriteCell(prop.data(), order.data() + a0, a1 - a0, b.origin, &b.cell_boxes[c], b.records.get() + b.cell_boxes[c].record);
+    if (a1 > a0) {
+      WriteCell(prop.data(), order.data() + a0, a1 - a0, cell.data() + 3 * static_cast<std::size_t>(order[a0]),
+                options_.cell_size_m, inv_unit_, &b.cell_boxes[c], b.records.get() + b.cell_boxes[c].record);
+    }
   }
   if (b.dense) BuildOccupancy(&b);
 }
@@ -594,72 +555,77 @@ inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
 #endif
 }
 
-// The float screen of one query: the query relative to the bin's origin as floats, and the float
-// threshold t(best2) = k1 * best2 + k0 that every point whose exact squared distance (double,
-// PointDistance2) is at most best2 stays below in float. So screening never drops a point that
-// could win or tie, and the exact test of the survivors keeps the hits bit for bit.
+// The quantised screen of one query: the query relative to its cell's lower corner, quantised like
+// the points, and the integer threshold t(best2) = floor(k1 * best2 + k0) that the quantised
+// squared distance (dx^2 + dy^2) + dz^2 (exact in 32-bit integers) of every point whose exact
+// squared distance (double, PointDistance2) is at most best2 does not exceed. So screening never
+// drops a point that could win or tie, and the exact test of the survivors keeps the hits bit for bit.
 //
-// Why that bound: let a = p - q (reals, p the double position the exact test uses), e a bound of
-// the per-axis error of the float difference before its own rounding (the rounding of p - origin
-// and of q - origin to float, 2^-24 of the bin's extent and of |q - origin| each, plus the
-// double subtractions' 2^-53; e below takes twice that). The exact d2 <= best2 means
-// |a|^2 <= best2 (1 + 1e-15) (the double rounding); the float difference vector is within
-// sqrt(3) e of a, and the float squares and sums add at most (1 + 2^-24)^5, so the float d2 is at
-// most (best2 + 3.5 e R + 3.1 e^2)(1 + 3e-7) with R = sqrt(best2) <= |radius|. The threshold
-// takes 4 e |radius| and 4 e^2, a factor 1 + 4e-6 (also covering its own rounding to float) and
-// 1e-37 (above float's subnormal range, whose rounding is absolute). A threshold of 1e30 or more
-// (huge radius, coordinates or extent, or NaN/inf) turns the screen off: t = NaN, which no float
-// distance is >= of, so every lane passes (no float overflow then drops a point).
-struct FloatScreen {
-  float q[3];
+// Why that bound (w = inv_unit_ = kQuantum / c as computed, units of 1 / w): a point of the
+// neighbour at offset o is quantised relative to its own corner, so against the query it is
+// compared with q's value minus kQuantum o, which is within 2^-40 of the exact shift c w. Each
+// quantised coordinate is within 0.5 + 2^-18 units of the exact one (Quantise), so per axis the
+// quantised difference is within E = 1 + 2^-16 units of w (p - q), where p is the double position
+// the exact test uses (the bin build's p + v dt). The exact d2 <= best2 means |p - q|^2 <= best2
+// (1 + 1e-15) (the double rounding), and the quantised distance is within sqrt(3) E of w |p - q|,
+// so its square is at most w^2 best2 (1 + 1e-15) + 2 sqrt(3) E w |radius| + 3 E^2 (best2 never
+// exceeds radius^2). The threshold takes a factor 1 + 1e-9 (the rounding of w^2, of k0 and of the
+// threshold itself) and adds 1. A query whose cell is clamped is farther than the radius from
+// every point of a bin without clamped cells (and a NaN query matches nothing), so the screen
+// only has to hold in unclamped cells. Bins with clamped cells or non-finite coordinates turn
+// the screen off (t = INT32_MAX: every point passes and nothing is pruned, since no quantised
+// distance or bound exceeds 3 * (2 kQuantum)^2).
+struct QuantScreen {
+  std::int32_t q[3];  // in [0, kQuantum]
   double k0, k1;
   // Threshold for the best squared distance so far.
-  float threshold(double best2) const {
+  std::int32_t threshold(double best2) const {
     const double t = k1 * best2 + k0;
-    return t < 1e30 ? static_cast<float>(t) : std::numeric_limits<float>::quiet_NaN();
+    return t < 2147483647.0 ? static_cast<std::int32_t>(t) : INT32_MAX;  // NaN too: screen off
   }
 };
 
-inline FloatScreen MakeFloatScreen(const double* origin, double extent_m, const double* qv,
-                                   double radius) {
-  FloatScreen s;
-  double q_extent = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    const double rel = qv[a] - origin[a];
-    s.q[a] = static_cast<float>(rel);
-    q_extent = std::max(q_extent, std::abs(rel));
-  }
-  const double e = 0x1p-22 * (extent_m + q_extent) + 1e-40;
-  s.k1 = 1.0 + 4e-6;
-  s.k0 = (4.0 * e * std::abs(radius) + 4.0 * e * e) * s.k1 + 1e-37;
-  if (!(s.k0 < 1e30)) s.k0 = std::numeric_limits<double>::infinity();  // NaN too: screen off
+inline QuantScreen MakeQuantScreen(const double* qv, const std::int32_t* cell, double c, double inv_unit,
+                                   double radius, bool on) {
+  QuantScreen s;
+  for (int a = 0; a < 3; ++a) s.q[a] = Quantise(qv[a], cell[a] * c, inv_unit);
+  constexpr double kE = 1.0 + 0x1p-16;
+  s.k1 = on ? inv_unit * inv_unit * (1.0 + 1e-9) : 0.0;
+  s.k0 = on ? (2.0 * 1.7320508075688773 * kE * std::abs(radius) * inv_unit + 3.0 * kE * kE) * (1.0 + 1e-9) + 1.0
+            : std::numeric_limits<double>::infinity();
   return s;
 }
 
-// Lower bounds of the squared distance from q to the points of each of its 27 neighbour cells
-// from q's position in its own cell: per axis the gap to the lower face (offset -1), none (0) and
-// the gap to the upper face (+1), squared; a neighbour's bound is the sum over its offsets. A
-// point is in cell k when floor(fl(x / c)) = k, which puts it within 2^-51 |k c| of [k c,
-// (k + 1) c); each gap is shrunk by far more (1e-9 (|q| + c)) and the sum by a factor 1 - 1e-9
-// (the double rounding of the point's distance), so the bound never exceeds a distance
-// PointDistance2 computes. Valid for clamped cells too: a clamped point lies beyond its cell's far
-// face. NaN q gives NaN bounds, which prune nothing.
+// Squared quantised gaps from the query to the faces of its cell: [axis][o + 1] for the
+// neighbours at offset o on that axis (0 for o = 0). A point of the neighbour at offset -1 is
+// compared with q + kQuantum and its own coordinate is at most kQuantum, so its quantised
+// difference is at least q (kQuantum - q for +1, whose points are at least 0 against q -
+// kQuantum): the sum over a neighbour's offsets is a lower bound of the quantised squared
+// distance of each of its points, exactly (integers, no rounding).
 struct CellGaps {
-  double g2[3][3] = {};  // [axis][o + 1]; all 0 (no bound) when not needed
-  CellGaps(const double* q, const std::int32_t* cell, double c, bool needed) {
-    for (int a = 0; a < 3 && needed; ++a) {
-      const double margin = 1e-9 * (std::abs(q[a]) + c);
-      const double below = std::max(q[a] - cell[a] * c - margin, 0.0);
-      const double above = std::max((cell[a] + 1.0) * c - q[a] - margin, 0.0);
-      g2[a][0] = below * below;
-      g2[a][1] = 0.0;
-      g2[a][2] = above * above;
+  std::int32_t g2[3][3];
+  explicit CellGaps(const QuantScreen& s) {
+    for (int a = 0; a < 3; ++a) {
+      g2[a][0] = s.q[a] * s.q[a];
+      g2[a][1] = 0;
+      g2[a][2] = (kQuantum - s.q[a]) * (kQuantum - s.q[a]);
     }
   }
   // Bound of the neighbour of occupancy bit 9 (ox + 1) + 3 (oy + 1) + (oz + 1).
-  double bound(unsigned bit) const {
+  std::int32_t bound(unsigned bit) const {
     const Offset o = kOffsets[bit];
-    return ((g2[0][o.x] + g2[1][o.y]) + g2[2][o.z]) * (1.0 - 1e-9);
+    return g2[0][o.x] + g2[1][o.y] + g2[2][o.z];
+  }
+  // The occupancy bits that a face gap above t excludes (all of the plane o_a = -1 or +1).
+  unsigned excluded(std::int32_t t) const {
+    constexpr unsigned kX = 0x1FFu, kY = 0x7u | 0x7u << 9 | 0x7u << 18, kZ = 0x1249249u;
+    constexpr unsigned kPlane[3][2] = {{kX, kX << 18}, {kY, kY << 6}, {kZ, kZ << 2}};
+    unsigned mask = 0;
+    for (int a = 0; a < 3; ++a) {
+      mask |= g2[a][0] > t ? kPlane[a][0] : 0u;
+      mask |= g2[a][2] > t ? kPlane[a][1] : 0u;
+    }
+    return mask;
   }
   // (ox + 1, oy + 1, oz + 1) of each bit (a table: the divisions by 9 and 3 were a tenth of a query).
   struct Offset {
@@ -681,8 +647,7 @@ struct CellRef {
 
 // The index of point j of a record (layout above).
 inline std::uint32_t RecordIndex(const CellRef& cell, std::uint32_t j) {
-  const detail::StGridUnit* chunks = cell.record + 6 * NumGroups(NumChunks(cell.count));
-  return AsUint(chunks[4 * (j / 4) + 3].f[j % 4]);
+  return cell.record[3 * NumBlocks(cell.count) + j / 4].u[j % 4];
 }
 
 // The box bound of the earlier layout for a cell (its box of p + v dt, rounded outward to floats,
@@ -719,8 +684,8 @@ struct Nearest {
   std::uint32_t best_i = UINT32_MAX;  // UINT32_MAX: none yet (then only d2 < best2 = radius^2 counts)
   CellRef cell{};                     // the winner's cell and slot
   std::uint32_t slot = 0;
-  float t;  // screen threshold of best2
-  FloatScreen screen;
+  std::int32_t t;  // screen threshold of best2
+  QuantScreen screen;
   const double* motion;
   double dt;
   const double* qv;
@@ -745,9 +710,10 @@ struct Nearest {
   }
 };
 
-// A cell to scan, with its float box bound.
+// A cell to scan, with its box bound and the query's quantised position against its corner.
 struct CellVisit {
-  float bd2;
+  std::int32_t bd2;
+  std::int32_t qn[3];
   CellRef cell;
 };
 
@@ -761,29 +727,17 @@ inline void InsertVisit(const CellVisit& visit, CellVisit* visits, int* num_visi
   visits[j] = visit;
 }
 
-// Float squared distance from the query to a cell box (in the records' float coordinates), in the
-// points' operation order ((gx^2 + gy^2) + gz^2): never above any of its finite points' (see
-// GroupBoxDistance2), so a box at or beyond the screen threshold holds no candidate. Box is the
-// grid's cell box type.
+// Quantised squared distance from qn (the query against the cell's corner) to a cell box: never
+// above any of its points' (their quantised coordinates lie in the box), so a box beyond the
+// screen threshold holds no candidate. Box is the grid's cell box type.
 template <class Box>
-inline float CellBoxDistance2(const Box& box, const FloatScreen& s) {
-#ifdef __SSE2__
-  // lo and hi with count and record in lane 3, which the mask clears.
-  const __m128 q = _mm_set_ps(0.0f, s.q[2], s.q[1], s.q[0]);
-  const __m128 xyz = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1));
-  const __m128 lo = _mm_loadu_ps(box.lo), hi = _mm_loadu_ps(box.hi);
-  const __m128 g = _mm_and_ps(_mm_max_ps(_mm_max_ps(_mm_sub_ps(lo, q), _mm_sub_ps(q, hi)), _mm_setzero_ps()), xyz);
-  const __m128 g2 = _mm_mul_ps(g, g);
-  const __m128 pairs = _mm_add_ps(g2, _mm_shuffle_ps(g2, g2, _MM_SHUFFLE(2, 3, 0, 1)));  // x + y, ., z + 0, .
-  return _mm_cvtss_f32(_mm_add_ps(pairs, _mm_shuffle_ps(pairs, pairs, _MM_SHUFFLE(1, 0, 3, 2))));
-#else
-  float g2[3];
+inline std::int32_t CellBoxDistance2(const Box& box, const std::int32_t* qn) {
+  std::int32_t d2 = 0;
   for (int a = 0; a < 3; ++a) {
-    const float g = std::max(std::max(box.lo[a] - s.q[a], s.q[a] - box.hi[a]), 0.0f);
-    g2[a] = g * g;
+    const std::int32_t g = std::max({box.lo[a] - qn[a], qn[a] - box.hi[a], 0});
+    d2 += g * g;
   }
-  return (g2[0] + g2[1]) + g2[2];
-#endif
+  return d2;
 }
 
 // The hit from the best point found (best_i, at squared distance best2), or "at least radius"
@@ -801,9 +755,9 @@ inline void SetNearest(const double* motion, double dt, std::uint32_t best_i, do
 }
 
 // Index of the lowest set bit of a non-zero mask.
-inline unsigned LowestBit(unsigned mask) {
+inline unsigned LowestBit(std::uint64_t mask) {
 #if defined(__GNUC__)
-  return static_cast<unsigned>(__builtin_ctz(mask));
+  return static_cast<unsigned>(__builtin_ctzll(mask));
 #else
   unsigned j = 0;
   while ((mask & 1u) == 0) mask >>= 1, ++j;
@@ -811,138 +765,86 @@ inline unsigned LowestBit(unsigned mask) {
 #endif
 }
 
-// Float squared distances (dx^2 + dy^2) + dz^2 of a chunk's eight points (its two quads, 8 units)
-// from the query into d2; returns their minimum (NaN lanes, from non-finite points, are left out:
-// they never win the exact test). Unit is the grid's record unit type.
-template <class Unit>
-inline float ChunkDistance2(const Unit* chunk, const FloatScreen& s, float* d2) {
+// Quantised squared distances (dx^2 + dy^2) + dz^2 of a block's 8 points (3 units) from qn into
+// d2 (exact: |d| <= 2^15 per axis, the sum below 2^31); returns their minimum as a float (a
+// monotone rounding, so the minimum's lanes are among those equal to it).
+inline float BlockDistance2(const detail::StGridUnit* block, const std::int32_t* qn, std::int32_t* d2) {
 #ifdef __SSE2__
-  const __m128 qx = _mm_set1_ps(s.q[0]), qy = _mm_set1_ps(s.q[1]), qz = _mm_set1_ps(s.q[2]);
-  __m128 m = _mm_set1_ps(std::numeric_limits<float>::infinity());
-  for (int h = 0; h < 2; ++h) {
-    const Unit* quad = chunk + 4 * h;
-    const __m128 dx = _mm_sub_ps(_mm_load_ps(quad[0].f), qx);
-    const __m128 dy = _mm_sub_ps(_mm_load_ps(quad[1].f), qy);
-    const __m128 dz = _mm_sub_ps(_mm_load_ps(quad[2].f), qz);
-    const __m128 d = _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
-    _mm_storeu_ps(d2 + 4 * h, d);
-    m = _mm_min_ps(d, m);  // the second operand when d is NaN
-  }
+  const __m128i qxy = _mm_set1_epi32(static_cast<int>((static_cast<std::uint32_t>(qn[1]) << 16) | (static_cast<std::uint32_t>(qn[0]) & 0xFFFFu)));
+  const __m128i qz = _mm_set1_epi16(static_cast<short>(qn[2]));
+  const __m128i* u = reinterpret_cast<const __m128i*>(block);
+  const __m128i dxy0 = _mm_sub_epi16(_mm_load_si128(u), qxy), dxy1 = _mm_sub_epi16(_mm_load_si128(u + 1), qxy);
+  const __m128i dz = _mm_sub_epi16(_mm_load_si128(u + 2), qz);
+  const __m128i z0 = _mm_unpacklo_epi16(dz, _mm_setzero_si128()), z1 = _mm_unpackhi_epi16(dz, _mm_setzero_si128());
+  const __m128i d0 = _mm_add_epi32(_mm_madd_epi16(dxy0, dxy0), _mm_madd_epi16(z0, z0));
+  const __m128i d1 = _mm_add_epi32(_mm_madd_epi16(dxy1, dxy1), _mm_madd_epi16(z1, z1));
+  _mm_store_si128(reinterpret_cast<__m128i*>(d2), d0);
+  _mm_store_si128(reinterpret_cast<__m128i*>(d2 + 4), d1);
+  __m128 m = _mm_min_ps(_mm_cvtepi32_ps(d0), _mm_cvtepi32_ps(d1));
   m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
   m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
   return _mm_cvtss_f32(m);
 #else
+  std::int16_t v[24];
+  std::memcpy(v, block, sizeof v);
   float m = std::numeric_limits<float>::infinity();
   for (int j = 0; j < 8; ++j) {
-    const Unit* quad = chunk + 4 * (j / 4);
-    const float dx = quad[0].f[j % 4] - s.q[0], dy = quad[1].f[j % 4] - s.q[1], dz = quad[2].f[j % 4] - s.q[2];
+    const std::int32_t dx = v[2 * j] - qn[0], dy = v[2 * j + 1] - qn[1], dz = v[16 + j] - qn[2];
     d2[j] = (dx * dx + dy * dy) + dz * dz;
-    m = d2[j] < m ? d2[j] : m;
+    m = std::min(m, static_cast<float>(d2[j]));
   }
   return m;
 #endif
 }
 
-// Lanes (bit j for value j) of four floats that pass threshold t: not >= t, so NaN passes (and
-// every lane when t is NaN, the screen off); and the lanes equal to m.
-inline unsigned Passes4(const float* v, float t) {
+// Lanes (bit j for value j) of four quantised distances that are at most t, and those whose float
+// value equals m.
+inline unsigned AtMost4(const std::int32_t* v, std::int32_t t) {
 #ifdef __SSE2__
-  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpnge_ps(_mm_loadu_ps(v), _mm_set1_ps(t))));
+  const __m128i x = _mm_load_si128(reinterpret_cast<const __m128i*>(v));
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(x, _mm_set1_epi32(t))))) ^ 0xFu;
 #else
   unsigned pass = 0;
-  for (int j = 0; j < 4; ++j) pass |= !(v[j] >= t) ? 1u << j : 0u;
+  for (int j = 0; j < 4; ++j) pass |= v[j] <= t ? 1u << j : 0u;
   return pass;
 #endif
 }
-inline unsigned Equals4(const float* v, float m) {
+inline unsigned Equals4(const std::int32_t* v, float m) {
 #ifdef __SSE2__
-  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(_mm_loadu_ps(v), _mm_set1_ps(m))));
+  const __m128 x = _mm_cvtepi32_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(v)));
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(x, _mm_set1_ps(m))));
 #else
   unsigned eq = 0;
-  for (int j = 0; j < 4; ++j) eq |= v[j] == m ? 1u << j : 0u;
+  for (int j = 0; j < 4; ++j) eq |= static_cast<float>(v[j]) == m ? 1u << j : 0u;
   return eq;
 #endif
 }
 
-// Float squared distances from the query to the boxes of a group of four chunks (6 units: lo x,
-// y, z, hi x, y, z) into bd2, in the points' operation order ((gx^2 + gy^2) + gz^2): rounding is
-// monotone and a box holds its points' floats exactly, so a box's value never exceeds any of its
-// finite points' (a box at or beyond the screen threshold holds no candidate). Unit is the grid's
-// record unit type.
-template <class Unit>
-inline void GroupBoxDistance2(const Unit* group, const FloatScreen& s, float* bd2) {
-#ifdef __SSE2__
-  __m128 sum = _mm_setzero_ps();
-  for (int a = 0; a < 3; ++a) {
-    const __m128 q = _mm_set1_ps(s.q[a]);
-    const __m128 g = _mm_max_ps(_mm_max_ps(_mm_sub_ps(_mm_load_ps(group[a].f), q), _mm_sub_ps(q, _mm_load_ps(group[3 + a].f))),
-                                _mm_setzero_ps());
-    sum = a == 0 ? _mm_mul_ps(g, g) : _mm_add_ps(sum, _mm_mul_ps(g, g));
-  }
-  _mm_store_ps(bd2, sum);
-#else
-  for (int l = 0; l < 4; ++l) {
-    float g2[3];
-    for (int a = 0; a < 3; ++a) {
-      const float g = std::max(std::max(group[a].f[l] - s.q[a], s.q[a] - group[3 + a].f[l]), 0.0f);
-      g2[a] = g * g;
+// Offers the points of one cell (qn: the query against its corner) to nearest, 64 at a time: the
+// quantised distances of all of them, then the quantised-nearest point, whose exact distance
+// tightens the threshold, then the points still within it (only those within quantisation
+// resolution of the best; a one-pass screen against the radius ran about 15 exact tests per query).
+inline void ScanCell(const CellRef& cell, const std::int32_t* qn, Nearest* nearest) {
+  alignas(16) std::int32_t d2[64];
+  for (std::uint32_t s0 = 0; s0 < cell.count; s0 += 64) {
+    const std::uint32_t num = std::min(64u, cell.count - s0);
+    const std::uint32_t num_vec = (num + 3) / 4;
+    float m = std::numeric_limits<float>::infinity();
+    for (std::uint32_t b = 0; b < (num + 7) / 8; ++b) m = std::min(m, BlockDistance2(cell.record + 3 * (s0 / 8 + b), qn, d2 + 8 * b));
+    if (m > static_cast<float>(nearest->t)) continue;  // then every lane is above t (monotone rounding)
+    const std::uint64_t valid = num == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << num) - 1;
+    std::uint64_t done = 0;
+    for (std::uint32_t v = 0; v < num_vec; ++v) {
+      if (const std::uint64_t eq = (std::uint64_t{Equals4(d2 + 4 * v, m)} << 4 * v) & valid) {
+        done = std::uint64_t{1} << LowestBit(eq);
+        nearest->offer(cell, s0 + LowestBit(eq));
+        break;
+      }
     }
-    bd2[l] = (g2[0] + g2[1]) + g2[2];
-  }
-#endif
-}
-
-// Offers the points of one chunk (lanes valid points, slots slot0 + lane of its cell) to nearest:
-// the float-nearest point first, whose exact distance tightens the threshold, then the points that
-// still pass it (only those within float resolution of the best: a one-pass screen ran about 15
-// exact tests per query, mostly on points that a later one beat).
-inline void ScanChunk(const detail::StGridUnit* chunk, std::uint32_t lanes, std::uint32_t slot0, const CellRef& cell,
-                      Nearest* nearest) {
-  float d2[8];
-  const float m = ChunkDistance2(chunk, nearest->screen, d2);
-  if (m >= nearest->t) return;  // no lane passes but NaN ones (never true when t is NaN)
-  const unsigned valid = (1u << lanes) - 1;
-  unsigned done = 0;
-  if (const unsigned eq = (Equals4(d2, m) | Equals4(d2 + 4, m) << 4) & valid) {
-    done = 1u << LowestBit(eq);
-    nearest->offer(cell, slot0 + LowestBit(eq));
-  }
-  const float t = nearest->t;
-  for (unsigned pass = (Passes4(d2, t) | Passes4(d2 + 4, t) << 4) & valid & ~done; pass != 0; pass &= pass - 1) {
-    nearest->offer(cell, slot0 + LowestBit(pass));
-  }
-}
-
-// Offers the points of one cell to nearest, 16 chunks at a time: the nearest chunk box within the
-// screen threshold first, then the others still within it.
-inline void ScanCell(const CellRef& cell, Nearest* nearest) {
-  const std::uint32_t num_chunks = NumChunks(cell.count);
-  const detail::StGridUnit* groups = cell.record;
-  const detail::StGridUnit* chunks = groups + 6 * NumGroups(num_chunks);
-  alignas(16) float bd2[16];
-  for (std::uint32_t c0 = 0; c0 < num_chunks; c0 += 16) {
-    const std::uint32_t num = std::min(16u, num_chunks - c0);
-    unsigned pass = 0;
-    for (std::uint32_t k = 0; k < num; k += 4) {
-      GroupBoxDistance2(groups + 6 * ((c0 + k) / 4), nearest->screen, bd2 + k);
-      pass |= Passes4(bd2 + k, nearest->t) << k;
-    }
-    pass &= (1u << num) - 1;  // padding chunks
-    if (pass == 0) continue;
-    auto scan = [&](std::uint32_t k) {
-      const std::uint32_t slot0 = 8 * (c0 + k);
-      ScanChunk(chunks + 8 * (c0 + k), std::min(8u, cell.count - slot0), slot0, cell, nearest);
-    };
-    std::uint32_t first = LowestBit(pass);
-    for (unsigned rest = pass & (pass - 1); rest != 0; rest &= rest - 1) {
-      const std::uint32_t j = LowestBit(rest);
-      first = bd2[j] < bd2[first] ? j : first;
-    }
-    scan(first);
-    for (pass &= ~(1u << first); pass != 0; pass &= pass - 1) {
-      const std::uint32_t j = LowestBit(pass);
-      if (!(bd2[j] >= nearest->t)) scan(j);
-    }
+    const std::int32_t t = nearest->t;
+    std::uint64_t pass = 0;
+    for (std::uint32_t v = 0; v < num_vec; ++v) pass |= std::uint64_t{AtMost4(d2 + 4 * v, t)} << 4 * v;
+    for (pass &= valid & ~done; pass != 0; pass &= pass - 1) nearest->offer(cell, s0 + LowestBit(pass));
   }
 }
 
@@ -952,8 +854,7 @@ inline void ScanCell(const CellRef& cell, Nearest* nearest) {
 // caller). See Nearest for why this visit order keeps the hits of the sorted one. BinT is the
 // grid's bin type.
 template <class BinT>
-void DenseVisits(const BinT& b, const std::int32_t* cell, double c, CellVisit* visits, int* num_visits,
-                 Nearest* nearest) {
+void DenseVisits(const BinT& b, const std::int32_t* cell, CellVisit* visits, int* num_visits, Nearest* nearest) {
   // The query cell in the grown table; outside it no table cell is within one cell.
   const std::int64_t gx = std::int64_t{cell[0]} - b.lo[0] + 1;
   const std::int64_t gy = std::int64_t{cell[1]} - b.lo[1] + 1;
@@ -965,24 +866,26 @@ void DenseVisits(const BinT& b, const std::int32_t* cell, double c, CellVisit* v
   const std::int64_t own = ((gx - 1) * b.n[1] + (gy - 1)) * b.n[2] + (gz - 1);
   const auto* records = b.records.get();
   const auto* boxes = b.cell_boxes.data();
+  const std::int32_t* q = nearest->screen.q;
   constexpr unsigned kOwnBit = 13;  // offset (0, 0, 0)
   if (occupied & 1u << kOwnBit) {
     const auto& box = boxes[own];
-    if (!(CellBoxDistance2(box, nearest->screen) >= nearest->t)) ScanCell(CellRef{records + box.record, box.count, kOwnBit}, nearest);
+    if (CellBoxDistance2(box, q) <= nearest->t) ScanCell(CellRef{records + box.record, box.count, kOwnBit}, q, nearest);
     occupied &= ~(1u << kOwnBit);
   }
-  // The gaps exclude many neighbours once the own cell gave a best distance; against the radius
-  // alone they exclude few (a fifth of the edges, half the corners), not worth their cost.
-  const bool use_gaps = nearest->best_i != UINT32_MAX;
-  const CellGaps gaps(nearest->qv, cell, c, use_gaps);
+  const CellGaps gaps(nearest->screen);
+  occupied &= ~gaps.excluded(nearest->t);
   for (; occupied != 0; occupied &= occupied - 1) {
     const unsigned bit = LowestBit(occupied);
-    if (use_gaps && gaps.bound(bit) > nearest->best2) continue;
+    if (gaps.bound(bit) > nearest->t) continue;
     const auto& box = boxes[own + b.neighbour_offset[bit]];
-    const float bd2 = CellBoxDistance2(box, nearest->screen);
-    if (bd2 >= nearest->t) continue;
-    __builtin_prefetch(records + box.record);
-    InsertVisit(CellVisit{bd2, CellRef{records + box.record, box.count, bit}}, visits, num_visits);
+    const CellGaps::Offset o = CellGaps::kOffsets[bit];
+    CellVisit visit{0, {q[0] - kQuantum * (o.x - 1), q[1] - kQuantum * (o.y - 1), q[2] - kQuantum * (o.z - 1)},
+                    CellRef{records + box.record, box.count, bit}};
+    visit.bd2 = CellBoxDistance2(box, visit.qn);
+    if (visit.bd2 > nearest->t) continue;
+    __builtin_prefetch(visit.cell.record);
+    InsertVisit(visit, visits, num_visits);
   }
 }
 
@@ -1018,7 +921,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   // Only points closer than the search radius matter: anything else is reported as "at least it".
   Nearest nearest;
   nearest.best2 = radius * radius;
-  nearest.screen = MakeFloatScreen(b.origin, b.extent_m, qv, radius);
+  nearest.screen = MakeQuantScreen(qv, cell, c, inv_unit_, radius, b.quantised);
   nearest.t = nearest.screen.threshold(nearest.best2);
   nearest.motion = motion;
   nearest.dt = b.dt_s;
@@ -1026,9 +929,10 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
   CellVisit visits[27];
   int num_visits = 0;
   if (b.dense) {
-    DenseVisits(b, cell, c, visits, &num_visits, &nearest);
+    DenseVisits(b, cell, visits, &num_visits, &nearest);
   } else {
     // The (at most 27) non-empty cells whose box is within the radius, sorted.
+    const std::int32_t* q0 = nearest.screen.q;
     std::uint32_t pos = 0;
     for (int ox : kScanOrder) {
       for (int oy : kScanOrder) {
@@ -1036,15 +940,18 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
         column_range(b, cell[0] + ox, cell[1] + oy, cell[2] - 1, cell[2] + 1, &c0, &c1);
         for (std::uint32_t k = c0; k < c1; ++k, ++pos) {
           const CellBox& box = b.cell_boxes[k];
-          const float bd2 = CellBoxDistance2(box, nearest.screen);
-          if (bd2 >= nearest.t) continue;
-          __builtin_prefetch(records + box.record);
-          InsertVisit(CellVisit{bd2, CellRef{records + box.record, box.count, pos}}, visits, &num_visits);
+          const std::int32_t oz = static_cast<std::int32_t>(b.keys[k] & ((std::int64_t{1} << 21) - 1)) - (1 << 20) - cell[2];
+          CellVisit visit{0, {q0[0] - kQuantum * ox, q0[1] - kQuantum * oy, q0[2] - kQuantum * oz},
+                          CellRef{records + box.record, box.count, pos}};
+          visit.bd2 = CellBoxDistance2(box, visit.qn);
+          if (visit.bd2 > nearest.t) continue;
+          __builtin_prefetch(visit.cell.record);
+          InsertVisit(visit, visits, &num_visits);
         }
       }
     }
   }
-  for (int v = 0; v < num_visits && !(visits[v].bd2 >= nearest.t); ++v) ScanCell(visits[v].cell, &nearest);
+  for (int v = 0; v < num_visits && visits[v].bd2 <= nearest.t; ++v) ScanCell(visits[v].cell, visits[v].qn, &nearest);
   SetNearest(motion, b.dt_s, nearest.best_i, nearest.best2, radius, &hit);
   return hit;
 }

@@ -20,21 +20,21 @@
 // otherwise; threshold tests (is D < 0.5 m?) are then much cheaper than a full query.
 //
 // Storage is flat: per bin, the point indices are sorted by cell (x, y, z lexicographic); inside a
-// cell they are in Morton order of c/4 sub-cells and grouped in chunks of 8, each with the float box
-// of its points; the points are stored as floats relative to the bin's centre, with their indices
-// (one record per cell). A query screens points in float with a proven margin and computes the
-// exact double distance only for the few that pass, so the distances are bit-identical to the
-// closed form p + v * (k * time_bin_s) recomputed from the one shared (p, v) array. Every cell
-// carries the float box of its points; a query scans its own cell first, then the (at most 26)
-// non-empty neighbour cells not excluded by q's distance to the shared face, edge or corner or by
-// their box, nearest box first; inside a cell the nearest chunk box first, then the chunks whose
-// box is within the best distance so far. A dense cell table over the bin's bounding box of cells
-// grown by one cell holds, per cell, a word of its non-empty neighbour cells, so finding the
-// candidates is one read (a sorted key array with binary search is the fallback for bins whose
-// grown box would exceed max_dense_cells_per_bin). Exact ties go to the point the earlier
-// sequential scan kept (nearest cell box first, then table order, then stored order): see Nearest
-// in the .cpp. A built bin holds about 122 kB at 5 151 points (70 kB with the earlier 8-point
-// chunks of indices, which read the positions from the (p, v) array).
+// cell they are in Morton order of c/4 sub-cells. A cell's record holds its points' coordinates
+// relative to the cell's lower corner, quantised to c / 8192 in 16-bit integers, in blocks of 8,
+// then their indices (one record per cell). A query screens points by their exact integer squared
+// distances with a proven margin and computes the exact double distance only for the few that
+// pass, so the distances are bit-identical to the closed form p + v * (k * time_bin_s)
+// recomputed from the one shared (p, v) array. Every cell carries the 16-bit box of its points; a
+// query scans its own cell first, then the (at most 26) non-empty neighbour cells not excluded by
+// q's distance to the shared face, edge or corner or by their box, nearest box first. A dense
+// cell table over the bin's bounding box of cells grown by one cell holds, per cell, a word of its
+// non-empty neighbour cells, so finding the candidates is one read (a sorted key array with
+// binary search is the fallback for bins whose grown box would exceed max_dense_cells_per_bin).
+// Exact ties go to the point the earlier sequential scan kept (nearest cell box first, then table
+// order, then stored order): see Nearest in the .cpp. A built bin holds about 63 kB at 5 151 points
+// (122 kB with the earlier float records with chunk boxes, 70 kB with chunks of indices that read
+// the positions from the (p, v) array).
 //
 // Bins are built lazily: build() stores (p, v) and the bin count; bin k is sorted on its first
 // query (std::call_once, so concurrent const queries stay safe). A cycle that queries a few bins
@@ -56,7 +56,7 @@ namespace spot {
 namespace detail {
 // 16 bytes of a hash-grid bin's cell records (StHashGrid::Unit).
 struct alignas(16) StGridUnit {
-  float f[4];
+  std::uint32_t u[4];
 };
 }  // namespace detail
 
@@ -139,17 +139,16 @@ class StHashGrid {
   std::size_t built_bin_bytes() const;
 
  private:
-  // 16 bytes of a bin's cell records (layout in the .cpp). A record holds one cell's points: the
-  // float boxes of its chunks of 8 points four by four, then the points as floats relative to the
-  // bin's origin with their indices into motion_, so that a query reads a cell as one run of memory.
+  // 16 bytes of a bin's cell records (layout in the .cpp). A record holds one cell's points: their
+  // quantised coordinates relative to the cell's corner, then their indices into motion_, so that a
+  // query reads a cell as one run of memory.
   using Unit = detail::StGridUnit;
-  // Bounding box of one cell's points in the records' float coordinates (exactly their min / max;
-  // empty cells: lo = +inf, hi = -inf, count 0), its point count and the offset of its record (in
-  // units), read together by a query.
+  // Bounding box of one cell's points in the records' quantised coordinates (exactly their min /
+  // max; not written for empty cells), its point count and the offset of its record (in units),
+  // read together by a query.
   struct CellBox {
-    float lo[3];
+    std::int16_t lo[3], hi[3];
     std::uint32_t count;
-    float hi[3];
     std::uint32_t record;
   };
   // One time bin: points sorted by cell plus a cell lookup structure.
@@ -173,10 +172,9 @@ class StHashGrid {
     // The records, cell after cell (every unit written by the build: not zero-filled first).
     std::unique_ptr<Unit[]> records;
     std::size_t num_units = 0;
-    // Origin of the records' float positions (centre of the finite coordinates' range per axis)
-    // and the largest |coordinate - origin| of a finite coordinate (+inf: no float screen) [m].
-    double origin[3] = {0.0, 0.0, 0.0};
-    double extent_m = 0.0;
+    // True when every coordinate is finite and in an unclamped cell: the quantised screen holds
+    // (otherwise every point of a candidate cell gets the exact test).
+    bool quantised = true;
     // Time since t_start of this bin, k * time_bin_s [s].
     double dt_s = 0.0;
   };
@@ -192,6 +190,8 @@ class StHashGrid {
   StHashGridOptions options_;
   double t_start_s_ = 0.0;
   double inv_cell_ = 0.5;
+  // Quantisation units per metre of the records (kQuantum / cell_size_m, see the .cpp).
+  double inv_unit_ = 4096.0;
   std::size_t num_points_ = 0;
   double max_speed_mps_ = 0.0;
   // Bins, filled lazily (mutable: a query may build its bin; guarded by built_).
