@@ -576,12 +576,20 @@ inline double BoxDistance2(const float* lo, const float* hi, const double* q) {
 // the screen off (t = INT32_MAX: every point passes and nothing is pruned, since no quantised
 // distance or bound exceeds 3 * (2 kQuantum)^2).
 struct QuantScreen {
+  static constexpr double kE = 1.0 + 0x1p-16;
   std::int32_t q[3];  // in [0, kQuantum]
-  double k0, k1;
+  double k0, k1, inv_w2;
   // Threshold for the best squared distance so far.
   std::int32_t threshold(double best2) const {
     const double t = k1 * best2 + k0;
     return t < 2147483647.0 ? static_cast<std::int32_t>(t) : INT32_MAX;  // NaN too: screen off
+  }
+  // Bound of the threshold once a point at quantised squared distance m (a float at most 2^-24
+  // below the integer) is offered: its exact squared distance is at most
+  // ((sqrt(m (1 + 2^-23)) + sqrt(3) E) / w)^2 (1 + 1e-15).
+  std::int32_t after(float m) const {
+    const double r = std::sqrt(static_cast<double>(m) * (1.0 + 0x1p-23)) + 1.7320508075688773 * kE;
+    return threshold(r * r * inv_w2);
   }
 };
 
@@ -589,9 +597,9 @@ inline QuantScreen MakeQuantScreen(const double* qv, const std::int32_t* cell, d
                                    double radius, bool on) {
   QuantScreen s;
   for (int a = 0; a < 3; ++a) s.q[a] = Quantise(qv[a], cell[a] * c, inv_unit);
-  constexpr double kE = 1.0 + 0x1p-16;
+  s.inv_w2 = (1.0 + 1e-9) / (inv_unit * inv_unit);
   s.k1 = on ? inv_unit * inv_unit * (1.0 + 1e-9) : 0.0;
-  s.k0 = on ? (2.0 * 1.7320508075688773 * kE * std::abs(radius) * inv_unit + 3.0 * kE * kE) * (1.0 + 1e-9) + 1.0
+  s.k0 = on ? (2.0 * 1.7320508075688773 * QuantScreen::kE * std::abs(radius) * inv_unit + 3.0 * QuantScreen::kE * QuantScreen::kE) * (1.0 + 1e-9) + 1.0
             : std::numeric_limits<double>::infinity();
   return s;
 }
@@ -690,6 +698,27 @@ struct Nearest {
   double dt;
   const double* qv;
 
+  // Candidates whose exact test is pending (offered together, so that the scan does not wait for
+  // the (p, v) reads): at most kPending, with their quantised squared distances.
+  static constexpr int kPending = 16;
+  struct Candidate {
+    CellRef cell;
+    std::uint32_t slot;
+    std::int32_t d2;
+  };
+  Candidate pending[kPending];
+  int num_pending = 0;
+  void propose(const CellRef& c, std::uint32_t cell_slot, std::int32_t d2) {
+    if (num_pending == kPending) flush();
+    pending[num_pending++] = Candidate{c, cell_slot, d2};
+  }
+  // Offers the pending candidates still within the threshold.
+  void flush() {
+    for (int j = 0; j < num_pending; ++j) {
+      if (pending[j].d2 <= t) offer(pending[j].cell, pending[j].slot);
+    }
+    num_pending = 0;
+  }
   // Offers point `slot` of cell.
   void offer(const CellRef& c, std::uint32_t cell_slot) {
     const std::uint32_t i = RecordIndex(c, cell_slot);
@@ -699,7 +728,7 @@ struct Nearest {
       best_i = i;
       cell = c;
       slot = cell_slot;
-      t = screen.threshold(best2);
+      t = std::min(t, screen.threshold(best2));
     }
   }
   bool before(const CellRef& c, std::uint32_t cell_slot) const {
@@ -797,8 +826,7 @@ inline float BlockDistance2(const detail::StGridUnit* block, const std::int32_t*
 #endif
 }
 
-// Lanes (bit j for value j) of four quantised distances that are at most t, and those whose float
-// value equals m.
+// Lanes (bit j for value j) of four quantised distances that are at most t.
 inline unsigned AtMost4(const std::int32_t* v, std::int32_t t) {
 #ifdef __SSE2__
   const __m128i x = _mm_load_si128(reinterpret_cast<const __m128i*>(v));
@@ -809,42 +837,25 @@ inline unsigned AtMost4(const std::int32_t* v, std::int32_t t) {
   return pass;
 #endif
 }
-inline unsigned Equals4(const std::int32_t* v, float m) {
-#ifdef __SSE2__
-  const __m128 x = _mm_cvtepi32_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(v)));
-  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpeq_ps(x, _mm_set1_ps(m))));
-#else
-  unsigned eq = 0;
-  for (int j = 0; j < 4; ++j) eq |= static_cast<float>(v[j]) == m ? 1u << j : 0u;
-  return eq;
-#endif
-}
-
-// Offers the points of one cell (qn: the query against its corner) to nearest, 64 at a time: the
-// quantised distances of all of them, then the quantised-nearest point, whose exact distance
-// tightens the threshold, then the points still within it (only those within quantisation
-// resolution of the best; a one-pass screen against the radius ran about 15 exact tests per query).
+// Proposes the points of one cell (qn: the query against its corner) to nearest, 64 at a time:
+// the quantised distances of all of them, then the threshold becomes min(t, U), U the threshold
+// once the quantised-nearest point is offered (its exact distance is at most (sqrt(m) + sqrt(3)
+// E) / w, see QuantScreen::after; that point is within U, so it is proposed whenever U lowers t),
+// and the points within it are proposed: only those within quantisation resolution of the best
+// get the exact test (a one-pass screen against the radius ran about 15 per query), and the
+// scan's pruning does not wait for their (p, v) reads.
 inline void ScanCell(const CellRef& cell, const std::int32_t* qn, Nearest* nearest) {
   alignas(16) std::int32_t d2[64];
   for (std::uint32_t s0 = 0; s0 < cell.count; s0 += 64) {
     const std::uint32_t num = std::min(64u, cell.count - s0);
-    const std::uint32_t num_vec = (num + 3) / 4;
     float m = std::numeric_limits<float>::infinity();
     for (std::uint32_t b = 0; b < (num + 7) / 8; ++b) m = std::min(m, BlockDistance2(cell.record + 3 * (s0 / 8 + b), qn, d2 + 8 * b));
     if (m > static_cast<float>(nearest->t)) continue;  // then every lane is above t (monotone rounding)
-    const std::uint64_t valid = num == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << num) - 1;
-    std::uint64_t done = 0;
-    for (std::uint32_t v = 0; v < num_vec; ++v) {
-      if (const std::uint64_t eq = (std::uint64_t{Equals4(d2 + 4 * v, m)} << 4 * v) & valid) {
-        done = std::uint64_t{1} << LowestBit(eq);
-        nearest->offer(cell, s0 + LowestBit(eq));
-        break;
-      }
-    }
-    const std::int32_t t = nearest->t;
+    const std::int32_t t = nearest->t = std::min(nearest->t, nearest->screen.after(m));
     std::uint64_t pass = 0;
-    for (std::uint32_t v = 0; v < num_vec; ++v) pass |= std::uint64_t{AtMost4(d2 + 4 * v, t)} << 4 * v;
-    for (pass &= valid & ~done; pass != 0; pass &= pass - 1) nearest->offer(cell, s0 + LowestBit(pass));
+    for (std::uint32_t v = 0; v < (num + 3) / 4; ++v) pass |= std::uint64_t{AtMost4(d2 + 4 * v, t)} << 4 * v;
+    if (num < 64) pass &= (std::uint64_t{1} << num) - 1;
+    for (; pass != 0; pass &= pass - 1) nearest->propose(cell, s0 + LowestBit(pass), d2[LowestBit(pass)]);
   }
 }
 
@@ -952,6 +963,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
     }
   }
   for (int v = 0; v < num_visits && visits[v].bd2 <= nearest.t; ++v) ScanCell(visits[v].cell, visits[v].qn, &nearest);
+  nearest.flush();
   SetNearest(motion, b.dt_s, nearest.best_i, nearest.best2, radius, &hit);
   return hit;
 }
