@@ -114,7 +114,7 @@ void StHashGrid::build(const std::vector<Vec3>& points, const std::vector<Vec3>&
   options_ = options;
   t_start_s_ = t_start_s;
   inv_cell_ = 1.0 / options_.cell_size_m;
-  inv_unit_ = kQuantum / options_.cell_size_m;
+  inv_unit_ = kQuantum * inv_cell_;
   bins_.clear();
   motion_.clear();
   max_speed_mps_ = 0.0;
@@ -517,7 +517,7 @@ int StHashGrid::nearest_bin(double t_s) const {
   const double x = (t_s - t_start_s_) / options_.time_bin_s;
   if (!(x > 0.0)) return 0;  // also NaN
   if (x >= last) return std::max(last, 0);
-  return std::min(last, static_cast<int>(FastFloor(x + 0.5)));
+  return std::min(last, static_cast<int>(x + 0.5));  // x + 0.5 > 0: truncation is the floor
 }
 
 int StHashGrid::num_sparse_bins() const {
@@ -593,10 +593,26 @@ struct QuantScreen {
   }
 };
 
-inline QuantScreen MakeQuantScreen(const double* qv, const std::int32_t* cell, double c, double inv_unit,
-                                   double radius, bool on) {
+// The screen of query qv, with its cell (CellOf) into cell. inv_unit = kQuantum * inv_cell exactly
+// (a power of two scaling), so floor(qv * inv_unit) >> 13 is floor(qv * inv_cell), the cell, and
+// its low bits with the fraction are the quantised position (within 0.5 + 2^-18 units, as
+// Quantise: the product rounds to 2^-53 of at most 2^33 units) wherever no cell is clamped.
+inline QuantScreen MakeQuantScreen(const double* qv, double c, double inv_cell, double inv_unit, double radius,
+                                   bool on, std::int32_t* cell) {
+  static_assert(kQuantum == 1 << 13, "the cell is the quantised position >> 13");
   QuantScreen s;
-  for (int a = 0; a < 3; ++a) s.q[a] = Quantise(qv[a], cell[a] * c, inv_unit);
+  for (int a = 0; a < 3; ++a) {
+    const double y = qv[a] * inv_unit;
+    if (std::abs(y) < kQuantum * static_cast<double>(kCellLimit - 1)) {
+      std::int64_t f = static_cast<std::int64_t>(y);
+      f -= static_cast<double>(f) > y ? 1 : 0;
+      cell[a] = static_cast<std::int32_t>(f >> 13);  // arithmetic shift: floor division
+      s.q[a] = static_cast<std::int32_t>(y - kQuantum * static_cast<double>(cell[a]) + 0.5);
+    } else {
+      cell[a] = CellOf(qv[a], inv_cell);
+      s.q[a] = Quantise(qv[a], cell[a] * c, inv_unit);
+    }
+  }
   s.inv_w2 = (1.0 + 1e-9) / (inv_unit * inv_unit);
   s.k1 = on ? inv_unit * inv_unit * (1.0 + 1e-9) : 0.0;
   s.k0 = on ? (2.0 * 1.7320508075688773 * QuantScreen::kE * std::abs(radius) * inv_unit + 3.0 * QuantScreen::kE * QuantScreen::kE) * (1.0 + 1e-9) + 1.0
@@ -763,7 +779,7 @@ template <class Box>
 inline std::int32_t CellBoxDistance2(const Box& box, const std::int32_t* qn) {
   std::int32_t d2 = 0;
   for (int a = 0; a < 3; ++a) {
-    const std::int32_t g = std::max({box.lo[a] - qn[a], qn[a] - box.hi[a], 0});
+    const std::int32_t g = std::max(box.lo[a] - qn[a], 0) + std::max(qn[a] - box.hi[a], 0);  // lo <= hi: one term
     d2 += g * g;
   }
   return d2;
@@ -794,33 +810,39 @@ inline unsigned LowestBit(std::uint64_t mask) {
 #endif
 }
 
-// Quantised squared distances (dx^2 + dy^2) + dz^2 of a block's 8 points (3 units) from qn into
-// d2 (exact: |d| <= 2^15 per axis, the sum below 2^31); returns their minimum as a float (a
-// monotone rounding, so the minimum's lanes are among those equal to it).
-inline float BlockDistance2(const detail::StGridUnit* block, const std::int32_t* qn, std::int32_t* d2) {
+// Quantised squared distances (dx^2 + dy^2) + dz^2 of the points of num_blocks blocks (3 units
+// each) from qn into d2 (exact: |d| <= 2^15 per axis, the sum below 2^31); returns their minimum as
+// a float (a monotone rounding, so the minimum's lanes are among those equal to it).
+inline float BlockDistance2(const detail::StGridUnit* blocks, std::uint32_t num_blocks, const std::int32_t* qn,
+                            std::int32_t* d2) {
 #ifdef __SSE2__
   const __m128i qxy = _mm_set1_epi32(static_cast<int>((static_cast<std::uint32_t>(qn[1]) << 16) | (static_cast<std::uint32_t>(qn[0]) & 0xFFFFu)));
   const __m128i qz = _mm_set1_epi16(static_cast<short>(qn[2]));
-  const __m128i* u = reinterpret_cast<const __m128i*>(block);
-  const __m128i dxy0 = _mm_sub_epi16(_mm_load_si128(u), qxy), dxy1 = _mm_sub_epi16(_mm_load_si128(u + 1), qxy);
-  const __m128i dz = _mm_sub_epi16(_mm_load_si128(u + 2), qz);
-  const __m128i z0 = _mm_unpacklo_epi16(dz, _mm_setzero_si128()), z1 = _mm_unpackhi_epi16(dz, _mm_setzero_si128());
-  const __m128i d0 = _mm_add_epi32(_mm_madd_epi16(dxy0, dxy0), _mm_madd_epi16(z0, z0));
-  const __m128i d1 = _mm_add_epi32(_mm_madd_epi16(dxy1, dxy1), _mm_madd_epi16(z1, z1));
-  _mm_store_si128(reinterpret_cast<__m128i*>(d2), d0);
-  _mm_store_si128(reinterpret_cast<__m128i*>(d2 + 4), d1);
-  __m128 m = _mm_min_ps(_mm_cvtepi32_ps(d0), _mm_cvtepi32_ps(d1));
+  __m128 m = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  for (std::uint32_t b = 0; b < num_blocks; ++b) {
+    const __m128i* u = reinterpret_cast<const __m128i*>(blocks + 3 * b);
+    const __m128i dxy0 = _mm_sub_epi16(_mm_load_si128(u), qxy), dxy1 = _mm_sub_epi16(_mm_load_si128(u + 1), qxy);
+    const __m128i dz = _mm_sub_epi16(_mm_load_si128(u + 2), qz);
+    const __m128i z0 = _mm_unpacklo_epi16(dz, _mm_setzero_si128()), z1 = _mm_unpackhi_epi16(dz, _mm_setzero_si128());
+    const __m128i d0 = _mm_add_epi32(_mm_madd_epi16(dxy0, dxy0), _mm_madd_epi16(z0, z0));
+    const __m128i d1 = _mm_add_epi32(_mm_madd_epi16(dxy1, dxy1), _mm_madd_epi16(z1, z1));
+    _mm_store_si128(reinterpret_cast<__m128i*>(d2 + 8 * b), d0);
+    _mm_store_si128(reinterpret_cast<__m128i*>(d2 + 8 * b + 4), d1);
+    m = _mm_min_ps(m, _mm_min_ps(_mm_cvtepi32_ps(d0), _mm_cvtepi32_ps(d1)));
+  }
   m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(1, 0, 3, 2)));
   m = _mm_min_ps(m, _mm_shuffle_ps(m, m, _MM_SHUFFLE(2, 3, 0, 1)));
   return _mm_cvtss_f32(m);
 #else
-  std::int16_t v[24];
-  std::memcpy(v, block, sizeof v);
   float m = std::numeric_limits<float>::infinity();
-  for (int j = 0; j < 8; ++j) {
-    const std::int32_t dx = v[2 * j] - qn[0], dy = v[2 * j + 1] - qn[1], dz = v[16 + j] - qn[2];
-    d2[j] = (dx * dx + dy * dy) + dz * dz;
-    m = std::min(m, static_cast<float>(d2[j]));
+  for (std::uint32_t b = 0; b < num_blocks; ++b) {
+    std::int16_t v[24];
+    std::memcpy(v, blocks + 3 * b, sizeof v);
+    for (int j = 0; j < 8; ++j) {
+      const std::int32_t dx = v[2 * j] - qn[0], dy = v[2 * j + 1] - qn[1], dz = v[16 + j] - qn[2];
+      d2[8 * b + j] = (dx * dx + dy * dy) + dz * dz;
+      m = std::min(m, static_cast<float>(d2[8 * b + j]));
+    }
   }
   return m;
 #endif
@@ -848,8 +870,7 @@ inline void ScanCell(const CellRef& cell, const std::int32_t* qn, Nearest* neare
   alignas(16) std::int32_t d2[64];
   for (std::uint32_t s0 = 0; s0 < cell.count; s0 += 64) {
     const std::uint32_t num = std::min(64u, cell.count - s0);
-    float m = std::numeric_limits<float>::infinity();
-    for (std::uint32_t b = 0; b < (num + 7) / 8; ++b) m = std::min(m, BlockDistance2(cell.record + 3 * (s0 / 8 + b), qn, d2 + 8 * b));
+    const float m = BlockDistance2(cell.record + 3 * (s0 / 8), (num + 7) / 8, qn, d2);
     if (m > static_cast<float>(nearest->t)) continue;  // then every lane is above t (monotone rounding)
     const std::int32_t t = nearest->t = std::min(nearest->t, nearest->screen.after(m));
     std::uint64_t pass = 0;
@@ -925,14 +946,14 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
     }
   }
   const Bin& b = bin(hit.bin);
-  const std::int32_t cell[3] = {CellOf(q.x(), inv_cell_), CellOf(q.y(), inv_cell_), CellOf(q.z(), inv_cell_)};
   const double qv[3] = {q.x(), q.y(), q.z()};
   const double* motion = motion_.data();
   const Unit* records = b.records.get();
   // Only points closer than the search radius matter: anything else is reported as "at least it".
   Nearest nearest;
   nearest.best2 = radius * radius;
-  nearest.screen = MakeQuantScreen(qv, cell, c, inv_unit_, radius, b.quantised);
+  std::int32_t cell[3];
+  nearest.screen = MakeQuantScreen(qv, c, inv_cell_, inv_unit_, radius, b.quantised, cell);
   nearest.t = nearest.screen.threshold(nearest.best2);
   nearest.motion = motion;
   nearest.dt = b.dt_s;

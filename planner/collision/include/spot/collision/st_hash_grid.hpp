@@ -190,7 +190,7 @@ class StHashGrid {
   StHashGridOptions options_;
   double t_start_s_ = 0.0;
   double inv_cell_ = 0.5;
-  // Quantisation units per metre of the records (kQuantum / cell_size_m, see the .cpp).
+  // Quantisation units per metre of the records (kQuantum * inv_cell_, see the .cpp).
   double inv_unit_ = 4096.0;
   std::size_t num_points_ = 0;
   double max_speed_mps_ = 0.0;
