@@ -6,8 +6,8 @@
 // query finds its candidates in one read (clipping 9 columns and testing 27 cells for emptiness
 // was a third of a query's instructions). The search radius starts at the cell size (anything
 // farther is reported as "at least c" anyway). The query's own cell is scanned first; its best
-// distance then excludes most neighbours by q's distance to the shared face, edge or corner alone,
-// and the rest by their boxes (the earlier layout sorted all of them, up to 26 box tests and an
+// distance then excludes many neighbours by q's distance to the faces (nine at a time), and the
+// rest by their boxes (the earlier layout sorted all of them, up to 26 box tests and an
 // insertion sort per query). A cell is one record: its points' coordinates relative to the cell's
 // corner quantised to c / 8192 in 16-bit integers (x, y pairs for SSE2's multiply-add, then z),
 // eight to a block, then their indices. A query computes the exact integer squared distances of
@@ -624,8 +624,11 @@ inline QuantScreen MakeQuantScreen(const double* qv, double c, double inv_cell, 
 // neighbours at offset o on that axis (0 for o = 0). A point of the neighbour at offset -1 is
 // compared with q + kQuantum and its own coordinate is at most kQuantum, so its quantised
 // difference is at least q (kQuantum - q for +1, whose points are at least 0 against q -
-// kQuantum): the sum over a neighbour's offsets is a lower bound of the quantised squared
-// distance of each of its points, exactly (integers, no rounding).
+// kQuantum): a face's gap is a lower bound of the quantised squared distance of every point of
+// the 9 neighbours on that side, exactly (integers, no rounding). The sums over a neighbour's
+// offsets (edges, corners) are not tested: its box test, which reads the box the scan needs
+// anyway, is never weaker, and the extra branch per neighbour cost more than it saved
+// (BM_HashGridQuery/30 about 160 -> 150 ns).
 struct CellGaps {
   std::int32_t g2[3][3];
   explicit CellGaps(const QuantScreen& s) {
@@ -634,11 +637,6 @@ struct CellGaps {
       g2[a][1] = 0;
       g2[a][2] = (kQuantum - s.q[a]) * (kQuantum - s.q[a]);
     }
-  }
-  // Bound of the neighbour of occupancy bit 9 (ox + 1) + 3 (oy + 1) + (oz + 1).
-  std::int32_t bound(unsigned bit) const {
-    const Offset o = kOffsets[bit];
-    return g2[0][o.x] + g2[1][o.y] + g2[2][o.z];
   }
   // The occupancy bits that a face gap above t excludes (all of the plane o_a = -1 or +1).
   unsigned excluded(std::int32_t t) const {
@@ -881,8 +879,8 @@ inline void ScanCell(const CellRef& cell, const std::int32_t* qn, Nearest* neare
 }
 
 // Dense bins: the query's own cell first (it holds q, so usually the nearest point: its best
-// distance then excludes most neighbours by CellGaps alone, without reading their boxes), then the
-// neighbours within the best distance by gap and by box, sorted into visits (scanned by the
+// distance then excludes whole planes of neighbours by CellGaps, without reading their boxes), then
+// the neighbours within the best distance by their box, sorted into visits (scanned by the
 // caller). See Nearest for why this visit order keeps the hits of the sorted one. BinT is the
 // grid's bin type.
 template <class BinT>
@@ -909,7 +907,6 @@ void DenseVisits(const BinT& b, const std::int32_t* cell, CellVisit* visits, int
   occupied &= ~gaps.excluded(nearest->t);
   for (; occupied != 0; occupied &= occupied - 1) {
     const unsigned bit = LowestBit(occupied);
-    if (gaps.bound(bit) > nearest->t) continue;
     const auto& box = boxes[own + b.neighbour_offset[bit]];
     const CellGaps::Offset o = CellGaps::kOffsets[bit];
     CellVisit visit{0, {q[0] - kQuantum * (o.x - 1), q[1] - kQuantum * (o.y - 1), q[2] - kQuantum * (o.z - 1)},

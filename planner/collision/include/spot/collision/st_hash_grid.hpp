@@ -27,7 +27,7 @@
 // pass, so the distances are bit-identical to the closed form p + v * (k * time_bin_s)
 // recomputed from the one shared (p, v) array. Every cell carries the 16-bit box of its points; a
 // query scans its own cell first, then the (at most 26) non-empty neighbour cells not excluded by
-// q's distance to the shared face, edge or corner or by their box, nearest box first. A dense
+// q's distance to the faces of its cell or by their box, nearest box first. A dense
 // cell table over the bin's bounding box of cells grown by one cell holds, per cell, a word of its
 // non-empty neighbour cells, so finding the candidates is one read (a sorted key array with
 // binary search is the fallback for bins whose grown box would exceed max_dense_cells_per_bin).
