@@ -257,7 +257,7 @@ void ExpectExactScan(const StHashGrid& grid, const std::vector<Vec3>& p, const s
   }
 }
 
-// The float screen of the built bins never drops a point: random clouds far from the origin (where
+// The screen of the built bins never drops a point: random clouds far from the origin (where
 // float resolution is centimetres), points at distances equal below float resolution (shells of one
 // double radius around a query, duplicates), points exactly at the search radius and one ulp
 // inside it, non-finite points, and queries on cell faces, in dense and sparse bins, against an
@@ -288,7 +288,7 @@ TEST(StHashGrid, BuiltBinsEqualAnExactScanAtFloatResolutionAndFarFromTheOrigin) 
         pts.push_back(q - Vec3(0, 0, std::nextafter(c, 0.0)));
         vel.push_back(Vec3::Zero());
       }
-      // Non-finite points never win (and leave the float screen and the boxes of the others alone).
+      // Non-finite points never win (and turn the screen off for the bin).
       const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
       pts.push_back(anchors[0] + Vec3(nan, 0, 0));
       vel.push_back(Vec3::Zero());
@@ -317,12 +317,100 @@ TEST(StHashGrid, BuiltBinsEqualAnExactScanAtFloatResolutionAndFarFromTheOrigin) 
   }
 }
 
+// The quantised screen never drops a point: per anchor, points whose distances from it differ by
+// less than the quantisation unit (c / 8192) in random directions, so that their quantised order is
+// often the reverse of the exact one (a margin that is too small drops the true nearest); a point
+// just across a face of the anchor's cell with the nearest point of the other side a few units
+// farther (a face gap that is too large drops it); points on the anchor's cell faces and on half
+// units (where the quantisation rounds); anchors and
+// queries on faces, on half units and one ulp off them; clouds near the cell clamp (|cell| close to
+// 2^20, where the positions' rounding is largest) and across it (clamped cells turn the screen
+// off); non-finite points and queries; dense and sparse bins, against an exact scan.
+TEST(StHashGrid, QuantisedScreenKeepsPointsCloserThanItsResolution) {
+  Rng rng(47);
+  const double c = StHashGridOptions{}.cell_size_m, unit = c / 8192.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  // Moves x onto a feature of its cell: the lower face, one ulp below it, a half unit, one ulp
+  // above a half unit, or leaves it.
+  auto snap = [&](double x, int kind) {
+    const double corner = c * std::floor(x / c), half = corner + (std::floor((x - corner) / unit) + 0.5) * unit;
+    switch (kind % 5) {
+      case 0: return corner;
+      case 1: return std::nextafter(corner, -inf);
+      case 2: return half;
+      case 3: return std::nextafter(half, inf);
+      default: return x;
+    }
+  };
+  int exact = 0;
+  const Vec3 offsets[] = {Vec3(0, 0, 0), Vec3(-37.0, 12.0, 3.0), Vec3(2.0e6, -2.09e6, 1.5e6), Vec3(2.09714e6, 0, 0)};
+  for (int world = 0; world < 4; ++world) {
+    const Vec3& offset = offsets[world];
+    for (const std::int64_t max_dense : {StHashGridOptions{}.max_dense_cells_per_bin, std::int64_t{0}}) {
+      StHashGridOptions opt;
+      opt.max_dense_cells_per_bin = max_dense;
+      std::vector<Vec3> pts, vel, anchors;
+      for (int a = 0; a < 40; ++a) {
+        Vec3 q = offset + Vec3(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-3, 3));
+        for (int k = 0; k < 3; ++k) q[k] = snap(q[k], a + k);
+        anchors.push_back(q);
+        const double r = rng.uniform(0.01, 1.99);
+        for (int s = 0; s < 6; ++s) {  // distances up to 1e-4 r apart: below the unit
+          const Vec3 u = Vec3(rng.normal(), rng.normal(), rng.normal()).normalized();
+          pts.push_back(q + r * (1.0 + rng.uniform(0.0, 1e-4)) * u);
+          vel.push_back(Vec3::Zero());
+        }
+        {  // just across the lower face along one axis, and a few units farther the other way
+          const int k = a % 3;
+          const double corner = c * std::floor(q[k] / c), gap = q[k] - corner;
+          Vec3 p = q;
+          p[k] = std::nextafter(corner, -inf);
+          pts.push_back(p);
+          p[k] = q[k] + gap + rng.uniform(0.0, 3.0) * unit;
+          pts.push_back(p);
+          vel.insert(vel.end(), 2, Vec3::Zero());
+        }
+        for (int s = 0; s < 3; ++s) {  // on faces and half units of the cells around the anchor
+          Vec3 p = q + Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+          for (int k = 0; k < 3; ++k) p[k] = snap(p[k], s + k + a);
+          pts.push_back(p);
+          vel.push_back(Vec3(0, 0, s == 0 ? 0.25 : 0.0));  // one moving: other bins, other roundings
+        }
+      }
+      if (world == 1) {  // non-finite points turn the screen off for every bin
+        pts.push_back(anchors[0] + Vec3(nan, 0, 0));
+        vel.push_back(Vec3::Zero());
+        pts.push_back(anchors[1]);
+        vel.push_back(Vec3(0, -inf, 0));
+      }
+      StHashGrid grid;
+      grid.build(pts, vel, 0.0, opt);
+      for (int i = 0; i < 1200; ++i) {
+        Vec3 q = anchors[rng.uniform_int(anchors.size())];
+        if (i % 4 == 1) {
+          for (int k = 0; k < 3; ++k) q[k] = snap(q[k] + rng.normal(0, 0.7), i + k);
+        } else if (i % 4 == 2) {
+          const std::size_t j = rng.uniform_int(pts.size());
+          q = pts[j] + Vec3{rng.normal(0, 0.01), rng.normal(0, 0.01), rng.normal(0, 0.01)};
+        }
+        if (i % 97 == 0) q[i % 3] = i % 2 ? nan : -inf;
+        if (i % 89 == 0) q.x() += 3e6;  // a clamped query cell
+        const double t = i % 3 == 0 ? 0.0 : rng.uniform(0.0, 8.0);
+        const double cap = i % 5 == 0 ? rng.uniform(0.05, 2.5) : inf;
+        ExpectExactScan(grid, pts, vel, q, t, cap);
+        exact += grid.query(q, t, cap).exact ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_GT(exact, 5000);
+}
+
 // Hash of the hits of queries with many exact ties (equal distances to different points).
 std::uint64_t TieHash(std::int64_t max_dense_cells) {
 
   // A lattice of static points at 0.25 m (exactly representable), with every point twice (equal
   // positions, different indices) and a moving copy; queries at lattice points, edge midpoints and
-  // cell corners: many points at exactly equal distances in different cells and chunks.
+  // cell corners: many points at exactly equal distances in different cells and blocks.
   std::vector<Vec3> pts, vel;
   for (int x = -12; x <= 12; ++x) {
     for (int y = -12; y <= 12; ++y) {
