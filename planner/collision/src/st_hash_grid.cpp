@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -412,7 +413,7 @@ void WriteCell(const double* prop, const std::uint32_t* order, std::uint32_t cou
   const double corner[3] = {cell[0] * c, cell[1] * c, cell[2] * c};
   for (int a = 0; a < 3; ++a) {
     box->lo[a] = kQuantum;
-    box->hi[a] = 0;
+    box->neg_hi[a] = 0;
   }
   for (std::uint32_t b = 0; b < NumBlocks(count); ++b) {
     std::int16_t block[24];  // the block's three units
@@ -423,7 +424,7 @@ void WriteCell(const double* prop, const std::uint32_t* order, std::uint32_t cou
         for (int a = 0; a < 3; ++a) {
           v[a] = Quantise(p[a], corner[a], inv_unit);
           box->lo[a] = std::min(box->lo[a], v[a]);
-          box->hi[a] = std::max(box->hi[a], v[a]);
+          box->neg_hi[a] = std::min(box->neg_hi[a], static_cast<std::int16_t>(-v[a]));
         }
       }
       block[2 * j] = v[0];
@@ -770,17 +771,80 @@ inline void InsertVisit(const CellVisit& visit, CellVisit* visits, int* num_visi
   visits[j] = visit;
 }
 
-// Quantised squared distance from qn (the query against the cell's corner) to a cell box: never
-// above any of its points' (their quantised coordinates lie in the box), so a box beyond the
-// screen threshold holds no candidate. Box is the grid's cell box type.
+// kQuantum (ox, oy, oz, -ox, -oy, -oz, 0, 0) for neighbour bit 9 (ox + 1) + 3 (oy + 1) + (oz + 1).
+struct alignas(16) BoxShift {
+  std::int16_t v[8];
+};
+constexpr BoxShift MakeBoxShift(int bit) {
+  const int o[3] = {bit / 9 - 1, bit / 3 % 3 - 1, bit % 3 - 1};
+  BoxShift l{};
+  for (int a = 0; a < 3; ++a) {
+    l.v[a] = static_cast<std::int16_t>(o[a] * kQuantum);
+    l.v[3 + a] = static_cast<std::int16_t>(-o[a] * kQuantum);
+  }
+  return l;
+}
+constexpr BoxShift kBoxShift[27] = {
+    MakeBoxShift(0),  MakeBoxShift(1),  MakeBoxShift(2),  MakeBoxShift(3),  MakeBoxShift(4),  MakeBoxShift(5),
+    MakeBoxShift(6),  MakeBoxShift(7),  MakeBoxShift(8),  MakeBoxShift(9),  MakeBoxShift(10), MakeBoxShift(11),
+    MakeBoxShift(12), MakeBoxShift(13), MakeBoxShift(14), MakeBoxShift(15), MakeBoxShift(16), MakeBoxShift(17),
+    MakeBoxShift(18), MakeBoxShift(19), MakeBoxShift(20), MakeBoxShift(21), MakeBoxShift(22), MakeBoxShift(23),
+    MakeBoxShift(24), MakeBoxShift(25), MakeBoxShift(26)};
+
+// The query against a cell's corner as the box test reads it: -qn[0..2], qn[0..2], 0, 0 (int16),
+// for the own cell (Own) and shifted to the neighbour of each bit (the neighbour at offset o sees
+// qn = q - kQuantum o).
+struct alignas(16) BoxQuery {
+  std::int16_t v[8];
+  static BoxQuery Own(const std::int32_t* q) {
+    BoxQuery bq;
+#ifdef __SSE2__  // one 16-byte store, so that the loads of the box tests forward from it
+    _mm_store_si128(reinterpret_cast<__m128i*>(bq.v),
+                    _mm_setr_epi16(static_cast<short>(-q[0]), static_cast<short>(-q[1]), static_cast<short>(-q[2]),
+                                   static_cast<short>(q[0]), static_cast<short>(q[1]), static_cast<short>(q[2]), 0, 0));
+#else
+    for (int a = 0; a < 3; ++a) {
+      bq.v[a] = static_cast<std::int16_t>(-q[a]);
+      bq.v[3 + a] = static_cast<std::int16_t>(q[a]);
+    }
+    bq.v[6] = bq.v[7] = 0;
+#endif
+    return bq;
+  }
+  BoxQuery shifted(unsigned bit) const {
+    BoxQuery bq;
+#ifdef __SSE2__
+    _mm_store_si128(reinterpret_cast<__m128i*>(bq.v), _mm_add_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(v)),
+                                                                     _mm_load_si128(reinterpret_cast<const __m128i*>(kBoxShift[bit].v))));
+#else
+    for (int j = 0; j < 8; ++j) bq.v[j] = static_cast<std::int16_t>(v[j] + kBoxShift[bit].v[j]);
+#endif
+    return bq;
+  }
+};
+
+// Quantised squared distance from the query (bq) to a cell box: never above any of its points'
+// (their quantised coordinates lie in the box), so a box beyond the screen threshold holds no
+// candidate. Exact: lo - qn and qn - hi lie in [-2^14, 2^14], one of them at most 0 per axis.
+// Box is the grid's cell box type (lo, then -hi, as int16).
 template <class Box>
-inline std::int32_t CellBoxDistance2(const Box& box, const std::int32_t* qn) {
+inline std::int32_t CellBoxDistance2(const Box& box, const BoxQuery& bq) {
+  static_assert(sizeof(Box) >= 16 && offsetof(Box, neg_hi) == 6, "lo and -hi in the first 12 bytes");
+#ifdef __SSE2__
+  const __m128i gaps = _mm_max_epi16(_mm_add_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&box)),
+                                                   _mm_load_si128(reinterpret_cast<const __m128i*>(bq.v))),
+                                     _mm_setzero_si128());  // lo - qn, qn - hi (lanes 0-5), at least 0
+  const __m128i g = _mm_and_si128(_mm_add_epi16(gaps, _mm_srli_si128(gaps, 6)), _mm_setr_epi16(-1, -1, -1, 0, 0, 0, 0, 0));
+  const __m128i g2 = _mm_madd_epi16(g, g);  // gx^2 + gy^2, gz^2, 0, 0
+  return _mm_cvtsi128_si32(_mm_add_epi32(g2, _mm_shuffle_epi32(g2, _MM_SHUFFLE(1, 1, 1, 1))));
+#else
   std::int32_t d2 = 0;
   for (int a = 0; a < 3; ++a) {
-    const std::int32_t g = std::max(box.lo[a] - qn[a], 0) + std::max(qn[a] - box.hi[a], 0);  // lo <= hi: one term
+    const std::int32_t g = std::max(box.lo[a] + bq.v[a], 0) + std::max(box.neg_hi[a] + bq.v[3 + a], 0);
     d2 += g * g;
   }
   return d2;
+#endif
 }
 
 // The hit from the best point found (best_i, at squared distance best2), or "at least radius"
@@ -898,9 +962,10 @@ void DenseVisits(const BinT& b, const std::int32_t* cell, CellVisit* visits, int
   const auto* boxes = b.cell_boxes.data();
   const std::int32_t* q = nearest->screen.q;
   constexpr unsigned kOwnBit = 13;  // offset (0, 0, 0)
+  const BoxQuery own_bq = BoxQuery::Own(q);
   if (occupied & 1u << kOwnBit) {
     const auto& box = boxes[own];
-    if (CellBoxDistance2(box, q) <= nearest->t) ScanCell(CellRef{records + box.record, box.count, kOwnBit}, q, nearest);
+    if (CellBoxDistance2(box, own_bq) <= nearest->t) ScanCell(CellRef{records + box.record, box.count, kOwnBit}, q, nearest);
     occupied &= ~(1u << kOwnBit);
   }
   const CellGaps gaps(nearest->screen);
@@ -908,13 +973,11 @@ void DenseVisits(const BinT& b, const std::int32_t* cell, CellVisit* visits, int
   for (; occupied != 0; occupied &= occupied - 1) {
     const unsigned bit = LowestBit(occupied);
     const auto& box = boxes[own + b.neighbour_offset[bit]];
-    const CellGaps::Offset o = CellGaps::kOffsets[bit];
-    CellVisit visit{0, {q[0] - kQuantum * (o.x - 1), q[1] - kQuantum * (o.y - 1), q[2] - kQuantum * (o.z - 1)},
-                    CellRef{records + box.record, box.count, bit}};
-    visit.bd2 = CellBoxDistance2(box, visit.qn);
-    if (visit.bd2 > nearest->t) continue;
-    __builtin_prefetch(visit.cell.record);
-    InsertVisit(visit, visits, num_visits);
+    const BoxQuery bq = own_bq.shifted(bit);
+    const std::int32_t bd2 = CellBoxDistance2(box, bq);
+    if (bd2 > nearest->t) continue;
+    __builtin_prefetch(records + box.record);
+    InsertVisit(CellVisit{bd2, {bq.v[3], bq.v[4], bq.v[5]}, CellRef{records + box.record, box.count, bit}}, visits, num_visits);
   }
 }
 
@@ -972,7 +1035,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
           const std::int32_t oz = static_cast<std::int32_t>(b.keys[k] & ((std::int64_t{1} << 21) - 1)) - (1 << 20) - cell[2];
           CellVisit visit{0, {q0[0] - kQuantum * ox, q0[1] - kQuantum * oy, q0[2] - kQuantum * oz},
                           CellRef{records + box.record, box.count, pos}};
-          visit.bd2 = CellBoxDistance2(box, visit.qn);
+          visit.bd2 = CellBoxDistance2(box, BoxQuery::Own(visit.qn));
           if (visit.bd2 > nearest.t) continue;
           __builtin_prefetch(visit.cell.record);
           InsertVisit(visit, visits, &num_visits);

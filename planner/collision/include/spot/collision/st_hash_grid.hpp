@@ -143,11 +143,11 @@ class StHashGrid {
   // quantised coordinates relative to the cell's corner, then their indices into motion_, so that a
   // query reads a cell as one run of memory.
   using Unit = detail::StGridUnit;
-  // Bounding box of one cell's points in the records' quantised coordinates (exactly their min /
-  // max; not written for empty cells), its point count and the offset of its record (in units),
-  // read together by a query.
+  // Bounding box of one cell's points in the records' quantised coordinates (exactly their min and
+  // their negated max, so that one SSE2 add gives the gaps on both sides; not written for empty
+  // cells), its point count and the offset of its record (in units), read together by a query.
   struct CellBox {
-    std::int16_t lo[3], hi[3];
+    std::int16_t lo[3], neg_hi[3];
     std::uint32_t count;
     std::uint32_t record;
   };
