@@ -14,7 +14,11 @@
 // all the cell's points (no boxes inside a cell: the float layout's chunk boxes of 8 points and
 // their branches cost more than the 16-bit distances they skipped, 257 -> 206 ns CPU per random
 // query with half the memory), then the exact double distance only for the points within
-// quantisation resolution of the best (about 1.5 per query instead of 15 for a one-pass screen).
+// quantisation resolution of the best (about 1.5 per query instead of 15 for a one-pass screen),
+// all at the end of the query: the pruning uses the quantised bound of each cell's nearest point,
+// so it does not wait for their (p, v) reads (BM_HashGridQuery/30: 251 ns CPU with the float
+// layout, 143 ns with this one, 1 247 instead of 1 331 instructions and 9 instead of 12.6
+// mispredicted branches per query in callgrind's model).
 // Positions are recomputed as p + v * dt for those: per-bin SoA doubles (tried: 1 490 instead of
 // 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and random queries over
 // all bins got slower (945 against 683 ns CPU, loaded machine), not faster; 16-bit integers
@@ -621,47 +625,38 @@ inline QuantScreen MakeQuantScreen(const double* qv, double c, double inv_cell, 
   return s;
 }
 
-// Squared quantised gaps from the query to the faces of its cell: [axis][o + 1] for the
-// neighbours at offset o on that axis (0 for o = 0). A point of the neighbour at offset -1 is
-// compared with q + kQuantum and its own coordinate is at most kQuantum, so its quantised
-// difference is at least q (kQuantum - q for +1, whose points are at least 0 against q -
-// kQuantum): a face's gap is a lower bound of the quantised squared distance of every point of
-// the 9 neighbours on that side, exactly (integers, no rounding). The sums over a neighbour's
+// Squared quantised gaps from the query to the faces of its cell, for the neighbours at offset -1
+// and +1 on each axis. A point of the neighbour at offset -1 is compared with q + kQuantum and its
+// own coordinate is at most kQuantum, so its quantised difference is at least q (kQuantum - q for
+// +1, whose points are at least 0 against q - kQuantum): a face's gap is a lower bound of the
+// quantised squared distance of every point of the 9 neighbours on that side, exactly (integers,
+// no rounding). The sums over a neighbour's
 // offsets (edges, corners) are not tested: its box test, which reads the box the scan needs
 // anyway, is never weaker, and the extra branch per neighbour cost more than it saved
 // (BM_HashGridQuery/30 about 160 -> 150 ns).
 struct CellGaps {
-  std::int32_t g2[3][3];
+  std::int32_t below[3], above[3];  // squared gaps to the lower and the upper face per axis
   explicit CellGaps(const QuantScreen& s) {
     for (int a = 0; a < 3; ++a) {
-      g2[a][0] = s.q[a] * s.q[a];
-      g2[a][1] = 0;
-      g2[a][2] = (kQuantum - s.q[a]) * (kQuantum - s.q[a]);
+      below[a] = s.q[a] * s.q[a];
+      above[a] = (kQuantum - s.q[a]) * (kQuantum - s.q[a]);
     }
   }
-  // The occupancy bits that a face gap above t excludes (all of the plane o_a = -1 or +1).
+  // The neighbour bits that a face gap above t excludes (all of the plane o_a = -1 or +1).
   unsigned excluded(std::int32_t t) const {
     constexpr unsigned kX = 0x1FFu, kY = 0x7u | 0x7u << 9 | 0x7u << 18, kZ = 0x1249249u;
     constexpr unsigned kPlane[3][2] = {{kX, kX << 18}, {kY, kY << 6}, {kZ, kZ << 2}};
     unsigned mask = 0;
     for (int a = 0; a < 3; ++a) {
-      mask |= g2[a][0] > t ? kPlane[a][0] : 0u;
-      mask |= g2[a][2] > t ? kPlane[a][1] : 0u;
+      mask |= below[a] > t ? kPlane[a][0] : 0u;
+      mask |= above[a] > t ? kPlane[a][1] : 0u;
     }
     return mask;
   }
-  // (ox + 1, oy + 1, oz + 1) of each bit (a table: the divisions by 9 and 3 were a tenth of a query).
-  struct Offset {
-    std::uint8_t x, y, z;
-  };
-  static constexpr Offset kOffsets[27] = {
-      {0, 0, 0}, {0, 0, 1}, {0, 0, 2}, {0, 1, 0}, {0, 1, 1}, {0, 1, 2}, {0, 2, 0}, {0, 2, 1}, {0, 2, 2},
-      {1, 0, 0}, {1, 0, 1}, {1, 0, 2}, {1, 1, 0}, {1, 1, 1}, {1, 1, 2}, {1, 2, 0}, {1, 2, 1}, {1, 2, 2},
-      {2, 0, 0}, {2, 0, 1}, {2, 0, 2}, {2, 1, 0}, {2, 1, 1}, {2, 1, 2}, {2, 2, 0}, {2, 2, 1}, {2, 2, 2}};
 };
 
 // A cell as a scan sees it: its record, point count and position in the candidate list (dense
-// bins: its occupancy bit, which orders the neighbours as the table does; sparse bins: the order
+// bins: its neighbour bit, which orders the neighbours as the table does; sparse bins: the order
 // of the column scan).
 struct CellRef {
   const detail::StGridUnit* record;
