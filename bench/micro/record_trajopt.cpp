@@ -5,7 +5,9 @@
 // Flies trials 0, 1, ... of `spot` and `super-5` at N obstacles (default 30) of SCENARIO (its
 // campaign seed and trial seeds, as a campaign would), each method until it has at least
 // --per-method problems or has flown --max-trials trials (default 6), with an observer on every corridor
-// optimisation (SPOT: its path and backup trajectories; SUPER: its exploratory trajectories), then
+// optimisation (SPOT: its path and backup trajectories; SUPER: its exploratory trajectories, flown
+// with the fixed-duration optimisers, free_durations and supers_backup false: the corridor optimiser
+// whose backends these problems compare; SUPER's own exploratory optimiser is not observed), then
 // keeps per method N problems (default 40) evenly spread over the recorded sequence and writes them
 // to OUT (recorded_problems.hpp). Exit 2 on bad arguments or scenario, 1 when a trial cannot run.
 #include <cstdio>
@@ -52,6 +54,7 @@ loop::MethodRegistry RecordingMethods(std::vector<RecordedProblem>* spot_sink,
   MethodDescriptor super_method = *r.find("super-5");
   super_method.factory = [super_sink](const OptionValues&) {
     super::SuperOptions opt = super::Super5Options();
+    opt.free_durations = opt.supers_backup = false;  // the corridor optimiser's problems (see top)
     opt.trajopt_observer = Recorder(super_sink, "super-5");
     return std::unique_ptr<Planner>(std::make_unique<super::SuperPlanner>(opt));
   };

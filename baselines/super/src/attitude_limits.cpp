@@ -1,8 +1,9 @@
 // SUPER's attitude limits. Its optimisers penalise the body rate and the thrust interval and then
 // reject a result above them (exp_traj_optimizer_s4.cpp and backup_traj_optimizer_s4.cpp in SUPER's
-// code; docs/baselines.md "SUPER" gives the lines). Our corridor optimiser (planner/minco) has no
-// such penalty, so the planner applies the rejection test to its results and re-times a rejected
-// exploratory trajectory, as it does for one above the caps.
+// code; docs/baselines.md "SUPER" gives the lines). SUPER's exploratory optimiser (the default) and
+// its backup penalise them as SUPER's do; with free_durations false our corridor optimiser
+// (planner/minco) has no such penalty, so the planner applies the rejection test to its results and
+// re-times a rejected exploratory trajectory, as it does for one above the caps.
 #include "spot/super/attitude_limits.hpp"
 
 #include <algorithm>

@@ -4,8 +4,10 @@
 // * Inflation is the robot radius plus half a cell diagonal, so that a segment whose cells are all
 //   passable keeps the robot radius from every occupied cell centre, which is what CIRI requires of
 //   its seed (otherwise it reports kSeedInCollision on paths A* accepted).
-// * The time allocation is a trapezoidal speed profile along the path (SUPER optimises durations;
-//   our corridor optimiser keeps them fixed, so the profile has to be feasible by construction).
+// * The time allocation is a trapezoidal speed profile along the path: by default (free_durations)
+//   it only stamps the guide SUPER's optimiser starts its durations from; with free_durations false
+//   our corridor optimiser keeps the durations fixed, so the profile has to be feasible by
+//   construction.
 // * `receding_distance_m` bounds how far along the exploratory trajectory the backup may branch
 //   off: the vehicle never commits to more than that before it can come to rest in known space.
 // * The sensor origin of a scan is the measured position at capture (back-propagated with the
@@ -29,7 +31,7 @@ namespace spot::super {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// Re-timing rounds of the exploratory trajectory: the optimiser keeps the limits with soft
+// Re-timing rounds of the exploratory trajectory (free_durations false): the optimiser keeps the limits with soft
 // penalties and fixed durations, so a result above the caps (spot::WithinLimits, 1.05x) is
 // optimised again with every duration 1.3x longer, as SUPER's own time optimisation would lengthen
 // them. The trapezoid durations are a bang-bang profile's, shorter than any smooth trajectory's:

@@ -322,7 +322,8 @@ TEST(SuperPlanner, CommittedTrajectoriesPassSupersAttitudeTest) {
     // "supers": SUPER's exploratory optimiser and backup acceptance (free_durations, supers_backup).
     if (std::string(optimizer) == "supers") {
       opt.free_durations = opt.supers_backup = true;
-    } else {
+    } else {  // the fixed-duration optimisers, where `optimizer` chooses the L-BFGS
+      opt.free_durations = opt.supers_backup = false;
       opt.optimizer = optimizer;
     }
     const std::optional<AttitudeLimits> limits = SuperAttitudeLimits(opt);

@@ -69,9 +69,10 @@ struct SuperOptions {
   double max_accel_mps2 = 5.0;
   double max_jerk_mps3 = 120.0;
   // Attitude limits of SUPER's code (its click_smooth configuration, the one these defaults follow):
-  // body rate [rad/s] and thrust interval [m/s^2] (attitude_limits.hpp). An exploratory trajectory
-  // above them is re-timed, a backup above them is refused. max_body_rate_radps <= 0 switches both
-  // checks off.
+  // body rate [rad/s] and thrust interval [m/s^2] (attitude_limits.hpp). SUPER's exploratory
+  // optimiser (the default) penalises them and its node test refuses a result beyond them; with
+  // free_durations false an exploratory trajectory above them is re-timed. A backup above them is
+  // refused. max_body_rate_radps <= 0 switches the penalties and the checks off.
   double max_body_rate_radps = 2.5;
   double min_thrust_mps2 = 6.0;
   double max_thrust_mps2 = 20.0;
@@ -105,13 +106,14 @@ struct SuperOptions {
   NoReturnModel no_return;
   // A* budget [expansions].
   int astar_max_expansions = 60000;
-  // Trajectory optimisation budget [cost evaluations].
+  // Trajectory optimisation budget [cost evaluations] per re-timing round (free_durations false;
+  // SUPER's exploratory run is capped at 3 000, exploratory_optimizer.hpp).
   int traj_max_evaluations = 200;
   // The L-BFGS implementation of the re-timed exploratory optimisation (free_durations false) and
   // of the branch-point scan's backups (joint_backup false); SUPER's own optimisers (the defaults)
   // run their own line searches. "nlopt" (default), "liblbfgs" (the lineage of the L-BFGS in SUPER's
   // own code; with fixed durations it changes SUPER's verdicts in the paper campaign, docs/
-  // baselines.md "The optimiser") or "lbfgspp".
+  // baselines.md "The optimiser of the fixed durations") or "lbfgspp".
   std::string optimizer = "nlopt";
   // SUPER's replan structure (its generateExpTraj): the path starts with the still-clear part of
   // the last committed trajectory (the guide) and A* searches only what the guide leaves of the
@@ -128,7 +130,7 @@ struct SuperOptions {
   // penalties, from the guide's time stamps. false: fixed trapezoid durations, re-timed in rounds
   // of 1.3x when the result is above the caps (`optimizer` chooses its L-BFGS), the default of the
   // builds before 2026-12-23. On by default since: it is SUPER's code, its super-5 and super-1 rates
-  // are nearer the paper's, and it is cheaper per trial (docs/baselines.md "SUPER's exploratory
+  // are nearer the paper's, and a super-5 trial is cheaper (docs/baselines.md "SUPER's exploratory
   // trajectory" has the paired comparison).
   bool free_durations = true;
   // SUPER's joint backup as its code accepts it (JointBackupOptions' defaults: thrust in newtons,
@@ -136,7 +138,8 @@ struct SuperOptions {
   // false: LegacyJointBackupOptions, the default before 2026-12-23 (docs/baselines.md "SUPER's
   // backup").
   bool supers_backup = true;
-  // Observer of the exploratory trajectory optimisations (tools that record problems); empty: none.
+  // Observer of the fixed-duration exploratory optimisations (free_durations false; SUPER's
+  // exploratory optimiser does not call it), for tools that record problems; empty: none.
   TrajOptObserver trajopt_observer;
   // An optimised exploratory trajectory leaving its corridor by more than this is rejected [m]
   // (spot::CheckFlyable, dynamic_limits.hpp).
