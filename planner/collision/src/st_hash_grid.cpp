@@ -26,6 +26,7 @@
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -107,9 +108,14 @@ std::int32_t CellOf(double x, double inv_cell) {
 }
 
 // Lexicographic (x, y, z) key; order-preserving because each part is offset to be non-negative.
+constexpr std::int64_t kKeyOffset = std::int64_t{1} << 20;
+constexpr int kKeyBits = 21;
 std::int64_t PackKey(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t kOff = std::int64_t{1} << 20;
-  return ((x + kOff) << 42) | ((y + kOff) << 21) | (z + kOff);
+  return ((x + kKeyOffset) << (2 * kKeyBits)) | ((y + kKeyOffset) << kKeyBits) | (z + kKeyOffset);
+}
+// The z cell of a key (PackKey's last part).
+inline std::int32_t KeyZ(std::int64_t key) {
+  return static_cast<std::int32_t>((key & ((std::int64_t{1} << kKeyBits) - 1)) - kKeyOffset);
 }
 
 }  // namespace
@@ -770,21 +776,18 @@ inline void InsertVisit(const CellVisit& visit, CellVisit* visits, int* num_visi
 struct alignas(16) BoxShift {
   std::int16_t v[8];
 };
-constexpr BoxShift MakeBoxShift(int bit) {
-  const int o[3] = {bit / 9 - 1, bit / 3 % 3 - 1, bit % 3 - 1};
-  BoxShift l{};
-  for (int a = 0; a < 3; ++a) {
-    l.v[a] = static_cast<std::int16_t>(o[a] * kQuantum);
-    l.v[3 + a] = static_cast<std::int16_t>(-o[a] * kQuantum);
+constexpr std::array<BoxShift, 27> MakeBoxShifts() {
+  std::array<BoxShift, 27> table{};
+  for (int bit = 0; bit < 27; ++bit) {
+    const int o[3] = {bit / 9 - 1, bit / 3 % 3 - 1, bit % 3 - 1};
+    for (int a = 0; a < 3; ++a) {
+      table[bit].v[a] = static_cast<std::int16_t>(o[a] * kQuantum);
+      table[bit].v[3 + a] = static_cast<std::int16_t>(-o[a] * kQuantum);
+    }
   }
-  return l;
+  return table;
 }
-constexpr BoxShift kBoxShift[27] = {
-    MakeBoxShift(0),  MakeBoxShift(1),  MakeBoxShift(2),  MakeBoxShift(3),  MakeBoxShift(4),  MakeBoxShift(5),
-    MakeBoxShift(6),  MakeBoxShift(7),  MakeBoxShift(8),  MakeBoxShift(9),  MakeBoxShift(10), MakeBoxShift(11),
-    MakeBoxShift(12), MakeBoxShift(13), MakeBoxShift(14), MakeBoxShift(15), MakeBoxShift(16), MakeBoxShift(17),
-    MakeBoxShift(18), MakeBoxShift(19), MakeBoxShift(20), MakeBoxShift(21), MakeBoxShift(22), MakeBoxShift(23),
-    MakeBoxShift(24), MakeBoxShift(25), MakeBoxShift(26)};
+constexpr std::array<BoxShift, 27> kBoxShift = MakeBoxShifts();
 
 // The query against a cell's corner as the box test reads it: -qn[0..2], qn[0..2], 0, 0 (int16),
 // for the own cell (Own) and shifted to the neighbour of each bit (the neighbour at offset o sees
@@ -1027,7 +1030,7 @@ StGridHit StHashGrid::query(const Vec3& q, double t_s, double cap_m) const {
         column_range(b, cell[0] + ox, cell[1] + oy, cell[2] - 1, cell[2] + 1, &c0, &c1);
         for (std::uint32_t k = c0; k < c1; ++k, ++pos) {
           const CellBox& box = b.cell_boxes[k];
-          const std::int32_t oz = static_cast<std::int32_t>(b.keys[k] & ((std::int64_t{1} << 21) - 1)) - (1 << 20) - cell[2];
+          const std::int32_t oz = KeyZ(b.keys[k]) - cell[2];
           CellVisit visit{0, {q0[0] - kQuantum * ox, q0[1] - kQuantum * oy, q0[2] - kQuantum * oz},
                           CellRef{records + box.record, box.count, pos}};
           visit.bd2 = CellBoxDistance2(box, BoxQuery::Own(visit.qn));
