@@ -135,8 +135,23 @@ struct Grid {
 };
 const Grid::Moves Grid::kMoves;
 
+// The escape search's graph: Grid's cells and moves, no heuristic (Dijkstra), and every clear
+// cell a terminal (the core pops terminals by cost, so the nearest clear cell wins).
+struct EscapeGrid : Grid {
+  const std::function<bool(const Index3&)>& clear;
+  EscapeGrid(const Index3& s, const std::function<bool(const Index3&)>& b, const std::function<bool(const Index3&)>& c,
+             int radius)
+      : Grid{s, s, b, radius}, clear(c) {}
+  double heuristic(const Index3&) const { return 0.0; }
+  bool terminal(const Index3& c, double* cost) const {
+    *cost = 0.0;
+    return clear(c);
+  }
+};
+
 // The core search with a dense index when the reachable cells are bounded (a radius or a box).
-AStarOutcome<Index3> Search(const Index3& start, Grid& grid, const AStarCoreOptions& core,
+template <typename Graph>
+AStarOutcome<Index3> Search(const Index3& start, Graph& grid, const AStarCoreOptions& core,
                             const GridAStarOptions& options, GridAStarWorkspace* workspace) {
   // Without a workspace the array would be allocated and cleared per call (a few MB for a search
   // that may expand a handful of cells): the hash map then.
@@ -201,6 +216,30 @@ GridSearchResult GridAStar(const Index3& start, const Index3& goal,
   }
   result.cost = search.nodes[end].g;
   result.cells = search.path_to(end);
+  return result;
+}
+
+GridSearchResult EscapeSearch(const Index3& start, const std::function<bool(const Index3&)>& blocked,
+                              const std::function<bool(const Index3&)>& clear, const GridAStarOptions& options,
+                              GridAStarWorkspace* workspace) {
+  GridSearchResult result;
+  if (blocked(start)) {
+    result.status = GridSearchStatus::kStartBlocked;
+    return result;
+  }
+  EscapeGrid grid(start, blocked, clear, options.max_radius_cells);
+  AStarCoreOptions core;
+  core.max_expansions = options.max_expansions;
+  core.reserve_states = 256;
+  const AStarOutcome<Index3> search = Search(start, grid, core, options, workspace);
+  result.expansions = search.expansions;
+  if (search.terminal < 0) {
+    result.status = GridSearchStatus::kNoPath;
+    return result;
+  }
+  result.status = GridSearchStatus::kSuccess;
+  result.cost = search.nodes[search.terminal].g;
+  result.cells = search.path_to(search.terminal);
   return result;
 }
 

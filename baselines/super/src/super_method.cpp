@@ -26,6 +26,8 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9)
       .add("reuse_guide_path", &SuperOptions::reuse_guide_path,
            "path starts with the clear part of the last committed trajectory; A* searches the rest")
+      .add("escape_search", &SuperOptions::escape_search,
+           "SUPER's escape from a start inside the inflated map to the nearest cell outside it (false: the cycle fails)")
       .add("joint_backup", &SuperOptions::joint_backup,
            "SUPER's backup: branch time, duration and rest point optimised at once in one polytope (false: our branch-point scan)")
       .add("free_durations", &SuperOptions::free_durations,

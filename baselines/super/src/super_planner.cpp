@@ -507,8 +507,35 @@ bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from
     box_hi[k] = std::min(box_hi[k], map.dims()[k] - 1);
   }
   ao.passable_box = std::make_pair(box_lo, box_hi);
-  const Index3 s_cell = map.index_of(from);
+  Index3 s_cell = map.index_of(from);
   const Index3 g_cell = map.index_of(local_goal);
+  // SUPER's escape (its PathSearch, super_planner.cpp:1110-1146, and Astar::escapePathSearch): a
+  // start in an occupied cell fails; a start inside the inflation searches, through cells not
+  // occupied (and, by our rules, inside the volume), for the nearest cell outside it, and A* starts
+  // there. The escape's cells come first in the path.
+  std::vector<Index3> escape;
+  if (o.escape_search && map.in_map(s_cell) && pass.blocked(s_cell)) {
+    if (map.state(s_cell) == CellState::kOccupied) {
+      *reason = "start cell is occupied";
+      return false;
+    }
+    // The start's own cell may lie at the volume's edge (its centre outside): it is where the
+    // vehicle is, so only its occupancy counts.
+    const Index3 start_cell = s_cell;
+    auto wall = [&](const Index3& c) {
+      return !map.in_map(c) || map.state(c) == CellState::kOccupied ||
+             (c != start_cell && !bounds.contains(map.center_of(c)));
+    };
+    auto clear = [&](const Index3& c) { return !pass.blocked(c); };
+    const GridSearchResult es = EscapeSearch(s_cell, wall, clear, ao, workspace);
+    if (work) *work += es.expansions;
+    if (es.status != GridSearchStatus::kSuccess) {
+      *reason = "escape search: no cell outside the inflated map within reach";
+      return false;
+    }
+    escape = es.cells;
+    s_cell = escape.back();
+  }
   // The search depends on the map, the two cells, the radius and the volume only (every other
   // option is fixed).
   const bool repeat = *memo && (*memo)->map_version == map_version && (*memo)->start == s_cell &&
@@ -528,6 +555,7 @@ bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from
     *reason = "A*: no path";
     return false;
   }
+  for (std::size_t i = 1; i < escape.size(); ++i) raw->push_back(map.center_of(escape[i]));
   for (std::size_t i = 1; i < search.cells.size(); ++i) raw->push_back(map.center_of(search.cells[i]));
   return true;
 }
@@ -583,14 +611,38 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
 
 // Step 3a: the exploratory corridor (unknown = free), one polytope per path segment; the path is
 // cut at the first segment that fails (the first failing is a failed cycle).
-bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, std::vector<Vec3>* path,
-                         Corridor* corridor, std::string* reason) {
-  for (std::size_t k = 0; k + 1 < path->size(); ++k) {
+//
+// With the escape search (SuperOptions::escape_search), as SUPER's SearchPolytopeOnPath
+// (corridor_generator.cpp:55-82): the path's points inside the inflated map at its start get no CIRI
+// polytope; one box around the start, of half-side 1.2 times the distance to the first point
+// outside (its GenerateEmptyPolytope: no obstacle is asked), stands for them (clipped to the volume
+// by our rules, and repeated once per such segment, so the fixed-duration optimiser still has one
+// polytope per piece). *shifted_start is that first point, where SUPER's backup polytope starts.
+bool ExploratoryCorridor(const OccupancyMap& map, const CorridorOptions& co, bool skip_inflated_start,
+                         std::vector<Vec3>* path, Corridor* corridor, std::optional<Vec3>* shifted_start,
+                         std::string* reason) {
+  std::size_t first = 0;
+  if (skip_inflated_start) {
+    while (first < path->size() && map.inflated(map.index_of((*path)[first]))) ++first;
+    if (first == path->size()) {
+      *reason = "exploratory corridor: the path never leaves the inflated map";
+      return false;
+    }
+    if (first > 0) {
+      const Vec3 p0 = path->front();
+      CorridorOptions box_options = co;
+      box_options.box_margin_m = 1.2 * ((*path)[first] - p0).norm();
+      const HPolytope box = HPolytope::FromAabb(SeedBox(p0, p0, box_options));
+      for (std::size_t k = 0; k < first; ++k) corridor->push_back(box);
+      *shifted_start = (*path)[first];
+    }
+  }
+  for (std::size_t k = first; k + 1 < path->size(); ++k) {
     const Vec3 a = (*path)[k], b = (*path)[k + 1];
     const Aabb box = SeedBox(a, b, co);
     const PolytopeResult pr = BuildPolytope(a, b, map.occupied_centers(box), box, co);
     if (pr.status != CorridorStatus::kSuccess) {
-      if (k == 0) {
+      if (k == first) {
         *reason = std::string("exploratory corridor: ") + to_string(pr.status);
         return false;
       }
@@ -627,8 +679,13 @@ bool SupersExploratory(const SuperOptions& o, double resolution_m, const State& 
   }
   const FlyabilityCheck fly = CheckFlyable(r.trajectory, SuperRules(o), true, r.peaks.face_m);
   if (!fly.ok()) {
-    *reason = "exploratory trajectory refused at hand-over (peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " +
-              std::to_string(fly.peaks.accel_mps2) + " m/s^2, corridor " + std::to_string(r.peaks.face_m) + " m)";
+    // The check stops at the first rule broken: the peaks are sampled only once the corridor passed.
+    *reason = fly.verdict == Flyability::kLeavesCorridor
+                  ? "exploratory trajectory refused at hand-over (corridor violation " + std::to_string(r.peaks.face_m) +
+                        " m above " + std::to_string(SuperRules(o).max_corridor_violation_m) + " m)"
+                  : "exploratory trajectory refused at hand-over (" + std::string(to_string(fly.verdict)) + ", peaks " +
+                        std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) +
+                        " m/s^2, corridor " + std::to_string(r.peaks.face_m) + " m)";
     return false;
   }
   *out = std::move(r.trajectory);
@@ -846,12 +903,15 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
     box.hi = from.cwiseMax(to).array() + (r + res);
     return SegmentClearOf(from, to, obstacles(box), r + 1e-3);
   };
-  auto polytope_along = [&](const Vec3& to, HPolytope* out) {
-    const Aabb box = SeedBox(from, to, co);
+  // The polytope's line starts at the vehicle, or (the escape search) where the path leaves the
+  // inflated map (SUPER's shifted_sfc_start_pt_, super_planner.cpp:919); what is seen is seen from
+  // the vehicle.
+  auto polytope_along = [&](const Vec3& to, HPolytope* out, const Vec3& line_from) {
+    const Aabb box = SeedBox(line_from, to, co);
     Aabb grown = box;
     grown.lo.array() -= r;
     grown.hi.array() += r;
-    const PolytopeResult pr = BuildPolytope(from, to, obstacles(grown), box, co);
+    const PolytopeResult pr = BuildPolytope(line_from, to, obstacles(grown), box, co);
     if (pr.status != CorridorStatus::kSuccess) {
       *reason = std::string("backup polytope: ") + to_string(pr.status);
       return false;
@@ -865,7 +925,7 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
     // The polytope only describes the plan (traces): without one, none is recorded (an empty
     // HPolytope would contain every point).
     HPolytope poly;
-    if (polytope_along(exp.position(t_end), &poly)) {
+    if (polytope_along(exp.position(t_end), &poly, from)) {
       plan->backup_polytope = poly;
       plan->safe_corridor = {poly};
     }
@@ -898,7 +958,7 @@ bool CommitWithJointBackup(const OccupancyMap& map, const SuperOptions& o, const
   }
   t_seed = std::max(t0, t_seed);
   HPolytope poly;
-  if (!polytope_along(exp.position(t_seed), &poly)) return false;
+  if (!polytope_along(exp.position(t_seed), &poly, plan->shifted_start.value_or(from))) return false;
   plan->safe_corridor = {poly};
   // te: the samples go on from the unseen one while the last of them is inside the polytope.
   double t = samples.back().first + dt;
@@ -963,7 +1023,9 @@ std::optional<SuperPlan> SuperPlanner::plan_once(const State& start, const Vec3&
     plan.guide = GuidePrefix(map, options_, start, bounds, last_plan_->committed);
   if (!SearchPath(map, options_, start, goal, plan.guide, bounds, map_version_, &astar_workspace_, &search_memo_, &plan.path,
                   &reason, work)) return fail();
-  if (!ExploratoryCorridor(map, co, &plan.path, &plan.exploratory_corridor, &reason)) return fail();
+  if (!ExploratoryCorridor(map, co, options_.escape_search, &plan.path, &plan.exploratory_corridor, &plan.shifted_start,
+                           &reason))
+    return fail();
   const bool exploratory_ok =
       options_.free_durations
           ? SupersExploratory(options_, map.resolution(), start, plan.path, &plan.exploratory_corridor, &plan.exploratory,

@@ -23,8 +23,9 @@ struct Grid {
   }
 };
 
-// Plain Dijkstra over every cell: the exact shortest 26-connected path cost (inf if unreachable).
-double Dijkstra(const Grid& g, const Index3& s, const Index3& t) {
+// Plain Dijkstra over every cell: the exact shortest 26-connected path costs from s, per flat
+// cell index (inf where unreachable).
+std::vector<double> DijkstraAll(const Grid& g, const Index3& s) {
   const int n = g.nx * g.ny * g.nz;
   std::vector<double> dist(n, std::numeric_limits<double>::infinity());
   auto id = [&](const Index3& c) { return (c[2] * g.ny + c[1]) * g.nx + c[0]; };
@@ -46,7 +47,11 @@ double Dijkstra(const Grid& g, const Index3& s, const Index3& t) {
           if (nd < dist[id(m)]) { dist[id(m)] = nd; q.push({nd, id(m)}); }
         }
   }
-  return dist[id(t)];
+  return dist;
+}
+
+double Dijkstra(const Grid& g, const Index3& s, const Index3& t) {
+  return DijkstraAll(g, s)[(t[2] * g.ny + t[1]) * g.nx + t[0]];
 }
 
 TEST(GridAStar, FindsTheDijkstraOptimalCostOnRandomGrids) {
@@ -86,6 +91,77 @@ TEST(GridAStar, FindsTheDijkstraOptimalCostOnRandomGrids) {
     EXPECT_NEAR(len, r.cost, 1e-9);
   }
   EXPECT_GT(solved, 10);
+}
+
+// SUPER's escape search against the oracle: the cost of its path is the least Dijkstra distance
+// over the clear cells, the path is a chain of passable neighbours that meets no clear cell before
+// its end, and a dense workspace gives the same cells.
+TEST(EscapeSearch, ReachesTheNearestClearCellByDijkstraDistance) {
+  Rng rng(7);
+  int escaped = 0, unreachable = 0;
+  GridAStarWorkspace workspace;
+  for (int trial = 0; trial < 40; ++trial) {
+    Grid g{16, 12, 6, {}};
+    g.blocked.assign(g.nx * g.ny * g.nz, 0);
+    std::vector<char> clear(g.blocked.size(), 0);
+    const double p_clear = trial % 4 == 3 ? 0.002 : 0.04;
+    for (std::size_t i = 0; i < g.blocked.size(); ++i) {
+      g.blocked[i] = rng.uniform() < 0.3;
+      clear[i] = !g.blocked[i] && rng.uniform() < p_clear;
+    }
+    const Index3 s = {static_cast<int>(rng.uniform_int(16)), static_cast<int>(rng.uniform_int(12)), 3};
+    auto flat = [&](const Index3& c) { return (c[2] * g.ny + c[1]) * g.nx + c[0]; };
+    g.blocked[flat(s)] = 0;
+    clear[flat(s)] = 0;
+    auto blocked = [&](const Index3& c) { return g.is_blocked(c); };
+    auto is_clear = [&](const Index3& c) { return !g.is_blocked(c) && clear[flat(c)] != 0; };
+    const std::vector<double> dist = DijkstraAll(g, s);
+    double oracle = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < dist.size(); ++i)
+      if (clear[i]) oracle = std::min(oracle, dist[i]);
+    GridAStarOptions opt;
+    opt.max_radius_cells = 20;  // larger than the grid: no cell is cut off
+    const GridSearchResult r = EscapeSearch(s, blocked, is_clear, opt);
+    const GridSearchResult dense = EscapeSearch(s, blocked, is_clear, opt, &workspace);
+    EXPECT_EQ(dense.status, r.status);
+    EXPECT_EQ(dense.cells, r.cells);
+    if (std::isinf(oracle)) {
+      ++unreachable;
+      EXPECT_EQ(r.status, GridSearchStatus::kNoPath);
+      continue;
+    }
+    ++escaped;
+    ASSERT_EQ(r.status, GridSearchStatus::kSuccess);
+    EXPECT_NEAR(r.cost, oracle, 1e-9);
+    ASSERT_EQ(r.cells.front(), s);
+    EXPECT_TRUE(is_clear(r.cells.back()));
+    double len = 0.0;
+    for (std::size_t k = 1; k < r.cells.size(); ++k) {
+      const Index3& a = r.cells[k - 1];
+      const Index3& b = r.cells[k];
+      EXPECT_FALSE(g.is_blocked(b));
+      if (k + 1 < r.cells.size()) EXPECT_FALSE(is_clear(b));
+      const int dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
+      ASSERT_LE(std::max({std::abs(dx), std::abs(dy), std::abs(dz)}), 1);
+      len += std::sqrt(double(dx * dx + dy * dy + dz * dz));
+    }
+    EXPECT_NEAR(len, r.cost, 1e-9);
+  }
+  EXPECT_GT(escaped, 20);
+  EXPECT_GT(unreachable, 0);
+}
+
+TEST(EscapeSearch, AClearStartIsItsOwnEscapeAndABlockedStartHasNone) {
+  Grid g{6, 6, 3, {}};
+  g.blocked.assign(g.nx * g.ny * g.nz, 0);
+  auto blocked = [&](const Index3& c) { return g.is_blocked(c); };
+  const Index3 s = {2, 2, 1};
+  const GridSearchResult own = EscapeSearch(s, blocked, [&](const Index3& c) { return c == s; });
+  ASSERT_EQ(own.status, GridSearchStatus::kSuccess);
+  EXPECT_EQ(own.cells, std::vector<Index3>{s});
+  EXPECT_EQ(own.cost, 0.0);
+  g.blocked[(1 * 6 + 2) * 6 + 2] = 1;
+  EXPECT_EQ(EscapeSearch(s, blocked, [](const Index3&) { return true; }).status, GridSearchStatus::kStartBlocked);
 }
 
 TEST(GridAStar, PartialPathEndsAtTheReachableCellClosestToTheGoal) {

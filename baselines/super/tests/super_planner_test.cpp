@@ -181,6 +181,68 @@ TEST(SuperPlanner, CommitsATrajectoryThatStaysClearAndStopsInKnownFreeSpace) {
   }
 }
 
+// SUPER's escape (SuperOptions::escape_search): a start inside the map's inflation, farther than
+// the robot radius from every occupied cell, is not a failed cycle. The path's first cells lead
+// through cells not occupied to the first one outside the inflation, the exploratory corridor
+// holds the start and that cell, and the committed pair rests in its backup polytope.
+// Without the escape the same request fails as the builds before did.
+TEST(SuperPlanner, AStartInsideTheInflationEscapesToTheNearestClearCell) {
+  const Vec3 start(0, 0, 1.5);
+  int scenes = 0;
+  for (double gap = 0.28; gap < 0.42; gap += 0.01) {
+    const std::vector<Cyl> cyls = {{0.0, 0.4 + gap, 0.4}, {4.5, -1.2, 0.3}};
+    SuperOptions opt = Super5Options();
+    SuperPlanner planner(opt);
+    planner.reset(1);
+    PlanRequest req = LidarSceneRequest();
+    req.cloud = Scan(req.measured.p + Vec3(0, 0, 0.4), cyls);
+    const PlanResult r = planner.plan(req);
+    const OccupancyMap& map = *planner.map();
+    const Index3 s_cell = map.index_of(req.start.p);
+    // Only scenes whose start is inflated but clear of the robot radius test the escape.
+    if (!map.inflated(s_cell) || DistanceToOccupied(map, req.start.p) <= opt.robot_radius_m) continue;
+    ++scenes;
+    ASSERT_EQ(r.status, PlanStatus::kNewTrajectory) << "gap " << gap << ": " << r.message;
+    const SuperPlan& plan = *planner.last_plan();
+    ASSERT_TRUE(plan.shifted_start.has_value());
+    const Vec3 shifted = *plan.shifted_start;
+    EXPECT_FALSE(map.inflated(map.index_of(shifted)));
+    // The path's points before the shifted start are inflated and not occupied, 26-neighbours
+    // after the start's own cell.
+    std::size_t k = 0;
+    while (plan.path[k] != shifted) {
+      EXPECT_TRUE(map.inflated(map.index_of(plan.path[k])));
+      EXPECT_NE(map.state_at(plan.path[k]), CellState::kOccupied);
+      ++k;
+      ASSERT_LT(k, plan.path.size());
+      const Index3 a = map.index_of(plan.path[k - 1]), b = map.index_of(plan.path[k]);
+      EXPECT_LE(std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])}), 1);
+    }
+    EXPECT_GT(k, 0u);
+    // The corridor as SUPER's SimplifySFC leaves it (within its 0.01 m): its first polytope holds
+    // the start (the box, unless a CIRI polytope holds it too) and one holds the shifted start.
+    EXPECT_LE(plan.exploratory_corridor.front().max_violation(start), 0.01);
+    bool holds_shifted = false;
+    for (const HPolytope& poly : plan.exploratory_corridor) holds_shifted |= poly.max_violation(shifted) <= 0.01;
+    EXPECT_TRUE(holds_shifted);
+    if (plan.backup.empty()) continue;
+    // The committed pair starts at the start, stays within the caps and rests in its polytope.
+    const PiecewisePolynomial& traj = r.trajectory;
+    EXPECT_LT((traj.position(traj.t_begin()) - req.start.p).norm(), 1e-6);
+    for (double t = traj.t_begin(); t <= traj.t_end(); t += 0.01)
+      EXPECT_LE(traj.velocity(t).norm(), 1.05 * opt.max_speed_mps) << "t " << t;
+    EXPECT_TRUE(plan.backup_polytope.contains(traj.position(traj.t_end()), 0.02));
+
+    opt.escape_search = false;
+    SuperPlanner without(opt);
+    without.reset(1);
+    const PlanResult f = without.plan(req);
+    EXPECT_EQ(f.status, PlanStatus::kNoSolution);
+    EXPECT_EQ(f.message, "start cell is inside the inflated map");
+  }
+  EXPECT_GT(scenes, 0);
+}
+
 // An ideal forward depth camera at `origin` looking along +x (87 x 58 deg, 80 x 48 rays, depth along
 // the axis at most 6 m) against the same cylinders and the ground; no point where a ray misses.
 PointCloud DepthScan(const Vec3& origin, const std::vector<Cyl>& cyls) {

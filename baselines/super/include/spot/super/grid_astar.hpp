@@ -64,4 +64,14 @@ GridSearchResult GridAStar(const Index3& start, const Index3& goal,
                            const std::function<bool(const Index3&)>& blocked,
                            const GridAStarOptions& options = {}, GridAStarWorkspace* workspace = nullptr);
 
+// SUPER's escape search (its Astar::escapePathSearch, astar.cpp): Dijkstra from `start` through
+// cells where blocked(c) is false (SUPER: not occupied on the fine map) to the nearest cell by path
+// cost where clear(c) holds (SUPER: outside the inflated map), the same 26 moves and step costs as
+// GridAStar. kSuccess with the cells from start to that cell inclusive (just {start} when the start
+// is clear); kStartBlocked when blocked(start); kNoPath when no clear cell is reached within the
+// budget and radius (options.allow_partial is ignored). Ties are broken as in GridAStar.
+GridSearchResult EscapeSearch(const Index3& start, const std::function<bool(const Index3&)>& blocked,
+                              const std::function<bool(const Index3&)>& clear, const GridAStarOptions& options = {},
+                              GridAStarWorkspace* workspace = nullptr);
+
 }  // namespace spot::super

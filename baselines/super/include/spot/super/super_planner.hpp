@@ -120,6 +120,12 @@ struct SuperOptions {
   // planning horizon. false (default, docs/baselines.md "Replan structure" says why): A* from the
   // start over the whole horizon every cycle.
   bool reuse_guide_path = false;
+  // SUPER's escape from a start inside the inflated map (its PathSearch and
+  // Astar::escapePathSearch): the nearest cell outside the inflation through cells not occupied,
+  // A* from there, the exploratory corridor's start as a box around the vehicle up to it and the
+  // backup polytope from it (SearchPolytopeOnPath, generateBackupTrajectory). false: such a cycle
+  // fails ("start cell is inside the inflated map"), the builds before 2026-12-23.
+  bool escape_search = true;
   // SUPER's backup (its generateBackupTrajectory and backup optimiser, backup_optimizer.hpp): one
   // polytope from the start to the farthest exploratory point the vehicle sees, and one optimisation
   // of the branch time, duration and rest point in it. false: the branch-point scan (step 5 above,
@@ -176,6 +182,9 @@ struct SuperPlan {
   // The guide: samples of the last committed trajectory the path starts with (after the start;
   // SuperOptions::reuse_guide_path), empty when A* searched from the start.
   std::vector<Vec3> guide;
+  // The first path point outside the inflated map when the path starts inside it (the escape
+  // search, SuperOptions::escape_search): SUPER's backup polytope starts there, not at the vehicle.
+  std::optional<Vec3> shifted_start;
 };
 
 // The last A* search of a planner and what its result depends on: the map (by a version the planner
