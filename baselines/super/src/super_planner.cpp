@@ -613,7 +613,7 @@ bool SearchPath(const OccupancyMap& map, const SuperOptions& o, const State& sta
 // cut at the first segment that fails (the first failing is a failed cycle).
 //
 // With the escape search (SuperOptions::escape_search), as SUPER's SearchPolytopeOnPath
-// (corridor_generator.cpp:55-82): the path's points inside the inflated map at its start get no CIRI
+// (corridor_generator.cpp:55-86): the path's points inside the inflated map at its start get no CIRI
 // polytope; one box around the start, of half-side 1.2 times the distance to the first point
 // outside (its GenerateEmptyPolytope: no obstacle is asked), stands for them (clipped to the volume
 // by our rules, and repeated once per such segment, so the fixed-duration optimiser still has one
