@@ -218,6 +218,15 @@ BackupStop StopOfAttempt(const State& branch, const HPolytope& polytope, double 
   return stop;
 }
 
+// What a failed hand-over check found, for the cycle's message: CheckFlyable stops at the first
+// rule broken, so the peaks are given only when the corridor passed and they were sampled.
+std::string RefusalDetail(const FlyabilityCheck& fly, double violation_m, double limit_m) {
+  if (fly.verdict == Flyability::kLeavesCorridor)
+    return "corridor violation " + std::to_string(violation_m) + " m above " + std::to_string(limit_m) + " m";
+  return std::string(to_string(fly.verdict)) + ", peaks " + std::to_string(fly.peaks.speed_mps) + " m/s, " +
+         std::to_string(fly.peaks.accel_mps2) + " m/s^2, corridor " + std::to_string(violation_m) + " m";
+}
+
 // The hand-over check of a backup, either kind: containment on 41 samples over [t0, t0 + span]
 // (at most kBackupContainment_m out of the polytope; with `from_branch`, or as far out as the
 // branch state it starts from, the rest point within kBackupContainment_m), the caps, and SUPER's
@@ -243,8 +252,7 @@ std::string BackupRefusal(const PiecewisePolynomial& backup, const HPolytope& po
   }
   const FlyabilityCheck fly = CheckFlyable(backup, rules, true, violation);
   if (!fly.ok())
-    return "backup above the caps or outside its polytope (" + std::to_string(violation) + " m, peaks " +
-           std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) + " m/s^2)";
+    return "backup refused at hand-over (" + RefusalDetail(fly, violation, rules.max_corridor_violation_m) + ")";
   if (attitude && !WithinAttitudeLimits(SampleAttitude(backup, *attitude, kBackupAttitudeSamples), *attitude))
     return "backup above SUPER's attitude limits";
   return "";
@@ -679,13 +687,8 @@ bool SupersExploratory(const SuperOptions& o, double resolution_m, const State& 
   }
   const FlyabilityCheck fly = CheckFlyable(r.trajectory, SuperRules(o), true, r.peaks.face_m);
   if (!fly.ok()) {
-    // The check stops at the first rule broken: the peaks are sampled only once the corridor passed.
-    *reason = fly.verdict == Flyability::kLeavesCorridor
-                  ? "exploratory trajectory refused at hand-over (corridor violation " + std::to_string(r.peaks.face_m) +
-                        " m above " + std::to_string(SuperRules(o).max_corridor_violation_m) + " m)"
-                  : "exploratory trajectory refused at hand-over (" + std::string(to_string(fly.verdict)) + ", peaks " +
-                        std::to_string(fly.peaks.speed_mps) + " m/s, " + std::to_string(fly.peaks.accel_mps2) +
-                        " m/s^2, corridor " + std::to_string(r.peaks.face_m) + " m)";
+    *reason = "exploratory trajectory refused at hand-over (" +
+              RefusalDetail(fly, r.peaks.face_m, SuperRules(o).max_corridor_violation_m) + ")";
     return false;
   }
   *out = std::move(r.trajectory);
