@@ -3,12 +3,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace spot::super {
 namespace {
-// True when some entry of v is not exactly zero (NaN included).
-bool IsSet(const Vec3& v) { return !(v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0); }
+// True when some entry of v is not exactly zero (NaN included): an entry is +-0 exactly when its
+// bits other than the sign are 0. Branch-free: the three comparisons with their short-circuit
+// branches were 51 instructions per node, 99 M in BM_Replay/super_5 (with the snap skip below,
+// the replay's planning went 5 682 -> 5 605 M).
+bool IsSet(const Vec3& v) {
+  std::uint64_t u[3];
+  std::memcpy(u, v.data(), sizeof u);
+  return ((u[0] | u[1] | u[2]) & ~(std::uint64_t{1} << 63)) != 0;
+}
 }  // namespace
 
 double TauToT(double tau) { return tau > 0.0 ? (0.5 * tau + 1.0) * tau + 1.0 : 1.0 / ((0.5 * tau - 1.0) * tau + 1.0); }
@@ -44,11 +53,14 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
   double cost = 0.0;
   for (int i = 0; i < n; ++i) {
     const Eigen::Matrix<double, 8, 3> ci = c.block<8, 3>(8 * i, 0);
+    // The snap's coefficients' bound (rows 4 to 7), infinite when one is not finite (see below).
+    const double snap_coeff = ci.bottomRows<4>().allFinite() ? ci.bottomRows<4>().cwiseAbs().maxCoeff()
+                                                             : std::numeric_limits<double>::infinity();
     const UnitFaces& piece_faces = *faces[static_cast<std::size_t>(i)];
     const double step = times(i) / res;
     for (int j = 0; j <= res; ++j) {
       const double s = j * step;
-      Eigen::Matrix<double, 8, 1> b0, b1, b2, b3, b4;
+      Eigen::Matrix<double, 8, 1> b0, b1, b2, b3;
       double pw[8];
       pw[0] = 1.0;
       for (int p = 1; p < 8; ++p) pw[p] = pw[p - 1] * s;
@@ -57,10 +69,16 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
         b1(p) = p >= 1 ? p * pw[p - 1] : 0.0;
         b2(p) = p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0;
         b3(p) = p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0;
-        b4(p) = p >= 4 ? p * (p - 1) * (p - 2) * (p - 3) * pw[p - 4] : 0.0;
       }
       const Vec3 pos = ci.transpose() * b0, vel = ci.transpose() * b1, acc = ci.transpose() * b2,
-                 jer = ci.transpose() * b3, sna = ci.transpose() * b4;
+                 jer = ci.transpose() * b3;
+      // The snap enters only the duration gradient's g_jer . snap term (computed there, below).
+      auto snap = [&]() -> Vec3 {
+        Eigen::Matrix<double, 8, 1> b4;
+        for (int p = 0; p < 8; ++p) b4(p) = p >= 4 ? p * (p - 1) * (p - 2) * (p - 3) * pw[p - 4] : 0.0;
+        return ci.transpose() * b4;
+      };
+      bool jerk_gradient = false;  // g_jer is still the +0 vector it starts as
       Vec3 g_pos = Vec3::Zero(), g_vel = Vec3::Zero(), g_acc = Vec3::Zero();
       double pena = 0.0, df = 0.0;
       // Most faces are inactive: the penalty and its gradient vanish at viol <= 0. A node whose
@@ -129,6 +147,7 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
           // d/d(thrust in m/s^2) of the force's penalty: the chain rule through f = m * thrust.
           DemandBackward(acc, jer, o.weight_body_rate * df_w * 2.0 * d.body_rate_radps,
                          o.weight_thrust * df_t * 2.0 * (force - mean) * m, &g_acc, &g_jer);
+          jerk_gradient = true;
         }
       }
       const double node = (j == 0 || j == res) ? 0.5 : 1.0;
@@ -156,8 +175,17 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
         for (int k = 0; k < 3; ++k)
           for (int p = 0; p < 8; ++p) (*grad_c)(8 * i + p, k) += (bm(p) * gm(k)) * w;
       }
-      (*grad_t)(i) += (g_pos.dot(vel) + g_vel.dot(acc) + g_acc.dot(jer) + g_jer.dot(sna)) * alpha * node * step +
-                      node * pena / res;
+      // With g_jer = +0 and a finite snap the last term is +-0, and (x + +-0) * alpha node step +
+      // node pena / res has the bits of the sum without it: x + +-0 is x but for x = -0 with +0
+      // (+0 then), and either zero times the non-negative alpha node step is a zero the +0-or-
+      // positive node pena / res absorbs (pena starts at +0 and adds terms: never -0). A finite
+      // snap: |snap| <= snap_coeff (24 + 120 |s| + 360 s^2 + 840 |s|^3) <= 1344 snap_coeff
+      // max(1, |s|^3) < 1e300 with finite coefficients. So the snap is computed only when the
+      // jerk's gradient was set or that bound fails (AddSampledPenalties' own instructions
+      // 1 414 -> 1 330 M in BM_Replay/super_5, with the branch-free IsSet).
+      const double g_dot = g_pos.dot(vel) + g_vel.dot(acc) + g_acc.dot(jer);
+      const bool snap_term = jerk_gradient || !(snap_coeff * 1344.0 * std::max(1.0, std::abs(pw[3])) < 1e300);
+      (*grad_t)(i) += (snap_term ? g_dot + g_jer.dot(snap()) : g_dot) * alpha * node * step + node * pena / res;
       cost += node * step * pena;
     }
   }

@@ -1,6 +1,7 @@
 // AddSampledPenalties against its earlier form (kept below as the oracle), bit for bit: the
-// coefficient gradient skips the outer products of the columns of g that no penalty set, which
-// must leave every double as the full sum gave it.
+// coefficient gradient skips the outer products of the columns of g that no penalty set, and the
+// duration gradient the snap term while the jerk's gradient is +0, which must leave every double
+// as the full sums gave it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -175,6 +176,11 @@ TEST(SampledPenalties, EqualTheFullOuterProductSumBitForBit) {
     Eigen::MatrixX3d c(8 * pieces, 3);
     for (int r = 0; r < c.rows(); ++r)
       for (int k = 0; k < 3; ++k) c(r, k) = (r % 8 == 0 ? rng.uniform(-2.5, 2.5) : rng.uniform(-1, 1) * scale) / (1 + r % 8);
+    // A few with snap coefficients so large that the snap's finiteness bound fails (the snap is
+    // then computed whatever the jerk's gradient) or only just holds.
+    if (trial % 50 == 7 || trial % 50 == 8)
+      for (int r = 0; r < c.rows(); ++r)
+        if (r % 8 >= 4) c.row(r) *= trial % 50 == 7 ? 1e299 : 1e150;
     Eigen::VectorXd times(pieces);
     for (int i = 0; i < pieces; ++i) times(i) = rng.uniform(0.2, 2.0);
     if (trial % 4 == 1) times(1) = times(0);  // equal durations, as in the backup
