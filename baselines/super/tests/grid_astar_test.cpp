@@ -140,7 +140,9 @@ TEST(EscapeSearch, ReachesTheNearestClearCellByDijkstraDistance) {
       const Index3& a = r.cells[k - 1];
       const Index3& b = r.cells[k];
       EXPECT_FALSE(g.is_blocked(b));
-      if (k + 1 < r.cells.size()) EXPECT_FALSE(is_clear(b));
+      if (k + 1 < r.cells.size()) {
+        EXPECT_FALSE(is_clear(b));
+      }
       const int dx = b[0] - a[0], dy = b[1] - a[1], dz = b[2] - a[2];
       ASSERT_LE(std::max({std::abs(dx), std::abs(dy), std::abs(dz)}), 1);
       len += std::sqrt(double(dx * dx + dy * dy + dz * dz));
