@@ -105,9 +105,14 @@ bool Minco<S>::set_parameters(const Eigen::Matrix3Xd& waypoints, const Eigen::Ve
     rhs.row(last + S + k) = tail_.col(k).transpose();
   }
   // Durations in [1e-30, 1e30] make every entry finite and non-zero (powers up to T^(2s-1)), so the
-  // pattern is the structural one of (S, N) and the elimination plan of the last call is reused.
+  // pattern is the structural one of (S, N) and the elimination plan of the last call is reused,
+  // if that call's pattern was structural too: other durations (1e-60: T^6 underflows to 0) give a
+  // plan of fewer entries, which factorize() keeps (even when the factorisation then fails) and
+  // which would drop entries of the next structural input (a shape change drops the plan itself).
   const bool structural = (durations_s.array() >= 1e-30).all() && (durations_s.array() <= 1e30).all();
-  if (!system_.factorize(structural)) return false;
+  const bool reuse_plan = structural && plan_structural_;
+  plan_structural_ = structural;
+  if (!system_.factorize(reuse_plan)) return false;
   system_.solve(rhs);
   if (!rhs.allFinite()) return false;
   factorized_ = true;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <tuple>
 
@@ -386,6 +387,92 @@ TEST(Minco, NewDurationsOnAReusedObjectGiveTheBitsOfAFreshOne) {
       for (int i = 0; i < used4.coeffs().size(); ++i) ASSERT_EQ(used4.coeffs()(i), fresh4.coeffs()(i)) << n;
     }
   }
+}
+
+// Bits of a double (NaN-safe comparison).
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+// One object through a random sequence of calls against a fresh object per call (whose band is
+// zeroed in full and whose plan is read from its own input): new durations every call, now and
+// then the same durations again (the factorisation reused), a new piece count (set_conditions),
+// durations that make the input non-structural (entries that underflow to zero, overflow to inf,
+// or finite ones outside [1e-30, 1e30]), rejected ones (zero, negative, NaN) and non-finite
+// waypoints. The coefficients must be the fresh object's, bit for bit, so an entry left stale by
+// reset() or a plan kept from another pattern fails here.
+template <int S>
+void CheckRandomCallSequenceAgainstFresh(std::uint64_t seed, int calls) {
+  Rng rng(seed);
+  using Boundary = typename Minco<S>::Boundary;
+  Minco<S> used;
+  Boundary head, tail;
+  int n = 0;
+  Eigen::VectorXd t;
+  const double kExtreme[] = {1e-40, 1e-60, 1e-100, 1e-160, 5e-324, 1e-31, 2e30, 1e40,
+                             1e60,  1e200, 1e300,  0.0,    -1.0,   std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::quiet_NaN()};
+  const int n_extreme = static_cast<int>(sizeof kExtreme / sizeof kExtreme[0]);
+  int failures = 0, reused = 0;
+  for (int call = 0; call < calls; ++call) {
+    if (n == 0 || rng.uniform() < 0.08) {
+      n = 1 + static_cast<int>(rng.uniform_int(9));
+      for (int i = 0; i < head.size(); ++i) head(i) = rng.uniform(-3, 3), tail(i) = rng.uniform(-3, 3);
+      used.set_conditions(head, tail, n);
+      t.resize(0);
+    }
+    Eigen::Matrix3Xd q(3, n - 1);
+    for (int i = 0; i < q.size(); ++i) q(i) = rng.uniform(-3, 3);
+    if (n > 1 && rng.uniform() < 0.05)
+      q(static_cast<Eigen::Index>(rng.uniform_int(static_cast<std::uint64_t>(q.size())))) =
+          rng.uniform() < 0.5 ? std::numeric_limits<double>::quiet_NaN() : -std::numeric_limits<double>::infinity();
+    if (t.size() == n && rng.uniform() < 0.2) {
+      ++reused;  // same durations as the last call
+    } else {
+      t.resize(n);
+      for (int i = 0; i < n; ++i) t(i) = std::exp(rng.uniform(std::log(0.05), std::log(8.0)));
+      if (rng.uniform() < 0.2) {
+        const int k = 1 + static_cast<int>(rng.uniform_int(2));
+        for (int e = 0; e < k; ++e)
+          t(static_cast<Eigen::Index>(rng.uniform_int(static_cast<std::uint64_t>(n)))) =
+              kExtreme[rng.uniform_int(static_cast<std::uint64_t>(n_extreme))];
+      }
+    }
+    const bool ok = used.set_parameters(q, t);
+    Minco<S> fresh;
+    fresh.set_conditions(head, tail, n);
+    const bool ok_fresh = fresh.set_parameters(q, t);
+    ASSERT_EQ(ok, ok_fresh) << "call " << call;
+    failures += !ok;
+    // A call rejected before the solve leaves the last coefficients (the fresh object's zeros).
+    const bool rejected = !(t.array() > 0.0).all() || !q.allFinite();
+    if (rejected) continue;
+    ASSERT_EQ(used.coeffs().size(), fresh.coeffs().size());
+    for (int i = 0; i < used.coeffs().size(); ++i)
+      ASSERT_EQ(Bits(used.coeffs()(i)), Bits(fresh.coeffs()(i))) << "call " << call << " entry " << i;
+    if (!ok) continue;
+    // The adjoint solve reads the factors through the other two sweeps.
+    Eigen::MatrixX3d gc(used.coeffs().rows(), 3);
+    for (int i = 0; i < gc.size(); ++i) gc(i) = rng.uniform(-1, 1);
+    Eigen::VectorXd gt(n);
+    for (int i = 0; i < n; ++i) gt(i) = rng.uniform(-1, 1);
+    Eigen::Matrix3Xd gq_used, gq_fresh;
+    Eigen::VectorXd gt_used, gt_fresh;
+    used.propagate_grad(gc, gt, &gq_used, &gt_used);
+    fresh.propagate_grad(gc, gt, &gq_fresh, &gt_fresh);
+    for (int i = 0; i < gq_used.size(); ++i) ASSERT_EQ(Bits(gq_used(i)), Bits(gq_fresh(i))) << "call " << call;
+    for (int i = 0; i < gt_used.size(); ++i) ASSERT_EQ(Bits(gt_used(i)), Bits(gt_fresh(i))) << "call " << call;
+  }
+  // The sequence did exercise the failing and the reused paths.
+  EXPECT_GT(failures, calls / 50);
+  EXPECT_GT(reused, calls / 20);
+}
+
+TEST(Minco, RandomCallSequencesOnOneObjectGiveTheBitsOfAFreshObject) {
+  CheckRandomCallSequenceAgainstFresh<3>(71, 3000);
+  CheckRandomCallSequenceAgainstFresh<4>(72, 3000);
 }
 
 // FNV-1a over the bits of doubles.

@@ -73,6 +73,9 @@ class Minco {
   Eigen::MatrixX3d coeffs_;
   // True when system_ holds the factorisation for durations_ (reused while they are unchanged).
   bool factorized_ = false;
+  // True when system_'s last factorize() had a structural input, so its elimination plan (if any,
+  // for the band's current shape) is the structural one.
+  bool plan_structural_ = false;
   // Powers t^0 .. t^(2s-1) of every duration (kPowers per piece), refreshed with the factorisation.
   // Computed on the first energy call after a change of durations (mutable: a cache).
   static constexpr int kPowers = 2 * S;
