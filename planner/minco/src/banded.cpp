@@ -180,7 +180,9 @@ bool BandedMatrix::factorize(bool reuse_plan) {
   // entry take the full loop.
   double* d = data_.data();
   const int ld = lower_ + upper_ + 1;
-  bool planned = reuse_plan && plan_ready_;
+  // A plan of this shape exists: a moved-from matrix keeps its flags and shape but not its plan's
+  // arrays (a reset to the same shape would otherwise eliminate by an empty plan).
+  bool planned = reuse_plan && plan_ready_ && plan_steps_.size() == static_cast<std::size_t>(n_);
   if (!planned) {
     plan_ready_ = sweeps_from_plan_ = false;
     if (ld <= 64 && input_pattern(&pattern_scratch_)) {

@@ -298,6 +298,30 @@ BandedMatrix HoleyBand(int n, int lo, int up, double keep, Rng* rng, Eigen::Matr
   return band;
 }
 
+// A matrix moved from after a planned factorisation, reset to the same shape and refilled, reads
+// its pattern again (its plan went with the move) and solves as a fresh one, bit for bit.
+TEST(Banded, AMovedFromMatrixReusedAtTheSameShapeSolvesAsAFreshOne) {
+  Rng rng(34);
+  const int n = 40, lo = 5, up = 5;
+  Eigen::MatrixXd dense;
+  BandedMatrix a = HoleyBand(n, lo, up, 0.4, &rng, &dense);
+  BandedMatrix fresh = a;
+  ASSERT_TRUE(a.factorize());
+  BandedMatrix taken = std::move(a);
+  a.reset(n, lo, up);
+  for (int i = 0; i < n; ++i)
+    for (int j = std::max(0, i - lo); j <= std::min(n - 1, i + up); ++j) a(i, j) = dense(i, j);
+  ASSERT_TRUE(a.factorize(true));
+  ASSERT_TRUE(fresh.factorize());
+  Eigen::MatrixXd b(n, 3);
+  for (int i = 0; i < b.size(); ++i) b(i) = rng.uniform(-1, 1);
+  Eigen::MatrixXd x = b, x_ref = b;
+  a.solve(x);
+  fresh.solve(x_ref);
+  for (int i = 0; i < x.size(); ++i) EXPECT_EQ(x(i), x_ref(i)) << i;
+  EXPECT_LT((dense * x - b).norm(), 1e-12);
+}
+
 TEST(Banded, ReusedEliminationPlanGivesTheSameBitsAndANewPatternIsReadAgain) {
   Rng rng(33);
   const int n = 48, lo = 6, up = 6;
