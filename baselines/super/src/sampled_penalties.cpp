@@ -53,9 +53,11 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
   double cost = 0.0;
   for (int i = 0; i < n; ++i) {
     const Eigen::Matrix<double, 8, 3> ci = c.block<8, 3>(8 * i, 0);
-    // The snap's coefficients' bound (rows 4 to 7), infinite when one is not finite (see below).
-    const double snap_coeff = ci.bottomRows<4>().allFinite() ? ci.bottomRows<4>().cwiseAbs().maxCoeff()
-                                                             : std::numeric_limits<double>::infinity();
+    // The snap's coefficients' bound (rows 4 to 7), infinite when any coefficient is not finite:
+    // rows 0 to 3 enter the snap's product too, times a basis entry of 0, so one of them at +-inf
+    // or NaN makes the snap NaN whatever rows 4 to 7 hold (see below).
+    const double snap_coeff = ci.allFinite() ? ci.bottomRows<4>().cwiseAbs().maxCoeff()
+                                             : std::numeric_limits<double>::infinity();
     const UnitFaces& piece_faces = *faces[static_cast<std::size_t>(i)];
     const double step = times(i) / res;
     for (int j = 0; j <= res; ++j) {
@@ -180,7 +182,7 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
       // (+0 then), and either zero times the non-negative alpha node step is a zero the +0-or-
       // positive node pena / res absorbs (pena starts at +0 and adds terms: never -0). A finite
       // snap: |snap| <= snap_coeff (24 + 120 |s| + 360 s^2 + 840 |s|^3) <= 1344 snap_coeff
-      // max(1, |s|^3) < 1e300 with finite coefficients. So the snap is computed only when the
+      // max(1, |s|^3) < 1e300 with all eight rows finite. So the snap is computed only when the
       // jerk's gradient was set or that bound fails (AddSampledPenalties' own instructions
       // 1 414 -> 1 330 M in BM_Replay/super_5, with the branch-free IsSet).
       const double g_dot = g_pos.dot(vel) + g_vel.dot(acc) + g_acc.dot(jer);

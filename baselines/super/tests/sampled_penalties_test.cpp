@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "spot/core/rng.hpp"
@@ -181,6 +182,11 @@ TEST(SampledPenalties, EqualTheFullOuterProductSumBitForBit) {
     if (trial % 50 == 7 || trial % 50 == 8)
       for (int r = 0; r < c.rows(); ++r)
         if (r % 8 >= 4) c.row(r) *= trial % 50 == 7 ? 1e299 : 1e150;
+    // A few with a non-finite coefficient below the snap's rows: it enters the snap's product times
+    // a basis entry of 0, so the snap is NaN while rows 4 to 7 are finite and small.
+    if (trial % 50 == 9) c(8 + 3, 0) = std::numeric_limits<double>::infinity();
+    if (trial % 50 == 10) c(8 + 3, 1) = -std::numeric_limits<double>::infinity();
+    if (trial % 50 == 11) c(8 + 2, 2) = std::numeric_limits<double>::quiet_NaN();
     Eigen::VectorXd times(pieces);
     for (int i = 0; i < pieces; ++i) times(i) = rng.uniform(0.2, 2.0);
     if (trial % 4 == 1) times(1) = times(0);  // equal durations, as in the backup
