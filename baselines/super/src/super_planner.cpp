@@ -543,6 +543,12 @@ bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from
     }
     escape = es.cells;
     s_cell = escape.back();
+    // The escape ended in the local goal's cell: SUPER's A* from there reaches the goal at once
+    // (REACH_GOAL with the one cell), so the path is the escape's.
+    if (s_cell == g_cell) {
+      for (std::size_t i = 1; i < escape.size(); ++i) raw->push_back(map.center_of(escape[i]));
+      return true;
+    }
   }
   // The search depends on the map, the two cells, the radius and the volume only (every other
   // option is fixed).

@@ -225,6 +225,13 @@ TEST(SuperPlanner, AStartInsideTheInflationEscapesToTheNearestClearCell) {
     bool holds_shifted = false;
     for (const HPolytope& poly : plan.exploratory_corridor) holds_shifted |= poly.max_violation(shifted) <= 0.01;
     EXPECT_TRUE(holds_shifted);
+    SuperOptions off = opt;
+    off.escape_search = false;
+    SuperPlanner without(off);
+    without.reset(1);
+    const PlanResult f = without.plan(req);
+    EXPECT_EQ(f.status, PlanStatus::kNoSolution);
+    EXPECT_EQ(f.message, "start cell is inside the inflated map");
     if (plan.backup.empty()) continue;
     // The committed pair starts at the start, stays within the caps and rests in its polytope.
     const PiecewisePolynomial& traj = r.trajectory;
@@ -232,13 +239,36 @@ TEST(SuperPlanner, AStartInsideTheInflationEscapesToTheNearestClearCell) {
     for (double t = traj.t_begin(); t <= traj.t_end(); t += 0.01)
       EXPECT_LE(traj.velocity(t).norm(), 1.05 * opt.max_speed_mps) << "t " << t;
     EXPECT_TRUE(plan.backup_polytope.contains(traj.position(traj.t_end()), 0.02));
+  }
+  EXPECT_GT(scenes, 0);
+}
 
-    opt.escape_search = false;
-    SuperPlanner without(opt);
-    without.reset(1);
-    const PlanResult f = without.plan(req);
-    EXPECT_EQ(f.status, PlanStatus::kNoSolution);
-    EXPECT_EQ(f.message, "start cell is inside the inflated map");
+// An escape that ends in the local goal's cell is the whole path (SUPER's A* from the goal cell
+// reaches it at once), not a failed search: the vehicle moving past its goal, an obstacle's
+// inflation over it.
+TEST(SuperPlanner, AnEscapeEndingInTheGoalCellIsThePath) {
+  int scenes = 0;
+  for (double gap = 0.30; gap < 0.40; gap += 0.02) {
+    const std::vector<Cyl> cyls = {{0.0, 0.4 + gap, 0.4}};
+    PlanRequest req = LidarSceneRequest();
+    req.cloud = Scan(req.measured.p + Vec3(0, 0, 0.4), cyls);
+    // Where the escape ends, from a far goal first.
+    SuperPlanner probe(Super5Options());
+    probe.reset(1);
+    if (probe.plan(req).status != PlanStatus::kNewTrajectory || !probe.last_plan()->shifted_start) continue;
+    const Vec3 shifted = *probe.last_plan()->shifted_start;
+    // The same scene with the goal in that cell and the vehicle moving (no goal-reached stop).
+    req.goal = shifted;
+    req.measured.v = req.start.v = Vec3(0.5, 0.0, 0.0);
+    SuperPlanner planner(Super5Options());
+    planner.reset(1);
+    const PlanResult r = planner.plan(req);
+    ++scenes;
+    EXPECT_NE(r.message, "A*: no path") << "gap " << gap;
+    if (r.status != PlanStatus::kNewTrajectory) continue;
+    const SuperPlan& plan = *planner.last_plan();
+    const OccupancyMap& map = *planner.map();
+    EXPECT_EQ(map.index_of(plan.path.back()), map.index_of(shifted)) << "gap " << gap;
   }
   EXPECT_GT(scenes, 0);
 }
