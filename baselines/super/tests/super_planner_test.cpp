@@ -243,6 +243,40 @@ TEST(SuperPlanner, AStartInsideTheInflationEscapesToTheNearestClearCell) {
   EXPECT_GT(scenes, 0);
 }
 
+// A start in a gap between two cylinders, inside both inflations: the escape leads several cells
+// along the gap. Its cells are contiguous, not occupied and inflated up to the first clear one,
+// which is the shifted start; the path's first polytope is SUPER's box, holding the start.
+TEST(SuperPlanner, AStartBetweenTwoInflationsEscapesAlongTheGap) {
+  int long_escapes = 0;
+  for (double gap = 0.30; gap < 0.40; gap += 0.02) {
+    const std::vector<Cyl> cyls = {{0.0, 0.4 + gap, 0.4}, {0.0, -0.4 - gap, 0.4}};
+    PlanRequest req = LidarSceneRequest();
+    req.cloud = Scan(req.measured.p + Vec3(0, 0, 0.4), cyls);
+    SuperPlanner planner(Super5Options());
+    planner.reset(1);
+    const PlanResult r = planner.plan(req);
+    const OccupancyMap& map = *planner.map();
+    if (!map.inflated(map.index_of(req.start.p))) continue;
+    ASSERT_TRUE(planner.last_plan().has_value()) << "gap " << gap << ": " << r.message;
+    const SuperPlan& plan = *planner.last_plan();
+    ASSERT_TRUE(plan.shifted_start.has_value());
+    std::size_t k = 0;
+    while (plan.path[k] != *plan.shifted_start) {
+      EXPECT_TRUE(map.inflated(map.index_of(plan.path[k])));
+      EXPECT_NE(map.state_at(plan.path[k]), CellState::kOccupied);
+      ++k;
+      ASSERT_LT(k, plan.path.size());
+      const Index3 a = map.index_of(plan.path[k - 1]), b = map.index_of(plan.path[k]);
+      EXPECT_LE(std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])}), 1);
+    }
+    EXPECT_FALSE(map.inflated(map.index_of(*plan.shifted_start)));
+    if (k < 2) continue;
+    ++long_escapes;
+    EXPECT_TRUE(plan.exploratory_corridor.front().contains(req.start.p, 1e-9)) << "gap " << gap;
+  }
+  EXPECT_GT(long_escapes, 0);
+}
+
 // An escape that ends in the local goal's cell is the whole path (SUPER's A* from the goal cell
 // reaches it at once), not a failed search: the vehicle moving past its goal, an obstacle's
 // inflation over it.
