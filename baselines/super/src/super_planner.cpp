@@ -520,8 +520,7 @@ bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from
   // SUPER's escape (its PathSearch, super_planner.cpp:1110-1146, and Astar::escapePathSearch): a
   // start in an occupied cell fails; a start inside the inflation searches, through cells not
   // occupied (and, by our rules, inside the volume), for the nearest cell outside it, and A* starts
-  // there. The escape's cells come first in the path.
-  std::vector<Index3> escape;
+  // there.
   if (o.escape_search && map.in_map(s_cell) && pass.blocked(s_cell)) {
     if (map.state(s_cell) == CellState::kOccupied) {
       *reason = "start cell is occupied";
@@ -541,14 +540,12 @@ bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from
       *reason = "escape search: no cell outside the inflated map within reach";
       return false;
     }
-    escape = es.cells;
-    s_cell = escape.back();
+    // The escape's cells after the start's own come first in the path (a failed cycle drops it).
+    for (std::size_t i = 1; i < es.cells.size(); ++i) raw->push_back(map.center_of(es.cells[i]));
+    s_cell = es.cells.back();
     // The escape ended in the local goal's cell: SUPER's A* from there reaches the goal at once
     // (REACH_GOAL with the one cell), so the path is the escape's.
-    if (s_cell == g_cell) {
-      for (std::size_t i = 1; i < escape.size(); ++i) raw->push_back(map.center_of(escape[i]));
-      return true;
-    }
+    if (s_cell == g_cell) return true;
   }
   // The search depends on the map, the two cells, the radius and the volume only (every other
   // option is fixed).
@@ -569,7 +566,6 @@ bool SearchRest(const OccupancyMap& map, const SuperOptions& o, const Vec3& from
     *reason = "A*: no path";
     return false;
   }
-  for (std::size_t i = 1; i < escape.size(); ++i) raw->push_back(map.center_of(escape[i]));
   for (std::size_t i = 1; i < search.cells.size(); ++i) raw->push_back(map.center_of(search.cells[i]));
   return true;
 }

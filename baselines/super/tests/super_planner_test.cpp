@@ -181,6 +181,25 @@ TEST(SuperPlanner, CommitsATrajectoryThatStaysClearAndStopsInKnownFreeSpace) {
   }
 }
 
+// The escape's part of a plan's path: the points before the shifted start, each inflated and not
+// occupied, consecutive ones 26-neighbours (the start's own point included). Returns their count,
+// path.size() (after a failure) when the shifted start is not on the path.
+std::size_t EscapedPrefix(const OccupancyMap& map, const SuperPlan& plan) {
+  std::size_t k = 0;
+  while (plan.path[k] != *plan.shifted_start) {
+    EXPECT_TRUE(map.inflated(map.index_of(plan.path[k])));
+    EXPECT_NE(map.state_at(plan.path[k]), CellState::kOccupied);
+    ++k;
+    if (k >= plan.path.size()) {
+      ADD_FAILURE() << "the shifted start is not on the path";
+      return k;
+    }
+    const Index3 a = map.index_of(plan.path[k - 1]), b = map.index_of(plan.path[k]);
+    EXPECT_LE(std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])}), 1);
+  }
+  return k;
+}
+
 // SUPER's escape (SuperOptions::escape_search): a start inside the map's inflation, farther than
 // the robot radius from every occupied cell, is not a failed cycle. The path's first cells lead
 // through cells not occupied to the first one outside the inflation, the exploratory corridor
@@ -207,17 +226,8 @@ TEST(SuperPlanner, AStartInsideTheInflationEscapesToTheNearestClearCell) {
     ASSERT_TRUE(plan.shifted_start.has_value());
     const Vec3 shifted = *plan.shifted_start;
     EXPECT_FALSE(map.inflated(map.index_of(shifted)));
-    // The path's points before the shifted start are inflated and not occupied, 26-neighbours
-    // after the start's own cell.
-    std::size_t k = 0;
-    while (plan.path[k] != shifted) {
-      EXPECT_TRUE(map.inflated(map.index_of(plan.path[k])));
-      EXPECT_NE(map.state_at(plan.path[k]), CellState::kOccupied);
-      ++k;
-      ASSERT_LT(k, plan.path.size());
-      const Index3 a = map.index_of(plan.path[k - 1]), b = map.index_of(plan.path[k]);
-      EXPECT_LE(std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])}), 1);
-    }
+    const std::size_t k = EscapedPrefix(map, plan);
+    ASSERT_LT(k, plan.path.size());
     EXPECT_GT(k, 0u);
     // The corridor as SUPER's SimplifySFC leaves it (within its 0.01 m): its first polytope holds
     // the start (the box, unless a CIRI polytope holds it too) and one holds the shifted start.
@@ -260,15 +270,8 @@ TEST(SuperPlanner, AStartBetweenTwoInflationsEscapesAlongTheGap) {
     ASSERT_TRUE(planner.last_plan().has_value()) << "gap " << gap << ": " << r.message;
     const SuperPlan& plan = *planner.last_plan();
     ASSERT_TRUE(plan.shifted_start.has_value());
-    std::size_t k = 0;
-    while (plan.path[k] != *plan.shifted_start) {
-      EXPECT_TRUE(map.inflated(map.index_of(plan.path[k])));
-      EXPECT_NE(map.state_at(plan.path[k]), CellState::kOccupied);
-      ++k;
-      ASSERT_LT(k, plan.path.size());
-      const Index3 a = map.index_of(plan.path[k - 1]), b = map.index_of(plan.path[k]);
-      EXPECT_LE(std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])}), 1);
-    }
+    const std::size_t k = EscapedPrefix(map, plan);
+    ASSERT_LT(k, plan.path.size());
     EXPECT_FALSE(map.inflated(map.index_of(*plan.shifted_start)));
     if (k < 2) continue;
     ++long_escapes;
