@@ -41,4 +41,7 @@ if(SPOT_BUILD_TESTS)
     SPOTSIM_FAKE="$<TARGET_FILE:spotsim_fake>"
     SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     SPOT_CAMPAIGN_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests")
+  if(SPOT_BUILD_RENDER)  # spotsim has `report` (bench/cli/CMakeLists.txt); the tests ask it then
+    target_compile_definitions(spot_campaign_tests PRIVATE SPOT_HAVE_REPORT=1)
+  endif()
 endif()

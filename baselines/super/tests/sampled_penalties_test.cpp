@@ -140,7 +140,20 @@ void ReferenceSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd&
   *cost_out += cost;
 }
 
-bool SameBits(const double* a, const double* b, std::size_t n) { return std::memcmp(a, b, n * sizeof(double)) == 0; }
+// The same bits, but for NaN: IEEE 754 leaves a NaN result's sign and payload unspecified, and
+// x86 returns the first NaN operand of an add, whose order the compiler chooses (Clang's and the
+// CI's GCC build give the coefficient gradient's NaNs of trials 10, 60, ... the other sign). A NaN
+// must be a NaN in both; any other double the same bits.
+bool SameBits(const double* a, const double* b, std::size_t n) {
+  for (std::size_t q = 0; q < n; ++q) {
+    if (std::isnan(a[q]) || std::isnan(b[q])) {
+      if (!(std::isnan(a[q]) && std::isnan(b[q]))) return false;
+    } else if (std::memcmp(&a[q], &b[q], sizeof(double)) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
 
 TEST(SampledPenalties, EqualTheFullOuterProductSumBitForBit) {
   Rng rng(5);
@@ -190,6 +203,14 @@ TEST(SampledPenalties, EqualTheFullOuterProductSumBitForBit) {
     Eigen::VectorXd times(pieces);
     for (int i = 0; i < pieces; ++i) times(i) = rng.uniform(0.2, 2.0);
     if (trial % 4 == 1) times(1) = times(0);  // equal durations, as in the backup
+    // A snap that overflows while the position, its rates and the jerk stay finite (a piece of
+    // 1e-160 s; no attitude penalty, so the jerk's gradient stays +0): only the finiteness bound
+    // makes the new code compute it, and the full sum's +0 . inf makes the duration gradient NaN.
+    const bool overflowing_snap = trial % 50 == 13;
+    if (overflowing_snap) {
+      c.row(4) << 1e307, 0.0, 0.0;
+      times(0) = 1e-160;
+    }
     Eigen::MatrixX3d grad_c0 = Eigen::MatrixX3d::Zero(c.rows(), 3);
     if (trial % 5 == 0)  // an earlier gradient in grad_c, as the exploratory optimiser's energy term
       for (int r = 0; r < c.rows(); ++r)
@@ -211,6 +232,9 @@ TEST(SampledPenalties, EqualTheFullOuterProductSumBitForBit) {
       ASSERT_TRUE(SameBits(&cost_new, &cost_ref, 1)) << "trial " << trial;
       ASSERT_TRUE(SameBits(gc_new.data(), gc_ref.data(), gc_new.size())) << "trial " << trial;
       ASSERT_TRUE(SameBits(gt_new.data(), gt_ref.data(), gt_new.size())) << "trial " << trial;
+      if (overflowing_snap) {
+        ASSERT_TRUE(std::isnan(gt_ref(0)) && std::isfinite(gt_ref(1))) << "trial " << trial;
+      }
       const double peaks_new[5] = {pk_new.face_m, pk_new.speed2, pk_new.accel2, pk_new.body_rate2, pk_new.thrust2};
       const double peaks_ref[5] = {pk_ref.face_m, pk_ref.speed2, pk_ref.accel2, pk_ref.body_rate2, pk_ref.thrust2};
       ASSERT_TRUE(SameBits(peaks_new, peaks_ref, 5)) << "trial " << trial;

@@ -71,7 +71,13 @@ std::vector<std::string> RunArgs(const std::string& sc, const std::string& out, 
   return a;
 }
 
-bool HasReport() { return RunTool(kSpotsim, {"report", "--help"}).exit_code == 0; }
+// spotsim has a working `report` only when built with the renderer (its `report --help` answers
+// either way, so the build says).
+#ifdef SPOT_HAVE_REPORT
+bool HasReport() { return true; }
+#else
+bool HasReport() { return false; }
+#endif
 
 // ---- Keyed rows --------------------------------------------------------------------------
 

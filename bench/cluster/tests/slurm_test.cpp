@@ -173,11 +173,16 @@ TEST_F(Slurm, TraceFailuresCampaignEndsWithTheFailedTracesTablesAndReport) {
   ASSERT_FALSE(failed.empty()) << "straight should fail at 30 obstacles";
   for (const auto& de : std::filesystem::directory_iterator(dir + "/traces")) traces.insert(de.path().filename().string());
   EXPECT_EQ(traces, failed);
-  for (const char* f : {"/table.md", "/table.tex", "/table.csv", "/report/index.html"})
-    EXPECT_TRUE(Exists(dir + f)) << f;
+  for (const char* f : {"/table.md", "/table.tex", "/table.csv"}) EXPECT_TRUE(Exists(dir + f)) << f;
+#ifdef SPOT_HAVE_REPORT
+  EXPECT_TRUE(Exists(dir + "/report/index.html"));
   const std::string page = ReadText(dir + "/report/index.html");
   for (const std::string& t : failed)
     EXPECT_NE(page.find(t.substr(0, t.size() - 6) + ".jsonl"), std::string::npos) << "the report links the trace " << t;
+#else
+  // Built without the renderer: the merge job warns that the report failed, and the rest stands.
+  EXPECT_FALSE(Exists(dir + "/report/index.html"));
+#endif
   // A progress line per 5 % in each task's log.
   for (int i = 0; i < 3; ++i) {
     const std::string log = ReadText(dir + "/slurm/logs/array-" + array + "_" + std::to_string(i) + ".err");

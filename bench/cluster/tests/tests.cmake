@@ -13,6 +13,9 @@ set_target_properties(spot_cluster_slurm_tests PROPERTIES RUNTIME_OUTPUT_DIRECTO
 spot_warnings(spot_cluster_slurm_tests)
 add_dependencies(spot_cluster_slurm_tests spotsim)
 target_compile_definitions(spot_cluster_slurm_tests PRIVATE SPOTSIM="$<TARGET_FILE:spotsim>" SPOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(SPOT_BUILD_RENDER)  # the merge job's report (its failure is only a warning there)
+  target_compile_definitions(spot_cluster_slurm_tests PRIVATE SPOT_HAVE_REPORT=1)
+endif()
 
 # A short folder per build tree (the munge socket path must stay under 108 bytes).
 string(MD5 _spot_build_hash "${CMAKE_BINARY_DIR}")

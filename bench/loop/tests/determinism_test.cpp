@@ -1,7 +1,7 @@
 // The worlds and trial records of fixed seeds, pinned by recorded hashes: any compiler, standard
 // library or platform that draws other random numbers (e.g. evaluates two draws in one expression
 // in another order) or flies another trajectory fails here. CI runs this test built with GCC and
-// with Clang (.ci/run, lane "clang-determinism").
+// with Clang (.ci/run, lane "clang").
 //
 // Re-recording after an intended change (a new spawn rule, a change to `straight` or the loop):
 //   build/bin/tests/spot_determinism_tests
