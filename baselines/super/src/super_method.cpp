@@ -23,6 +23,8 @@ MethodDescriptor Describe(MethodLabels labels, const SuperOptions& defaults) {
       .add("segment_max_length_m", &SuperOptions::segment_max_length_m, "corridor seed length", 0.01, 100.0)
       .add("safe_corridor_length_m", &SuperOptions::safe_corridor_length_m, "known-free corridor length; with joint_backup the longest line of sight to the seed", 0.0, 100.0)
       .add("ciri_iterations", &SuperOptions::ciri_iterations, "CIRI rounds", 1, 1000)
+      .add("codes_ciri", &SuperOptions::codes_ciri,
+           "CIRI as SUPER's code runs it: its seed ellipsoid and FIRI's L-BFGS ellipsoid between rounds (false: ours, the exact John ellipsoid)")
       .add("astar_max_expansions", &SuperOptions::astar_max_expansions, "A* budget [expansions]", 1, 1e9)
       .add("reuse_guide_path", &SuperOptions::reuse_guide_path,
            "path starts with the clear part of the last committed trajectory; A* searches the rest")

@@ -443,7 +443,7 @@ CorridorOptions SuperCorridorOptions(const SuperOptions& o, const Aabb& bounds) 
   co.box_margin_m = o.corridor_bound_m;
   co.clip_to_bounds = true;
   co.bounds = bounds;
-  return co;
+  return o.codes_ciri ? WithCodesCiri(co) : co;
 }
 
 // The hand-over rules: the caps and the exploratory trajectory's corridor tolerance.

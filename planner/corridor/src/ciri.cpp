@@ -5,10 +5,13 @@
 // is what makes the clearance guarantee of ciri.hpp exact.
 #include "spot/corridor/ciri.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <utility>
 
@@ -345,6 +348,75 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
 
 }  // namespace
 
+// SPOT's and SUPER's seed ellipsoid (ciri.hpp), as their CIRI::findEllipsoid computes it.
+Ellipsoid SupersSeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, double robot_r) {
+  Ellipsoid e;
+  e.center = 0.5 * (a + b);
+  if (!((a - b).norm() > 0.1)) {
+    e.L = Mat3::Identity();
+    return e;
+  }
+  const double f = 0.5 * (a - b).norm();
+  Vec3 r(f, f * (f / (f + robot_r)), f * (f / (f + robot_r)));
+  const Mat3 ri = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), b - a).toRotationMatrix();
+  Mat3 rf = ri;
+  // The points inside (metric distance <= 1) of `from`, and the nearest of them (the last of
+  // equal ones, as its loop keeps it); false when none is inside.
+  auto inside = [&](const std::vector<Vec3>& from, std::vector<Vec3>* out, Vec3* nearest) {
+    const Vec3 inv_r = r.cwiseInverse();
+    std::vector<Vec3> kept;
+    double best = std::numeric_limits<double>::max();
+    for (const Vec3& p : from) {
+      const double d = inv_r.cwiseProduct(rf.transpose() * (p - e.center)).norm();
+      if (d <= 1.0) {
+        kept.push_back(p);
+        if (d <= best) {
+          best = d;
+          *nearest = p;
+        }
+      }
+    }
+    *out = std::move(kept);
+    return !out->empty();
+  };
+  std::vector<Vec3> obs, obs_inside;
+  Vec3 pw = Vec3::Zero();
+  auto result = [&]() {
+    const Mat3 shape = rf * r.cwiseAbs2().asDiagonal() * rf.transpose();
+    e.L = shape.llt().matrixL();
+    return e;
+  };
+  if (!inside(points, &obs, &pw)) return result();
+  obs_inside = obs;
+  for (int iter = 0; iter < 100; ++iter) {
+    Vec3 pe = ri.transpose() * (pw - e.center);
+    const double roll = std::atan2(pe.z(), pe.y());
+    rf = ri * Eigen::Quaterniond(std::cos(roll / 2), std::sin(roll / 2), 0, 0).toRotationMatrix();
+    pe = rf.transpose() * (pw - e.center);
+    if (pe.x() < r.x()) r.y() = std::abs(pe.y()) / std::sqrt(1.0 - (pe.x() / r.x()) * (pe.x() / r.x()));
+    std::vector<Vec3> still;
+    if (!inside(obs_inside, &still, &pw)) break;
+    obs_inside = std::move(still);
+  }
+  if (!inside(obs, &obs_inside, &pw)) return result();
+  for (int iter = 0; iter < 100; ++iter) {
+    const Vec3 pe = rf.transpose() * (pw - e.center);
+    const double dd = 1.0 - (pe.x() / r.x()) * (pe.x() / r.x()) - (pe.y() / r.y()) * (pe.y() / r.y());
+    if (dd > 1e-10) r.z() = std::abs(pe.z()) / std::sqrt(dd);
+    std::vector<Vec3> still;
+    if (!inside(obs_inside, &still, &pw)) break;
+    obs_inside = std::move(still);
+  }
+  return result();
+}
+
+CorridorOptions WithCodesCiri(CorridorOptions options) {
+  options.supers_seed = true;
+  options.mvie.solver = MvieSolver::kFiri;
+  return options;
+}
+
+
 const char* to_string(CorridorStatus s) {
   switch (s) {
     case CorridorStatus::kSuccess: return "success";
@@ -415,7 +487,7 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
       return out;
     }
   }
-  Ellipsoid ell = SeedEllipsoid(a, b, near, r);
+  Ellipsoid ell = options.supers_seed ? SupersSeedEllipsoid(a, b, near, r) : SeedEllipsoid(a, b, near, r);
   const PointBlocks blocks(near);
   PlaneScratch scratch(static_cast<int>(near.size()), static_cast<int>(blocks.lo.size()));
   const int rounds = std::max(1, options.iterations);
@@ -423,7 +495,10 @@ PolytopeResult BuildPolytope(const Vec3& a, const Vec3& b, const std::vector<Vec
     out.polytope = GeneratePlanes(a, b, near, blocks, box, ell, r, scratch);
     out.ellipsoid = ell;
     if (round + 1 == rounds) break;
-    const MvieResult mvie = MaxVolumeInscribedEllipsoid(out.polytope, options.mvie);
+    // SPOT's and SUPER's code grow FIRI's ellipsoid from the current one (MvieSolver).
+    const MvieResult mvie = options.mvie.solver == MvieSolver::kFiri
+                                ? FiriInscribedEllipsoid(out.polytope, ell, options.mvie)
+                                : MaxVolumeInscribedEllipsoid(out.polytope, options.mvie);
     if (mvie.status == MvieStatus::kEmptyPolytope) {
       out.status = CorridorStatus::kEmptyPolytope;
       out.message = "polytope has no interior";

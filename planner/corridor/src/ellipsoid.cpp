@@ -273,14 +273,19 @@ ChebyshevResult ChebyshevCenter(const HPolytope& poly_in, const MvieOptions& opt
   return out;
 }
 
+bool mvie_detail::InteriorPoint(const HPolytope& unit_faces, const MvieOptions& options, ChebyshevResult* cheb) {
+  MvieOptions cheb_options = options;
+  cheb_options.gap_tolerance = 1e-3;  // only an interior point is needed
+  *cheb = ChebyshevCenter(unit_faces, cheb_options);
+  return cheb->status != MvieStatus::kEmptyPolytope && cheb->status != MvieStatus::kUnbounded &&
+         cheb->status != MvieStatus::kNumericalFailure;
+}
+
 MvieResult MaxVolumeInscribedEllipsoid(const HPolytope& poly_in, const MvieOptions& options) {
   MvieResult out;
   const HPolytope poly = poly_in.normalized();
-  MvieOptions cheb_options = options;
-  cheb_options.gap_tolerance = 1e-3;  // only an interior point is needed
-  const ChebyshevResult cheb = ChebyshevCenter(poly, cheb_options);
-  if (cheb.status == MvieStatus::kEmptyPolytope || cheb.status == MvieStatus::kUnbounded ||
-      cheb.status == MvieStatus::kNumericalFailure) {
+  ChebyshevResult cheb;
+  if (!mvie_detail::InteriorPoint(poly, options, &cheb)) {
     out.status = cheb.status;
     return out;
   }

@@ -6,6 +6,8 @@
 #include <numeric>
 #include <cstring>
 
+#include <Eigen/Eigenvalues>
+
 #include "spot/corridor/ciri.hpp"
 #include "spot/corridor/ellipsoid.hpp"
 #include "test_util.hpp"
@@ -33,12 +35,15 @@ bool RandomFreeSegment(Rng& rng, const std::vector<Vec3>& pts, double clear, Vec
 }
 
 TEST(Ciri, PolytopeContainsSeedAndEveryPointIsARobotRadiusOutside) {
+  for (const bool codes : {false, true}) {
+  SCOPED_TRACE(codes ? "SPOT's and SUPER's seed and FIRI's MVIE (WithCodesCiri)" : "the default");
   Rng rng(2024);
   const Aabb world{Vec3(-4, -4, -2), Vec3(4, 4, 2)};
   int built = 0;
   for (int trial = 0; trial < 500; ++trial) {
     const std::vector<Vec3> pts = test::RandomSphereCloud(rng, world, 8, 40);
     CorridorOptions opt;
+    if (codes) opt = WithCodesCiri(opt);
     opt.robot_radius_m = rng.uniform(0.1, 0.5);
     opt.iterations = 1 + static_cast<int>(rng.uniform_int(4));
     Vec3 a, b;
@@ -51,6 +56,52 @@ TEST(Ciri, PolytopeContainsSeedAndEveryPointIsARobotRadiusOutside) {
     for (const Vec3& p : pts) ASSERT_GE(r.polytope.max_violation(p), opt.robot_radius_m - 1e-9) << "trial " << trial;
   }
   EXPECT_GT(built, 450);
+  }
+}
+
+// SPOT's and SUPER's seed ellipsoid: centred on the seed, its axis along the seed of half the
+// seed's length, no cross axis above the code's start f^2 / (f + r), and no obstacle point inside
+// (each loop stops once none is); a seed up to 0.1 m long gets the unit ball.
+TEST(Ciri, SupersSeedEllipsoidHalvesTheSeedAndHoldsNoPoint) {
+  Rng rng(77);
+  const Aabb world{Vec3(-4, -4, -2), Vec3(4, 4, 2)};
+  int with_points_near = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const std::vector<Vec3> pts = test::RandomSphereCloud(rng, world, 10, 40);
+    const Vec3 a{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)};
+    const double length = trial % 10 == 0 ? rng.uniform(0.0, 0.1) : rng.uniform(0.11, 3.0);
+    const Vec3 b = a + length * test::RandomUnit(rng);
+    const double r = rng.uniform(0.1, 0.5);
+    const Ellipsoid e = SupersSeedEllipsoid(a, b, pts, r);
+    EXPECT_LT((e.center - 0.5 * (a + b)).norm(), 1e-12);
+    if (!(length > 0.1)) {
+      EXPECT_EQ(e.L, Mat3::Identity());
+      continue;
+    }
+    const double f = 0.5 * length, cross = f * f / (f + r);
+    const Mat3 shape = e.L * e.L.transpose();
+    const Vec3 u = (b - a) / length;
+    // The seed's direction is an axis of length f: shape u = f^2 u.
+    EXPECT_LT((shape * u - f * f * u).norm(), 1e-9 * f * f) << "trial " << trial;
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(shape);
+    int at_f = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double axis = std::sqrt(eig.eigenvalues()(k));
+      if (std::abs(axis - f) < 1e-9 * f) {
+        ++at_f;
+        continue;
+      }
+      EXPECT_LE(axis, cross * (1 + 1e-12)) << "trial " << trial;
+    }
+    EXPECT_GE(at_f, 1);
+    bool shrunk = false;
+    for (const Vec3& p : pts) {
+      EXPECT_GT(e.metric_distance(p), 1.0 - 1e-9) << "trial " << trial;
+      shrunk |= (p - e.center).norm() < f;
+    }
+    with_points_near += shrunk;
+  }
+  EXPECT_GT(with_points_near, 30);  // the shrinking loops ran
 }
 
 // The planes of 40 random scenes (200 to 3 200 points, a cleared tube around the seed), hashed bit

@@ -64,6 +64,11 @@ SpotPlanner::SpotPlanner(const SpotOptions& options)
   options_.backup.max_accel_mps2 = options_.max_accel_mps2;
   options_.backup.trajectory.optimizer.max_speed_mps = options_.max_speed_mps;
   options_.backup.trajectory.optimizer.max_accel_mps2 = options_.max_accel_mps2;
+  if (options_.codes_ciri) {
+    options_.trajectory.corridor.ciri = WithCodesCiri(options_.trajectory.corridor.ciri);
+    options_.backup.trajectory.corridor.ciri = WithCodesCiri(options_.backup.trajectory.corridor.ciri);
+    options_.backup.polytope = WithCodesCiri(options_.backup.polytope);
+  }
 }
 
 void SpotPlanner::set_context(const PlannerContext& context) {

@@ -98,6 +98,10 @@ struct SuperOptions {
   bool safe_corridor_in_sight = false;
   // CIRI rounds.
   int ciri_iterations = 2;
+  // CIRI as SUPER's code runs it (WithCodesCiri: its seed ellipsoid and FIRI's MVIE run); false
+  // (default): our seed and the exact John ellipsoid between rounds (docs/deviations.md "CIRI":
+  // measured, not yet the default).
+  bool codes_ciri = false;
   // Lidar mount height above the body centre [m] (sensor origin of the scans).
   double sensor_mount_height_m = 0.4;
   // Sensor range [m] (rays are cut here).

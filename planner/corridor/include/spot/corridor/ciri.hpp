@@ -48,9 +48,25 @@ struct CorridorOptions {
   bool clip_to_bounds = false;
   // Planning volume used when clip_to_bounds is set [m].
   Aabb bounds;
-  // MVIE solver options (a relative volume gap of 1e-6 is plenty to steer the planes).
+  // The first round's ellipsoid: false (default) ours (|ab| / 2 + r along the seed, the others
+  // shrunk until no point is inside); true SPOT's and SUPER's code's (SupersSeedEllipsoid).
+  bool supers_seed = false;
+  // MVIE solver options (a relative volume gap of 1e-6 is plenty to steer the planes; FIRI's run of
+  // SPOT's and SUPER's code with mvie.solver = MvieSolver::kFiri).
   MvieOptions mvie = MvieOptions{1e-6, 8.0, 50, 40};
 };
+
+// CIRI as SPOT's and SUPER's code run it: their seed ellipsoid and FIRI's MVIE with their settings.
+// Measured against the default and not yet made it (docs/deviations.md "CIRI"): the option
+// `codes_ciri` of spot, spot-nobackup, super-1 and super-5.
+CorridorOptions WithCodesCiri(CorridorOptions options);
+
+// The seed ellipsoid of SPOT's and SUPER's code (CIRI::findEllipsoid): for a seed longer than
+// 0.1 m, semi-axes f = |ab| / 2 along it and f^2 / (f + robot_r) across, centred on it; the nearest
+// point inside sets the first cross axis after a roll about the seed that brings the point into its
+// plane, then the nearest point still inside sets the second (each loop at most 100 times; raw
+// points, not inflated); a shorter seed gets the unit ball at its midpoint.
+Ellipsoid SupersSeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, double robot_r);
 
 // Result of one decomposition.
 struct PolytopeResult {

@@ -2,9 +2,10 @@
 //
 // Used by the CIRI convex decomposition (SUPER, Ren et al. 2025; FIRI, Wang et al. 2024; SPOT paper
 // Sec. III-C): each iteration grows the largest ellipsoid inside the current polytope and rebuilds the
-// polytope in that ellipsoid's metric. Both solvers are log-barrier interior-point methods with damped
-// Newton steps on tiny dense systems (9 unknowns for the MVIE, 4 for the Chebyshev centre); their
-// budgets are iteration counts, so results are deterministic.
+// polytope in that ellipsoid's metric. The exact solvers are log-barrier interior-point methods with
+// damped Newton steps on tiny dense systems (9 unknowns for the MVIE, 4 for the Chebyshev centre);
+// FiriInscribedEllipsoid is the L-BFGS run of SPOT's and SUPER's code (firi_mvie.cpp). Every budget
+// is an iteration count, so results are deterministic.
 #pragma once
 
 #include <string>
@@ -43,7 +44,18 @@ enum class MvieStatus {
 // Name of a status.
 const char* to_string(MvieStatus s);
 
-// Options of the barrier solvers.
+// The MVIE solver CIRI runs between its rounds (ciri.cpp).
+enum class MvieSolver {
+  // The exact John ellipsoid by the barrier method (MaxVolumeInscribedEllipsoid, gap_tolerance):
+  // the default.
+  kBarrier,
+  // SPOT's and SUPER's code (FIRI, GCOPTER: `MVIE::maxVolInsEllipsoid`): L-BFGS on a smoothed
+  // penalty of the faces, from the current ellipsoid, stopped by a loose relative decrease
+  // (FiriInscribedEllipsoid). Measured, not yet the default (docs/deviations.md "CIRI").
+  kFiri,
+};
+
+// Options of the solvers.
 struct MvieOptions {
   // Stop when the barrier duality gap (faces / t) is below this [dimensionless; relative for MVIE].
   double gap_tolerance = 1e-9;
@@ -53,6 +65,18 @@ struct MvieOptions {
   int max_newton_steps = 50;
   // Outer (barrier) iterations, at most.
   int max_outer_iterations = 40;
+  // Which MVIE CIRI runs.
+  MvieSolver solver = MvieSolver::kBarrier;
+  // FIRI's settings as SPOT's and SUPER's code set them (docs/algorithms.md "MVIE"): L-BFGS memory,
+  // the relative-decrease test over `firi_past` iterations at `firi_delta`, the smoothed-L1 width
+  // and the weight of the face penalty.
+  int firi_memory = 18;
+  int firi_past = 3;
+  double firi_delta = 1e-2;
+  double firi_smoothing = 1e-2;
+  double firi_penalty_weight = 1e3;
+  // L-BFGS iterations, at most (a count budget; FIRI's code has none): kIterationLimit beyond.
+  int firi_max_iterations = 1000;
 };
 
 // Result of ChebyshevCenter.
@@ -74,7 +98,7 @@ struct MvieResult {
   MvieStatus status = MvieStatus::kNumericalFailure;
   // The ellipsoid (valid unless status is kEmptyPolytope / kUnbounded / kNumericalFailure).
   Ellipsoid ellipsoid;
-  // Outer barrier iterations used.
+  // Outer barrier iterations used (FiriInscribedEllipsoid: L-BFGS iterations).
   int iterations = 0;
 };
 
@@ -83,5 +107,30 @@ struct MvieResult {
 // (John ellipsoid; the problem is convex). Solved by a log-barrier method with damped Newton steps,
 // started from the Chebyshev ball (computed here). Affine-equivariant up to the tolerance.
 MvieResult MaxVolumeInscribedEllipsoid(const HPolytope& poly, const MvieOptions& options = {});
+
+// FIRI's MVIE (Wang et al., "Fast Iterative Region Inflation", T-RO 2024; GCOPTER's and SUPER's
+// `maxVolInsEllipsoid`, which SPOT's code runs): the polytope is shifted to an interior point (its
+// Chebyshev centre here, SDLP's deepest point there) and scaled so that face i reads
+// A_i y <= 1; the ellipsoid {p + L u}, L lower triangular with diagonal d_k^2 + DBL_EPSILON, is
+// found by minimising -log det L + w sum smoothedL1(|L^T A_i| + A_i p - 1) with L-BFGS from
+// `start`, until the cost fell by less than firi_delta (relative) over firi_past iterations. The
+// result is near the John ellipsoid, not it: a face may be crossed by up to about the smoothing
+// width. kNumericalFailure when the line search fails (FIRI's code then fails the polytope),
+// kEmptyPolytope / kUnbounded as the Chebyshev centre reports them.
+MvieResult FiriInscribedEllipsoid(const HPolytope& poly, const Ellipsoid& start, const MvieOptions& options = {});
+
+namespace mvie_detail {
+// Both MVIE solvers' interior point: the Chebyshev centre of the unit-row polytope to a gap of
+// 1e-3 (only an interior point is needed). False, with its status, when there is none.
+bool InteriorPoint(const HPolytope& unit_faces, const MvieOptions& options, ChebyshevResult* cheb);
+}  // namespace mvie_detail
+
+namespace firi_detail {
+// FIRI's cost at x = (p, d, e) for faces a_i y <= 1 (rows of a): -sum log L_kk + weight sum
+// smoothedL1_mu(|L^T a_i| + a_i p - 1), L_kk = d_k^2 + DBL_EPSILON, (L10, L21, L20) = e; its
+// gradient into grad (9 values). For tests.
+double Cost(const Eigen::Matrix<double, Eigen::Dynamic, 3>& a, double mu, double weight, const Eigen::VectorXd& x,
+            Eigen::VectorXd* grad);
+}  // namespace firi_detail
 
 }  // namespace spot
