@@ -14,7 +14,7 @@ MethodDescriptor Describe(MethodLabels labels, bool enable_backup) {
       .add("initial_samples", &SpotOptions::initial_samples, "ST-RRT* samples in Initial mode", 1, 1e7)
       .add("refine_samples", &SpotOptions::refine_samples, "ST-RRT* samples per Incremental cycle", 0, 1e7)
       .add("codes_ciri", &SpotOptions::codes_ciri,
-           "every CIRI polytope as SPOT's code builds it: SUPER's seed ellipsoid and FIRI's L-BFGS ellipsoid between rounds (false: ours, the exact John ellipsoid)")
+           "every CIRI polytope as SPOT's code builds it: SUPER's seed ellipsoid and FIRI's L-BFGS ellipsoid between rounds (false: our seed and the exact John ellipsoid, the builds before 2026-12-23)")
       .add("commit_fraction", &SpotOptions::commit_fraction, "commit target at this fraction of T", 0.0, 1.0)
       .add("backup_reached_m", &SpotOptions::backup_reached_m, "Backup -> Hover within this distance of the backup goal and below 0.2 m/s (or when the backup trajectory ends)", 0.0, 100.0)
       .add("initial_failures_before_backup", &SpotOptions::initial_failures_before_backup,

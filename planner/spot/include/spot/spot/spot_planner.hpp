@@ -92,9 +92,10 @@ struct SpotOptions {
   // Path -> corridor (6 m, 0.2 s, 2 s windows, robot radius 0.5 m) -> MINCO (s = 3, 1e4 / 1e5).
   PathTrajectoryOptions trajectory;
   // Every CIRI polytope (corridors, C_static, the backup's corridor) as SPOT's code builds it
-  // (WithCodesCiri: SUPER's seed ellipsoid and FIRI's MVIE run); false (default): our seed and the
-  // exact John ellipsoid between rounds (docs/deviations.md "CIRI": measured, not yet the default).
-  bool codes_ciri = false;
+  // (WithCodesCiri: SUPER's seed ellipsoid and FIRI's MVIE run; the default since 2026-12-23);
+  // false: our seed and the exact John ellipsoid between rounds, as the builds before (docs/spot.md
+  // "Spatio-temporal corridor").
+  bool codes_ciri = true;
   // Commit target at this fraction of the new trajectory's duration [-].
   double commit_fraction = 0.5;
   // Safety monitor (0.1 s samples over 0.5 T, 0.5 m, 3 s; hover 3.5 m / 1.0 m).
