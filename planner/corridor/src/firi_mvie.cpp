@@ -38,10 +38,8 @@ struct FiriCost {
   const Eigen::Matrix<double, Eigen::Dynamic, 3>* a;
   double mu;
   double weight;
-  int evaluations = 0;
 
   double operator()(const Eigen::VectorXd& x, Eigen::VectorXd& grad) {
-    ++evaluations;
     const Eigen::Matrix<double, Eigen::Dynamic, 3>& A = *a;
     const double px = x(0), py = x(1), pz = x(2);
     const double l00 = x(3) * x(3) + DBL_EPSILON, l11 = x(4) * x(4) + DBL_EPSILON, l22 = x(5) * x(5) + DBL_EPSILON;
@@ -138,7 +136,6 @@ MvieResult FiriInscribedEllipsoid(const HPolytope& poly_in, const Ellipsoid& sta
     iterations = solver.minimize(cost, x, fx);
   } catch (const std::exception&) {
     out.status = MvieStatus::kNumericalFailure;  // the line search failed: FIRI's code fails too
-    out.iterations = iterations;
     return out;
   }
   if (!x.allFinite() || !std::isfinite(fx)) return out;  // kNumericalFailure
