@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include "spot/corridor/ciri.hpp"
 #include "spot/corridor/ellipsoid.hpp"
@@ -102,6 +103,59 @@ TEST(Ciri, SupersSeedEllipsoidHalvesTheSeedAndHoldsNoPoint) {
     with_points_near += shrunk;
   }
   EXPECT_GT(with_points_near, 30);  // the shrinking loops ran
+}
+
+// SPOT's and SUPER's seed ellipsoid over 200 random scenes, hashed bit for bit (the hash recorded
+// with the first version, which tested every point's metric distance): each scene has random points
+// and, on the starting ellipsoid's boundary at the extremes of its bounding box along each axis and
+// at random directions, points scaled by 1 - 1e-12, 1 and 1 + 1e-12, whose computed distance falls
+// on either side of 1. A pre-filter that drops a point the full test would find inside changes the
+// shrinking and so the hash.
+TEST(Ciri, SupersSeedEllipsoidOfRandomScenesMatchesTheRecordedHash) {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of the doubles
+  auto mix = [&](double v) {
+    unsigned char bytes[8];
+    std::memcpy(bytes, &v, 8);
+    for (unsigned char c : bytes) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  };
+  Rng rng(4242);
+  const Aabb world{Vec3(-4, -4, -2), Vec3(4, 4, 2)};
+  for (int scene = 0; scene < 200; ++scene) {
+    std::vector<Vec3> pts = test::RandomSphereCloud(rng, world, 6, 30);
+    const Vec3 a{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)};
+    const Vec3 b = a + rng.uniform(0.12, 3.0) * test::RandomUnit(rng);
+    const double r = rng.uniform(0.1, 0.5);
+    // The starting ellipsoid as SupersSeedEllipsoid sets it up.
+    const double f = 0.5 * (a - b).norm();
+    const Vec3 axes(f, f * (f / (f + r)), f * (f / (f + r)));
+    const Mat3 rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), b - a).toRotationMatrix();
+    const Mat3 shape = rot * axes.cwiseAbs2().asDiagonal() * rot.transpose();
+    const Vec3 c = 0.5 * (a + b);
+    std::vector<Vec3> dirs;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 ext = shape.col(k) / std::sqrt(shape(k, k));  // the boundary point extreme in axis k
+      dirs.push_back(ext);
+      dirs.push_back(-ext);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 u = test::RandomUnit(rng);
+      dirs.push_back(shape * u / std::sqrt(u.dot(shape * u)));
+    }
+    const int pick = static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(dirs.size())));
+    for (double s : {1.0 - 1e-12, 1.0, 1.0 + 1e-12}) pts.push_back(c + s * dirs[static_cast<std::size_t>(pick)]);
+    if (scene % 2 == 0) {
+      for (const Vec3& d : dirs) pts.push_back(c + (1.0 + 1e-12) * d);
+    }
+    const Ellipsoid e = SupersSeedEllipsoid(a, b, pts, r);
+    for (int i = 0; i < 3; ++i) mix(e.center(i));
+    for (int i = 0; i < 9; ++i) mix(e.L(i));
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  EXPECT_STREQ(text, "d8251c7d6d64e4c7");
 }
 
 // The planes of 40 random scenes (200 to 3 200 points, a cleared tube around the seed), hashed bit
