@@ -178,6 +178,24 @@ void StHashGrid::build_scan_blocks() {
     }
     scan_blocks_.push_back(blk);
   }
+  scan_groups_.clear();
+  for (std::size_t g0 = 0; g0 < scan_blocks_.size(); g0 += kScanGroup) {
+    ScanBlock grp = scan_blocks_[g0];
+    grp.begin = static_cast<std::uint32_t>(g0);
+    grp.end = static_cast<std::uint32_t>(std::min(g0 + kScanGroup, scan_blocks_.size()));
+    for (std::uint32_t k = grp.begin + 1; k < grp.end; ++k) {
+      const ScanBlock& blk = scan_blocks_[k];
+      grp.finite = grp.finite && blk.finite;
+      grp.magnitude = std::max(grp.magnitude, blk.magnitude);
+      for (int a = 0; a < 3; ++a) {
+        grp.p_lo[a] = std::min(grp.p_lo[a], blk.p_lo[a]);
+        grp.p_hi[a] = std::max(grp.p_hi[a], blk.p_hi[a]);
+        grp.v_lo[a] = std::min(grp.v_lo[a], blk.v_lo[a]);
+        grp.v_hi[a] = std::max(grp.v_hi[a], blk.v_hi[a]);
+      }
+    }
+    scan_groups_.push_back(grp);
+  }
 }
 
 const StHashGrid::Bin& StHashGrid::bin(int k) const {
@@ -229,16 +247,25 @@ StGridHit StHashGrid::scan_all(const Vec3& q, int k, double radius) const {
   // The same expressions as the grid's scan in query(), so the same distances. A skipped block
   // holds no point with a computed distance below the best so far, so the first point (in index
   // order) with the smallest distance is the one a scan of every point keeps.
-  for (const ScanBlock& blk : scan_blocks_) {
-    if (blk.finite && !(BlockDistance2(qv, dt, blk.p_lo, blk.p_hi, blk.v_lo, blk.v_hi, blk.magnitude) < best2)) {
+  // A group is skipped only when each of its blocks would be: its box contains theirs and its
+  // margin is no smaller, and the rounded bound is monotone in both, so its bound is at most
+  // theirs (and best2 is the same, nothing in between being scanned).
+  for (const ScanBlock& grp : scan_groups_) {
+    if (grp.finite && !(BlockDistance2(qv, dt, grp.p_lo, grp.p_hi, grp.v_lo, grp.v_hi, grp.magnitude) < best2)) {
       continue;
     }
-    const double* m = motion_.data() + 6 * static_cast<std::size_t>(blk.begin);
-    for (std::size_t i = blk.begin; i < blk.end; ++i, m += 6) {
-      const double d2 = PointDistance2(m, dt, qv);
-      if (d2 < best2) {
-        best2 = d2;
-        best_i = i;
+    for (std::uint32_t j = grp.begin; j < grp.end; ++j) {
+      const ScanBlock& blk = scan_blocks_[j];
+      if (blk.finite && !(BlockDistance2(qv, dt, blk.p_lo, blk.p_hi, blk.v_lo, blk.v_hi, blk.magnitude) < best2)) {
+        continue;
+      }
+      const double* m = motion_.data() + 6 * static_cast<std::size_t>(blk.begin);
+      for (std::size_t i = blk.begin; i < blk.end; ++i, m += 6) {
+        const double d2 = PointDistance2(m, dt, qv);
+        if (d2 < best2) {
+          best2 = d2;
+          best_i = i;
+        }
       }
     }
   }

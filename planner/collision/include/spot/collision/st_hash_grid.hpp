@@ -219,6 +219,15 @@ class StHashGrid {
   };
   static constexpr std::size_t kScanBlock = 16;
   std::vector<ScanBlock> scan_blocks_;
+  // Runs of kScanGroup consecutive blocks with the union of their boxes (begin, end: block
+  // indices): a group whose bound is not below the best distance so far is skipped whole, which
+  // is exactly skipping each of its blocks (the union's bound is no larger than any of theirs).
+  // Measured (callgrind, BM_Replay/spot, the 59 plan calls): 1 228 -> 1 148 M instructions with
+  // groups of 8 (4: 1 154 M, 16: 1 163 M); the Initial call 51.89 -> 51.14 M. Caching each bin's
+  // swept boxes at its first scan (tried) cost more than it saved (1 194 M): a scan's time goes to
+  // the points of the blocks it cannot skip.
+  static constexpr std::size_t kScanGroup = 8;
+  std::vector<ScanBlock> scan_groups_;
   void build_scan_blocks();
 };
 
