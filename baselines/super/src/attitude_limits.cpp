@@ -9,6 +9,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace spot::super {
 
 namespace {
@@ -28,6 +32,54 @@ AttitudeDemand DemandAt(const Vec3& accel_mps2, const Vec3& jerk_mps3) {
                              (z.y() * dz.x() - z.x() * dz.y()) / den);
   return out;
 }
+
+#if defined(__SSE2__)
+namespace {
+// Lane k holds the value of instant k.
+struct Pair {
+  __m128d v;
+};
+inline Pair Lanes(double a, double b) { return {_mm_set_pd(b, a)}; }
+inline Pair operator+(Pair a, Pair b) { return {_mm_add_pd(a.v, b.v)}; }
+inline Pair operator-(Pair a, Pair b) { return {_mm_sub_pd(a.v, b.v)}; }
+inline Pair operator*(Pair a, Pair b) { return {_mm_mul_pd(a.v, b.v)}; }
+inline Pair operator/(Pair a, Pair b) { return {_mm_div_pd(a.v, b.v)}; }
+}  // namespace
+
+void DemandAtPair(const Vec3 accel_mps2[2], const Vec3 jerk_mps3[2], AttitudeDemand out[2]) {
+  // DemandAt's operations as its compiled code runs them (GCC 12 -O3: the operand order of the
+  // commutative ones and -dz_y + q as q - dz_y). Non-NaN results have its bits; a NaN's sign and
+  // payload may differ (the compiler picks the first operand of a commutative operation, here as
+  // there), which reaches no result (see AddSampledPenalties).
+  const Vec3 &a0 = accel_mps2[0], &a1 = accel_mps2[1], &j0 = jerk_mps3[0], &j1 = jerk_mps3[1];
+  const Pair fx = Lanes(a0.x(), a1.x()) + Lanes(0.0, 0.0), fy = Lanes(a0.y(), a1.y()) + Lanes(0.0, 0.0),
+             fz = Lanes(kGravity_mps2, kGravity_mps2) + Lanes(a0.z(), a1.z());
+  const Pair thrust = {_mm_sqrt_pd((fz * fz + (fx * fx + fy * fy)).v)};
+  const Pair zx = fx / thrust, zy = fy / thrust, zz = fz / thrust;
+  const Pair jx = Lanes(j0.x(), j1.x()), jy = Lanes(j0.y(), j1.y()), jz = Lanes(j0.z(), j1.z());
+  const Pair zj = (jx * zx + jy * zy) + jz * zz;
+  const Pair dzx = (jx - zj * zx) / thrust, dzy = (jy - zj * zy) / thrust, dzz = (jz - zj * zz) / thrust;
+  // std::max(1 + z_z, 1e-9) is (1 + z_z < 1e-9 ? 1e-9 : 1 + z_z): maxpd(1e-9, x) returns x unless
+  // 1e-9 > x, NaN included.
+  const Pair den = {_mm_max_pd(_mm_set1_pd(1e-9), (zz + Lanes(1.0, 1.0)).v)};
+  const Pair wx = dzz * zy / den - dzy, wy = dzx - dzz * zx / den, wz = (dzx * zy - dzy * zx) / den;
+  // DemandAt returns a zero rate unless thrust > 1e-9 (NaN: not).
+  const __m128d keep = _mm_cmpgt_pd(thrust.v, _mm_set1_pd(1e-9));
+  double t[2], x[2], y[2], z[2];
+  _mm_storeu_pd(t, thrust.v);
+  _mm_storeu_pd(x, _mm_and_pd(keep, wx.v));
+  _mm_storeu_pd(y, _mm_and_pd(keep, wy.v));
+  _mm_storeu_pd(z, _mm_and_pd(keep, wz.v));
+  for (int k = 0; k < 2; ++k) {
+    out[k].thrust_mps2 = t[k];
+    out[k].body_rate_radps = Vec3(x[k], y[k], z[k]);
+  }
+}
+#else
+void DemandAtPair(const Vec3 accel_mps2[2], const Vec3 jerk_mps3[2], AttitudeDemand out[2]) {
+  for (int k = 0; k < 2; ++k) out[k] = DemandAt(accel_mps2[k], jerk_mps3[k]);
+}
+#endif
 
 void DemandBackward(const Vec3& accel_mps2, const Vec3& jerk_mps3, const Vec3& grad_body_rate, double grad_thrust,
                     Vec3* grad_accel, Vec3* grad_jerk) {

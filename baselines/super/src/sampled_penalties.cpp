@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace spot::super {
 namespace {
@@ -17,6 +18,41 @@ bool IsSet(const Vec3& v) {
   std::uint64_t u[3];
   std::memcpy(u, v.data(), sizeof u);
   return ((u[0] | u[1] | u[2]) & ~(std::uint64_t{1} << 63)) != 0;
+}
+// A quadrature node of a piece: the powers of its local time s, the bases of the derivatives 0 to
+// 3 and the position, velocity, acceleration and jerk there.
+struct NodeKinematics {
+  NodeKinematics() {}  // no zero fill: every field is written before it is read
+  double pw[8];
+  Eigen::Matrix<double, 8, 1> b0, b1, b2, b3;
+  Vec3 pos, vel, acc, jer;
+};
+
+void NodeAt(const Eigen::Matrix<double, 8, 3>& ci, double s, NodeKinematics* nk) {
+  double* pw = nk->pw;
+  pw[0] = 1.0;
+  for (int p = 1; p < 8; ++p) pw[p] = pw[p - 1] * s;
+  for (int p = 0; p < 8; ++p) {
+    nk->b0(p) = pw[p];
+    nk->b1(p) = p >= 1 ? p * pw[p - 1] : 0.0;
+    nk->b2(p) = p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0;
+    nk->b3(p) = p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0;
+  }
+  nk->pos = ci.transpose() * nk->b0;
+  nk->vel = ci.transpose() * nk->b1;
+  nk->acc = ci.transpose() * nk->b2;
+  nk->jer = ci.transpose() * nk->b3;
+}
+
+// DemandAt at every node, two at a time (the last one alone when the count is odd).
+void Demands(const std::vector<NodeKinematics>& kin, std::vector<AttitudeDemand>* out) {
+  const std::size_t m = kin.size();
+  std::size_t k = 0;
+  for (; k + 2 <= m; k += 2) {
+    const Vec3 acc[2] = {kin[k].acc, kin[k + 1].acc}, jer[2] = {kin[k].jer, kin[k + 1].jer};
+    DemandAtPair(acc, jer, &(*out)[k]);
+  }
+  if (k < m) (*out)[k] = DemandAt(kin[k].acc, kin[k].jer);
 }
 }  // namespace
 
@@ -51,6 +87,15 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
   PenaltyPeaks local;
   PenaltyPeaks& pk = peaks ? *peaks : local;
   double cost = 0.0;
+  // Per piece: the nodes' kinematics first, then (with attitude limits) their demands two nodes at
+  // a time, then the penalties node by node in the order they always ran. The demands' division
+  // chains (9 divisions and a square root per node, 7.9 % of the replay's time in DemandAt) were
+  // one after another; as pairs of lanes they overlap. The same operations on the same values
+  // (a NaN demand may differ in sign or payload, see DemandAtPair: it fails every comparison below,
+  // the peaks' max and the penalties' > 0 tests, or makes the cost NaN, which the objective turns
+  // into +inf with a zero gradient).
+  std::vector<NodeKinematics> kin(static_cast<std::size_t>(res + 1));
+  std::vector<AttitudeDemand> demands(o.attitude ? static_cast<std::size_t>(res + 1) : 0);
   for (int i = 0; i < n; ++i) {
     const Eigen::Matrix<double, 8, 3> ci = c.block<8, 3>(8 * i, 0);
     // The snap's coefficients' bound (rows 4 to 7), infinite when any coefficient is not finite:
@@ -60,20 +105,13 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
                                              : std::numeric_limits<double>::infinity();
     const UnitFaces& piece_faces = *faces[static_cast<std::size_t>(i)];
     const double step = times(i) / res;
+    for (int j = 0; j <= res; ++j) NodeAt(ci, j * step, &kin[static_cast<std::size_t>(j)]);
+    if (o.attitude) Demands(kin, &demands);
     for (int j = 0; j <= res; ++j) {
-      const double s = j * step;
-      Eigen::Matrix<double, 8, 1> b0, b1, b2, b3;
-      double pw[8];
-      pw[0] = 1.0;
-      for (int p = 1; p < 8; ++p) pw[p] = pw[p - 1] * s;
-      for (int p = 0; p < 8; ++p) {
-        b0(p) = pw[p];
-        b1(p) = p >= 1 ? p * pw[p - 1] : 0.0;
-        b2(p) = p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0;
-        b3(p) = p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0;
-      }
-      const Vec3 pos = ci.transpose() * b0, vel = ci.transpose() * b1, acc = ci.transpose() * b2,
-                 jer = ci.transpose() * b3;
+      const NodeKinematics& nk = kin[static_cast<std::size_t>(j)];
+      const double* pw = nk.pw;
+      const Eigen::Matrix<double, 8, 1>&b0 = nk.b0, &b1 = nk.b1, &b2 = nk.b2, &b3 = nk.b3;
+      const Vec3 &pos = nk.pos, &vel = nk.vel, &acc = nk.acc, &jer = nk.jer;
       // The snap enters only the duration gradient's g_jer . snap term (computed there, below).
       auto snap = [&]() -> Vec3 {
         Eigen::Matrix<double, 8, 1> b4;
@@ -131,7 +169,7 @@ void AddSampledPenalties(const Eigen::MatrixX3d& c, const Eigen::VectorXd& times
       Vec3 g_jer = Vec3::Zero();
       if (o.attitude) {
         const AttitudeLimits& lim = *o.attitude;
-        const AttitudeDemand d = DemandAt(acc, jer);
+        const AttitudeDemand& d = demands[static_cast<std::size_t>(j)];
         const double w2max = lim.max_body_rate_radps * lim.max_body_rate_radps;
         const double m = o.thrust_mass_kg;
         const double mean = m * (0.5 * (lim.max_thrust_mps2 + lim.min_thrust_mps2));

@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
+#include <vector>
 
 namespace spot::super {
 namespace {
@@ -86,6 +89,69 @@ TEST(SuperAttitude, TheTestAcceptsUpToSupersToleranceAndRefusesBeyond) {
     const AttitudePeaks peaks = SampleAttitude(PiecewisePolynomial({0.0, 0.5}, {c}), limits, 12);
     EXPECT_NEAR(peaks.max_body_rate_radps, 0.0, 1e-12);
     EXPECT_EQ(WithinAttitudeLimits(peaks, limits), f >= f_low) << f;
+  }
+}
+
+}  // namespace
+}  // namespace spot::super
+
+namespace spot::super {
+namespace {
+
+// The same bits, or both NaN: a NaN's sign and payload depend on which operand of a commutative
+// operation the compiler puts first, which no source order fixes (GCC may swap the operands of
+// mulpd as of mulsd). They cannot reach a result: a NaN demand is either dropped by the peaks'
+// max and the penalties' comparisons or makes the cost NaN, which the L-BFGS objective replaces
+// by +inf (CountedObjective).
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
+
+void ExpectSameDemand(const AttitudeDemand& want, const AttitudeDemand& got, const Vec3& a, const Vec3& j) {
+  const bool same = SameBits(want.thrust_mps2, got.thrust_mps2) &&
+                    SameBits(want.body_rate_radps.x(), got.body_rate_radps.x()) &&
+                    SameBits(want.body_rate_radps.y(), got.body_rate_radps.y()) &&
+                    SameBits(want.body_rate_radps.z(), got.body_rate_radps.z());
+  EXPECT_TRUE(same) << "a = " << a.transpose() << ", j = " << j.transpose() << ": rate "
+                    << want.body_rate_radps.transpose() << " vs " << got.body_rate_radps.transpose();
+}
+
+// DemandAtPair against DemandAt bit for bit, in both lanes, over random inputs and near-degenerate
+// ones: thrust near 0 and at the 1e-9 cut, thrust pointing down (1 + z_z at the 1e-9 clamp), signed
+// zeros, tiny, huge, infinite and NaN entries. Every non-NaN entry has the same bits.
+TEST(AttitudeLimits, DemandAtPairIsDemandAtBitForBit) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uniform_int_distribution<int> pick(0, 15);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  auto entry = [&](double scale) {
+    switch (pick(rng)) {
+      case 0: return 0.0;
+      case 1: return -0.0;
+      case 2: return 1e-300 * u(rng);
+      case 3: return 1e300 * u(rng);
+      case 4: return u(rng) < 0 ? -inf : inf;
+      case 5: return nan;
+      default: return scale * u(rng);
+    }
+  };
+  std::vector<Vec3> accels, jerks;
+  for (int k = 0; k < 20000; ++k) {
+    const double scale = std::pow(10.0, 4.0 * u(rng));
+    accels.emplace_back(entry(scale), entry(scale), entry(scale));
+    jerks.emplace_back(entry(scale), entry(scale), entry(scale));
+  }
+  // Near-degenerate thrust vectors: a + g e_z at or near 0, pointing straight or almost down.
+  for (double dz : {0.0, -0.0, 1e-9, -1e-9, 1e-10, 1.1e-9, 9e-10, -2.0 * kG, -1e3})
+    for (double dxy : {0.0, -0.0, 1e-12, 1e-9, 1e-6, 1.0}) {
+      accels.emplace_back(dxy, -dxy, -kG + dz);
+      jerks.emplace_back(u(rng), u(rng), u(rng));
+      accels.emplace_back(dxy, dxy, -kG - 1.0 + dz);
+      jerks.emplace_back(0.0, -0.0, u(rng));
+    }
+  for (std::size_t k = 0; k + 1 < accels.size(); ++k) {
+    const Vec3 a[2] = {accels[k], accels[k + 1]}, j[2] = {jerks[k], jerks[k + 1]};
+    AttitudeDemand got[2];
+    DemandAtPair(a, j, got);
+    for (int l = 0; l < 2; ++l) ExpectSameDemand(DemandAt(a[l], j[l]), got[l], a[l], j[l]);
   }
 }
 
