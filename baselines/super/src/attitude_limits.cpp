@@ -40,23 +40,25 @@ struct Pair {
   __m128d v;
 };
 inline Pair Lanes(double a, double b) { return {_mm_set_pd(b, a)}; }
+// Two entries from memory, one 8-byte load each: a 16-byte load of a Vec3 written by 8-byte stores
+// waits for them to retire (no store forwarding), which was a tenth of DemandAtPair's time.
+inline Pair Load(const double* a, const double* b) { return {_mm_loadh_pd(_mm_load_sd(a), b)}; }
 inline Pair operator+(Pair a, Pair b) { return {_mm_add_pd(a.v, b.v)}; }
 inline Pair operator-(Pair a, Pair b) { return {_mm_sub_pd(a.v, b.v)}; }
 inline Pair operator*(Pair a, Pair b) { return {_mm_mul_pd(a.v, b.v)}; }
 inline Pair operator/(Pair a, Pair b) { return {_mm_div_pd(a.v, b.v)}; }
 }  // namespace
 
-void DemandAtPair(const Vec3 accel_mps2[2], const Vec3 jerk_mps3[2], AttitudeDemand out[2]) {
+void DemandAtPair(const Vec3& a0, const Vec3& j0, const Vec3& a1, const Vec3& j1, AttitudeDemand out[2]) {
   // DemandAt's operations as its compiled code runs them (GCC 12 -O3: the operand order of the
   // commutative ones and -dz_y + q as q - dz_y). Non-NaN results have its bits; a NaN's sign and
   // payload may differ (the compiler picks the first operand of a commutative operation, here as
   // there), which reaches no result (see AddSampledPenalties).
-  const Vec3 &a0 = accel_mps2[0], &a1 = accel_mps2[1], &j0 = jerk_mps3[0], &j1 = jerk_mps3[1];
-  const Pair fx = Lanes(a0.x(), a1.x()) + Lanes(0.0, 0.0), fy = Lanes(a0.y(), a1.y()) + Lanes(0.0, 0.0),
-             fz = Lanes(kGravity_mps2, kGravity_mps2) + Lanes(a0.z(), a1.z());
+  const Pair fx = Load(&a0.x(), &a1.x()) + Lanes(0.0, 0.0), fy = Load(&a0.y(), &a1.y()) + Lanes(0.0, 0.0),
+             fz = Lanes(kGravity_mps2, kGravity_mps2) + Load(&a0.z(), &a1.z());
   const Pair thrust = {_mm_sqrt_pd((fz * fz + (fx * fx + fy * fy)).v)};
   const Pair zx = fx / thrust, zy = fy / thrust, zz = fz / thrust;
-  const Pair jx = Lanes(j0.x(), j1.x()), jy = Lanes(j0.y(), j1.y()), jz = Lanes(j0.z(), j1.z());
+  const Pair jx = Load(&j0.x(), &j1.x()), jy = Load(&j0.y(), &j1.y()), jz = Load(&j0.z(), &j1.z());
   const Pair zj = (jx * zx + jy * zy) + jz * zz;
   const Pair dzx = (jx - zj * zx) / thrust, dzy = (jy - zj * zy) / thrust, dzz = (jz - zj * zz) / thrust;
   // std::max(1 + z_z, 1e-9) is (1 + z_z < 1e-9 ? 1e-9 : 1 + z_z): maxpd(1e-9, x) returns x unless
@@ -76,8 +78,9 @@ void DemandAtPair(const Vec3 accel_mps2[2], const Vec3 jerk_mps3[2], AttitudeDem
   }
 }
 #else
-void DemandAtPair(const Vec3 accel_mps2[2], const Vec3 jerk_mps3[2], AttitudeDemand out[2]) {
-  for (int k = 0; k < 2; ++k) out[k] = DemandAt(accel_mps2[k], jerk_mps3[k]);
+void DemandAtPair(const Vec3& a0, const Vec3& j0, const Vec3& a1, const Vec3& j1, AttitudeDemand out[2]) {
+  out[0] = DemandAt(a0, j0);
+  out[1] = DemandAt(a1, j1);
 }
 #endif
 

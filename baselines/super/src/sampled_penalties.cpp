@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace spot::super {
 namespace {
 // True when some entry of v is not exactly zero (NaN included): an entry is +-0 exactly when its
@@ -28,30 +32,46 @@ struct NodeKinematics {
   Vec3 pos, vel, acc, jer;
 };
 
+// Entries p and p + 1 of a basis, stored as one 16-byte pair: Eigen's products read the bases in
+// pairs, and a pair written as two 8-byte halves cannot be forwarded to that load (it waits for
+// both stores to retire). Those loads were the hottest instructions of AddSampledPenalties.
+void StorePair(Eigen::Matrix<double, 8, 1>* b, int p, double lo, double hi) {
+#if defined(__SSE2__)
+  _mm_storeu_pd(b->data() + p, _mm_set_pd(hi, lo));
+#else
+  (*b)(p) = lo;
+  (*b)(p + 1) = hi;
+#endif
+}
+
 void NodeAt(const Eigen::Matrix<double, 8, 3>& ci, double s, NodeKinematics* nk) {
-  double* pw = nk->pw;
+  double pw[8];
   pw[0] = 1.0;
   for (int p = 1; p < 8; ++p) pw[p] = pw[p - 1] * s;
-  for (int p = 0; p < 8; ++p) {
-    nk->b0(p) = pw[p];
-    nk->b1(p) = p >= 1 ? p * pw[p - 1] : 0.0;
-    nk->b2(p) = p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0;
-    nk->b3(p) = p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0;
+  // Entry p of the bases: pw[p], p pw[p - 1], p (p - 1) pw[p - 2], p (p - 1) (p - 2) pw[p - 3]
+  // (the integer factor times the power), 0 below the derivative's order.
+  auto b1 = [&](int p) { return p >= 1 ? p * pw[p - 1] : 0.0; };
+  auto b2 = [&](int p) { return p >= 2 ? p * (p - 1) * pw[p - 2] : 0.0; };
+  auto b3 = [&](int p) { return p >= 3 ? p * (p - 1) * (p - 2) * pw[p - 3] : 0.0; };
+  for (int p = 0; p < 8; p += 2) {
+    nk->pw[p] = pw[p];
+    nk->pw[p + 1] = pw[p + 1];
+    StorePair(&nk->b0, p, pw[p], pw[p + 1]);
+    StorePair(&nk->b1, p, b1(p), b1(p + 1));
+    StorePair(&nk->b2, p, b2(p), b2(p + 1));
+    StorePair(&nk->b3, p, b3(p), b3(p + 1));
   }
-  nk->pos = ci.transpose() * nk->b0;
-  nk->vel = ci.transpose() * nk->b1;
-  nk->acc = ci.transpose() * nk->b2;
-  nk->jer = ci.transpose() * nk->b3;
+  nk->pos.noalias() = ci.transpose() * nk->b0;
+  nk->vel.noalias() = ci.transpose() * nk->b1;
+  nk->acc.noalias() = ci.transpose() * nk->b2;
+  nk->jer.noalias() = ci.transpose() * nk->b3;
 }
 
 // DemandAt at every node, two at a time (the last one alone when the count is odd).
 void Demands(const std::vector<NodeKinematics>& kin, std::vector<AttitudeDemand>* out) {
   const std::size_t m = kin.size();
   std::size_t k = 0;
-  for (; k + 2 <= m; k += 2) {
-    const Vec3 acc[2] = {kin[k].acc, kin[k + 1].acc}, jer[2] = {kin[k].jer, kin[k + 1].jer};
-    DemandAtPair(acc, jer, &(*out)[k]);
-  }
+  for (; k + 2 <= m; k += 2) DemandAtPair(kin[k].acc, kin[k].jer, kin[k + 1].acc, kin[k + 1].jer, &(*out)[k]);
   if (k < m) (*out)[k] = DemandAt(kin[k].acc, kin[k].jer);
 }
 }  // namespace

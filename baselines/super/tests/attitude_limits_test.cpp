@@ -150,7 +150,7 @@ TEST(AttitudeLimits, DemandAtPairIsDemandAtBitForBit) {
   for (std::size_t k = 0; k + 1 < accels.size(); ++k) {
     const Vec3 a[2] = {accels[k], accels[k + 1]}, j[2] = {jerks[k], jerks[k + 1]};
     AttitudeDemand got[2];
-    DemandAtPair(a, j, got);
+    DemandAtPair(a[0], j[0], a[1], j[1], got);
     for (int l = 0; l < 2; ++l) ExpectSameDemand(DemandAt(a[l], j[l]), got[l], a[l], j[l]);
   }
 }

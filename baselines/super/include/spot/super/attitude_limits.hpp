@@ -20,10 +20,11 @@ struct AttitudeDemand {
   double thrust_mps2 = 0.0;             // |a + g e_z|
 };
 AttitudeDemand DemandAt(const Vec3& accel_mps2, const Vec3& jerk_mps3);
-// DemandAt at two instants at once: out[k] = DemandAt(accel[k], jerk[k]) bit for bit (each SSE2
-// lane runs DemandAt's operations in its order; IEEE division and square root are correctly
-// rounded per lane). Two independent division chains overlap instead of running one after another.
-void DemandAtPair(const Vec3 accel_mps2[2], const Vec3 jerk_mps3[2], AttitudeDemand out[2]);
+// DemandAt at two instants at once: out[0] = DemandAt(a0, j0), out[1] = DemandAt(a1, j1), bit for
+// bit but for the sign and payload of a NaN (each SSE2 lane runs DemandAt's operations in its
+// order; IEEE division and square root are correctly rounded per lane). Two independent division
+// chains overlap instead of running one after another.
+void DemandAtPair(const Vec3& a0, const Vec3& j0, const Vec3& a1, const Vec3& j1, AttitudeDemand out[2]);
 // The chain rule through DemandAt (SUPER's `flatMap.backward`, drag and yaw left out as above):
 // given dK/dw and dK/dthrust of some cost K at (a, j), dK/da and dK/dj are *added* to the outputs.
 void DemandBackward(const Vec3& accel_mps2, const Vec3& jerk_mps3, const Vec3& grad_body_rate, double grad_thrust,
