@@ -15,7 +15,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
+#include <type_traits>
+
+#if defined(__unix__)
+#include <sys/mman.h>
+#endif
 
 namespace spot::super {
 namespace {
@@ -121,7 +128,47 @@ void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visi
   }
 }
 
+// Arrays of at least this many bytes are mapped pages (zeroed on first touch, returned on free);
+// smaller ones come from calloc.
+constexpr std::size_t kMappedBytes = std::size_t{1} << 20;
+
 }  // namespace
+
+template <typename T>
+ZeroedArray<T>::ZeroedArray(std::size_t n) : n_(n) {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T>);
+  const std::size_t bytes = std::max<std::size_t>(1, n * sizeof(T));
+  void* p = nullptr;
+#if defined(__unix__)
+  if (bytes >= kMappedBytes) {
+    p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+  }
+#endif
+  if (!p) {
+    p = std::calloc(bytes, 1);
+    if (!p) throw std::bad_alloc();
+  }
+  data_ = static_cast<T*>(p);
+}
+
+template <typename T>
+ZeroedArray<T>::~ZeroedArray() {
+  if (!data_) return;
+  const std::size_t bytes = std::max<std::size_t>(1, n_ * sizeof(T));
+#if defined(__unix__)
+  if (bytes >= kMappedBytes) {
+    munmap(data_, bytes);
+    return;
+  }
+#endif
+  std::free(data_);
+}
+
+template class ZeroedArray<float>;
+template class ZeroedArray<std::uint8_t>;
+template class ZeroedArray<std::uint16_t>;
+template class ZeroedArray<OccupancyMap::ScanCell>;  // explicit instantiations skip access checks
 
 const char* to_string(CellState s) {
   switch (s) {
@@ -146,11 +193,11 @@ OccupancyMap::OccupancyMap(const Aabb& extent, const OccupancyMapOptions& option
     dims_[k] = std::max(1, static_cast<int>(std::lround((hi - lo) / res)));
   }
   const std::size_t n = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
-  log_odds_.assign(n, 0.0f);
-  seen_.assign(n, 0);
-  inflated_.assign(n, 0);
-  scan_.assign(n, ScanCell{0, 0, 0});
-  boundary_verdict_.assign(n, 0);
+  log_odds_ = ZeroedArray<float>(n);
+  seen_ = ZeroedArray<std::uint8_t>(n);
+  inflated_ = ZeroedArray<std::uint16_t>(n);
+  scan_ = ZeroedArray<ScanCell>(n);
+  boundary_verdict_ = ZeroedArray<std::uint8_t>(n);
   l_hit_ = Logit(options_.p_hit);
   l_miss_ = Logit(options_.p_miss);
   l_min_ = Logit(options_.p_min);

@@ -20,7 +20,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstddef>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "spot/core/types.hpp"
@@ -29,6 +31,38 @@ namespace spot::super {
 
 // Integer cell coordinates.
 using Index3 = std::array<int, 3>;
+
+// n values of a trivial type, all bits zero at first (the value of 0, 0.0f and of a zero record),
+// from pages the system zeroes when first touched: a super-5 map is 2.3 M cells of 16 bytes, and
+// filling its arrays with std::vector::assign wrote every page (3 % of BM_Replay/super_5's time,
+// page faults included) though the vehicle's sensor never reaches many of them. Not copyable.
+template <typename T>
+class ZeroedArray {
+ public:
+  ZeroedArray() = default;
+  explicit ZeroedArray(std::size_t n);
+  ~ZeroedArray();
+  ZeroedArray(const ZeroedArray&) = delete;
+  ZeroedArray& operator=(const ZeroedArray&) = delete;
+  ZeroedArray(ZeroedArray&& o) noexcept : data_(o.data_), n_(o.n_) {
+    o.data_ = nullptr;
+    o.n_ = 0;
+  }
+  ZeroedArray& operator=(ZeroedArray&& o) noexcept {
+    std::swap(data_, o.data_);
+    std::swap(n_, o.n_);
+    return *this;
+  }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+  T* data() { return data_; }
+  const T* data() const { return data_; }
+  std::size_t size() const { return n_; }
+
+ private:
+  T* data_ = nullptr;
+  std::size_t n_ = 0;
+};
 
 // What the map knows about a cell.
 enum class CellState : std::uint8_t { kUnknown, kFree, kOccupied };
@@ -150,9 +184,9 @@ class OccupancyMap {
   Vec3 origin_ = Vec3::Zero();
   Index3 dims_ = {0, 0, 0};
   double l_hit_ = 0.0, l_miss_ = 0.0, l_min_ = 0.0, l_max_ = 0.0, l_occ_ = 0.0;
-  std::vector<float> log_odds_;
-  std::vector<std::uint8_t> seen_;
-  std::vector<std::uint16_t> inflated_;
+  ZeroedArray<float> log_odds_;
+  ZeroedArray<std::uint8_t> seen_;
+  ZeroedArray<std::uint16_t> inflated_;
   // Per cell: a stamp (scan_id << 1 | hit) so a cell gets one update per scan, and the returns ending in / rays crossing each cell in the current scan (valid where mark is
   // current). One 8-byte record per cell: a ray's visit reads and writes one cache line, not three
   // (the grid is megabytes, and most of a cast's time was waiting for these loads).
@@ -161,7 +195,7 @@ class OccupancyMap {
     std::uint16_t hits;
     std::uint16_t misses;
   };
-  std::vector<ScanCell> scan_;
+  ZeroedArray<ScanCell> scan_;
   // Cells touched by the current scan.
   std::vector<std::int64_t> touched_;
   std::uint32_t scan_id_ = 0;
@@ -175,7 +209,7 @@ class OccupancyMap {
   // (BM_Replay/super_5) the boundary scan asked about the same cells again and again: the line of
   // sight test (`seen`) of the joint backup grows a box from the vehicle to each sample of the
   // trajectory, about 37 boxes per cycle.
-  mutable std::vector<std::uint8_t> boundary_verdict_;
+  mutable ZeroedArray<std::uint8_t> boundary_verdict_;
   mutable std::vector<std::int64_t> boundary_verdict_cells_;
 };
 
