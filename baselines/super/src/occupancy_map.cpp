@@ -241,12 +241,19 @@ void OccupancyMap::inflate(const Index3& c, int delta) {
   }
 }
 
-void OccupancyMap::update(std::int64_t i, const Index3& c, double delta) {
+Index3 OccupancyMap::cell_of(std::int64_t i) const {
+  const auto z = i / (static_cast<std::int64_t>(dims_[0]) * dims_[1]);
+  const auto rem = i - z * dims_[0] * dims_[1];
+  return {static_cast<int>(rem % dims_[0]), static_cast<int>(rem / dims_[0]), static_cast<int>(z)};
+}
+
+void OccupancyMap::update(std::int64_t i, double delta) {
   const bool was_occ = seen_[i] && log_odds_[i] >= l_occ_;
   seen_[i] = 1;
   log_odds_[i] = static_cast<float>(std::clamp(log_odds_[i] + delta, l_min_, l_max_));
   const bool is_occ = log_odds_[i] >= l_occ_;
-  if (is_occ != was_occ) inflate(c, is_occ ? 1 : -1);
+  // The cell's coordinates (integer divisions) only for the few updates that change occupancy.
+  if (is_occ != was_occ) inflate(cell_of(i), is_occ ? 1 : -1);
 }
 
 void OccupancyMap::touch(std::int64_t i, bool hit) {
@@ -419,9 +426,7 @@ void OccupancyMap::integrate_scan(const Vec3& origin, const std::vector<Vec3>& h
     if (hit_n > 0) delta = l_hit_ * (options_.weight_by_ray_count ? hit_n : 1);
     else delta = l_miss_ * (options_.weight_by_ray_count ? miss_n : 1);
     if (hit_n > 0) scan_[i].mark = hit_stamp;
-    const auto z = i / (static_cast<std::int64_t>(dims_[0]) * dims_[1]);
-    const auto rem = i - z * dims_[0] * dims_[1];
-    update(i, {static_cast<int>(rem % dims_[0]), static_cast<int>(rem / dims_[0]), static_cast<int>(z)}, delta);
+    update(i, delta);
   }
   touched_.clear();
 }
@@ -440,7 +445,7 @@ void OccupancyMap::clear_sphere(const Vec3& center, double radius_m) {
         const auto i = flat(c);
         if (scan_[i].mark == hit_mark || scan_[i].mark == miss_mark) continue;
         scan_[i].mark = miss_mark;
-        update(i, c, l_miss_);
+        update(i, l_miss_);
       }
 }
 

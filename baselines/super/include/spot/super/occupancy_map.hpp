@@ -169,8 +169,10 @@ class OccupancyMap {
   void cast(const Vec3& a, const Vec3& b, bool mark_hit);
   // Count a hit or a pass-through of an in-map cell in the current scan.
   void touch(std::int64_t i, bool hit);
-  // Apply one update to a cell (tracks occupied transitions).
-  void update(std::int64_t i, const Index3& c, double delta);
+  // Coordinates of the in-map cell with flat index i.
+  Index3 cell_of(std::int64_t i) const;
+  // Apply one update to in-map cell i (tracks occupied transitions).
+  void update(std::int64_t i, double delta);
   // True when an in-map cell is seen and not occupied.
   bool known_free(std::int64_t i) const;
   // True when an in-map cell has known-free cells within a beam gap both below and above it.
