@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <type_traits>
@@ -126,6 +127,20 @@ void Dda(const Vec3& a, const Vec3& b, const Vec3& grid_origin, double res, Visi
     }
     if (!visit(cx, cy, cz)) return;
   }
+}
+
+// True when the eight bytes at p all equal v.
+bool EightBytesAre(const std::uint8_t* p, std::uint8_t v) {
+  std::uint64_t w;
+  std::memcpy(&w, p, sizeof w);
+  return w == 0x0101010101010101ull * v;
+}
+
+// True when the eight counters at p are all 0.
+bool NoneInflated(const std::uint16_t* p) {
+  std::uint64_t w[2];
+  std::memcpy(w, p, sizeof w);
+  return (w[0] | w[1]) == 0;
 }
 
 // Arrays of at least this many bytes are mapped pages (zeroed on first touch, returned on free);
@@ -459,6 +474,12 @@ std::vector<Vec3> OccupancyMap::occupied_centers(const Aabb& box) const {
       const std::int64_t row = flat({0, y, z});
       for (int x = x0; x <= x1; ++x) {
         const auto i = row + x;
+        // Eight cells without an occupied cell within the inflation radius (an occupied cell
+        // counts itself) hold no occupied cell: skipped at once (occupied_centers 77 -> 32 M Ir in BM_Replay/super_5).
+        if (x + 8 <= x1 + 1 && NoneInflated(inflated_.data() + i)) {
+          x += 7;
+          continue;
+        }
         if (seen_[i] && log_odds_[i] >= l_occ_) out.push_back(center_of({x, y, z}));
       }
     }
@@ -500,6 +521,12 @@ std::vector<Vec3> OccupancyMap::occupied_and_unknown_boundary_centers(const Aabb
       const std::int64_t row = flat({0, y, z});
       for (int x = x0; x <= x1; ++x) {
         const std::int64_t i = row + x;
+        // Eight cells already judged "not reported" (the common case: the boxes of a cycle overlap)
+        // are skipped at once.
+        if (x + 8 <= x1 + 1 && EightBytesAre(boundary_verdict_.data() + i, 1)) {
+          x += 7;
+          continue;
+        }
         std::uint8_t& verdict = boundary_verdict_[i];
         if (verdict == 0) {
           verdict = occupied_or_unknown_boundary(x, y, z, i) ? 2 : 1;

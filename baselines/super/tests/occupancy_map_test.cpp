@@ -360,5 +360,43 @@ TEST(OccupancyMap, BoundaryCentersOfOverlappingBoxesEqualTheOracleAcrossScans) {
   EXPECT_GT(reported, 1000);
 }
 
+// occupied_centers against a cell-by-cell oracle (state() in the box's z, y, x order) while a
+// ball moves through the map (cells turn occupied and back, so the inflation counters that let the
+// scan skip runs of eight cells go up and down), over boxes of every width, some past the map.
+TEST(OccupancyMap, OccupiedCentersEqualTheOracleAcrossScans) {
+  const Aabb extent{Vec3(-3, -3, 0), Vec3(3, 3, 2)};
+  OccupancyMap map(extent);
+  Rng rng(78);
+  int reported = 0;
+  for (int scan = 0; scan < 12; ++scan) {
+    const Vec3 origin(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.6, 1.4));
+    const Vec3 obstacle(-2.0 + 0.35 * scan, rng.uniform(-1.5, 1.5), 1.0);
+    std::vector<Vec3> hits, free_rays;
+    for (int k = 0; k < 400; ++k) {
+      const Vec3 u = (Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.4, 0.4))).normalized();
+      const Vec3 w = origin - obstacle;
+      const double b = u.dot(w), disc = b * b - (w.squaredNorm() - 0.25);
+      const double t = disc >= 0 ? -b - std::sqrt(disc) : -1.0;
+      if (t > 0 && t < 2.5) hits.push_back(origin + t * u);
+      else free_rays.push_back(origin + 2.5 * u);
+    }
+    map.integrate_scan(origin, hits, free_rays);
+    for (int q = 0; q < 16; ++q) {
+      const Vec3 c(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), rng.uniform(-0.5, 2.5));
+      const Vec3 half(q < 8 ? rng.uniform(0.0, 0.5) : rng.uniform(0.5, 3.0), rng.uniform(0.0, 2.0), rng.uniform(0.0, 1.0));
+      const Aabb box{c - half, c + half};
+      std::vector<Vec3> expected;
+      const Index3 lo = map.index_of(box.lo), hi = map.index_of(box.hi);
+      for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y)
+          for (int x = lo[0]; x <= hi[0]; ++x)
+            if (map.state({x, y, z}) == CellState::kOccupied) expected.push_back(map.center_of({x, y, z}));
+      ASSERT_EQ(map.occupied_centers(box), expected) << "scan " << scan << " box " << q;
+      reported += static_cast<int>(expected.size());
+    }
+  }
+  EXPECT_GT(reported, 50);
+}
+
 }  // namespace
 }  // namespace spot::super
