@@ -158,6 +158,9 @@ ZeroedArray<T>::ZeroedArray(std::size_t n) : n_(n) {
   if (bytes >= kMappedBytes) {
     p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (p == MAP_FAILED) throw std::bad_alloc();
+#if defined(MADV_HUGEPAGE)
+    madvise(p, bytes, MADV_HUGEPAGE);  // a hint: without huge pages the array is the same
+#endif
   }
 #endif
   if (!p) {

@@ -35,7 +35,10 @@ using Index3 = std::array<int, 3>;
 // n values of a trivial type, all bits zero at first (the value of 0, 0.0f and of a zero record),
 // from pages the system zeroes when first touched: a super-5 map is 2.3 M cells of 16 bytes, and
 // filling its arrays with std::vector::assign wrote every page (3 % of BM_Replay/super_5's time,
-// page faults included) though the vehicle's sensor never reaches many of them. Not copyable.
+// page faults included) though the vehicle's sensor never reaches many of them. Large arrays ask
+// for transparent huge pages: a ray's cells are spread over megabytes (one 4 KB page fault per
+// touched page and TLB misses in cast; BM_Replay/super_5 with --benchmark_min_time=2 went from
+// 449 and 458 to 423 and 430 ms CPU with 2 MB pages). Not copyable.
 template <typename T>
 class ZeroedArray {
  public:
