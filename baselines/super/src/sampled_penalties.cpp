@@ -34,7 +34,9 @@ struct NodeKinematics {
 
 // Entries p and p + 1 of a basis, stored as one 16-byte pair: Eigen's products read the bases in
 // pairs, and a pair written as two 8-byte halves cannot be forwarded to that load (it waits for
-// both stores to retire). Those loads were the hottest instructions of AddSampledPenalties.
+// both stores to retire). Those loads were the hottest instructions of AddSampledPenalties
+// (with DemandAtPair's 8-byte loads: AddSampledPenalties and DemandAt 25 % -> 16 % of the
+// replay's perf samples, 1 474 -> 1 366 M Ir in BM_Replay/super_5).
 void StorePair(Eigen::Matrix<double, 8, 1>* b, int p, double lo, double hi) {
 #if defined(__SSE2__)
   _mm_storeu_pd(b->data() + p, _mm_set_pd(hi, lo));
