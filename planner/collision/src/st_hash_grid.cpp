@@ -658,36 +658,6 @@ inline QuantScreen MakeQuantScreen(const double* qv, double c, double inv_cell, 
   return s;
 }
 
-// Squared quantised gaps from the query to the faces of its cell, for the neighbours at offset -1
-// and +1 on each axis. A point of the neighbour at offset -1 is compared with q + kQuantum and its
-// own coordinate is at most kQuantum, so its quantised difference is at least q (kQuantum - q for
-// +1, whose points are at least 0 against q - kQuantum): a face's gap is a lower bound of the
-// quantised squared distance of every point of the 9 neighbours on that side, exactly (integers,
-// no rounding). The sums over a neighbour's
-// offsets (edges, corners) are not tested: its box test, which reads the box the scan needs
-// anyway, is never weaker, and the extra branch per neighbour cost more than it saved
-// (BM_HashGridQuery/30 about 160 -> 150 ns).
-struct CellGaps {
-  std::int32_t below[3], above[3];  // squared gaps to the lower and the upper face per axis
-  explicit CellGaps(const QuantScreen& s) {
-    for (int a = 0; a < 3; ++a) {
-      below[a] = s.q[a] * s.q[a];
-      above[a] = (kQuantum - s.q[a]) * (kQuantum - s.q[a]);
-    }
-  }
-  // The neighbour bits that a face gap above t excludes (all of the plane o_a = -1 or +1).
-  unsigned excluded(std::int32_t t) const {
-    constexpr unsigned kX = 0x1FFu, kY = 0x7u | 0x7u << 9 | 0x7u << 18, kZ = 0x1249249u;
-    constexpr unsigned kPlane[3][2] = {{kX, kX << 18}, {kY, kY << 6}, {kZ, kZ << 2}};
-    unsigned mask = 0;
-    for (int a = 0; a < 3; ++a) {
-      mask |= below[a] > t ? kPlane[a][0] : 0u;
-      mask |= above[a] > t ? kPlane[a][1] : 0u;
-    }
-    return mask;
-  }
-};
-
 // A cell as a scan sees it: its record, point count and position in the candidate list (dense
 // bins: its neighbour bit, which orders the neighbours as the table does; sparse bins: the order
 // of the column scan).
@@ -848,6 +818,71 @@ struct alignas(16) BoxQuery {
   }
 };
 
+// Squared quantised gaps from the query to the faces of its cell, for the neighbours at offset -1
+// and +1 on each axis. A point of the neighbour at offset -1 is compared with q + kQuantum and its
+// own coordinate is at most kQuantum, so its quantised difference is at least q (kQuantum - q for
+// +1, whose points are at least 0 against q - kQuantum): a face's gap is a lower bound of the
+// quantised squared distance of every point of the 9 neighbours on that side, exactly (integers,
+// no rounding). The sums over a neighbour's
+// offsets (edges, corners) are not tested: its box test, which reads the box the scan needs
+// anyway, is never weaker, and the extra branch per neighbour cost more than it saved
+// (BM_HashGridQuery/30 about 160 -> 150 ns).
+// With SSE2 the six gaps are two multiply-adds of the box query's lanes and one compare each, and
+// their 6-bit mask indexes a table of the excluded planes (the scalar loop of 12 compares and
+// selects was about 55 instructions per query, this about 15).
+constexpr unsigned kPlaneX = 0x1FFu, kPlaneY = 0x7u | 0x7u << 9 | 0x7u << 18, kPlaneZ = 0x1249249u;
+// Bit j of the index: j = 0, 1, 2 the upper face of axis j is beyond t, j = 3, 4, 5 the lower one.
+constexpr std::array<unsigned, 64> MakeExcludedPlanes() {
+  std::array<unsigned, 64> table{};
+  constexpr unsigned kBelow[3] = {kPlaneX, kPlaneY, kPlaneZ};
+  constexpr unsigned kAbove[3] = {kPlaneX << 18, kPlaneY << 6, kPlaneZ << 2};
+  for (unsigned idx = 0; idx < 64; ++idx) {
+    for (int a = 0; a < 3; ++a) {
+      table[idx] |= (idx >> a & 1u) != 0 ? kAbove[a] : 0u;
+      table[idx] |= (idx >> (3 + a) & 1u) != 0 ? kBelow[a] : 0u;
+    }
+  }
+  return table;
+}
+constexpr std::array<unsigned, 64> kExcludedPlanes = MakeExcludedPlanes();
+struct CellGaps {
+#ifdef __SSE2__
+  __m128i above_below0, below12;  // (kQuantum - q_a)^2 for a = 0, 1, 2, q_0^2; q_1^2, q_2^2, 0, 0
+  explicit CellGaps(const BoxQuery& own) {
+    // own lanes: -q, q, 0, 0; plus (kQuantum, kQuantum, kQuantum, 0 ..): kQuantum - q, q, 0, 0
+    // (each in [0, kQuantum], so the 16-bit lanes and the 32-bit squares are exact).
+    const __m128i x = _mm_add_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(own.v)),
+                                    _mm_setr_epi16(kQuantum, kQuantum, kQuantum, 0, 0, 0, 0, 0));
+    const __m128i lo = _mm_unpacklo_epi16(x, _mm_setzero_si128()), hi = _mm_unpackhi_epi16(x, _mm_setzero_si128());
+    above_below0 = _mm_madd_epi16(lo, lo);
+    below12 = _mm_madd_epi16(hi, hi);
+  }
+  // The neighbour bits that a face gap above t excludes (all of the plane o_a = -1 or +1).
+  unsigned excluded(std::int32_t t) const {
+    const __m128i tt = _mm_set1_epi32(t);
+    const int idx = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(above_below0, tt))) |
+                    _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(below12, tt))) << 4;
+    return kExcludedPlanes[static_cast<std::size_t>(idx)];
+  }
+#else
+  std::int32_t below[3], above[3];  // squared gaps to the lower and the upper face per axis
+  explicit CellGaps(const BoxQuery& own) {
+    for (int a = 0; a < 3; ++a) {
+      below[a] = own.v[3 + a] * own.v[3 + a];
+      above[a] = (kQuantum - own.v[3 + a]) * (kQuantum - own.v[3 + a]);
+    }
+  }
+  unsigned excluded(std::int32_t t) const {
+    unsigned idx = 0;
+    for (int a = 0; a < 3; ++a) {
+      idx |= above[a] > t ? 1u << a : 0u;
+      idx |= below[a] > t ? 1u << (3 + a) : 0u;
+    }
+    return kExcludedPlanes[idx];
+  }
+#endif
+};
+
 // Quantised squared distance from the query (bq) to a cell box: never above any of its points'
 // (their quantised coordinates lie in the box), so a box beyond the screen threshold holds no
 // candidate. Exact: lo - qn and qn - hi lie in [-2^14, 2^14], one of them at most 0 per axis.
@@ -935,14 +970,29 @@ inline float BlockDistance2(const detail::StGridUnit* blocks, std::uint32_t num_
 #endif
 }
 
-// Lanes (bit j for value j) of four quantised distances that are at most t.
-inline unsigned AtMost4(const std::int32_t* v, std::int32_t t) {
+// Lanes (bit j for value j) of the quantised distances v[0, 8 num_blocks) that are at most t
+// (num_blocks <= 8). With SSE2 the compares of 16 values are packed (saturating, so -1 and 0 stay)
+// into bytes for one movemask: 12 instead of 24 instructions per 8 values.
+inline std::uint64_t AtMost(const std::int32_t* v, std::uint32_t num_blocks, std::int32_t t) {
 #ifdef __SSE2__
-  const __m128i x = _mm_load_si128(reinterpret_cast<const __m128i*>(v));
-  return static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(x, _mm_set1_epi32(t))))) ^ 0xFu;
+  const __m128i tt = _mm_set1_epi32(t);
+  const auto gt8 = [&](std::uint32_t b) {
+    const __m128i* x = reinterpret_cast<const __m128i*>(v + 8 * b);
+    return _mm_packs_epi32(_mm_cmpgt_epi32(_mm_load_si128(x), tt), _mm_cmpgt_epi32(_mm_load_si128(x + 1), tt));
+  };
+  std::uint64_t above = 0;
+  std::uint32_t b = 0;
+  for (; b + 2 <= num_blocks; b += 2) {
+    above |= std::uint64_t{static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(gt8(b), gt8(b + 1))))} << 8 * b;
+  }
+  if (b < num_blocks) {
+    const __m128i g = gt8(b);
+    above |= std::uint64_t{static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(g, g))) & 0xFFu} << 8 * b;
+  }
+  return ~above;
 #else
-  unsigned pass = 0;
-  for (int j = 0; j < 4; ++j) pass |= v[j] <= t ? 1u << j : 0u;
+  std::uint64_t pass = 0;
+  for (std::uint32_t j = 0; j < 8 * num_blocks; ++j) pass |= v[j] <= t ? std::uint64_t{1} << j : 0u;
   return pass;
 #endif
 }
@@ -960,8 +1010,7 @@ inline void ScanCell(const CellRef& cell, const std::int32_t* qn, Nearest* neare
     const float m = BlockDistance2(cell.record + 3 * (s0 / 8), (num + 7) / 8, qn, d2);
     if (m > static_cast<float>(nearest->t)) continue;  // then every lane is above t (monotone rounding)
     const std::int32_t t = nearest->t = std::min(nearest->t, nearest->screen.after(m));
-    std::uint64_t pass = 0;
-    for (std::uint32_t v = 0; v < (num + 3) / 4; ++v) pass |= std::uint64_t{AtMost4(d2 + 4 * v, t)} << 4 * v;
+    std::uint64_t pass = AtMost(d2, (num + 7) / 8, t);
     if (num < 64) pass &= (std::uint64_t{1} << num) - 1;
     for (; pass != 0; pass &= pass - 1) nearest->propose(cell, s0 + LowestBit(pass), d2[LowestBit(pass)]);
   }
@@ -988,12 +1037,22 @@ void DenseVisits(const BinT& b, const std::int32_t* cell, CellVisit* visits, int
   const std::int32_t* q = nearest->screen.q;
   constexpr unsigned kOwnBit = 13;  // offset (0, 0, 0)
   const BoxQuery own_bq = BoxQuery::Own(q);
-  if (occupied & 1u << kOwnBit) {
+  // The own cell's box is read by its index, not behind the occupancy word (its count says
+  // whether it is empty), and its record is prefetched at once: the box and the occupancy word
+  // load in parallel and the record's miss starts one load earlier. The occupied branch on the
+  // occupancy word came after two dependent loads (standalone replica of BM_HashGridQuery/30,
+  // thread CPU time: 157 -> 151 ns; callgrind +9 Ir per query).
+  if (static_cast<std::uint64_t>(gx - 1) < static_cast<std::uint64_t>(b.n[0]) &&
+      static_cast<std::uint64_t>(gy - 1) < static_cast<std::uint64_t>(b.n[1]) &&
+      static_cast<std::uint64_t>(gz - 1) < static_cast<std::uint64_t>(b.n[2])) {
     const auto& box = boxes[own];
-    if (CellBoxDistance2(box, own_bq) <= nearest->t) ScanCell(CellRef{records + box.record, box.count, kOwnBit}, q, nearest);
-    occupied &= ~(1u << kOwnBit);
+    __builtin_prefetch(records + box.record);
+    if (box.count != 0 && CellBoxDistance2(box, own_bq) <= nearest->t) {
+      ScanCell(CellRef{records + box.record, box.count, kOwnBit}, q, nearest);
+    }
   }
-  const CellGaps gaps(nearest->screen);
+  occupied &= ~(1u << kOwnBit);
+  const CellGaps gaps(own_bq);
   occupied &= ~gaps.excluded(nearest->t);
   for (; occupied != 0; occupied &= occupied - 1) {
     const unsigned bit = LowestBit(occupied);
