@@ -639,6 +639,31 @@ inline QuantScreen MakeQuantScreen(const double* qv, double c, double inv_cell, 
                                    bool on, std::int32_t* cell) {
   static_assert(kQuantum == 1 << 13, "the cell is the quantised position >> 13");
   QuantScreen s;
+#ifdef __SSE2__
+  // Below 2^31 units (524 km at c = 2 m) the loop's steps in 32-bit lanes, x and y together: the
+  // same truncation, floor step, shift and rounding, so the same cell and q (77 -> about 30
+  // instructions per query).
+  const __m128d scale = _mm_set1_pd(inv_unit);
+  const __m128d yxy = _mm_mul_pd(_mm_loadu_pd(qv), scale), yz = _mm_mul_pd(_mm_set1_pd(qv[2]), scale);
+  const __m128d sign = _mm_set1_pd(-0.0), limit = _mm_set1_pd(2147483648.0);
+  if ((_mm_movemask_pd(_mm_cmplt_pd(_mm_andnot_pd(sign, yxy), limit)) &
+       _mm_movemask_pd(_mm_cmplt_pd(_mm_andnot_pd(sign, yz), limit))) == 3) {  // NaN: the loop
+    const auto floor_quant = [](__m128d y, __m128i* cell_out, __m128i* q_out) {
+      const __m128i t = _mm_cvttpd_epi32(y);  // truncation, lanes 0 and 1
+      const __m128i above = _mm_shuffle_epi32(_mm_castpd_si128(_mm_cmpgt_pd(_mm_cvtepi32_pd(t), y)), _MM_SHUFFLE(3, 3, 2, 0));
+      const __m128i ce = _mm_srai_epi32(_mm_add_epi32(t, above), 13);  // floor, then floor division
+      *cell_out = ce;
+      *q_out = _mm_cvttpd_epi32(_mm_add_pd(_mm_sub_pd(y, _mm_mul_pd(_mm_set1_pd(kQuantum), _mm_cvtepi32_pd(ce))), _mm_set1_pd(0.5)));
+    };
+    __m128i cxy, qxy, cz, qz;
+    floor_quant(yxy, &cxy, &qxy);
+    floor_quant(yz, &cz, &qz);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(cell), cxy);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(s.q), qxy);
+    cell[2] = _mm_cvtsi128_si32(cz);
+    s.q[2] = _mm_cvtsi128_si32(qz);
+  } else
+#endif
   for (int a = 0; a < 3; ++a) {
     const double y = qv[a] * inv_unit;
     if (std::abs(y) < kQuantum * static_cast<double>(kCellLimit - 1)) {
