@@ -144,8 +144,20 @@ bool NoneInflated(const std::uint16_t* p) {
 }
 
 // Arrays of at least this many bytes are mapped pages (zeroed on first touch, returned on free);
-// smaller ones come from calloc.
+// smaller ones come from calloc. Under AddressSanitizer every array comes from calloc, which it
+// tracks (it does not check accesses to pages mapped by hand).
+#if defined(__SANITIZE_ADDRESS__)
+#define SPOT_ZEROED_ARRAY_CALLOC_ONLY 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SPOT_ZEROED_ARRAY_CALLOC_ONLY 1
+#endif
+#endif
+#if defined(SPOT_ZEROED_ARRAY_CALLOC_ONLY)
+constexpr std::size_t kMappedBytes = std::numeric_limits<std::size_t>::max();
+#else
 constexpr std::size_t kMappedBytes = std::size_t{1} << 20;
+#endif
 
 }  // namespace
 

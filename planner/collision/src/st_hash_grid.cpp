@@ -23,6 +23,42 @@
 // 1 990 instructions per query) made the 81 bins about 14 MB instead of 6, and random queries over
 // all bins got slower (945 against 683 ns CPU, loaded machine), not faster; 16-bit integers
 // screen, and the one shared (p, v) array decides.
+//
+// Query latency, second pass (Ir per query of BM_HashGridQuery/30 in callgrind, 1 259 before;
+// ns from a standalone replica of it on thread CPU time, or spot_micro's CPU medians interleaved
+// with the unchanged binary on the shared 2-core machine, where +-3 ns is noise). Where the time
+// goes: a random query over the 81 bins took 143 ns, the same queries in one bin 106 ns (the 5 MB
+// of records come from L3, the 81 occupancy and box tables from L2), and one query repeated (hot,
+// its branches learnt) 39 to 126 ns for 507 to 1 885 Ir: a query is one chain of dependent steps
+// (bin, occupancy word and box, record, minimum, threshold, face gaps, neighbour boxes, their
+// records, exact tests) longer than the out-of-order window, so fewer instructions off that chain
+// barely show. Dropping the neighbour phase (wrong results, timing only) took 145 -> 60 ns: the
+// neighbours (5.4 box tests, 1.5 visits and 0.75 scans of 76 points per query) cost more than
+// the own cell (0.47 scans of 58 points); the own cell is empty for 54 % of these queries.
+// Kept (every step gives the same bits; oracle and exact-scan tests, SPOT and SOGM trials equal):
+//   * pass masks of 16 distances per movemask (AtMost): -52 Ir; the face gaps in SSE2 with a
+//     64-entry table of excluded planes (CellGaps): -34 Ir; the own cell's box read by its index
+//     and its record prefetched before the occupancy word arrives: +9 Ir, replica 157 -> 151 ns.
+//     Together 1 259 -> 1 176 Ir, spot_micro 163 -> 148 and 167 -> 160 ns against the unchanged
+//     163 and 167 (two interleaved rounds).
+//   * the query's cell and quantised position in SSE2 lanes (MakeQuantScreen): 1 176 -> 1 165 Ir.
+// Not kept (against the kept code of their time; Ir and ns of the replica unless noted):
+//   * the screen distances with AVX2 where the CPU has it (a run-time choice, the same integers):
+//     1 165 -> 1 116 Ir, repeated queries 89.2 -> 84.2 ns (mean of 24), random queries within
+//     noise: not worth the project's only run-time CPU dispatch.
+//   * prefetching the 9 rows of neighbour boxes at the start: +52 Ir, replica 147.5 -> 148.3 ns.
+//   * branch-free neighbour box tests (every visit written, counted by bd2 <= t, then an
+//     insertion sort): +113 Ir, 8.0 -> 6.9 mispredicts per query (callgrind's model), 142 ->
+//     144 ns; with 8-byte (bd2, bit) keys sorted and expanded after: +80 Ir, -0.8 mispredicts,
+//     random 142.1 -> 140.3 ns (median of 9, noise) but repeated queries 89.2 -> 93.1 ns.
+//   * the own cell as one of the 27 (no own-first scan, no face gaps): 1 153 -> 1 337 Ir, 11.8
+//     mispredicts, 145 -> 182 ns.
+//   * QuantScreen::after with rsqrtss (a 3-cycle bound instead of sqrtsd on the threshold's chain):
+//     more candidates pass (+8 Ir), no change in time.
+//   * prefetching each proposed candidate's (p, v): +16 Ir, random 148.9 -> 150.1 ns (median of
+//     15), repeated 89.2 -> 90.5 ns.
+//   * the bin by a multiplication, the exact division checked after (off the chain's start): +11
+//     Ir, random 153 -> 149 ns (median of 11, noise), repeated 85.0 -> 86.8 ns.
 #include "spot/collision/st_hash_grid.hpp"
 
 #include <algorithm>
@@ -641,8 +677,8 @@ inline QuantScreen MakeQuantScreen(const double* qv, double c, double inv_cell, 
   QuantScreen s;
 #ifdef __SSE2__
   // Below 2^31 units (524 km at c = 2 m) the loop's steps in 32-bit lanes, x and y together: the
-  // same truncation, floor step, shift and rounding, so the same cell and q (77 -> about 30
-  // instructions per query).
+  // same truncation, floor step, shift and rounding, so the same cell and q (BM_HashGridQuery/30
+  // 1 176 -> 1 165 Ir per query).
   const __m128d scale = _mm_set1_pd(inv_unit);
   const __m128d yxy = _mm_mul_pd(_mm_loadu_pd(qv), scale), yz = _mm_mul_pd(_mm_set1_pd(qv[2]), scale);
   const __m128d sign = _mm_set1_pd(-0.0), limit = _mm_set1_pd(2147483648.0);
@@ -854,7 +890,7 @@ struct alignas(16) BoxQuery {
 // (BM_HashGridQuery/30 about 160 -> 150 ns).
 // With SSE2 the six gaps are two multiply-adds of the box query's lanes and one compare each, and
 // their 6-bit mask indexes a table of the excluded planes (the scalar loop of 12 compares and
-// selects was about 55 instructions per query, this about 15).
+// selects: 34 Ir per query more).
 constexpr unsigned kPlaneX = 0x1FFu, kPlaneY = 0x7u | 0x7u << 9 | 0x7u << 18, kPlaneZ = 0x1249249u;
 // Bit j of the index: j = 0, 1, 2 the upper face of axis j is beyond t, j = 3, 4, 5 the lower one.
 constexpr std::array<unsigned, 64> MakeExcludedPlanes() {
@@ -997,7 +1033,7 @@ inline float BlockDistance2(const detail::StGridUnit* blocks, std::uint32_t num_
 
 // Lanes (bit j for value j) of the quantised distances v[0, 8 num_blocks) that are at most t
 // (num_blocks <= 8). With SSE2 the compares of 16 values are packed (saturating, so -1 and 0 stay)
-// into bytes for one movemask: 12 instead of 24 instructions per 8 values.
+// into bytes for one movemask: 12 instead of 24 instructions per 8 values (-52 Ir per query).
 inline std::uint64_t AtMost(const std::int32_t* v, std::uint32_t num_blocks, std::int32_t t) {
 #ifdef __SSE2__
   const __m128i tt = _mm_set1_epi32(t);
