@@ -89,6 +89,18 @@ int AxisStillStepping(bool x, bool y, bool z, double tx, double ty, double tz) {
   return alt;
 }
 
+// The axis OccupancyMap::cast steps next, as Dda: the smallest t_max (the lowest axis on ties),
+// where an axis at its last cell has t_max = +inf; when that axis has nonetheless reached its last
+// cell (every t_max left is +inf), Dda's fallback. -1 when no axis may step.
+inline int CastAxis(int cx, int cy, int cz, int lx, int ly, int lz, double tx, double ty, double tz) {
+  int k;
+  if (ty < tx) k = tz < ty ? 2 : 1;
+  else k = tz < tx ? 2 : 0;
+  if ((k == 0 && cx == lx) || (k == 1 && cy == ly) || (k == 2 && cz == lz))
+    k = AxisStillStepping(cx != lx, cy != ly, cz != lz, tx, ty, tz);
+  return k;
+}
+
 // 3-D DDA over the cells of segment a-b. visit(x, y, z) -> false stops. The reference walk
 // (TraverseSegment); OccupancyMap::cast walks the same cells in the same order with its own loop.
 // The walk state is held in scalars (not arrays indexed by the axis) so that it stays in registers.
@@ -363,13 +375,8 @@ void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
     // cast's instructions 695 -> 502 M in BM_Replay/super_5.
     visit();
     for (int steps = skip_last ? remaining - 1 : remaining; steps > 0; --steps) {
-      int k;
-      if (ty < tx) k = tz < ty ? 2 : 1;
-      else k = tz < tx ? 2 : 0;
-      if ((k == 0 && cx == lx) || (k == 1 && cy == ly) || (k == 2 && cz == lz)) {
-        k = AxisStillStepping(cx != lx, cy != ly, cz != lz, tx, ty, tz);
-        if (k < 0) return;
-      }
+      const int k = CastAxis(cx, cy, cz, lx, ly, lz, tx, ty, tz);
+      if (k < 0) return;
       if (k == 0) {
         cx += sx;
         if (static_cast<unsigned>(cx) >= nx) return;
@@ -392,15 +399,8 @@ void OccupancyMap::cast(const Vec3& a, const Vec3& b, bool mark_hit) {
   }
   if (!visit()) return;
   while (remaining-- > 0) {
-    // The axis with the smallest t_max (the lowest axis on ties), as Dda.
-    int k;
-    if (ty < tx) k = tz < ty ? 2 : 1;
-    else k = tz < tx ? 2 : 0;
-    if ((k == 0 && cx == lx) || (k == 1 && cy == ly) || (k == 2 && cz == lz)) {
-      // Every t_max left is +inf: Dda's fallback.
-      k = AxisStillStepping(cx != lx, cy != ly, cz != lz, tx, ty, tz);
-      if (k < 0) return;
-    }
+    const int k = CastAxis(cx, cy, cz, lx, ly, lz, tx, ty, tz);
+    if (k < 0) return;
     if (k == 0) {
       cx += sx;
       i += di_x;

@@ -321,6 +321,21 @@ std::vector<Vec3> OracleBoundaryCenters(const OccupancyMap& m, const Aabb& box) 
   return out;
 }
 
+// One scan of 400 random rays from origin: a return where a ray meets the ball of 0.5 m around
+// obstacle within 2.5 m, else a free beam of 2.5 m.
+void ScanPastBall(Rng& rng, const Vec3& origin, const Vec3& obstacle, OccupancyMap* map) {
+  std::vector<Vec3> hits, free_rays;
+  for (int k = 0; k < 400; ++k) {
+    const Vec3 u = (Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.4, 0.4))).normalized();
+    const Vec3 w = origin - obstacle;
+    const double b = u.dot(w), disc = b * b - (w.squaredNorm() - 0.25);
+    const double t = disc >= 0 ? -b - std::sqrt(disc) : -1.0;
+    if (t > 0 && t < 2.5) hits.push_back(origin + t * u);
+    else free_rays.push_back(origin + 2.5 * u);
+  }
+  map->integrate_scan(origin, hits, free_rays);
+}
+
 // The verdicts kept between calls (until the map changes) give the oracle's cells, in its order,
 // for overlapping boxes asked again and again while an obstacle moves, scans fuse and the body
 // volume is cleared: a kept verdict that outlived a change of the map would show here.
@@ -332,17 +347,7 @@ TEST(OccupancyMap, BoundaryCentersOfOverlappingBoxesEqualTheOracleAcrossScans) {
   for (int scan = 0; scan < 12; ++scan) {
     const Vec3 origin(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.6, 1.4));
     const Vec3 obstacle(-2.0 + 0.35 * scan, rng.uniform(-1.5, 1.5), 1.0);
-    std::vector<Vec3> hits, free_rays;
-    for (int k = 0; k < 400; ++k) {
-      const Vec3 u = (Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.4, 0.4))).normalized();
-      // A return where the ray meets the obstacle's ball of 0.5 m, else a free beam of 2.5 m.
-      const Vec3 w = origin - obstacle;
-      const double b = u.dot(w), disc = b * b - (w.squaredNorm() - 0.25);
-      const double t = disc >= 0 ? -b - std::sqrt(disc) : -1.0;
-      if (t > 0 && t < 2.5) hits.push_back(origin + t * u);
-      else free_rays.push_back(origin + 2.5 * u);
-    }
-    map.integrate_scan(origin, hits, free_rays);
+    ScanPastBall(rng, origin, obstacle, &map);
     if (scan % 3 == 1) map.clear_sphere(origin, 0.3);
     for (int q = 0; q < 6; ++q) {
       // Boxes from the origin toward a random point (as the line-of-sight test grows them), each
@@ -371,16 +376,7 @@ TEST(OccupancyMap, OccupiedCentersEqualTheOracleAcrossScans) {
   for (int scan = 0; scan < 12; ++scan) {
     const Vec3 origin(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.6, 1.4));
     const Vec3 obstacle(-2.0 + 0.35 * scan, rng.uniform(-1.5, 1.5), 1.0);
-    std::vector<Vec3> hits, free_rays;
-    for (int k = 0; k < 400; ++k) {
-      const Vec3 u = (Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-0.4, 0.4))).normalized();
-      const Vec3 w = origin - obstacle;
-      const double b = u.dot(w), disc = b * b - (w.squaredNorm() - 0.25);
-      const double t = disc >= 0 ? -b - std::sqrt(disc) : -1.0;
-      if (t > 0 && t < 2.5) hits.push_back(origin + t * u);
-      else free_rays.push_back(origin + 2.5 * u);
-    }
-    map.integrate_scan(origin, hits, free_rays);
+    ScanPastBall(rng, origin, obstacle, &map);
     for (int q = 0; q < 16; ++q) {
       const Vec3 c(rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5), rng.uniform(-0.5, 2.5));
       const Vec3 half(q < 8 ? rng.uniform(0.0, 0.5) : rng.uniform(0.5, 3.0), rng.uniform(0.0, 2.0), rng.uniform(0.0, 1.0));

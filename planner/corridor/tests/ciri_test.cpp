@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <numeric>
+#include <string>
 #include <cstring>
 
 #include <Eigen/Eigenvalues>
@@ -15,6 +16,24 @@
 
 namespace spot {
 namespace {
+
+// FNV-1a over the bytes of doubles, as 16 hex digits (the recorded hashes of the tests below).
+struct Fnv1a {
+  std::uint64_t h = 1469598103934665603ull;
+  void add(double v) {
+    unsigned char bytes[8];
+    std::memcpy(bytes, &v, 8);
+    for (unsigned char c : bytes) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  }
+  std::string hex() const {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+    return text;
+  }
+};
 
 double SegmentDistance(const Vec3& a, const Vec3& b, const Vec3& p) {
   const Vec3 ab = b - a;
@@ -112,15 +131,8 @@ TEST(Ciri, SupersSeedEllipsoidHalvesTheSeedAndHoldsNoPoint) {
 // on either side of 1. A pre-filter that drops a point the full test would find inside changes the
 // shrinking and so the hash.
 TEST(Ciri, SupersSeedEllipsoidOfRandomScenesMatchesTheRecordedHash) {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of the doubles
-  auto mix = [&](double v) {
-    unsigned char bytes[8];
-    std::memcpy(bytes, &v, 8);
-    for (unsigned char c : bytes) {
-      h ^= c;
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a hash;
+  auto mix = [&](double v) { hash.add(v); };
   Rng rng(4242);
   const Aabb world{Vec3(-4, -4, -2), Vec3(4, 4, 2)};
   for (int scene = 0; scene < 200; ++scene) {
@@ -153,9 +165,7 @@ TEST(Ciri, SupersSeedEllipsoidOfRandomScenesMatchesTheRecordedHash) {
     for (int i = 0; i < 3; ++i) mix(e.center(i));
     for (int i = 0; i < 9; ++i) mix(e.L(i));
   }
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  EXPECT_STREQ(text, "d8251c7d6d64e4c7");
+  EXPECT_EQ(hash.hex(), "d8251c7d6d64e4c7");
 }
 
 // The planes of 40 random scenes (200 to 3 200 points, a cleared tube around the seed), hashed bit
@@ -163,15 +173,8 @@ TEST(Ciri, SupersSeedEllipsoidOfRandomScenesMatchesTheRecordedHash) {
 // ellipsoid distance, then kept or dropped in that order), which the nearest-remaining-point pass
 // must reproduce exactly (same planes, same order).
 TEST(Ciri, PlanesOfRandomScenesMatchTheRecordedHashOfTheSortedPass) {
-  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of the doubles
-  auto mix = [&](double v) {
-    unsigned char bytes[8];
-    std::memcpy(bytes, &v, 8);
-    for (unsigned char c : bytes) {
-      h ^= c;
-      h *= 1099511628211ull;
-    }
-  };
+  Fnv1a hash;
+  auto mix = [&](double v) { hash.add(v); };
   Rng rng(2024);
   int ok = 0;
   for (int scene = 0; scene < 40; ++scene) {
@@ -192,9 +195,7 @@ TEST(Ciri, PlanesOfRandomScenesMatchTheRecordedHashOfTheSortedPass) {
     for (int i = 0; i < r.polytope.b.size(); ++i) mix(r.polytope.b(i));
   }
   EXPECT_EQ(ok, 40);
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  EXPECT_STREQ(text, "1b83dd34a621bb0c");
+  EXPECT_EQ(hash.hex(), "1b83dd34a621bb0c");
 }
 
 // The plane pass of one round by the definition (every point sorted by its ellipsoid-metric
