@@ -391,15 +391,13 @@ Ellipsoid SupersSeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Ve
   // (half-extent sqrt(sum_j (R_kj r_j)^2) along axis k), grown by a relative 1e-9 and 1e-12 m, are
   // not tested. A point with computed distance <= 1 lies within 1 + 1e-15 of the ellipsoid (the
   // distance's rounding), so within the box long before its margin: the same points are kept, in
-  // the same order, with the same distances (test Ciri.SupersSeedEllipsoidOfRandomScenesMatchesTheRecordedHash).
+  // the same order, with the same distances (test Ciri.SupersSeedBoxHoldsEveryPointTheFullTestKeeps).
   // Measured (callgrind, BM_Replay/spot's Initial call): the call 54.01 -> 51.89 M instructions.
-  Vec3 half;
-  for (int k = 0; k < 3; ++k) half[k] = ri.row(k).cwiseProduct(r.transpose()).norm() * (1.0 + 1e-9) + 1e-12;
-  const Vec3 box_lo = e.center - half, box_hi = e.center + half;
+  const Aabb box = SupersSeedBox(e.center, ri, r);
   std::vector<Vec3> candidates;
   for (const Vec3& p : points) {
-    if (p[0] >= box_lo[0] && p[0] <= box_hi[0] && p[1] >= box_lo[1] && p[1] <= box_hi[1] && p[2] >= box_lo[2] &&
-        p[2] <= box_hi[2]) {
+    if (p[0] >= box.lo[0] && p[0] <= box.hi[0] && p[1] >= box.lo[1] && p[1] <= box.hi[1] && p[2] >= box.lo[2] &&
+        p[2] <= box.hi[2]) {
       candidates.push_back(p);
     }
   }
@@ -425,6 +423,12 @@ Ellipsoid SupersSeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Ve
     obs_inside = std::move(still);
   }
   return result();
+}
+
+Aabb SupersSeedBox(const Vec3& center, const Mat3& rotation, const Vec3& axes) {
+  Vec3 half;
+  for (int k = 0; k < 3; ++k) half[k] = rotation.row(k).cwiseProduct(axes.transpose()).norm() * (1.0 + 1e-9) + 1e-12;
+  return Aabb{center - half, center + half};
 }
 
 CorridorOptions WithCodesCiri(CorridorOptions options) {

@@ -124,48 +124,54 @@ TEST(Ciri, SupersSeedEllipsoidHalvesTheSeedAndHoldsNoPoint) {
   EXPECT_GT(with_points_near, 30);  // the shrinking loops ran
 }
 
-// SPOT's and SUPER's seed ellipsoid over 200 random scenes, hashed bit for bit (the hash recorded
-// with the first version, which tested every point's metric distance): each scene has random points
-// and, on the starting ellipsoid's boundary at the extremes of its bounding box along each axis and
-// at random directions, points scaled by 1 - 1e-12, 1 and 1 + 1e-12, whose computed distance falls
-// on either side of 1. A pre-filter that drops a point the full test would find inside changes the
-// shrinking and so the hash.
-TEST(Ciri, SupersSeedEllipsoidOfRandomScenesMatchesTheRecordedHash) {
-  Fnv1a hash;
-  auto mix = [&](double v) { hash.add(v); };
+// SupersSeedEllipsoid's first pass keeps only the points inside SupersSeedBox, which gives the
+// same result exactly when the box holds every point whose computed metric distance (the pass's
+// expression) is at most 1. Points on the boundary of seed-shaped and of random ellipsoids, at the
+// extremes of their bounding boxes and in random directions, scaled by 1 - 1e-9, 1 - 1e-12, 1 and
+// 1 + 1e-12 (so that the computed distance falls on either side of 1). A box 1e-9 too tight fails.
+TEST(Ciri, SupersSeedBoxHoldsEveryPointTheFullTestKeeps) {
   Rng rng(4242);
-  const Aabb world{Vec3(-4, -4, -2), Vec3(4, 4, 2)};
-  for (int scene = 0; scene < 200; ++scene) {
-    std::vector<Vec3> pts = test::RandomSphereCloud(rng, world, 6, 30);
-    const Vec3 a{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)};
-    const Vec3 b = a + rng.uniform(0.12, 3.0) * test::RandomUnit(rng);
-    const double r = rng.uniform(0.1, 0.5);
-    // The starting ellipsoid as SupersSeedEllipsoid sets it up.
-    const double f = 0.5 * (a - b).norm();
-    const Vec3 axes(f, f * (f / (f + r)), f * (f / (f + r)));
-    const Mat3 rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), b - a).toRotationMatrix();
+  int kept = 0;
+  for (int scene = 0; scene < 400; ++scene) {
+    Vec3 c, axes;
+    Mat3 rot;
+    if (scene % 2 == 0) {  // as SupersSeedEllipsoid starts
+      const Vec3 a{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)};
+      const Vec3 b = a + rng.uniform(0.12, 3.0) * test::RandomUnit(rng);
+      const double r = rng.uniform(0.1, 0.5), f = 0.5 * (a - b).norm();
+      c = 0.5 * (a + b);
+      axes = Vec3(f, f * (f / (f + r)), f * (f / (f + r)));
+      rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), b - a).toRotationMatrix();
+    } else {
+      c = Vec3{rng.uniform(-100, 100), rng.uniform(-100, 100), rng.uniform(-10, 10)};
+      axes = Vec3{rng.uniform(0.01, 3), rng.uniform(0.01, 3), rng.uniform(0.01, 3)};
+      rot = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix();
+    }
+    const Aabb box = SupersSeedBox(c, rot, axes);
     const Mat3 shape = rot * axes.cwiseAbs2().asDiagonal() * rot.transpose();
-    const Vec3 c = 0.5 * (a + b);
     std::vector<Vec3> dirs;
     for (int k = 0; k < 3; ++k) {
       const Vec3 ext = shape.col(k) / std::sqrt(shape(k, k));  // the boundary point extreme in axis k
       dirs.push_back(ext);
       dirs.push_back(-ext);
     }
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 8; ++k) {
       const Vec3 u = test::RandomUnit(rng);
       dirs.push_back(shape * u / std::sqrt(u.dot(shape * u)));
     }
-    const int pick = static_cast<int>(rng.uniform_int(static_cast<std::uint64_t>(dirs.size())));
-    for (double s : {1.0 - 1e-12, 1.0, 1.0 + 1e-12}) pts.push_back(c + s * dirs[static_cast<std::size_t>(pick)]);
-    if (scene % 2 == 0) {
-      for (const Vec3& d : dirs) pts.push_back(c + (1.0 + 1e-12) * d);
+    const Vec3 inv_r = axes.cwiseInverse();
+    for (const Vec3& d : dirs) {
+      for (double s : {1.0 - 1e-9, 1.0 - 1e-12, 1.0, 1.0 + 1e-12}) {
+        const Vec3 p = c + s * d;
+        if (!(inv_r.cwiseProduct(rot.transpose() * (p - c)).norm() <= 1.0)) continue;
+        ++kept;
+        EXPECT_TRUE(p[0] >= box.lo[0] && p[0] <= box.hi[0] && p[1] >= box.lo[1] && p[1] <= box.hi[1] &&
+                    p[2] >= box.lo[2] && p[2] <= box.hi[2])
+            << "scene " << scene << " scale " << s;
+      }
     }
-    const Ellipsoid e = SupersSeedEllipsoid(a, b, pts, r);
-    for (int i = 0; i < 3; ++i) mix(e.center(i));
-    for (int i = 0; i < 9; ++i) mix(e.L(i));
   }
-  EXPECT_EQ(hash.hex(), "d8251c7d6d64e4c7");
+  EXPECT_GT(kept, 4000);
 }
 
 // The planes of 40 random scenes (200 to 3 200 points, a cleared tube around the seed), hashed bit

@@ -57,8 +57,8 @@ struct CorridorOptions {
 };
 
 // CIRI as SPOT's and SUPER's code run it: their seed ellipsoid and FIRI's MVIE with their settings.
-// Measured against the default and not yet made it (docs/deviations.md "CIRI"): the option
-// `codes_ciri` of spot, spot-nobackup, super-1 and super-5.
+// The option `codes_ciri`: the default of spot and spot-nobackup; measured for super-1 and super-5
+// and off there (docs/deviations.md "CIRI as SPOT's code builds it").
 CorridorOptions WithCodesCiri(CorridorOptions options);
 
 // The seed ellipsoid of SPOT's and SUPER's code (CIRI::findEllipsoid): for a seed longer than
@@ -67,6 +67,11 @@ CorridorOptions WithCodesCiri(CorridorOptions options);
 // plane, then the nearest point still inside sets the second (each loop at most 100 times; raw
 // points, not inflated); a shorter seed gets the unit ball at its midpoint.
 Ellipsoid SupersSeedEllipsoid(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, double robot_r);
+// The box SupersSeedEllipsoid's first pass keeps its points in: the bounding box of the ellipsoid
+// {center + rotation diag(axes) u : |u| <= 1} (half-extent |row k of rotation diag(axes)| along
+// axis k) grown by a relative 1e-9 and 1e-12 m, so that it holds every point whose computed metric
+// distance |diag(axes)^-1 rotation^T (p - center)| is at most 1 (test Ciri.SupersSeedBoxHoldsEveryPointTheFullTestKeeps).
+Aabb SupersSeedBox(const Vec3& center, const Mat3& rotation, const Vec3& axes);
 
 // Result of one decomposition.
 struct PolytopeResult {
