@@ -370,6 +370,55 @@ TEST(StRrtStar, RerootAtStateDropsEarlierNodesAndKeepsAdmissibility) {
   ExpectTreeAdmissible(rrt);
 }
 
+// The neighbour searches are capped at the kinematic reach (st_rrt_star.cpp, search_radius): every
+// node an edge can join (kinematically admissible, spheres that may connect) must lie strictly inside, in the index's own arithmetic (squared differences
+// of x, y, z and v_tree t summed in that order), or the cap would change the trees. Edges at the
+// admissibility limits (dt at dt_max + 1e-9, |dp| at v_tree dt + 1e-9, in every direction) at times
+// up to 1e6 s, both ways in time. A reach without the sqrt(2) fails, and so would one without the
+// margin for the time coordinate's rounding at large t.
+TEST(StRrtStar, NeighbourRadiusHoldsEveryKinematicallyAdmissibleNode) {
+  for (const double v : {0.75, 0.3, 2.5}) {
+    StRrtOptions o;
+    o.tree_speed_mps = v;
+    const StRrtStar rrt(o);
+    Rng rng(17);
+    int admissible = 0;
+    for (int k = 0; k < 200000; ++k) {
+      const double t = k % 3 == 0 ? rng.uniform(0.0, 1e6) : rng.uniform(0.0, 300.0);
+      const double dt = k % 2 == 0 ? o.dt_max_s + 1e-9 * rng.uniform(0.0, 1.0) : rng.uniform(0.0, o.dt_max_s);
+      Vec3 u(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
+      if (!(u.norm() > 1e-3)) continue;
+      u /= u.norm();
+      const double reach = (v * dt + 1e-9) * (k % 5 == 0 ? rng.uniform(0.0, 1.0) : 1.0);
+      const Vec3 a(rng.uniform(-100.0, 100.0), rng.uniform(-100.0, 100.0), rng.uniform(0.0, 5.0));
+      const Vec3 b = a + reach * u;
+      const double ta = t, tb = t + dt;
+      const double r_new = k % 7 == 0 ? o.r_max_m : o.r_min_m - o.robot_radius_m;
+      if (!rrt.kinematically_admissible(a, ta, b, tb) || !rrt.spheres_connect((b - a).norm(), r_new, o.r_max_m)) continue;
+      ++admissible;
+      for (const bool from_a : {true, false}) {  // the search runs from either end
+        const Vec3& q = from_a ? a : b;
+        const Vec3& p = from_a ? b : a;
+        const double tq = from_a ? ta : tb, tp = from_a ? tb : ta;
+        const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2], dtau = v * tq - v * tp;
+        double d2 = 0.0;
+        d2 += dx * dx;
+        d2 += dy * dy;
+        d2 += dz * dz;
+        d2 += dtau * dtau;
+        const double r = rrt.neighbour_radius(r_new, tq);
+        ASSERT_LT(d2, r * r) << "v " << v << " t " << tq << " dt " << dt;
+      }
+    }
+    EXPECT_GT(admissible, 20000);
+  }
+  // The cap binds only below the connection radius, and a NaN time keeps the connection radius.
+  const StRrtStar rrt;
+  const double cap = rrt.neighbour_radius(1.5, 0.0);
+  EXPECT_NEAR(cap, std::sqrt(2.0) * 0.75 * 2.0, 1e-5);
+  EXPECT_GT(rrt.neighbour_radius(1.5, std::nan("")), cap + 0.5);
+}
+
 TEST(StRrtStar, BlockedStartAndInvalidInputAreReported) {
   World w;
   w.prob.start = Vec3(0, 0, 1.5);

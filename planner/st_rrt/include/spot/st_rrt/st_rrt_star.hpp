@@ -229,6 +229,10 @@ class StRrtStar {
   bool kinematically_admissible(const Vec3& a, double ta_s, const Vec3& b, double tb_s) const;
   // True when spheres of radii ra, rb at distance d overlap enough to connect.
   bool spheres_connect(double d_m, double ra_m, double rb_m) const;
+  // The radius, in (x, y, z, v_tree t), of the neighbour searches around a node at t_s with sphere
+  // radius r_new_m: the sphere rule's connection radius, capped at the farthest node an edge to or
+  // from it can reach (every kinematically admissible node lies strictly inside).
+  double neighbour_radius(double r_new_m, double t_s) const;
 
  private:
   struct Impl;
