@@ -8,7 +8,7 @@
 // of the index's cost and the generic searches the rest.
 //
 // Now: a uniform grid of cells of side h over (x, y, v_tree t) (z spans a few metres and has no
-// axis), filled incrementally: no rebuilds. A node joins its cell's list (head_, next_) on add();
+// axis), filled incrementally: no rebuilds. A node joins its cell's chunks (below) on add();
 // the grid's range grows (and every node is re-bucketed, O(n), a few times per tree) only when a
 // node falls outside it, with half the range added as room. append() only stores a node
 // (pending, scanned by every search) until rebuild() grids the bulk at once. The cells' count is
@@ -30,6 +30,17 @@
 // so a node is skipped only when its distance is at least worstDist(), which the result sets
 // (nearest_set.hpp) allow. The lists are brute force's, ties included, whatever h.
 //
+// A cell's nodes are stored in chunks of 8 (their coordinates side by side and their ids; a chain
+// of chunks per cell, the newest first), and a visited cell's chunk gets its 8 squared distances
+// in SSE2 pairs, in the scalar sum's order (dx^2, + dy^2, + dz^2, + dt^2: the same doubles), with
+// a mask of those below worstDist() at the chunk's start; only those are offered (the result sets
+// decide exactly, and their lists do not depend on the order of the offers). Empty lanes hold NaN,
+// which no comparison keeps. Before, a cell was a linked list through the nodes (head_ and a next
+// per node), and the searches waited on each next's load: perf put 9 % of the radius search's
+// samples on that one load, and the two searches at 29 % of BM_Replay/spot's Initial call. The
+// chunks: that call 6.15 -> 5.59 ms CPU (two interleaved rounds of 5), its incremental calls'
+// median 0.67 -> 0.59 ms, for 47.2 -> 47.0 M instructions; chunks of 4 or 16 measure the same.
+//
 // Measured (callgrind, branch rrt-index). The index's operations recorded from BM_Replay/spot (59
 // plan calls; bulk loads after pruning, 12 000 insertions, 40 000 searches) and replayed against
 // both indexes (same lists; result sets before and after nearest_set.hpp's change): 185.7 -> 138.3
@@ -46,11 +57,16 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
+
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 namespace spot {
 namespace st_rrt_detail {
@@ -70,7 +86,7 @@ class NodeIndex {
     if (cell > 0.0 && std::isfinite(cell)) cell_ = cell;
     h_ = cell_;
     pts_.clear();
-    next_.clear();
+    chunks_.clear();
     head_.clear();
     loose_.clear();
     gridded_ = 0;
@@ -162,8 +178,8 @@ class NodeIndex {
                                     return b;
                                   },
                                   [&](int ix, double /*gx2*/) {
-                                    for (std::uint32_t k = row[ix]; k != kNone; k = next_[k]) {
-                                      if (!offer(rs, q, pts_.data() + 4 * static_cast<std::size_t>(k), k)) return false;
+                                    for (std::uint32_t c = row[ix]; c != kNone; c = chunks_[c].next) {
+                                      if (!offer_chunk(rs, q, chunks_[c])) return false;
                                     }
                                     return true;
                                   });
@@ -176,6 +192,57 @@ class NodeIndex {
   static constexpr std::uint32_t kNone = UINT32_MAX;
   // Nodes more than this many cells from the origin are loose (and |slab| fits a long).
   static constexpr double kMaxSlab = 1e9;
+
+  // Up to kLanes nodes of one cell: coordinates by axis (x, y, z, time_scale * t), NaN in the
+  // empty lanes; the next (older) chunk of the cell or kNone.
+  static constexpr int kLanes = 8;
+  struct Chunk {
+    std::array<double, kLanes> x, y, z, t;
+    std::array<std::uint32_t, kLanes> id;
+    std::uint32_t next = kNone;
+    std::uint32_t count = 0;
+  };
+
+  // Offers the nodes of chunk c whose squared distance is below worstDist() (read once: the set
+  // decides every offer exactly). false when the result set stops the search.
+  template <class ResultSet>
+  static bool offer_chunk(ResultSet& rs, const double* q, const Chunk& c) {
+    alignas(16) double d2[kLanes];
+    unsigned below = 0;
+    const double worst = rs.worstDist();
+#ifdef __SSE2__
+    const __m128d qx = _mm_set1_pd(q[0]), qy = _mm_set1_pd(q[1]), qz = _mm_set1_pd(q[2]), qt = _mm_set1_pd(q[3]);
+    const __m128d w = _mm_set1_pd(worst);
+    for (int j = 0; j < kLanes; j += 2) {
+      const __m128d dx = _mm_sub_pd(qx, _mm_loadu_pd(c.x.data() + j));
+      const __m128d dy = _mm_sub_pd(qy, _mm_loadu_pd(c.y.data() + j));
+      const __m128d dz = _mm_sub_pd(qz, _mm_loadu_pd(c.z.data() + j));
+      const __m128d dt = _mm_sub_pd(qt, _mm_loadu_pd(c.t.data() + j));
+      __m128d s = _mm_mul_pd(dx, dx);  // 0 + dx^2 is dx^2 (>= +0 or NaN)
+      s = _mm_add_pd(s, _mm_mul_pd(dy, dy));
+      s = _mm_add_pd(s, _mm_mul_pd(dz, dz));
+      s = _mm_add_pd(s, _mm_mul_pd(dt, dt));
+      _mm_store_pd(d2 + j, s);
+      below |= static_cast<unsigned>(_mm_movemask_pd(_mm_cmplt_pd(s, w))) << j;
+    }
+#else
+    for (int j = 0; j < kLanes; ++j) {
+      const double dx = q[0] - c.x[j], dy = q[1] - c.y[j], dz = q[2] - c.z[j], dt = q[3] - c.t[j];
+      double s = 0.0;
+      s += dx * dx;
+      s += dy * dy;
+      s += dz * dz;
+      s += dt * dt;
+      d2[j] = s;
+      below |= static_cast<unsigned>(s < worst) << j;
+    }
+#endif
+    for (; below != 0; below &= below - 1) {
+      const int j = __builtin_ctz(below);
+      if (!rs.addPoint(d2[j], c.id[j])) return false;
+    }
+    return true;
+  }
 
   // One axis of the grid: slab lo + i (i in [0, n)) holds the coordinates v with
   // floor((v - origin) / h) = lo + i.
@@ -312,9 +379,26 @@ class NodeIndex {
     }
     zlo_ = std::min(zlo_, p[2]);
     zhi_ = std::max(zhi_, p[2]);
-    if (next_.size() <= id) next_.resize(static_cast<std::size_t>(id) + 1, kNone);
-    next_[id] = head_[cell];
-    head_[cell] = id;
+    std::uint32_t h = head_[cell];
+    if (h == kNone || chunks_[h].count == kLanes) {
+      Chunk fresh;
+      constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+      fresh.x.fill(kNaN);
+      fresh.y.fill(kNaN);
+      fresh.z.fill(kNaN);
+      fresh.t.fill(kNaN);
+      fresh.id.fill(kNone);
+      fresh.next = h;
+      h = head_[cell] = static_cast<std::uint32_t>(chunks_.size());
+      chunks_.push_back(fresh);
+    }
+    Chunk& ch = chunks_[h];
+    const std::uint32_t j = ch.count++;
+    ch.x[j] = p[0];
+    ch.y[j] = p[1];
+    ch.z[j] = p[2];
+    ch.t[j] = p[3];
+    ch.id[j] = id;
   }
   // Sizes the axes to the gridded nodes' slabs, with half their range (at least 2 slabs) of room
   // on each side, coarsening the cells while they would be too many, and re-buckets every node.
@@ -363,7 +447,7 @@ class NodeIndex {
     head_.assign(static_cast<std::size_t>(axis_[0].n) * static_cast<std::size_t>(axis_[1].n) *
                      static_cast<std::size_t>(axis_[2].n),
                  kNone);
-    next_.assign(size(), kNone);
+    chunks_.clear();
     for (Axis& a : axis_) a.reset();
     zlo_ = kInf;
     zhi_ = -kInf;
@@ -379,8 +463,8 @@ class NodeIndex {
   double h_ = kDefaultCell;     // the side now
   std::vector<double> pts_;     // x, y, z, time_scale * t per node
   std::size_t gridded_ = 0;     // nodes [0, gridded_) are in the grid or loose; the rest pending
-  std::vector<std::uint32_t> head_;   // per cell (x fastest, then y, then t): its latest node or kNone
-  std::vector<std::uint32_t> next_;   // per node: the node before it in its cell, or kNone
+  std::vector<std::uint32_t> head_;   // per cell (x fastest, then y, then t): its newest chunk or kNone
+  std::vector<Chunk> chunks_;         // the cells' nodes
   std::vector<std::uint32_t> loose_;  // scanned by every search
   Axis axis_[3];                      // x, y, time_scale * t
   double zlo_ = kInf, zhi_ = -kInf;   // the gridded nodes' z range
