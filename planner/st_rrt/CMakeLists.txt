@@ -4,5 +4,5 @@ spot_add_library(spot_st_rrt ALIAS spot::st_rrt
   DEPS spot::collision spot::core)
 
 spot_add_test(spot_st_rrt_tests
-  SOURCES tests/st_rrt_star_test.cpp tests/nearest_set_test.cpp tests/node_index_test.cpp
+  SOURCES tests/st_rrt_star_test.cpp tests/nearest_set_test.cpp tests/node_index_test.cpp tests/informed_set_test.cpp
   DEPS spot::st_rrt nanoflann::nanoflann)

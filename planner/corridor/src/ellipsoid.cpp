@@ -3,6 +3,7 @@
 // L lower triangular, 9 unknowns. Each centering step is a damped Newton step with a feasibility-
 // preserving backtracking line search. Faces are normalised first so slacks are distances in metres.
 #include "spot/corridor/ellipsoid.hpp"
+#include "spot/core/polytope_vertices.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
@@ -273,12 +274,29 @@ ChebyshevResult ChebyshevCenter(const HPolytope& poly_in, const MvieOptions& opt
   return out;
 }
 
-bool mvie_detail::InteriorPoint(const HPolytope& unit_faces, const MvieOptions& options, ChebyshevResult* cheb) {
-  MvieOptions cheb_options = options;
-  cheb_options.gap_tolerance = 1e-3;  // only an interior point is needed
-  *cheb = ChebyshevCenter(unit_faces, cheb_options);
-  return cheb->status != MvieStatus::kEmptyPolytope && cheb->status != MvieStatus::kUnbounded &&
-         cheb->status != MvieStatus::kNumericalFailure;
+// The exact LP (LargestInscribedBall's active-set simplex), as FIRI's code takes SDLP's optimal
+// point of the same LP. It replaced the barrier centre to a gap of 1e-3 (ChebyshevCenter, about
+// 106 000 instructions a call, 24 calls in BM_Replay/spot's Initial call): see
+// docs/deviations.md "FIRI's interior point and the informed samples" for the cost and the paired
+// comparison.
+bool mvie_detail::InteriorPoint(const HPolytope& unit_faces, const MvieOptions& /*options*/, ChebyshevResult* cheb) {
+  *cheb = ChebyshevResult{};
+  const int m = unit_faces.num_faces();
+  if (m < 4 || !unit_faces.A.allFinite() || !unit_faces.b.allFinite()) {
+    cheb->status = m < 4 ? MvieStatus::kUnbounded : MvieStatus::kNumericalFailure;
+    return false;
+  }
+  const ChebyshevBall ball = LargestInscribedBall(unit_faces);
+  cheb->center = ball.center;
+  cheb->radius_m = ball.radius_m;
+  if (!ball.bounded) {
+    cheb->status = MvieStatus::kUnbounded;
+  } else if (!ball.center.allFinite() || !std::isfinite(ball.radius_m)) {
+    cheb->status = MvieStatus::kNumericalFailure;
+  } else {
+    cheb->status = ball.radius_m > 0.0 ? MvieStatus::kSuccess : MvieStatus::kEmptyPolytope;
+  }
+  return cheb->status == MvieStatus::kSuccess;
 }
 
 MvieResult MaxVolumeInscribedEllipsoid(const HPolytope& poly_in, const MvieOptions& options) {

@@ -177,7 +177,8 @@ TEST(Ciri, SupersSeedBoxHoldsEveryPointTheFullTestKeeps) {
 // The planes of 40 random scenes (200 to 3 200 points, a cleared tube around the seed), hashed bit
 // for bit: the hash was recorded with the earlier plane generation (every point sorted by its
 // ellipsoid distance, then kept or dropped in that order), which the nearest-remaining-point pass
-// must reproduce exactly (same planes, same order).
+// must reproduce exactly (same planes, same order). Re-recorded on 2026-12-23, when the MVIE's
+// interior point became the exact LP (mvie_detail::InteriorPoint), which moves the later rounds.
 TEST(Ciri, PlanesOfRandomScenesMatchTheRecordedHashOfTheSortedPass) {
   Fnv1a hash;
   auto mix = [&](double v) { hash.add(v); };
@@ -201,7 +202,7 @@ TEST(Ciri, PlanesOfRandomScenesMatchTheRecordedHashOfTheSortedPass) {
     for (int i = 0; i < r.polytope.b.size(); ++i) mix(r.polytope.b(i));
   }
   EXPECT_EQ(ok, 40);
-  EXPECT_EQ(hash.hex(), "1b83dd34a621bb0c");
+  EXPECT_EQ(hash.hex(), "4a9590c070832a18");
 }
 
 // The plane pass of one round by the definition (every point sorted by its ellipsoid-metric

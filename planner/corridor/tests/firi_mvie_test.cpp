@@ -104,6 +104,13 @@ TEST(FiriMvie, FromAnInscribedStartItGainsVolumeUpToTheJohnEllipsoidAndBarelyCro
   EXPECT_GT(mean_ratio, 0.6);
 }
 
+// A box from its inscribed ball. The box's Chebyshev LP has a whole rectangle of optimal centres
+// (y = 0.5, x in [0.5, 1.5], z in [0.5, 3.5]); the exact LP returns one of its corners, as SDLP
+// does in FIRI's code, and the faces' scaling by their slack there makes FIRI's loose stop (delta
+// 1e-2 over 3 iterations) end early: SUPER's own mvie.cpp with SDLP, run on this box outside the
+// project (docs/deviations.md "FIRI's interior point and the informed samples"), stops at semi-axes whose product is 0.5007,
+// and so do we. With a tight stop both reach the John ellipsoid, the semi-axes (1, 0.5, 2) at the
+// box's centre (closed form).
 TEST(FiriMvie, ABoxFromItsInscribedBallGrowsTowardItsHalfSides) {
   const HPolytope box = HPolytope::FromAabb(Aabb{Vec3(0, 0, 0), Vec3(2, 1, 4)});
   Ellipsoid start;
@@ -111,13 +118,21 @@ TEST(FiriMvie, ABoxFromItsInscribedBallGrowsTowardItsHalfSides) {
   start.L = Mat3::Identity() * 0.45;
   const MvieResult r = FiriInscribedEllipsoid(box, start);
   ASSERT_EQ(r.status, MvieStatus::kSuccess);
-  // Semi-axes along x and z grow from 0.45 toward 1 and 2; the one along y stays within 0.5.
-  const Mat3 shape = r.ellipsoid.L * r.ellipsoid.L.transpose();
-  EXPECT_GT(std::sqrt(shape(0, 0)), 0.95);
-  EXPECT_GT(std::sqrt(shape(2, 2)), 1.9);
-  EXPECT_LT(std::sqrt(shape(1, 1)), 0.5 * 1.005);
-  EXPECT_LT((r.ellipsoid.center - start.center).cwiseAbs().maxCoeff(), 1.5);
-  EXPECT_GT(r.ellipsoid.volume(), 10.0 * start.volume());
+  const double product = std::abs(r.ellipsoid.L.determinant());
+  EXPECT_NEAR(product, 0.5007, 0.01);  // SUPER's code: 0.500692
+  EXPECT_GT(r.ellipsoid.volume(), 5.0 * start.volume());
+  MvieOptions tight;
+  tight.firi_delta = 1e-8;
+  tight.firi_past = 3;
+  tight.firi_max_iterations = 20000;
+  const MvieResult t = FiriInscribedEllipsoid(box, start, tight);
+  ASSERT_TRUE(t.status == MvieStatus::kSuccess || t.status == MvieStatus::kIterationLimit) << to_string(t.status);
+  // The smoothed penalty lets a face be crossed by about the smoothing width (1e-2).
+  const Mat3 shape = t.ellipsoid.L * t.ellipsoid.L.transpose();
+  EXPECT_NEAR(std::sqrt(shape(0, 0)), 1.0, 0.02);
+  EXPECT_NEAR(std::sqrt(shape(1, 1)), 0.5, 0.02);
+  EXPECT_NEAR(std::sqrt(shape(2, 2)), 2.0, 0.03);
+  EXPECT_LT((t.ellipsoid.center - Vec3(1, 0.5, 2)).norm(), 0.03);
 }
 
 TEST(FiriMvie, EmptyPolytopesAndNonFiniteStartsAreReported) {

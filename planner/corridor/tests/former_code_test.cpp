@@ -247,11 +247,10 @@ ChebyshevResult FormerChebyshev(const HPolytope& poly_in, const MvieOptions& opt
 MvieResult FormerMvie(const HPolytope& poly_in, const MvieOptions& options) {
   MvieResult out;
   const HPolytope poly = FormerNormalized(poly_in);
-  MvieOptions cheb_options = options;
-  cheb_options.gap_tolerance = 1e-3;
-  const ChebyshevResult cheb = FormerChebyshev(poly, cheb_options);
-  if (cheb.status == MvieStatus::kEmptyPolytope || cheb.status == MvieStatus::kUnbounded ||
-      cheb.status == MvieStatus::kNumericalFailure) {
+  // The interior point is the current one (the exact LP since 2026-12-23, a deliberate change; the
+  // barrier centre to a gap of 1e-3 before): this test is about the barrier's Hessian arithmetic.
+  ChebyshevResult cheb;
+  if (!mvie_detail::InteriorPoint(poly, options, &cheb)) {
     out.status = cheb.status;
     return out;
   }

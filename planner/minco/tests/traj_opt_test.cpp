@@ -189,8 +189,9 @@ TEST(TrajOpt, RepeatedRunsAreBitIdentical) {
 // The bits of the optimised trajectories (coefficients, cost, evaluations, corridor violation and
 // top speed) for both orders in random CIRI corridors, with durations short enough that the speed,
 // acceleration (and for s = 4 jerk) penalties are active: FNV-1a recorded with the code of main
-// 14c4b32 (before the penalties' single-column gradient product). Every planner runs this
-// optimiser, so a change of rounding here would move every trial.
+// 14c4b32 (before the penalties' single-column gradient product), re-recorded on 2026-12-23 when
+// the corridors' MVIE took the exact LP's interior point (the corridors moved, not this code).
+// Every planner runs this optimiser, so a change of rounding here would move every trial.
 TEST(TrajOpt, RandomCorridorResultsMatchTheRecordedHash) {
   Rng rng(77);
   std::uint64_t h = 1469598103934665603ull;
@@ -233,7 +234,7 @@ TEST(TrajOpt, RandomCorridorResultsMatchTheRecordedHash) {
   EXPECT_GE(solved, 8);
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  EXPECT_STREQ(text, "c36ef5e15a1d133d");
+  EXPECT_STREQ(text, "6d6c5b5f653c4e4f");
 }
 
 TEST(TrajOpt, DisjointPolytopesAndBadSizesAreReported) {

@@ -25,6 +25,7 @@
 #include "spot/st_rrt/st_rrt_star.hpp"
 #include "spot/core/headings.hpp"
 
+#include "informed_set.hpp"
 #include "nearest_set.hpp"
 #include "node_index.hpp"
 
@@ -247,57 +248,14 @@ struct StRrtStar::Impl {
     return nodes[static_cast<std::size_t>(g.node)].cost + g.edge_cost;
   }
 
-  // Uniform point in the box [lo, hi]. One draw per statement (argument order is unspecified);
-  // z, y, x is the order GCC gave the committed results.
-  static Vec3 in_box(Rng& rng, const Vec3& lo, const Vec3& hi) {
-    const double z = rng.uniform(lo.z(), hi.z());
-    const double y = rng.uniform(lo.y(), hi.y());
-    const double x = rng.uniform(lo.x(), hi.x());
-    return Vec3(x, y, z);
-  }
   // The spheroid's frame depends only on its foci (the problem's start and goal): computed once per
-  // pair of foci instead of once per draw (a draw is redrawn up to max_redraws times when it leaves
-  // the bounds, so this was about 12 000 rotations per Initial cycle). Same expressions, same bits.
-  struct SpheroidFrame {
-    Vec3 a = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-    Vec3 b = a;
-    double d = 0.0;
-    Vec3 centre = Vec3::Zero();
-    Mat3 rot = Mat3::Identity();
-  };
-  mutable SpheroidFrame frame;
-  const SpheroidFrame& frame_of(const Vec3& a, const Vec3& b) const {
-    if (frame.a != a || frame.b != b) {
-      frame.a = a;
-      frame.b = b;
-      frame.d = (b - a).norm();
-      frame.centre = 0.5 * (a + b);
-      frame.rot = Mat3::Identity();
-      if (frame.d > 1e-12) {
-        frame.rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), (b - a) / frame.d).toRotationMatrix();
-      }
-    }
+  // pair of foci instead of once per draw.
+  mutable st_rrt_detail::SpheroidFrame frame;
+  const st_rrt_detail::SpheroidFrame& frame_of(const Vec3& a, const Vec3& b) const {
+    if (frame.a != a || frame.b != b) frame = st_rrt_detail::SpheroidFrame(a, b);
     return frame;
   }
-  // Uniform point in the prolate spheroid of frame f (its foci's), semi-axes r1 (along the foci)
-  // and r2 (Gammell et al. 2014, closed form: scale and rotate a unit-ball sample). sample()
-  // computes f, r1 and r2 once for the draw and all its redraws (same expressions, same bits):
-  // sample() 3.90 -> 2.77 M instructions in BM_Replay/spot's Initial call (this is inlined now).
-  Vec3 in_spheroid(Rng& rng, const SpheroidFrame& f, double r1, double r2) const {
-    // Uniform in the unit ball by rejection from the cube [-1, 1]^3 (pi / 6 of the draws are kept):
-    // about 5.7 uniforms and no transcendental per point. The normal direction times a cube root
-    // (the same distribution) took three Box-Muller normals (log, cos, sqrt each) and a cbrt per
-    // draw, about a tenth of an Initial cycle's instructions (about 12 000 draws per cycle).
-    Vec3 x;
-    do {
-      const double uz = rng.uniform(-1.0, 1.0);  // z, y, x: see in_box
-      const double uy = rng.uniform(-1.0, 1.0);
-      const double ux = rng.uniform(-1.0, 1.0);
-      x = Vec3(ux, uy, uz);
-    } while (x.squaredNorm() > 1.0);
-    const Vec3 scaled(r1 * x.x(), r2 * x.y(), r2 * x.z());
-    return f.centre + f.rot * scaled;
-  }
+  static Vec3 in_box(Rng& rng, const Vec3& lo, const Vec3& hi) { return st_rrt_detail::InBox(rng, lo, hi); }
 
   void sample(Rng& rng, Vec3* p, double* t) const {
     const Aabb& bb = prob.bounds;
@@ -309,14 +267,11 @@ struct StRrtStar::Impl {
     } else if (solved && opt.informed) {
       const double major =
           opt.tight_informed_set ? c_best / (1.0 + opt.time_weight_mps / opt.tree_speed_mps) : c_best;
-      const SpheroidFrame& f = frame_of(prob.start, prob.goal);
+      const st_rrt_detail::SpheroidFrame& f = frame_of(prob.start, prob.goal);
       const double r1 = 0.5 * major;
       const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
-      Vec3 s = in_spheroid(rng, f, r1, r2);
-      for (int k = 0; k < opt.max_redraws && !bb.contains(s); ++k) {
-        s = in_spheroid(rng, f, r1, r2);
-      }
-      *p = bb.contains(s) ? s : in_box(rng, bb.lo, bb.hi);
+      Vec3 s;
+      *p = st_rrt_detail::InformedSample(rng, f, r1, r2, bb, opt.max_redraws + 1, &s) ? s : in_box(rng, bb.lo, bb.hi);
     } else if (u < opt.goal_bias + opt.local_fraction) {
       const Vec3 half = Vec3::Constant(opt.local_box_half_m);
       Vec3 lo = (prob.start - half).cwiseMax(bb.lo);

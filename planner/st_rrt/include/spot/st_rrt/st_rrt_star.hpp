@@ -28,8 +28,9 @@
 //
 // Sampling: goal_bias goal samples, local_fraction in a box +-local_box_half_m around the root, the
 // rest uniform in the bounds; t ~ U(t_root, t_root + time_span_factor d / v_tree) with d = |goal - root|.
-// After the first solution: informed prolate spheroid in space with foci root and goal (closed form),
-// t = t_root + U(0, 1) c_best / w (paper eq. 4).
+// After the first solution: informed prolate spheroid in space with foci root and goal, uniform on its
+// part within the bounds (rejection from its bounding box clipped to them), t = t_root + U(0, 1)
+// c_best / w (paper eq. 4).
 //
 // Nearest neighbours use the metric |dp|^2 + (v_tree dt)^2 (time in metres at tree speed) over
 // (x, y, z, v_tree t): a grid over x, y and v_tree t filled as nodes arrive, searched exactly
@@ -91,7 +92,8 @@ struct StRrtOptions {
   bool tight_informed_set = false;
   // Largest number of near neighbours considered for choose-parent and rewiring.
   int max_neighbours = 32;
-  // Samples rejected outside the bounds are redrawn up to this many times.
+  // An informed sample outside the spheroid is redrawn up to this many times (then the bounds are
+  // sampled instead).
   int max_redraws = 8;
   // Optional wall-clock cap per call [s]; <= 0 disables it (default: off, for determinism).
   double wall_clock_cap_s = 0.0;
