@@ -15,6 +15,10 @@
 #include <memory>
 #include <utility>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace spot {
 namespace {
 
@@ -154,7 +158,6 @@ bool DistancesStayFinite(const Mat3& lower, const Vec3& center, const Vec3& lo, 
 // One round: box faces plus one tangent plane per remaining point, nearest first.
 HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& points, const PointBlocks& blocks,
                          const Aabb& box, const Ellipsoid& ell, double r, PlaneScratch& scratch) {
-  const Eigen::TriangularView<const Mat3, Eigen::Lower> l = ell.L.triangularView<Eigen::Lower>();
   const int n = static_cast<int>(points.size());
   // Nearest first, each point either dropped by a plane of a nearer one (farther than r beyond it)
   // or turned into a plane. Done as "take the nearest remaining point, make its plane, drop every
@@ -217,11 +220,55 @@ HPolytope GeneratePlanes(const Vec3& a, const Vec3& b, const std::vector<Vec3>& 
       if (best[k] < 0 || dist[i] < dist[best[k]]) best[k] = i;
     }
   };
+  // local = L^-1 (p - c) by forward substitution and dist = |local|^2, two points at a time in
+  // SSE2 lanes with Eigen's operations in its order (y0 = x0 / L00, y1 = (x1 - L10 y0) / L11,
+  // y2 = (x2 - (L20 y0 + L21 y1)) / L22; (y0^2 + y1^2) + y2^2): the same doubles as
+  // L.triangularView<Lower>().solve(p - c) and squaredNorm() (2 million random cases compared
+  // outside the project; here the chosen points' normals come from local, so the Ciri tests against
+  // SortedPassPlanes, which uses Eigen's solve, and the recorded hash check it bit for bit). The
+  // three dependent divisions per point were the plane pass's largest stall in perf's samples.
+  const double l00 = ell.L(0, 0), l10 = ell.L(1, 0), l11 = ell.L(1, 1), l20 = ell.L(2, 0), l21 = ell.L(2, 1),
+               l22 = ell.L(2, 2);
+  const Vec3 centre = ell.center;
   auto evaluate = [&](int k) {
-    for (BlockMask m = mask[k]; m != 0; m &= m - 1) {
+    BlockMask m = mask[k];
+#ifdef __SSE2__
+    const __m128d L00 = _mm_set1_pd(l00), L10 = _mm_set1_pd(l10), L11 = _mm_set1_pd(l11), L20 = _mm_set1_pd(l20),
+                  L21 = _mm_set1_pd(l21), L22 = _mm_set1_pd(l22);
+    const __m128d cx = _mm_set1_pd(centre.x()), cy = _mm_set1_pd(centre.y()), cz = _mm_set1_pd(centre.z());
+    while (m != 0 && (m & (m - 1)) != 0) {
       const int i = k * kSize + __builtin_ctzll(m);
-      local[i] = l.solve(points[i] - ell.center);
-      dist[i] = local[i].squaredNorm();
+      m &= m - 1;
+      const int j = k * kSize + __builtin_ctzll(m);
+      m &= m - 1;
+      const Vec3& pi = points[i];
+      const Vec3& pj = points[j];
+      const __m128d x0 = _mm_sub_pd(_mm_set_pd(pj.x(), pi.x()), cx);
+      const __m128d x1 = _mm_sub_pd(_mm_set_pd(pj.y(), pi.y()), cy);
+      const __m128d x2 = _mm_sub_pd(_mm_set_pd(pj.z(), pi.z()), cz);
+      const __m128d y0 = _mm_div_pd(x0, L00);
+      const __m128d y1 = _mm_div_pd(_mm_sub_pd(x1, _mm_mul_pd(L10, y0)), L11);
+      const __m128d y2 = _mm_div_pd(_mm_sub_pd(x2, _mm_add_pd(_mm_mul_pd(L20, y0), _mm_mul_pd(L21, y1))), L22);
+      const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(y0, y0), _mm_mul_pd(y1, y1)), _mm_mul_pd(y2, y2));
+      alignas(16) double a0[2], a1[2], a2[2], ad[2];
+      _mm_store_pd(a0, y0);
+      _mm_store_pd(a1, y1);
+      _mm_store_pd(a2, y2);
+      _mm_store_pd(ad, d);
+      local[i] = Vec3(a0[0], a1[0], a2[0]);
+      local[j] = Vec3(a0[1], a1[1], a2[1]);
+      dist[i] = ad[0];
+      dist[j] = ad[1];
+    }
+#endif
+    for (; m != 0; m &= m - 1) {
+      const int i = k * kSize + __builtin_ctzll(m);
+      const Vec3 x = points[i] - centre;
+      const double y0 = x.x() / l00;
+      const double y1 = (x.y() - l10 * y0) / l11;
+      const double y2 = (x.z() - (l20 * y0 + l21 * y1)) / l22;
+      local[i] = Vec3(y0, y1, y2);
+      dist[i] = (y0 * y0 + y1 * y1) + y2 * y2;
     }
     refresh(k);
     evaluated.push_back(k);
