@@ -279,7 +279,7 @@ ChebyshevResult ChebyshevCenter(const HPolytope& poly_in, const MvieOptions& opt
 // 106 000 instructions a call, 24 calls in BM_Replay/spot's Initial call): see
 // docs/deviations.md "FIRI's interior point and the informed samples" for the cost and the paired
 // comparison.
-bool mvie_detail::InteriorPoint(const HPolytope& unit_faces, const MvieOptions& /*options*/, ChebyshevResult* cheb) {
+bool mvie_detail::InteriorPoint(const HPolytope& unit_faces, ChebyshevResult* cheb) {
   *cheb = ChebyshevResult{};
   const int m = unit_faces.num_faces();
   if (m < 4 || !unit_faces.A.allFinite() || !unit_faces.b.allFinite()) {
@@ -303,7 +303,7 @@ MvieResult MaxVolumeInscribedEllipsoid(const HPolytope& poly_in, const MvieOptio
   MvieResult out;
   const HPolytope poly = poly_in.normalized();
   ChebyshevResult cheb;
-  if (!mvie_detail::InteriorPoint(poly, options, &cheb)) {
+  if (!mvie_detail::InteriorPoint(poly, &cheb)) {
     out.status = cheb.status;
     return out;
   }

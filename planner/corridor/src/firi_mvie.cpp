@@ -95,10 +95,9 @@ double firi_detail::Cost(const Eigen::Matrix<double, Eigen::Dynamic, 3>& a, doub
 MvieResult FiriInscribedEllipsoid(const HPolytope& poly_in, const Ellipsoid& start, const MvieOptions& options) {
   MvieResult out;
   const HPolytope poly = poly_in.normalized();
-  // The interior point: FIRI's code takes SDLP's deepest point (the Chebyshev LP's optimal vertex);
-  // ours is the barrier method's Chebyshev centre, as MaxVolumeInscribedEllipsoid starts from.
+  // The interior point: the Chebyshev LP's optimum, as FIRI's code takes SDLP's deepest point.
   ChebyshevResult cheb;
-  if (!mvie_detail::InteriorPoint(poly, options, &cheb)) {
+  if (!mvie_detail::InteriorPoint(poly, &cheb)) {
     out.status = cheb.status;
     return out;
   }

@@ -250,7 +250,7 @@ MvieResult FormerMvie(const HPolytope& poly_in, const MvieOptions& options) {
   // The interior point is the current one (the exact LP since 2026-12-23, a deliberate change; the
   // barrier centre to a gap of 1e-3 before): this test is about the barrier's Hessian arithmetic.
   ChebyshevResult cheb;
-  if (!mvie_detail::InteriorPoint(poly, options, &cheb)) {
+  if (!mvie_detail::InteriorPoint(poly, &cheb)) {
     out.status = cheb.status;
     return out;
   }

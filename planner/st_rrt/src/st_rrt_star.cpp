@@ -255,7 +255,6 @@ struct StRrtStar::Impl {
     if (frame.a != a || frame.b != b) frame = st_rrt_detail::SpheroidFrame(a, b);
     return frame;
   }
-  static Vec3 in_box(Rng& rng, const Vec3& lo, const Vec3& hi) { return st_rrt_detail::InBox(rng, lo, hi); }
 
   void sample(Rng& rng, Vec3* p, double* t) const {
     const Aabb& bb = prob.bounds;
@@ -271,15 +270,15 @@ struct StRrtStar::Impl {
       const double r1 = 0.5 * major;
       const double r2 = 0.5 * std::sqrt(std::max(major * major - f.d * f.d, 0.0));
       Vec3 s;
-      *p = st_rrt_detail::InformedSample(rng, f, r1, r2, bb, opt.max_redraws + 1, &s) ? s : in_box(rng, bb.lo, bb.hi);
+      *p = st_rrt_detail::InformedSample(rng, f, r1, r2, bb, opt.max_redraws + 1, &s) ? s : st_rrt_detail::InBox(rng, bb.lo, bb.hi);
     } else if (u < opt.goal_bias + opt.local_fraction) {
       const Vec3 half = Vec3::Constant(opt.local_box_half_m);
       Vec3 lo = (prob.start - half).cwiseMax(bb.lo);
       Vec3 hi = (prob.start + half).cwiseMin(bb.hi);
       if (!((lo.array() <= hi.array()).all())) { lo = bb.lo; hi = bb.hi; }
-      *p = in_box(rng, lo, hi);
+      *p = st_rrt_detail::InBox(rng, lo, hi);
     } else {
-      *p = in_box(rng, bb.lo, bb.hi);
+      *p = st_rrt_detail::InBox(rng, bb.lo, bb.hi);
     }
     if (solved) {
       *t = prob.t_start_s + rng.uniform() * c_best / opt.time_weight_mps;

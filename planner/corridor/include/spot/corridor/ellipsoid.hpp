@@ -109,8 +109,8 @@ struct MvieResult {
 MvieResult MaxVolumeInscribedEllipsoid(const HPolytope& poly, const MvieOptions& options = {});
 
 // FIRI's MVIE (Wang et al., "Fast Iterative Region Inflation", T-RO 2024; GCOPTER's and SUPER's
-// `maxVolInsEllipsoid`, which SPOT's code runs): the polytope is shifted to an interior point (its
-// Chebyshev centre here, SDLP's deepest point there) and scaled so that face i reads
+// `maxVolInsEllipsoid`, which SPOT's code runs): the polytope is shifted to an interior point (the
+// Chebyshev LP's optimum, here as SDLP's deepest point there) and scaled so that face i reads
 // A_i y <= 1; the ellipsoid {p + L u}, L lower triangular with diagonal d_k^2 + DBL_EPSILON, is
 // found by minimising -log det L + w sum smoothedL1(|L^T A_i| + A_i p - 1) with L-BFGS from
 // `start`, until the cost fell by less than firi_delta (relative) over firi_past iterations. The
@@ -120,9 +120,10 @@ MvieResult MaxVolumeInscribedEllipsoid(const HPolytope& poly, const MvieOptions&
 MvieResult FiriInscribedEllipsoid(const HPolytope& poly, const Ellipsoid& start, const MvieOptions& options = {});
 
 namespace mvie_detail {
-// Both MVIE solvers' interior point: the Chebyshev centre of the unit-row polytope to a gap of
-// 1e-3 (only an interior point is needed). False, with its status, when there is none.
-bool InteriorPoint(const HPolytope& unit_faces, const MvieOptions& options, ChebyshevResult* cheb);
+// Both MVIE solvers' interior point: the Chebyshev LP's exact optimum for the unit-row polytope
+// (LargestInscribedBall; an extreme point of the deepest set when it is not a single point, as
+// SDLP's). False, with its status, when there is none.
+bool InteriorPoint(const HPolytope& unit_faces, ChebyshevResult* cheb);
 }  // namespace mvie_detail
 
 namespace firi_detail {
